@@ -1,0 +1,1 @@
+"""Thruster allocation, motor transfer functions and swappable control laws."""

@@ -1,0 +1,30 @@
+"""ament_python package auv_control: installable with pip and buildable with colcon."""
+
+from glob import glob
+
+from setuptools import find_packages, setup
+
+PACKAGE = "auv_control"
+
+setup(
+    name=PACKAGE,
+    version="0.1.0",
+    packages=find_packages(exclude=["test"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
+        ("share/" + PACKAGE, ["package.xml"]),
+        ("share/" + PACKAGE + "/config", glob("config/*.yaml")),
+    ],
+    install_requires=["setuptools"],
+    zip_safe=True,
+    maintainer="AUV autopilot maintainers",
+    maintainer_email="maintainers@auv-autopilot.invalid",
+    description="Thruster allocation, motor transfer functions and swappable control laws.",
+    license="Apache-2.0",
+    entry_points={
+        "console_scripts": [
+            "thruster_node = auv_control.thruster_node:main",
+            "controller_node = auv_control.controller_node:main",
+        ],
+    },
+)

@@ -1,0 +1,1 @@
+"""Headless 6-DOF AUV simulator: Fossen dynamics, sensors, /clock, vehicle description, bag recorder."""

@@ -1,0 +1,41 @@
+"""Plain data passed between the pure cores (NED/FRD, SI units).
+
+The nodes build these from ROS messages through `frames`; cores never see ENU/FLU.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+def _zeros(n: int):
+    return field(default_factory=lambda: np.zeros(n))
+
+
+@dataclass
+class NavState:
+    """Vehicle state as estimated or simulated.
+
+    position_ned: [N, E, D] in m. quaternion: body FRD -> NED, [w, x, y, z].
+    velocity_body: [u, v, w, p, q, r] in FRD (m/s, rad/s).
+    """
+
+    position_ned: np.ndarray = _zeros(3)
+    quaternion: np.ndarray = field(default_factory=lambda: np.array([1.0, 0.0, 0.0, 0.0]))
+    velocity_body: np.ndarray = _zeros(6)
+
+
+@dataclass
+class Reference:
+    """What guidance asks the controller for, NED/FRD.
+
+    position_ned: desired position [N, E, D]. yaw: desired heading (rad, NED, 0 = north).
+    velocity_body: feed-forward [u, v, w] in FRD. yaw_rate: feed-forward r (rad/s).
+    """
+
+    position_ned: np.ndarray = _zeros(3)
+    yaw: float = 0.0
+    velocity_body: np.ndarray = _zeros(3)
+    yaw_rate: float = 0.0

@@ -1,0 +1,30 @@
+"""ament_python package auv_dynamics: installable with pip and buildable with colcon."""
+
+from glob import glob
+
+from setuptools import find_packages, setup
+
+PACKAGE = "auv_dynamics"
+
+setup(
+    name=PACKAGE,
+    version="0.1.0",
+    packages=find_packages(exclude=["test"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
+        ("share/" + PACKAGE, ["package.xml"]),
+        ("share/" + PACKAGE + "/config", glob("config/*.yaml")),
+    ],
+    install_requires=["setuptools"],
+    zip_safe=True,
+    maintainer="AUV autopilot maintainers",
+    maintainer_email="maintainers@auv-autopilot.invalid",
+    description="Headless 6-DOF AUV simulator: Fossen dynamics, sensors, /clock, vehicle description, bag recorder.",
+    license="Apache-2.0",
+    entry_points={
+        "console_scripts": [
+            "simulator_node = auv_dynamics.simulator_node:main",
+            "recorder_node = auv_dynamics.recorder_node:main",
+        ],
+    },
+)

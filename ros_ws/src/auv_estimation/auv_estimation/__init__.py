@@ -1,0 +1,1 @@
+"""EKF sensor fusion of IMU, DVL, depth, acoustic and GPS fixes."""

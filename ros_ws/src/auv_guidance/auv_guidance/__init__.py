@@ -1,0 +1,1 @@
+"""Way-point planner with line-of-sight guidance and leading-track monitoring."""

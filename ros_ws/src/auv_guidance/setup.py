@@ -1,0 +1,29 @@
+"""ament_python package auv_guidance: installable with pip and buildable with colcon."""
+
+from glob import glob
+
+from setuptools import find_packages, setup
+
+PACKAGE = "auv_guidance"
+
+setup(
+    name=PACKAGE,
+    version="0.1.0",
+    packages=find_packages(exclude=["test"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
+        ("share/" + PACKAGE, ["package.xml"]),
+        ("share/" + PACKAGE + "/config", glob("config/*.yaml")),
+    ],
+    install_requires=["setuptools"],
+    zip_safe=True,
+    maintainer="AUV autopilot maintainers",
+    maintainer_email="maintainers@auv-autopilot.invalid",
+    description="Way-point planner with line-of-sight guidance and leading-track monitoring.",
+    license="Apache-2.0",
+    entry_points={
+        "console_scripts": [
+            "planner_node = auv_guidance.planner_node:main",
+        ],
+    },
+)
