@@ -1,10 +1,19 @@
 """ament_python package auv_guidance: installable with pip and buildable with colcon."""
 
-from glob import glob
+from pathlib import Path
 
 from setuptools import find_packages, setup
 
 PACKAGE = "auv_guidance"
+
+
+def config_files() -> list[tuple[str, list[str]]]:
+    """Every YAML under config/ (vehicles, missions, params), installed under share/<pkg>/."""
+    groups: dict[str, list[str]] = {}
+    for path in sorted(Path("config").rglob("*.yaml")):
+        groups.setdefault(str(Path("share") / PACKAGE / path.parent), []).append(str(path))
+    return sorted(groups.items())
+
 
 setup(
     name=PACKAGE,
@@ -13,7 +22,7 @@ setup(
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
         ("share/" + PACKAGE, ["package.xml"]),
-        ("share/" + PACKAGE + "/config", glob("config/*.yaml")),
+        *config_files(),
     ],
     install_requires=["setuptools"],
     zip_safe=True,
