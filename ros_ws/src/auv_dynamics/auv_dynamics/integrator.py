@@ -1,0 +1,44 @@
+"""Fixed-step integration of the vehicle state.
+
+Classic RK4 with a fixed step: the simulator publishes on a fixed clock, and a fixed step keeps
+runs bit-for-bit repeatable. The quaternion is renormalised after each step (RK4 does not keep
+|q| = 1 exactly); the sign of q is left alone, both signs are the same attitude.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+
+from auv_dynamics.fossen import QUAT, FossenModel
+
+
+def rk4_step(f: Callable[..., np.ndarray], x: np.ndarray, dt: float, *args: Any) -> np.ndarray:
+    """One classic 4th-order Runge–Kutta step of ẋ = f(x, *args), args held over the step."""
+    h = 0.5 * dt
+    k1 = f(x, *args)
+    k2 = f(x + h * k1, *args)
+    k3 = f(x + h * k2, *args)
+    k4 = f(x + dt * k3, *args)
+    return x + (dt / 6.0) * (k1 + 2.0 * (k2 + k3) + k4)
+
+
+def normalize_quaternion(x: np.ndarray) -> np.ndarray:
+    """The state with its quaternion scaled back to unit norm (in place, returned)."""
+    x[QUAT] /= np.linalg.norm(x[QUAT])
+    return x
+
+
+def step_vehicle(
+    model: FossenModel,
+    x: np.ndarray,
+    tau: Sequence[float],
+    dt: float,
+    current_ned: Sequence[float] | None = None,
+    tau_env: Sequence[float] | None = None,
+) -> np.ndarray:
+    """Advance the 13-state by dt with τ, current and τ_env held constant (zero-order hold)."""
+    x_next = rk4_step(model.derivative, np.asarray(x, dtype=float), dt, tau, current_ned, tau_env)
+    return normalize_quaternion(x_next)
