@@ -1,0 +1,148 @@
+"""EKF tuning: process noise, initial covariance, gates and the constants of the depth/GPS maps.
+
+Defaults suit a slow (≤ 2 m/s) AUV with an AHRS, a bottom-lock DVL, a pressure sensor and a
+USBL. A parameter mapping (ROS parameters or YAML) overrides them; unknown keys and bad values
+raise a ConfigError that names the field, so a typo in a tuning file cannot pass silently.
+"""
+
+from __future__ import annotations
+
+import array
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from auv_dynamics.config import ConfigError, Fields
+from auv_dynamics.vehicle import DEFAULT_GEODETIC_ORIGIN, VehicleParams
+
+# Measurement names, used for gates and for the per-sensor counters.
+MEASUREMENTS = ("attitude", "rates", "dvl", "depth", "position", "gps")
+
+# Q is a rate (variance per second, as in robot_localization), in state order
+# [N, E, D, roll, pitch, yaw, u, v, w, p, q, r]. Position and attitude follow exactly from the
+# kinematics, so their terms are small (1 cm/sqrt(s)); the velocity terms are white accelerations
+# of 0.1 m/s^2/sqrt(Hz) and 0.1 rad/s^2/sqrt(Hz). Much less on p, q, r and the 5-sigma gyro gate
+# rejects the first samples of a sudden turn (seen with 1e-3 and a 3 deg/s rate step).
+DEFAULT_PROCESS_NOISE = (1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-2, 1e-2, 1e-2, 1e-2, 1e-2, 1e-2)
+
+# Only seen by states no sensor has initialised yet (first measurements overwrite their block).
+DEFAULT_INITIAL_COVARIANCE = (1e2, 1e2, 1e2, 1.0, 1.0, 10.0, 1.0, 1.0, 1.0, 0.1, 0.1, 0.1)
+
+DEFAULT_GATE_SIGMA = 5.0
+
+
+@dataclass(frozen=True)
+class EkfConfig:
+    """Everything the filter needs besides its measurements.
+
+    gate_sigma: Mahalanobis threshold in sigmas per measurement name (d^2 >= gate^2 rejects).
+    max_predict_step: longest Euler/RK4 sub-step of a prediction, s.
+    use_imu_acceleration: drive d(u,v,w)/dt from the IMU specific force instead of holding
+        the body velocity constant.
+    water_density, gravity, atmospheric_pressure: pressure -> depth map.
+    datum_latitude, datum_longitude: NED origin of the GPS map (must match the simulator's).
+    min_variance: floor applied to reported measurement variances (robot_localization: 1e-9).
+    """
+
+    process_noise: np.ndarray = field(default_factory=lambda: np.array(DEFAULT_PROCESS_NOISE))
+    initial_covariance: np.ndarray = field(default_factory=lambda: np.array(DEFAULT_INITIAL_COVARIANCE))
+    initial_state: np.ndarray = field(default_factory=lambda: np.zeros(12))
+    gate_sigma: dict[str, float] = field(default_factory=lambda: dict.fromkeys(MEASUREMENTS, DEFAULT_GATE_SIGMA))
+    max_predict_step: float = 0.05
+    use_imu_acceleration: bool = False
+    water_density: float = 1025.0
+    gravity: float = 9.81
+    atmospheric_pressure: float = 101325.0
+    datum_latitude: float = DEFAULT_GEODETIC_ORIGIN[0]
+    datum_longitude: float = DEFAULT_GEODETIC_ORIGIN[1]
+    min_variance: float = 1e-9
+
+    def __post_init__(self) -> None:
+        for name in ("process_noise", "initial_covariance", "initial_state"):
+            value = np.asarray(getattr(self, name), dtype=float)
+            if value.shape != (12,) or not np.all(np.isfinite(value)):
+                raise ValueError(f"EkfConfig.{name} must be 12 finite numbers, got {value!r}")
+            object.__setattr__(self, name, value)
+        if np.any(self.process_noise < 0.0) or np.any(self.initial_covariance < 0.0):
+            raise ValueError("EkfConfig process_noise and initial_covariance must be >= 0")
+        missing = set(MEASUREMENTS) - set(self.gate_sigma)
+        if missing or any(not g > 0.0 for g in self.gate_sigma.values()):
+            raise ValueError(f"EkfConfig.gate_sigma needs a positive gate for each of {MEASUREMENTS}")
+
+
+_KEYS = (
+    "process_noise",
+    "initial_covariance",
+    "initial_state",
+    "gate_sigma",
+    *(f"gate_sigma_{m}" for m in MEASUREMENTS),
+    "max_predict_step",
+    "use_imu_acceleration",
+    "water_density",
+    "gravity",
+    "atmospheric_pressure",
+    "datum_latitude",
+    "datum_longitude",
+    "min_variance",
+)
+
+
+def ekf_config_from_params(
+    params: Mapping[str, Any], vehicle: VehicleParams | None = None, source: str = "ekf parameters"
+) -> EkfConfig:
+    """EkfConfig from a flat mapping; missing keys take the defaults.
+
+    Keys: process_noise (12 rates), initial_covariance (12), initial_state (12), gate_sigma
+    (all gates) and gate_sigma_<attitude|rates|dvl|depth|position|gps> (one gate), plus the
+    scalar fields of EkfConfig. A flat layout maps one-to-one onto ROS 2 parameters.
+    With a vehicle, water density, gravity, the surface pressure of its pressure sensor and its
+    geodetic origin become the defaults, so the depth and GPS maps invert the simulator's.
+    """
+    if not isinstance(params, Mapping):
+        raise ConfigError(source, "<root>", f"must be a mapping, got {type(params).__name__}")
+    # rclpy hands double arrays over as array.array; the strict readers want lists
+    plain = {k: list(v) if isinstance(v, array.array | np.ndarray) else v for k, v in params.items()}
+    f = Fields(plain, source)
+    for key in f.data:
+        if key not in _KEYS:
+            raise f.error(str(key), f"unknown parameter, expected one of {sorted(_KEYS)}")
+    d = EkfConfig() if vehicle is None else _vehicle_defaults(vehicle)
+    q = f.vector("process_noise", 12, list(d.process_noise))
+    p0 = f.vector("initial_covariance", 12, list(d.initial_covariance))
+    for name, vec in (("process_noise", q), ("initial_covariance", p0)):
+        for i, value in enumerate(vec):
+            if value < 0.0:
+                raise f.error(f"{name}[{i}]", f"must be >= 0, got {value:g}")
+    common = f.number("gate_sigma", DEFAULT_GATE_SIGMA, positive=True)
+    gates = {m: f.number(f"gate_sigma_{m}", common, positive=True) for m in MEASUREMENTS}
+    return EkfConfig(
+        process_noise=q,
+        initial_covariance=p0,
+        initial_state=f.vector("initial_state", 12, list(d.initial_state)),
+        gate_sigma=gates,
+        max_predict_step=f.number("max_predict_step", d.max_predict_step, positive=True),
+        use_imu_acceleration=f.boolean("use_imu_acceleration", d.use_imu_acceleration),
+        water_density=f.number("water_density", d.water_density, positive=True),
+        gravity=f.number("gravity", d.gravity, positive=True),
+        atmospheric_pressure=f.number("atmospheric_pressure", d.atmospheric_pressure, minimum=0.0),
+        datum_latitude=f.number("datum_latitude", d.datum_latitude, minimum=-89.0, maximum=89.0),
+        datum_longitude=f.number("datum_longitude", d.datum_longitude, minimum=-180.0, maximum=180.0),
+        min_variance=f.number("min_variance", d.min_variance, positive=True),
+    )
+
+
+def _vehicle_defaults(vehicle: VehicleParams) -> EkfConfig:
+    """Defaults taken from the vehicle description the simulator also reads."""
+    atmospheric = EkfConfig.atmospheric_pressure
+    pressure = vehicle.sensors.get("pressure") if isinstance(vehicle.sensors, Mapping) else None
+    if isinstance(pressure, Mapping) and pressure.get("atmospheric") is not None:
+        atmospheric = float(pressure["atmospheric"])  # already validated by the SensorSuite
+    return EkfConfig(
+        water_density=float(vehicle.rho),
+        gravity=float(vehicle.gravity),
+        atmospheric_pressure=atmospheric,
+        datum_latitude=float(vehicle.geodetic_origin[0]),
+        datum_longitude=float(vehicle.geodetic_origin[1]),
+    )
