@@ -1,0 +1,286 @@
+"""Line-of-sight way-point guidance with Chism's leading-track monitoring, as a pure core.
+
+Legs: leg 0 runs from the vehicle's position at mission start to way-point 0, leg i from
+way-point i−1 to way-point i. On each leg (Fossen's LOS, signs of track.py, e > 0 = right):
+
+    ψ_d = χ − atan(e / Δ)                         χ = leg course, Δ = mission.lookahead
+
+Reference: position = closest point on the leg, depth interpolated linearly along the leg (a
+glide, so a 2 m descent over a 10 m approach never asks the depth loop for a step); yaw = ψ_d;
+velocity_body = [u, 0, 0] with u = leg speed · max(0, cos(ψ_d − ψ)), so a hovering vehicle
+turns in place when the heading error exceeds 90°, and u ramps down (to ≥ 20 %) within
+`slow_down_distance` of a way-point where it must stop (the last one, or one followed by a
+vertical leg), so the hold does not overshoot. Feed-forward w and yaw_rate are 0.
+
+Vertical ("station") legs, horizontally no longer than the acceptance radius (typically the
+first dive from the surface): hold the way-point's horizontal position, go to its depth, face the
+next leg's course so the turn is done in place during the dive; they end on 3-D arrival. A
+vehicle outside the capture circle of a station way-point, or past the final way-point, homes on
+it (yaw = bearing to it, slowed surge, zero while facing away) instead of following the leg.
+
+Switching, checked every update (the first rule that holds names the switch_reason):
+  * "passed": along-track distance to go ≤ 0, in every mode (a way-point passed outside the
+    capture circle is not chased);
+  * "acceptance": horizontal distance to the way-point ≤ acceptance_radius, in every mode;
+  * mode leading_track, only in the last half of the leg (to go ≤ L/2), Chism's monitor:
+    "leading_track": the monitored steering command of the NEXT leg changed sign, or
+    "leading_track_cross_track": |e_next| < |e| (the vehicle is already nearer the next track).
+
+The monitored command. Chism's leading-track rudder is a linear combination of heading error,
+cross-track error, sway and yaw rate w.r.t. the next leg, GG1(ψ−β) + GG4·y + GG2·v + GG3·r; it
+changes sign where the next-leg law stops asking to close on the next track and starts asking to
+turn along it. The literal LOS analogue, wrap(ψ_d,next − ψ) − T_r·r, cannot change sign when
+approaching a turn of 90° or more along the current track (|atan| < 90°, so the next-leg LOS
+always asks to turn towards the new course): it would never fire. What the next-leg LOS law does
+feed back linearly is the numerator of its atan, so the monitored command is that numerator
+predicted one response time T_r (= mission.monitor_rate_time) ahead:
+
+    s = e_n + T_r·ė_n + ½·T_r²·ë_n,   ė_n = U sin(χ_g − β),   ë_n = U cos(χ_g − β)·r
+
+(e_n cross-track to the next leg, β its course, U and χ_g the ground speed and course, r the
+yaw rate): the cross-track the next-leg law will see T_r from now if nothing changes.
+Linearised (small ψ − β), s ≈ e_n + T_r·U·(ψ − β) + T_r·v + ½T_r²·U·r: Chism's combination, term for term
+(heading error, cross-track, sway, rate). The leading-track LOS correction −atan(s/Δ) then
+flips sign, from "close on the next track" to "already across it, turn along it", exactly when s
+does: the switch fires when holding the present course for one heading-response time would
+reach the next track, so the turn starts that much ahead of the corner. For a straight approach
+at speed U that is U·T_r before the way-point for any turn angle below 180°: earlier when
+faster, as Chism's automatically chosen distance grows with resultant speed. With a first-order
+heading lag τ the kinematic model has the least overshoot for T_r ≈ 1.3–2 τ. The reference sign
+is the side of the next track the current leg comes from (sign of e_n at the current leg's start),
+so a sign change that happened during the first half is acted on when the last half begins.
+Turns within 2° of 0° or 180° have no defined side: only passing/acceptance apply there.
+
+End: at the last way-point, end_action "hold" completes when the vehicle is within
+acceptance_radius horizontally and depth_acceptance vertically; the reference then holds the
+way-point at zero velocity and the last yaw reference. Pure and deterministic: `t` only stamps
+the switch log; no wall time.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from auv_dynamics.frames import wrap_angle
+from auv_dynamics.nav_types import NavState, Reference
+from auv_dynamics.rotations import euler_from_quaternion, rotation_matrix
+from auv_guidance.mission import Mission
+from auv_guidance.track import Leg
+
+MIN_SPEED_FRACTION = 0.2  # surge floor inside the slow-down zone, so the way-point is reached
+MIN_MONITOR_TURN = math.radians(2.0)
+
+
+@dataclass(frozen=True)
+class MissionStatus:
+    """Progress for the status topic. distance_to_waypoint is 3-D; cross_track > 0 = right."""
+
+    state: str  # "active" | "completed"
+    leg_index: int
+    legs: int
+    cross_track: float
+    along_track_to_go: float
+    distance_to_waypoint: float
+    switch_reason: str
+
+
+@dataclass(frozen=True)
+class GuidanceOutput:
+    """What one update hands the controller (reference) and the status topic (status)."""
+
+    reference: Reference
+    status: MissionStatus
+
+
+@dataclass(frozen=True)
+class SwitchEvent:
+    """One leg switch (or the completion), for logs and post-run figures."""
+
+    t: float
+    from_leg: int
+    position_ned: np.ndarray
+    along_track_to_go: float
+    reason: str
+
+
+@dataclass
+class _Kinematics:
+    position: np.ndarray
+    yaw: float
+    velocity_ned: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    yaw_rate: float = 0.0
+
+
+class LosGuidance:
+    """Flies `mission` from `start_position_ned`; call `update` once per navigation estimate."""
+
+    def __init__(self, mission: Mission, start_position_ned: np.ndarray) -> None:
+        self.mission = mission
+        points = [np.asarray(start_position_ned, dtype=float).reshape(3)]
+        points += [wp.position_ned for wp in mission.waypoints]
+        self.legs: list[Leg] = [Leg(a, b) for a, b in zip(points[:-1], points[1:], strict=True)]
+        self.leg_index = 0
+        self.completed = False
+        self.switch_log: list[SwitchEvent] = []
+        self._reason = ""
+        self._hold_yaw: float | None = None
+        self._last_yaw_ref: float | None = None
+
+    # ---- public -------------------------------------------------------------------------------
+    def update(self, t: float, state: NavState) -> GuidanceOutput:
+        """One guidance step: maybe switch leg, then the reference and status for this state."""
+        kin = _kinematics(state)
+        if self._last_yaw_ref is None:
+            self._last_yaw_ref = kin.yaw
+        if not self.completed:
+            self._advance(t, kin)
+        reference = self._hold_reference() if self.completed else self._reference(kin)
+        self._last_yaw_ref = reference.yaw
+        return GuidanceOutput(reference, self._status(kin))
+
+    def is_station_leg(self, index: int) -> bool:
+        """A leg too short horizontally to steer along: flown as a vertical move to its end."""
+        return self.legs[index].length <= self.mission.acceptance_radius
+
+    # ---- switching ----------------------------------------------------------------------------
+    def _advance(self, t: float, kin: _Kinematics) -> None:
+        while not self.completed:
+            reason = self._switch_reason(kin)
+            if reason is None:
+                return
+            leg = self.legs[self.leg_index]
+            self.switch_log.append(SwitchEvent(t, self.leg_index, kin.position.copy(), leg.to_go(kin.position), reason))
+            self._reason = reason
+            if reason == "completed":
+                self.completed = True
+                self._hold_yaw = self._last_yaw_ref
+            else:
+                self.leg_index += 1
+
+    def _switch_reason(self, kin: _Kinematics) -> str | None:
+        i = self.leg_index
+        leg = self.legs[i]
+        last = i == len(self.legs) - 1
+        if last or self.is_station_leg(i):
+            if not self._arrived_3d(leg, kin.position):
+                return None
+            return "completed" if last else "station"
+        p = kin.position
+        to_go = leg.to_go(p)
+        if to_go <= 0.0:
+            return "passed"
+        if _horizontal_distance(leg.end, p) <= self.mission.acceptance_radius:
+            return "acceptance"
+        if self.mission.switching == "leading_track" and to_go <= 0.5 * leg.length:
+            return self._leading_track(i, kin)
+        return None
+
+    def _leading_track(self, i: int, kin: _Kinematics) -> str | None:
+        leg, nxt = self.legs[i], self.legs[i + 1]
+        if self.is_station_leg(i + 1):
+            return None
+        turn = abs(wrap_angle(nxt.course - leg.course))
+        if turn < MIN_MONITOR_TURN or turn > math.pi - MIN_MONITOR_TURN:
+            return None
+        side = math.copysign(1.0, nxt.cross_track(leg.start))
+        s = monitored_command(nxt, kin.position, kin.velocity_ned, kin.yaw_rate, self.mission.monitor_rate_time)
+        if s * side <= 0.0:
+            return "leading_track"
+        if abs(nxt.cross_track(kin.position)) < abs(leg.cross_track(kin.position)):
+            return "leading_track_cross_track"
+        return None
+
+    def _arrived_3d(self, leg: Leg, p: np.ndarray) -> bool:
+        return (
+            _horizontal_distance(leg.end, p) <= self.mission.acceptance_radius
+            and abs(leg.end[2] - p[2]) <= self.mission.depth_acceptance
+        )
+
+    # ---- references ---------------------------------------------------------------------------
+    def _reference(self, kin: _Kinematics) -> Reference:
+        i = self.leg_index
+        leg = self.legs[i]
+        p = kin.position
+        speed = self.mission.waypoints[i].speed
+        last = i == len(self.legs) - 1
+        if self.is_station_leg(i):
+            return self._station_reference(i, kin, speed)
+        if last and leg.to_go(p) <= 0.0:
+            return self._homing_reference(leg.end, kin, speed, self._last_yaw_ref)
+        yaw = los_heading(leg, p, self.mission.lookahead)
+        surge = speed * self._slow_factor(i, p) * max(0.0, math.cos(wrap_angle(yaw - kin.yaw)))
+        return Reference(position_ned=leg.closest_point(p), yaw=yaw, velocity_body=np.array([surge, 0.0, 0.0]))
+
+    def _station_reference(self, i: int, kin: _Kinematics, speed: float) -> Reference:
+        leg = self.legs[i]
+        if _horizontal_distance(leg.end, kin.position) > self.mission.acceptance_radius:
+            return self._homing_reference(leg.end, kin, speed, self._last_yaw_ref)
+        later = [j for j in range(i + 1, len(self.legs)) if not self.is_station_leg(j)]
+        yaw = self.legs[later[0]].course if later else self._last_yaw_ref
+        return Reference(position_ned=leg.end.copy(), yaw=yaw, velocity_body=np.zeros(3))
+
+    def _homing_reference(self, target: np.ndarray, kin: _Kinematics, speed: float, yaw_default: float) -> Reference:
+        """Pure pursuit of a way-point the vehicle is off or past: turn in place, then creep back."""
+        delta = target[:2] - kin.position[:2]
+        distance = float(np.hypot(delta[0], delta[1]))
+        yaw = float(math.atan2(delta[1], delta[0])) if distance > 1e-9 else yaw_default
+        slow = max(MIN_SPEED_FRACTION, min(1.0, distance / max(self.mission.slow_down_distance, 1e-9)))
+        surge = speed * slow * max(0.0, math.cos(wrap_angle(yaw - kin.yaw)))
+        return Reference(position_ned=target.copy(), yaw=yaw, velocity_body=np.array([surge, 0.0, 0.0]))
+
+    def _hold_reference(self) -> Reference:
+        target = self.legs[-1].end
+        yaw = self._hold_yaw if self._hold_yaw is not None else 0.0
+        return Reference(position_ned=target.copy(), yaw=yaw, velocity_body=np.zeros(3))
+
+    def _slow_factor(self, i: int, p: np.ndarray) -> float:
+        """Ramp-down before a way-point where the vehicle must stop (the last, or before a dive)."""
+        stops = i == len(self.legs) - 1 or self.is_station_leg(i + 1)
+        if not stops or self.mission.slow_down_distance <= 0.0:
+            return 1.0
+        distance = _horizontal_distance(self.legs[i].end, p)
+        return max(MIN_SPEED_FRACTION, min(1.0, distance / self.mission.slow_down_distance))
+
+    def _status(self, kin: _Kinematics) -> MissionStatus:
+        leg = self.legs[self.leg_index]
+        p = kin.position
+        return MissionStatus(
+            state="completed" if self.completed else "active",
+            leg_index=self.leg_index,
+            legs=len(self.legs),
+            cross_track=leg.cross_track(p) if leg.length > 0.0 else 0.0,
+            along_track_to_go=leg.to_go(p),
+            distance_to_waypoint=float(np.linalg.norm(leg.end - p)),
+            switch_reason=self._reason,
+        )
+
+
+def los_heading(leg: Leg, p: np.ndarray, lookahead: float) -> float:
+    """Fossen's LOS heading ψ_d = χ − atan(e/Δ): a vehicle right of the track is steered left."""
+    return wrap_angle(leg.course - math.atan(leg.cross_track(p) / lookahead))
+
+
+def monitored_command(leg: Leg, p: np.ndarray, v_ned: np.ndarray, yaw_rate: float, rate_time: float) -> float:
+    """Leading-track monitor: the next leg's LOS numerator, predicted `rate_time` seconds ahead."""
+    beta = leg.course
+    u = float(math.hypot(v_ned[0], v_ned[1]))
+    chi = float(math.atan2(v_ned[1], v_ned[0])) if u > 1e-9 else beta
+    e = leg.cross_track(p)
+    e_dot = u * math.sin(chi - beta)
+    e_ddot = u * math.cos(chi - beta) * yaw_rate
+    return e + rate_time * e_dot + 0.5 * rate_time**2 * e_ddot
+
+
+def _kinematics(state: NavState) -> _Kinematics:
+    q = np.asarray(state.quaternion, dtype=float)
+    nu = np.asarray(state.velocity_body, dtype=float)
+    _, _, yaw = euler_from_quaternion(q)
+    velocity_ned = rotation_matrix(q) @ nu[:3]
+    return _Kinematics(np.asarray(state.position_ned, dtype=float).copy(), yaw, velocity_ned, float(nu[5]))
+
+
+def _horizontal_distance(a: np.ndarray, b: np.ndarray) -> float:
+    return float(math.hypot(a[0] - b[0], a[1] - b[1]))
