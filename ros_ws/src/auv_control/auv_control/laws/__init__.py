@@ -1,0 +1,50 @@
+"""Registry of swappable control laws: the controller node picks one by name.
+
+Add a law by writing a class that satisfies `ControlLaw` (name, reset, compute) with a
+`default_params()` static method, and listing it in CONTROL_LAWS.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+from auv_control.laws.base import (
+    ControlLaw,
+    InvalidControlParamsError,
+    UnknownControlLaw,
+    flatten_params,
+    resolve_params,
+)
+from auv_control.laws.cascade_pid import CascadePidLaw
+
+__all__ = [
+    "CONTROL_LAWS",
+    "CascadePidLaw",
+    "ControlLaw",
+    "InvalidControlParamsError",
+    "UnknownControlLaw",
+    "default_params",
+    "flatten_params",
+    "make_control_law",
+    "resolve_params",
+]
+
+CONTROL_LAWS: dict[str, type] = {"pid": CascadePidLaw}
+
+
+def _law_class(name: str) -> type:
+    try:
+        return CONTROL_LAWS[name]
+    except (KeyError, TypeError):
+        raise UnknownControlLaw(f"unknown control law {name!r}, known: {sorted(CONTROL_LAWS)}") from None
+
+
+def make_control_law(name: str, params: Mapping[str, Any] | None = None) -> ControlLaw:
+    """The law registered as `name`, built from (flat or nested) params over its defaults."""
+    return _law_class(name)(params)
+
+
+def default_params(name: str) -> dict[str, float]:
+    """Flat default parameters of a law (what the node declares as `<name>.<key>`)."""
+    return _law_class(name).default_params()

@@ -1,0 +1,83 @@
+"""What every control law offers the controller node, and how its parameters are read.
+
+A law is a small object with a name, a reset and one pure step: navigation state plus
+guidance reference in, body wrench out (FRD, [X, Y, Z, K, M, N]). The node owns the clock,
+the topics and the parameter server; the law never sees ROS, so it runs the same in a test.
+
+Parameters are flat, dotted names (`surge.kp`, `limits.force_x_max`) because that is what
+rclpy hands over for a nested YAML block; nested dicts are flattened here too.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from collections.abc import Mapping
+from typing import Any, Protocol, runtime_checkable
+
+import numpy as np
+
+from auv_dynamics.nav_types import NavState, Reference
+
+__all__ = [
+    "ControlLaw",
+    "InvalidControlParamsError",
+    "UnknownControlLaw",
+    "flatten_params",
+    "resolve_params",
+]
+
+
+class UnknownControlLaw(ValueError):  # noqa: N818 (name is the controller node's API)
+    """The requested law is not registered; the message lists the known ones."""
+
+
+class InvalidControlParamsError(ValueError):
+    """A law parameter is unknown, not a number, or out of range; the message names it."""
+
+
+@runtime_checkable
+class ControlLaw(Protocol):
+    """A swappable controller: state + reference -> body wrench FRD [X, Y, Z, K, M, N]."""
+
+    name: str
+
+    def reset(self) -> None:
+        """Forget integrators and filters (on start, after a pause, on a law switch)."""
+        ...
+
+    def compute(self, state: NavState, ref: Reference, dt: float) -> np.ndarray:
+        """Wrench (6,) to hold over the next dt seconds."""
+        ...
+
+
+def flatten_params(params: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    """{'surge': {'kp': 1}} -> {'surge.kp': 1}; flat keys pass through unchanged."""
+    flat: dict[str, Any] = {}
+    for key, value in params.items():
+        name = f"{prefix}.{key}" if prefix else str(key)
+        if isinstance(value, Mapping):
+            flat.update(flatten_params(value, name))
+        else:
+            flat[name] = value
+    return flat
+
+
+def resolve_params(law: str, defaults: Mapping[str, float], params: Mapping[str, Any] | None) -> dict[str, float]:
+    """Defaults overridden by params; unknown names and non-finite values are refused.
+
+    Refusing unknown names catches typos (`surge.kpp`) that would otherwise silently run the
+    default gain.
+    """
+    merged = dict(defaults)
+    for key, value in flatten_params(params or {}).items():
+        if key not in defaults:
+            raise InvalidControlParamsError(
+                f"control law '{law}': unknown parameter '{key}', known: {sorted(defaults)}"
+            )
+        if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
+            raise InvalidControlParamsError(
+                f"control law '{law}': parameter '{key}' must be a finite number, got {value!r}"
+            )
+        merged[key] = float(value)
+    return merged

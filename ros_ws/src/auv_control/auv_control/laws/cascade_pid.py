@@ -1,0 +1,205 @@
+"""Cascade PID for a 6-thruster-class AUV: position/heading P loops over velocity PI loops.
+
+The structure is seed 004's depth design (§2.2: P on position -> velocity set-point, PI on
+velocity -> force) applied to surge, sway, heave and yaw; roll and pitch are held level by
+PD on (angle, rate) against the small hydrostatic restoring moment.
+
+Why a cascade: the inner velocity loop sees a first-order plant (mass + drag) and gets an
+integrator that absorbs buoyancy, currents and drag-model error; the outer loop is then a near
+pure integrator that a P gain closes without overshoot, and saturating the velocity set-point
+caps the speed of big moves instead of winding up. Drag feed-forward d_l v + d_q |v| v at the
+velocity set-point supplies most of the cruise force, so the integrator only trims.
+
+Frames: position error is rotated into the body frame by the heading only (horizontal), the
+depth error drives the heave velocity directly (roll and pitch are held near zero); the yaw
+error is wrapped. The horizontal velocity set-point is scaled as a vector to its limits, so
+a large offset is approached in a straight line rather than along the saturated diagonal.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from auv_control.laws.base import resolve_params
+from auv_control.pid import AntiWindupPid
+from auv_dynamics.frames import wrap_angle
+from auv_dynamics.nav_types import NavState, Reference
+from auv_dynamics.rotations import euler_from_quaternion
+
+__all__ = ["CascadePidLaw"]
+
+MAX_DT = 1.0  # s; a longer gap (paused clock) is treated as 1 s so integrators stay sane
+
+# Tuned for the iBubble (seed 004), M = M_RB + M_A ≈ diag(36.0, 44.4, 44.4, 1.64, 2.71, 3.16),
+# linear drag [5, 10, 10, 2, 2, 2], quadratic [181, 606, 281, 2.0, 4.2, 3.45], at 10 and 20 Hz.
+# Inner PI: kp = 2 ζ ω M - d_l, ki = ω² M for the axis linearised at rest (ζ ≈ 1); the outer
+# P gain sits 4x below the inner bandwidth so the cascade does not overshoot. Closed-loop
+# figures are checked in tests/test_control_cascade.py.
+_DEFAULTS: dict[str, float] = {
+    # surge: ω = 1.5 rad/s; outer 0.4 1/s; top speed near the vehicle's 0.82 m/s
+    "surge.kp_outer": 0.4,
+    "surge.kp": 100.0,
+    "surge.ki": 80.0,
+    "surge.kd": 0.0,
+    "surge.max_speed": 0.7,
+    "surge.drag_linear": 5.0,
+    "surge.drag_quadratic": 181.0,
+    # sway: ω = 1.5 rad/s; the vehicle manages ~0.3 m/s sideways
+    "sway.kp_outer": 0.4,
+    "sway.kp": 120.0,
+    "sway.ki": 100.0,
+    "sway.kd": 0.0,
+    "sway.max_speed": 0.25,
+    "sway.drag_linear": 10.0,
+    "sway.drag_quadratic": 606.0,
+    # depth (heave, +down): ω = 1.5 rad/s
+    "depth.kp_outer": 0.4,
+    "depth.kp": 120.0,
+    "depth.ki": 100.0,
+    "depth.kd": 0.0,
+    "depth.max_speed": 0.4,
+    "depth.drag_linear": 10.0,
+    "depth.drag_quadratic": 281.0,
+    # yaw: ω ≈ 1.8 rad/s on r (kept below the others: the small inertia makes the PI crossover
+    # kp/I high, and it must tolerate a sample or two of delay); outer 0.8 1/s
+    "yaw.kp_outer": 0.8,
+    "yaw.kp": 10.0,
+    "yaw.ki": 10.0,
+    "yaw.kd": 0.0,
+    "yaw.max_rate": 0.35,
+    "yaw.drag_linear": 2.0,
+    "yaw.drag_quadratic": 3.45,
+    # roll / pitch PD: K = -kp φ - kd p (restoring 4.7 N·m/rad adds to kp): ω ≈ 3 / 2.5 rad/s,
+    # ζ ≈ 0.6, still damped with two samples of loop delay at 10 Hz
+    "roll.kp": 10.0,
+    "roll.kd": 4.0,
+    "pitch.kp": 12.0,
+    "pitch.kd": 6.0,
+    # what the thrusters can give per DOF (N, N·m), FRD: +Z pushes down
+    "limits.force_x_min": -98.0,
+    "limits.force_x_max": 122.0,
+    "limits.force_y_min": -55.0,
+    "limits.force_y_max": 55.0,
+    "limits.force_z_min": -83.0,
+    "limits.force_z_max": 105.0,
+    "limits.moment_x_min": -13.0,
+    "limits.moment_x_max": 13.0,
+    "limits.moment_y_min": -13.0,
+    "limits.moment_y_max": 13.0,
+    "limits.moment_z_min": -50.0,
+    "limits.moment_z_max": 50.0,
+}
+
+_LIMIT_KEYS = ("force_x", "force_y", "force_z", "moment_x", "moment_y", "moment_z")
+
+
+class _VelocityAxis:
+    """Outer P (error -> set-point) is done by the law; this is the inner PI + drag feed-forward."""
+
+    def __init__(self, p: Mapping[str, float], axis: str, limits: tuple[float, float], dt: float) -> None:
+        self.kp_outer = p[f"{axis}.kp_outer"]
+        self.d_l = p[f"{axis}.drag_linear"]
+        self.d_q = p[f"{axis}.drag_quadratic"]
+        self.pid = AntiWindupPid(p[f"{axis}.kp"], p[f"{axis}.ki"], p[f"{axis}.kd"], dt, limits[0], limits[1])
+
+    def force(self, v_sp: float, v: float, dt: float) -> float:
+        drag_ff = self.d_l * v_sp + self.d_q * abs(v_sp) * v_sp
+        return self.pid.update(v_sp, v, ff=drag_ff, dt=dt)
+
+
+class CascadePidLaw:
+    """Cascade P / PI on surge, sway, heave and yaw; PD levelling of roll and pitch.
+
+    params: flat dotted names (see `default_params()`), any subset; the rest take defaults.
+    """
+
+    name = "pid"
+
+    def __init__(self, params: Mapping[str, Any] | None = None, dt: float = 0.1) -> None:
+        p = resolve_params(self.name, _DEFAULTS, params)
+        self._check(p)
+        self.params = p
+        self.lo = np.array([p[f"limits.{k}_min"] for k in _LIMIT_KEYS])
+        self.hi = np.array([p[f"limits.{k}_max"] for k in _LIMIT_KEYS])
+        self.axes = {
+            axis: _VelocityAxis(p, axis, (self.lo[i], self.hi[i]), dt)
+            for axis, i in (("surge", 0), ("sway", 1), ("depth", 2), ("yaw", 5))
+        }
+        self.max_u, self.max_v = p["surge.max_speed"], p["sway.max_speed"]
+        self.max_w, self.max_r = p["depth.max_speed"], p["yaw.max_rate"]
+        self.last_setpoint = np.zeros(4)  # [u, v, w, r] the outer loops asked for (diagnostics)
+        self.last_input_valid = True
+
+    @staticmethod
+    def default_params() -> dict[str, float]:
+        return dict(_DEFAULTS)
+
+    @staticmethod
+    def _check(p: Mapping[str, float]) -> None:
+        for key, value in p.items():
+            if key.startswith("limits."):
+                continue
+            if value < 0.0:
+                raise ValueError(f"control law 'pid': parameter '{key}' must be >= 0, got {value}")
+        for key in ("surge.max_speed", "sway.max_speed", "depth.max_speed", "yaw.max_rate"):
+            if p[key] <= 0.0:
+                raise ValueError(f"control law 'pid': parameter '{key}' must be > 0, got {p[key]}")
+        for k in _LIMIT_KEYS:
+            lo, hi = p[f"limits.{k}_min"], p[f"limits.{k}_max"]
+            if not lo < 0.0 < hi:
+                raise ValueError(f"control law 'pid': limits.{k}_min < 0 < limits.{k}_max required, got [{lo}, {hi}]")
+
+    def reset(self) -> None:
+        for axis in self.axes.values():
+            axis.pid.reset()
+        self.last_setpoint = np.zeros(4)
+
+    def _setpoints(self, state: NavState, ref: Reference, yaw: float) -> np.ndarray:
+        """Outer loops: [u, v, w, r] set-points from position and heading errors."""
+        e_n, e_e, e_d = np.asarray(ref.position_ned, float) - np.asarray(state.position_ned, float)
+        c, s = math.cos(yaw), math.sin(yaw)
+        ff = np.asarray(ref.velocity_body, float)
+        u_sp = ff[0] + self.axes["surge"].kp_outer * (c * e_n + s * e_e)
+        v_sp = ff[1] + self.axes["sway"].kp_outer * (-s * e_n + c * e_e)
+        scale = min(1.0, self.max_u / max(abs(u_sp), 1e-12), self.max_v / max(abs(v_sp), 1e-12))
+        w_sp = min(max(ff[2] + self.axes["depth"].kp_outer * e_d, -self.max_w), self.max_w)
+        r_sp = ref.yaw_rate + self.axes["yaw"].kp_outer * wrap_angle(ref.yaw - yaw)
+        r_sp = min(max(r_sp, -self.max_r), self.max_r)
+        return np.array([scale * u_sp, scale * v_sp, w_sp, r_sp])
+
+    def compute(self, state: NavState, ref: Reference, dt: float) -> np.ndarray:
+        """Body wrench FRD [X, Y, Z, K, M, N], within the configured limits.
+
+        A non-finite state or reference gives a zero wrench and leaves the integrators alone
+        (one bad estimate must not poison them); `last_input_valid` reports it.
+        """
+        values = np.concatenate(
+            [
+                np.ravel(state.position_ned),
+                np.ravel(state.quaternion),
+                np.ravel(state.velocity_body),
+                np.ravel(ref.position_ned),
+                np.ravel(ref.velocity_body),
+                [ref.yaw, ref.yaw_rate, dt],
+            ]
+        ).astype(float)
+        self.last_input_valid = bool(np.all(np.isfinite(values))) and dt > 0.0 and np.linalg.norm(state.quaternion) > 0
+        if not self.last_input_valid:
+            return np.zeros(6)
+        dt = min(float(dt), MAX_DT)
+        roll, pitch, yaw = euler_from_quaternion(state.quaternion)
+        u, v, w, p, q, r = np.asarray(state.velocity_body, float)
+        sp = self._setpoints(state, ref, yaw)
+        self.last_setpoint = sp
+        tau = np.empty(6)
+        tau[0] = self.axes["surge"].force(sp[0], u, dt)
+        tau[1] = self.axes["sway"].force(sp[1], v, dt)
+        tau[2] = self.axes["depth"].force(sp[2], w, dt)
+        tau[5] = self.axes["yaw"].force(sp[3], r, dt)
+        tau[3] = -self.params["roll.kp"] * roll - self.params["roll.kd"] * p
+        tau[4] = -self.params["pitch.kp"] * pitch - self.params["pitch.kd"] * q
+        return np.clip(tau, self.lo, self.hi)
