@@ -1,0 +1,129 @@
+"""Controller node: runs the control law named by the `controller` parameter.
+
+For each step t_k it waits for both the filtered odometry and the guidance reference stamped
+t_k, then publishes one body wrench stamped t_k. The law can be swapped at run time with
+`ros2 param set /controller controller <name>` (or any parameter client); an unknown name is
+refused with the list of known laws, and the switch is reported on /diagnostics.
+"""
+
+from __future__ import annotations
+
+from diagnostic_msgs.msg import DiagnosticStatus
+from geometry_msgs.msg import WrenchStamped
+from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.node import Node
+
+from auv_control.laws import CONTROL_LAWS, UnknownControlLaw, default_params, make_control_law
+from auv_dynamics.ros_common import (
+    LOCKSTEP_QOS,
+    Diagnostics,
+    non_finite_fields,
+    odometry_to_nav_state,
+    odometry_to_reference,
+    run_node,
+    stamp_ns,
+    wrench_to_msg,
+)
+
+TOPIC_ODOM = "/auv/odometry/filtered"
+TOPIC_REF = "/auv/guidance/reference"
+
+
+class ControllerNode(Node):
+    def __init__(self) -> None:
+        super().__init__("controller")
+        self.declare_parameter("control_rate", 10.0)
+        for law in CONTROL_LAWS:
+            for key, value in default_params(law).items():
+                self.declare_parameter(f"{law}.{key}", value)
+        self.declare_parameter("controller", "pid")
+        name = self.get_parameter("controller").value
+        if name not in CONTROL_LAWS:
+            known = sorted(CONTROL_LAWS)
+            raise UnknownControlLaw(f"parameter 'controller': unknown control law '{name}', known: {known}")
+        self.law_name = name
+        self.law = make_control_law(name, self._law_params(name))
+        self.add_on_set_parameters_callback(self._validate_parameters)
+        self.add_post_set_parameters_callback(self._apply_parameters)
+
+        self.odometry: dict[int, Odometry] = {}
+        self.references: dict[int, Odometry] = {}
+        self.last_state = None
+        self.last_reference = None
+        self.last_ns: int | None = None
+        self.switches = 0
+        self.pub = self.create_publisher(WrenchStamped, "/auv/control/wrench", LOCKSTEP_QOS)
+        self.diagnostics = Diagnostics(self)
+        self.diagnostics.set_status(DiagnosticStatus.OK, f"controller {name}", controller=name)
+        self.create_subscription(Odometry, TOPIC_ODOM, self._on_odometry, LOCKSTEP_QOS)
+        self.create_subscription(Odometry, TOPIC_REF, self._on_reference, LOCKSTEP_QOS)
+
+    # ------------------------------------------------------------------ parameters
+
+    def _law_params(self, law: str) -> dict:
+        return {key: p.value for key, p in self.get_parameters_by_prefix(law).items()}
+
+    def _validate_parameters(self, params) -> SetParametersResult:
+        for p in params:
+            if p.name == "controller" and p.value not in CONTROL_LAWS:
+                return SetParametersResult(
+                    successful=False, reason=f"unknown control law '{p.value}', known: {sorted(CONTROL_LAWS)}"
+                )
+            if p.name == "control_rate" and not (isinstance(p.value, float) and p.value > 0.0):
+                return SetParametersResult(successful=False, reason="control_rate must be a positive float")
+        return SetParametersResult(successful=True)
+
+    def _apply_parameters(self, params) -> None:
+        names = {p.name for p in params}
+        new_name = self.get_parameter("controller").value
+        if "controller" in names or any(n.startswith(f"{self.law_name}.") for n in names):
+            old = self.law_name
+            self.law = make_control_law(new_name, self._law_params(new_name))
+            self.law_name = new_name
+            self.switches += 1
+            self.diagnostics.set_status(DiagnosticStatus.OK, f"controller {new_name}", controller=new_name)
+            self.diagnostics.update_values(switches=self.switches)
+            self.diagnostics.event(DiagnosticStatus.OK, f"control law changed from '{old}' to '{new_name}'")
+            self.get_logger().info(f"control law now '{new_name}' (was '{old}')")
+
+    # ------------------------------------------------------------------ lockstep
+
+    def _on_odometry(self, msg: Odometry) -> None:
+        self.odometry[stamp_ns(msg.header.stamp)] = msg
+        self._try_compute()
+
+    def _on_reference(self, msg: Odometry) -> None:
+        self.references[stamp_ns(msg.header.stamp)] = msg
+        self._try_compute()
+
+    def _try_compute(self) -> None:
+        for t_ns in sorted(set(self.odometry) & set(self.references)):
+            self._compute(t_ns, self.odometry.pop(t_ns), self.references.pop(t_ns))
+
+    def _compute(self, t_ns: int, odom: Odometry, ref: Odometry) -> None:
+        for topic, msg in ((TOPIC_ODOM, odom), (TOPIC_REF, ref)):
+            bad = non_finite_fields(msg)
+            if bad:
+                self.diagnostics.reject(topic, f"non-finite {', '.join(bad[:3])}; holding last value")
+        if not non_finite_fields(odom):
+            self.last_state = odometry_to_nav_state(odom)
+        if not non_finite_fields(ref):
+            self.last_reference = odometry_to_reference(ref)
+        nominal_dt = 1.0 / float(self.get_parameter("control_rate").value)
+        dt = nominal_dt if self.last_ns is None else max((t_ns - self.last_ns) / 1e9, 1e-6)
+        self.last_ns = t_ns
+        if self.last_state is None or self.last_reference is None:
+            tau = [0.0] * 6
+        else:
+            tau = self.law.compute(self.last_state, self.last_reference, dt)
+        self.pub.publish(wrench_to_msg(tau, t_ns))
+        self.diagnostics.tick(t_ns)
+
+
+def main(args: list[str] | None = None) -> None:
+    raise SystemExit(run_node(ControllerNode, args))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,158 @@
+"""Records live topics to a rosbag2 MCAP bag (metadata.yaml + .mcap) without rosbag2.
+
+Subscriptions are raw (CDR bytes as sent), written with the `rosbags` writer, which stores
+schemas, the publishers' offered QoS and RIHS01 type hashes, so `ros2 bag`, Foxglove and
+`rosbags` all open the result. The log time of a message is its own header stamp (sim time),
+not the arrival time, so two runs with the same seed produce the same bag content. Messages
+are held for a short sim-time window and written sorted by (stamp, topic, bytes): messages of
+one stamp from several publishers (e.g. /diagnostics) land in the same order in every run.
+Payloads are stored in canonical CDR (decoded and re-encoded by `rosbags`): the DDS serializer
+leaves whatever was in memory in alignment padding, which would make equal messages differ.
+"""
+
+from __future__ import annotations
+
+import importlib
+import struct
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
+from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.typesys import Stores, get_typestore
+
+EXCLUDED_TOPICS = ("/rosout", "/parameter_events")
+STAMPED_FIRST_FIELDS = ("std_msgs/Header", "builtin_interfaces/Time")
+# A lockstep graph publishes nothing older than a few control steps behind /clock.
+REORDER_WINDOW_NS = 2_000_000_000
+
+
+def message_class(type_name: str):
+    """'nav_msgs/msg/Odometry' -> the rclpy message class."""
+    package, _, name = type_name.split("/")
+    return getattr(importlib.import_module(f"{package}.msg"), name)
+
+
+def _qos_time(duration) -> QosTime:
+    ns = int(duration.nanoseconds)
+    return QosTime(sec=ns // 1_000_000_000, nsec=ns % 1_000_000_000)
+
+
+def to_bag_qos(profile: QoSProfile) -> Qos:
+    return Qos(
+        history=QosHistory(int(profile.history)),
+        depth=int(profile.depth),
+        reliability=QosReliability(int(profile.reliability)),
+        durability=QosDurability(int(profile.durability)),
+        deadline=_qos_time(profile.deadline),
+        lifespan=_qos_time(profile.lifespan),
+        liveliness=QosLiveliness(int(profile.liveliness)),
+        liveliness_lease_duration=_qos_time(profile.liveliness_lease_duration),
+        avoid_ros_namespace_conventions=bool(profile.avoid_ros_namespace_conventions),
+    )
+
+
+def subscription_qos(offered: list[QoSProfile]) -> QoSProfile:
+    """A QoS that matches every publisher and loses nothing they keep (what rosbag2 does)."""
+    reliable = all(p.reliability == ReliabilityPolicy.RELIABLE for p in offered)
+    latched = bool(offered) and all(p.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in offered)
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST,
+        depth=2000,
+        reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
+    )
+
+
+def cdr_stamp_ns(data: bytes) -> int:
+    """Stamp of a CDR message whose first field is a Header or a Time (sec int32, nanosec uint32)."""
+    endian = "<" if data[1] == 1 else ">"
+    sec, nanosec = struct.unpack_from(endian + "iI", data, 4)
+    return sec * 1_000_000_000 + nanosec
+
+
+@dataclass
+class TopicRecord:
+    topic: str
+    type_name: str
+    stamped: bool
+    connection: object
+    count: int = 0
+    last_ns: int = -1
+    subscription: object = field(default=None, repr=False)
+
+
+class BagRecorder:
+    """Owns one bag; topics are added once their publishers (and QoS) are known."""
+
+    def __init__(self, node: Node, bag_dir: Path) -> None:
+        self.node = node
+        self.bag_dir = Path(bag_dir)
+        self.typestore = get_typestore(Stores.ROS2_JAZZY)
+        self.writer = Writer(self.bag_dir, version=9, storage_plugin=StoragePlugin.MCAP)
+        self.writer.open()
+        self.topics: dict[str, TopicRecord] = {}
+        self.clock_ns = 0
+        self.closed = False
+        self._pending: list[tuple[int, str, bytes]] = []
+
+    def add_topic(self, topic: str, type_name: str) -> None:
+        if topic in self.topics or topic in EXCLUDED_TOPICS:
+            return
+        infos = self.node.get_publishers_info_by_topic(topic)
+        offered = [info.qos_profile for info in infos]
+        connection = self.writer.add_connection(
+            topic,
+            type_name,
+            typestore=self.typestore,
+            serialization_format="cdr",
+            offered_qos_profiles=[to_bag_qos(p) for p in offered],
+        )
+        cls = message_class(type_name)
+        first_type = next(iter(cls.get_fields_and_field_types().values()), "")
+        record = TopicRecord(topic, type_name, first_type in STAMPED_FIRST_FIELDS, connection)
+        record.subscription = self.node.create_subscription(
+            cls, topic, lambda data, r=record: self._on_message(r, data), subscription_qos(offered), raw=True
+        )
+        self.topics[topic] = record
+
+    def _on_message(self, record: TopicRecord, data: bytes) -> None:
+        if self.closed:
+            return
+        t_ns = cdr_stamp_ns(data) if record.stamped else self.clock_ns
+        decoded = self.typestore.deserialize_cdr(data, record.type_name)
+        canonical = self.typestore.serialize_cdr(decoded, record.type_name)
+        self._pending.append((t_ns, record.topic, bytes(canonical)))
+        record.count += 1
+        record.last_ns = max(record.last_ns, t_ns)
+        if record.topic == "/clock" and t_ns > self.clock_ns:
+            self.clock_ns = t_ns
+            self._flush(self.clock_ns - REORDER_WINDOW_NS)
+
+    def _flush(self, up_to_ns: int | None = None) -> None:
+        """Write held messages stamped <= up_to_ns (all if None) in deterministic order."""
+        if up_to_ns is None:
+            ready, self._pending = self._pending, []
+        else:
+            ready = [m for m in self._pending if m[0] <= up_to_ns]
+            self._pending = [m for m in self._pending if m[0] > up_to_ns]
+        for t_ns, topic, data in sorted(ready):
+            self.writer.write(self.topics[topic].connection, t_ns, data)
+
+    def matched(self) -> bool:
+        """Every recorded topic's subscription sees at least one publisher."""
+        return all(r.subscription.get_publisher_count() >= 1 for r in self.topics.values())
+
+    def total(self) -> int:
+        return sum(r.count for r in self.topics.values())
+
+    def close(self) -> None:
+        if self.closed:
+            return
+        self.closed = True
+        for record in self.topics.values():
+            self.node.destroy_subscription(record.subscription)
+        self._flush()
+        self.writer.close()

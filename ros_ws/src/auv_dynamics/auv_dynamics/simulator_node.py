@@ -1,0 +1,257 @@
+"""Simulator node: owns /clock, advances physics in lockstep with the control graph.
+
+Each control step k it publishes the sensor samples of (t_{k-1}, t_k], the ground truth, a step
+manifest (how many samples went out on each sensor topic) and /clock = t_k, then waits for
+`/auv/actuators/state` stamped t_k before integrating to t_{k+1}. Results therefore never depend
+on machine speed or message scheduling.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from geometry_msgs.msg import PoseWithCovarianceStamped, TwistWithCovarianceStamped
+from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import FluidPressure, Imu, JointState, NavSatFix, NavSatStatus
+
+from auv_dynamics import frames, sensors
+from auv_dynamics.environment import ConstantCurrent
+from auv_dynamics.nav_types import NavState
+from auv_dynamics.ros_common import (
+    BASE_FRAME,
+    LOCKSTEP_QOS,
+    MAP_FRAME,
+    Diagnostics,
+    key_values,
+    nav_state_to_odometry,
+    non_finite_fields,
+    run_node,
+    stamp_ns,
+    time_msg,
+)
+from auv_dynamics.rotations import quaternion_from_euler
+from auv_dynamics.simulator import SimClock, Simulator
+from auv_dynamics.vehicle import load_vehicle, vehicle_file
+
+TOPIC_IMU = "/auv/imu/data"
+TOPIC_DVL = "/auv/dvl/twist"
+TOPIC_PRESSURE = "/auv/pressure"
+TOPIC_USBL = "/auv/usbl/pose"
+TOPIC_GPS = "/auv/gps/fix"
+TOPIC_TRUTH = "/auv/ground_truth/odometry"
+TOPIC_STEP = "/auv/sim/step"
+TOPIC_ACTUATOR_STATE = "/auv/actuators/state"
+SENSOR_TOPICS = (TOPIC_IMU, TOPIC_DVL, TOPIC_PRESSURE, TOPIC_USBL, TOPIC_GPS)
+NOT_MEASURED = -1.0  # REP/sensor_msgs convention: a covariance of -1 marks an absent quantity
+
+
+def _diag9(var: np.ndarray) -> list[float]:
+    m = np.zeros((3, 3))
+    np.fill_diagonal(m, var)
+    return [float(v) for v in m.reshape(-1)]
+
+
+def _diag36(first: np.ndarray, second: np.ndarray) -> list[float]:
+    m = np.zeros((6, 6))
+    np.fill_diagonal(m, np.concatenate([first, second]))
+    return [float(v) for v in m.reshape(-1)]
+
+
+def _set_vec(target, v: np.ndarray) -> None:
+    target.x, target.y, target.z = (float(c) for c in v)
+
+
+class SimulatorNode(Node):
+    def __init__(self) -> None:
+        super().__init__("simulator")
+        self.declare_parameter("vehicle", "ibubble")
+        self.declare_parameter("seed", 1)
+        self.declare_parameter("control_rate", 10.0)
+        self.declare_parameter("physics_rate", 100.0)
+        self.declare_parameter("duration", 0.0)
+        self.declare_parameter("paused", False)
+        self.declare_parameter("initial_pose", [0.0, 0.0, 0.0, 0.0])  # map ENU x, y, depth (down), yaw ENU
+        self.declare_parameter("current", [0.0, 0.0, 0.0])  # map ENU, m/s
+        self.declare_parameter("required_subscribers", 1)
+
+        path = vehicle_file(self.get_parameter("vehicle").value)
+        self.vehicle = load_vehicle(path)
+        clock = SimClock.from_rates(self.get_parameter("control_rate").value, self.get_parameter("physics_rate").value)
+        x, y, depth, yaw_enu = (float(v) for v in self.get_parameter("initial_pose").value)
+        if depth < 0.0 or not all(map(math.isfinite, (x, y, depth, yaw_enu))):
+            raise ValueError(f"parameter 'initial_pose': depth must be >= 0 and values finite, got {[x, y, depth]}")
+        initial = NavState(
+            position_ned=frames.enu_to_ned(np.array([x, y, -depth])),
+            quaternion=quaternion_from_euler(0.0, 0.0, frames.yaw_enu_to_ned(yaw_enu)),
+        )
+        current_ned = frames.enu_to_ned(np.array(self.get_parameter("current").value, dtype=float))
+        seed = int(self.get_parameter("seed").value)
+        self.sim = Simulator(self.vehicle, clock, seed, initial, ConstantCurrent(current_ned))
+        duration = float(self.get_parameter("duration").value)
+        self.last_step = math.inf if duration <= 0.0 else round(duration * 1e9 / clock.step_ns)
+        self.origin = self.vehicle.geodetic_origin
+
+        self.clock_pub = self.create_publisher(Clock, "/clock", LOCKSTEP_QOS)
+        self.truth_pub = self.create_publisher(Odometry, TOPIC_TRUTH, LOCKSTEP_QOS)
+        self.step_pub = self.create_publisher(DiagnosticArray, TOPIC_STEP, LOCKSTEP_QOS)
+        self.sensor_pubs = {
+            TOPIC_IMU: self.create_publisher(Imu, TOPIC_IMU, LOCKSTEP_QOS),
+            TOPIC_DVL: self.create_publisher(TwistWithCovarianceStamped, TOPIC_DVL, LOCKSTEP_QOS),
+            TOPIC_PRESSURE: self.create_publisher(FluidPressure, TOPIC_PRESSURE, LOCKSTEP_QOS),
+            TOPIC_USBL: self.create_publisher(PoseWithCovarianceStamped, TOPIC_USBL, LOCKSTEP_QOS),
+            TOPIC_GPS: self.create_publisher(NavSatFix, TOPIC_GPS, LOCKSTEP_QOS),
+        }
+        self.diagnostics = Diagnostics(self)
+        self.create_subscription(JointState, TOPIC_ACTUATOR_STATE, self._on_actuator_state, LOCKSTEP_QOS)
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+
+        self.started = False
+        self.finished = False
+        self.waiting_ns = 0
+        # Start gate on the wall clock: only decides *when* step 0 goes out, never what it holds.
+        self._start_timer = self.create_timer(0.05, self._try_start)
+        self.get_logger().info(
+            f"vehicle '{self.vehicle.name}' from {path}, control {clock.step_ns / 1e6:g} ms, "
+            f"{clock.substeps} physics steps each, seed {self.get_parameter('seed').value}"
+        )
+
+    # ------------------------------------------------------------------ start / stop
+
+    def _on_set_parameters(self, params) -> SetParametersResult:
+        for p in params:
+            if p.name not in ("paused",):
+                return SetParametersResult(successful=False, reason=f"'{p.name}' is read-only while running")
+        return SetParametersResult(successful=True)
+
+    def _graph_ready(self) -> bool:
+        need = int(self.get_parameter("required_subscribers").value)
+        return (
+            self.step_pub.get_subscription_count() >= need
+            and self.count_publishers(TOPIC_ACTUATOR_STATE) >= 1
+            and self.truth_pub.get_subscription_count() >= need
+        )
+
+    def _try_start(self) -> None:
+        if self.started or self.get_parameter("paused").value or not self._graph_ready():
+            return
+        self.started = True
+        self._start_timer.cancel()
+        self.diagnostics.set_status(DiagnosticStatus.OK, "running")
+        self._publish_step(self.sim.initial_samples())
+
+    # ------------------------------------------------------------------ lockstep
+
+    def _on_actuator_state(self, msg: JointState) -> None:
+        if not self.started or self.finished:
+            return
+        t_ns = stamp_ns(msg.header.stamp)
+        if t_ns != self.waiting_ns:
+            self.diagnostics.reject(TOPIC_ACTUATOR_STATE, f"stamp {t_ns} ns, expected {self.waiting_ns} ns")
+            return
+        thrust = self._thrust_from(msg)
+        if thrust is not None:
+            self.sim.set_thrust(thrust)
+        if self.sim.step_index >= self.last_step:
+            self.finished = True
+            self.diagnostics.set_status(DiagnosticStatus.OK, "finished", step=self.sim.step_index)
+            self.diagnostics.tick(self.sim.t_ns, force=True)
+            self.get_logger().info(f"finished at sim time {self.sim.t_ns / 1e9:.3f} s")
+            return
+        self._publish_step(self.sim.advance())
+
+    def _thrust_from(self, msg: JointState) -> np.ndarray | None:
+        """Delivered thrust per vehicle thruster, or None (hold the last good value) if invalid."""
+        bad = non_finite_fields(msg)
+        if bad:
+            self.diagnostics.reject(TOPIC_ACTUATOR_STATE, f"non-finite {', '.join(bad[:3])}; holding last thrust")
+            return None
+        index = {name: i for i, name in enumerate(msg.name)}
+        missing = [n for n in self.sim.thruster_names if n not in index]
+        if missing or len(msg.effort) != len(msg.name):
+            self.diagnostics.reject(TOPIC_ACTUATOR_STATE, f"missing thrusters {missing}; holding last thrust")
+            return None
+        return np.array([msg.effort[index[n]] for n in self.sim.thruster_names], dtype=float)
+
+    def _publish_step(self, samples: list) -> None:
+        t_ns = self.sim.t_ns
+        counts = dict.fromkeys(SENSOR_TOPICS, 0)
+        for sample in samples:
+            topic, message = self._sensor_message(sample)
+            self.sensor_pubs[topic].publish(message)
+            counts[topic] += 1
+        self.truth_pub.publish(nav_state_to_odometry(self.sim.state(), t_ns))
+        manifest = DiagnosticArray()
+        manifest.header.stamp = time_msg(t_ns)
+        manifest.status = [
+            DiagnosticStatus(
+                level=DiagnosticStatus.OK,
+                name="sim_step",
+                message="sensor samples published in this step",
+                hardware_id=self.get_name(),
+                values=key_values({"step": self.sim.step_index, **counts}),
+            )
+        ]
+        self.step_pub.publish(manifest)
+        self.diagnostics.update_values(sim_time=t_ns / 1e9, step=self.sim.step_index)
+        self.diagnostics.tick(t_ns)
+        self.clock_pub.publish(Clock(clock=time_msg(t_ns)))
+        self.waiting_ns = t_ns
+
+    # ------------------------------------------------------------------ sensor messages
+
+    def _sensor_message(self, s) -> tuple[str, object]:
+        stamp = time_msg(round(s.t * 1e9))
+        if isinstance(s, sensors.ImuSample):
+            m = Imu()
+            m.header.stamp, m.header.frame_id = stamp, BASE_FRAME
+            q = frames.quat_ned_frd_to_enu_flu(s.quaternion)
+            m.orientation.w, m.orientation.x, m.orientation.y, m.orientation.z = (float(c) for c in q)
+            _set_vec(m.angular_velocity, frames.frd_to_flu(s.angular_velocity))
+            _set_vec(m.linear_acceleration, frames.frd_to_flu(s.linear_acceleration))
+            m.orientation_covariance = _diag9(np.full(3, s.orientation_var))
+            m.angular_velocity_covariance = _diag9(np.full(3, s.gyro_var))
+            m.linear_acceleration_covariance = _diag9(np.full(3, s.accel_var))
+            return TOPIC_IMU, m
+        if isinstance(s, sensors.DvlSample):
+            m = TwistWithCovarianceStamped()
+            m.header.stamp, m.header.frame_id = stamp, BASE_FRAME
+            _set_vec(m.twist.twist.linear, frames.frd_to_flu(s.velocity))
+            m.twist.covariance = _diag36(np.full(3, s.var), np.full(3, NOT_MEASURED))
+            return TOPIC_DVL, m
+        if isinstance(s, sensors.PressureSample):
+            m = FluidPressure()
+            m.header.stamp, m.header.frame_id = stamp, BASE_FRAME
+            m.fluid_pressure = float(s.pressure_pa)
+            m.variance = float(s.var)
+            return TOPIC_PRESSURE, m
+        if isinstance(s, sensors.UsblSample):
+            m = PoseWithCovarianceStamped()
+            m.header.stamp, m.header.frame_id = stamp, MAP_FRAME
+            _set_vec(m.pose.pose.position, frames.ned_to_enu(s.position_ned))
+            m.pose.pose.orientation.w = 1.0
+            var_enu = np.abs(frames.ned_to_enu(np.asarray(s.var, dtype=float)))
+            m.pose.covariance = _diag36(var_enu, np.full(3, NOT_MEASURED))
+            return TOPIC_USBL, m
+        if isinstance(s, sensors.GpsSample):
+            m = NavSatFix()
+            m.header.stamp, m.header.frame_id = stamp, BASE_FRAME
+            m.status.status = NavSatStatus.STATUS_FIX
+            m.status.service = NavSatStatus.SERVICE_GPS
+            m.latitude, m.longitude, m.altitude = float(s.latitude), float(s.longitude), float(s.altitude)
+            m.position_covariance = _diag9(np.array([s.var_horizontal, s.var_horizontal, 4.0 * s.var_horizontal]))
+            m.position_covariance_type = NavSatFix.COVARIANCE_TYPE_DIAGONAL_KNOWN
+            return TOPIC_GPS, m
+        raise TypeError(f"unknown sensor sample {type(s).__name__}")
+
+
+def main(args: list[str] | None = None) -> None:
+    raise SystemExit(run_node(SimulatorNode, args))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,125 @@
+#!/usr/bin/env python3
+"""Print the speed figures of the project: core step costs and the graph's real-time factor.
+
+    .venv/bin/python scripts/benchmark.py              # cores + one 120 s graph run, recording on
+    .venv/bin/python scripts/benchmark.py --cores-only
+
+Numbers are wall-clock measurements on this machine; they are printed, never asserted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(REPO / "scripts"))
+
+
+def _per_call_us(fn, calls: int, repeats: int = 5) -> float:
+    """Median over repeats of the mean cost of one call, microseconds."""
+    samples = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for _ in range(calls):
+            fn()
+        samples.append((time.perf_counter() - t0) / calls * 1e6)
+    return statistics.median(samples)
+
+
+def bench_cores() -> dict[str, float]:
+    from auv_control.allocation import ConstrainedAllocator, PseudoInverseAllocator
+    from auv_control.motor_model import MotorBank
+    from auv_dynamics.actuators import allocation_matrix
+    from auv_dynamics.fossen import FossenModel
+    from auv_dynamics.integrator import step_vehicle
+    from auv_dynamics.nav_types import NavState
+    from auv_dynamics.sensors import SensorSuite
+    from auv_dynamics.vehicle import load_vehicle, vehicle_file
+    from auv_estimation.ekf import Ekf
+    from auv_estimation.ekf_config import ekf_config_from_params
+
+    vehicle = load_vehicle(vehicle_file("ibubble"))
+    model = FossenModel(vehicle)
+    x = np.concatenate([[0, 0, 2.0], [1, 0, 0, 0], [0.5, 0.05, 0.02, 0.01, 0.02, 0.1]])
+    tau = np.array([40.0, 5.0, 3.0, 0.5, 0.3, 2.0])
+    current = np.zeros(3)
+    out = {
+        "fossen_derivative_us": _per_call_us(lambda: model.derivative(x, tau, current), 5000),
+        "rk4_step_us": _per_call_us(lambda: step_vehicle(model, x, tau, 0.01, current, np.zeros(6)), 2000),
+    }
+    B = allocation_matrix(vehicle.thrusters)
+    f_min = np.array([t.min_thrust for t in vehicle.thrusters])
+    f_max = np.array([t.max_thrust for t in vehicle.thrusters])
+    motors = MotorBank([t.motor_num for t in vehicle.thrusters], [t.motor_den for t in vehicle.thrusters], 0.1)
+    demand_ok = np.array([30.0, 10.0, 20.0, 1.0, 1.0, 5.0])
+    demand_sat = np.array([200.0, 90.0, 150.0, 10.0, 10.0, 60.0])
+    allocators = {
+        "pinv": PseudoInverseAllocator(B, f_min, f_max),
+        "constrained": ConstrainedAllocator(B, f_min, f_max, priorities=[[2, 3, 4, 5], [0, 1]]),
+    }
+    for name, alloc in allocators.items():
+        for label, demand in (("unsaturated", demand_ok), ("saturated", demand_sat)):
+
+            def step(alloc=alloc, demand=demand):
+                result = alloc.allocate(demand)
+                motors.interval_mean_step(np.asarray(getattr(result, "thrust", result)))
+
+            out[f"allocate_{name}_{label}_plus_motor_us"] = _per_call_us(step, 2000)
+
+    suite = SensorSuite(vehicle.sensors, 1, vehicle.rho, vehicle.gravity, vehicle.geodetic_origin)
+    state = NavState(position_ned=np.array([0.0, 0.0, 2.0]), velocity_body=np.array([0.5, 0, 0, 0, 0, 0.0]))
+    samples = []
+    for step in range(1, 11):
+        samples += suite.sample(step, 0.01, state, np.zeros(3))
+    ekf = Ekf(ekf_config_from_params({}, vehicle))
+    ekf.process(suite.sample(0, 0.01, state, np.zeros(3)))
+    t = [0.0]
+
+    def ekf_cycle() -> None:
+        t[0] += 0.1
+        shifted = [type(s)(**{**{f: getattr(s, f) for f in s.__slots__}, "t": s.t + t[0]}) for s in samples]
+        ekf.process(shifted)
+        ekf.predict_to(t[0] + 0.1)
+
+    out["ekf_step_of_0.1s_us"] = _per_call_us(ekf_cycle, 300)
+    return out
+
+
+def bench_graph(sim_time: float, control_rate: float) -> dict:
+    from auv_graph import GraphRun, RunOptions
+
+    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    os.environ.setdefault("ROS_DOMAIN_ID", str(180 + os.getpid() % 50))
+    with tempfile.TemporaryDirectory() as tmp:
+        options = RunOptions(name="benchmark", sim_time=sim_time, runs_dir=Path(tmp), progress=False,
+                             control_rate=control_rate)
+        summary = GraphRun(options).execute()
+    return {k: summary.get(k) for k in ("sim_time", "wall_time", "real_time_factor", "mission_status", "error")}
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--cores-only", action="store_true")
+    parser.add_argument("--sim-time", type=float, default=120.0)
+    parser.add_argument("--control-rate", type=float, default=10.0)
+    a = parser.parse_args()
+    print("core step costs (median of 5, microseconds):")
+    for name, value in bench_cores().items():
+        print(f"  {name:45s} {value:9.1f}")
+    if not a.cores_only:
+        print(f"graph, {a.sim_time:g} s sim time at {a.control_rate:g} Hz, recording on:")
+        for name, value in bench_graph(a.sim_time, a.control_rate).items():
+            print(f"  {name:45s} {value}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

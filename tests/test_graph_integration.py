@@ -1,0 +1,97 @@
+"""The whole five-node graph, flown for a fixed sim time on the default mission, recorded.
+
+These are the foundation's acceptance figures: mission completed, cross-track RMS on straight
+legs <= 0.3 m, estimator horizontal RMS <= 0.5 m and depth RMS <= 0.1 m against the ground
+truth, a bag every reader opens, and bit-identical bags for the same seed.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import yaml
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
+from rosbags.rosbag2 import Reader
+
+from auv_graph import CONTRACT_TOPICS, GraphRun, RunOptions
+
+SIM_TIME = 160.0
+
+
+def _run(tmp: Path, name: str, seed: int) -> dict:
+    options = RunOptions(name=name, seed=seed, sim_time=SIM_TIME, runs_dir=tmp, progress=False)
+    return GraphRun(options).execute()
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory) -> dict[str, dict]:
+    tmp = tmp_path_factory.mktemp("runs")
+    return {
+        "a": _run(tmp, "seed1_a", 1),
+        "b": _run(tmp, "seed1_b", 1),
+        "c": _run(tmp, "seed2", 2),
+    }
+
+
+def _topic_messages(bag: Path) -> dict[str, list[tuple[int, bytes]]]:
+    out: dict[str, list[tuple[int, bytes]]] = {}
+    with Reader(bag) as reader:
+        for conn, t, raw in reader.messages():
+            out.setdefault(conn.topic, []).append((t, bytes(raw)))
+    return out
+
+
+def test_mission_completes_with_the_published_accuracy(runs):
+    s = runs["a"]
+    assert s["error"] is None, s["error"]
+    assert s["mission_status"] == "completed"
+    assert s["ok"] is True
+    assert s["sim_time"] == pytest.approx(SIM_TIME)
+    assert s["cross_track_rms_straight"] <= 0.3
+    assert s["estimator_horizontal_rms"] <= 0.5
+    assert s["estimator_depth_rms"] <= 0.1
+    assert not s["crashed_nodes"]
+
+
+def test_bag_opens_with_rosbags_and_mcap_and_holds_every_contract_topic(runs):
+    bag = Path(runs["a"]["bag"])
+    meta = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    assert meta["storage_identifier"] == "mcap"
+    recorded = {t["topic_metadata"]["name"]: t for t in meta["topics_with_message_count"]}
+    for topic in CONTRACT_TOPICS:
+        assert topic in recorded, f"{topic} missing from the bag"
+        assert recorded[topic]["message_count"] > 0, f"{topic} recorded no message"
+        assert recorded[topic]["topic_metadata"]["type_description_hash"].startswith("RIHS01_")
+        assert recorded[topic]["topic_metadata"]["offered_qos_profiles"]
+    # 10 Hz lockstep for 160 s: steps 0..1600 on every per-step topic.
+    assert recorded["/auv/odometry/filtered"]["message_count"] == 1601
+    assert recorded["/auv/actuators/state"]["message_count"] == 1601
+
+    (mcap_file,) = bag.glob("*.mcap")
+    seen: set[str] = set()
+    with open(mcap_file, "rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        for _schema, channel, _message, decoded in reader.iter_decoded_messages():
+            seen.add(channel.topic)
+            assert decoded is not None
+    assert set(CONTRACT_TOPICS) <= seen
+
+
+def test_same_seed_gives_identical_bags(runs):
+    a = _topic_messages(Path(runs["a"]["bag"]))
+    b = _topic_messages(Path(runs["b"]["bag"]))
+    assert set(a) == set(b)
+    for topic in a:
+        assert len(a[topic]) == len(b[topic]), topic
+        assert a[topic] == b[topic], f"{topic} differs between two runs of the same seed"
+
+
+def test_different_seed_gives_different_noise(runs):
+    a = _topic_messages(Path(runs["a"]["bag"]))
+    c = _topic_messages(Path(runs["c"]["bag"]))
+    for topic in ("/auv/imu/data", "/auv/dvl/twist", "/auv/pressure", "/auv/usbl/pose"):
+        assert [t for t, _ in a[topic]] == [t for t, _ in c[topic]], f"{topic} schedule must not depend on the seed"
+        assert a[topic] != c[topic], f"{topic} noise did not change with the seed"
+    assert runs["c"]["mission_status"] == "completed"

@@ -1,0 +1,165 @@
+"""Node-level behaviour over real ROS 2: parameter validation, NaN rejection, bad files, crashes."""
+
+from __future__ import annotations
+
+import math
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import WrenchStamped
+from rclpy.parameter import Parameter
+from rclpy.parameter_client import AsyncParameterClient
+from rosbags.rosbag2 import Reader
+from sensor_msgs.msg import JointState
+
+from auv_dynamics.ros_common import LOCKSTEP_QOS, time_msg
+from auv_graph import REPO, GraphRun, RunOptions, ros_environment
+
+
+def _start(module: str, *ros_args: str) -> subprocess.Popen:
+    cmd = [sys.executable, "-m", module, "--ros-args", *ros_args]
+    return subprocess.Popen(cmd, env=ros_environment(), start_new_session=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+
+
+def _stop(proc: subprocess.Popen) -> str:
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGINT)
+        try:
+            proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+    return proc.stdout.read().decode(errors="replace") if proc.stdout else ""
+
+
+@pytest.fixture
+def ros_node():
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    node = rclpy.create_node("test_probe", context=context)
+    executor = rclpy.executors.SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    yield node, executor
+    executor.shutdown()
+    node.destroy_node()
+    rclpy.try_shutdown(context=context)
+
+
+def _spin_until(executor, condition, timeout: float = 20.0) -> bool:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if condition():
+            return True
+        executor.spin_once(timeout_sec=0.05)
+    return condition()
+
+
+def test_controller_parameter_refuses_unknown_law_with_the_known_ones(ros_node):
+    node, executor = ros_node
+    proc = _start("auv_control.controller_node", "-r", "__node:=controller")
+    try:
+        client = AsyncParameterClient(node, "controller")
+        assert _spin_until(executor, lambda: client.services_are_ready())
+        future = client.set_parameters([Parameter("controller", Parameter.Type.STRING, "no_such_law")])
+        assert _spin_until(executor, future.done)
+        result = future.result().results[0]
+        assert not result.successful
+        assert "no_such_law" in result.reason and "pid" in result.reason
+        future = client.set_parameters([Parameter("controller", Parameter.Type.STRING, "pid")])
+        assert _spin_until(executor, future.done)
+        assert future.result().results[0].successful
+    finally:
+        _stop(proc)
+
+
+def test_thruster_node_rejects_nan_wrench_and_holds_last_good_value(ros_node):
+    node, executor = ros_node
+    proc = _start("auv_control.thruster_node", "-r", "__node:=thrusters")
+    commands: list[JointState] = []
+    warnings: list[str] = []
+
+    def on_diagnostics(msg: DiagnosticArray) -> None:
+        warnings.extend(s.message for s in msg.status if "non-finite" in s.message)
+
+    try:
+        node.create_subscription(JointState, "/auv/actuators/command", commands.append, LOCKSTEP_QOS)
+        node.create_subscription(DiagnosticArray, "/diagnostics", on_diagnostics, LOCKSTEP_QOS)
+        pub = node.create_publisher(WrenchStamped, "/auv/control/wrench", LOCKSTEP_QOS)
+        assert _spin_until(executor, lambda: pub.get_subscription_count() >= 1)
+        assert _spin_until(executor, lambda: node.count_publishers("/auv/actuators/command") >= 1)
+        time.sleep(0.5)
+        good = WrenchStamped()
+        good.header.stamp = time_msg(0)
+        good.wrench.force.x = 20.0
+        pub.publish(good)
+        assert _spin_until(executor, lambda: len(commands) >= 1)
+        bad = WrenchStamped()
+        bad.header.stamp = time_msg(100_000_000)
+        bad.wrench.force.x = math.nan
+        bad.wrench.torque.z = math.inf
+        pub.publish(bad)
+        assert _spin_until(executor, lambda: len(commands) >= 2 and warnings)
+        first, second = commands[0], commands[1]
+        assert all(math.isfinite(v) for v in second.effort)
+        assert list(second.effort) == pytest.approx(list(first.effort))
+        assert sum(first.effort[:4]) > 0.0  # forward surge demand drives the horizontal thrusters
+        assert any("non-finite" in w for w in warnings)
+    finally:
+        _stop(proc)
+
+
+def _bringup(*args: str, runs_dir: Path) -> subprocess.CompletedProcess:
+    cmd = [sys.executable, str(REPO / "scripts/bringup.py"), "--runs-dir", str(runs_dir), "--no-progress", *args]
+    return subprocess.run(cmd, env=ros_environment(), capture_output=True, text=True, timeout=120)
+
+
+def test_malformed_mission_stops_startup_naming_file_and_field(tmp_path):
+    mission = tmp_path / "bad_mission.yaml"
+    mission.write_text(
+        "name: bad\nframe: map\nacceptance_radius: 1.0\nlookahead: 3.0\nwaypoints:\n"
+        "  - {x: 0.0, y: 0.0, depth: 2.0, speed: 0.5}\n"
+        "  - {x: 5.0, y: 0.0, depth: -1.0, speed: 0.5}\n"
+    )
+    result = _bringup("--mission", str(mission), runs_dir=tmp_path / "runs")
+    assert result.returncode == 2
+    assert "bad_mission.yaml" in result.stderr and "waypoints[1].depth" in result.stderr
+
+
+def test_malformed_vehicle_stops_startup_naming_file_and_field(tmp_path):
+    source = (REPO / "ros_ws/src/auv_dynamics/config/vehicles/ibubble.yaml").read_text()
+    vehicle = tmp_path / "heavy.yaml"
+    vehicle.write_text(source.replace("mass: 24.0", "mass: -3.0", 1))
+    assert "mass: -3.0" in vehicle.read_text()
+    result = _bringup("--vehicle", str(vehicle), runs_dir=tmp_path / "runs")
+    assert result.returncode == 2
+    assert "heavy.yaml" in result.stderr and "mass" in result.stderr
+
+
+def test_crashed_node_stops_the_run_and_the_bag_stays_readable(tmp_path):
+    run = GraphRun(RunOptions(name="crash", sim_time=200.0, runs_dir=tmp_path, progress=False))
+    summary: dict = {}
+    thread = threading.Thread(target=lambda: summary.update(run.execute()))
+    thread.start()
+    deadline = time.monotonic() + 90
+    while time.monotonic() < deadline and "controller" not in run.children:
+        time.sleep(0.1)
+    time.sleep(12.0)  # start-up plus a few sim seconds of flight
+    run.children["controller"].send_signal(signal.SIGKILL)
+    thread.join(timeout=120)
+    assert not thread.is_alive()
+    assert summary["ok"] is False
+    assert "controller" in summary["crashed_nodes"]
+    assert "controller" in (summary["error"] or "")
+    with Reader(run.bag_dir) as reader:
+        counts = {c.topic: c.msgcount for c in reader.connections}
+        assert counts["/auv/ground_truth/odometry"] > 10
+        last = max(t for _c, t, _raw in reader.messages())
+    assert 0 < last < 200e9
