@@ -204,7 +204,7 @@ class GraphRun:
         os.environ.update({k: env[k] for k in ("ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_DOMAIN_ID", "RMW_IMPLEMENTATION")})
         context = Context()
         rclpy.init(context=context, args=["bringup"])
-        node = rclpy.create_node("bringup", context=context)
+        node = rclpy.create_node("bringup", context=context, start_parameter_services=False)
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(node)
         recorder: BagRecorder | None = None

@@ -95,3 +95,18 @@ def test_different_seed_gives_different_noise(runs):
         assert [t for t, _ in a[topic]] == [t for t, _ in c[topic]], f"{topic} schedule must not depend on the seed"
         assert a[topic] != c[topic], f"{topic} noise did not change with the seed"
     assert runs["c"]["mission_status"] == "completed"
+
+
+def test_recorded_bag_rerun_through_the_ekf_core_reproduces_the_live_estimate(runs):
+    from auv_dynamics.vehicle import load_vehicle, vehicle_file
+    from auv_estimation.offline import recorded_estimate_positions, reestimate
+
+    bag = Path(runs["a"]["bag"])
+    offline = reestimate(bag, load_vehicle(vehicle_file("ibubble")))
+    live = recorded_estimate_positions(bag)
+    assert len(offline.stamps_ns) == len(live) == 1601
+    for t, state in zip(offline.stamps_ns, offline.states, strict=True):
+        assert (state.position_ned == live[t]).all(), f"offline estimate differs from the live one at t={t / 1e9} s"
+    # With other parameters the same data gives a different (but sane) estimate.
+    other = reestimate(bag, load_vehicle(vehicle_file("ibubble")), {"gate_sigma": 3.0, "use_imu_acceleration": True})
+    assert any((s.position_ned != live[t]).any() for t, s in zip(other.stamps_ns, other.states, strict=True))

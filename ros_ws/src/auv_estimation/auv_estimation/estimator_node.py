@@ -26,15 +26,11 @@ from auv_dynamics.ros_common import (
 from auv_dynamics.vehicle import load_vehicle, vehicle_file
 from auv_estimation.ekf import Ekf
 from auv_estimation.ekf_config import DEFAULT_GATE_SIGMA, DEFAULT_PROCESS_NOISE, ekf_config_from_params
-from auv_estimation.sensor_messages import sample_from_message
+from auv_estimation.sensor_messages import SENSOR_TOPICS, sample_from_message
 
-TOPICS = {
-    "/auv/imu/data": Imu,
-    "/auv/dvl/twist": TwistWithCovarianceStamped,
-    "/auv/pressure": FluidPressure,
-    "/auv/usbl/pose": PoseWithCovarianceStamped,
-    "/auv/gps/fix": NavSatFix,
-}
+# Fusion order for equal stamps is SENSOR_TOPICS order, shared with the offline re-estimator.
+TOPICS = dict(zip(SENSOR_TOPICS, (Imu, TwistWithCovarianceStamped, FluidPressure, PoseWithCovarianceStamped, NavSatFix),
+                  strict=True))
 TOPIC_ORDER = {topic: i for i, topic in enumerate(TOPICS)}
 TOPIC_STEP = "/auv/sim/step"
 
