@@ -110,3 +110,39 @@ def test_recorded_bag_rerun_through_the_ekf_core_reproduces_the_live_estimate(ru
     # With other parameters the same data gives a different (but sane) estimate.
     other = reestimate(bag, load_vehicle(vehicle_file("ibubble")), {"gate_sigma": 3.0, "use_imu_acceleration": True})
     assert any((s.position_ned != live[t]).any() for t, s in zip(other.stamps_ns, other.states, strict=True))
+
+
+def test_replay_publishes_the_recorded_messages_byte_for_byte(runs):
+    import subprocess
+    import sys
+    import time
+
+    import rclpy
+    from geometry_msgs.msg import PoseWithCovarianceStamped
+
+    from auv_dynamics.ros_common import LOCKSTEP_QOS
+    from auv_graph import REPO, ros_environment
+
+    bag = Path(runs["a"]["bag"])
+    recorded = [raw for _t, raw in _topic_messages(bag)["/auv/usbl/pose"]]
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    node = rclpy.create_node("replay_probe", context=context)
+    executor = rclpy.executors.SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    received: list[bytes] = []
+    node.create_subscription(PoseWithCovarianceStamped, "/auv/usbl/pose", received.append, LOCKSTEP_QOS, raw=True)
+    cmd = [sys.executable, str(REPO / "scripts/replay.py"), str(bag), "--topics", "/auv/usbl/pose", "--rate", "0"]
+    proc = subprocess.Popen(cmd, env=ros_environment(), stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    try:
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline and len(received) < len(recorded):
+            executor.spin_once(timeout_sec=0.05)
+        assert proc.wait(timeout=30) == 0, proc.stdout.read().decode()
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown(context=context)
+    assert [bytes(r) for r in received] == recorded

@@ -1,0 +1,94 @@
+#!/usr/bin/env python3
+"""Replay a recorded bag onto live ROS 2 topics (there is no `ros2 bag play` in the pip wheels).
+
+    .venv/bin/python scripts/replay.py runs/<name>/bag                       # real time
+    .venv/bin/python scripts/replay.py runs/<name>/bag --rate 5              # five times faster
+    .venv/bin/python scripts/replay.py runs/<name>/bag --rate 0 --topics /auv/imu/data /clock
+
+Messages go out byte for byte as recorded, with each topic's recorded QoS, paced by their
+log time (sim time) divided by --rate (0: as fast as possible). /clock is replayed like any
+other topic, so nodes started with use_sim_time follow the bag's time. Before the first
+message the script waits (up to --wait s) until every replayed topic has a subscriber.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(REPO / "scripts"))
+
+
+def replay(bag: Path, topics: list[str] | None, rate: float, wait: float, node=None) -> dict[str, int]:
+    """Publish the bag; returns the number of messages sent per topic."""
+    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+    from rosbags.rosbag2 import Reader
+
+    from auv_dynamics.recorder import message_class
+
+    sent: dict[str, int] = {}
+    with Reader(bag) as reader:
+        connections = [c for c in reader.connections if topics is None or c.topic in topics]
+        publishers = {}
+        for conn in connections:
+            offered = list(getattr(conn.ext, "offered_qos_profiles", []) or [])
+            latched = bool(offered) and offered[0].durability.value == int(DurabilityPolicy.TRANSIENT_LOCAL)
+            best_effort = bool(offered) and offered[0].reliability.value == int(ReliabilityPolicy.BEST_EFFORT)
+            qos = QoSProfile(
+                history=HistoryPolicy.KEEP_LAST,
+                depth=1 if latched else 1000,
+                reliability=ReliabilityPolicy.BEST_EFFORT if best_effort else ReliabilityPolicy.RELIABLE,
+                durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
+            )
+            publishers[conn.id] = node.create_publisher(message_class(conn.msgtype), conn.topic, qos)
+            sent[conn.topic] = 0
+        deadline = time.monotonic() + wait
+        while time.monotonic() < deadline and not all(p.get_subscription_count() > 0 for p in publishers.values()):
+            time.sleep(0.05)
+        time.sleep(0.5 if wait > 0 else 0.0)  # let endpoint matching settle
+        start_wall, start_log = time.monotonic(), None
+        for conn, t_ns, raw in reader.messages(connections=connections):
+            if start_log is None:
+                start_log = t_ns
+            if rate > 0:
+                delay = start_wall + (t_ns - start_log) / 1e9 / rate - time.monotonic()
+                if delay > 0:
+                    time.sleep(delay)
+            publishers[conn.id].publish(bytes(raw))
+            sent[conn.topic] += 1
+    return sent
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("bag", type=Path, help="bag folder (runs/<name>/bag)")
+    parser.add_argument("--topics", nargs="+", default=None, help="only these topics (default: all)")
+    parser.add_argument("--rate", type=float, default=1.0, help="speed factor; 0 = as fast as possible")
+    parser.add_argument("--wait", type=float, default=5.0, help="seconds to wait for subscribers")
+    a = parser.parse_args(argv)
+    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    if not (a.bag / "metadata.yaml").is_file():
+        print(f"replay: {a.bag} is not a rosbag2 folder (no metadata.yaml)", file=sys.stderr)
+        return 2
+    import rclpy
+
+    rclpy.init()
+    node = rclpy.create_node("bag_replay", start_parameter_services=False)
+    try:
+        sent = replay(a.bag, a.topics, a.rate, a.wait, node)
+    except KeyboardInterrupt:
+        return 130
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+    for topic, count in sorted(sent.items()):
+        print(f"{topic:40s} {count}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
