@@ -9,12 +9,18 @@ changes, ν̇_c = [-ω × v_c^b; 0], and the added-mass force acts on the relati
 (Fossen 2011 §10.3), hence the M_A ν̇_c term. With it the model is Galilean invariant: the motion
 relative to the water does not depend on the current.
 
+Locked DOFs (a 4-DOF ROV with roll and pitch held, `locked_dofs` in the vehicle file) are
+rigid constraints: their ν is read as 0 and their ν̇ is 0, and the free DOFs obey the reduced
+system M_ff ν̇_f = rhs_f (the constraint forces take up the rest). The reduced inverse is stored
+in the same 6x6 slot as M⁻¹, so locked rows come out as exact zeros at no cost per call.
+
 State x (13,) = [p_ned (3), q body->NED [w, x, y, z] (4), ν = [u v w p q r] FRD (6)].
 The hot path works on Python floats: for 6x6 algebra, numpy call overhead costs more than the maths.
 """
 
 from __future__ import annotations
 
+import copy
 import math
 from collections.abc import Sequence
 
@@ -51,6 +57,27 @@ def _rows(M: np.ndarray) -> tuple[tuple[float, ...], ...]:
     return tuple(tuple(float(v) for v in row) for row in np.asarray(M, dtype=float))
 
 
+def constrained_inverse(M: np.ndarray, locked: Sequence[int] = ()) -> np.ndarray:
+    """6x6 P with P[f, f] = M_ff⁻¹ and zeros in locked rows/columns: ν̇ = P rhs solves M_ff ν̇_f = rhs_f."""
+    free = [i for i in range(6) if i not in set(locked)]
+    factor = cho_factor(np.asarray(M, dtype=float)[np.ix_(free, free)])  # raises LinAlgError unless SPD
+    inverse = cho_solve(factor, np.eye(len(free)))
+    P = np.zeros((6, 6))
+    P[np.ix_(free, free)] = 0.5 * (inverse + inverse.T)
+    return P
+
+
+def rigid_body_mass_matrix(mass: float, inertia: np.ndarray, r_g: np.ndarray) -> np.ndarray:
+    """M_RB about the body origin (Fossen eq. 3.44), inertia about the CG moved by the parallel-axis rule."""
+    S = skew(r_g)
+    M = np.zeros((6, 6))
+    M[:3, :3] = mass * np.eye(3)
+    M[:3, 3:] = -mass * S
+    M[3:, :3] = mass * S
+    M[3:, 3:] = np.asarray(inertia, dtype=float) - mass * S @ S
+    return M
+
+
 class FossenModel:
     """Equations of motion of one vehicle; construct once, call derivative() per RK4 stage."""
 
@@ -58,20 +85,48 @@ class FossenModel:
         if params.model != "fossen":
             raise ValueError(f"FossenModel cannot simulate model {params.model!r}")
         self.params = params
-        self.M = params.mass_matrix
-        self.M_rb = params.rigid_body_mass_matrix
-        self.M_a = np.array(params.added_mass)
-        factor = cho_factor(self.M)  # raises LinAlgError unless SPD
-        self.M_inv = cho_solve(factor, np.eye(6))
-        self.M_inv = 0.5 * (self.M_inv + self.M_inv.T)
-        self._M_rb = _rows(self.M_rb)
-        self._M_a = _rows(self.M_a)
-        self._M_inv = _rows(self.M_inv)
+        self.locked = params.locked_dofs
+        self._locked_state = tuple(7 + i for i in self.locked)  # ν entries read as 0 by the dynamics
+        self._set_mass(params.rigid_body_mass_matrix, np.array(params.added_mass))
         self._d_lin = tuple(float(v) for v in params.linear_damping)
         self._d_quad = tuple(float(v) for v in params.quadratic_damping)
         self._net_weight = params.weight - params.buoyancy  # W - B, > 0 sinks
         # restoring moment = (W r_g - B r_b) × k, k = R^T e_z (direction of gravity in body axes)
         self._arm = tuple(float(v) for v in params.weight * params.r_g - params.buoyancy * params.r_b)
+
+    def _set_mass(self, M_rb: np.ndarray, M_a: np.ndarray) -> None:
+        self.M_rb = M_rb
+        self.M_a = M_a
+        self.M = M_rb + M_a
+        self.M_inv = constrained_inverse(self.M, self.locked)  # = M⁻¹ when nothing is locked
+        self._M_rb = _rows(self.M_rb)
+        self._M_a = _rows(self.M_a)
+        self._M_inv = _rows(self.M_inv)
+
+    def with_mass_scale(self, mass: float = 1.0, inertia: float = 1.0, added_mass: float = 1.0) -> FossenModel:
+        """A copy with m·mass, I_G·inertia and M_A·added_mass in M; W − B, restoring arm and damping unchanged.
+
+        This is a neutral payload at the CG (its weight balanced by its own buoyancy): it changes
+        what the thrusters must accelerate, not the trim. Cheap enough to call every physics step.
+        """
+        for name, value in (("mass", mass), ("inertia", inertia), ("added_mass", added_mass)):
+            if not (math.isfinite(value) and value > 0.0):
+                raise ValueError(f"{name} scale must be finite and > 0, got {value!r}")
+        model = copy.copy(self)
+        p = self.params
+        model._set_mass(rigid_body_mass_matrix(p.mass * mass, p.inertia * inertia, p.r_g), p.added_mass * added_mass)
+        return model
+
+    def constrain_state(self, x: np.ndarray) -> np.ndarray:
+        """x with locked velocities zeroed and locked roll/pitch levelled (yaw kept); call once on the initial state."""
+        x = np.array(x, dtype=float)
+        if not self.locked:
+            return x
+        x[list(self._locked_state)] = 0.0
+        if 3 in self.locked or 4 in self.locked:
+            roll, pitch, yaw = euler_from_quaternion(x[QUAT])
+            x[QUAT] = quaternion_from_euler(0.0 if 3 in self.locked else roll, 0.0 if 4 in self.locked else pitch, yaw)
+        return x
 
     # -- public, readable forms (tests, controllers, documentation) ---------------------------------
 
@@ -128,6 +183,8 @@ class FossenModel:
 
     def _evaluate(self, x, tau, current_ned, tau_env):
         s = x.tolist() if isinstance(x, np.ndarray) else list(x)
+        for i in self._locked_state:
+            s[i] = 0.0
         _, _, _, qw, qx, qy, qz, u, v, w, p, q, r = s
         # rotation from the normalised quaternion (RK4 stages are slightly off the unit sphere)
         k = 1.0 / math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)

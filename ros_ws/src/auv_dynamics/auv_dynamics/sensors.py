@@ -7,6 +7,20 @@ does not change the noise of any other.
 
 The samples carry the variance their noise was drawn with, as a real driver would report it,
 so the estimator can weight them without knowing the simulator's configuration.
+
+Realism, all off by default (a vehicle file without these keys behaves exactly as before):
+  * IMU bias: optional turn-on bias (drawn once) plus a random walk, or a first-order
+    Gauss–Markov bias when a correlation time is given, for gyro and accelerometer. The bias has
+    its own stream (seed, "imu.bias"), so enabling it leaves the IMU's white noise untouched.
+  * DVL bottom lock: with a seabed depth, the DVL keeps lock only for altitudes within
+    [min_altitude, max_altitude]. Out of range it still pings on its schedule and returns a
+    DvlSample with bottom_lock=False and NaN velocity (the node must not publish it as a twist;
+    it reports the loss on /diagnostics). Noise is drawn on every ping, so the noise of ping k
+    never depends on the lock history.
+  * Acoustic fixes (USBL): a fix measured at ping time t is delivered `delay` s later, stamped
+    t; each ping is lost with probability `dropout` (stream (seed, "usbl.dropout")). sample()
+    returns what is DELIVERED on the step, each sample stamped with its measurement time.
+  * GPS: only at the surface (depth <= max_depth).
 """
 
 from __future__ import annotations
@@ -51,11 +65,15 @@ class ImuSample:
 
 @dataclass(frozen=True, eq=False, slots=True)
 class DvlSample:
-    """Bottom-track velocity over ground in FRD (m/s) with per-axis variances."""
+    """Bottom-track velocity over ground in FRD (m/s) with per-axis variances.
+
+    bottom_lock False: the ping found no bottom within range; velocity is NaN and must not be used.
+    """
 
     t: float
     velocity: np.ndarray
     var: np.ndarray | float
+    bottom_lock: bool = True
 
 
 @dataclass(frozen=True, eq=False, slots=True)
@@ -91,12 +109,31 @@ class GpsSample:
 Sample = ImuSample | DvlSample | PressureSample | UsblSample | GpsSample
 
 # Sensor name -> (required fields, optional fields with defaults). Order = output order in a step.
+# IMU bias units: *_bias_walk in (rad/s or m/s²)/√s (the bias std after 1 s), *_turn_on_bias the
+# std of the constant bias drawn at start-up, *_bias_time_constant in s (absent = pure random walk).
 _SCHEMA: dict[str, tuple[tuple[str, ...], dict[str, float]]] = {
-    "imu": (("rate", "orientation_noise", "gyro_noise", "accel_noise"), {}),
-    "dvl": (("rate", "noise"), {}),
+    "imu": (
+        ("rate", "orientation_noise", "gyro_noise", "accel_noise"),
+        {
+            "gyro_bias_walk": 0.0, "accel_bias_walk": 0.0, "gyro_turn_on_bias": 0.0, "accel_turn_on_bias": 0.0,
+            "gyro_bias_time_constant": math.inf, "accel_bias_time_constant": math.inf,
+        },
+    ),
+    "dvl": (("rate", "noise"), {"min_altitude": 0.0, "max_altitude": math.inf}),
     "pressure": (("rate", "noise"), {"atmospheric": 101325.0}),
-    "usbl": (("rate", "noise"), {}),
+    "usbl": (("rate", "noise"), {"delay": 0.0, "dropout": 0.0}),
     "gps": (("rate", "noise"), {"max_depth": 0.15}),
+}
+# Admissible (minimum, maximum, strictly positive) of optional fields; unlisted ones must be > 0.
+_LIMITS: dict[str, tuple[float | None, float | None, bool]] = {
+    "max_depth": (None, None, False),
+    "gyro_bias_walk": (0.0, None, False),
+    "accel_bias_walk": (0.0, None, False),
+    "gyro_turn_on_bias": (0.0, None, False),
+    "accel_turn_on_bias": (0.0, None, False),
+    "min_altitude": (0.0, None, False),
+    "delay": (0.0, None, False),
+    "dropout": (0.0, 1.0, False),
 }
 
 
@@ -136,13 +173,49 @@ def specific_force(state: NavState, accel_body: np.ndarray, gravity: float) -> n
 
 
 class _Sensor:
-    """Rate, noise generator and parameters of one configured sensor."""
+    """Rate, noise generator and parameters of one configured sensor, and its fixes still in flight."""
 
     def __init__(self, name: str, params: dict[str, float], seed: int) -> None:
         self.name = name
         self.rate = params["rate"]
         self.params = params
         self.rng = sensor_rng(seed, name)
+        self.pending: list[tuple[int, Sample]] = []  # (measurement step, sample) awaiting delivery
+
+
+class _ImuBias:
+    """Gyro and accelerometer bias: turn-on constant + random walk (or Gauss–Markov), own stream."""
+
+    def __init__(self, params: dict[str, float], seed: int) -> None:
+        self.walk = np.array([params["gyro_bias_walk"]] * 3 + [params["accel_bias_walk"]] * 3)
+        self.tau = np.array([params["gyro_bias_time_constant"]] * 3 + [params["accel_bias_time_constant"]] * 3)
+        turn_on = np.array([params["gyro_turn_on_bias"]] * 3 + [params["accel_turn_on_bias"]] * 3)
+        self.enabled = bool(np.any(self.walk > 0.0) or np.any(turn_on > 0.0))
+        self.rng = sensor_rng(seed, "imu.bias")
+        self.constant = turn_on * self.rng.standard_normal(6) if self.enabled else np.zeros(6)
+        self.state = np.zeros(6)
+        self.last_step: int | None = None
+        self._coeffs: tuple[float, np.ndarray, np.ndarray] | None = None  # (dt, φ, step std) of the last dt
+
+    def at(self, step: int, step_dt: float) -> np.ndarray:
+        """[gyro (3), accel (3)] bias at this IMU sample; advances the walk by the time since the last one."""
+        if not self.enabled:
+            return self.state
+        if self.last_step is not None and step > self.last_step:
+            phi, std = self._step_coefficients((step - self.last_step) * step_dt)
+            self.state = phi * self.state + std * self.rng.standard_normal(6)
+        self.last_step = step
+        return self.constant + self.state
+
+    def _step_coefficients(self, dt: float) -> tuple[np.ndarray, np.ndarray]:
+        """Exact discretisation: φ = e^(−dt/τ), variance σ_w² τ (1 − φ²)/2, whose τ → ∞ limit is σ_w² dt."""
+        if self._coeffs is None or self._coeffs[0] != dt:
+            walk = np.isinf(self.tau)
+            tau = np.where(walk, 1.0, self.tau)
+            phi = np.where(walk, 1.0, np.exp(-dt / tau))
+            spread = np.where(walk, dt, 0.5 * tau * (1.0 - phi * phi))
+            self._coeffs = (dt, phi, self.walk * np.sqrt(spread))
+        return self._coeffs[1], self._coeffs[2]
 
 
 class SensorSuite:
@@ -155,8 +228,14 @@ class SensorSuite:
         rho: float,
         gravity: float,
         geodetic_origin: tuple[float, float] = DEFAULT_GEODETIC_ORIGIN,
+        seabed_depth: float | None = None,
     ) -> None:
-        """config: the vehicle's `sensors:` mapping; geodetic_origin: (lat, lon) deg of the NED origin (GPS)."""
+        """config: the vehicle's `sensors:` mapping; geodetic_origin: (lat, lon) deg of the NED origin (GPS);
+        seabed_depth: depth (m, NED down) of a flat seabed for the DVL's altitude, None = always in range.
+        """
+        if seabed_depth is not None and not (math.isfinite(seabed_depth) and seabed_depth > 0.0):
+            raise ValueError(f"seabed_depth must be finite and > 0 (m), got {seabed_depth!r}")
+        self.seabed_depth = None if seabed_depth is None else float(seabed_depth)
         fields = config if isinstance(config, Fields) else Fields(config, "<sensors>", "sensors")
         if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
             raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
@@ -173,7 +252,21 @@ class SensorSuite:
         for name, (required, optional) in _SCHEMA.items():
             if fields.has(name):
                 self.sensors[name] = _Sensor(name, _parse_sensor(fields.section(name), required, optional), self.seed)
+        dvl = self.sensors.get("dvl")
+        if dvl is not None and not dvl.params["min_altitude"] < dvl.params["max_altitude"]:
+            raise fields.section("dvl").error("min_altitude", f"must be < max_altitude {dvl.params['max_altitude']:g}")
+        self._bias = _ImuBias(self.sensors["imu"].params, self.seed) if "imu" in self.sensors else None
+        self._dropout_rng = sensor_rng(self.seed, "usbl.dropout")
+        self.dropouts: dict[str, int] = {name: 0 for name in self.sensors if "dropout" in self.sensors[name].params}
         self._checked_dt: float | None = None
+        self._step = 0  # physics step being sampled, for sensors whose state evolves between samples
+
+    def imu_bias(self) -> tuple[np.ndarray, np.ndarray]:
+        """True (gyro, accel) bias at the last IMU sample, FRD: ground truth for estimator tests and logs."""
+        if self._bias is None:
+            return np.zeros(3), np.zeros(3)
+        b = self._bias.constant + self._bias.state
+        return b[:3].copy(), b[3:].copy()
 
     @property
     def rates(self) -> dict[str, float]:
@@ -181,21 +274,31 @@ class SensorSuite:
         return {name: s.rate for name, s in self.sensors.items()}
 
     def sample(self, step: int, step_dt: float, state: NavState, accel_body: np.ndarray) -> list[Sample]:
-        """Samples of the sensors that fire on physics step `step` (time step * step_dt), in fixed order.
+        """Samples DELIVERED on physics step `step` (time step * step_dt), in fixed sensor order.
 
+        Each is stamped with its measurement time: a delayed acoustic fix comes out `delay` s after
+        its ping, stamped with the ping time, on the first step with (step − ping step)·step_dt >= delay.
         accel_body is d(nu1)/dt in FRD, the kinematic body acceleration the simulator integrates.
         A sensor fires at most once per step, so every rate must be <= 1 / step_dt.
         """
         if step_dt != self._checked_dt:
             self._check_rates(step_dt)
         t = step * step_dt
+        self._step = step
         out: list[Sample] = []
         for sensor in self.sensors.values():
             if fires(step, step_dt, sensor.rate):
                 sample = getattr(self, f"_{sensor.name}")(sensor, t, state, accel_body)
                 if sample is not None:
-                    out.append(sample)
+                    sensor.pending.append((step, sample))
+            while sensor.pending and self._due(sensor, sensor.pending[0][0], step, step_dt):
+                out.append(sensor.pending.pop(0)[1])
         return out
+
+    @staticmethod
+    def _due(sensor: _Sensor, measured_step: int, step: int, step_dt: float) -> bool:
+        delay = sensor.params.get("delay", 0.0)
+        return delay == 0.0 or (step - measured_step) * step_dt >= delay - _SCHEDULE_EPS
 
     def _check_rates(self, step_dt: float) -> None:
         if not (math.isfinite(step_dt) and step_dt > 0.0):
@@ -210,14 +313,24 @@ class SensorSuite:
         noise = s.rng.standard_normal(9)
         q = quat_multiply(np.asarray(state.quaternion, float), quaternion_from_rotation_vector(so * noise[0:3]))
         q = q / np.linalg.norm(q)
-        omega = np.asarray(state.velocity_body[3:6], float) + sg * noise[3:6]
-        f = specific_force(state, accel_body, self.gravity) + sa * noise[6:9]
+        bias = self._bias.at(self._step, self._checked_dt) if self._bias else np.zeros(6)
+        omega = np.asarray(state.velocity_body[3:6], float) + bias[:3] + sg * noise[3:6]
+        f = specific_force(state, accel_body, self.gravity) + bias[3:] + sa * noise[6:9]
         return ImuSample(t, q, omega, f, np.full(3, so * so), np.full(3, sg * sg), np.full(3, sa * sa))
 
     def _dvl(self, s: _Sensor, t: float, state: NavState, accel_body: np.ndarray) -> DvlSample:
         sigma = s.params["noise"]
         v = np.asarray(state.velocity_body[0:3], float) + sigma * s.rng.standard_normal(3)
+        if not self.bottom_lock(float(state.position_ned[2])):
+            return DvlSample(t, np.full(3, math.nan), np.full(3, sigma * sigma), bottom_lock=False)
         return DvlSample(t, v, np.full(3, sigma * sigma))
+
+    def bottom_lock(self, depth: float) -> bool:
+        """True if the DVL finds the bottom from this depth: altitude within [min_altitude, max_altitude]."""
+        if self.seabed_depth is None or "dvl" not in self.sensors:
+            return True
+        params = self.sensors["dvl"].params
+        return params["min_altitude"] <= self.seabed_depth - depth <= params["max_altitude"]
 
     def _pressure(self, s: _Sensor, t: float, state: NavState, accel_body: np.ndarray) -> PressureSample:
         """Above the surface the port sees air, so depth is clamped at 0."""
@@ -226,9 +339,13 @@ class SensorSuite:
         p = s.params["atmospheric"] + self.rho * self.gravity * depth + sigma * float(s.rng.standard_normal())
         return PressureSample(t, p, sigma * sigma)
 
-    def _usbl(self, s: _Sensor, t: float, state: NavState, accel_body: np.ndarray) -> UsblSample:
+    def _usbl(self, s: _Sensor, t: float, state: NavState, accel_body: np.ndarray) -> UsblSample | None:
+        """The fix of the ping at t (None if the ping is lost); noise is drawn for every ping either way."""
         sigma = s.params["noise"]
         pos = np.asarray(state.position_ned, float) + sigma * s.rng.standard_normal(3)
+        if s.params["dropout"] > 0.0 and self._dropout_rng.random() < s.params["dropout"]:
+            self.dropouts["usbl"] += 1
+            return None
         return UsblSample(t, pos, np.full(3, sigma * sigma))
 
     def _gps(self, s: _Sensor, t: float, state: NavState, accel_body: np.ndarray) -> GpsSample | None:
@@ -251,8 +368,9 @@ def _parse_sensor(fields: Fields, required: tuple[str, ...], optional: dict[str,
     for key in required:
         params[key] = fields.number(key, positive=True) if key == "rate" else fields.number(key, minimum=0.0)
     for key, default in optional.items():
-        if key == "max_depth":
-            params[key] = fields.number(key, default)
-        else:
-            params[key] = fields.number(key, default, positive=True)
+        if not fields.has(key):
+            params[key] = default  # may be inf ("no limit"), which a file cannot spell
+            continue
+        minimum, maximum, positive = _LIMITS.get(key, (None, None, True))
+        params[key] = fields.number(key, minimum=minimum, maximum=maximum, positive=positive)
     return params
