@@ -8,11 +8,15 @@ runs bit-for-bit repeatable. The quaternion is renormalised after each step (RK4
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from auv_dynamics.fossen import QUAT, FossenModel
+from auv_dynamics.fossen import QUAT
+
+if TYPE_CHECKING:
+    from auv_dynamics.fossen import FossenModel
+    from auv_dynamics.models import VehicleModel
 
 
 def rk4_step(f: Callable[..., np.ndarray], x: np.ndarray, dt: float, *args: Any) -> np.ndarray:
@@ -32,13 +36,17 @@ def normalize_quaternion(x: np.ndarray) -> np.ndarray:
 
 
 def step_vehicle(
-    model: FossenModel,
+    model: VehicleModel | FossenModel,
     x: np.ndarray,
     tau: Sequence[float],
     dt: float,
     current_ned: Sequence[float] | None = None,
     tau_env: Sequence[float] | None = None,
 ) -> np.ndarray:
-    """Advance the 13-state by dt with τ, current and τ_env held constant (zero-order hold)."""
+    """Advance the 13-state by dt with τ, current and τ_env held constant (zero-order hold).
+
+    tau is whatever model.derivative takes second: a wrench for FossenModel, the actuator vector
+    for a VehicleModel (models.py).
+    """
     x_next = rk4_step(model.derivative, np.asarray(x, dtype=float), dt, tau, current_ned, tau_env)
     return normalize_quaternion(x_next)

@@ -17,17 +17,19 @@ from typing import Any
 import numpy as np
 
 from auv_dynamics.config import ConfigError, Fields, check_vector, load_yaml
+from auv_dynamics.nps_auv2 import NpsAuv2Params, load_nps_auv2
 from auv_dynamics.rotations import skew
 
 VEHICLE_DIR = Path(__file__).resolve().parent.parent / "config" / "vehicles"
-MODELS = ("fossen",)
+MODELS = ("fossen", "nps_auv2")  # nps_auv2: fin-and-propeller SDV, loaded by nps_auv2.py
 DEFAULT_GEODETIC_ORIGIN = (48.3904, -4.4861)  # Brest harbour; only used to print lat/lon
 
 # Unknown keys are rejected: a typo ("quadratic_dampng") must not silently fall back to nothing.
 _TOP_KEYS = {
     "name", "model", "geometry", "rigid_body", "hydrostatics", "hydrodynamics",
-    "thruster_defaults", "thrusters", "sensors", "geodetic_origin",
+    "thruster_defaults", "thrusters", "sensors", "geodetic_origin", "locked_dofs",
 }
+DOF_NAMES = ("surge", "sway", "heave", "roll", "pitch", "yaw")  # index = position in ν
 _THRUSTER_KEYS = {"name", "position", "direction", "max_thrust", "min_thrust", "motor"}
 _THRUSTER_DEFAULT_KEYS = {"max_thrust", "min_thrust", "motor"}
 _SYM_TOL = 1e-9
@@ -90,8 +92,14 @@ class VehicleParams:
     sensors: dict[str, Any] = field(default_factory=dict)
     geodetic_origin: tuple[float, float] = DEFAULT_GEODETIC_ORIGIN
     model: str = "fossen"
+    # Indices into ν held at zero by the model (e.g. a 4-DOF ROV: (3, 4) = roll, pitch).
+    locked_dofs: tuple[int, ...] = ()
 
     def __post_init__(self) -> None:
+        locked = tuple(sorted({int(i) for i in self.locked_dofs}))
+        if any(i < 0 or i > 5 for i in locked) or len(locked) == 6:
+            raise ValueError(f"locked_dofs must be distinct indices 0..5 leaving a free DOF, got {self.locked_dofs}")
+        object.__setattr__(self, "locked_dofs", locked)
         for key, shape in (
             ("inertia", (3, 3)), ("r_g", (3,)), ("r_b", (3,)), ("added_mass", (6, 6)),
             ("linear_damping", (6,)), ("quadratic_damping", (6,)),
@@ -147,9 +155,11 @@ def vehicle_file(name_or_path: str | Path) -> Path:
     raise ConfigError(str(name_or_path), "<file>", f"no such file or packaged vehicle (known: {known})")
 
 
-def load_vehicle(path: str | Path) -> VehicleParams:
+def load_vehicle(path: str | Path) -> VehicleParams | NpsAuv2Params:
     """Read and validate a vehicle file (path or packaged name); any defect raises ConfigError."""
     top, source = load_yaml(vehicle_file(path))
+    if top.text("model", choices=MODELS) == "nps_auv2":
+        return load_nps_auv2(top, source)
     _reject_unknown(top, _TOP_KEYS)
     name = top.text("name")
     model = top.text("model", choices=MODELS)
@@ -195,10 +205,25 @@ def load_vehicle(path: str | Path) -> VehicleParams:
         name=name, mass=mass, inertia=inertia, r_g=r_g, r_b=r_b, volume=volume, rho=rho,
         gravity=gravity, added_mass=added_mass, linear_damping=linear, quadratic_damping=quadratic,
         thrusters=thrusters, length=length, width=width, height=height, sensors=dict(sensors),
-        geodetic_origin=origin, model=model,
+        geodetic_origin=origin, model=model, locked_dofs=_locked_dofs(top),
     )
     _check_added_mass(hydro, params)
     return params
+
+
+def _locked_dofs(top: Fields) -> tuple[int, ...]:
+    """Optional `locked_dofs: [roll, pitch]`: names from DOF_NAMES, no repeats, at least one DOF left free."""
+    names = top.items("locked_dofs", [])
+    indices: list[int] = []
+    for i, name in enumerate(names):
+        if name not in DOF_NAMES:
+            raise ConfigError(top.source, f"locked_dofs[{i}]", f"must be one of {list(DOF_NAMES)}, got {name!r}")
+        if DOF_NAMES.index(name) in indices:
+            raise ConfigError(top.source, f"locked_dofs[{i}]", f"{name!r} is listed twice")
+        indices.append(DOF_NAMES.index(name))
+    if len(indices) == len(DOF_NAMES):
+        raise top.error("locked_dofs", "cannot lock all six DOFs")
+    return tuple(sorted(indices))
 
 
 def _reject_unknown(fields: Fields, allowed: set[str]) -> None:

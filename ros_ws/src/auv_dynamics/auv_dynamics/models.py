@@ -1,0 +1,108 @@
+"""One interface for every vehicle model the simulator flies: ẋ = f(x, u), u in actuator units.
+
+The simulator, its node and the integrator see only `VehicleModel`; which equations sit behind it
+(a Fossen thruster vehicle, the NPS AUV II fin-and-propeller vehicle) is decided once, from the
+type of the loaded parameters. u is the vector of actuator values in `actuator_names` order, each
+in the unit its kind fixes: "thruster" = delivered thrust (N), "fin" = deflection (rad),
+"propeller" = shaft speed (rpm).
+"""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Sequence
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+from auv_dynamics.actuators import allocation_matrix
+from auv_dynamics.fossen import FossenModel
+from auv_dynamics.nps_auv2 import NpsAuv2Model, NpsAuv2Params
+from auv_dynamics.vehicle import VehicleParams
+
+ACTUATOR_KINDS = ("thruster", "fin", "propeller")
+
+
+@runtime_checkable
+class VehicleModel(Protocol):
+    """Equations of motion on the 13-state x = [p_ned, q body->NED (w, x, y, z), ν FRD]."""
+
+    actuator_names: tuple[str, ...]
+    actuator_kinds: tuple[str, ...]
+
+    def derivative(
+        self,
+        x: np.ndarray,
+        u: Sequence[float],
+        current_ned: Sequence[float] | None = None,
+        tau_env: Sequence[float] | None = None,
+    ) -> np.ndarray:
+        """ẋ (13,) for actuator vector u, a current constant in NED and an extra FRD wrench."""
+        ...
+
+    def acceleration(
+        self,
+        x: np.ndarray,
+        u: Sequence[float],
+        current_ned: Sequence[float] | None = None,
+        tau_env: Sequence[float] | None = None,
+    ) -> np.ndarray:
+        """ν̇ (6,) in FRD (what an IMU's specific force is built from)."""
+        ...
+
+
+class ThrusterVehicleModel:
+    """A Fossen vehicle driven by fixed thrusters: τ = B u, B from the thruster geometry."""
+
+    def __init__(self, params: VehicleParams) -> None:
+        self.params = params
+        self.fossen = FossenModel(params)
+        self.B = allocation_matrix(params.thrusters)
+        self.actuator_names = tuple(t.name for t in params.thrusters)
+        self.actuator_kinds = ("thruster",) * len(self.actuator_names)
+
+    def wrench(self, u: Sequence[float]) -> np.ndarray:
+        """τ = B u (6,), FRD: the generalised force of thrusts u (N)."""
+        return self.B @ np.asarray(u, dtype=float)
+
+    def derivative(
+        self,
+        x: np.ndarray,
+        u: Sequence[float],
+        current_ned: Sequence[float] | None = None,
+        tau_env: Sequence[float] | None = None,
+    ) -> np.ndarray:
+        """ẋ (13,) of the Fossen model under τ = B u."""
+        return self.fossen.derivative(x, self.wrench(u), current_ned, tau_env)
+
+    def acceleration(
+        self,
+        x: np.ndarray,
+        u: Sequence[float],
+        current_ned: Sequence[float] | None = None,
+        tau_env: Sequence[float] | None = None,
+    ) -> np.ndarray:
+        """ν̇ (6,) of the Fossen model under τ = B u."""
+        return self.fossen.acceleration(x, self.wrench(u), current_ned, tau_env)
+
+    # FossenModel extras (locked DOFs, payload variation), forwarded so that callers holding a
+    # VehicleModel keep them for thruster vehicles.
+
+    def constrain_state(self, x: np.ndarray) -> np.ndarray:
+        """FossenModel.constrain_state: x with locked DOFs zeroed/levelled."""
+        return self.fossen.constrain_state(x)
+
+    def with_mass_scale(self, mass: float = 1.0, inertia: float = 1.0, added_mass: float = 1.0) -> ThrusterVehicleModel:
+        """A copy whose Fossen model has m, I_G and M_A scaled (FossenModel.with_mass_scale)."""
+        model = copy.copy(self)
+        model.fossen = self.fossen.with_mass_scale(mass, inertia, added_mass)
+        return model
+
+
+def make_vehicle_model(params: VehicleParams | NpsAuv2Params) -> VehicleModel:
+    """The model that simulates these parameters (dispatch on their type, i.e. on `model:`)."""
+    if isinstance(params, NpsAuv2Params):
+        return NpsAuv2Model(params)
+    if isinstance(params, VehicleParams):
+        return ThrusterVehicleModel(params)
+    raise TypeError(f"no vehicle model for {type(params).__name__}")

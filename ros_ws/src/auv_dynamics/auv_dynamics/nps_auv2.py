@@ -1,0 +1,597 @@
+"""NPS AUV II / SDV Mk 9: the nonlinear 6-DOF Gertler–Hagen model of Chism (1990)'s listing, in SI.
+
+Why a second model beside fossen.py: the thesis's plant is not M ν̇ + C ν + D ν + g = τ with
+diagonal drag, but the "standard submarine equations" of its FORTRAN listing (Appendix A, FP(1)–FP(6)):
+94 prime coefficients (three of them zero), cross-flow drag by strip integration over nine
+stations and an rpm-driven propeller law. The coefficients mean something only in that form, and
+the thesis's linear design model (a11 … b2) and autopilot gains were derived from it.
+Reading notes: shared/reference/notes/seed_000_notes.md §1.
+
+    M ν̇_r = F(ν_r, η, δr, δs, δb, n),   ν̇ = ν̇_r + [-ω × v_c^b; 0]
+
+The hydrodynamics, the rigid-body terms and the propeller all see the velocity relative to the
+water, ν_r = ν - [R^T v_c; 0], as the listing's u, v, w are. For a uniform current constant in NED
+this is exact (the rigid-body equations keep their form in ν_r) and Galilean invariant; the
+thesis adds the current to the position rates instead, which is the same motion.
+
+Units: the equations are unit-consistent once A0 is read as the propeller disc area (notes §1.7),
+so the prime coefficients stay nondimensional and scale with (ρ/2)L^k in whatever units ρ and L are
+given; the loader converts the thesis's ft–slug–lbf file to SI.
+
+Actuators: u = [δr rudder, δs stern planes, δb bow planes (rad), n propeller (rpm)]. Commands
+beyond the listing's limits (±0.4 rad, ±500 rpm) are clipped inside the model, as the listing
+clips DR, DS and RPM; the listing's bow-plane law DB = -DS is the autopilot's job, and actuator
+dynamics (servo lag, shaft inertia) are not modelled here.
+
+Deliberate departures from the FORTRAN (each changes nothing the thesis evaluates):
+* the listing's minimum-speed guard overwrites the state U with 0.1 ft/s; here it only enters the
+  propeller law (η, Re, ε and the (ρ/2)L²u²X_prop term), the state is left alone;
+* the listing drops the whole cross-flow drag when any station's cross-flow speed is below 1e-6;
+  here only that station's integrand is zero (its limit anyway), so the drag stays continuous;
+* the Euler-angle kinematics and first-order Euler integration become the simulator's quaternion
+  and RK4.
+The propeller law is the thesis's forward-flight fit: for u < 0 it is not physical (η flips sign).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Any
+
+import numpy as np
+
+from auv_dynamics.config import ConfigError, Fields, check_number
+from auv_dynamics.rotations import skew
+
+MODEL = "nps_auv2"
+
+# Exact unit factors (NIST): 1 ft = 0.3048 m, 1 lbf = 4.4482216152605 N, 1 slug = 1 lbf·s²/ft.
+FT = 0.3048
+LBF = 4.4482216152605
+SLUG = LBF / FT
+
+
+@dataclass(frozen=True)
+class Units:
+    """SI value of one file unit of length, mass and force; every other unit derives from these."""
+
+    length: float
+    mass: float
+    force: float
+
+
+UNITS = {"si": Units(1.0, 1.0, 1.0), "imperial": Units(FT, SLUG, LBF)}
+
+# Prime coefficient -> power k of its (ρ/2)L^k scale, per equation (listing FP(1)-FP(6), mass matrix
+# MM). Names follow the listing: "ds" = δs, "db" = δb, "dr" = δr, trailing "n" = propeller-wash (ε) term.
+COEFFICIENTS: dict[str, dict[str, int]] = {
+    "X": {
+        "Xudot": 3, "Xpp": 4, "Xqq": 4, "Xrr": 4, "Xpr": 4, "Xwq": 3, "Xvp": 3, "Xvr": 3, "Xqds": 3,
+        "Xqdb": 3, "Xrdr": 3, "Xvv": 2, "Xww": 2, "Xvdr": 2, "Xwds": 2, "Xwdb": 2, "Xdsds": 2, "Xdbdb": 2,
+        "Xdrdr": 2, "Xqdsn": 3, "Xwdsn": 2, "Xdsdsn": 2,
+    },
+    "Y": {
+        "Yvdot": 3, "Ypdot": 4, "Yrdot": 4, "Ypq": 4, "Yqr": 4, "Yp": 3, "Yr": 3, "Yvq": 3, "Ywp": 3,
+        "Ywr": 3, "Yv": 2, "Yvw": 2, "Ydr": 2,
+    },
+    "Z": {
+        "Zwdot": 3, "Zqdot": 4, "Zpp": 4, "Zpr": 4, "Zrr": 4, "Zq": 3, "Zvp": 3, "Zvr": 3, "Zw": 2,
+        "Zvv": 2, "Zds": 2, "Zdb": 2, "Zqn": 3, "Zwn": 2, "Zdsn": 2,
+    },
+    "K": {
+        "Kvdot": 4, "Kpdot": 5, "Krdot": 5, "Kpq": 5, "Kqr": 5, "Kp": 4, "Kr": 4, "Kvq": 4, "Kwp": 4,
+        "Kwr": 4, "Kv": 3, "Kvw": 3, "Kpn": 4, "Kdb": 3, "Kprop": 3,
+    },
+    "M": {
+        "Mwdot": 4, "Mqdot": 5, "Mpp": 5, "Mpr": 5, "Mrr": 5, "Mq": 4, "Mvp": 4, "Mvr": 4, "Mw": 3,
+        "Mvv": 3, "Mds": 3, "Mdb": 3, "Mqn": 4, "Mwn": 3, "Mdsn": 3,
+    },
+    "N": {
+        "Nvdot": 4, "Npdot": 5, "Nrdot": 5, "Npq": 5, "Nqr": 5, "Np": 4, "Nr": 4, "Nvq": 4, "Nwp": 4,
+        "Nwr": 4, "Nv": 3, "Nvw": 3, "Ndr": 3, "Nprop": 3,
+    },
+}
+POWER = {name: k for group in COEFFICIENTS.values() for name, k in group.items()}
+# Added-mass entries of M (listing MM): (row, column, coefficient). M = M_RB - (ρ/2)L^k · coefficient.
+ADDED_MASS = (
+    (0, 0, "Xudot"), (1, 1, "Yvdot"), (1, 3, "Ypdot"), (1, 5, "Yrdot"), (2, 2, "Zwdot"), (2, 4, "Zqdot"),
+    (3, 1, "Kvdot"), (3, 3, "Kpdot"), (3, 5, "Krdot"), (4, 2, "Mwdot"), (4, 4, "Mqdot"), (5, 1, "Nvdot"),
+    (5, 3, "Npdot"), (5, 5, "Nrdot"),
+)
+ACTUATOR_NAMES = ("rudder", "stern_planes", "bow_planes", "propeller")
+ACTUATOR_KINDS = ("fin", "fin", "fin", "propeller")
+
+
+def _frozen(value: Any, shape: tuple[int, ...] | None = None) -> np.ndarray:
+    array = np.array(value, dtype=float)
+    if shape is not None and array.shape != shape:
+        raise ValueError(f"expected shape {shape}, got {array.shape}")
+    array.flags.writeable = False
+    return array
+
+
+@dataclass(frozen=True, eq=False)
+class NpsAuv2Params:
+    """Everything the NPS AUV II model needs, in SI (m, kg, N, s, rad; n in rpm), FRD body axes.
+
+    inertia is the tensor about the body origin in the Gertler–Hagen sign convention,
+    [[Ix, -Ixy, -Ixz], [-Ixy, Iy, -Iyz], [-Ixz, -Iyz, Iz]]; coefficients are the thesis's prime
+    (nondimensional) values, keyed as in COEFFICIENTS. Cross-flow stations x (increasing, from the
+    body origin, + forward) carry section heights and breadths for the strip integral.
+    """
+
+    name: str
+    length: float                 # L, m: the scale of every prime coefficient
+    rho: float                    # kg/m³
+    gravity: float                # m/s²
+    weight: float                 # W, N
+    buoyancy: float               # B, N
+    r_g: np.ndarray               # CG from the body origin, m
+    r_b: np.ndarray               # CB from the body origin, m
+    inertia: np.ndarray           # 3x3, kg·m², about the body origin
+    coefficients: Mapping[str, float]
+    cdy: float                    # cross-flow drag coefficients (sway, heave)
+    cdz: float
+    stations: np.ndarray          # m
+    heights: np.ndarray           # m, multiply C_Dy (lateral flow)
+    breadths: np.ndarray          # m, multiply C_Dz (vertical flow)
+    speed_per_rpm: float          # m/s per rpm: η = speed_per_rpm·n/u (η = 1 is the self-propulsion point)
+    thrust_coefficient: float     # C_T = |thrust_coefficient · L² η|η| / A0|
+    disc_area: float              # A0, m²
+    cd0: float                    # C_D0(Re) = cd0 + cd2 (Re - reynolds0)²
+    cd2: float
+    reynolds0: float
+    viscosity: float              # kinematic, m²/s (only in Re)
+    min_speed: float              # m/s, the listing's X1TEST guard of the propeller law
+    fin_limits: tuple[float, float, float]  # |δr|, |δs|, |δb| max, rad
+    max_rpm: float
+    sensors: dict[str, Any] = field(default_factory=dict)
+    geodetic_origin: tuple[float, float] = (36.6, -121.9)  # Monterey Bay (NPS); only for lat/lon outputs
+    model: str = MODEL
+
+    def __post_init__(self) -> None:
+        for key, shape in (("r_g", (3,)), ("r_b", (3,)), ("inertia", (3, 3))):
+            object.__setattr__(self, key, _frozen(getattr(self, key), shape))
+        for key in ("stations", "heights", "breadths"):
+            object.__setattr__(self, key, _frozen(getattr(self, key)))
+        if not self.stations.ndim == 1 or self.stations.size < 2 or np.any(np.diff(self.stations) <= 0.0):
+            raise ValueError("stations must be at least two strictly increasing positions")
+        if self.heights.shape != self.stations.shape or self.breadths.shape != self.stations.shape:
+            raise ValueError("heights and breadths need one value per station")
+        missing = sorted(set(POWER) - set(self.coefficients))
+        if missing:
+            raise ValueError(f"missing coefficients {missing}")
+        object.__setattr__(self, "coefficients", MappingProxyType({k: float(self.coefficients[k]) for k in POWER}))
+        object.__setattr__(self, "fin_limits", tuple(float(v) for v in self.fin_limits))
+
+    @property
+    def mass(self) -> float:
+        """m = W/g (kg), as the listing's MASS = WEIGHT/G."""
+        return self.weight / self.gravity
+
+    def scale(self, k: int) -> float:
+        """(ρ/2)L^k: the factor that turns a prime coefficient of power k into SI."""
+        return 0.5 * self.rho * self.length**k
+
+    def dimensional(self, name: str) -> float:
+        """One coefficient in SI: (ρ/2)L^k times its prime value."""
+        return self.scale(POWER[name]) * self.coefficients[name]
+
+    @property
+    def rigid_body_mass_matrix(self) -> np.ndarray:
+        """M_RB about the body origin: [[m I, -m S(r_g)], [m S(r_g), I_o]] (the listing's MM without added mass)."""
+        m = self.mass
+        S = skew(self.r_g)
+        M = np.zeros((6, 6))
+        M[:3, :3] = m * np.eye(3)
+        M[:3, 3:] = -m * S
+        M[3:, :3] = m * S
+        M[3:, 3:] = self.inertia
+        return M
+
+    @property
+    def added_mass(self) -> np.ndarray:
+        """M_A = -(ρ/2)L^k·[Xudot ...] at the listing's positions; not symmetric (Kvdot ≠ Ypdot)."""
+        M = np.zeros((6, 6))
+        for row, col, name in ADDED_MASS:
+            M[row, col] = -self.dimensional(name)
+        return M
+
+    @property
+    def mass_matrix(self) -> np.ndarray:
+        """M = M_RB + M_A (the listing inverts it once, at start-up)."""
+        return self.rigid_body_mass_matrix + self.added_mass
+
+
+def trapezoid_weights(x: np.ndarray) -> np.ndarray:
+    """w with Σ w_k f_k = the trapezoid rule over the stations x (the listing's TRAP)."""
+    x = np.asarray(x, dtype=float)
+    w = np.zeros_like(x)
+    h = np.diff(x)
+    w[:-1] += 0.5 * h
+    w[1:] += 0.5 * h
+    return w
+
+
+class NpsAuv2Model:
+    """Equations of motion of one NPS AUV II; construct once, call derivative() per RK4 stage."""
+
+    actuator_names = ACTUATOR_NAMES
+    actuator_kinds = ACTUATOR_KINDS
+
+    def __init__(self, params: NpsAuv2Params) -> None:
+        if params.model != MODEL:
+            raise ValueError(f"NpsAuv2Model cannot simulate model {params.model!r}")
+        self.params = params
+        self.M = params.mass_matrix
+        self.M_inv = np.linalg.inv(self.M)
+        self._M_inv = tuple(tuple(float(v) for v in row) for row in self.M_inv)
+        p = params
+        c = {name: p.dimensional(name) for name in POWER}  # every coefficient with its (ρ/2)L^k
+        self._x = (
+            c["Xpp"], c["Xqq"], c["Xrr"], c["Xpr"], c["Xwq"], c["Xvp"], c["Xvr"], c["Xqds"], c["Xqdb"], c["Xrdr"],
+            c["Xvv"], c["Xww"], c["Xvdr"], c["Xwds"], c["Xwdb"], c["Xdsds"], c["Xdbdb"], c["Xdrdr"],
+            c["Xqdsn"], c["Xwdsn"], c["Xdsdsn"],
+        )
+        self._y = (c["Ypq"], c["Yqr"], c["Yp"], c["Yr"], c["Yvq"], c["Ywp"], c["Ywr"], c["Yv"], c["Yvw"], c["Ydr"])
+        self._z = (
+            c["Zpp"], c["Zpr"], c["Zrr"], c["Zq"], c["Zvp"], c["Zvr"], c["Zw"], c["Zvv"], c["Zds"], c["Zdb"],
+            c["Zqn"], c["Zwn"], c["Zdsn"],
+        )
+        self._k = (
+            c["Kpq"], c["Kqr"], c["Kp"], c["Kr"], c["Kvq"], c["Kwp"], c["Kwr"], c["Kv"], c["Kvw"], c["Kpn"],
+            c["Kdb"], c["Kprop"],
+        )
+        self._m = (
+            c["Mpp"], c["Mpr"], c["Mrr"], c["Mq"], c["Mvp"], c["Mvr"], c["Mw"], c["Mvv"], c["Mds"], c["Mdb"],
+            c["Mqn"], c["Mwn"], c["Mdsn"],
+        )
+        self._n = (
+            c["Npq"], c["Nqr"], c["Np"], c["Nr"], c["Nvq"], c["Nwp"], c["Nwr"], c["Nv"], c["Nvw"], c["Ndr"],
+            c["Nprop"],
+        )
+        I = p.inertia
+        self._inertia = (I[0, 0], I[1, 1], I[2, 2], -I[0, 1], -I[0, 2], -I[1, 2])  # Ix Iy Iz Ixy Ixz Iyz
+        self._m_rg = (p.mass, *(float(v) for v in p.r_g))
+        self._net_weight = p.weight - p.buoyancy
+        self._arm = tuple(float(v) for v in p.weight * p.r_g - p.buoyancy * p.r_b)  # (W r_g - B r_b)
+        # Strip integral: trapezoid weights folded into C_D·h and C_D·b; empty end stations dropped.
+        w = trapezoid_weights(p.stations)
+        self._strips = tuple(
+            (float(x), float(p.cdy * h * wk), float(p.cdz * b * wk))
+            for x, h, b, wk in zip(p.stations, p.heights, p.breadths, w, strict=True)
+            if p.cdy * h * wk != 0.0 or p.cdz * b * wk != 0.0
+        )
+        self._half_rho = 0.5 * p.rho
+        self._r2 = p.scale(2)
+        self._ct_scale = p.thrust_coefficient * p.length**2 / p.disc_area
+        self._ct1_root = math.sqrt(abs(self._ct_scale) + 1.0) - 1.0
+        self._limits = (*p.fin_limits, p.max_rpm)
+
+    # -- public, readable forms (tests, linearisation, documentation) --------------------------------
+
+    def clamp(self, u: Sequence[float]) -> np.ndarray:
+        """The actuator vector the model applies: δ within ±fin limit, n within ±max_rpm."""
+        return np.array([max(-lim, min(lim, float(v))) for v, lim in zip(u, self._limits, strict=True)])
+
+    def propulsion(self, u_r: float, rpm: float) -> tuple[float, float]:
+        """(X_prop, ε) of the listing's propeller law at relative surge speed u_r and shaft speed n."""
+        p = self.params
+        sign_u = -1.0 if u_r < 0.0 else 1.0
+        up = u_r if abs(u_r) >= p.min_speed else p.min_speed
+        eta = p.speed_per_rpm * rpm / up
+        ee = eta * abs(eta)
+        reynolds = up * p.length / p.viscosity
+        cd0 = p.cd0 + p.cd2 * (reynolds - p.reynolds0) ** 2
+        sign_n = -1.0 if rpm < 0.0 else 1.0
+        eps = -1.0 + sign_n / sign_u * (math.sqrt(abs(self._ct_scale * ee) + 1.0) - 1.0) / self._ct1_root
+        return cd0 * (ee - 1.0), eps
+
+    def cross_flow(self, v: float, w: float, q: float, r: float) -> tuple[float, float, float, float]:
+        """(Y, Z, M, N) cross-flow drag: the listing's strip integral of C_D·h·(v+xr)² + C_D·b·(w-xq)²."""
+        sway = heave = pitch = yaw = 0.0
+        for x, ay, az in self._strips:
+            vx = v + x * r
+            wx = w - x * q
+            ucf = math.sqrt(vx * vx + wx * wx)
+            if ucf < 1e-6:
+                continue
+            f = (ay * vx * vx + az * wx * wx) / ucf
+            sway += f * vx
+            heave += f * wx
+            yaw += f * vx * x
+            pitch += f * wx * x
+        k = self._half_rho
+        return -k * sway, -k * heave, k * pitch, -k * yaw
+
+    def generalized_force(
+        self, x: np.ndarray, u: Sequence[float], current_ned: Sequence[float] | None = None
+    ) -> np.ndarray:
+        """F (6,) with M ν̇_r = F: the listing's FP(1)-FP(6) at the clamped actuators (N, N·m)."""
+        return np.array(self._evaluate(x, u, current_ned, None)[3])
+
+    # -- hot path -------------------------------------------------------------------------------------
+
+    def acceleration(
+        self,
+        x: np.ndarray,
+        u: Sequence[float],
+        current_ned: Sequence[float] | None = None,
+        tau_env: Sequence[float] | None = None,
+    ) -> np.ndarray:
+        """ν̇ (6,) in FRD for actuators u = [δr, δs, δb, n] and an extra wrench τ_env (FRD)."""
+        return np.array(self._evaluate(x, u, current_ned, tau_env)[1])
+
+    def derivative(
+        self,
+        x: np.ndarray,
+        u: Sequence[float],
+        current_ned: Sequence[float] | None = None,
+        tau_env: Sequence[float] | None = None,
+    ) -> np.ndarray:
+        """ẋ (13,) = [R(q) ν1, ½ q ⊗ [0, ω], ν̇]."""
+        p_dot, nu_dot, q_dot, _ = self._evaluate(x, u, current_ned, tau_env)
+        return np.array(p_dot + q_dot + nu_dot)
+
+    def _evaluate(self, x, act, current_ned, tau_env):
+        s = x.tolist() if isinstance(x, np.ndarray) else list(x)
+        _, _, _, qw, qx, qy, qz, u, v, w, p, q, r = s
+        k = 1.0 / math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
+        a, b, c, d = qw * k, qx * k, qy * k, qz * k
+        R11, R12, R13 = 1.0 - 2.0 * (c * c + d * d), 2.0 * (b * c - d * a), 2.0 * (b * d + c * a)
+        R21, R22, R23 = 2.0 * (b * c + d * a), 1.0 - 2.0 * (b * b + d * d), 2.0 * (c * d - b * a)
+        R31, R32, R33 = 2.0 * (b * d - c * a), 2.0 * (c * d + b * a), 1.0 - 2.0 * (b * b + c * c)
+        p_dot = [R11 * u + R12 * v + R13 * w, R21 * u + R22 * v + R23 * w, R31 * u + R32 * v + R33 * w]
+        q_dot = [
+            0.5 * (-qx * p - qy * q - qz * r),
+            0.5 * (qw * p + qy * r - qz * q),
+            0.5 * (qw * q - qx * r + qz * p),
+            0.5 * (qw * r + qx * q - qy * p),
+        ]
+
+        # clamp the actuators to the listing's limits
+        lr, ls, lb, ln = self._limits
+        a0, a1, a2, a3 = act.tolist() if isinstance(act, np.ndarray) else act
+        dr = -lr if a0 < -lr else (lr if a0 > lr else float(a0))
+        ds = -ls if a1 < -ls else (ls if a1 > ls else float(a1))
+        db = -lb if a2 < -lb else (lb if a2 > lb else float(a2))
+        n = -ln if a3 < -ln else (ln if a3 > ln else float(a3))
+
+        # velocity relative to the water: everything below is the listing with u, v, w := u_r, v_r, w_r
+        cx = cy = cz = 0.0
+        if current_ned is not None:
+            cn, ce, cd = current_ned.tolist() if isinstance(current_ned, np.ndarray) else current_ned
+            cx = R11 * cn + R21 * ce + R31 * cd
+            cy = R12 * cn + R22 * ce + R32 * cd
+            cz = R13 * cn + R23 * ce + R33 * cd
+            u, v, w = u - cx, v - cy, w - cz
+
+        xprop, eps = self.propulsion(u, n)
+        up = u if abs(u) >= self.params.min_speed else self.params.min_speed
+        Y_cf, Z_cf, M_cf, N_cf = self.cross_flow(v, w, q, r)
+
+        m, xg, yg, zg = self._m_rg
+        Ix, Iy, Iz, Ixy, Ixz, Iyz = self._inertia
+        dw = self._net_weight
+        ax, ay, az = self._arm
+        uu = u * u
+
+        (Xpp, Xqq, Xrr, Xpr, Xwq, Xvp, Xvr, Xqds, Xqdb, Xrdr, Xvv, Xww, Xvdr, Xwds, Xwdb, Xdsds, Xdbdb, Xdrdr,
+         Xqdsn, Xwdsn, Xdsdsn) = self._x
+        X = (
+            m * (v * r - w * q + xg * (q * q + r * r) - yg * p * q - zg * p * r)
+            + Xpp * p * p + Xqq * q * q + Xrr * r * r + Xpr * p * r
+            + Xwq * w * q + Xvp * v * p + Xvr * v * r + u * q * (Xqds * ds + Xqdb * db) + Xrdr * u * r * dr
+            + Xvv * v * v + Xww * w * w + Xvdr * u * v * dr + u * w * (Xwds * ds + Xwdb * db)
+            + uu * (Xdsds * ds * ds + Xdbdb * db * db + Xdrdr * dr * dr)
+            + (Xqdsn * u * q * ds + Xwdsn * u * w * ds + Xdsdsn * uu * ds * ds) * eps
+            + self._r2 * up * up * xprop
+            + dw * R31
+        )
+
+        Ypq, Yqr, Yp, Yr, Yvq, Ywp, Ywr, Yv, Yvw, Ydr = self._y
+        Y = (
+            m * (w * p - u * r + yg * (r * r + p * p) - zg * q * r - xg * p * q)
+            + Ypq * p * q + Yqr * q * r
+            + Yp * u * p + Yr * u * r + Yvq * v * q + Ywp * w * p + Ywr * w * r
+            + Yv * u * v + Yvw * v * w + Ydr * uu * dr
+            + Y_cf + dw * R32
+        )
+
+        Zpp, Zpr, Zrr, Zq, Zvp, Zvr, Zw, Zvv, Zds, Zdb, Zqn, Zwn, Zdsn = self._z
+        Z = (
+            m * (u * q - v * p + zg * (p * p + q * q) - xg * p * r - yg * q * r)
+            + Zpp * p * p + Zpr * p * r + Zrr * r * r
+            + Zq * u * q + Zvp * v * p + Zvr * v * r
+            + Zw * u * w + Zvv * v * v + uu * (Zds * ds + Zdb * db)
+            + (Zqn * u * q + Zwn * u * w + Zdsn * uu * ds) * eps
+            + Z_cf + dw * R33
+        )
+
+        Kpq, Kqr, Kp, Kr, Kvq, Kwp, Kwr, Kv, Kvw, Kpn, Kdb, Kprop = self._k
+        K = (
+            (Iy - Iz) * q * r - Ixy * p * r + Iyz * (q * q - r * r) + Ixz * p * q
+            + m * (yg * (u * q - v * p) - zg * (w * p - u * r))
+            + Kpq * p * q + Kqr * q * r
+            + Kp * u * p + Kr * u * r + Kvq * v * q + Kwp * w * p + Kwr * w * r
+            + Kv * u * v + Kvw * v * w + Kdb * uu * db
+            + Kpn * u * p * eps + Kprop * uu
+            + ay * R33 - az * R32
+        )
+
+        Mpp, Mpr, Mrr, Mq, Mvp, Mvr, Mw, Mvv, Mds, Mdb, Mqn, Mwn, Mdsn = self._m
+        M_ = (
+            (Iz - Ix) * p * r + Ixy * q * r - Iyz * p * q - Ixz * (p * p - r * r)
+            + m * (xg * (v * p - u * q) + zg * (v * r - w * q))
+            + Mpp * p * p + Mpr * p * r + Mrr * r * r
+            + Mq * u * q + Mvp * v * p + Mvr * v * r
+            + Mw * u * w + Mvv * v * v + uu * (Mds * ds + Mdb * db)
+            + (Mqn * u * q + Mwn * u * w + Mdsn * uu * ds) * eps
+            + M_cf + az * R31 - ax * R33
+        )
+
+        Npq, Nqr, Np, Nr, Nvq, Nwp, Nwr, Nv, Nvw, Ndr, Nprop = self._n
+        N = (
+            (Ix - Iy) * p * q + Ixy * (p * p - q * q) + Iyz * p * r - Ixz * q * r
+            + m * (xg * (w * p - u * r) + yg * (w * q - v * r))
+            + Npq * p * q + Nqr * q * r
+            + Np * u * p + Nr * u * r + Nvq * v * q + Nwp * w * p + Nwr * w * r
+            + Nv * u * v + Nvw * v * w + Ndr * uu * dr
+            + Nprop * uu
+            + N_cf + ax * R32 - ay * R31
+        )
+
+        F = [X, Y, Z, K, M_, N]
+        rhs = F
+        if tau_env is not None:
+            env = tau_env.tolist() if isinstance(tau_env, np.ndarray) else tau_env
+            rhs = [F[i] + env[i] for i in range(6)]
+        f0, f1, f2, f3, f4, f5 = rhs
+        nu_dot = [m0 * f0 + m1 * f1 + m2 * f2 + m3 * f3 + m4 * f4 + m5 * f5 for m0, m1, m2, m3, m4, m5 in self._M_inv]
+        if current_ned is not None:  # ν̇ = ν̇_r + ν̇_c, ν̇_c = [-ω × v_c^b; 0]
+            nu_dot[0] -= q * cz - r * cy
+            nu_dot[1] -= r * cx - p * cz
+            nu_dot[2] -= p * cy - q * cx
+        return p_dot, nu_dot, q_dot, F
+
+
+# --------------------------------------------------------------------------- loader
+
+_TOP_KEYS = {
+    "name", "model", "units", "body", "hydrodynamics", "cross_flow", "propulsion", "actuators", "sensors",
+    "geodetic_origin",
+}
+_BODY_KEYS = {"length", "weight", "buoyancy", "gravity", "rho", "viscosity", "r_g", "r_b", "inertia"}
+_INERTIA_KEYS = ("Ix", "Iy", "Iz", "Ixy", "Ixz", "Iyz")
+_CROSS_FLOW_KEYS = {"cdy", "cdz", "stations", "heights", "breadths"}
+_PROPULSION_KEYS = {
+    "speed_per_rpm", "thrust_coefficient", "disc_area", "cd0", "cd2", "reynolds0", "min_speed",
+}
+_DIAGONAL_ADDED_MASS = ("Xudot", "Yvdot", "Zwdot", "Kpdot", "Mqdot", "Nrdot")
+
+
+def _reject_unknown(fields: Fields, allowed: set[str] | Sequence[str]) -> None:
+    for key in fields.data:
+        if key not in allowed:
+            raise fields.error(str(key), f"unknown field (allowed: {sorted(allowed)})")
+
+
+def load_nps_auv2(top: Fields, source: str) -> NpsAuv2Params:
+    """NpsAuv2Params (SI) from a parsed `model: nps_auv2` file; any defect raises ConfigError naming the field."""
+    _reject_unknown(top, _TOP_KEYS)
+    name = top.text("name")
+    top.text("model", choices=(MODEL,))
+    units = UNITS[top.text("units", choices=tuple(UNITS))]
+    L_, M_, F_ = units.length, units.mass, units.force
+
+    body = top.section("body")
+    _reject_unknown(body, _BODY_KEYS)
+    length = body.number("length", positive=True) * L_
+    weight = body.number("weight", positive=True) * F_
+    buoyancy = body.number("buoyancy", positive=True) * F_
+    gravity = body.number("gravity", positive=True) * L_
+    rho = body.number("rho", positive=True) * M_ / L_**3
+    viscosity = body.number("viscosity", positive=True) * L_**2
+    r_g = body.vector("r_g", 3) * L_
+    r_b = body.vector("r_b", 3) * L_
+    inertia_fields = body.section("inertia")
+    _reject_unknown(inertia_fields, _INERTIA_KEYS)
+    Ix, Iy, Iz, Ixy, Ixz, Iyz = (inertia_fields.number(k) * M_ * L_**2 for k in _INERTIA_KEYS)
+    inertia = np.array([[Ix, -Ixy, -Ixz], [-Ixy, Iy, -Iyz], [-Ixz, -Iyz, Iz]])
+    if not _positive_definite(inertia):
+        raise body.error("inertia", f"tensor is not positive definite, eigenvalues {np.linalg.eigvalsh(inertia)}")
+
+    hydro = top.section("hydrodynamics")
+    _reject_unknown(hydro, COEFFICIENTS)
+    coefficients: dict[str, float] = {}
+    for group, names in COEFFICIENTS.items():
+        table = hydro.section(group)
+        _reject_unknown(table, names)
+        for key in names:
+            coefficients[key] = table.number(key)
+    for key in _DIAGONAL_ADDED_MASS:
+        if coefficients[key] > 0.0:
+            raise hydro.section(key[0]).error(
+                key, f"must be <= 0 (the added mass -(ρ/2)L^k·{key} of a body is positive), got {coefficients[key]:g}"
+            )
+
+    flow = top.section("cross_flow")
+    _reject_unknown(flow, _CROSS_FLOW_KEYS)
+    cdy = flow.number("cdy", minimum=0.0)
+    cdz = flow.number("cdz", minimum=0.0)
+    stations = flow.vector("stations")
+    if stations.size < 2 or np.any(np.diff(stations) <= 0.0):
+        raise flow.error("stations", f"must be at least two strictly increasing positions, got {stations.tolist()}")
+    heights = _sections(flow, "heights", stations.size)
+    breadths = _sections(flow, "breadths", stations.size)
+
+    prop = top.section("propulsion")
+    _reject_unknown(prop, _PROPULSION_KEYS)
+    speed_per_rpm = prop.number("speed_per_rpm", positive=True) * L_
+    disc_area = prop.number("disc_area", positive=True) * L_**2
+    min_speed = prop.number("min_speed", positive=True) * L_
+
+    actuators = top.section("actuators")
+    _reject_unknown(actuators, ACTUATOR_NAMES)
+    limits = [actuators.section(key).number("limit", positive=True) for key in ACTUATOR_NAMES]
+    for key in ACTUATOR_NAMES:
+        _reject_unknown(actuators.section(key), ("limit",))
+
+    sensors = top.raw("sensors")
+    if not isinstance(sensors, Mapping):
+        raise top.error("sensors", f"must be a mapping, got {type(sensors).__name__}")
+    geo = top.section("geodetic_origin")
+    _reject_unknown(geo, ("latitude", "longitude"))
+    origin = (
+        geo.number("latitude", minimum=-90.0, maximum=90.0),
+        geo.number("longitude", minimum=-180.0, maximum=180.0),
+    )
+
+    params = NpsAuv2Params(
+        name=name, length=length, rho=rho, gravity=gravity, weight=weight, buoyancy=buoyancy, r_g=r_g, r_b=r_b,
+        inertia=inertia, coefficients=coefficients, cdy=cdy, cdz=cdz, stations=stations * L_,
+        heights=heights * L_, breadths=breadths * L_, speed_per_rpm=speed_per_rpm,
+        thrust_coefficient=prop.number("thrust_coefficient", positive=True), disc_area=disc_area,
+        cd0=prop.number("cd0", minimum=0.0), cd2=prop.number("cd2", minimum=0.0),
+        reynolds0=prop.number("reynolds0", minimum=0.0), viscosity=viscosity, min_speed=min_speed,
+        fin_limits=tuple(limits[:3]), max_rpm=limits[3], sensors=dict(sensors), geodetic_origin=origin,
+    )
+    M = params.mass_matrix
+    symmetric = 0.5 * (M + M.T)  # ν^T M ν > 0 for every ν ≠ 0: positive kinetic energy
+    if not _positive_definite(symmetric):
+        eigenvalues = np.round(np.linalg.eigvalsh(symmetric), 3).tolist()
+        raise ConfigError(source, "hydrodynamics", f"mass matrix M_RB + M_A is not positive definite "
+                          f"(eigenvalues of its symmetric part {eigenvalues}): check the acceleration derivatives")
+    return params
+
+
+def _sections(fields: Fields, key: str, n: int) -> np.ndarray:
+    values = fields.vector(key, n)
+    for i, value in enumerate(values):
+        check_number(value, fields.source, f"{fields.name(key)}[{i}]", minimum=0.0)
+    return values
+
+
+def _positive_definite(matrix: np.ndarray) -> bool:
+    try:
+        np.linalg.cholesky(matrix)
+    except np.linalg.LinAlgError:
+        return False
+    return True
+
+
+__all__ = [
+    "ACTUATOR_KINDS",
+    "ACTUATOR_NAMES",
+    "COEFFICIENTS",
+    "FT",
+    "LBF",
+    "SLUG",
+    "UNITS",
+    "NpsAuv2Model",
+    "NpsAuv2Params",
+    "load_nps_auv2",
+]
