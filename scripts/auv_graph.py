@@ -53,6 +53,7 @@ class GraphError(RuntimeError):
 
 @dataclass
 class RunOptions:
+    scenario: str | None = None
     vehicle: str = "ibubble"
     mission: str = "default_survey"
     controller: str = "pid"
@@ -70,6 +71,30 @@ class RunOptions:
     progress: bool = True
     connect_timeout: float = 60.0
     extra_parameters: dict[str, dict] = field(default_factory=dict)
+
+
+def scenario_defaults(name_or_path: str) -> dict:
+    """Run options a scenario file sets (vehicle, mission, start, duration, seed, rates)."""
+    from auv_dynamics.config import ConfigError
+    from auv_dynamics.scenario import load_scenario, scenario_file
+
+    try:
+        path = scenario_file(name_or_path).resolve()
+        s = load_scenario(path)
+    except (ConfigError, FileNotFoundError) as exc:
+        raise GraphError(str(exc)) from exc
+    values = {
+        "scenario": str(path),
+        "vehicle": s.vehicle,
+        "sim_time": s.duration,
+        "seed": s.seed,
+        "control_rate": s.control_rate,
+        "physics_rate": s.physics_rate,
+        "initial_pose": s.initial_state.pose,
+    }
+    if s.mission:
+        values["mission"] = s.mission
+    return values
 
 
 def ros_environment(domain_id: int | None = None) -> dict[str, str]:
@@ -133,6 +158,7 @@ class GraphRun:
                 "paused": True,
                 "initial_pose": [float(v) for v in o.initial_pose],
                 "current": [float(v) for v in o.current],
+                "scenario": o.scenario or "",
             },
             "thrusters": {"vehicle": str(self.vehicle_path), "control_rate": float(o.control_rate), **sim_time},
             "estimator": {"vehicle": str(self.vehicle_path), **sim_time},
@@ -324,6 +350,7 @@ class GraphRun:
 
         summary: dict = {
             "run": self.options.name,
+            "scenario": self.options.scenario,
             "vehicle": self.vehicle.name,
             "mission": self.mission.name,
             "controller": self.options.controller,

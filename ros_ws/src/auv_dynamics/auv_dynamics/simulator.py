@@ -10,11 +10,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from auv_dynamics.actuators import allocation_matrix
-from auv_dynamics.environment import ConstantCurrent
-from auv_dynamics.fossen import FossenModel
+from auv_dynamics.environment import ConstantCurrent, CurrentModel, DisturbanceWrench
 from auv_dynamics.integrator import step_vehicle
+from auv_dynamics.models import make_vehicle_model
 from auv_dynamics.nav_types import NavState
+from auv_dynamics.nps_auv2 import NpsAuv2Params
+from auv_dynamics.plant_variation import ParameterVariation
+from auv_dynamics.scenario import Scenario
 from auv_dynamics.sensors import SensorSuite
 from auv_dynamics.vehicle import VehicleParams
 
@@ -59,32 +61,51 @@ def nav_state_from_vector(x: np.ndarray) -> NavState:
     return NavState(position_ned=x[0:3].copy(), quaternion=x[3:7].copy(), velocity_body=x[7:13].copy())
 
 
-class Simulator:
-    """Advances the true vehicle one control step at a time with the thrust held constant.
+@dataclass(frozen=True)
+class Disturbances:
+    """What the sea does besides the vehicle's own hydrodynamics (all optional)."""
 
-    The thrust applied over a step is the thruster node's mean delivered thrust for that
-    interval, so the impulse is exact whatever the control rate.
+    current: CurrentModel | None = None
+    wrench: DisturbanceWrench | None = None
+    parameter_variation: ParameterVariation | None = None
+    seabed_depth: float | None = None
+
+
+class Simulator:
+    """Advances the true vehicle one control step at a time with the actuator vector held constant.
+
+    The vector is in the model's actuator_names order and units (thrust N, fin rad, propeller rpm).
+    For thrusters it is the thruster node's mean delivered thrust over the interval, so the impulse
+    is exact whatever the control rate. Current, disturbance wrench and payload variation are
+    evaluated on the physics grid (the wrench at the step midpoint).
     """
 
     def __init__(
         self,
-        vehicle: VehicleParams,
+        vehicle: VehicleParams | NpsAuv2Params,
         clock: SimClock,
         seed: int,
         initial: NavState,
-        current: ConstantCurrent | None = None,
+        environment: Disturbances | None = None,
     ) -> None:
+        env = environment or Disturbances()
         self.vehicle = vehicle
         self.clock = clock
-        self.model = FossenModel(vehicle)
-        self.B = allocation_matrix(vehicle.thrusters)
-        self.thruster_names = [t.name for t in vehicle.thrusters]
-        self.current = current or ConstantCurrent(np.zeros(3))
-        self.sensors = SensorSuite(vehicle.sensors, seed, vehicle.rho, vehicle.gravity, vehicle.geodetic_origin)
-        self.x = initial_state_vector(initial)
-        self.thrust = np.zeros(len(self.thruster_names))
+        self.base_model = make_vehicle_model(vehicle)
+        self.model = self.base_model
+        self.current = env.current or ConstantCurrent(np.zeros(3))
+        self.disturbance = env.wrench
+        self.variation = env.parameter_variation
+        self.sensors = SensorSuite(
+            vehicle.sensors, seed, vehicle.rho, vehicle.gravity, vehicle.geodetic_origin, seabed_depth=env.seabed_depth
+        )
+        x = initial_state_vector(initial)
+        constrain = getattr(self.base_model, "constrain_state", None)
+        self.x = constrain(x) if constrain else x
+        self.actuators = np.zeros(len(self.base_model.actuator_names))
         self.physics_index = 0
         self.acceleration = np.zeros(6)
+        self._zero_wrench = np.zeros(6)
 
     @property
     def t_ns(self) -> int:
@@ -97,32 +118,47 @@ class Simulator:
     def state(self) -> NavState:
         return nav_state_from_vector(self.x)
 
-    def wrench(self) -> np.ndarray:
-        return self.B @ self.thrust
-
-    def set_thrust(self, thrust: np.ndarray) -> None:
-        if thrust.shape != self.thrust.shape or not np.all(np.isfinite(thrust)):
-            raise ValueError("thrust vector has the wrong size or non-finite entries")
-        self.thrust = thrust.astype(float)
+    def set_actuators(self, values: np.ndarray) -> None:
+        """Hold these actuator values (model.actuator_names order) from the next step on."""
+        values = np.asarray(values, dtype=float)
+        if values.shape != self.actuators.shape or not np.all(np.isfinite(values)):
+            raise ValueError("actuator vector has the wrong size or non-finite entries")
+        self.actuators = values.copy()
 
     def initial_samples(self) -> list:
         """Sensor samples due at t = 0 (before the first step)."""
-        self.acceleration = self._acceleration()
+        self.acceleration = self._acceleration(0.0)
         return self.sensors.sample(0, self.clock.physics_dt, self.state(), self.acceleration[:3])
 
     def advance(self) -> list:
-        """Integrate one control step; return the sensor samples that fell inside it, in time order."""
-        tau = self.wrench()
+        """Integrate one control step; return the sensor samples delivered inside it, in time order."""
         dt = self.clock.physics_dt
         samples: list = []
         for _ in range(self.clock.substeps):
             t = self.t_ns / NS_PER_S
-            self.x = step_vehicle(self.model, self.x, tau, dt, self.current.velocity(t), np.zeros(6))
+            if self.variation is not None:
+                self.model = self.variation.apply(self.base_model, t + 0.5 * dt)
+            tau_env = self._environment_wrench(t + 0.5 * dt)
+            self.x = step_vehicle(self.model, self.x, self.actuators, dt, self.current.velocity(t), tau_env)
             self.physics_index += 1
-            self.acceleration = self._acceleration()
+            self.acceleration = self._acceleration(self.t_ns / NS_PER_S)
             samples.extend(self.sensors.sample(self.physics_index, dt, self.state(), self.acceleration[:3]))
         return samples
 
-    def _acceleration(self) -> np.ndarray:
-        t = self.t_ns / NS_PER_S
-        return self.model.acceleration(self.x, self.wrench(), self.current.velocity(t), np.zeros(6))
+    def _environment_wrench(self, t: float) -> np.ndarray:
+        if self.disturbance is None:
+            return self._zero_wrench
+        return self.disturbance.wrench(t, self.x[3:7])
+
+    def _acceleration(self, t: float) -> np.ndarray:
+        return self.model.acceleration(self.x, self.actuators, self.current.velocity(t), self._environment_wrench(t))
+
+
+def disturbances_from_scenario(scenario: Scenario, seed: int) -> Disturbances:
+    env = scenario.environment
+    return Disturbances(
+        current=env.make_current(seed),
+        wrench=env.disturbance,
+        parameter_variation=env.parameter_variation,
+        seabed_depth=env.seabed_depth,
+    )

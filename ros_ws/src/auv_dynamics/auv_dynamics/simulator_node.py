@@ -9,6 +9,7 @@ on machine speed or message scheduling.
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
@@ -21,6 +22,7 @@ from sensor_msgs.msg import FluidPressure, Imu, JointState, NavSatFix, NavSatSta
 
 from auv_dynamics import frames, sensors
 from auv_dynamics.environment import ConstantCurrent
+from auv_dynamics.models import VehicleModel
 from auv_dynamics.nav_types import NavState
 from auv_dynamics.ros_common import (
     BASE_FRAME,
@@ -35,7 +37,8 @@ from auv_dynamics.ros_common import (
     time_msg,
 )
 from auv_dynamics.rotations import quaternion_from_euler
-from auv_dynamics.simulator import SimClock, Simulator
+from auv_dynamics.scenario import load_scenario, scenario_file
+from auv_dynamics.simulator import Disturbances, SimClock, Simulator, disturbances_from_scenario
 from auv_dynamics.vehicle import load_vehicle, vehicle_file
 
 TOPIC_IMU = "/auv/imu/data"
@@ -48,6 +51,10 @@ TOPIC_STEP = "/auv/sim/step"
 TOPIC_ACTUATOR_STATE = "/auv/actuators/state"
 SENSOR_TOPICS = (TOPIC_IMU, TOPIC_DVL, TOPIC_PRESSURE, TOPIC_USBL, TOPIC_GPS)
 NOT_MEASURED = -1.0  # REP/sensor_msgs convention: a covariance of -1 marks an absent quantity
+# Which JointState array carries each actuator kind's value: thrust (N) is an effort, a fin
+# deflection (rad) a position, a propeller's shaft speed a velocity (rad/s by ROS convention).
+JOINT_FIELD = {"thruster": "effort", "fin": "position", "propeller": "velocity"}
+RPM_PER_RAD_S = 60.0 / (2.0 * math.pi)
 
 
 def _diag9(var: np.ndarray) -> list[float]:
@@ -66,6 +73,31 @@ def _set_vec(target, v: np.ndarray) -> None:
     target.x, target.y, target.z = (float(c) for c in v)
 
 
+def actuators_from_joint_state(model: VehicleModel, msg: JointState) -> tuple[np.ndarray | None, str]:
+    """(vector in model.actuator_names order: thrust N, fin rad, propeller rpm; "") or (None, problem).
+
+    Each actuator is looked up by name in the array its kind uses (JOINT_FIELD); a missing name,
+    an array that is not one value per name, or any non-finite number rejects the whole message.
+    """
+    bad = non_finite_fields(msg)
+    if bad:
+        return None, f"non-finite {', '.join(bad[:3])}"
+    index = {name: i for i, name in enumerate(msg.name)}
+    values: list[float] = []
+    missing: list[str] = []
+    for name, kind in zip(model.actuator_names, model.actuator_kinds, strict=True):
+        field = JOINT_FIELD[kind]
+        array = getattr(msg, field)
+        if name not in index or len(array) != len(msg.name):
+            missing.append(f"{name}.{field}")
+            continue
+        value = float(array[index[name]])
+        values.append(value * RPM_PER_RAD_S if kind == "propeller" else value)
+    if missing:
+        return None, f"missing actuators {missing}"
+    return np.array(values, dtype=float), ""
+
+
 class SimulatorNode(Node):
     def __init__(self) -> None:
         super().__init__("simulator")
@@ -79,19 +111,24 @@ class SimulatorNode(Node):
         self.declare_parameter("current", [0.0, 0.0, 0.0])  # map ENU, m/s
         self.declare_parameter("required_subscribers", 1)
 
-        path = vehicle_file(self.get_parameter("vehicle").value)
-        self.vehicle = load_vehicle(path)
-        clock = SimClock.from_rates(self.get_parameter("control_rate").value, self.get_parameter("physics_rate").value)
-        x, y, depth, yaw_enu = (float(v) for v in self.get_parameter("initial_pose").value)
-        if depth < 0.0 or not all(map(math.isfinite, (x, y, depth, yaw_enu))):
-            raise ValueError(f"parameter 'initial_pose': depth must be >= 0 and values finite, got {[x, y, depth]}")
-        initial = NavState(
-            position_ned=frames.enu_to_ned(np.array([x, y, -depth])),
-            quaternion=quaternion_from_euler(0.0, 0.0, frames.yaw_enu_to_ned(yaw_enu)),
-        )
-        current_ned = frames.enu_to_ned(np.array(self.get_parameter("current").value, dtype=float))
+        self.declare_parameter("scenario", "")  # a scenario file sets vehicle, start state and environment
+
         seed = int(self.get_parameter("seed").value)
-        self.sim = Simulator(self.vehicle, clock, seed, initial, ConstantCurrent(current_ned))
+        clock = SimClock.from_rates(self.get_parameter("control_rate").value, self.get_parameter("physics_rate").value)
+        scenario_name = str(self.get_parameter("scenario").value)
+        if scenario_name:
+            scenario = load_scenario(scenario_file(scenario_name))
+            path = Path(scenario.source)
+            self.vehicle = scenario.plant()
+            initial = scenario.initial_nav_state()
+            environment = disturbances_from_scenario(scenario, seed)
+        else:
+            path = vehicle_file(self.get_parameter("vehicle").value)
+            self.vehicle = load_vehicle(path)
+            initial = self._initial_from_parameters()
+            current_ned = frames.enu_to_ned(np.array(self.get_parameter("current").value, dtype=float))
+            environment = Disturbances(current=ConstantCurrent(current_ned))
+        self.sim = Simulator(self.vehicle, clock, seed, initial, environment)
         duration = float(self.get_parameter("duration").value)
         self.last_step = math.inf if duration <= 0.0 else round(duration * 1e9 / clock.step_ns)
         self.origin = self.vehicle.geodetic_origin
@@ -112,12 +149,22 @@ class SimulatorNode(Node):
 
         self.started = False
         self.finished = False
+        self.dvl_lost = 0
         self.waiting_ns = 0
         # Start gate on the wall clock: only decides *when* step 0 goes out, never what it holds.
         self._start_timer = self.create_timer(0.05, self._try_start)
         self.get_logger().info(
             f"vehicle '{self.vehicle.name}' from {path}, control {clock.step_ns / 1e6:g} ms, "
             f"{clock.substeps} physics steps each, seed {self.get_parameter('seed').value}"
+        )
+
+    def _initial_from_parameters(self) -> NavState:
+        x, y, depth, yaw_enu = (float(v) for v in self.get_parameter("initial_pose").value)
+        if depth < 0.0 or not all(map(math.isfinite, (x, y, depth, yaw_enu))):
+            raise ValueError(f"parameter 'initial_pose': depth must be >= 0 and values finite, got {[x, y, depth]}")
+        return NavState(
+            position_ned=frames.enu_to_ned(np.array([x, y, -depth])),
+            quaternion=quaternion_from_euler(0.0, 0.0, frames.yaw_enu_to_ned(yaw_enu)),
         )
 
     # ------------------------------------------------------------------ start / stop
@@ -153,9 +200,9 @@ class SimulatorNode(Node):
         if t_ns != self.waiting_ns:
             self.diagnostics.reject(TOPIC_ACTUATOR_STATE, f"stamp {t_ns} ns, expected {self.waiting_ns} ns")
             return
-        thrust = self._thrust_from(msg)
-        if thrust is not None:
-            self.sim.set_thrust(thrust)
+        actuators = self._actuators_from(msg)
+        if actuators is not None:
+            self.sim.set_actuators(actuators)
         if self.sim.step_index >= self.last_step:
             self.finished = True
             self.diagnostics.set_status(DiagnosticStatus.OK, "finished", step=self.sim.step_index)
@@ -164,23 +211,20 @@ class SimulatorNode(Node):
             return
         self._publish_step(self.sim.advance())
 
-    def _thrust_from(self, msg: JointState) -> np.ndarray | None:
-        """Delivered thrust per vehicle thruster, or None (hold the last good value) if invalid."""
-        bad = non_finite_fields(msg)
-        if bad:
-            self.diagnostics.reject(TOPIC_ACTUATOR_STATE, f"non-finite {', '.join(bad[:3])}; holding last thrust")
-            return None
-        index = {name: i for i, name in enumerate(msg.name)}
-        missing = [n for n in self.sim.thruster_names if n not in index]
-        if missing or len(msg.effort) != len(msg.name):
-            self.diagnostics.reject(TOPIC_ACTUATOR_STATE, f"missing thrusters {missing}; holding last thrust")
-            return None
-        return np.array([msg.effort[index[n]] for n in self.sim.thruster_names], dtype=float)
+    def _actuators_from(self, msg: JointState) -> np.ndarray | None:
+        """The model's actuator vector, or None (hold the last good one) if the message is unusable."""
+        values, problem = actuators_from_joint_state(self.sim.model, msg)
+        if values is None:
+            self.diagnostics.reject(TOPIC_ACTUATOR_STATE, f"{problem}; holding last actuators")
+        return values
 
     def _publish_step(self, samples: list) -> None:
         t_ns = self.sim.t_ns
         counts = dict.fromkeys(SENSOR_TOPICS, 0)
         for sample in samples:
+            if isinstance(sample, sensors.DvlSample) and not sample.bottom_lock:
+                self.dvl_lost += 1  # no bottom lock: a real DVL reports no velocity
+                continue
             topic, message = self._sensor_message(sample)
             self.sensor_pubs[topic].publish(message)
             counts[topic] += 1
@@ -197,7 +241,12 @@ class SimulatorNode(Node):
             )
         ]
         self.step_pub.publish(manifest)
-        self.diagnostics.update_values(sim_time=t_ns / 1e9, step=self.sim.step_index)
+        self.diagnostics.update_values(
+            sim_time=t_ns / 1e9,
+            step=self.sim.step_index,
+            dvl_no_bottom_lock=self.dvl_lost,
+            **{f"{name}_dropouts": n for name, n in sorted(self.sim.sensors.dropouts.items())},
+        )
         self.diagnostics.tick(t_ns)
         self.clock_pub.publish(Clock(clock=time_msg(t_ns)))
         self.waiting_ns = t_ns

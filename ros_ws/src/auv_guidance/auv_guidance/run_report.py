@@ -77,7 +77,8 @@ def analyse_bag(bag_dir: Path, mission: Mission, settle_distance: float | None =
             positions = np.array([truth[t] for t in common])
             leg_index = np.array([status_by_stamp[t][1] for t in common])
             settle = mission.lookahead if settle_distance is None else settle_distance
-            report["cross_track_rms_straight"] = round(float(cross_track_rms(positions, leg_index, legs, settle)), 4)
+            rms = float(cross_track_rms(positions, leg_index, legs, settle))
+            report["cross_track_rms_straight"] = round(rms, 4) if np.isfinite(rms) else None  # None: no straight leg
     else:
         report["mission_status"] = "no status"
 
