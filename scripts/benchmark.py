@@ -73,6 +73,7 @@ def bench_cores() -> dict[str, float]:
                 motors.interval_mean_step(np.asarray(getattr(result, "thrust", result)))
 
             out[f"allocate_{name}_{label}_plus_motor_us"] = _per_call_us(step, 2000)
+    out.update(_bench_actuation(B, f_min, f_max, motors, demand_ok, demand_sat))
 
     suite = SensorSuite(vehicle.sensors, 1, vehicle.rho, vehicle.gravity, vehicle.geodetic_origin)
     state = NavState(position_ned=np.array([0.0, 0.0, 2.0]), velocity_body=np.array([0.5, 0, 0, 0, 0, 0.0]))
@@ -90,6 +91,42 @@ def bench_cores() -> dict[str, float]:
         ekf.predict_to(t[0] + 0.1)
 
     out["ekf_step_of_0.1s_us"] = _per_call_us(ekf_cycle, 300)
+    return out
+
+
+def _bench_actuation(B, f_min, f_max, motors, demand_ok, demand_sat) -> dict[str, float]:
+    """What the thruster node does per step (allocation + motors + T200 PWM curve), and fins/propeller.
+
+    "cold": a different random demand (up to 3x capacity) every call instead of one repeated
+    demand; bound patterns still recur, as in flight, so the per-pattern matrices of the
+    active-set path are mostly cached. "bvls" is the reference multiplier path it replaced.
+    """
+    from auv_control.allocation import ConstrainedAllocator
+    from auv_control.fins import SDV_FIN_LINKS, FinAllocator, sdv_fin_specs
+    from auv_control.propeller import PropellerAllocator, sdv_propeller_spec
+    from auv_control.thrust_curve import ThrustCurve
+
+    curve = ThrustCurve(max_thrust=f_max, min_thrust=f_min)
+    priorities = [[2, 3, 4, 5], [0, 1]]
+    rng = np.random.default_rng(1)
+    cold = iter(rng.uniform(-3.0, 3.0, (10**6, 6)) * np.array([122.0, 55.0, 105.0, 13.0, 13.0, 50.0]))
+    out: dict[str, float] = {}
+    for solver in ("active_set", "bvls"):
+        alloc = ConstrainedAllocator(B, f_min, f_max, priorities=priorities, solver=solver)
+        for label, demand in (("unsaturated", lambda: demand_ok), ("saturated", lambda: demand_sat),
+                              ("saturated_cold", lambda: next(cold))):
+
+            def step(alloc=alloc, demand=demand):
+                thrust = alloc.allocate(demand()).thrust
+                motors.interval_mean_step(thrust)
+                curve.pwm(thrust)
+
+            out[f"thruster_step_{solver}_{label}_us"] = _per_call_us(step, 300 if solver == "bvls" else 2000)
+    fins = FinAllocator(sdv_fin_specs(), SDV_FIN_LINKS)
+    fin_demand = np.array([0.0, 0.0, 0.0, 0.0, 2000.0, 4000.0])
+    out["fin_allocation_sdv_us"] = _per_call_us(lambda: fins.allocate(fin_demand, 1.8288), 5000)
+    propeller = PropellerAllocator(sdv_propeller_spec())
+    out["propeller_allocation_sdv_us"] = _per_call_us(lambda: propeller.allocate(300.0, 1.5), 5000)
     return out
 
 

@@ -253,6 +253,63 @@ def test_result_flags_and_types() -> None:
     assert result.unmet[0] == pytest.approx(500.0 - 4 * F_MAX * math.cos(ALPHA), abs=1e-9)
 
 
+# ---------------------------------------------------------------------------- fast path vs reference
+
+
+SOLVER_CASES = [(None, None), (DEPTH_YAW_FIRST, None), ([[2, 3, 4, 5], [0, 1]], [1, 2, 10, 0.5, 0.5, 5]),
+                ([[5], [2], [0], [1], [3], [4]], None)]
+
+
+@pytest.mark.parametrize(("priorities", "w"), SOLVER_CASES)
+def test_active_set_path_matches_the_bvls_reference(priorities, w) -> None:
+    """Same unique optimum by two routes: the verified active-set path and the multiplier loop."""
+    fast = ConstrainedAllocator(B, LO, HI, dof_weights=w, priorities=priorities)
+    reference = ConstrainedAllocator(B, LO, HI, dof_weights=w, priorities=priorities, solver="bvls")
+    rng = np.random.default_rng(2017)
+    saturated = 0
+    for _ in range(150):
+        tau = rng.uniform(-3.0, 3.0, 6) * CAPACITY
+        result = fast.allocate(tau)
+        saturated += bool(result.saturated.any())
+        np.testing.assert_allclose(result.thrust, reference.allocate(tau).thrust, atol=1e-9, rtol=0)
+    assert saturated > 100
+    assert fast.fallbacks <= 3  # the fast path decides (almost) every saturated demand itself
+
+
+def test_active_set_path_on_a_rank_deficient_layout() -> None:
+    """Without T7, heave and pitch only move together: lexicographic map instead of B⁺, same answer."""
+    b6 = B[:, :6]
+    fast = ConstrainedAllocator(b6, LO[:6], HI[:6], priorities=DEPTH_YAW_FIRST)
+    reference = ConstrainedAllocator(b6, LO[:6], HI[:6], priorities=DEPTH_YAW_FIRST, solver="bvls")
+    rng = np.random.default_rng(7)
+    for _ in range(60):
+        tau = rng.uniform(-2.0, 2.0, 6) * CAPACITY
+        np.testing.assert_allclose(fast.allocate(tau).thrust, reference.allocate(tau).thrust, atol=1e-9)
+
+
+def test_degenerate_tiny_priority_demand_is_met_exactly() -> None:
+    """Found by hypothesis: saturated surge/sway plus a 5e-8 N·m yaw demand. All four horizontal
+    thrusters at full ahead give zero yaw; the optimum backs one off by ~1e-7 N to keep the yaw."""
+    tau = np.array([2.0, -2.0, 0.0, 0.0, 0.0, 1e-09]) * CAPACITY
+    result = PRIORITY.allocate(tau)
+    assert abs(result.unmet[5]) <= 1e-12
+    assert weighted_error(result.thrust, tau, np.ones(6), [2, 5]) <= weighted_error(
+        PINV.allocate(tau), tau, np.ones(6), [2, 5]
+    )
+
+
+def test_allocate_depends_on_the_demand_alone() -> None:
+    """No warm start: a fresh allocator and one with a long history return identical bits."""
+    rng = np.random.default_rng(3)
+    history = rng.uniform(-3.0, 3.0, (300, 6)) * CAPACITY
+    used = ConstrainedAllocator(B, LO, HI, priorities=DEPTH_YAW_FIRST)
+    for tau in history:
+        used.allocate(tau)
+    for tau in history[::-7]:
+        fresh = ConstrainedAllocator(B, LO, HI, priorities=DEPTH_YAW_FIRST)
+        np.testing.assert_array_equal(fresh.allocate(tau).thrust, used.allocate(tau).thrust)
+
+
 # ---------------------------------------------------------------------------- input checks
 
 
@@ -271,6 +328,8 @@ def test_bad_inputs_are_refused() -> None:
         ConstrainedAllocator(B, LO, HI, priorities=[[2, 5], [5]])
     with pytest.raises(ValueError, match="dof_weights"):
         ConstrainedAllocator(B, LO, HI, dof_weights=[1, 1, 1, 1, 1, -1])
+    with pytest.raises(ValueError, match="solver"):
+        ConstrainedAllocator(B, LO, HI, solver="qp")
 
 
 def test_unlisted_dofs_form_the_last_group() -> None:

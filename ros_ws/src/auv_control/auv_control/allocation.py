@@ -24,6 +24,13 @@ without bounds: a convex problem keeps its optimum when inactive constraints are
 That exact answer is taken as soon as it stays in the box, holds the earlier stages and is no
 worse on stage k; on the iBubble this happens after the first solve, so a saturated demand
 costs one bvls per stage. The minimum-norm rule is simply the last stage (objective ||f||²).
+
+Speed. That multiplier path ("bvls") is the robust reference and costs 0.5-1 ms per saturated
+demand, mostly solver overhead. The default path ("active_set", module `active_set`) guesses the
+bound set with one NNLS on a weighted stand-in problem, solves the stack exactly on it and accepts
+the answer only after checking the KKT conditions of every stage; repairs a wrong guess a few
+times and otherwise falls back to "bvls" (counted in `fallbacks`). Both return the same optimum
+(it is unique), and `allocate` depends on τ alone: no warm start, nothing carried between calls.
 """
 
 from __future__ import annotations
@@ -33,6 +40,8 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import lsq_linear
+
+from auv_control.active_set import PrioritySolver, solve_and_null
 
 __all__ = [
     "AllocationResult",
@@ -47,6 +56,7 @@ _RANK_TOL = 1e-10  # singular values of normalised stage matrices below this are
 _AL_WEIGHT = 1e-4  # stage objective weight against the held (equality) rows in the multiplier loop
 _AL_TOL = 1e-11  # equality residual (normalised rows) at which the multiplier loop stops
 _AL_MAX_ITER = 12
+SOLVERS = ("active_set", "bvls")
 
 
 @dataclass(frozen=True)
@@ -121,18 +131,6 @@ class PseudoInverseAllocator:
         return np.clip(self.B_pinv @ _check_tau(tau), self.f_min, self.f_max)
 
 
-def _solve_and_null(M: np.ndarray, rhs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Minimum-norm least-squares z of M z = rhs, and an orthonormal basis of null(M).
-
-    M comes from a normalised stage matrix, so an absolute singular-value cut is right: a stage
-    already pinned down by earlier ones (M pure round-off) adds nothing.
-    """
-    u, s, vt = np.linalg.svd(M, full_matrices=True)
-    rank = int(np.count_nonzero(s > _RANK_TOL))
-    z = vt[:rank].T @ ((u[:, :rank].T @ rhs) / s[:rank].reshape((rank,) + (1,) * (rhs.ndim - 1)))
-    return z, vt[rank:].T
-
-
 class ConstrainedAllocator:
     """Bounded, weighted, optionally prioritised least-squares allocation (see module docstring).
 
@@ -140,6 +138,7 @@ class ConstrainedAllocator:
     priorities: DOF-index groups, highest first, e.g. [[2, 5], [0, 1, 3, 4]] (depth & yaw
     first). DOFs not listed form a last group; None means one group with all six DOFs.
     Unsaturated demands return B⁺ τ exactly (it is then the lexicographic optimum).
+    solver: "active_set" (fast, verified, default) or "bvls" (the reference multiplier loop).
     """
 
     def __init__(
@@ -149,8 +148,12 @@ class ConstrainedAllocator:
         f_max: np.ndarray,
         dof_weights: Sequence[float] | np.ndarray | None = None,
         priorities: Sequence[Sequence[int]] | None = None,
+        solver: str = "active_set",
     ) -> None:
         self.B, self.f_min, self.f_max = _check_problem(B, f_min, f_max)
+        if solver not in SOLVERS:
+            raise ValueError(f"unknown allocation solver {solver!r}, known: {list(SOLVERS)}")
+        self.solver = solver
         weights = np.ones(N_DOF) if dof_weights is None else np.asarray(dof_weights, dtype=float).reshape(-1)
         if weights.shape != (N_DOF,) or not np.all(np.isfinite(weights)) or np.any(weights < 0.0):
             raise ValueError(f"dof_weights must be 6 finite non-negative numbers, got {dof_weights}")
@@ -170,6 +173,11 @@ class ConstrainedAllocator:
         full_rank = np.linalg.matrix_rank(self.B) == N_DOF
         # Unconstrained lexicographic solution is linear in τ: f = L τ (= B⁺ τ when rank B = 6).
         self._L = self.B_pinv if full_rank else self._lexicographic_map()
+        demand_map = np.vstack(
+            [weights[r, None] * np.eye(N_DOF)[r] / sc for r, sc in zip(self._rows, self._scale, strict=True)]
+        )
+        self._fast = PrioritySolver(self._S[:-1], demand_map, self.f_min, self.f_max)
+        self.fallbacks = 0  # saturated demands the active-set path handed to bvls (speed statistic)
 
     @property
     def n_thrusters(self) -> int:
@@ -216,7 +224,7 @@ class ConstrainedAllocator:
                 break
             SF = S[:, idx]
             M = SF @ basis
-            z, null = _solve_and_null(M, target - S @ f - SF @ x)
+            z, null = solve_and_null(M, target - S @ f - SF @ x)
             x = x + basis @ z
             basis = basis @ null
         if basis.shape[1]:
@@ -300,6 +308,21 @@ class ConstrainedAllocator:
         assert f is not None
         return f
 
+    def _solve_fast(self, tau: np.ndarray) -> np.ndarray:
+        """Active-set path; when it gives up, bvls, then the active-set proof seeded by bvls's answer.
+
+        The second pass sharpens bvls in degenerate cases (its bound mask has a tolerance), and
+        otherwise returns bvls's answer unchanged.
+        """
+        f = self._fast.solve(tau)
+        if f is None:
+            self.fallbacks += 1
+            reference = self._solve_saturated(tau)
+            f = self._fast.solve(tau, start=reference)
+            if f is None:
+                f = reference
+        return f
+
     # ------------------------------------------------------------------ public
 
     def allocate(self, tau: np.ndarray) -> AllocationResult:
@@ -307,7 +330,7 @@ class ConstrainedAllocator:
         tau = _check_tau(tau)
         f = self._L @ tau
         if np.any(f > self.f_max) or np.any(f < self.f_min):
-            f = self._solve_saturated(tau)
+            f = self._solve_fast(tau) if self.solver == "active_set" else self._solve_saturated(tau)
         achieved = self.B @ f
         return AllocationResult(
             thrust=f, achieved=achieved, saturated=_saturated(f, self.f_min, self.f_max), unmet=tau - achieved

@@ -1,12 +1,29 @@
 """Thruster node: body wrench in, per-thruster thrust out, through allocation and motor models.
 
-Publishes what was commanded (`/auv/actuators/command`) and what the motors deliver over the
-coming control interval (`/auv/actuators/state`, the exact interval mean of each motor's
-transfer function), plus the wrench those thrusts produce (`/auv/control/wrench_achieved`).
-JointState carries one name per thruster; `effort` is thrust in newtons.
+For every wrench stamped t_k it publishes exactly one of each of these, all stamped t_k, in
+this order (the simulator waits for the last one, so nothing is ever skipped or repeated):
+
+  /auv/actuators/command        JointState, one name per thruster: `effort` = commanded thrust
+                                (N); `position` = the ESC pulse width (µs) the node would send for
+                                it, on the T200 curve of `thrust_curve` (1500 = stop, ±25 µs dead
+                                band, 1100..1900); `velocity` empty.
+  /auv/actuators/saturation     JointState, same names: `effort` = 1.0 where the commanded thrust
+                                sits on a limit this step, 0.0 elsewhere (per-step flags).
+  /auv/control/wrench_achieved  WrenchStamped: B · delivered thrust.
+  /auv/actuators/state          JointState: `effort` = delivered thrust (N), the exact mean of each
+                                motor transfer function over [t_k, t_k+1).
+
+Refusals and faults, all on /diagnostics (sim-time driven):
+* a NaN/inf wrench is rejected (WARN) and the last valid wrench is held; it never reaches a motor;
+* watchdog: no valid wrench for `watchdog_timeout` s of sim time (stamps, never a wall timer)
+  -> commanded thrust zero and ERROR "no valid wrench for X s"; back to OK on the next valid one;
+* DOFs the thruster layout cannot push alone are listed at start-up (`unactuated`), and a
+  demand on one draws a WARN each step it is made.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticStatus
@@ -17,6 +34,8 @@ from sensor_msgs.msg import JointState
 
 from auv_control.allocation import ConstrainedAllocator, PseudoInverseAllocator, unactuated_dofs
 from auv_control.motor_model import MotorBank
+from auv_control.thrust_curve import ThrustCurve
+from auv_control.watchdog import Watchdog
 from auv_dynamics.actuators import allocation_matrix
 from auv_dynamics.ros_common import (
     LOCKSTEP_QOS,
@@ -32,6 +51,15 @@ from auv_dynamics.vehicle import load_vehicle, vehicle_file
 
 ALLOCATORS = ("pseudo_inverse", "constrained")
 DOF_NAMES = ("surge", "sway", "heave", "roll", "pitch", "yaw")
+TOPIC_WRENCH = "/auv/control/wrench"
+TOPIC_COMMAND = "/auv/actuators/command"
+TOPIC_SATURATION = "/auv/actuators/saturation"
+TOPIC_STATE = "/auv/actuators/state"
+TOPIC_ACHIEVED = "/auv/control/wrench_achieved"
+
+
+def _valid_timeout(value: object) -> bool:
+    return isinstance(value, float) and math.isfinite(value) and value > 0.0
 
 
 class ThrusterNode(Node):
@@ -43,6 +71,7 @@ class ThrusterNode(Node):
         self.declare_parameter("dof_weights", [1.0, 1.0, 1.0, 1.0, 1.0, 1.0])
         # Priority groups by DOF index (FRD: 0 X .. 5 N), first group kept first when saturated.
         self.declare_parameter("priority_first", [2, 3, 4, 5])
+        self.declare_parameter("watchdog_timeout", 0.5)
 
         self.vehicle = load_vehicle(vehicle_file(self.get_parameter("vehicle").value))
         thrusters = self.vehicle.thrusters
@@ -56,7 +85,14 @@ class ThrusterNode(Node):
         self.allocator = self._make_allocator(allocator)
         dt = 1.0 / float(self.get_parameter("control_rate").value)
         self.motors = MotorBank([t.motor_num for t in thrusters], [t.motor_den for t in thrusters], dt)
+        self.curve = ThrustCurve(max_thrust=self.f_max, min_thrust=self.f_min)
+        timeout = self.get_parameter("watchdog_timeout").value
+        if not _valid_timeout(timeout):
+            raise ValueError(f"parameter 'watchdog_timeout' must be a float > 0 (s), got {timeout!r}")
+        self.watchdog = Watchdog(timeout)
+        self.watchdog_tripped = False
         self.add_on_set_parameters_callback(self._validate)
+        self.add_post_set_parameters_callback(self._apply)
 
         self.last_wrench = np.zeros(6)
         self.unactuated = unactuated_dofs(self.B)
@@ -67,11 +103,13 @@ class ThrusterNode(Node):
             allocator=allocator,
             thrusters=len(self.names),
             unactuated=",".join(DOF_NAMES[i] for i in self.unactuated) or "none",
+            watchdog_timeout=float(timeout),
         )
-        self.command_pub = self.create_publisher(JointState, "/auv/actuators/command", LOCKSTEP_QOS)
-        self.state_pub = self.create_publisher(JointState, "/auv/actuators/state", LOCKSTEP_QOS)
-        self.achieved_pub = self.create_publisher(WrenchStamped, "/auv/control/wrench_achieved", LOCKSTEP_QOS)
-        self.create_subscription(WrenchStamped, "/auv/control/wrench", self._on_wrench, LOCKSTEP_QOS)
+        self.command_pub = self.create_publisher(JointState, TOPIC_COMMAND, LOCKSTEP_QOS)
+        self.saturation_pub = self.create_publisher(JointState, TOPIC_SATURATION, LOCKSTEP_QOS)
+        self.achieved_pub = self.create_publisher(WrenchStamped, TOPIC_ACHIEVED, LOCKSTEP_QOS)
+        self.state_pub = self.create_publisher(JointState, TOPIC_STATE, LOCKSTEP_QOS)
+        self.create_subscription(WrenchStamped, TOPIC_WRENCH, self._on_wrench, LOCKSTEP_QOS)
 
     def _make_allocator(self, kind: str):
         if kind == "pseudo_inverse":
@@ -85,35 +123,71 @@ class ThrusterNode(Node):
         for p in params:
             if p.name == "allocator" and p.value not in ALLOCATORS:
                 return SetParametersResult(successful=False, reason=f"unknown allocator, known: {list(ALLOCATORS)}")
+            if p.name == "watchdog_timeout" and not _valid_timeout(p.value):
+                return SetParametersResult(successful=False, reason="watchdog_timeout must be a float > 0 (s)")
         return SetParametersResult(successful=True)
 
-    def _joint_state(self, t_ns: int, effort: np.ndarray) -> JointState:
+    def _apply(self, params) -> None:
+        for p in params:
+            if p.name == "watchdog_timeout":
+                last = self.watchdog.last_valid_ns
+                self.watchdog = Watchdog(p.value)
+                self.watchdog.last_valid_ns = last
+                self.diagnostics.update_values(watchdog_timeout=float(p.value))
+
+    def _joint_state(self, t_ns: int, effort: np.ndarray, position: np.ndarray | None = None) -> JointState:
         msg = JointState()
         msg.header.stamp = time_msg(t_ns)
         msg.header.frame_id = "base_link"
         msg.name = list(self.names)
         msg.effort = [float(v) for v in effort]
+        if position is not None:
+            msg.position = [float(v) for v in position]
         return msg
+
+    def _demand(self, msg: WrenchStamped, t_ns: int) -> np.ndarray | None:
+        """The wrench to allocate (last valid one held), or None when the watchdog cuts thrust."""
+        bad = non_finite_fields(msg)
+        if bad:
+            self.diagnostics.reject(TOPIC_WRENCH, f"non-finite {', '.join(bad[:3])}; holding last valid wrench")
+        else:
+            self.last_wrench = wrench_from_msg(msg)
+        state = self.watchdog.update(t_ns, valid=not bad)
+        if state.tripped:
+            self.diagnostics.set_status(DiagnosticStatus.ERROR, f"watchdog: {state.message}")
+            if not self.watchdog_tripped:
+                self.diagnostics.event(DiagnosticStatus.ERROR, f"watchdog tripped: {state.message}")
+        elif self.watchdog_tripped:
+            self.diagnostics.set_status(DiagnosticStatus.OK, "running")
+            self.diagnostics.event(DiagnosticStatus.OK, "watchdog: valid wrench again; thrust resumed")
+        self.watchdog_tripped = state.tripped
+        self.diagnostics.update_values(watchdog_age=-1.0 if state.age_s is None else state.age_s)
+        if state.tripped:
+            return None
+        asked = [DOF_NAMES[i] for i in self.unactuated if abs(self.last_wrench[i]) > 1e-9]
+        if asked:
+            self.diagnostics.reject(TOPIC_WRENCH, f"demand on unactuated DOF {asked} cannot be delivered")
+        return self.last_wrench
 
     def _on_wrench(self, msg: WrenchStamped) -> None:
         t_ns = stamp_ns(msg.header.stamp)
-        bad = non_finite_fields(msg)
-        if bad:
-            self.diagnostics.reject("/auv/control/wrench", f"non-finite {', '.join(bad[:3])}; holding last wrench")
+        demand = self._demand(msg, t_ns)
+        if demand is None:
+            command = np.zeros(len(self.names))
         else:
-            self.last_wrench = wrench_from_msg(msg)
-        demand = self.last_wrench
-        asked = [DOF_NAMES[i] for i in self.unactuated if abs(demand[i]) > 1e-9]
-        if asked:
-            self.diagnostics.reject("/auv/control/wrench", f"demand on unactuated DOF {asked} cannot be delivered")
-        result = self.allocator.allocate(demand)
-        command = np.asarray(result.thrust if hasattr(result, "thrust") else result, dtype=float)
+            result = self.allocator.allocate(demand)
+            command = np.asarray(result.thrust if hasattr(result, "thrust") else result, dtype=float)
         delivered = self.motors.interval_mean_step(command)
-        saturated = int(np.count_nonzero((command >= self.f_max - 1e-9) | (command <= self.f_min + 1e-9)))
-        self.command_pub.publish(self._joint_state(t_ns, command))
-        self.state_pub.publish(self._joint_state(t_ns, delivered))
+        saturated = (command >= self.f_max - 1e-9) | (command <= self.f_min + 1e-9)
+        self.command_pub.publish(self._joint_state(t_ns, command, position=self.curve.pwm(command)))
+        self.saturation_pub.publish(self._joint_state(t_ns, saturated.astype(float)))
         self.achieved_pub.publish(wrench_to_msg(self.B @ delivered, t_ns))
-        self.diagnostics.update_values(saturated_thrusters=saturated)
+        self.state_pub.publish(self._joint_state(t_ns, delivered))
+        self.diagnostics.update_values(
+            saturated_thrusters=int(np.count_nonzero(saturated)),
+            saturated=",".join(n for n, s in zip(self.names, saturated, strict=True) if s) or "none",
+            allocation_fallbacks=int(getattr(self.allocator, "fallbacks", 0)),
+        )
         self.diagnostics.tick(t_ns)
 
 

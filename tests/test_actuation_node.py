@@ -1,0 +1,182 @@
+"""Thruster node over real ROS 2: watchdog on wrench stamps, NaN rejection, PWM and saturation flags.
+
+The node runs as a subprocess on loopback-only DDS; a probe node plays the controller, publishing
+wrenches stamped 0.0, 0.1, ... s one at a time and collecting what comes back. Domain: the test
+run's own ROS_DOMAIN_ID (conftest gives every run one), or AUV_ACTUATION_TEST_DOMAIN (e.g. 172).
+A fixed number is not safe: two suites running at once then drive each other's nodes.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from geometry_msgs.msg import WrenchStamped
+from rclpy.executors import SingleThreadedExecutor
+from sensor_msgs.msg import JointState
+
+from auv_dynamics.ros_common import LOCKSTEP_QOS, stamp_ns, time_msg
+
+DOMAIN = int(os.environ.get("AUV_ACTUATION_TEST_DOMAIN") or os.environ.get("ROS_DOMAIN_ID") or "172")
+REPO = Path(__file__).resolve().parent.parent
+STEP_NS = 100_000_000
+F_MAX = 36.3
+
+
+def _env() -> dict[str, str]:
+    env = dict(os.environ)
+    env.update(ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST", ROS_DOMAIN_ID=str(DOMAIN), PYTHONUNBUFFERED="1")
+    env.setdefault("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
+    return env
+
+
+def _start(*ros_args: str) -> subprocess.Popen:
+    cmd = [sys.executable, "-m", "auv_control.thruster_node", "--ros-args", "-r", "__node:=thrusters", *ros_args]
+    return subprocess.Popen(cmd, env=_env(), start_new_session=True, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+
+
+def _stop(proc: subprocess.Popen) -> str:
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGINT)
+        try:
+            proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+    return proc.stdout.read().decode(errors="replace") if proc.stdout else ""
+
+
+class Probe:
+    """The controller's side of the lockstep: publish one wrench, wait for the node's answer."""
+
+    def __init__(self) -> None:
+        os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, domain_id=DOMAIN)
+        self.node = rclpy.create_node("actuation_probe", context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.received: dict[str, list[JointState]] = {"command": [], "state": [], "saturation": []}
+        self.achieved: list[WrenchStamped] = []
+        self.diagnostics: list[DiagnosticStatus] = []
+        for key in self.received:
+            self.node.create_subscription(JointState, f"/auv/actuators/{key}", self.received[key].append, LOCKSTEP_QOS)
+        self.node.create_subscription(WrenchStamped, "/auv/control/wrench_achieved", self.achieved.append,
+                                      LOCKSTEP_QOS)
+        self.node.create_subscription(DiagnosticArray, "/diagnostics", lambda m: self.diagnostics.extend(m.status),
+                                      LOCKSTEP_QOS)
+        self.pub = self.node.create_publisher(WrenchStamped, "/auv/control/wrench", LOCKSTEP_QOS)
+
+    def spin_until(self, condition, timeout: float = 20.0) -> bool:
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if condition():
+                return True
+            self.executor.spin_once(timeout_sec=0.05)
+        return condition()
+
+    def connect(self) -> None:
+        assert self.spin_until(lambda: self.pub.get_subscription_count() >= 1)
+        for topic in ("command", "state", "saturation"):
+            assert self.spin_until(lambda t=topic: self.node.count_publishers(f"/auv/actuators/{t}") >= 1)
+        time.sleep(0.5)  # let every reader match before the first sample
+
+    def send(self, t_ns: int, force_x: float = 0.0, torque_y: float = 0.0) -> JointState:
+        msg = WrenchStamped()
+        msg.header.stamp = time_msg(t_ns)
+        msg.wrench.force.x = force_x
+        msg.wrench.torque.y = torque_y
+        count = len(self.received["state"])
+        self.pub.publish(msg)
+        assert self.spin_until(lambda: len(self.received["state"]) > count), f"no actuator state for {t_ns} ns"
+        command = self.received["command"][-1]
+        assert stamp_ns(command.header.stamp) == t_ns
+        return command
+
+    def close(self) -> None:
+        self.executor.shutdown()
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+
+
+@pytest.fixture
+def probe():
+    p = Probe()
+    yield p
+    p.close()
+
+
+def test_watchdog_zeroes_thrust_after_half_a_second_of_nan_wrenches(probe: Probe) -> None:
+    proc = _start()
+    try:
+        probe.connect()
+        commands = [probe.send(0, force_x=500.0)]  # full-ahead surge: saturates T1..T4
+        commands += [probe.send(k * STEP_NS, force_x=math.nan) for k in range(1, 11)]
+        held, first = commands[1:5], commands[0]
+        # t = 0: PWM on the T200 curve in `position`, saturation flags on their own topic.
+        assert list(first.effort[:4]) == pytest.approx([F_MAX] * 4)
+        assert list(first.position) == pytest.approx([1900.0] * 4 + [1500.0] * 3)
+        assert list(probe.received["saturation"][0].effort) == [1.0] * 4 + [0.0] * 3
+        # 0.1 .. 0.4 s: NaN rejected, last valid wrench held (age < 0.5 s).
+        for c in held:
+            assert list(c.effort) == pytest.approx(list(first.effort))
+        # 0.5 .. 1.0 s: the watchdog has cut the thrust; nothing non-finite ever reaches a motor.
+        for c in commands[5:]:
+            assert list(c.effort) == [0.0] * 7
+            assert list(c.position) == [1500.0] * 7
+        assert all(math.isfinite(v) for c in commands for v in [*c.effort, *c.position])
+        assert all(math.isfinite(v) for s in probe.received["state"] for v in s.effort)
+        assert probe.spin_until(lambda: any("no valid wrench for 1 s" in s.message for s in probe.diagnostics))
+        errors = [s for s in probe.diagnostics if s.level == DiagnosticStatus.ERROR]
+        assert any("watchdog tripped: no valid wrench for 0.5 s" in s.message for s in errors)
+        assert any("non-finite" in s.message and s.level == DiagnosticStatus.WARN for s in probe.diagnostics)
+        # A valid wrench brings the thrust back, and the status back to OK.
+        resumed = probe.send(11 * STEP_NS, force_x=20.0)
+        assert sum(resumed.effort[:4]) > 0.0
+        assert probe.spin_until(lambda: any("thrust resumed" in s.message for s in probe.diagnostics))
+        # Exactly one of each output per wrench, stamped like it.
+        time.sleep(0.3)
+        probe.spin_until(lambda: False, timeout=0.3)
+        stamps = [k * STEP_NS for k in range(12)]
+        for key, msgs in probe.received.items():
+            assert [stamp_ns(m.header.stamp) for m in msgs] == stamps, key
+        assert [stamp_ns(m.header.stamp) for m in probe.achieved] == stamps
+    finally:
+        _stop(proc)
+
+
+def test_demand_on_an_unactuated_dof_is_warned(probe: Probe, tmp_path: Path) -> None:
+    """Without T7 pitch cannot be pushed alone: start-up lists it, a pitch demand draws a WARN."""
+    source = (REPO / "ros_ws/src/auv_dynamics/config/vehicles/ibubble.yaml").read_text()
+    lines = [line for line in source.splitlines() if not line.lstrip().startswith("- {name: T7")]
+    vehicle = tmp_path / "six_thrusters.yaml"
+    vehicle.write_text("\n".join(lines) + "\n")
+    proc = _start("-p", f"vehicle:={vehicle}")
+    try:
+        probe.connect()
+        probe.send(0)
+        probe.send(STEP_NS, torque_y=2.0)
+        assert probe.spin_until(lambda: any("unactuated DOF" in s.message for s in probe.diagnostics))
+        warn = next(s for s in probe.diagnostics if "unactuated DOF" in s.message)
+        assert warn.level == DiagnosticStatus.WARN and "pitch" in warn.message
+        values = {kv.key: kv.value for s in probe.diagnostics for kv in s.values}
+        assert values.get("unactuated") == "heave,pitch"
+    finally:
+        _stop(proc)
+
+
+def test_bad_watchdog_timeout_stops_start_up() -> None:
+    proc = _start("-p", "watchdog_timeout:=-1.0")
+    try:
+        assert proc.wait(timeout=30) == 2
+    finally:
+        output = _stop(proc)
+    assert "watchdog_timeout" in output
