@@ -23,6 +23,8 @@ from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, Qo
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
+from auv_dynamics.ros_common import take_queued
+
 EXCLUDED_TOPICS = ("/rosout", "/parameter_events")
 STAMPED_FIRST_FIELDS = ("std_msgs/Header", "builtin_interfaces/Time")
 # A lockstep graph publishes nothing older than a few control steps behind /clock.
@@ -121,6 +123,11 @@ class BagRecorder:
     def _on_message(self, record: TopicRecord, data: bytes) -> None:
         if self.closed:
             return
+        self._store(record, data)
+        for more in take_queued(record.subscription):
+            self._store(record, more)
+
+    def _store(self, record: TopicRecord, data: bytes) -> None:
         t_ns = cdr_stamp_ns(data) if record.stamped else self.clock_ns
         decoded = self.typestore.deserialize_cdr(data, record.type_name)
         canonical = self.typestore.serialize_cdr(decoded, record.type_name)

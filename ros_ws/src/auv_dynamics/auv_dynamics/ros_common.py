@@ -68,25 +68,57 @@ def ns_from_seconds(t: float) -> int:
 # --------------------------------------------------------------------------- validation
 
 
+_FLOAT_TYPES = {"double", "float"}
+_LAYOUTS: dict[type, list[tuple[str, str]]] = {}
+
+
+def _layout(cls: type) -> list[tuple[str, str]]:
+    """Per message class, the fields worth checking: ('f', name) floats, ('a', name) float arrays,
+    ('m', name) nested messages, ('s', name) sequences of messages. Computed once per class."""
+    layout = _LAYOUTS.get(cls)
+    if layout is None:
+        layout = []
+        for name, type_name in cls.get_fields_and_field_types().items():
+            base = type_name.split("[")[0].removeprefix("sequence<").rstrip(">").split(",")[0]
+            is_array = "[" in type_name or type_name.startswith("sequence<")
+            if base in _FLOAT_TYPES:
+                layout.append(("a" if is_array else "f", name))
+            elif "/" in base:
+                layout.append(("s" if is_array else "m", name))
+        _LAYOUTS[cls] = layout
+    return layout
+
+
 def non_finite_fields(msg: object, prefix: str = "") -> list[str]:
     """Names of every float field of a ROS message that is NaN or infinite (recursively)."""
     bad: list[str] = []
-    for name, _type in msg.get_fields_and_field_types().items():  # type: ignore[attr-defined]
+    for kind, name in _layout(type(msg)):
         value = getattr(msg, name)
-        path = f"{prefix}{name}"
-        if isinstance(value, float):
+        if kind == "f":
             if not math.isfinite(value):
-                bad.append(path)
-        elif hasattr(value, "get_fields_and_field_types"):
-            bad.extend(non_finite_fields(value, path + "."))
-        elif isinstance(value, list | tuple | np.ndarray) or type(value).__name__ == "array":
+                bad.append(f"{prefix}{name}")
+        elif kind == "a":
+            if len(value) and not np.all(np.isfinite(value)):
+                bad.extend(f"{prefix}{name}[{i}]" for i, v in enumerate(value) if not math.isfinite(v))
+        elif kind == "m":
+            bad.extend(non_finite_fields(value, f"{prefix}{name}."))
+        else:
             for i, item in enumerate(value):
-                if isinstance(item, float | np.floating):
-                    if not math.isfinite(float(item)):
-                        bad.append(f"{path}[{i}]")
-                elif hasattr(item, "get_fields_and_field_types"):
-                    bad.extend(non_finite_fields(item, f"{path}[{i}]."))
+                bad.extend(non_finite_fields(item, f"{prefix}{name}[{i}]."))
     return bad
+
+
+def take_queued(subscription) -> list:
+    """Every message already queued on a subscription, taken without another executor pass.
+
+    The executor takes one message per wake-up and rebuilds its wait set each time; a burst of
+    samples (five IMU messages per control step) is far cheaper drained in one callback.
+    """
+    out = []
+    with subscription.handle:
+        while (taken := subscription.handle.take_message(subscription.msg_type, subscription.raw)) is not None:
+            out.append(taken[0])
+    return out
 
 
 # --------------------------------------------------------------------------- conversions

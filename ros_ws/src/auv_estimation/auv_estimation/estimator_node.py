@@ -22,6 +22,7 @@ from auv_dynamics.ros_common import (
     non_finite_fields,
     run_node,
     stamp_ns,
+    take_queued,
 )
 from auv_dynamics.vehicle import load_vehicle, vehicle_file
 from auv_estimation.ekf import Ekf
@@ -47,8 +48,10 @@ class EstimatorNode(Node):
         self.ekf = Ekf(ekf_config_from_params(params, vehicle, source="estimator parameters 'ekf.*'"))
         self.pending: dict[str, deque] = {topic: deque() for topic in TOPICS}
         self.manifests: deque[tuple[int, dict[str, int]]] = deque()
-        for topic, msg_type in TOPICS.items():
-            self.create_subscription(msg_type, topic, lambda m, t=topic: self._on_sensor(t, m), LOCKSTEP_QOS)
+        self.subscriptions_by_topic = {
+            topic: self.create_subscription(msg_type, topic, lambda m, t=topic: self._on_sensor(t, m), LOCKSTEP_QOS)
+            for topic, msg_type in TOPICS.items()
+        }
         self.create_subscription(DiagnosticArray, TOPIC_STEP, self._on_manifest, LOCKSTEP_QOS)
         self.odom_pub = self.create_publisher(Odometry, "/auv/odometry/filtered", LOCKSTEP_QOS)
         self.diagnostics = Diagnostics(self)
@@ -58,6 +61,7 @@ class EstimatorNode(Node):
 
     def _on_sensor(self, topic: str, msg) -> None:
         self.pending[topic].append(msg)
+        self.pending[topic].extend(take_queued(self.subscriptions_by_topic[topic]))
         self._try_process()
 
     def _on_manifest(self, msg: DiagnosticArray) -> None:
