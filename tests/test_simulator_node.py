@@ -1,0 +1,101 @@
+"""Open-loop validation through the simulator node: fixed actuator inputs over real ROS 2.
+
+The test plays the rest of the graph: for every step manifest stamped t_k it answers with a
+fixed `/auv/actuators/state` stamped t_k, and reads the ground truth back. The figures are the
+same physics the cores are validated on (notes seed_004 §1.6, seed_000 §1.3 and §1.9).
+"""
+
+from __future__ import annotations
+
+import math
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from nav_msgs.msg import Odometry
+from sensor_msgs.msg import JointState
+
+from auv_dynamics.ros_common import LOCKSTEP_QOS, stamp_ns
+from auv_dynamics.vehicle import load_vehicle, vehicle_file
+from auv_graph import ros_environment
+
+RPM_TO_RAD_S = 2.0 * math.pi / 60.0
+
+
+def _fly(sim_args: list[str], names: list[str], fields: dict[str, list[float]], sim_time: float) -> list[Odometry]:
+    """Run the simulator node alone, answering each step with the same actuator state."""
+    cmd = [sys.executable, "-m", "auv_dynamics.simulator_node", "--ros-args", "-r", "__node:=simulator",
+           "-p", f"duration:={sim_time}", *sim_args]
+    proc = subprocess.Popen(cmd, env=ros_environment(), start_new_session=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    node = rclpy.create_node("open_loop_driver", context=context)
+    executor = rclpy.executors.SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    truth: list[Odometry] = []
+    pub = node.create_publisher(JointState, "/auv/actuators/state", LOCKSTEP_QOS)
+
+    def on_step(msg: DiagnosticArray) -> None:
+        state = JointState(name=names, **fields)
+        state.header.stamp = msg.header.stamp
+        pub.publish(state)
+
+    node.create_subscription(DiagnosticArray, "/auv/sim/step", on_step, LOCKSTEP_QOS)
+    node.create_subscription(Odometry, "/auv/ground_truth/odometry", truth.append, LOCKSTEP_QOS)
+    steps = round(sim_time * 10)
+    try:
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and (not truth or stamp_ns(truth[-1].header.stamp) < steps * 100_000_000):
+            executor.spin_once(timeout_sec=0.05)
+            assert proc.poll() is None, proc.stdout.read().decode()
+    finally:
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGINT)
+            proc.wait(timeout=10)
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown(context=context)
+    return truth
+
+
+def test_ibubble_full_surge_thrust_reaches_the_calibrated_speed_through_the_node():
+    vehicle = load_vehicle(vehicle_file("ibubble"))
+    names = [t.name for t in vehicle.thrusters]
+    full = [t.max_thrust * t.dc_gain if i < 4 else 0.0 for i, t in enumerate(vehicle.thrusters)]
+    truth = _fly(["-p", "initial_pose:=[0.0, 0.0, 5.0, 0.0]"], names, {"effort": full}, 40.0)
+    assert len(truth) == 401
+    surge = truth[-1].twist.twist.linear.x
+    assert surge == pytest.approx(0.823, rel=0.005)  # Table 2.1 of seed 004, the calibration target
+    # ENU: heading east (yaw 0), so the vehicle moved along +x, about 0.823 m/s * 40 s minus the spin-up.
+    assert truth[-1].pose.pose.position.x == pytest.approx(0.823 * 40.0, rel=0.03)
+    assert abs(truth[-1].pose.pose.position.y) < 0.05
+
+
+def test_sdv_constant_rudder_turns_to_port_at_the_linear_model_rate_through_the_node(tmp_path: Path):
+    scenario = tmp_path / "sdv_turn.yaml"
+    scenario.write_text(
+        "name: sdv_turn\nvehicle: sdv\n"
+        "initial_state: {x: 0.0, y: 0.0, depth: 10.0, yaw: 0.0, body_velocity: [1.8288, 0.0, 0.0, 0.0, 0.0, 0.0]}\n"
+        "duration: 60.0\nseed: 1\n"
+    )
+    names = ["rudder", "stern_planes", "bow_planes", "propeller"]
+    fields = {
+        "position": [0.05, 0.0, 0.0, 0.0],
+        "velocity": [0.0, 0.0, 0.0, 500.0 * RPM_TO_RAD_S],
+        "effort": [0.0] * 4,
+    }
+    truth = _fly(["-p", f"scenario:={scenario}"], names, fields, 60.0)
+    rates = np.array([m.twist.twist.angular.z for m in truth[-100:]])
+    # Thesis convention: positive rudder -> r < 0 (FRD), a turn to port: counter-clockwise in ENU/FLU.
+    # Steady r for 0.05 rad is -0.0192 rad/s in the core validation (linear model -0.0202 rad/s).
+    assert np.all(rates > 0.0)
+    assert rates.mean() == pytest.approx(0.0192, rel=0.05)
+    yaw = [2.0 * math.atan2(m.pose.pose.orientation.z, m.pose.pose.orientation.w) for m in truth]
+    assert yaw[-1] > yaw[0] + 0.5  # turned left by more than ~30 degrees in 60 s
