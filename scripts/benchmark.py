@@ -34,6 +34,28 @@ def _per_call_us(fn, calls: int, repeats: int = 5) -> float:
     return statistics.median(samples)
 
 
+def bench_vehicle_models() -> dict[str, float]:
+    """One RK4 step (0.01 s) of every shipped vehicle model, through the simulator's model interface."""
+    from auv_dynamics.integrator import step_vehicle
+    from auv_dynamics.models import make_vehicle_model
+    from auv_dynamics.vehicle import load_vehicle, vehicle_file
+
+    out = {}
+    for name in ("ibubble", "jhurov", "sdv"):
+        model = make_vehicle_model(load_vehicle(vehicle_file(name)))
+        n = len(model.actuator_names)
+        if name == "sdv":
+            x = np.concatenate([[0, 0, 10.0], [1, 0, 0, 0], [1.83, 0.01, 0.01, 0.0, 0.001, 0.01]])
+            u = np.array([0.05, 0.02, -0.02, 500.0])
+        else:
+            x = np.concatenate([[0, 0, 2.0], [1, 0, 0, 0], [0.5, 0.05, 0.02, 0.0, 0.0, 0.1]])
+            u = np.full(n, 5.0)
+        current = np.array([0.1, 0.05, 0.0])
+        out[f"rk4_step_{name}_us"] = _per_call_us(lambda m=model, x=x, u=u, c=current: step_vehicle(m, x, u, 0.01, c),
+                                                  2000)
+    return out
+
+
 def bench_cores() -> dict[str, float]:
     from auv_control.allocation import ConstrainedAllocator, PseudoInverseAllocator
     from auv_control.motor_model import MotorBank
@@ -55,6 +77,7 @@ def bench_cores() -> dict[str, float]:
         "fossen_derivative_us": _per_call_us(lambda: model.derivative(x, tau, current), 5000),
         "rk4_step_us": _per_call_us(lambda: step_vehicle(model, x, tau, 0.01, current, np.zeros(6)), 2000),
     }
+    out.update(bench_vehicle_models())
     B = allocation_matrix(vehicle.thrusters)
     f_min = np.array([t.min_thrust for t in vehicle.thrusters])
     f_max = np.array([t.max_thrust for t in vehicle.thrusters])
