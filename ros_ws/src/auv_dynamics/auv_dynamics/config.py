@@ -149,3 +149,16 @@ def load_yaml(path: str | Path) -> tuple[Fields, str]:
     except yaml.YAMLError as exc:
         raise ConfigError(source, "<file>", f"is not valid YAML: {exc}") from exc
     return Fields(data, source), source
+
+
+def packaged_config_dir(module_file: str, package: str, kind: str) -> Path:
+    """config/<kind> of a package: beside its sources (source tree, pip -e) or in its colcon share dir."""
+    source = Path(module_file).resolve().parent.parent / "config" / kind
+    if source.is_dir():
+        return source
+    try:
+        from ament_index_python.packages import get_package_share_directory
+
+        return Path(get_package_share_directory(package)) / "config" / kind
+    except (ImportError, LookupError):
+        return source

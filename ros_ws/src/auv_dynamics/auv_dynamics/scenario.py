@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from auv_dynamics import frames
-from auv_dynamics.config import ConfigError, Fields, load_yaml
+from auv_dynamics.config import ConfigError, Fields, load_yaml, packaged_config_dir
 from auv_dynamics.environment import (
     ConstantCurrent,
     CurrentModel,
@@ -43,7 +43,7 @@ from auv_dynamics.rotations import quaternion_from_euler
 from auv_dynamics.sensors import SensorSuite
 from auv_dynamics.vehicle import VehicleParams, load_vehicle, vehicle_file
 
-SCENARIO_DIR = Path(__file__).resolve().parent.parent / "config" / "scenarios"
+SCENARIO_DIR = packaged_config_dir(__file__, "auv_dynamics", "scenarios")
 
 _TOP_KEYS = {
     "name", "description", "vehicle", "mission", "initial_state", "environment", "sensors",

@@ -16,11 +16,11 @@ from typing import Any
 
 import numpy as np
 
-from auv_dynamics.config import ConfigError, Fields, check_vector, load_yaml
+from auv_dynamics.config import ConfigError, Fields, check_vector, load_yaml, packaged_config_dir
 from auv_dynamics.nps_auv2 import NpsAuv2Params, load_nps_auv2
 from auv_dynamics.rotations import skew
 
-VEHICLE_DIR = Path(__file__).resolve().parent.parent / "config" / "vehicles"
+VEHICLE_DIR = packaged_config_dir(__file__, "auv_dynamics", "vehicles")
 MODELS = ("fossen", "nps_auv2")  # nps_auv2: fin-and-propeller SDV, loaded by nps_auv2.py
 DEFAULT_GEODETIC_ORIGIN = (48.3904, -4.4861)  # Brest harbour; only used to print lat/lon
 

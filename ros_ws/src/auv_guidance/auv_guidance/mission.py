@@ -14,9 +14,9 @@ from pathlib import Path
 
 import numpy as np
 
-from auv_dynamics.config import ConfigError, Fields, load_yaml
+from auv_dynamics.config import ConfigError, Fields, load_yaml, packaged_config_dir
 
-MISSIONS_DIR = Path(__file__).resolve().parent.parent / "config" / "missions"
+MISSIONS_DIR = packaged_config_dir(__file__, "auv_guidance", "missions")
 FRAMES = ("map",)
 SWITCHING_MODES = ("acceptance", "leading_track")
 END_ACTIONS = ("hold",)
