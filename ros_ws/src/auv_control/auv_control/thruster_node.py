@@ -19,6 +19,18 @@ Refusals and faults, all on /diagnostics (sim-time driven):
   -> commanded thrust zero and ERROR "no valid wrench for X s"; back to OK on the next valid one;
 * DOFs the thruster layout cannot push alone are listed at start-up (`unactuated`), and a
   demand on one draws a WARN each step it is made.
+
+Torpedo vehicles (an `nps_auv2` vehicle file, e.g. `sdv`): the same four outputs per step, but from
+`torpedo_actuation` (fins + propeller, whose authority depends on speed). The node then also
+subscribes to /auv/odometry/filtered and computes step t_k only once it holds both the wrench and
+the odometry stamped t_k (surge = twist.linear.x, taken as the speed through the water; a
+non-finite twist is rejected and the last good speed held). JointStates name
+[rudder, stern_planes, bow_planes, propeller]: `position` = fin angle (rad, propeller 0.0),
+`velocity` = shaft speed (rad/s, fins 0.0), `effort` = the propeller's net surge force (N, fins
+0.0); command = commanded values, state = interval means of the actuator lags; saturation
+`effort` = 1.0 for a fin on its limit or a clamped rpm. Below the fin minimum speed the status is
+WARN "no fin authority below X m/s". `unactuated` lists sway, heave and roll: the fins serve only
+pitch and yaw moments, the propeller surge. The `allocator` parameters do not apply.
 """
 
 from __future__ import annotations
@@ -28,6 +40,7 @@ import math
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import WrenchStamped
+from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
@@ -35,8 +48,10 @@ from sensor_msgs.msg import JointState
 from auv_control.allocation import ConstrainedAllocator, PseudoInverseAllocator, unactuated_dofs
 from auv_control.motor_model import MotorBank
 from auv_control.thrust_curve import ThrustCurve
+from auv_control.torpedo_actuation import TorpedoActuation, TorpedoStep
 from auv_control.watchdog import Watchdog
 from auv_dynamics.actuators import allocation_matrix
+from auv_dynamics.nps_auv2 import NpsAuv2Params
 from auv_dynamics.ros_common import (
     LOCKSTEP_QOS,
     Diagnostics,
@@ -56,6 +71,9 @@ TOPIC_COMMAND = "/auv/actuators/command"
 TOPIC_SATURATION = "/auv/actuators/saturation"
 TOPIC_STATE = "/auv/actuators/state"
 TOPIC_ACHIEVED = "/auv/control/wrench_achieved"
+TOPIC_ODOM = "/auv/odometry/filtered"
+RAD_S_PER_RPM = 2.0 * math.pi / 60.0
+TORPEDO_UNACTUATED = [1, 2, 3]  # sway, heave, roll: the fin allocator weights pitch and yaw only
 
 
 def _valid_timeout(value: object) -> bool:
@@ -74,6 +92,9 @@ class ThrusterNode(Node):
         self.declare_parameter("watchdog_timeout", 0.5)
 
         self.vehicle = load_vehicle(vehicle_file(self.get_parameter("vehicle").value))
+        if isinstance(self.vehicle, NpsAuv2Params):
+            self._init_torpedo()
+            return
         thrusters = self.vehicle.thrusters
         self.names = [t.name for t in thrusters]
         self.B = allocation_matrix(thrusters)
@@ -110,6 +131,42 @@ class ThrusterNode(Node):
         self.achieved_pub = self.create_publisher(WrenchStamped, TOPIC_ACHIEVED, LOCKSTEP_QOS)
         self.state_pub = self.create_publisher(JointState, TOPIC_STATE, LOCKSTEP_QOS)
         self.create_subscription(WrenchStamped, TOPIC_WRENCH, self._on_wrench, LOCKSTEP_QOS)
+
+    def _init_torpedo(self) -> None:
+        """Fins + propeller: the torpedo core, the same outputs, plus the odometry for the speed."""
+        dt = 1.0 / float(self.get_parameter("control_rate").value)
+        self.actuation = TorpedoActuation.from_params(self.vehicle, dt)
+        self.names = list(self.actuation.names)
+        timeout = self.get_parameter("watchdog_timeout").value
+        if not _valid_timeout(timeout):
+            raise ValueError(f"parameter 'watchdog_timeout' must be a float > 0 (s), got {timeout!r}")
+        self.watchdog = Watchdog(timeout)
+        self.watchdog_tripped = False
+        self.add_on_set_parameters_callback(self._validate)
+        self.add_post_set_parameters_callback(self._apply)
+
+        self.last_wrench = np.zeros(6)
+        self.unactuated = list(TORPEDO_UNACTUATED)
+        self.surge = 0.0  # last good surge speed (m/s); before any odometry: no fin authority
+        self.below_min_speed = False
+        self.wrenches: dict[int, WrenchStamped] = {}
+        self.odometry: dict[int, Odometry] = {}
+        self.diagnostics = Diagnostics(self)
+        self.diagnostics.set_status(
+            DiagnosticStatus.OK,
+            "ready",
+            allocator="fins+propeller",
+            actuators=",".join(self.names),
+            unactuated=",".join(DOF_NAMES[i] for i in self.unactuated),
+            fin_min_speed=self.actuation.min_speed,
+            watchdog_timeout=float(timeout),
+        )
+        self.command_pub = self.create_publisher(JointState, TOPIC_COMMAND, LOCKSTEP_QOS)
+        self.saturation_pub = self.create_publisher(JointState, TOPIC_SATURATION, LOCKSTEP_QOS)
+        self.achieved_pub = self.create_publisher(WrenchStamped, TOPIC_ACHIEVED, LOCKSTEP_QOS)
+        self.state_pub = self.create_publisher(JointState, TOPIC_STATE, LOCKSTEP_QOS)
+        self.create_subscription(WrenchStamped, TOPIC_WRENCH, self._on_torpedo_wrench, LOCKSTEP_QOS)
+        self.create_subscription(Odometry, TOPIC_ODOM, self._on_odometry, LOCKSTEP_QOS)
 
     def _make_allocator(self, kind: str):
         if kind == "pseudo_inverse":
@@ -189,6 +246,78 @@ class ThrusterNode(Node):
             allocation_fallbacks=int(getattr(self.allocator, "fallbacks", 0)),
         )
         self.diagnostics.tick(t_ns)
+
+
+    # ------------------------------------------------------------------ torpedo vehicles
+
+    def _on_torpedo_wrench(self, msg: WrenchStamped) -> None:
+        self.wrenches[stamp_ns(msg.header.stamp)] = msg
+        self._try_torpedo_step()
+
+    def _on_odometry(self, msg: Odometry) -> None:
+        self.odometry[stamp_ns(msg.header.stamp)] = msg
+        self._try_torpedo_step()
+
+    def _try_torpedo_step(self) -> None:
+        """Step every t_k held on both topics, in stamp order; never on "latest received"."""
+        for t_ns in sorted(set(self.wrenches) & set(self.odometry)):
+            self._torpedo_step(t_ns, self.wrenches.pop(t_ns), self.odometry.pop(t_ns))
+            # Lockstep: nothing older than t_k can still find its partner; drop it.
+            for buffer in (self.wrenches, self.odometry):
+                for stale in [t for t in buffer if t < t_ns]:
+                    del buffer[stale]
+
+    def _torpedo_joint_state(self, t_ns: int, values: np.ndarray, net_force: float) -> JointState:
+        msg = JointState()
+        msg.header.stamp = time_msg(t_ns)
+        msg.header.frame_id = "base_link"
+        msg.name = list(self.names)
+        msg.position = [float(v) for v in values[:-1]] + [0.0]
+        msg.velocity = [0.0] * (len(self.names) - 1) + [float(values[-1]) * RAD_S_PER_RPM]
+        msg.effort = [0.0] * (len(self.names) - 1) + [float(net_force)]
+        return msg
+
+    def _torpedo_step(self, t_ns: int, wrench: WrenchStamped, odom: Odometry) -> None:
+        bad = non_finite_fields(odom.twist.twist)
+        if bad:
+            self.diagnostics.reject(TOPIC_ODOM, f"non-finite twist {', '.join(bad[:3])}; holding last speed")
+        else:
+            self.surge = float(odom.twist.twist.linear.x)
+        demand = self._demand(wrench, t_ns)
+        step = self.actuation.step(demand, self.surge)
+        spec = self.actuation.propeller_allocator.spec
+        sat = JointState()
+        sat.header.stamp = time_msg(t_ns)
+        sat.header.frame_id = "base_link"
+        sat.name = list(self.names)
+        sat.effort = [float(v) for v in step.saturated]
+        self.command_pub.publish(
+            self._torpedo_joint_state(t_ns, step.command, spec.thrust(float(step.command[-1]), self.surge))
+        )
+        self.saturation_pub.publish(sat)
+        self.achieved_pub.publish(wrench_to_msg(step.achieved, t_ns))
+        self.state_pub.publish(
+            self._torpedo_joint_state(t_ns, step.delivered, spec.thrust(float(step.delivered[-1]), self.surge))
+        )
+        self._report_torpedo(step)
+        self.diagnostics.tick(t_ns)
+
+    def _report_torpedo(self, step: TorpedoStep) -> None:
+        if not self.watchdog_tripped:
+            message = f"no fin authority below {self.actuation.min_speed:g} m/s"
+            if step.below_min_speed:
+                self.diagnostics.set_status(DiagnosticStatus.WARN, message)
+                if not self.below_min_speed:
+                    self.diagnostics.event(DiagnosticStatus.WARN, f"{message} (surge {self.surge:.3g} m/s)")
+            elif self.below_min_speed:
+                self.diagnostics.set_status(DiagnosticStatus.OK, "running")
+            self.below_min_speed = step.below_min_speed
+        self.diagnostics.update_values(
+            surge_speed=self.surge,
+            below_min_speed=step.below_min_speed,
+            rpm_clamped=step.rpm_clamped,
+            saturated=",".join(n for n, s in zip(self.names, step.saturated, strict=True) if s) or "none",
+        )
 
 
 def main(args: list[str] | None = None) -> None:
