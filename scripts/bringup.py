@@ -82,6 +82,8 @@ def main(argv: list[str] | None = None) -> int:
     except GraphError as exc:
         print(f"bringup: {exc}", file=sys.stderr)
         return 2
+    print(f"bringup: run '{options.name}' on ROS_DOMAIN_ID={os.environ['ROS_DOMAIN_ID']} (loopback only); "
+          f"output in {run.run_dir}", file=sys.stderr)
     summary = run.execute()
     print(json.dumps(summary, indent=2))
     return 0 if summary.get("ok") else 1

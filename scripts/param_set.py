@@ -24,6 +24,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--timeout", type=float, default=10.0)
     a = parser.parse_args(argv)
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    if "ROS_DOMAIN_ID" not in os.environ:
+        print("set ROS_DOMAIN_ID to the graph's domain (bringup prints it); refusing to guess", file=sys.stderr)
+        return 2
 
     import rclpy
     from rclpy.parameter import Parameter

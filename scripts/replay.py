@@ -71,6 +71,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--wait", type=float, default=5.0, help="seconds to wait for subscribers")
     a = parser.parse_args(argv)
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    if "ROS_DOMAIN_ID" not in os.environ:
+        print("set ROS_DOMAIN_ID to the graph's domain (bringup prints it); refusing to guess", file=sys.stderr)
+        return 2
     if not (a.bag / "metadata.yaml").is_file():
         print(f"replay: {a.bag} is not a rosbag2 folder (no metadata.yaml)", file=sys.stderr)
         return 2

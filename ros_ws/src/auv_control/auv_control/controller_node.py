@@ -84,7 +84,12 @@ class ControllerNode(Node):
             self.switches += 1
             self.diagnostics.set_status(DiagnosticStatus.OK, f"controller {new_name}", controller=new_name)
             self.diagnostics.update_values(switches=self.switches)
-            self.diagnostics.event(DiagnosticStatus.OK, f"control law changed from '{old}' to '{new_name}'")
+            change = (
+                f"control law changed from '{old}' to '{new_name}'"
+                if old != new_name
+                else f"control law '{new_name}' re-created with new parameters"
+            )
+            self.diagnostics.event(DiagnosticStatus.OK, change)
             self.get_logger().info(f"control law now '{new_name}' (was '{old}')")
 
     # ------------------------------------------------------------------ lockstep
