@@ -107,13 +107,7 @@ class ThrusterNode(Node):
         dt = 1.0 / float(self.get_parameter("control_rate").value)
         self.motors = MotorBank([t.motor_num for t in thrusters], [t.motor_den for t in thrusters], dt)
         self.curve = ThrustCurve(max_thrust=self.f_max, min_thrust=self.f_min)
-        timeout = self.get_parameter("watchdog_timeout").value
-        if not _valid_timeout(timeout):
-            raise ValueError(f"parameter 'watchdog_timeout' must be a float > 0 (s), got {timeout!r}")
-        self.watchdog = Watchdog(timeout)
-        self.watchdog_tripped = False
-        self.add_on_set_parameters_callback(self._validate)
-        self.add_post_set_parameters_callback(self._apply)
+        timeout = self._init_watchdog()
 
         self.last_wrench = np.zeros(6)
         self.unactuated = unactuated_dofs(self.B)
@@ -132,11 +126,8 @@ class ThrusterNode(Node):
         self.state_pub = self.create_publisher(JointState, TOPIC_STATE, LOCKSTEP_QOS)
         self.create_subscription(WrenchStamped, TOPIC_WRENCH, self._on_wrench, LOCKSTEP_QOS)
 
-    def _init_torpedo(self) -> None:
-        """Fins + propeller: the torpedo core, the same outputs, plus the odometry for the speed."""
-        dt = 1.0 / float(self.get_parameter("control_rate").value)
-        self.actuation = TorpedoActuation.from_params(self.vehicle, dt)
-        self.names = list(self.actuation.names)
+    def _init_watchdog(self) -> float:
+        """Watchdog and parameter callbacks, shared by the thruster and the torpedo paths."""
         timeout = self.get_parameter("watchdog_timeout").value
         if not _valid_timeout(timeout):
             raise ValueError(f"parameter 'watchdog_timeout' must be a float > 0 (s), got {timeout!r}")
@@ -144,6 +135,14 @@ class ThrusterNode(Node):
         self.watchdog_tripped = False
         self.add_on_set_parameters_callback(self._validate)
         self.add_post_set_parameters_callback(self._apply)
+        return float(timeout)
+
+    def _init_torpedo(self) -> None:
+        """Fins + propeller: the torpedo core, the same outputs, plus the odometry for the speed."""
+        dt = 1.0 / float(self.get_parameter("control_rate").value)
+        self.actuation = TorpedoActuation.from_params(self.vehicle, dt)
+        self.names = list(self.actuation.names)
+        timeout = self._init_watchdog()
 
         self.last_wrench = np.zeros(6)
         self.unactuated = list(TORPEDO_UNACTUATED)

@@ -162,3 +162,18 @@ def packaged_config_dir(module_file: str, package: str, kind: str) -> Path:
         return Path(get_package_share_directory(package)) / "config" / kind
     except (ImportError, LookupError):
         return source
+
+
+def named_file(name_or_path: str | Path, directory: Path, kind: str) -> Path:
+    """A path as given (anything with a '/' or a .yaml suffix), or directory/<name>.yaml for a bare name.
+
+    An unknown bare name raises a ConfigError that lists the packaged ones.
+    """
+    text = str(name_or_path)
+    if isinstance(name_or_path, Path) or "/" in text or text.endswith((".yaml", ".yml")):
+        return Path(text).expanduser()
+    path = directory / f"{text}.yaml"
+    if not path.is_file():
+        known = sorted(p.stem for p in directory.glob("*.yaml"))
+        raise ConfigError(text, f"<{kind}>", f"no {kind} '{text}' in {directory}; known: {known}")
+    return path

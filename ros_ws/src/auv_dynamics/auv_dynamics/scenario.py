@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from auv_dynamics import frames
-from auv_dynamics.config import ConfigError, Fields, load_yaml, packaged_config_dir
+from auv_dynamics.config import ConfigError, Fields, load_yaml, named_file, packaged_config_dir
 from auv_dynamics.environment import (
     ConstantCurrent,
     CurrentModel,
@@ -145,14 +145,7 @@ def merge_sensors(base: Mapping[str, Any], overrides: Mapping[str, Any]) -> dict
 
 def scenario_file(name_or_path: str | Path) -> Path:
     """An existing path as is, or the packaged config/scenarios/<name>.yaml of a bare name."""
-    text = str(name_or_path)
-    if isinstance(name_or_path, Path) or "/" in text or text.endswith((".yaml", ".yml")):
-        return Path(text).expanduser()
-    path = SCENARIO_DIR / f"{text}.yaml"
-    if not path.is_file():
-        known = sorted(p.stem for p in SCENARIO_DIR.glob("*.yaml"))
-        raise ConfigError(text, "<scenario>", f"no scenario '{text}' in {SCENARIO_DIR}; known: {known}")
-    return path
+    return named_file(name_or_path, SCENARIO_DIR, "scenario")
 
 
 def load_scenario(path: str | Path) -> Scenario:

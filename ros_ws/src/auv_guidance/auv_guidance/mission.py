@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from auv_dynamics.config import ConfigError, Fields, load_yaml, packaged_config_dir
+from auv_dynamics.config import ConfigError, Fields, load_yaml, named_file, packaged_config_dir
 
 MISSIONS_DIR = packaged_config_dir(__file__, "auv_guidance", "missions")
 FRAMES = ("map",)
@@ -76,14 +76,7 @@ class Mission:
 
 def mission_file(name_or_path: str | Path) -> Path:
     """Path of a mission: a bare name resolves to the package's config/missions/<name>.yaml."""
-    text = str(name_or_path)
-    if isinstance(name_or_path, Path) or "/" in text or text.endswith((".yaml", ".yml")):
-        return Path(text).expanduser()
-    path = MISSIONS_DIR / f"{text}.yaml"
-    if not path.is_file():
-        available = sorted(p.stem for p in MISSIONS_DIR.glob("*.yaml"))
-        raise ConfigError(text, "<mission>", f"no mission '{text}' in {MISSIONS_DIR}; available: {available}")
-    return path
+    return named_file(name_or_path, MISSIONS_DIR, "mission")
 
 
 def load_mission(path: str | Path) -> Mission:
