@@ -146,3 +146,26 @@ def test_replay_publishes_the_recorded_messages_byte_for_byte(runs):
         node.destroy_node()
         rclpy.try_shutdown(context=context)
     assert [bytes(r) for r in received] == recorded
+
+
+def test_scenario_with_a_gauss_markov_cross_current_still_meets_the_tracking_figures(tmp_path):
+    from auv_graph import scenario_defaults
+
+    base = scenario_defaults("ibubble_current")
+    options = RunOptions(name="current", runs_dir=tmp_path, progress=False, scenario=base["scenario"],
+                         vehicle=base["vehicle"], mission=base["mission"], sim_time=base["sim_time"],
+                         seed=base["seed"], initial_pose=base["initial_pose"])
+    s = GraphRun(options).execute()
+    assert s["error"] is None, s["error"]
+    assert s["mission_status"] == "completed"
+    assert s["cross_track_rms_straight"] <= 0.3
+    assert s["estimator_horizontal_rms"] <= 0.5
+    # The current really acted: holding the track across 0.15 m/s of current takes a sustained
+    # sideways force (sway drag 591 v^2 + 10 v ~ 15 N at 0.15 m/s), which still water does not need.
+    from rosbags.typesys import Stores, get_typestore
+
+    typestore = get_typestore(Stores.ROS2_JAZZY)
+    with Reader(Path(s["bag"])) as reader:
+        conns = [c for c in reader.connections if c.topic == "/auv/control/wrench_achieved"]
+        sway = [abs(typestore.deserialize_cdr(raw, c.msgtype).wrench.force.y) for c, _t, raw in reader.messages(conns)]
+    assert sum(sway) / len(sway) > 5.0
