@@ -163,3 +163,87 @@ def test_crashed_node_stops_the_run_and_the_bag_stays_readable(tmp_path):
         assert counts["/auv/ground_truth/odometry"] > 10
         last = max(t for _c, t, _raw in reader.messages())
     assert 0 < last < 200e9
+
+
+def _diagnostic_messages(node, sink: list[str]) -> None:
+    node.create_subscription(DiagnosticArray, "/diagnostics", lambda m: sink.extend(s.message for s in m.status),
+                             LOCKSTEP_QOS)
+
+
+def test_controller_rejects_nan_odometry_and_keeps_a_finite_wrench(ros_node):
+    from nav_msgs.msg import Odometry
+
+    node, executor = ros_node
+    proc = _start("auv_control.controller_node", "-r", "__node:=controller")
+    wrenches: list[WrenchStamped] = []
+    messages: list[str] = []
+    try:
+        node.create_subscription(WrenchStamped, "/auv/control/wrench", wrenches.append, LOCKSTEP_QOS)
+        _diagnostic_messages(node, messages)
+        odom_pub = node.create_publisher(Odometry, "/auv/odometry/filtered", LOCKSTEP_QOS)
+        ref_pub = node.create_publisher(Odometry, "/auv/guidance/reference", LOCKSTEP_QOS)
+        assert _spin_until(executor, lambda: odom_pub.get_subscription_count() >= 1
+                           and ref_pub.get_subscription_count() >= 1)
+        assert _spin_until(executor, lambda: node.count_publishers("/auv/control/wrench") >= 1)
+        time.sleep(0.5)
+        for k, bad in enumerate((False, True, True)):
+            odom, ref = Odometry(), Odometry()
+            odom.header.stamp = ref.header.stamp = time_msg(k * 100_000_000)
+            odom.pose.pose.orientation.w = ref.pose.pose.orientation.w = 1.0
+            ref.pose.pose.position.x = 2.0  # 2 m east of the vehicle: a surge/sway demand
+            if bad:
+                odom.pose.pose.position.y = math.nan
+            odom_pub.publish(odom)
+            ref_pub.publish(ref)
+            assert _spin_until(executor, lambda n=k + 1: len(wrenches) >= n)
+        assert _spin_until(executor, lambda: any("non-finite" in m for m in messages))
+        for w in wrenches:
+            values = [w.wrench.force.x, w.wrench.force.y, w.wrench.force.z,
+                      w.wrench.torque.x, w.wrench.torque.y, w.wrench.torque.z]
+            assert all(math.isfinite(v) for v in values)
+        assert [w.header.stamp.nanosec for w in wrenches] == [0, 100_000_000, 200_000_000]
+    finally:
+        _stop(proc)
+
+
+def test_estimator_rejects_nan_sensor_message_and_still_publishes_a_finite_estimate(ros_node):
+    from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
+    from geometry_msgs.msg import PoseWithCovarianceStamped
+    from nav_msgs.msg import Odometry
+    from sensor_msgs.msg import FluidPressure
+
+    node, executor = ros_node
+    proc = _start("auv_estimation.estimator_node", "-r", "__node:=estimator")
+    estimates: list[Odometry] = []
+    messages: list[str] = []
+    try:
+        node.create_subscription(Odometry, "/auv/odometry/filtered", estimates.append, LOCKSTEP_QOS)
+        _diagnostic_messages(node, messages)
+        usbl_pub = node.create_publisher(PoseWithCovarianceStamped, "/auv/usbl/pose", LOCKSTEP_QOS)
+        pressure_pub = node.create_publisher(FluidPressure, "/auv/pressure", LOCKSTEP_QOS)
+        step_pub = node.create_publisher(DiagnosticArray, "/auv/sim/step", LOCKSTEP_QOS)
+        assert _spin_until(executor, lambda: step_pub.get_subscription_count() >= 1
+                           and usbl_pub.get_subscription_count() >= 1 and pressure_pub.get_subscription_count() >= 1)
+        time.sleep(0.5)
+        usbl = PoseWithCovarianceStamped()
+        usbl.header.stamp = time_msg(0)
+        usbl.pose.pose.position.x, usbl.pose.pose.position.y, usbl.pose.pose.position.z = 3.0, 4.0, -2.0
+        usbl.pose.covariance[0] = usbl.pose.covariance[7] = usbl.pose.covariance[14] = 0.01
+        pressure = FluidPressure()
+        pressure.header.stamp = time_msg(0)
+        pressure.fluid_pressure = math.nan
+        pressure.variance = 2500.0
+        usbl_pub.publish(usbl)
+        pressure_pub.publish(pressure)
+        manifest = DiagnosticArray()
+        manifest.header.stamp = time_msg(0)
+        manifest.status = [DiagnosticStatus(name="sim_step", values=[
+            KeyValue(key="step", value="0"), KeyValue(key="/auv/usbl/pose", value="1"),
+            KeyValue(key="/auv/pressure", value="1")])]
+        step_pub.publish(manifest)
+        assert _spin_until(executor, lambda: estimates and any("non-finite" in m for m in messages))
+        position = estimates[0].pose.pose.position
+        assert [position.x, position.y, position.z] == pytest.approx([3.0, 4.0, -2.0])  # from the USBL fix only
+        assert all(math.isfinite(v) for v in estimates[0].pose.covariance)
+    finally:
+        _stop(proc)
