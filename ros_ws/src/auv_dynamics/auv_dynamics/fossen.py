@@ -27,6 +27,7 @@ from collections.abc import Sequence
 import numpy as np
 from scipy.linalg import cho_factor, cho_solve
 
+from auv_dynamics.rigid_body import rigid_body_mass_matrix
 from auv_dynamics.rotations import euler_from_quaternion, quaternion_from_euler, rotation_matrix, skew
 from auv_dynamics.vehicle import VehicleParams
 
@@ -65,17 +66,6 @@ def constrained_inverse(M: np.ndarray, locked: Sequence[int] = ()) -> np.ndarray
     P = np.zeros((6, 6))
     P[np.ix_(free, free)] = 0.5 * (inverse + inverse.T)
     return P
-
-
-def rigid_body_mass_matrix(mass: float, inertia: np.ndarray, r_g: np.ndarray) -> np.ndarray:
-    """M_RB about the body origin (Fossen eq. 3.44), inertia about the CG moved by the parallel-axis rule."""
-    S = skew(r_g)
-    M = np.zeros((6, 6))
-    M[:3, :3] = mass * np.eye(3)
-    M[:3, 3:] = -mass * S
-    M[3:, :3] = mass * S
-    M[3:, 3:] = np.asarray(inertia, dtype=float) - mass * S @ S
-    return M
 
 
 class FossenModel:

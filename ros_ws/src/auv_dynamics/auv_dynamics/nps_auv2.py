@@ -44,7 +44,7 @@ from typing import Any
 import numpy as np
 
 from auv_dynamics.config import ConfigError, Fields, check_number
-from auv_dynamics.rotations import skew
+from auv_dynamics.rigid_body import rigid_body_mass_matrix
 
 MODEL = "nps_auv2"
 
@@ -183,14 +183,7 @@ class NpsAuv2Params:
     @property
     def rigid_body_mass_matrix(self) -> np.ndarray:
         """M_RB about the body origin: [[m I, -m S(r_g)], [m S(r_g), I_o]] (the listing's MM without added mass)."""
-        m = self.mass
-        S = skew(self.r_g)
-        M = np.zeros((6, 6))
-        M[:3, :3] = m * np.eye(3)
-        M[:3, 3:] = -m * S
-        M[3:, :3] = m * S
-        M[3:, 3:] = self.inertia
-        return M
+        return rigid_body_mass_matrix(self.mass, self.inertia, self.r_g, inertia_about_origin=True)
 
     @property
     def added_mass(self) -> np.ndarray:

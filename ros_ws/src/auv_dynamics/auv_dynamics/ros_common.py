@@ -23,6 +23,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 from auv_dynamics import frames
 from auv_dynamics.nav_types import NavState, Reference
+from auv_dynamics.stamps import stamp_to_ns
 
 NS_PER_S = 1_000_000_000
 
@@ -54,7 +55,7 @@ def time_msg(t_ns: int) -> Time:
 
 
 def stamp_ns(stamp: Time) -> int:
-    return int(stamp.sec) * NS_PER_S + int(stamp.nanosec)
+    return stamp_to_ns(stamp)
 
 
 def seconds(t_ns: int) -> float:

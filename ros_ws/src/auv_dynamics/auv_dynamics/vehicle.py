@@ -18,7 +18,7 @@ import numpy as np
 
 from auv_dynamics.config import ConfigError, Fields, check_vector, load_yaml, packaged_config_dir
 from auv_dynamics.nps_auv2 import NpsAuv2Params, load_nps_auv2
-from auv_dynamics.rotations import skew
+from auv_dynamics.rigid_body import rigid_body_mass_matrix
 
 VEHICLE_DIR = packaged_config_dir(__file__, "auv_dynamics", "vehicles")
 MODELS = ("fossen", "nps_auv2")  # nps_auv2: fin-and-propeller SDV, loaded by nps_auv2.py
@@ -120,14 +120,7 @@ class VehicleParams:
     @property
     def rigid_body_mass_matrix(self) -> np.ndarray:
         """M_RB about the body origin (Fossen eq. 3.44): inertia moved from CG by the parallel-axis rule."""
-        m = self.mass
-        S = skew(self.r_g)
-        M = np.zeros((6, 6))
-        M[:3, :3] = m * np.eye(3)
-        M[:3, 3:] = -m * S
-        M[3:, :3] = m * S
-        M[3:, 3:] = self.inertia - m * S @ S
-        return M
+        return rigid_body_mass_matrix(self.mass, self.inertia, self.r_g)
 
     @property
     def mass_matrix(self) -> np.ndarray:

@@ -18,6 +18,7 @@ from rosbags.typesys import Stores, get_typestore
 
 from auv_dynamics import frames
 from auv_dynamics.nav_types import NavState
+from auv_dynamics.stamps import header_ns
 from auv_dynamics.vehicle import VehicleParams
 from auv_estimation.ekf import Ekf
 from auv_estimation.ekf_config import ekf_config_from_params
@@ -28,8 +29,6 @@ TRUTH_TOPIC = "/auv/ground_truth/odometry"
 ESTIMATE_TOPIC = "/auv/odometry/filtered"
 
 
-def _stamp_ns(msg) -> int:
-    return int(msg.header.stamp.sec) * 1_000_000_000 + int(msg.header.stamp.nanosec)
 
 
 @dataclass
@@ -56,14 +55,14 @@ def reestimate(bag_dir: Path, vehicle: VehicleParams, ekf_params: dict | None = 
     ekf = Ekf(ekf_config_from_params(ekf_params or {}, vehicle, source="offline ekf parameters"))
     queues = {topic: deque(data[topic]) for topic in SENSOR_TOPICS}
     result = OfflineEstimate([], [], [])
-    for manifest in sorted(data[STEP_TOPIC], key=_stamp_ns):
-        t_ns = _stamp_ns(manifest)
+    for manifest in sorted(data[STEP_TOPIC], key=header_ns):
+        t_ns = header_ns(manifest)
         values = {kv.key: kv.value for kv in manifest.status[0].values}
         batch = []
         for order, topic in enumerate(SENSOR_TOPICS):
             for _ in range(int(values.get(topic, "0"))):
                 msg = queues[topic].popleft()
-                batch.append((_stamp_ns(msg), order, topic, msg))
+                batch.append((header_ns(msg), order, topic, msg))
         batch.sort(key=lambda item: (item[0], item[1]))
         samples = [sample_from_message(topic, msg) for _s, _o, topic, msg in batch if _finite(msg)]
         ekf.process(samples)
@@ -92,12 +91,12 @@ def _finite(msg) -> bool:
 
 def truth_positions(bag_dir: Path) -> dict[int, np.ndarray]:
     data = read_messages(Path(bag_dir), (TRUTH_TOPIC,))
-    return {_stamp_ns(m): frames.enu_to_ned(_xyz(m.pose.pose.position)) for m in data[TRUTH_TOPIC]}
+    return {header_ns(m): frames.enu_to_ned(_xyz(m.pose.pose.position)) for m in data[TRUTH_TOPIC]}
 
 
 def recorded_estimate_positions(bag_dir: Path) -> dict[int, np.ndarray]:
     data = read_messages(Path(bag_dir), (ESTIMATE_TOPIC,))
-    return {_stamp_ns(m): frames.enu_to_ned(_xyz(m.pose.pose.position)) for m in data[ESTIMATE_TOPIC]}
+    return {header_ns(m): frames.enu_to_ned(_xyz(m.pose.pose.position)) for m in data[ESTIMATE_TOPIC]}
 
 
 def _xyz(p) -> np.ndarray:

@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from auv_dynamics import frames, sensors
+from auv_dynamics.stamps import header_ns
 
 IMU = "/auv/imu/data"
 DVL = "/auv/dvl/twist"
@@ -20,7 +21,7 @@ SENSOR_TOPICS = (IMU, DVL, PRESSURE, USBL, GPS)
 
 
 def stamp_seconds(msg) -> float:
-    return (int(msg.header.stamp.sec) * 1_000_000_000 + int(msg.header.stamp.nanosec)) / 1e9
+    return header_ns(msg) / 1e9
 
 
 def _vec(v) -> np.ndarray:

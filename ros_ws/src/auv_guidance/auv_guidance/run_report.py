@@ -13,6 +13,8 @@ import numpy as np
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
 
+from auv_dynamics import frames
+from auv_dynamics.stamps import header_ns
 from auv_guidance.metrics import cross_track_rms, depth_rms, position_rms
 from auv_guidance.mission import Mission
 from auv_guidance.track import Leg
@@ -22,12 +24,8 @@ ESTIMATE = "/auv/odometry/filtered"
 STATUS = "/auv/mission/status"
 
 
-def _stamp(msg) -> int:
-    return int(msg.header.stamp.sec) * 1_000_000_000 + int(msg.header.stamp.nanosec)
-
-
 def _ned(position) -> np.ndarray:
-    return np.array([position.y, position.x, -position.z])
+    return frames.enu_to_ned(np.array([position.x, position.y, position.z]))
 
 
 def read_topics(bag_dir: Path, topics: tuple[str, ...]) -> dict[str, list]:
@@ -53,7 +51,7 @@ def mission_legs(mission: Mission, start_ned: np.ndarray) -> list[Leg]:
 
 def analyse_bag(bag_dir: Path, mission: Mission, settle_distance: float | None = None) -> dict:
     data = read_topics(Path(bag_dir), (TRUTH, ESTIMATE, STATUS))
-    truth = {_stamp(m): _ned(m.pose.pose.position) for m in data[TRUTH]}
+    truth = {header_ns(m): _ned(m.pose.pose.position) for m in data[TRUTH]}
     report: dict = {"message_counts": message_counts(Path(bag_dir))}
     if not truth:
         report.update(sim_time=0.0, mission_status="no data")
@@ -64,7 +62,7 @@ def analyse_bag(bag_dir: Path, mission: Mission, settle_distance: float | None =
     status_by_stamp = {}
     for m in data[STATUS]:
         values = {kv.key: kv.value for kv in m.status[0].values}
-        status_by_stamp[_stamp(m)] = (m.status[0].message, int(values["leg"]))
+        status_by_stamp[header_ns(m)] = (m.status[0].message, int(values["leg"]))
     if status_by_stamp:
         last = status_by_stamp[max(status_by_stamp)]
         report["mission_status"] = last[0]
@@ -82,7 +80,7 @@ def analyse_bag(bag_dir: Path, mission: Mission, settle_distance: float | None =
     else:
         report["mission_status"] = "no status"
 
-    estimate = {_stamp(m): _ned(m.pose.pose.position) for m in data[ESTIMATE]}
+    estimate = {header_ns(m): _ned(m.pose.pose.position) for m in data[ESTIMATE]}
     paired = [t for t in stamps if t in estimate]
     if paired:
         est = np.array([estimate[t] for t in paired])
