@@ -45,6 +45,17 @@ CONTRACT_TOPICS = (
     "/diagnostics",
 )
 FINAL_TOPIC = "/auv/actuators/state"
+SENSOR_TOPICS = ("/auv/imu/data", "/auv/dvl/twist", "/auv/pressure", "/auv/usbl/pose", "/auv/gps/fix")
+# Who consumes each lockstep topic (besides the recorder): a publisher is matched when it sees them all.
+LOCKSTEP_CONSUMERS = {
+    **dict.fromkeys(SENSOR_TOPICS, ("estimator",)),
+    "/auv/sim/step": ("estimator",),
+    "/auv/odometry/filtered": ("planner", "controller"),
+    "/auv/guidance/reference": ("controller",),
+    "/auv/control/wrench": ("thrusters",),
+    "/auv/actuators/state": ("simulator",),
+}
+TORPEDO_CONSUMERS = {"/auv/odometry/filtered": ("planner", "controller", "thrusters")}
 
 
 class GraphError(RuntimeError):
@@ -109,6 +120,70 @@ def ros_environment(domain_id: int | None = None) -> dict[str, str]:
     return env
 
 
+class LockstepStatus:
+    """Bringup's view of every node's `~/lockstep_status` (std_srvs/Trigger): ready, or what it waits for."""
+
+    def __init__(self, node, names: list[str]) -> None:
+        from std_srvs.srv import Trigger
+
+        self._request = Trigger.Request
+        self.clients = {name: node.create_client(Trigger, f"/{name}/lockstep_status") for name in names}
+        self.answers: dict[str, str] = dict.fromkeys(names, "no answer yet")
+        self._ready: dict[str, bool] = dict.fromkeys(names, False)
+        self._futures: dict[str, object] = {}
+
+    def _poll(self) -> None:
+        for name, client in self.clients.items():
+            future = self._futures.get(name)
+            if future is not None and future.done():
+                result = future.result()
+                self._ready[name] = bool(result.success)
+                self.answers[name] = result.message
+                future = None
+            if future is None and client.service_is_ready():
+                self._futures[name] = client.call_async(self._request())
+            elif future is None:
+                self._futures.pop(name, None)
+
+    def all_ready(self, _executor) -> bool:
+        """Ask again (non-blocking); True once every node last answered ready."""
+        self._poll()
+        return all(self._ready.values())
+
+    def describe(self) -> str:
+        return "; ".join(f"{name}: {answer}" for name, answer in self.answers.items())
+
+    def waits(self, executor, timeout: float = 3.0) -> dict[str, str]:
+        """Fresh answers from every node (what each one waits for), within `timeout` wall seconds."""
+        self._futures = {}
+        for answer in self.answers:
+            self.answers[answer] = "no answer"
+        asked = {name: client.call_async(self._request()) for name, client in self.clients.items()
+                 if client.service_is_ready()}
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline and not all(f.done() for f in asked.values()):
+            executor.spin_once(timeout_sec=0.05)
+        for name, future in asked.items():
+            if future.done():
+                self.answers[name] = future.result().message
+        return dict(self.answers)
+
+
+def report_stall(recorder, waits: dict[str, str]) -> None:
+    """An ERROR on /diagnostics (recorded) naming what each node waits for, stamped at the last /clock."""
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+
+    from auv_dynamics.ros_common import LOCKSTEP_QOS, time_msg
+
+    pub = recorder.node.create_publisher(DiagnosticArray, "/diagnostics", LOCKSTEP_QOS)
+    msg = DiagnosticArray()
+    msg.header.stamp = time_msg(recorder.clock_ns)
+    msg.status = [DiagnosticStatus(level=DiagnosticStatus.ERROR, name="bringup", message="graph stalled",
+                                   hardware_id="bringup",
+                                   values=[KeyValue(key=n, value=w) for n, w in waits.items()])]
+    pub.publish(msg)
+
+
 class GraphRun:
     """One supervised run of the graph. Construction validates every input file."""
 
@@ -141,13 +216,29 @@ class GraphRun:
         self.log_dir = self.run_dir / "logs"
         self.log_dir.mkdir(exist_ok=True)
         self.children: dict[str, subprocess.Popen] = {}
+        self.sim_time_ns = 0  # last /clock the recorder saw: progress, for the bar and for tests
         self._logs: list = []
 
     # ------------------------------------------------------------------ parameters
 
+    def expected_subscribers(self) -> list[str]:
+        """`topic=count` for every lockstep topic: its consumer nodes plus the recorder."""
+        from auv_dynamics.nps_auv2 import NpsAuv2Params
+
+        consumers = dict(LOCKSTEP_CONSUMERS)
+        if isinstance(self.vehicle, NpsAuv2Params):
+            consumers.update(TORPEDO_CONSUMERS)
+        counts = {topic: len(nodes) + 1 for topic, nodes in consumers.items()}
+        for topic in CONTRACT_TOPICS:
+            counts.setdefault(topic, 1)
+        return [f"{topic}={n}" for topic, n in sorted(counts.items())]
+
     def parameters(self) -> dict:
         o = self.options
-        sim_time = {"use_sim_time": True}
+        expected = self.expected_subscribers()
+        # Fresh values per node: a shared list would be written as a YAML alias, which rcl refuses.
+        lockstep = {"control_rate": float(o.control_rate)}
+        sim_time = {"use_sim_time": True, **lockstep}
         params = {
             "simulator": {
                 "vehicle": str(self.vehicle_path),
@@ -159,12 +250,15 @@ class GraphRun:
                 "initial_pose": [float(v) for v in o.initial_pose],
                 "current": [float(v) for v in o.current],
                 "scenario": o.scenario or "",
+                **lockstep,
             },
-            "thrusters": {"vehicle": str(self.vehicle_path), "control_rate": float(o.control_rate), **sim_time},
+            "thrusters": {"vehicle": str(self.vehicle_path), **sim_time},
             "estimator": {"vehicle": str(self.vehicle_path), **sim_time},
             "planner": {"mission": str(self.mission_path), **sim_time},
-            "controller": {"controller": o.controller, "control_rate": float(o.control_rate), **sim_time},
+            "controller": {"controller": o.controller, **sim_time},
         }
+        for values in params.values():
+            values["lockstep.expected_subscribers"] = list(expected)
         for node, extra in o.extra_parameters.items():
             params.setdefault(node, {}).update(extra)
         return {node: {"ros__parameters": values} for node, values in params.items()}
@@ -234,7 +328,7 @@ class GraphRun:
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(node)
         recorder: BagRecorder | None = None
-        outcome = {"ok": False, "error": None, "interrupted": False}
+        outcome = {"ok": False, "error": None, "interrupted": False, "stall": None, "release_wall_time": None}
         wall_start = wall_run_start = time.monotonic()
         end_ns = round(self.options.sim_time * 1e9 / round(1e9 / self.options.control_rate)) * round(
             1e9 / self.options.control_rate
@@ -245,11 +339,13 @@ class GraphRun:
             recorder = BagRecorder(node, self.bag_dir)
             for topic, types in sorted(node.get_topic_names_and_types()):
                 recorder.add_topic(topic, types[0])
-            self._spin_until(executor, recorder.matched, "recorder to match every publisher")
-            self._spin_for(executor, 1.0)  # let DDS endpoint matching settle on every reader
+            status = LockstepStatus(node, [name for name, _ in NODES])
+            self._spin_until(executor, lambda: recorder.matched() and status.all_ready(executor),
+                             "every lockstep link to match", status.describe)
             self._unpause(node, executor)
             wall_run_start = time.monotonic()
-            self._run_loop(executor, recorder, end_ns)
+            outcome["release_wall_time"] = round(wall_run_start - wall_start, 3)
+            self._run_loop(executor, recorder, end_ns, status, outcome)
             outcome["ok"] = True
         except KeyboardInterrupt:
             outcome["interrupted"] = True
@@ -266,17 +362,13 @@ class GraphRun:
             rclpy.try_shutdown(context=context)
         return self._summary(outcome, codes, recorder, wall_end - wall_run_start, wall_end - wall_start)
 
-    def _spin_for(self, executor, seconds: float) -> None:
-        deadline = time.monotonic() + seconds
-        while time.monotonic() < deadline:
-            executor.spin_once(timeout_sec=0.02)
-
-    def _spin_until(self, executor, condition, what: str) -> None:
+    def _spin_until(self, executor, condition, what: str, details=None) -> None:
         deadline = time.monotonic() + self.options.connect_timeout
         while not condition():
             self._check_children()
             if time.monotonic() > deadline:
-                raise GraphError(f"timed out waiting for {what}")
+                extra = f": {details()}" if details is not None else ""
+                raise GraphError(f"timed out waiting for {what}{extra}")
             executor.spin_once(timeout_sec=0.05)
 
     def _check_children(self) -> None:
@@ -310,7 +402,7 @@ class GraphRun:
         if not result.successful:
             raise GraphError(f"simulator refused to start: {result.reason}")
 
-    def _run_loop(self, executor, recorder, end_ns: int) -> None:
+    def _run_loop(self, executor, recorder, end_ns: int, status: LockstepStatus, outcome: dict) -> None:
         bar = None
         if self.options.progress:
             from tqdm import tqdm
@@ -328,20 +420,30 @@ class GraphRun:
                 if total != last_progress[0]:
                     last_progress = (total, now)
                 elif now - last_progress[1] > self.options.stall_timeout:
-                    stamps = {t: r.last_ns / 1e9 for t, r in recorder.topics.items() if t.startswith("/auv")}
-                    raise GraphError(f"graph stalled for {self.options.stall_timeout:g} s wall; last stamps: {stamps}")
+                    waits = status.waits(executor)
+                    outcome["stall"] = waits
+                    report_stall(recorder, waits)
+                    self._drain(executor, recorder)
+                    described = "; ".join(f"{n} waits for {w}" for n, w in waits.items())
+                    raise GraphError(f"graph stalled for {self.options.stall_timeout:g} s wall at sim time "
+                                     f"{recorder.clock_ns / 1e9:.3f} s: {described}")
+                self.sim_time_ns = recorder.clock_ns
                 if bar is not None and recorder.clock_ns // 1_000_000_000 > shown:
                     bar.update(recorder.clock_ns // 1_000_000_000 - shown)
                     shown = recorder.clock_ns // 1_000_000_000
-            # Drain what is still in flight (final diagnostics) until the graph is quiet.
-            quiet_since, count = time.monotonic(), recorder.total()
-            while time.monotonic() - quiet_since < 0.5:
-                executor.spin_once(timeout_sec=0.02)
-                if recorder.total() != count:
-                    quiet_since, count = time.monotonic(), recorder.total()
+            self._drain(executor, recorder)
         finally:
             if bar is not None:
                 bar.close()
+
+    @staticmethod
+    def _drain(executor, recorder) -> None:
+        """Take what is still in flight (final diagnostics) until the graph is quiet."""
+        quiet_since, count = time.monotonic(), recorder.total()
+        while time.monotonic() - quiet_since < 0.5:
+            executor.spin_once(timeout_sec=0.02)
+            if recorder.total() != count:
+                quiet_since, count = time.monotonic(), recorder.total()
 
     # ------------------------------------------------------------------ report
 
@@ -357,7 +459,10 @@ class GraphRun:
             "seed": self.options.seed,
             "exit_codes": codes,
             "error": outcome["error"],
+            "release_wall_time": outcome["release_wall_time"],
         }
+        if outcome["stall"]:
+            summary["stall"] = outcome["stall"]
         crashed = {n: c for n, c in codes.items() if c not in (0, None, -signal.SIGINT)}
         if recorder is not None and recorder.total() > 0:
             report = analyse_bag(self.bag_dir, self.mission)

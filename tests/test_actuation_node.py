@@ -87,7 +87,6 @@ class Probe:
         assert self.spin_until(lambda: self.pub.get_subscription_count() >= 1)
         for topic in ("command", "state", "saturation"):
             assert self.spin_until(lambda t=topic: self.node.count_publishers(f"/auv/actuators/{t}") >= 1)
-        time.sleep(0.5)  # let every reader match before the first sample
 
     def send(self, t_ns: int, force_x: float = 0.0, torque_y: float = 0.0) -> JointState:
         msg = WrenchStamped()
@@ -115,7 +114,8 @@ def probe():
 
 
 def test_watchdog_zeroes_thrust_after_half_a_second_of_nan_wrenches(probe: Probe) -> None:
-    proc = _start()
+    # Each NaN wrench is waited on for the lockstep grace (no valid one follows), then the step runs.
+    proc = _start("-p", "lockstep.invalid_grace:=0.2")
     try:
         probe.connect()
         commands = [probe.send(0, force_x=500.0)]  # full-ahead surge: saturates T1..T4
@@ -143,7 +143,6 @@ def test_watchdog_zeroes_thrust_after_half_a_second_of_nan_wrenches(probe: Probe
         assert sum(resumed.effort[:4]) > 0.0
         assert probe.spin_until(lambda: any("thrust resumed" in s.message for s in probe.diagnostics))
         # Exactly one of each output per wrench, stamped like it.
-        time.sleep(0.3)
         probe.spin_until(lambda: False, timeout=0.3)
         stamps = [k * STEP_NS for k in range(12)]
         for key, msgs in probe.received.items():

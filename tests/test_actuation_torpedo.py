@@ -174,7 +174,6 @@ class Probe:
         assert self.spin_until(lambda: self.odom_pub.get_subscription_count() >= 1)
         for topic in ("command", "state", "saturation"):
             assert self.spin_until(lambda t=topic: self.node.count_publishers(f"/auv/actuators/{t}") >= 1)
-        time.sleep(0.5)
 
     def wrench(self, t_ns: int, yaw_frd: float) -> None:
         msg = WrenchStamped()

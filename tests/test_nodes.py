@@ -82,7 +82,7 @@ def test_controller_parameter_refuses_unknown_law_with_the_known_ones(ros_node):
 
 def test_thruster_node_rejects_nan_wrench_and_holds_last_good_value(ros_node):
     node, executor = ros_node
-    proc = _start("auv_control.thruster_node", "-r", "__node:=thrusters")
+    proc = _start("auv_control.thruster_node", "-r", "__node:=thrusters", "-p", "lockstep.invalid_grace:=0.2")
     commands: list[JointState] = []
     warnings: list[str] = []
 
@@ -95,7 +95,6 @@ def test_thruster_node_rejects_nan_wrench_and_holds_last_good_value(ros_node):
         pub = node.create_publisher(WrenchStamped, "/auv/control/wrench", LOCKSTEP_QOS)
         assert _spin_until(executor, lambda: pub.get_subscription_count() >= 1)
         assert _spin_until(executor, lambda: node.count_publishers("/auv/actuators/command") >= 1)
-        time.sleep(0.5)
         good = WrenchStamped()
         good.header.stamp = time_msg(0)
         good.wrench.force.x = 20.0
@@ -148,10 +147,10 @@ def test_crashed_node_stops_the_run_and_the_bag_stays_readable(tmp_path):
     summary: dict = {}
     thread = threading.Thread(target=lambda: summary.update(run.execute()))
     thread.start()
-    deadline = time.monotonic() + 90
-    while time.monotonic() < deadline and "controller" not in run.children:
-        time.sleep(0.1)
-    time.sleep(12.0)  # start-up plus a few sim seconds of flight
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and run.sim_time_ns < 3_000_000_000:  # a few sim seconds of flight
+        thread.join(timeout=0.1)
+    assert run.sim_time_ns >= 3_000_000_000, "the graph never flew"
     run.children["controller"].send_signal(signal.SIGKILL)
     thread.join(timeout=120)
     assert not thread.is_alive()
@@ -174,7 +173,7 @@ def test_controller_rejects_nan_odometry_and_keeps_a_finite_wrench(ros_node):
     from nav_msgs.msg import Odometry
 
     node, executor = ros_node
-    proc = _start("auv_control.controller_node", "-r", "__node:=controller")
+    proc = _start("auv_control.controller_node", "-r", "__node:=controller", "-p", "lockstep.invalid_grace:=0.2")
     wrenches: list[WrenchStamped] = []
     messages: list[str] = []
     try:
@@ -185,7 +184,6 @@ def test_controller_rejects_nan_odometry_and_keeps_a_finite_wrench(ros_node):
         assert _spin_until(executor, lambda: odom_pub.get_subscription_count() >= 1
                            and ref_pub.get_subscription_count() >= 1)
         assert _spin_until(executor, lambda: node.count_publishers("/auv/control/wrench") >= 1)
-        time.sleep(0.5)
         for k, bad in enumerate((False, True, True)):
             odom, ref = Odometry(), Odometry()
             odom.header.stamp = ref.header.stamp = time_msg(k * 100_000_000)
@@ -213,7 +211,7 @@ def test_estimator_rejects_nan_sensor_message_and_still_publishes_a_finite_estim
     from sensor_msgs.msg import FluidPressure
 
     node, executor = ros_node
-    proc = _start("auv_estimation.estimator_node", "-r", "__node:=estimator")
+    proc = _start("auv_estimation.estimator_node", "-r", "__node:=estimator", "-p", "lockstep.invalid_grace:=0.2")
     estimates: list[Odometry] = []
     messages: list[str] = []
     try:
@@ -224,7 +222,6 @@ def test_estimator_rejects_nan_sensor_message_and_still_publishes_a_finite_estim
         step_pub = node.create_publisher(DiagnosticArray, "/auv/sim/step", LOCKSTEP_QOS)
         assert _spin_until(executor, lambda: step_pub.get_subscription_count() >= 1
                            and usbl_pub.get_subscription_count() >= 1 and pressure_pub.get_subscription_count() >= 1)
-        time.sleep(0.5)
         usbl = PoseWithCovarianceStamped()
         usbl.header.stamp = time_msg(0)
         usbl.pose.pose.position.x, usbl.pose.pose.position.y, usbl.pose.pose.position.z = 3.0, 4.0, -2.0
@@ -238,8 +235,8 @@ def test_estimator_rejects_nan_sensor_message_and_still_publishes_a_finite_estim
         manifest = DiagnosticArray()
         manifest.header.stamp = time_msg(0)
         manifest.status = [DiagnosticStatus(name="sim_step", values=[
-            KeyValue(key="step", value="0"), KeyValue(key="/auv/usbl/pose", value="1"),
-            KeyValue(key="/auv/pressure", value="1")])]
+            KeyValue(key="step", value="0"), KeyValue(key="/auv/usbl/pose", value="0"),
+            KeyValue(key="/auv/pressure", value="0")])]
         step_pub.publish(manifest)
         assert _spin_until(executor, lambda: estimates and any("non-finite" in m for m in messages))
         position = estimates[0].pose.pose.position

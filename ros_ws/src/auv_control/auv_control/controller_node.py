@@ -1,13 +1,18 @@
 """Controller node: runs the control law named by the `controller` parameter.
 
 For each step t_k it waits for both the filtered odometry and the guidance reference stamped
-t_k, then publishes one body wrench stamped t_k. The law can be swapped at run time with
+t_k, then publishes exactly one body wrench stamped t_k. Inputs with another stamp (stale,
+duplicate, injected) are refused and counted on /diagnostics; a non-finite input is refused
+and, if no valid one follows within the lockstep grace, the last valid value is used (before
+any valid state or reference the wrench is zero). A non-finite law output is never sent: the
+wrench is zero and /diagnostics says ERROR. The law can be swapped at run time with
 `ros2 param set /controller controller <name>` (or any parameter client); an unknown name is
 refused with the list of known laws, and the switch is reported on /diagnostics.
 """
 
 from __future__ import annotations
 
+import numpy as np
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
@@ -15,9 +20,10 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 
 from auv_control.laws import CONTROL_LAWS, UnknownControlLaw, default_params, make_control_law
+from auv_dynamics.lockstep import StepJoin
 from auv_dynamics.ros_common import (
-    LOCKSTEP_QOS,
     Diagnostics,
+    LockstepPort,
     non_finite_fields,
     odometry_to_nav_state,
     odometry_to_reference,
@@ -47,17 +53,19 @@ class ControllerNode(Node):
         self.add_on_set_parameters_callback(self._validate_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
 
-        self.odometry: dict[int, Odometry] = {}
-        self.references: dict[int, Odometry] = {}
         self.last_state = None
         self.last_reference = None
         self.last_ns: int | None = None
         self.switches = 0
-        self.pub = self.create_publisher(WrenchStamped, "/auv/control/wrench", LOCKSTEP_QOS)
         self.diagnostics = Diagnostics(self)
+        self.port = LockstepPort(self, self.diagnostics)
+        self.join = StepJoin((TOPIC_ODOM, TOPIC_REF), self.port.step_ns)
+        self.pub = self.port.publisher(WrenchStamped, "/auv/control/wrench")
         self.diagnostics.set_status(DiagnosticStatus.OK, f"controller {name}", controller=name)
-        self.create_subscription(Odometry, TOPIC_ODOM, self._on_odometry, LOCKSTEP_QOS)
-        self.create_subscription(Odometry, TOPIC_REF, self._on_reference, LOCKSTEP_QOS)
+        self.port.subscription(Odometry, TOPIC_ODOM, lambda m: self._on_input(TOPIC_ODOM, m))
+        self.port.subscription(Odometry, TOPIC_REF, lambda m: self._on_input(TOPIC_REF, m))
+        self.port.waiting_for = lambda: (f"step {self.join.expected_ns / 1e9:.3f} s: "
+                                         f"{', '.join(self.join.missing()) or 'nothing'}")
 
     # ------------------------------------------------------------------ parameters
 
@@ -94,34 +102,30 @@ class ControllerNode(Node):
 
     # ------------------------------------------------------------------ lockstep
 
-    def _on_odometry(self, msg: Odometry) -> None:
-        self.odometry[stamp_ns(msg.header.stamp)] = msg
-        self._try_compute()
+    def _on_input(self, topic: str, msg: Odometry) -> None:
+        bad = non_finite_fields(msg)
+        problem = f"non-finite {', '.join(bad[:3])}" if bad else ""
+        self.port.refuse(topic, self.join.offer(topic, stamp_ns(msg.header.stamp), msg, problem))
+        self.port.settle(self.join, self._compute)
 
-    def _on_reference(self, msg: Odometry) -> None:
-        self.references[stamp_ns(msg.header.stamp)] = msg
-        self._try_compute()
-
-    def _try_compute(self) -> None:
-        for t_ns in sorted(set(self.odometry) & set(self.references)):
-            self._compute(t_ns, self.odometry.pop(t_ns), self.references.pop(t_ns))
-
-    def _compute(self, t_ns: int, odom: Odometry, ref: Odometry) -> None:
-        for topic, msg in ((TOPIC_ODOM, odom), (TOPIC_REF, ref)):
-            bad = non_finite_fields(msg)
-            if bad:
-                self.diagnostics.reject(topic, f"non-finite {', '.join(bad[:3])}; holding last value")
-        if not non_finite_fields(odom):
-            self.last_state = odometry_to_nav_state(odom)
-        if not non_finite_fields(ref):
-            self.last_reference = odometry_to_reference(ref)
+    def _compute(self) -> None:
+        """Answer the awaited step once: the law on the step's inputs (or the last valid ones)."""
+        t_ns, inputs = self.join.take()
+        if inputs[TOPIC_ODOM] is not None:
+            self.last_state = odometry_to_nav_state(inputs[TOPIC_ODOM])
+        if inputs[TOPIC_REF] is not None:
+            self.last_reference = odometry_to_reference(inputs[TOPIC_REF])
         nominal_dt = 1.0 / float(self.get_parameter("control_rate").value)
         dt = nominal_dt if self.last_ns is None else max((t_ns - self.last_ns) / 1e9, 1e-6)
         self.last_ns = t_ns
         if self.last_state is None or self.last_reference is None:
             tau = [0.0] * 6
         else:
-            tau = self.law.compute(self.last_state, self.last_reference, dt)
+            tau = np.asarray(self.law.compute(self.last_state, self.last_reference, dt), dtype=float)
+            if not np.all(np.isfinite(tau)):
+                self.diagnostics.set_status(DiagnosticStatus.ERROR, f"law '{self.law_name}' gave a non-finite wrench")
+                self.diagnostics.event(DiagnosticStatus.ERROR, f"non-finite wrench at {t_ns / 1e9:.3f} s not sent")
+                tau = np.zeros(6)
         self.pub.publish(wrench_to_msg(tau, t_ns))
         self.diagnostics.tick(t_ns)
 

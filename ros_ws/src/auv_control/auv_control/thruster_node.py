@@ -13,8 +13,13 @@ this order (the simulator waits for the last one, so nothing is ever skipped or 
   /auv/actuators/state          JointState: `effort` = delivered thrust (N), the exact mean of each
                                 motor transfer function over [t_k, t_k+1).
 
+Exactly one step per stamp: a wrench (or, for torpedo vehicles, odometry) with another stamp than
+the awaited step t_k (stale, a duplicate, injected) is refused and counted, so the motor models
+advance once per control step whatever arrives.
+
 Refusals and faults, all on /diagnostics (sim-time driven):
-* a NaN/inf wrench is rejected (WARN) and the last valid wrench is held; it never reaches a motor;
+* a NaN/inf wrench is rejected (WARN); if no valid wrench for the step follows within the
+  lockstep grace, the step runs on the last valid wrench; a NaN never reaches a motor;
 * watchdog: no valid wrench for `watchdog_timeout` s of sim time (stamps, never a wall timer)
   -> commanded thrust zero and ERROR "no valid wrench for X s"; back to OK on the next valid one;
 * DOFs the thruster layout cannot push alone are listed at start-up (`unactuated`), and a
@@ -51,10 +56,11 @@ from auv_control.thrust_curve import ThrustCurve
 from auv_control.torpedo_actuation import TorpedoActuation, TorpedoStep
 from auv_control.watchdog import Watchdog
 from auv_dynamics.actuators import allocation_matrix
+from auv_dynamics.lockstep import StepJoin
 from auv_dynamics.nps_auv2 import NpsAuv2Params
 from auv_dynamics.ros_common import (
-    LOCKSTEP_QOS,
     Diagnostics,
+    LockstepPort,
     non_finite_fields,
     run_node,
     stamp_ns,
@@ -112,6 +118,7 @@ class ThrusterNode(Node):
         self.last_wrench = np.zeros(6)
         self.unactuated = unactuated_dofs(self.B)
         self.diagnostics = Diagnostics(self)
+        self._init_lockstep((TOPIC_WRENCH,), self._step)
         self.diagnostics.set_status(
             DiagnosticStatus.OK,
             "ready",
@@ -120,11 +127,32 @@ class ThrusterNode(Node):
             unactuated=",".join(DOF_NAMES[i] for i in self.unactuated) or "none",
             watchdog_timeout=float(timeout),
         )
-        self.command_pub = self.create_publisher(JointState, TOPIC_COMMAND, LOCKSTEP_QOS)
-        self.saturation_pub = self.create_publisher(JointState, TOPIC_SATURATION, LOCKSTEP_QOS)
-        self.achieved_pub = self.create_publisher(WrenchStamped, TOPIC_ACHIEVED, LOCKSTEP_QOS)
-        self.state_pub = self.create_publisher(JointState, TOPIC_STATE, LOCKSTEP_QOS)
-        self.create_subscription(WrenchStamped, TOPIC_WRENCH, self._on_wrench, LOCKSTEP_QOS)
+
+    def _init_lockstep(self, inputs: tuple[str, ...], step) -> None:
+        """Outputs and inputs on the lockstep QoS; `step(t_ns, inputs)` answers each awaited step once."""
+        self.port = LockstepPort(self, self.diagnostics)
+        self.join = StepJoin(inputs, self.port.step_ns)
+        self._step_handler = step
+        self.command_pub = self.port.publisher(JointState, TOPIC_COMMAND)
+        self.saturation_pub = self.port.publisher(JointState, TOPIC_SATURATION)
+        self.achieved_pub = self.port.publisher(WrenchStamped, TOPIC_ACHIEVED)
+        self.state_pub = self.port.publisher(JointState, TOPIC_STATE)
+        self.port.subscription(WrenchStamped, TOPIC_WRENCH, lambda m: self._on_input(TOPIC_WRENCH, m))
+        if TOPIC_ODOM in inputs:
+            self.port.subscription(Odometry, TOPIC_ODOM, lambda m: self._on_input(TOPIC_ODOM, m))
+        self.port.waiting_for = lambda: (f"step {self.join.expected_ns / 1e9:.3f} s: "
+                                         f"{', '.join(self.join.missing()) or 'nothing'}")
+
+    def _on_input(self, topic: str, msg) -> None:
+        # Torpedo odometry: only the twist matters here (surge speed for the fin authority).
+        bad = non_finite_fields(msg.twist.twist if topic == TOPIC_ODOM else msg)
+        problem = f"non-finite {', '.join(bad[:3])}" if bad else ""
+        self.port.refuse(topic, self.join.offer(topic, stamp_ns(msg.header.stamp), msg, problem))
+        self.port.settle(self.join, self._answer)
+
+    def _answer(self) -> None:
+        t_ns, inputs = self.join.take()
+        self._step_handler(t_ns, inputs)
 
     def _init_watchdog(self) -> float:
         """Watchdog and parameter callbacks, shared by the thruster and the torpedo paths."""
@@ -148,9 +176,8 @@ class ThrusterNode(Node):
         self.unactuated = list(TORPEDO_UNACTUATED)
         self.surge = 0.0  # last good surge speed (m/s); before any odometry: no fin authority
         self.below_min_speed = False
-        self.wrenches: dict[int, WrenchStamped] = {}
-        self.odometry: dict[int, Odometry] = {}
         self.diagnostics = Diagnostics(self)
+        self._init_lockstep((TOPIC_WRENCH, TOPIC_ODOM), self._torpedo_step)
         self.diagnostics.set_status(
             DiagnosticStatus.OK,
             "ready",
@@ -160,12 +187,6 @@ class ThrusterNode(Node):
             fin_min_speed=self.actuation.min_speed,
             watchdog_timeout=float(timeout),
         )
-        self.command_pub = self.create_publisher(JointState, TOPIC_COMMAND, LOCKSTEP_QOS)
-        self.saturation_pub = self.create_publisher(JointState, TOPIC_SATURATION, LOCKSTEP_QOS)
-        self.achieved_pub = self.create_publisher(WrenchStamped, TOPIC_ACHIEVED, LOCKSTEP_QOS)
-        self.state_pub = self.create_publisher(JointState, TOPIC_STATE, LOCKSTEP_QOS)
-        self.create_subscription(WrenchStamped, TOPIC_WRENCH, self._on_torpedo_wrench, LOCKSTEP_QOS)
-        self.create_subscription(Odometry, TOPIC_ODOM, self._on_odometry, LOCKSTEP_QOS)
 
     def _make_allocator(self, kind: str):
         if kind == "pseudo_inverse":
@@ -201,14 +222,12 @@ class ThrusterNode(Node):
             msg.position = [float(v) for v in position]
         return msg
 
-    def _demand(self, msg: WrenchStamped, t_ns: int) -> np.ndarray | None:
-        """The wrench to allocate (last valid one held), or None when the watchdog cuts thrust."""
-        bad = non_finite_fields(msg)
-        if bad:
-            self.diagnostics.reject(TOPIC_WRENCH, f"non-finite {', '.join(bad[:3])}; holding last valid wrench")
-        else:
+    def _demand(self, msg: WrenchStamped | None, t_ns: int) -> np.ndarray | None:
+        """The wrench to allocate (last valid one held when `msg` is None: none came valid for the
+        step), or None when the watchdog cuts thrust."""
+        if msg is not None:
             self.last_wrench = wrench_from_msg(msg)
-        state = self.watchdog.update(t_ns, valid=not bad)
+        state = self.watchdog.update(t_ns, valid=msg is not None)
         if state.tripped:
             self.diagnostics.set_status(DiagnosticStatus.ERROR, f"watchdog: {state.message}")
             if not self.watchdog_tripped:
@@ -225,9 +244,8 @@ class ThrusterNode(Node):
             self.diagnostics.reject(TOPIC_WRENCH, f"demand on unactuated DOF {asked} cannot be delivered")
         return self.last_wrench
 
-    def _on_wrench(self, msg: WrenchStamped) -> None:
-        t_ns = stamp_ns(msg.header.stamp)
-        demand = self._demand(msg, t_ns)
+    def _step(self, t_ns: int, inputs: dict) -> None:
+        demand = self._demand(inputs[TOPIC_WRENCH], t_ns)
         if demand is None:
             command = np.zeros(len(self.names))
         else:
@@ -249,23 +267,6 @@ class ThrusterNode(Node):
 
     # ------------------------------------------------------------------ torpedo vehicles
 
-    def _on_torpedo_wrench(self, msg: WrenchStamped) -> None:
-        self.wrenches[stamp_ns(msg.header.stamp)] = msg
-        self._try_torpedo_step()
-
-    def _on_odometry(self, msg: Odometry) -> None:
-        self.odometry[stamp_ns(msg.header.stamp)] = msg
-        self._try_torpedo_step()
-
-    def _try_torpedo_step(self) -> None:
-        """Step every t_k held on both topics, in stamp order; never on "latest received"."""
-        for t_ns in sorted(set(self.wrenches) & set(self.odometry)):
-            self._torpedo_step(t_ns, self.wrenches.pop(t_ns), self.odometry.pop(t_ns))
-            # Lockstep: nothing older than t_k can still find its partner; drop it.
-            for buffer in (self.wrenches, self.odometry):
-                for stale in [t for t in buffer if t < t_ns]:
-                    del buffer[stale]
-
     def _torpedo_joint_state(self, t_ns: int, values: np.ndarray, net_force: float) -> JointState:
         msg = JointState()
         msg.header.stamp = time_msg(t_ns)
@@ -276,13 +277,11 @@ class ThrusterNode(Node):
         msg.effort = [0.0] * (len(self.names) - 1) + [float(net_force)]
         return msg
 
-    def _torpedo_step(self, t_ns: int, wrench: WrenchStamped, odom: Odometry) -> None:
-        bad = non_finite_fields(odom.twist.twist)
-        if bad:
-            self.diagnostics.reject(TOPIC_ODOM, f"non-finite twist {', '.join(bad[:3])}; holding last speed")
-        else:
+    def _torpedo_step(self, t_ns: int, inputs: dict) -> None:
+        odom = inputs[TOPIC_ODOM]
+        if odom is not None:
             self.surge = float(odom.twist.twist.linear.x)
-        demand = self._demand(wrench, t_ns)
+        demand = self._demand(inputs[TOPIC_WRENCH], t_ns)
         step = self.actuation.step(demand, self.surge)
         spec = self.actuation.propeller_allocator.spec
         sat = JointState()

@@ -8,10 +8,13 @@ are held for a short sim-time window and written sorted by (stamp, topic, bytes)
 one stamp from several publishers (e.g. /diagnostics) land in the same order in every run.
 Payloads are stored in canonical CDR (decoded and re-encoded by `rosbags`): the DDS serializer
 leaves whatever was in memory in alignment padding, which would make equal messages differ.
+A message equal to one already recorded (same topic, stamp and canonical bytes: a transient-local
+re-delivery after a re-match, or an exact copy) is written once.
 """
 
 from __future__ import annotations
 
+import hashlib
 import importlib
 import struct
 from dataclasses import dataclass, field
@@ -29,6 +32,8 @@ EXCLUDED_TOPICS = ("/rosout", "/parameter_events")
 STAMPED_FIRST_FIELDS = ("std_msgs/Header", "builtin_interfaces/Time")
 # A lockstep graph publishes nothing older than a few control steps behind /clock.
 REORDER_WINDOW_NS = 2_000_000_000
+# How far behind /clock an exact copy of a recorded message is still recognised and dropped.
+DUPLICATE_HORIZON_NS = 30_000_000_000
 
 
 def message_class(type_name: str):
@@ -99,6 +104,8 @@ class BagRecorder:
         self.clock_ns = 0
         self.closed = False
         self._pending: list[tuple[int, str, bytes]] = []
+        self._seen: dict[tuple[int, str, bytes], None] = {}
+        self.duplicates = 0
 
     def add_topic(self, topic: str, type_name: str) -> None:
         if topic in self.topics or topic in EXCLUDED_TOPICS:
@@ -128,10 +135,16 @@ class BagRecorder:
             self._store(record, more)
 
     def _store(self, record: TopicRecord, data: bytes) -> None:
-        t_ns = cdr_stamp_ns(data) if record.stamped else self.clock_ns
+        # A bag's log time cannot be negative; a (foreign) message stamped before 0 is logged at 0.
+        t_ns = max(cdr_stamp_ns(data), 0) if record.stamped else self.clock_ns
         decoded = self.typestore.deserialize_cdr(data, record.type_name)
-        canonical = self.typestore.serialize_cdr(decoded, record.type_name)
-        self._pending.append((t_ns, record.topic, bytes(canonical)))
+        canonical = bytes(self.typestore.serialize_cdr(decoded, record.type_name))
+        key = (t_ns, record.topic, hashlib.blake2b(canonical, digest_size=16).digest())
+        if key in self._seen:
+            self.duplicates += 1
+            return
+        self._seen[key] = None
+        self._pending.append((t_ns, record.topic, canonical))
         record.count += 1
         record.last_ns = max(record.last_ns, t_ns)
         if record.topic == "/clock" and t_ns > self.clock_ns:
@@ -147,6 +160,10 @@ class BagRecorder:
             self._pending = [m for m in self._pending if m[0] > up_to_ns]
         for t_ns, topic, data in sorted(ready):
             self.writer.write(self.topics[topic].connection, t_ns, data)
+        if up_to_ns is not None:
+            horizon = self.clock_ns - DUPLICATE_HORIZON_NS
+            if self._seen and next(iter(self._seen))[0] <= horizon - REORDER_WINDOW_NS:
+                self._seen = {key: None for key in self._seen if key[0] > horizon}
 
     def matched(self) -> bool:
         """Every recorded topic's subscription sees at least one publisher."""

@@ -1,9 +1,11 @@
 """Simulator node: owns /clock, advances physics in lockstep with the control graph.
 
 Each control step k it publishes the sensor samples of (t_{k-1}, t_k], the ground truth, a step
-manifest (how many samples went out on each sensor topic) and /clock = t_k, then waits for
-`/auv/actuators/state` stamped t_k before integrating to t_{k+1}. Results therefore never depend
-on machine speed or message scheduling.
+manifest (the stamps of the samples that went out on each sensor topic) and /clock = t_k, then
+waits for `/auv/actuators/state` stamped t_k before integrating to t_{k+1}. Results therefore
+never depend on machine speed or message scheduling. A state with another stamp (stale,
+duplicate, injected) is refused and counted on /diagnostics; a NaN one is refused and, if no valid
+one follows within the lockstep grace, the last good actuators are held for the step.
 """
 
 from __future__ import annotations
@@ -22,13 +24,14 @@ from sensor_msgs.msg import FluidPressure, Imu, JointState, NavSatFix, NavSatSta
 
 from auv_dynamics import frames, sensors
 from auv_dynamics.environment import ConstantCurrent
+from auv_dynamics.lockstep import MANIFEST_STATUS, StepJoin, encode_manifest
 from auv_dynamics.models import VehicleModel
 from auv_dynamics.nav_types import NavState
 from auv_dynamics.ros_common import (
     BASE_FRAME,
-    LOCKSTEP_QOS,
     MAP_FRAME,
     Diagnostics,
+    LockstepPort,
     key_values,
     nav_state_to_odometry,
     non_finite_fields,
@@ -109,8 +112,6 @@ class SimulatorNode(Node):
         self.declare_parameter("paused", False)
         self.declare_parameter("initial_pose", [0.0, 0.0, 0.0, 0.0])  # map ENU x, y, depth (down), yaw ENU
         self.declare_parameter("current", [0.0, 0.0, 0.0])  # map ENU, m/s
-        self.declare_parameter("required_subscribers", 1)
-
         self.declare_parameter("scenario", "")  # a scenario file sets vehicle, start state and environment
 
         seed = int(self.get_parameter("seed").value)
@@ -133,24 +134,28 @@ class SimulatorNode(Node):
         self.last_step = math.inf if duration <= 0.0 else round(duration * 1e9 / clock.step_ns)
         self.origin = self.vehicle.geodetic_origin
 
-        self.clock_pub = self.create_publisher(Clock, "/clock", LOCKSTEP_QOS)
-        self.truth_pub = self.create_publisher(Odometry, TOPIC_TRUTH, LOCKSTEP_QOS)
-        self.step_pub = self.create_publisher(DiagnosticArray, TOPIC_STEP, LOCKSTEP_QOS)
-        self.sensor_pubs = {
-            TOPIC_IMU: self.create_publisher(Imu, TOPIC_IMU, LOCKSTEP_QOS),
-            TOPIC_DVL: self.create_publisher(TwistWithCovarianceStamped, TOPIC_DVL, LOCKSTEP_QOS),
-            TOPIC_PRESSURE: self.create_publisher(FluidPressure, TOPIC_PRESSURE, LOCKSTEP_QOS),
-            TOPIC_USBL: self.create_publisher(PoseWithCovarianceStamped, TOPIC_USBL, LOCKSTEP_QOS),
-            TOPIC_GPS: self.create_publisher(NavSatFix, TOPIC_GPS, LOCKSTEP_QOS),
-        }
         self.diagnostics = Diagnostics(self)
-        self.create_subscription(JointState, TOPIC_ACTUATOR_STATE, self._on_actuator_state, LOCKSTEP_QOS)
+        self.port = LockstepPort(self, self.diagnostics)
+        if self.port.step_ns != clock.step_ns:
+            raise ValueError("parameter 'control_rate' gives a step that the physics clock cannot keep")
+        self.clock_pub = self.port.publisher(Clock, "/clock")
+        self.truth_pub = self.port.publisher(Odometry, TOPIC_TRUTH)
+        self.step_pub = self.port.publisher(DiagnosticArray, TOPIC_STEP)
+        self.sensor_pubs = {
+            TOPIC_IMU: self.port.publisher(Imu, TOPIC_IMU),
+            TOPIC_DVL: self.port.publisher(TwistWithCovarianceStamped, TOPIC_DVL),
+            TOPIC_PRESSURE: self.port.publisher(FluidPressure, TOPIC_PRESSURE),
+            TOPIC_USBL: self.port.publisher(PoseWithCovarianceStamped, TOPIC_USBL),
+            TOPIC_GPS: self.port.publisher(NavSatFix, TOPIC_GPS),
+        }
+        self.join = StepJoin((TOPIC_ACTUATOR_STATE,), clock.step_ns)
+        self.port.subscription(JointState, TOPIC_ACTUATOR_STATE, self._on_actuator_state)
+        self.port.waiting_for = self._waiting_for
         self.add_on_set_parameters_callback(self._on_set_parameters)
 
         self.started = False
         self.finished = False
         self.dvl_lost = 0
-        self.waiting_ns = 0
         # Start gate on the wall clock: only decides *when* step 0 goes out, never what it holds.
         self._start_timer = self.create_timer(0.05, self._try_start)
         self.get_logger().info(
@@ -175,16 +180,15 @@ class SimulatorNode(Node):
                 return SetParametersResult(successful=False, reason=f"'{p.name}' is read-only while running")
         return SetParametersResult(successful=True)
 
-    def _graph_ready(self) -> bool:
-        need = int(self.get_parameter("required_subscribers").value)
-        return (
-            self.step_pub.get_subscription_count() >= need
-            and self.count_publishers(TOPIC_ACTUATOR_STATE) >= 1
-            and self.truth_pub.get_subscription_count() >= need
-        )
+    def _waiting_for(self) -> str:
+        if not self.started:
+            return "paused:=false" if self.get_parameter("paused").value else "its own endpoints to match"
+        if self.finished:
+            return f"nothing (finished at {self.sim.t_ns / 1e9:.3f} s)"
+        return f"{TOPIC_ACTUATOR_STATE} stamped {self.join.expected_ns / 1e9:.3f} s"
 
     def _try_start(self) -> None:
-        if self.started or self.get_parameter("paused").value or not self._graph_ready():
+        if self.started or self.get_parameter("paused").value or self.port.unmatched():
             return
         self.started = True
         self._start_timer.cancel()
@@ -194,15 +198,22 @@ class SimulatorNode(Node):
     # ------------------------------------------------------------------ lockstep
 
     def _on_actuator_state(self, msg: JointState) -> None:
-        if not self.started or self.finished:
-            return
         t_ns = stamp_ns(msg.header.stamp)
-        if t_ns != self.waiting_ns:
-            self.diagnostics.reject(TOPIC_ACTUATOR_STATE, f"stamp {t_ns} ns, expected {self.waiting_ns} ns")
+        if not self.started or self.finished:
+            self.port.refuse(TOPIC_ACTUATOR_STATE, f"stamp {t_ns / 1e9:.3f} s arrived while not running")
             return
-        actuators = self._actuators_from(msg)
-        if actuators is not None:
-            self.sim.set_actuators(actuators)
+        values, problem = actuators_from_joint_state(self.sim.model, msg)
+        self.port.refuse(TOPIC_ACTUATOR_STATE, self.join.offer(TOPIC_ACTUATOR_STATE, t_ns, values, problem))
+        self.port.settle(self.join, self._advance)
+
+    def _advance(self) -> None:
+        """Step t_k is answered (once): finish, or integrate to t_{k+1} and publish it.
+
+        Actuators that never came valid for the step (given up after the grace) hold their last value.
+        """
+        _t_ns, inputs = self.join.take()
+        if inputs[TOPIC_ACTUATOR_STATE] is not None:
+            self.sim.set_actuators(inputs[TOPIC_ACTUATOR_STATE])
         if self.sim.step_index >= self.last_step:
             self.finished = True
             self.diagnostics.set_status(DiagnosticStatus.OK, "finished", step=self.sim.step_index)
@@ -211,33 +222,26 @@ class SimulatorNode(Node):
             return
         self._publish_step(self.sim.advance())
 
-    def _actuators_from(self, msg: JointState) -> np.ndarray | None:
-        """The model's actuator vector, or None (hold the last good one) if the message is unusable."""
-        values, problem = actuators_from_joint_state(self.sim.model, msg)
-        if values is None:
-            self.diagnostics.reject(TOPIC_ACTUATOR_STATE, f"{problem}; holding last actuators")
-        return values
-
     def _publish_step(self, samples: list) -> None:
         t_ns = self.sim.t_ns
-        counts = dict.fromkeys(SENSOR_TOPICS, 0)
+        listed: dict[str, list[int]] = {topic: [] for topic in SENSOR_TOPICS}
         for sample in samples:
             if isinstance(sample, sensors.DvlSample) and not sample.bottom_lock:
                 self.dvl_lost += 1  # no bottom lock: a real DVL reports no velocity
                 continue
             topic, message = self._sensor_message(sample)
             self.sensor_pubs[topic].publish(message)
-            counts[topic] += 1
+            listed[topic].append(stamp_ns(message.header.stamp))
         self.truth_pub.publish(nav_state_to_odometry(self.sim.state(), t_ns))
         manifest = DiagnosticArray()
         manifest.header.stamp = time_msg(t_ns)
         manifest.status = [
             DiagnosticStatus(
                 level=DiagnosticStatus.OK,
-                name="sim_step",
-                message="sensor samples published in this step",
+                name=MANIFEST_STATUS,
+                message="stamps (ns) of the sensor samples published in this step",
                 hardware_id=self.get_name(),
-                values=key_values({"step": self.sim.step_index, **counts}),
+                values=key_values({"step": self.sim.step_index, **encode_manifest(listed)}),
             )
         ]
         self.step_pub.publish(manifest)
@@ -249,7 +253,6 @@ class SimulatorNode(Node):
         )
         self.diagnostics.tick(t_ns)
         self.clock_pub.publish(Clock(clock=time_msg(t_ns)))
-        self.waiting_ns = t_ns
 
     # ------------------------------------------------------------------ sensor messages
 

@@ -1,13 +1,14 @@
 """Estimator node: fuses IMU, DVL, pressure, USBL and GPS with the EKF core, in lockstep.
 
 Sensor messages of one simulator step may arrive in any order across topics; the node waits
-for the step manifest and for every sample it announces, then fuses them sorted by stamp and
-publishes `/auv/odometry/filtered` stamped with the step time. Same inputs, same output, always.
+for the step manifest and for every sample it lists (matched by topic and stamp, never by
+arrival order), then fuses them sorted by stamp and publishes `/auv/odometry/filtered` stamped
+with the step time. Same inputs, same output, always. Samples the manifest does not list,
+duplicates, stale or future stamps and non-finite messages are refused and counted on
+/diagnostics; none of them can shift a later step.
 """
 
 from __future__ import annotations
-
-from collections import deque
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseWithCovarianceStamped, TwistWithCovarianceStamped
@@ -15,14 +16,16 @@ from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from sensor_msgs.msg import FluidPressure, Imu, NavSatFix
 
+from auv_dynamics.lockstep import ManifestJoin, decode_manifest
 from auv_dynamics.ros_common import (
-    LOCKSTEP_QOS,
     Diagnostics,
+    LockstepPort,
     nav_state_to_odometry,
     non_finite_fields,
     run_node,
     stamp_ns,
     take_queued,
+    time_msg,
 )
 from auv_dynamics.vehicle import load_vehicle, vehicle_file
 from auv_estimation.ekf import Ekf
@@ -32,7 +35,6 @@ from auv_estimation.sensor_messages import SENSOR_TOPICS, sample_from_message
 # Fusion order for equal stamps is SENSOR_TOPICS order, shared with the offline re-estimator.
 TOPICS = dict(zip(SENSOR_TOPICS, (Imu, TwistWithCovarianceStamped, FluidPressure, PoseWithCovarianceStamped, NavSatFix),
                   strict=True))
-TOPIC_ORDER = {topic: i for i, topic in enumerate(TOPICS)}
 TOPIC_STEP = "/auv/sim/step"
 
 
@@ -46,67 +48,68 @@ class EstimatorNode(Node):
         vehicle = load_vehicle(vehicle_file(self.get_parameter("vehicle").value))
         params = {key: p.value for key, p in self.get_parameters_by_prefix("ekf").items()}
         self.ekf = Ekf(ekf_config_from_params(params, vehicle, source="estimator parameters 'ekf.*'"))
-        self.pending: dict[str, deque] = {topic: deque() for topic in TOPICS}
-        self.manifests: deque[tuple[int, dict[str, int]]] = deque()
+        self.diagnostics = Diagnostics(self)
+        self.port = LockstepPort(self, self.diagnostics)
+        self.join = ManifestJoin(tuple(TOPICS), self.port.step_ns)
         self.subscriptions_by_topic = {
-            topic: self.create_subscription(msg_type, topic, lambda m, t=topic: self._on_sensor(t, m), LOCKSTEP_QOS)
+            topic: self.port.subscription(msg_type, topic, lambda m, t=topic: self._on_sensor(t, m))
             for topic, msg_type in TOPICS.items()
         }
-        self.create_subscription(DiagnosticArray, TOPIC_STEP, self._on_manifest, LOCKSTEP_QOS)
-        self.odom_pub = self.create_publisher(Odometry, "/auv/odometry/filtered", LOCKSTEP_QOS)
-        self.diagnostics = Diagnostics(self)
+        self.port.subscription(DiagnosticArray, TOPIC_STEP, self._on_manifest)
+        self.odom_pub = self.port.publisher(Odometry, "/auv/odometry/filtered")
+        self.port.waiting_for = lambda: (f"step {self.join.expected_ns / 1e9:.3f} s: "
+                                         f"{', '.join(self.join.missing()[:6])}")
         self.diagnostics.set_status(DiagnosticStatus.OK, "waiting for sensors")
+        self.last_odometry: Odometry | None = None
 
     # ------------------------------------------------------------------ lockstep bookkeeping
 
     def _on_sensor(self, topic: str, msg) -> None:
-        self.pending[topic].append(msg)
-        self.pending[topic].extend(take_queued(self.subscriptions_by_topic[topic]))
+        for message in (msg, *take_queued(self.subscriptions_by_topic[topic])):
+            bad = non_finite_fields(message)
+            problem = f"non-finite {', '.join(bad[:3])}" if bad else ""
+            self.port.refuse(topic, self.join.offer_sample(topic, stamp_ns(message.header.stamp), message, problem))
         self._try_process()
 
     def _on_manifest(self, msg: DiagnosticArray) -> None:
-        values = {kv.key: kv.value for kv in msg.status[0].values} if msg.status else {}
-        counts = {topic: int(values.get(topic, "0")) for topic in TOPICS}
-        self.manifests.append((stamp_ns(msg.header.stamp), counts))
+        problem = ""
+        listed: dict[str, tuple[int, ...]] = {}
+        try:
+            if not msg.status:
+                raise ValueError("manifest without status")
+            listed = decode_manifest({kv.key: kv.value for kv in msg.status[0].values}, TOPICS)
+        except ValueError as exc:
+            problem = str(exc)
+        self.port.refuse(TOPIC_STEP, self.join.offer_manifest(stamp_ns(msg.header.stamp), listed, problem))
         self._try_process()
 
     def _try_process(self) -> None:
-        while self.manifests:
-            t_ns, counts = self.manifests[0]
-            if any(len(self.pending[topic]) < n for topic, n in counts.items()):
-                return
-            self.manifests.popleft()
-            batch = []
-            for topic, n in counts.items():
-                for _ in range(n):
-                    msg = self.pending[topic].popleft()
-                    batch.append((stamp_ns(msg.header.stamp), TOPIC_ORDER[topic], topic, msg))
-            batch.sort(key=lambda item: (item[0], item[1]))
-            self._fuse(t_ns, batch)
+        self.port.settle(self.join, self._fuse)
 
     # ------------------------------------------------------------------ fusion
 
-    def _fuse(self, t_ns: int, batch: list) -> None:
-        samples = []
-        for _stamp, _order, topic, msg in batch:
-            bad = non_finite_fields(msg)
-            if bad:
-                self.diagnostics.reject(topic, f"non-finite {', '.join(bad[:3])}")
-                continue
-            samples.append(sample_from_message(topic, msg))
+    def _fuse(self) -> None:
+        t_ns, batch = self.join.take()
+        samples = [sample_from_message(topic, msg) for _stamp, topic, msg in batch]
         self.ekf.process(samples)
         self.ekf.predict_to(t_ns / 1e9)
-        if self.ekf.initialised:
-            state = self.ekf.nav_state()
-            self.odom_pub.publish(
-                nav_state_to_odometry(state, t_ns, self.ekf.pose_covariance_ned(), self.ekf.twist_covariance_body())
-            )
+        state = self.ekf.nav_state()
+        twist_cov = self.ekf.twist_covariance_body() if self.ekf.initialised else None
+        odom = nav_state_to_odometry(state, t_ns, self.ekf.pose_covariance_ned(), twist_cov)
+        if non_finite_fields(odom):
+            # Never propagate a NaN: downstream holds its last valid estimate; say so loudly.
+            self.diagnostics.set_status(DiagnosticStatus.ERROR, "filter state is not finite; estimate withheld")
+            self.diagnostics.event(DiagnosticStatus.ERROR, f"non-finite estimate at {t_ns / 1e9:.3f} s withheld")
+            odom = self.last_odometry if self.last_odometry is not None else odom
+            odom.header.stamp = time_msg(t_ns)
+        elif self.ekf.initialised:
             self.diagnostics.set_status(DiagnosticStatus.OK, "tracking", **self.ekf.statistics())
         else:
             # Keep the lockstep moving: publish the prior, flagged as not initialised.
-            state = self.ekf.nav_state()
-            self.odom_pub.publish(nav_state_to_odometry(state, t_ns, self.ekf.pose_covariance_ned(), None))
             self.diagnostics.set_status(DiagnosticStatus.WARN, "not initialised: no position fix yet")
+        if not non_finite_fields(odom):  # only a filter that diverged before its first estimate sends nothing
+            self.last_odometry = odom
+            self.odom_pub.publish(odom)
         self.diagnostics.tick(t_ns)
 
 

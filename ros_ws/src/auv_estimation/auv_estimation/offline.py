@@ -8,7 +8,6 @@ other parameters it shows what they would have given on the same data.
 
 from __future__ import annotations
 
-from collections import deque
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -17,6 +16,7 @@ from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
 
 from auv_dynamics import frames
+from auv_dynamics.lockstep import decode_manifest, fusion_order
 from auv_dynamics.nav_types import NavState
 from auv_dynamics.stamps import header_ns
 from auv_dynamics.vehicle import VehicleParams
@@ -50,21 +50,26 @@ def read_messages(bag_dir: Path, topics: tuple[str, ...]) -> dict[str, list]:
 
 
 def reestimate(bag_dir: Path, vehicle: VehicleParams, ekf_params: dict | None = None) -> OfflineEstimate:
-    """Run the filter over every recorded step; one state per step manifest."""
+    """Run the filter over every recorded step; one state per step manifest.
+
+    Each manifest lists the stamps of its samples; the first finite recorded message of each
+    (topic, stamp) is the one fused, as the live node's lockstep join keeps it.
+    """
     data = read_messages(Path(bag_dir), (*SENSOR_TOPICS, STEP_TOPIC))
     ekf = Ekf(ekf_config_from_params(ekf_params or {}, vehicle, source="offline ekf parameters"))
-    queues = {topic: deque(data[topic]) for topic in SENSOR_TOPICS}
+    by_stamp: dict[tuple[str, int], object] = {}
+    for topic in SENSOR_TOPICS:
+        for msg in data[topic]:
+            if _finite(msg):
+                by_stamp.setdefault((topic, header_ns(msg)), msg)
     result = OfflineEstimate([], [], [])
-    for manifest in sorted(data[STEP_TOPIC], key=header_ns):
-        t_ns = header_ns(manifest)
-        values = {kv.key: kv.value for kv in manifest.status[0].values}
-        batch = []
-        for order, topic in enumerate(SENSOR_TOPICS):
-            for _ in range(int(values.get(topic, "0"))):
-                msg = queues[topic].popleft()
-                batch.append((header_ns(msg), order, topic, msg))
-        batch.sort(key=lambda item: (item[0], item[1]))
-        samples = [sample_from_message(topic, msg) for _s, _o, topic, msg in batch if _finite(msg)]
+    manifests: dict[int, object] = {}
+    for manifest in data[STEP_TOPIC]:
+        manifests.setdefault(header_ns(manifest), manifest)
+    for t_ns, manifest in sorted(manifests.items()):
+        listed = decode_manifest({kv.key: kv.value for kv in manifest.status[0].values}, SENSOR_TOPICS)
+        samples = [sample_from_message(topic, by_stamp[(topic, t)])
+                   for t, _rank, topic in fusion_order(listed, SENSOR_TOPICS) if (topic, t) in by_stamp]
         ekf.process(samples)
         ekf.predict_to(t_ns / 1e9)
         result.stamps_ns.append(t_ns)

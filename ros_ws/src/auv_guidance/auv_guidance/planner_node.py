@@ -1,22 +1,29 @@
 """Planner node: flies the mission file with LOS guidance and leading-track leg switching.
 
-Driven by `/auv/odometry/filtered`: each estimate stamped t_k yields one guidance reference and
-one mission status stamped t_k, which keeps the graph in lockstep.
+Driven by `/auv/odometry/filtered`: each step t_k yields exactly one guidance reference and one
+mission status stamped t_k, whatever the planner's state, which keeps the graph in lockstep.
+Estimates with another stamp (stale, duplicate, injected) are refused and counted on
+/diagnostics. A non-finite estimate is refused; if no valid one follows within the lockstep
+grace the planner answers from the last valid state, or, before any, with a hold reference at
+rest (the controller then holds zero wrench) and the status "waiting for a valid estimate".
 """
 
 from __future__ import annotations
 
+import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry, Path
 from rclpy.node import Node
 
 from auv_dynamics import frames
+from auv_dynamics.lockstep import StepJoin
+from auv_dynamics.nav_types import Reference
 from auv_dynamics.ros_common import (
     LATCHED_QOS,
-    LOCKSTEP_QOS,
     MAP_FRAME,
     Diagnostics,
+    LockstepPort,
     key_values,
     non_finite_fields,
     odometry_to_nav_state,
@@ -29,6 +36,7 @@ from auv_guidance.los import LosGuidance
 from auv_guidance.mission import Mission, load_mission, mission_file
 
 TOPIC_STATUS = "/auv/mission/status"
+TOPIC_ESTIMATE = "/auv/odometry/filtered"
 
 
 def mission_path(mission: Mission) -> Path:
@@ -53,23 +61,31 @@ class PlannerNode(Node):
         self.mission = load_mission(source)
         self.guidance: LosGuidance | None = None
         self.last_state = None
-        self.path_pub = self.create_publisher(Path, "/auv/mission/path", LATCHED_QOS)
-        self.ref_pub = self.create_publisher(Odometry, "/auv/guidance/reference", LOCKSTEP_QOS)
-        self.status_pub = self.create_publisher(DiagnosticArray, TOPIC_STATUS, LOCKSTEP_QOS)
         self.diagnostics = Diagnostics(self)
-        self.create_subscription(Odometry, "/auv/odometry/filtered", self._on_odometry, LOCKSTEP_QOS)
+        self.port = LockstepPort(self, self.diagnostics)
+        self.join = StepJoin(("estimate",), self.port.step_ns)
+        self.path_pub = self.create_publisher(Path, "/auv/mission/path", LATCHED_QOS)
+        self.ref_pub = self.port.publisher(Odometry, "/auv/guidance/reference")
+        self.status_pub = self.port.publisher(DiagnosticArray, TOPIC_STATUS)
+        self.port.subscription(Odometry, TOPIC_ESTIMATE, self._on_odometry)
+        self.port.waiting_for = lambda: f"{TOPIC_ESTIMATE} stamped {self.join.expected_ns / 1e9:.3f} s"
         self.path_pub.publish(mission_path(self.mission))
         self.get_logger().info(f"mission '{self.mission.name}' from {source}: {len(self.mission.waypoints)} way-points")
 
     def _on_odometry(self, msg: Odometry) -> None:
-        t_ns = stamp_ns(msg.header.stamp)
         bad = non_finite_fields(msg)
-        if bad:
-            self.diagnostics.reject("/auv/odometry/filtered", f"non-finite {', '.join(bad[:3])}; holding last state")
-        else:
-            self.last_state = odometry_to_nav_state(msg)
+        problem = f"non-finite {', '.join(bad[:3])}" if bad else ""
+        self.port.refuse(TOPIC_ESTIMATE, self.join.offer("estimate", stamp_ns(msg.header.stamp), msg, problem))
+        self.port.settle(self.join, self._step)
+
+    def _step(self) -> None:
+        """Answer the awaited step: guidance on the step's estimate, else on the last valid one."""
+        t_ns, inputs = self.join.take()
+        if inputs["estimate"] is not None:
+            self.last_state = odometry_to_nav_state(inputs["estimate"])
         if self.last_state is None:
-            return  # nothing valid seen yet; the controller holds too
+            self._publish_waiting(t_ns)
+            return
         if self.guidance is None:
             self.guidance = LosGuidance(self.mission, self.last_state.position_ned)
         out = self.guidance.update(t_ns / 1e9, self.last_state)
@@ -83,20 +99,26 @@ class PlannerNode(Node):
             "distance_to_waypoint": status.distance_to_waypoint,
             "switch_reason": status.switch_reason,
         }
-        report = DiagnosticArray()
-        report.header.stamp = msg.header.stamp
-        report.status = [
-            DiagnosticStatus(
-                level=DiagnosticStatus.OK,
-                name="mission",
-                message=status.state,
-                hardware_id=self.mission.name,
-                values=key_values(values),
-            )
-        ]
-        self.status_pub.publish(report)
+        self._publish_status(t_ns, DiagnosticStatus.OK, status.state, values)
         self.diagnostics.set_status(DiagnosticStatus.OK, f"mission {status.state}", leg=status.leg_index)
         self.diagnostics.tick(t_ns)
+
+    def _publish_waiting(self, t_ns: int) -> None:
+        """Before any valid estimate: a reference at rest, so the step is still answered."""
+        rest = Reference(position_ned=np.zeros(3), yaw=0.0, velocity_body=np.zeros(3))
+        self.ref_pub.publish(reference_to_odometry(rest, t_ns))
+        self._publish_status(t_ns, DiagnosticStatus.WARN, "waiting", {"reason": "waiting for a valid estimate"})
+        self.diagnostics.set_status(DiagnosticStatus.WARN, "waiting for a valid estimate")
+        self.diagnostics.tick(t_ns)
+
+    def _publish_status(self, t_ns: int, level: bytes, state: str, values: dict) -> None:
+        report = DiagnosticArray()
+        report.header.stamp = time_msg(t_ns)
+        report.status = [
+            DiagnosticStatus(level=level, name="mission", message=state, hardware_id=self.mission.name,
+                             values=key_values(values))
+        ]
+        self.status_pub.publish(report)
 
 
 def main(args: list[str] | None = None) -> None:
