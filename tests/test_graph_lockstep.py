@@ -237,3 +237,42 @@ def test_injected_extra_duplicate_and_nan_messages_change_nothing_but_rejection_
                     rejected[kv.key] = max(rejected.get(kv.key, 0), int(kv.value))
     for topic in INPUTS:
         assert rejected.get(f"rejected.{topic}", 0) > 0, f"no rejection counted for {topic}: {rejected}"
+
+
+def test_a_stall_names_who_waits_for_what_and_the_bag_stays_readable(tmp_path) -> None:
+    """Freeze the controller mid-run: bringup ends the run (exit status 1 via ok: false), says which
+    node waits for which topic and stamp, records that on /diagnostics and keeps the bag readable."""
+    import signal
+    import time
+
+    run = GraphRun(RunOptions(name="stall", sim_time=60.0, runs_dir=tmp_path, progress=False, stall_timeout=4.0))
+    summary: dict = {}
+    thread = threading.Thread(target=lambda: summary.update(run.execute()))
+    thread.start()
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and run.sim_time_ns < 2_000_000_000:
+        thread.join(timeout=0.1)
+    controller = run.children["controller"]
+    controller.send_signal(signal.SIGSTOP)
+    try:
+        thread.join(timeout=120)
+    finally:
+        with contextlib.suppress(ProcessLookupError):
+            controller.send_signal(signal.SIGCONT)
+    assert not thread.is_alive()
+    assert summary["ok"] is False
+    assert "stalled" in summary["error"]
+    waits = summary["stall"]
+    assert "/auv/control/wrench" in waits["thrusters"], waits
+    assert "/auv/actuators/state" in waits["simulator"], waits
+    assert waits["controller"] == "no answer"
+    stalled_at = float(summary["error"].split("at sim time ")[1].split(" s")[0])
+    assert 2.0 <= stalled_at < 60.0
+    found = []
+    with Reader(run.bag_dir) as reader:
+        diag = [c for c in reader.connections if c.topic == "/diagnostics"]
+        for conn, _t, raw in reader.messages(connections=diag):
+            for s in TYPESTORE.deserialize_cdr(raw, conn.msgtype).status:
+                if s.name == "bringup":
+                    found.append({kv.key: kv.value for kv in s.values})
+    assert found and "/auv/control/wrench" in found[0]["thrusters"]
