@@ -36,6 +36,7 @@ from auv_dynamics.environment import (
     Signal,
     Sinusoid,
 )
+from auv_dynamics.faults import FaultSchedule, parse_faults
 from auv_dynamics.nav_types import NavState
 from auv_dynamics.nps_auv2 import NpsAuv2Params
 from auv_dynamics.plant_variation import MISMATCH_FIELDS, ModelMismatch, ParameterVariation
@@ -47,7 +48,7 @@ SCENARIO_DIR = packaged_config_dir(__file__, "auv_dynamics", "scenarios")
 
 _TOP_KEYS = {
     "name", "description", "vehicle", "mission", "initial_state", "environment", "sensors",
-    "duration", "seed", "control_rate", "physics_rate",
+    "duration", "seed", "control_rate", "physics_rate", "faults",
 }
 _INITIAL_KEYS = {"x", "y", "depth", "yaw", "body_velocity"}
 _ENVIRONMENT_KEYS = {"current", "disturbance", "parameter_variation", "mismatch", "seabed_depth"}
@@ -114,6 +115,7 @@ class Scenario:
     physics_rate: float = 100.0
     description: str = ""
     source: str = ""
+    faults: FaultSchedule = field(default_factory=FaultSchedule)  # faults.py: thruster failures, sensor outages
 
     def initial_nav_state(self) -> NavState:
         return self.initial_state.nav_state()
@@ -191,6 +193,7 @@ def load_scenario(path: str | Path) -> Scenario:
         control_rate=control_rate,
         physics_rate=physics_rate,
         source=source,
+        faults=parse_faults(root.section("faults", {}), params, merge_sensors(params.sensors, sensors)),
     )
 
 

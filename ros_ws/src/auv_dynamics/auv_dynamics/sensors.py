@@ -21,6 +21,9 @@ Realism, all off by default (a vehicle file without these keys behaves exactly a
     t; each ping is lost with probability `dropout` (stream (seed, "usbl.dropout")). sample()
     returns what is DELIVERED on the step, each sample stamped with its measurement time.
   * GPS: only at the surface (depth <= max_depth).
+  * Outages (the scenario's `faults.sensor_outages`, module faults): a sample measured or due for
+    delivery inside a window is dropped and counted in `outage_suppressed`; its noise is drawn
+    all the same, so every sample outside the window is bit-identical to a run without it.
 """
 
 from __future__ import annotations
@@ -33,6 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from auv_dynamics.config import Fields
+from auv_dynamics.faults import FaultSchedule
 from auv_dynamics.frames import quat_multiply
 from auv_dynamics.geodesy import ned_to_geodetic
 from auv_dynamics.nav_types import NavState
@@ -229,9 +233,11 @@ class SensorSuite:
         gravity: float,
         geodetic_origin: tuple[float, float] = DEFAULT_GEODETIC_ORIGIN,
         seabed_depth: float | None = None,
+        outages: FaultSchedule | None = None,
     ) -> None:
         """config: the vehicle's `sensors:` mapping; geodetic_origin: (lat, lon) deg of the NED origin (GPS);
-        seabed_depth: depth (m, NED down) of a flat seabed for the DVL's altitude, None = always in range.
+        seabed_depth: depth (m, NED down) of a flat seabed for the DVL's altitude, None = always in range;
+        outages: a fault schedule whose sensor_outages silence sensors for their windows.
         """
         if seabed_depth is not None and not (math.isfinite(seabed_depth) and seabed_depth > 0.0):
             raise ValueError(f"seabed_depth must be finite and > 0 (m), got {seabed_depth!r}")
@@ -258,6 +264,11 @@ class SensorSuite:
         self._bias = _ImuBias(self.sensors["imu"].params, self.seed) if "imu" in self.sensors else None
         self._dropout_rng = sensor_rng(self.seed, "usbl.dropout")
         self.dropouts: dict[str, int] = {name: 0 for name in self.sensors if "dropout" in self.sensors[name].params}
+        self.outages = outages if outages is not None else FaultSchedule()
+        unknown = sorted({o.sensor for o in self.outages.sensor_outages} - set(self.sensors))
+        if unknown:
+            raise ValueError(f"outage for sensors {unknown} that are not configured ({sorted(self.sensors)})")
+        self.outage_suppressed: dict[str, int] = {o.sensor: 0 for o in self.outages.sensor_outages}
         self._checked_dt: float | None = None
         self._step = 0  # physics step being sampled, for sensors whose state evolves between samples
 
@@ -286,13 +297,20 @@ class SensorSuite:
         t = step * step_dt
         self._step = step
         out: list[Sample] = []
+        silent = {name for name in self.outage_suppressed if self.outages.in_outage(name, round(t * 1e9))}
         for sensor in self.sensors.values():
             if fires(step, step_dt, sensor.rate):
-                sample = getattr(self, f"_{sensor.name}")(sensor, t, state, accel_body)
-                if sample is not None:
+                sample = getattr(self, f"_{sensor.name}")(sensor, t, state, accel_body)  # noise drawn regardless
+                if sample is not None and sensor.name in silent:
+                    self.outage_suppressed[sensor.name] += 1
+                elif sample is not None:
                     sensor.pending.append((step, sample))
             while sensor.pending and self._due(sensor, sensor.pending[0][0], step, step_dt):
-                out.append(sensor.pending.pop(0)[1])
+                sample = sensor.pending.pop(0)[1]
+                if sensor.name in silent:  # measured before the window, due inside it
+                    self.outage_suppressed[sensor.name] += 1
+                else:
+                    out.append(sample)
         return out
 
     @staticmethod

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from auv_dynamics.environment import ConstantCurrent, CurrentModel, DisturbanceWrench
+from auv_dynamics.faults import FaultSchedule, PlantThrusterFaults
 from auv_dynamics.integrator import step_vehicle
 from auv_dynamics.models import make_vehicle_model
 from auv_dynamics.nav_types import NavState
@@ -63,12 +64,13 @@ def nav_state_from_vector(x: np.ndarray) -> NavState:
 
 @dataclass(frozen=True)
 class Disturbances:
-    """What the sea does besides the vehicle's own hydrodynamics (all optional)."""
+    """What the sea does besides the vehicle's own hydrodynamics (all optional), and injected faults."""
 
     current: CurrentModel | None = None
     wrench: DisturbanceWrench | None = None
     parameter_variation: ParameterVariation | None = None
     seabed_depth: float | None = None
+    faults: FaultSchedule | None = None
 
 
 class Simulator:
@@ -77,7 +79,9 @@ class Simulator:
     The vector is in the model's actuator_names order and units (thrust N, fin rad, propeller rpm).
     For thrusters it is the thruster node's mean delivered thrust over the interval, so the impulse
     is exact whatever the control rate. Current, disturbance wrench and payload variation are
-    evaluated on the physics grid (the wrench at the step midpoint).
+    evaluated on the physics grid (the wrench at the step midpoint). Thruster faults act on the
+    physics grid too: from the first physics step starting at or after `at`, the plant gets the
+    faulted value (dead 0 N, stuck its thrust) whatever the held vector says.
     """
 
     def __init__(
@@ -96,13 +100,17 @@ class Simulator:
         self.current = env.current or ConstantCurrent(np.zeros(3))
         self.disturbance = env.wrench
         self.variation = env.parameter_variation
+        self.faults = env.faults or FaultSchedule()
         self.sensors = SensorSuite(
-            vehicle.sensors, seed, vehicle.rho, vehicle.gravity, vehicle.geodetic_origin, seabed_depth=env.seabed_depth
+            vehicle.sensors, seed, vehicle.rho, vehicle.gravity, vehicle.geodetic_origin, seabed_depth=env.seabed_depth,
+            outages=self.faults,
         )
         x = initial_state_vector(initial)
         constrain = getattr(self.base_model, "constrain_state", None)
         self.x = constrain(x) if constrain else x
         self.actuators = np.zeros(len(self.base_model.actuator_names))
+        self.thruster_faults = PlantThrusterFaults(self.faults, self.base_model.actuator_names)
+        self.applied = self.actuators  # what the plant really gets this physics step (faults applied)
         self.physics_index = 0
         self.acceleration = np.zeros(6)
         self._zero_wrench = np.zeros(6)
@@ -127,6 +135,7 @@ class Simulator:
 
     def initial_samples(self) -> list:
         """Sensor samples due at t = 0 (before the first step)."""
+        self.applied = self.thruster_faults.apply(0, self.actuators)
         self.acceleration = self._acceleration(0.0)
         return self.sensors.sample(0, self.clock.physics_dt, self.state(), self.acceleration[:3])
 
@@ -139,7 +148,8 @@ class Simulator:
             if self.variation is not None:
                 self.model = self.variation.apply(self.base_model, t + 0.5 * dt)
             tau_env = self._environment_wrench(t + 0.5 * dt)
-            self.x = step_vehicle(self.model, self.x, self.actuators, dt, self.current.velocity(t), tau_env)
+            self.applied = self.thruster_faults.apply(self.t_ns, self.actuators)
+            self.x = step_vehicle(self.model, self.x, self.applied, dt, self.current.velocity(t), tau_env)
             self.physics_index += 1
             self.acceleration = self._acceleration(self.t_ns / NS_PER_S)
             samples.extend(self.sensors.sample(self.physics_index, dt, self.state(), self.acceleration[:3]))
@@ -151,7 +161,17 @@ class Simulator:
         return self.disturbance.wrench(t, self.x[3:7])
 
     def _acceleration(self, t: float) -> np.ndarray:
-        return self.model.acceleration(self.x, self.actuators, self.current.velocity(t), self._environment_wrench(t))
+        return self.model.acceleration(self.x, self.applied, self.current.velocity(t), self._environment_wrench(t))
+
+    def fault_values(self) -> dict[str, object]:
+        """Diagnostics of the injected faults ({} without any): samples each outage suppressed so
+        far (`<sensor>_outage_suppressed`) and the thrusters failed now (`thruster_faults`)."""
+        values: dict[str, object] = {
+            f"{name}_outage_suppressed": n for name, n in sorted(self.sensors.outage_suppressed.items())
+        }
+        if self.thruster_faults:
+            values["thruster_faults"] = ",".join(self.thruster_faults.active(self.t_ns)) or "none"
+        return values
 
 
 def disturbances_from_scenario(scenario: Scenario, seed: int) -> Disturbances:
@@ -161,4 +181,5 @@ def disturbances_from_scenario(scenario: Scenario, seed: int) -> Disturbances:
         wrench=env.disturbance,
         parameter_variation=env.parameter_variation,
         seabed_depth=env.seabed_depth,
+        faults=scenario.faults,
     )

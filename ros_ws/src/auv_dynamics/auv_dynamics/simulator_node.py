@@ -246,6 +246,7 @@ class SimulatorNode(Node):
             step=self.sim.step_index,
             dvl_no_bottom_lock=self.dvl_lost,
             **{f"{name}_dropouts": n for name, n in sorted(self.sim.sensors.dropouts.items())},
+            **self.sim.fault_values(),
         )
         self.diagnostics.tick(t_ns)
         self.clock_pub.publish(Clock(clock=time_msg(t_ns)))
