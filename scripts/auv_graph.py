@@ -160,7 +160,8 @@ class GraphRun:
                 "current": [float(v) for v in o.current],
                 "scenario": o.scenario or "",
             },
-            "thrusters": {"vehicle": str(self.vehicle_path), "control_rate": float(o.control_rate), **sim_time},
+            "thrusters": {"vehicle": str(self.vehicle_path), "control_rate": float(o.control_rate), **sim_time,
+                          "scenario": o.scenario or ""},  # its faults.thrusters reported_after schedule
             "estimator": {"vehicle": str(self.vehicle_path), **sim_time},
             "planner": {"mission": str(self.mission_path), **sim_time},
             "controller": {"controller": o.controller, "control_rate": float(o.control_rate), **sim_time},

@@ -35,7 +35,7 @@ times and otherwise falls back to "bvls" (counted in `fallbacks`). Both return t
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -47,6 +47,7 @@ __all__ = [
     "AllocationResult",
     "ConstrainedAllocator",
     "PseudoInverseAllocator",
+    "ReducedAllocator",
     "unactuated_dofs",
 ]
 
@@ -335,3 +336,61 @@ class ConstrainedAllocator:
         return AllocationResult(
             thrust=f, achieved=achieved, saturated=_saturated(f, self.f_min, self.f_max), unmet=tau - achieved
         )
+
+
+class ReducedAllocator:
+    """Allocation with failed thrusters: their columns leave B, the rest share the wrench.
+
+    `build(B_r, f_min_r, f_max_r)` makes the inner allocator (either kind above) on the remaining
+    columns, so it meets every demand the remaining thrusters can meet exactly (B_r f_r = τ when
+    unsaturated and τ in range(B_r)) and prioritises as before when saturated. Failed thrusters
+    get exactly 0 N. `unactuated` is re-computed on B_r; with no thruster left every DOF is.
+    allocate() returns what the inner allocator returns (AllocationResult or thrust array),
+    scattered back to all N thrusters.
+    """
+
+    def __init__(
+        self,
+        build: Callable[[np.ndarray, np.ndarray, np.ndarray], object],
+        B: np.ndarray,
+        f_min: np.ndarray,
+        f_max: np.ndarray,
+        failed: Iterable[int],
+    ) -> None:
+        self.B, self.f_min, self.f_max = _check_problem(B, f_min, f_max)
+        n = self.B.shape[1]
+        self.failed = sorted({int(i) for i in failed})
+        if any(not 0 <= i < n for i in self.failed):
+            raise ValueError(f"failed thruster indices {self.failed} outside 0..{n - 1}")
+        self.keep = np.array([i for i in range(n) if i not in self.failed], dtype=int)
+        self.B_remaining = self.B[:, self.keep]
+        self.inner = build(self.B_remaining, self.f_min[self.keep], self.f_max[self.keep]) if self.keep.size else None
+        self.unactuated = unactuated_dofs(self.B_remaining) if self.keep.size else list(range(N_DOF))
+
+    @property
+    def n_thrusters(self) -> int:
+        return self.B.shape[1]
+
+    @property
+    def fallbacks(self) -> int:
+        return int(getattr(self.inner, "fallbacks", 0))
+
+    def _scatter(self, values: np.ndarray, fill: float | bool = 0.0) -> np.ndarray:
+        out = np.full(self.n_thrusters, fill, dtype=np.asarray(values).dtype)
+        out[self.keep] = values
+        return out
+
+    def allocate(self, tau: np.ndarray) -> AllocationResult | np.ndarray:
+        tau = _check_tau(tau)
+        if self.inner is None:
+            zero = np.zeros(self.n_thrusters)
+            return AllocationResult(zero, np.zeros(N_DOF), np.zeros(self.n_thrusters, dtype=bool), tau.copy())
+        result = self.inner.allocate(tau)
+        if isinstance(result, AllocationResult):
+            return AllocationResult(
+                thrust=self._scatter(result.thrust),
+                achieved=result.achieved,
+                saturated=self._scatter(result.saturated, False),
+                unmet=result.unmet,
+            )
+        return self._scatter(np.asarray(result, dtype=float))

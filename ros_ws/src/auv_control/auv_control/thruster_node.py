@@ -19,6 +19,13 @@ Refusals and faults, all on /diagnostics (sim-time driven):
   -> commanded thrust zero and ERROR "no valid wrench for X s"; back to OK on the next valid one;
 * DOFs the thruster layout cannot push alone are listed at start-up (`unactuated`), and a
   demand on one draws a WARN each step it is made.
+* failed thrusters: the live `failed_thrusters` parameter (thruster names, default []) takes
+  them out of the allocation (columns removed, `allocation.ReducedAllocator`; they are commanded
+  0 N), `unactuated` is re-checked on the remaining columns and the change is an event on
+  /diagnostics with the status values `failed_thrusters` and `unactuated`. Unknown names are
+  refused. The `scenario` parameter (a scenario file, default "") adds each `faults.thrusters`
+  entry with `reported_after` to that set at the first wrench stamped >= at + reported_after,
+  by setting the parameter (so it reads back as set), deterministically in sim time.
 
 Torpedo vehicles (an `nps_auv2` vehicle file, e.g. `sdv`): the same four outputs per step, but from
 `torpedo_actuation` (fins + propeller, whose authority depends on speed). The node then also
@@ -42,10 +49,12 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import SetParametersResult
+from rclpy.exceptions import ParameterUninitializedException
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 
-from auv_control.allocation import ConstrainedAllocator, PseudoInverseAllocator, unactuated_dofs
+from auv_control.allocation import ConstrainedAllocator, PseudoInverseAllocator, ReducedAllocator, unactuated_dofs
 from auv_control.motor_model import MotorBank
 from auv_control.thrust_curve import ThrustCurve
 from auv_control.torpedo_actuation import TorpedoActuation, TorpedoStep
@@ -62,6 +71,7 @@ from auv_dynamics.ros_common import (
     wrench_from_msg,
     wrench_to_msg,
 )
+from auv_dynamics.scenario import load_scenario, scenario_file
 from auv_dynamics.vehicle import load_vehicle, vehicle_file
 
 ALLOCATORS = ("pseudo_inverse", "constrained")
@@ -90,6 +100,13 @@ class ThrusterNode(Node):
         # Priority groups by DOF index (FRD: 0 X .. 5 N), first group kept first when saturated.
         self.declare_parameter("priority_first", [2, 3, 4, 5])
         self.declare_parameter("watchdog_timeout", 0.5)
+        self.declare_parameter("failed_thrusters", Parameter.Type.STRING_ARRAY)  # live: thruster names
+        self.declare_parameter("scenario", "")  # its faults.thrusters with reported_after are applied on schedule
+        try:
+            self.failed = list(self.get_parameter("failed_thrusters").value)
+        except ParameterUninitializedException:  # an empty list cannot be typed as a default
+            self.set_parameters([Parameter("failed_thrusters", Parameter.Type.STRING_ARRAY, [])])
+            self.failed = []
 
         self.vehicle = load_vehicle(vehicle_file(self.get_parameter("vehicle").value))
         if isinstance(self.vehicle, NpsAuv2Params):
@@ -97,6 +114,9 @@ class ThrusterNode(Node):
             return
         thrusters = self.vehicle.thrusters
         self.names = [t.name for t in thrusters]
+        if self._refuse_failed(self.failed):
+            raise ValueError(f"parameter 'failed_thrusters': {self._refuse_failed(self.failed)}")
+        self.scheduled_faults = self._scheduled_faults()
         self.B = allocation_matrix(thrusters)
         self.f_min = np.array([t.min_thrust for t in thrusters])
         self.f_max = np.array([t.max_thrust for t in thrusters])
@@ -110,7 +130,7 @@ class ThrusterNode(Node):
         timeout = self._init_watchdog()
 
         self.last_wrench = np.zeros(6)
-        self.unactuated = unactuated_dofs(self.B)
+        self.unactuated = self._unactuated()
         self.diagnostics = Diagnostics(self)
         self.diagnostics.set_status(
             DiagnosticStatus.OK,
@@ -118,6 +138,7 @@ class ThrusterNode(Node):
             allocator=allocator,
             thrusters=len(self.names),
             unactuated=",".join(DOF_NAMES[i] for i in self.unactuated) or "none",
+            failed_thrusters=",".join(self.failed) or "none",
             watchdog_timeout=float(timeout),
         )
         self.command_pub = self.create_publisher(JointState, TOPIC_COMMAND, LOCKSTEP_QOS)
@@ -142,6 +163,8 @@ class ThrusterNode(Node):
         dt = 1.0 / float(self.get_parameter("control_rate").value)
         self.actuation = TorpedoActuation.from_params(self.vehicle, dt)
         self.names = list(self.actuation.names)
+        if self._refuse_failed(self.failed):
+            raise ValueError(f"parameter 'failed_thrusters': {self._refuse_failed(self.failed)}")
         timeout = self._init_watchdog()
 
         self.last_wrench = np.zeros(6)
@@ -168,12 +191,65 @@ class ThrusterNode(Node):
         self.create_subscription(Odometry, TOPIC_ODOM, self._on_odometry, LOCKSTEP_QOS)
 
     def _make_allocator(self, kind: str):
-        if kind == "pseudo_inverse":
-            return PseudoInverseAllocator(self.B, self.f_min, self.f_max)
-        weights = np.array(self.get_parameter("dof_weights").value, dtype=float)
-        first = [int(i) for i in self.get_parameter("priority_first").value]
-        rest = [i for i in range(6) if i not in first]
-        return ConstrainedAllocator(self.B, self.f_min, self.f_max, dof_weights=weights, priorities=[first, rest])
+        """The allocator over the working thrusters (all of them unless `failed_thrusters` says otherwise)."""
+
+        def build(B: np.ndarray, f_min: np.ndarray, f_max: np.ndarray):
+            if kind == "pseudo_inverse":
+                return PseudoInverseAllocator(B, f_min, f_max)
+            weights = np.array(self.get_parameter("dof_weights").value, dtype=float)
+            first = [int(i) for i in self.get_parameter("priority_first").value]
+            rest = [i for i in range(6) if i not in first]
+            return ConstrainedAllocator(B, f_min, f_max, dof_weights=weights, priorities=[first, rest])
+
+        if not self.failed:
+            return build(self.B, self.f_min, self.f_max)
+        return ReducedAllocator(build, self.B, self.f_min, self.f_max, [self.names.index(n) for n in self.failed])
+
+    def _unactuated(self) -> list[int]:
+        if isinstance(self.allocator, ReducedAllocator):
+            return list(self.allocator.unactuated)
+        return unactuated_dofs(self.B)
+
+    def _refuse_failed(self, names) -> str:
+        """Why this failed-thruster set is refused ("" if it is fine)."""
+        if names and isinstance(self.vehicle, NpsAuv2Params):
+            return "a fin-and-propeller vehicle has no thrusters to fail"
+        unknown = [n for n in names if n not in self.names]
+        return f"unknown thrusters {unknown}, known: {self.names}" if unknown else ""
+
+    def _scheduled_faults(self) -> list[tuple[int, str]]:
+        """(sim time ns, thruster) at which the scenario tells this node of a failure, in time order."""
+        path = str(self.get_parameter("scenario").value)
+        reports = load_scenario(scenario_file(path)).faults.reports() if path else []
+        problem = self._refuse_failed([name for _t, name in reports])
+        if problem:
+            raise ValueError(f"scenario {path}: faults.thrusters: {problem}")
+        return reports
+
+    def _apply_scheduled_faults(self, t_ns: int) -> None:
+        """At the first wrench stamped >= at + reported_after, fail the thruster as the parameter would."""
+        due = [name for when, name in self.scheduled_faults if when <= t_ns]
+        if not due:
+            return
+        self.scheduled_faults = [(when, name) for when, name in self.scheduled_faults if when > t_ns]
+        failed = [*self.failed, *(n for n in due if n not in self.failed)]
+        result = self.set_parameters([Parameter("failed_thrusters", Parameter.Type.STRING_ARRAY, failed)])[0]
+        if not result.successful:  # cannot happen for names checked at start-up; say so if it does
+            self.diagnostics.event(DiagnosticStatus.ERROR, f"scheduled thruster failure {due} refused: {result.reason}")
+
+    def _set_failed(self, names: list[str]) -> None:
+        """Rebuild the allocator without these thrusters and report what the vehicle can still do."""
+        before = list(self.unactuated)
+        self.failed = list(dict.fromkeys(names))
+        self.allocator = self._make_allocator(self.get_parameter("allocator").value)
+        self.unactuated = self._unactuated()
+        lost = [DOF_NAMES[i] for i in self.unactuated if i not in before]
+        failed = ",".join(self.failed) or "none"
+        unactuated = ",".join(DOF_NAMES[i] for i in self.unactuated) or "none"
+        level = DiagnosticStatus.ERROR if lost else DiagnosticStatus.WARN if self.failed else DiagnosticStatus.OK
+        self.diagnostics.event(level, f"failed thrusters: {failed}; unactuated DOFs: {unactuated}"
+                               + (f" (lost {','.join(lost)})" if lost else ""))
+        self.diagnostics.update_values(failed_thrusters=failed, unactuated=unactuated)
 
     def _validate(self, params) -> SetParametersResult:
         for p in params:
@@ -181,6 +257,8 @@ class ThrusterNode(Node):
                 return SetParametersResult(successful=False, reason=f"unknown allocator, known: {list(ALLOCATORS)}")
             if p.name == "watchdog_timeout" and not _valid_timeout(p.value):
                 return SetParametersResult(successful=False, reason="watchdog_timeout must be a float > 0 (s)")
+            if p.name == "failed_thrusters" and self._refuse_failed(p.value):
+                return SetParametersResult(successful=False, reason=self._refuse_failed(p.value))
         return SetParametersResult(successful=True)
 
     def _apply(self, params) -> None:
@@ -190,6 +268,8 @@ class ThrusterNode(Node):
                 self.watchdog = Watchdog(p.value)
                 self.watchdog.last_valid_ns = last
                 self.diagnostics.update_values(watchdog_timeout=float(p.value))
+            if p.name == "failed_thrusters":
+                self._set_failed(list(p.value))
 
     def _joint_state(self, t_ns: int, effort: np.ndarray, position: np.ndarray | None = None) -> JointState:
         msg = JointState()
@@ -227,6 +307,7 @@ class ThrusterNode(Node):
 
     def _on_wrench(self, msg: WrenchStamped) -> None:
         t_ns = stamp_ns(msg.header.stamp)
+        self._apply_scheduled_faults(t_ns)
         demand = self._demand(msg, t_ns)
         if demand is None:
             command = np.zeros(len(self.names))
