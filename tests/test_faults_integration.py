@@ -1,0 +1,110 @@
+"""Fault scenarios through the whole five-node graph, recorded and read back from the bag.
+
+(a) ibubble_thruster_failure: T3 (aft port, horizontal) dies at 30 s, the thruster node is told at
+    30.5 s. Until then the allocator still counts on T3, so the plant sees an unbalanced yaw moment
+    (T3 carried ~13 N at 0.528 m arm: ~7 N·m on 3.19 kg·m² of yaw inertia incl. added mass).
+    That yaw kick is far outside the EKF's default rate process noise (0.1 rad/s²/√Hz): with the
+    defaults it gates out every IMU attitude and rate sample from 30.5 s on, loses the heading and
+    the vehicle spins (measured: ~200 °/s, mission never completes). The run here therefore uses
+    ekf.process_noise r = 1.0 (1 rad/s²/√Hz), a tuning question the estimator rework must settle.
+(b) ibubble_dvl_outage: the DVL is silent 40-100 s; the estimator dead-reckons on IMU + 1 Hz USBL.
+
+Figures are printed (pytest -s) for the report: cross-track RMS, completion time, error levels.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from auv_dynamics.stamps import header_ns
+from auv_estimation.ekf_config import DEFAULT_PROCESS_NOISE
+from auv_graph import GraphRun, RunOptions
+from auv_guidance.run_report import read_topics
+
+S = 1_000_000_000
+
+
+def _values(status) -> dict[str, str]:
+    return {kv.key: kv.value for kv in status.values}
+
+
+def test_a_dead_horizontal_thruster_the_survey_still_completes(tmp_path: Path) -> None:
+    process_noise = [*DEFAULT_PROCESS_NOISE[:11], 1.0]  # yaw-rate white acceleration 1 rad/s²/√Hz
+    options = RunOptions(name="thruster_failure", scenario="ibubble_thruster_failure", sim_time=160.0,
+                         runs_dir=tmp_path, progress=False,
+                         extra_parameters={"estimator": {"ekf.process_noise": process_noise}})
+    s = GraphRun(options).execute()
+    assert s["error"] is None, s["error"]
+    assert s["mission_status"] == "completed" and s["ok"] is True
+    assert s["cross_track_rms_straight"] <= 0.3
+    print(f"\nthruster failure: cross-track RMS {s['cross_track_rms_straight']} m, "
+          f"completed at {s['mission_completed_at']} s, estimator RMS {s['estimator_horizontal_rms']} m")
+
+    data = read_topics(Path(s["bag"]), ("/auv/actuators/command", "/auv/actuators/state",
+                                        "/auv/ground_truth/odometry", "/diagnostics"))
+    names = list(data["/auv/actuators/command"][0].name)
+    t3 = names.index("T3")
+    command = {header_ns(m): m.effort[t3] for m in data["/auv/actuators/command"]}
+    delivered = {header_ns(m): m.effort[t3] for m in data["/auv/actuators/state"]}
+    # 30-30.5 s: not yet told, the node still commands T3 (more and more, to hold the heading) ...
+    assert all(command[k * S // 10] > 10.0 for k in range(300, 305))
+    # ... from the report on it commands exactly 0 N, and the motor model has decayed to ~0 in 0.2 s
+    assert all(v == 0.0 for t, v in command.items() if t >= 30.5 * S)
+    assert max(abs(v) for t, v in delivered.items() if t >= 30.7 * S) < 1e-6
+    # The plant lost T3 at 30 s: the yaw rate kicks from < 3 °/s to > 30 °/s in the half second
+    # the autopilot does not know (ground truth, base_link FLU).
+    yaw_rate = {header_ns(m): abs(math.degrees(m.twist.twist.angular.z)) for m in data["/auv/ground_truth/odometry"]}
+    assert max(v for t, v in yaw_rate.items() if 29 * S < t <= 30 * S) < 5.0
+    assert max(v for t, v in yaw_rate.items() if 30 * S < t <= 31 * S) > 20.0
+    sim = {header_ns(m): _values(st) for m in data["/diagnostics"] for st in m.status if st.name == "simulator"}
+    assert sim[29 * S]["thruster_faults"] == "none" and sim[30 * S]["thruster_faults"] == "T3:dead"
+    node = [(header_ns(m), st) for m in data["/diagnostics"] for st in m.status if st.name == "thrusters"]
+    event = [(t, st) for t, st in node if st.message.startswith("failed thrusters: T3")]
+    assert event and event[0][0] == 30.5 * S
+    assert _values(node[-1][1])["failed_thrusters"] == "T3" and _values(node[-1][1])["unactuated"] == "none"
+
+
+def _window(t: np.ndarray, values: np.ndarray, start: float, end: float) -> np.ndarray:
+    return values[(t >= start) & (t < end)]
+
+
+def _rms(x: np.ndarray) -> float:
+    return float(np.sqrt(np.mean(x * x)))
+
+
+def test_a_dvl_outage_grows_the_estimator_error_which_recovers_after(tmp_path: Path) -> None:
+    start, end = 40.0, 100.0
+    s = GraphRun(RunOptions(name="dvl_outage", scenario="ibubble_dvl_outage", sim_time=160.0,
+                            runs_dir=tmp_path, progress=False)).execute()
+    assert s["error"] is None, s["error"]
+    assert s["mission_status"] == "completed" and s["ok"] is True
+
+    data = read_topics(Path(s["bag"]), ("/auv/dvl/twist", "/auv/ground_truth/odometry",
+                                        "/auv/odometry/filtered", "/diagnostics"))
+    dvl = [header_ns(m) / S for m in data["/auv/dvl/twist"]]
+    assert not [t for t in dvl if start <= t < end]
+    assert len(dvl) == 801 - 300  # 5 Hz for 160 s (t = 0 included) less the 60 s window
+    assert min(t for t in dvl if t >= start) == pytest.approx(end)
+    sim = [_values(st) for m in data["/diagnostics"] for st in m.status if st.name == "simulator"]
+    assert sim[-1]["dvl_outage_suppressed"] == "300"
+
+    truth = {header_ns(m): m.pose.pose.position for m in data["/auv/ground_truth/odometry"]}
+    estimate = {header_ns(m): m.pose for m in data["/auv/odometry/filtered"]}
+    stamps = sorted(set(truth) & set(estimate))
+    t = np.array(stamps) / S
+    error = np.array([math.hypot(estimate[k].pose.position.x - truth[k].x, estimate[k].pose.position.y - truth[k].y)
+                      for k in stamps])
+    sigma = np.array([math.sqrt(estimate[k].covariance[0] + estimate[k].covariance[7]) for k in stamps])
+    before = _rms(_window(t, error, start - 15.0, start))  # settled at depth on the survey legs
+    during = _window(t, error, start, end)
+    after = _rms(_window(t, error, end + 25.0, end + 30.0))  # within 30 s of the DVL's return
+    ratio = _window(t, error, start, end) / (3.0 * _window(t, sigma, start, end))
+    print(f"\nDVL outage: horizontal error RMS before {before:.3f} m, during {_rms(during):.3f} m "
+          f"(peak {during.max():.3f} m), {end + 25:g}-{end + 30:g} s {after:.3f} m; "
+          f"error / 3 sigma during: max {ratio.max():.2f}, mean {ratio.mean():.2f}")
+    assert _rms(during) > 3.0 * before and during.max() > 5.0 * before
+    assert after < 2.0 * before and after < 0.2 * during.max()
