@@ -252,7 +252,8 @@ class GraphRun:
                 "scenario": o.scenario or "",
                 **lockstep,
             },
-            "thrusters": {"vehicle": str(self.vehicle_path), **sim_time},
+            "thrusters": {"vehicle": str(self.vehicle_path), **sim_time,
+                          "scenario": o.scenario or ""},  # its faults.thrusters reported_after schedule
             "estimator": {"vehicle": str(self.vehicle_path), **sim_time},
             "planner": {"mission": str(self.mission_path), **sim_time},
             "controller": {"controller": o.controller, **sim_time},
