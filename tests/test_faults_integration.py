@@ -1,12 +1,14 @@
 """Fault scenarios through the whole five-node graph, recorded and read back from the bag.
 
-(a) ibubble_thruster_failure: T3 (aft port, horizontal) dies at 30 s, the thruster node is told at
-    30.5 s. Until then the allocator still counts on T3, so the plant sees an unbalanced yaw moment
-    (T3 carried ~13 N at 0.528 m arm: ~7 N·m on 3.19 kg·m² of yaw inertia incl. added mass).
-    That yaw kick is far outside the EKF's default rate process noise (0.1 rad/s²/√Hz): with the
-    defaults it gates out every IMU attitude and rate sample from 30.5 s on, loses the heading and
-    the vehicle spins (measured: ~200 °/s, mission never completes). The run here therefore uses
-    ekf.process_noise r = 1.0 (1 rad/s²/√Hz), a tuning question the estimator rework must settle.
+(a) ibubble_thruster_failure: T3 (aft port, horizontal) dies at 30 s and the thruster node knows
+    at once: with every setting at its default the survey completes within the foundation's bounds.
+(a') ibubble_thruster_failure_late_report: the same fault, told at 30.5 s. Until then the
+    allocator still counts on T3, so the plant sees an unbalanced yaw moment (T3 carried ~13 N at
+    0.528 m arm: ~7 N·m on 3.19 kg·m² of yaw inertia incl. added mass). That yaw kick is far
+    outside the EKF's default rate process noise (0.1 rad/s²/√Hz): with the defaults it gates out
+    every IMU attitude and rate sample from 30.5 s on, loses the heading and the vehicle spins
+    (measured: ~200 °/s, mission never completes). The run here therefore uses ekf.process_noise
+    r = 1.0 (1 rad/s²/√Hz), a tuning question the estimator rework must settle.
 (b) ibubble_dvl_outage: the DVL is silent 40-100 s; the estimator dead-reckons on IMU + 1 Hz USBL.
 
 Figures are printed (pytest -s) for the report: cross-track RMS, completion time, error levels.
@@ -32,10 +34,27 @@ def _values(status) -> dict[str, str]:
     return {kv.key: kv.value for kv in status.values}
 
 
-def test_a_dead_horizontal_thruster_the_survey_still_completes(tmp_path: Path) -> None:
-    process_noise = [*DEFAULT_PROCESS_NOISE[:11], 1.0]  # yaw-rate white acceleration 1 rad/s²/√Hz
+def test_a_dead_horizontal_thruster_reported_at_once_the_survey_completes_on_defaults(tmp_path: Path) -> None:
     options = RunOptions(name="thruster_failure", scenario="ibubble_thruster_failure", sim_time=160.0,
-                         runs_dir=tmp_path, progress=False,
+                         runs_dir=tmp_path, progress=False)
+    s = GraphRun(options).execute()
+    assert s["error"] is None, s["error"]
+    assert s["mission_status"] == "completed" and s["ok"] is True
+    assert s["cross_track_rms_straight"] <= 0.3
+    assert s["estimator_horizontal_rms"] <= 0.5
+    print(f"\nthruster failure (reported at once): cross-track RMS {s['cross_track_rms_straight']} m, "
+          f"completed at {s['mission_completed_at']} s, estimator RMS {s['estimator_horizontal_rms']} m")
+    data = read_topics(Path(s["bag"]), ("/auv/actuators/command",))
+    t3 = list(data["/auv/actuators/command"][0].name).index("T3")
+    command = {header_ns(m): m.effort[t3] for m in data["/auv/actuators/command"]}
+    assert command[29_900_000_000] > 1.0  # T3 was working before
+    assert all(v == 0.0 for t, v in command.items() if t >= 30 * S)
+
+
+def test_a_dead_horizontal_thruster_reported_late_the_survey_still_completes(tmp_path: Path) -> None:
+    process_noise = [*DEFAULT_PROCESS_NOISE[:11], 1.0]  # yaw-rate white acceleration 1 rad/s²/√Hz
+    options = RunOptions(name="thruster_failure_late", scenario="ibubble_thruster_failure_late_report",
+                         sim_time=160.0, runs_dir=tmp_path, progress=False,
                          extra_parameters={"estimator": {"ekf.process_noise": process_noise}})
     s = GraphRun(options).execute()
     assert s["error"] is None, s["error"]

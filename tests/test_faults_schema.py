@@ -40,8 +40,11 @@ def write(tmp_path: Path, data: dict) -> Path:
 
 def test_shipped_fault_scenarios() -> None:
     failure = load_scenario("ibubble_thruster_failure").faults
-    assert failure.thrusters == (ThrusterFault("T3", "dead", 30.0, None, 0.5),) and not failure.sensor_outages
-    assert failure.reports() == [(30_500_000_000, "T3")]
+    assert failure.thrusters == (ThrusterFault("T3", "dead", 30.0, None, 0.0),) and not failure.sensor_outages
+    assert failure.reports() == [(30_000_000_000, "T3")]
+    late = load_scenario("ibubble_thruster_failure_late_report").faults
+    assert late.thrusters == (ThrusterFault("T3", "dead", 30.0, None, 0.5),)
+    assert late.reports() == [(30_500_000_000, "T3")]
     horizontal = {t.name for t in load_vehicle(vehicle_file("ibubble")).thrusters if t.direction[2] == 0.0}
     assert "T3" in horizontal
     outage = load_scenario("ibubble_dvl_outage").faults
