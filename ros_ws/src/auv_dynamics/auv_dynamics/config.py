@@ -8,6 +8,8 @@ never a KeyError or a NaN that surfaces minutes into a run.
 from __future__ import annotations
 
 import math
+import re
+import stat
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -16,6 +18,8 @@ import numpy as np
 import yaml
 
 _MISSING = object()
+MAX_FILE_BYTES = 1 << 20  # 1 MiB: the largest packaged file is ~10 kB; anything bigger is not a description
+MAX_MAGNITUDE = 1e12  # no field of any description is this large; 1e308 is a typo or an attack, not a value
 
 
 class ConfigError(ValueError):
@@ -117,6 +121,8 @@ def check_number(
     number = float(value)
     if not math.isfinite(number):
         raise ConfigError(source, field, f"must be finite, got {value!r}")
+    if abs(number) > MAX_MAGNITUDE:
+        raise ConfigError(source, field, f"magnitude must be <= {MAX_MAGNITUDE:g}, got {number:g}")
     if positive and number <= 0.0:
         raise ConfigError(source, field, f"must be > 0, got {number:g}")
     if minimum is not None and number < minimum:
@@ -137,17 +143,92 @@ def check_vector(value: Any, source: str, field: str, length: int | None = None)
     )
 
 
-def load_yaml(path: str | Path) -> tuple[Fields, str]:
-    """Read a YAML file into a Fields view; unreadable or non-mapping files raise ConfigError."""
+_YAML_FLOAT = r"^[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)$"
+
+
+class _StrictLoader(yaml.SafeLoader):
+    """safe_load that refuses aliases and duplicate keys and reads 1e3 as a number (as ROS does)."""
+
+    def compose_node(self, parent, index):  # noqa: ANN001, ANN201 - PyYAML's signature
+        if self.check_event(yaml.AliasEvent):
+            event = self.peek_event()
+            raise yaml.MarkedYAMLError(None, None, "aliases (*name) are not accepted", event.start_mark)
+        return super().compose_node(parent, index)
+
+    def construct_mapping(self, node, deep=False):  # noqa: ANN001, ANN201
+        seen: set = set()
+        for key_node, _value in node.value:
+            key = self.construct_object(key_node, deep=True)
+            if isinstance(key, list | dict):
+                raise yaml.MarkedYAMLError(None, None, "mapping keys must be scalars", key_node.start_mark)
+            if key in seen:
+                raise yaml.MarkedYAMLError(None, None, f"duplicate key {key!r}", key_node.start_mark)
+            seen.add(key)
+        return super().construct_mapping(node, deep)
+
+
+_StrictLoader.add_implicit_resolver("tag:yaml.org,2002:float", re.compile(_YAML_FLOAT), list("-+0123456789."))
+_StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _StrictLoader.construct_mapping)
+
+
+def read_text_file(path: str | Path, max_bytes: int = MAX_FILE_BYTES) -> str:
+    """The UTF-8 text of a regular file of at most max_bytes, or ConfigError(<file>).
+
+    The size is checked before reading (and the read is capped), so a huge or endless file
+    (/dev/zero) costs nothing; binary or non-UTF-8 content is refused with the offending offset.
+    """
     source = str(path)
     try:
-        text = Path(path).read_text(encoding="utf-8")
+        info = Path(path).stat()
     except OSError as exc:
         raise ConfigError(source, "<file>", f"cannot be read: {exc.strerror}") from exc
+    if not stat.S_ISREG(info.st_mode):
+        raise ConfigError(source, "<file>", "is not a regular file")
+    if info.st_size > max_bytes:
+        raise ConfigError(source, "<file>", f"is {info.st_size} bytes, larger than the {max_bytes}-byte limit")
     try:
-        data = yaml.safe_load(text)
+        with open(path, "rb") as handle:
+            data = handle.read(max_bytes + 1)
+    except OSError as exc:
+        raise ConfigError(source, "<file>", f"cannot be read: {exc.strerror}") from exc
+    if len(data) > max_bytes:
+        raise ConfigError(source, "<file>", f"is larger than the {max_bytes}-byte limit")
+    nul = data.find(b"\0")
+    if nul >= 0:
+        raise ConfigError(source, "<file>", f"is binary (NUL byte at offset {nul}), not YAML text")
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ConfigError(source, "<file>", f"is not UTF-8 text (byte 0x{data[exc.start]:02x} at offset {exc.start})"
+                          ) from None
+
+
+def parse_yaml(text: str, source: str) -> Any:
+    """YAML text to data with the strict loader; every failure is a one-line ConfigError(<file>)."""
+    try:
+        return yaml.load(text, Loader=_StrictLoader)  # noqa: S506 - _StrictLoader is a SafeLoader
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        problem = " ".join(str(exc.problem or exc.context or "syntax error").split())
+        raise ConfigError(source, "<file>", f"is not valid YAML: {problem}{where}") from None
     except yaml.YAMLError as exc:
-        raise ConfigError(source, "<file>", f"is not valid YAML: {exc}") from exc
+        raise ConfigError(source, "<file>", f"is not valid YAML: {' '.join(str(exc).split())}") from None
+    except RecursionError:
+        raise ConfigError(source, "<file>", "is not valid YAML: nested too deeply") from None
+
+
+def load_yaml(path: str | Path, max_bytes: int = MAX_FILE_BYTES) -> tuple[Fields, str]:
+    """Read a YAML mapping into a Fields view; anything else raises ConfigError(file, '<file>').
+
+    Refused before any parsing: files that are not regular files, larger than max_bytes (1 MiB),
+    binary (a NUL byte) or not UTF-8. Refused by the parser: invalid YAML, aliases, duplicate
+    keys, nesting beyond Python's recursion limit, and a top level that is not a mapping.
+    """
+    source = str(path)
+    data = parse_yaml(read_text_file(path, max_bytes), source)
+    if not isinstance(data, Mapping):
+        raise ConfigError(source, "<file>", f"must be a YAML mapping, got {type(data).__name__}")
     return Fields(data, source), source
 
 

@@ -54,6 +54,18 @@ _ENVIRONMENT_KEYS = {"current", "disturbance", "parameter_variation", "mismatch"
 _GM_KEYS = {"mean", "time_constant", "noise", "min", "max", "initial"}
 _SINUSOID_KEYS = {"bias", "amplitude", "frequency_hz", "phase"}
 
+# Physical ranges of scenario numbers (any real AUV run fits; a value outside is a typo or a unit error).
+MAX_CURRENT = 10.0  # m/s: current speed, any component or the constant current's magnitude
+MAX_EXTENT = 1e6  # m: start x, y from the map origin
+MAX_DEPTH = 11_000.0  # m: the deepest ocean; start depth and seabed
+MAX_BODY_SPEED = 10.0  # m/s and rad/s: start body velocity entries
+MAX_WRENCH = 1e6  # N, N m: disturbance bias and amplitude
+MAX_FREQUENCY = 1e3  # Hz: disturbance sinusoids (the physics rate is at most 1e4 Hz)
+MAX_TIME_CONSTANT = 1e6  # s: Gauss-Markov time constants and current grid step
+MAX_DIRECTION = 3600.0  # deg: Gauss-Markov current direction values
+MAX_GAIN = 10.0  # payload variation gains and model-mismatch factor (x10 is no longer the same vehicle)
+MAX_OMEGA = 1e3  # rad/s: payload variation
+
 
 @dataclass(frozen=True)
 class InitialState:
@@ -235,11 +247,15 @@ def _reference(root: Fields, key: str, base: Path) -> str:
 def _initial_state(fields: Fields) -> InitialState:
     _reject_unknown(fields, _INITIAL_KEYS)
     velocity = fields.vector("body_velocity", 6, [0.0] * 6)
+    for i, value in enumerate(velocity):
+        if abs(value) > MAX_BODY_SPEED:
+            raise ConfigError(fields.source, f"{fields.name('body_velocity')}[{i}]",
+                              f"magnitude must be <= {MAX_BODY_SPEED:g}, got {value:g}")
     return InitialState(
-        x=fields.number("x", 0.0),
-        y=fields.number("y", 0.0),
-        depth=fields.number("depth", 0.0, minimum=0.0),
-        yaw=fields.number("yaw", 0.0),
+        x=fields.number("x", 0.0, minimum=-MAX_EXTENT, maximum=MAX_EXTENT),
+        y=fields.number("y", 0.0, minimum=-MAX_EXTENT, maximum=MAX_EXTENT),
+        depth=fields.number("depth", 0.0, minimum=0.0, maximum=MAX_DEPTH),
+        yaw=fields.number("yaw", 0.0, minimum=-2.0 * math.pi, maximum=2.0 * math.pi),
         body_velocity=tuple(float(v) for v in velocity),
     )
 
@@ -253,7 +269,7 @@ def _environment(fields: Fields) -> Environment:
         parameter_variation=_variation(fields.section("parameter_variation"))
         if fields.has("parameter_variation") else None,
         mismatch=_mismatch(fields.section("mismatch")) if fields.has("mismatch") else None,
-        seabed_depth=None if seabed is None else fields.number("seabed_depth", positive=True),
+        seabed_depth=None if seabed is None else fields.number("seabed_depth", positive=True, maximum=MAX_DEPTH),
     )
 
 
@@ -262,36 +278,44 @@ def _current(fields: Fields) -> ConstantCurrent | GaussMarkovCurrentConfig:
     kind = fields.text("type", choices=("constant", "gauss_markov"))
     if kind == "constant":
         _reject_unknown(fields, {"type", "velocity"})
-        return ConstantCurrent(frames.enu_to_ned(fields.vector("velocity", 3)))
+        velocity = fields.vector("velocity", 3)
+        if not float(np.linalg.norm(velocity)) <= MAX_CURRENT:
+            raise fields.error("velocity", f"speed must be <= {MAX_CURRENT:g} m/s, got {np.linalg.norm(velocity):g}")
+        return ConstantCurrent(frames.enu_to_ned(velocity))
     _reject_unknown(fields, {"type", "dt", "speed", "direction", "vertical_up"})
-    speed = _gauss_markov(fields.section("speed"), scale=1.0, default_min=0.0)
-    direction = _gauss_markov(fields.section("direction"), scale=math.pi / 180.0)
+    speed = _gauss_markov(fields.section("speed"), scale=1.0, default_min=0.0, limit=MAX_CURRENT)
+    direction = _gauss_markov(fields.section("direction"), scale=math.pi / 180.0, limit=MAX_DIRECTION)
     vertical = None
     if fields.has("vertical_up"):  # the file says up (ENU z); the core wants down (NED)
-        up = _gauss_markov(fields.section("vertical_up"), scale=1.0)
+        up = _gauss_markov(fields.section("vertical_up"), scale=1.0, limit=MAX_CURRENT)
         vertical = _wrap(fields, "vertical_up", lambda: GaussMarkovProcess(
             -up.mean, up.time_constant, up.noise, -up.maximum, -up.minimum,
             None if up.initial is None else -up.initial,
         ))
-    dt = fields.number("dt", 0.1, positive=True)
+    dt = fields.number("dt", 0.1, positive=True, maximum=MAX_TIME_CONSTANT)
     return _wrap(fields, "speed", lambda: GaussMarkovCurrentConfig(speed, direction, vertical, dt))
 
 
-def _gauss_markov(fields: Fields, scale: float, default_min: float = -math.inf) -> GaussMarkovProcess:
-    """mean, time_constant (s), noise (units/√s), optional min/max/initial; values times `scale`."""
+def _gauss_markov(
+    fields: Fields, scale: float, default_min: float = -math.inf, limit: float = math.inf
+) -> GaussMarkovProcess:
+    """mean, time_constant (s), noise (units/√s), optional min/max/initial; values times `scale`.
+
+    limit bounds |mean|, |min|, |max|, |initial| and noise in file units.
+    """
     _reject_unknown(fields, _GM_KEYS)
 
     def opt(key: str, default: float | None) -> float | None:
-        return fields.number(key) * scale if fields.has(key) else default
+        return fields.number(key, minimum=-limit, maximum=limit) * scale if fields.has(key) else default
 
     minimum = opt("min", default_min)
     maximum = opt("max", math.inf)
     if fields.has("min") and fields.has("max") and not minimum < maximum:
         raise fields.error("max", f"must be > min, got [{minimum / scale:g}, {maximum / scale:g}]")
     return _wrap(fields, "initial" if fields.has("initial") else "mean", lambda: GaussMarkovProcess(
-        mean=fields.number("mean") * scale,
-        time_constant=fields.number("time_constant", positive=True),
-        noise=fields.number("noise", minimum=0.0) * scale,
+        mean=fields.number("mean", minimum=-limit, maximum=limit) * scale,
+        time_constant=fields.number("time_constant", positive=True, maximum=MAX_TIME_CONSTANT),
+        noise=fields.number("noise", minimum=0.0, maximum=limit) * scale,
         minimum=minimum,
         maximum=maximum,
         initial=opt("initial", None),
@@ -317,7 +341,7 @@ def _signals(fields: Fields, key: str) -> tuple[Signal, Signal, Signal]:
 def _signal(value: Any, source: str, name: str) -> Signal:
     """A number (constant), a {bias, amplitude, frequency_hz, phase} mapping, or a list of them (summed)."""
     if isinstance(value, int | float) and not isinstance(value, bool):
-        return Signal(Fields({"bias": value}, source, name).number("bias"))
+        return Signal(Fields({"bias": value}, source, name).number("bias", minimum=-MAX_WRENCH, maximum=MAX_WRENCH))
     parts = value if isinstance(value, list) else [value]
     if not parts:
         raise ConfigError(source, name, "must be a number, a sinusoid mapping or a non-empty list of them")
@@ -325,9 +349,10 @@ def _signal(value: Any, source: str, name: str) -> Signal:
     for i, part in enumerate(parts):
         item = Fields(part, source, f"{name}[{i}]" if isinstance(value, list) else name)
         _reject_unknown(item, _SINUSOID_KEYS)
-        bias += item.number("bias", 0.0)
+        bias += item.number("bias", 0.0, minimum=-MAX_WRENCH, maximum=MAX_WRENCH)
         if item.has("amplitude") or item.has("frequency_hz"):
-            terms.append(Sinusoid(item.number("amplitude"), item.number("frequency_hz", minimum=0.0),
+            terms.append(Sinusoid(item.number("amplitude", minimum=-MAX_WRENCH, maximum=MAX_WRENCH),
+                                  item.number("frequency_hz", minimum=0.0, maximum=MAX_FREQUENCY),
                                   item.number("phase", 0.0)))
         elif item.has("phase"):
             raise item.error("phase", "needs an amplitude and a frequency_hz")
@@ -337,10 +362,10 @@ def _signal(value: Any, source: str, name: str) -> Signal:
 def _variation(fields: Fields) -> ParameterVariation:
     _reject_unknown(fields, {"mass_gain", "inertia_gain", "added_mass_gain", "omega", "phase"})
     return _wrap(fields, "omega", lambda: ParameterVariation(
-        mass_gain=fields.number("mass_gain", 0.0, minimum=0.0),
-        inertia_gain=fields.number("inertia_gain", 0.0, minimum=0.0),
-        added_mass_gain=fields.number("added_mass_gain", 0.0, minimum=0.0),
-        omega=fields.number("omega", positive=True),
+        mass_gain=fields.number("mass_gain", 0.0, minimum=0.0, maximum=MAX_GAIN),
+        inertia_gain=fields.number("inertia_gain", 0.0, minimum=0.0, maximum=MAX_GAIN),
+        added_mass_gain=fields.number("added_mass_gain", 0.0, minimum=0.0, maximum=MAX_GAIN),
+        omega=fields.number("omega", positive=True, maximum=MAX_OMEGA),
         phase=fields.number("phase", 0.0),
     ))
 
@@ -352,7 +377,8 @@ def _mismatch(fields: Fields) -> ModelMismatch:
         if name not in MISMATCH_FIELDS:
             raise ConfigError(fields.source, f"{fields.name('fields')}[{i}]",
                               f"must be one of {list(MISMATCH_FIELDS)}, got {name!r}")
-    return _wrap(fields, "fields", lambda: ModelMismatch(fields.number("factor", positive=True), tuple(names)))
+    return _wrap(fields, "fields", lambda: ModelMismatch(fields.number("factor", positive=True, maximum=MAX_GAIN),
+                                                                     tuple(names)))
 
 
 def _check_sensors(root: Fields, merged: dict[str, Any], params: Any, seabed: float | None) -> None:

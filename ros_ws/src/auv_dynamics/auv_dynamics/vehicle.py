@@ -34,6 +34,19 @@ _THRUSTER_KEYS = {"name", "position", "direction", "max_thrust", "min_thrust", "
 _THRUSTER_DEFAULT_KEYS = {"max_thrust", "min_thrust", "motor"}
 _SYM_TOL = 1e-9
 
+# Physical ranges, wide enough for any real AUV or ROV (a 24 kg iBubble to a 1000 t submersible);
+# a value outside is a typo or a unit error and would make every state NaN from t = 0.
+MAX_MASS = 1e6  # kg
+MAX_INERTIA = 1e9  # kg m^2, any entry of the inertia tensor
+MAX_LENGTH = 1e3  # m: hull dimensions, CG/CB offsets, thruster positions
+MAX_VOLUME = 1e4  # m^3
+MAX_DENSITY = 1e4  # kg/m^3 (sea water 1025)
+MAX_GRAVITY = 100.0  # m/s^2
+MAX_COEFFICIENT = 1e9  # added-mass entries (kg, kg m, kg m^2) and damping coefficients (SI)
+MAX_THRUST = 1e6  # N, forward and reverse limits
+MAX_MOTOR_COEFFICIENT = 1e9  # motor transfer-function polynomial coefficients
+MAX_THRUSTERS = 64
+
 
 @dataclass(frozen=True, eq=False)
 class Thruster:
@@ -149,7 +162,13 @@ def vehicle_file(name_or_path: str | Path) -> Path:
 
 
 def load_vehicle(path: str | Path) -> VehicleParams | NpsAuv2Params:
-    """Read and validate a vehicle file (path or packaged name); any defect raises ConfigError."""
+    """Read and validate a vehicle file (path or packaged name); any defect raises ConfigError.
+
+    Besides structure, types and finiteness, every number must lie in a physical range (module
+    constants): mass 0 < m <= 1e6 kg; inertia entries <= 1e9 kg m^2; geometry, r_g, r_b and thruster
+    positions <= 1e3 m; volume <= 1e4 m^3; rho <= 1e4 kg/m^3; gravity <= 100 m/s^2; added-mass and
+    damping entries <= 1e9; thrust limits <= 1e6 N; motor TF coefficients <= 1e9; <= 64 thrusters.
+    """
     top, source = load_yaml(vehicle_file(path))
     if top.text("model", choices=MODELS) == "nps_auv2":
         return load_nps_auv2(top, source)
@@ -159,25 +178,27 @@ def load_vehicle(path: str | Path) -> VehicleParams | NpsAuv2Params:
 
     geometry = top.section("geometry")
     _reject_unknown(geometry, {"length", "width", "height"})
-    length, width, height = (geometry.number(k, positive=True) for k in ("length", "width", "height"))
+    length, width, height = (
+        geometry.number(k, positive=True, maximum=MAX_LENGTH) for k in ("length", "width", "height")
+    )
 
     body = top.section("rigid_body")
     _reject_unknown(body, {"mass", "inertia", "r_g"})
-    mass = body.number("mass", positive=True)
-    inertia = _square_matrix(body, "inertia", 3)
+    mass = body.number("mass", positive=True, maximum=MAX_MASS)
+    inertia = _bounded(body, "inertia", _square_matrix(body, "inertia", 3), MAX_INERTIA)
     _check_inertia(body, inertia)
-    r_g = body.vector("r_g", 3)
+    r_g = _bounded(body, "r_g", body.vector("r_g", 3), MAX_LENGTH)
 
     statics = top.section("hydrostatics")
     _reject_unknown(statics, {"rho", "gravity", "volume", "r_b"})
-    rho = statics.number("rho", positive=True)
-    gravity = statics.number("gravity", positive=True)
-    volume = statics.number("volume", positive=True)
-    r_b = statics.vector("r_b", 3)
+    rho = statics.number("rho", positive=True, maximum=MAX_DENSITY)
+    gravity = statics.number("gravity", positive=True, maximum=MAX_GRAVITY)
+    volume = statics.number("volume", positive=True, maximum=MAX_VOLUME)
+    r_b = _bounded(statics, "r_b", statics.vector("r_b", 3), MAX_LENGTH)
 
     hydro = top.section("hydrodynamics")
     _reject_unknown(hydro, {"added_mass", "linear_damping", "quadratic_damping"})
-    added_mass = _square_matrix(hydro, "added_mass", 6)
+    added_mass = _bounded(hydro, "added_mass", _square_matrix(hydro, "added_mass", 6), MAX_COEFFICIENT)
     linear = _non_negative(hydro, "linear_damping")
     quadratic = _non_negative(hydro, "quadratic_damping")
 
@@ -273,6 +294,17 @@ def _non_negative(fields: Fields, key: str) -> np.ndarray:
         if value < 0.0:
             raise ConfigError(fields.source, f"{fields.name(key)}[{i}]",
                               f"must be >= 0 (damping dissipates energy), got {value:g}")
+    return _bounded(fields, key, values, MAX_COEFFICIENT)
+
+
+def _bounded(fields: Fields, key: str, values: np.ndarray, limit: float) -> np.ndarray:
+    """values (vector or matrix) with every |entry| <= limit, or ConfigError naming the first one outside."""
+    outside = np.argwhere(np.abs(np.atleast_1d(values)) > limit)
+    if outside.size:
+        index = tuple(int(i) for i in outside[0])
+        where = "".join(f"[{i}]" for i in index)
+        raise ConfigError(fields.source, f"{fields.name(key)}{where}",
+                          f"magnitude must be <= {limit:g}, got {float(np.atleast_1d(values)[index]):g}")
     return values
 
 
@@ -280,6 +312,8 @@ def _thrusters(top: Fields) -> tuple[Thruster, ...]:
     defaults = top.section("thruster_defaults", {})
     _reject_unknown(defaults, _THRUSTER_DEFAULT_KEYS)
     entries = top.items("thrusters")
+    if len(entries) > MAX_THRUSTERS:
+        raise top.error("thrusters", f"at most {MAX_THRUSTERS} thrusters, got {len(entries)}")
     thrusters: list[Thruster] = []
     seen: dict[str, str] = {}
     for i, entry in enumerate(entries):
@@ -289,13 +323,13 @@ def _thrusters(top: Fields) -> tuple[Thruster, ...]:
         if name in seen:
             raise item.error("name", f"duplicate thruster name {name!r} (also {seen[name]})")
         seen[name] = item.name("name")
-        position = item.vector("position", 3)
+        position = _bounded(item, "position", item.vector("position", 3), MAX_LENGTH)
         direction = item.vector("direction", 3)
         if not np.linalg.norm(direction) > 1e-9:
             raise item.error("direction", f"must be a non-zero vector, got {direction.tolist()}")
-        max_thrust = _pick(item, defaults, "max_thrust").number("max_thrust", positive=True)
+        max_thrust = _pick(item, defaults, "max_thrust").number("max_thrust", positive=True, maximum=MAX_THRUST)
         min_src = _pick(item, defaults, "min_thrust")
-        min_thrust = min_src.number("min_thrust")
+        min_thrust = min_src.number("min_thrust", minimum=-MAX_THRUST)
         if not min_thrust < 0.0:
             raise min_src.error("min_thrust", f"must be < 0 (reverse thrust, N), got {min_thrust:g}")
         num, den = _motor(_pick(item, defaults, "motor").section("motor"))
@@ -314,8 +348,10 @@ def _pick(item: Fields, defaults: Fields, key: str) -> Fields:
 def _motor(motor: Fields) -> tuple[tuple[float, ...], tuple[float, ...]]:
     """A proper, stable transfer function with positive DC gain, or ConfigError naming num/den."""
     _reject_unknown(motor, {"num", "den"})
-    num = motor.vector("num")
-    den = motor.vector("den")
+    num = _bounded(motor, "num", motor.vector("num"), MAX_MOTOR_COEFFICIENT)
+    den = _bounded(motor, "den", motor.vector("den"), MAX_MOTOR_COEFFICIENT)
+    if num.size > 8 or den.size > 8:
+        raise motor.error("den" if den.size > 8 else "num", "at most 8 coefficients (a motor is a low-order TF)")
     if den.size == 0 or den[0] == 0.0:
         raise motor.error("den", f"leading coefficient must be non-zero, got {den.tolist()}")
     nonzero = np.flatnonzero(num)

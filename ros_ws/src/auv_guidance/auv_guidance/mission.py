@@ -22,6 +22,11 @@ SWITCHING_MODES = ("acceptance", "leading_track")
 END_ACTIONS = ("hold",)
 MAX_SPEED = 2.0  # m/s: well above any hovering AUV's cruise; a larger value is a typo, not a plan
 DUPLICATE_TOLERANCE = 1e-6  # m
+MAX_EXTENT = 1e6  # m: way-point x, y from the map origin
+MAX_DEPTH = 11_000.0  # m: the deepest ocean
+MAX_DISTANCE = 1e3  # m: acceptance radius, depth acceptance, lookahead, slow-down distance
+MAX_TIME = 1e3  # s: leading-track monitor time
+MAX_WAYPOINTS = 10_000
 
 _TOP_KEYS = {
     "name",
@@ -80,7 +85,12 @@ def mission_file(name_or_path: str | Path) -> Path:
 
 
 def load_mission(path: str | Path) -> Mission:
-    """Read and validate a mission file; every problem raises ConfigError naming file and field."""
+    """Read and validate a mission file; every problem raises ConfigError naming file and field.
+
+    Ranges: x, y within +-1e6 m; depth 0..11000 m; speed (0, 2] m/s; acceptance radius, depth
+    acceptance and lookahead (0, 1e3] m; slow-down distance [0, 1e3] m; monitor time [0, 1e3] s;
+    1..10000 way-points.
+    """
     root, source = load_yaml(path)
     for key in root.data:
         if key not in _TOP_KEYS:
@@ -91,13 +101,13 @@ def load_mission(path: str | Path) -> Mission:
     return Mission(
         name=name,
         waypoints=waypoints,
-        acceptance_radius=root.number("acceptance_radius", positive=True),
-        lookahead=root.number("lookahead", positive=True),
+        acceptance_radius=root.number("acceptance_radius", positive=True, maximum=MAX_DISTANCE),
+        lookahead=root.number("lookahead", positive=True, maximum=MAX_DISTANCE),
         switching=root.text("switching", "acceptance", choices=SWITCHING_MODES),
         end_action=root.text("end_action", "hold", choices=END_ACTIONS),
-        depth_acceptance=root.number("depth_acceptance", 0.5, positive=True),
-        slow_down_distance=root.number("slow_down_distance", 2.0, minimum=0.0),
-        monitor_rate_time=root.number("monitor_rate_time", 1.0, minimum=0.0),
+        depth_acceptance=root.number("depth_acceptance", 0.5, positive=True, maximum=MAX_DISTANCE),
+        slow_down_distance=root.number("slow_down_distance", 2.0, minimum=0.0, maximum=MAX_DISTANCE),
+        monitor_rate_time=root.number("monitor_rate_time", 1.0, minimum=0.0, maximum=MAX_TIME),
     )
 
 
@@ -105,6 +115,8 @@ def _waypoints(root: Fields, source: str) -> tuple[Waypoint, ...]:
     items = root.items("waypoints")
     if not items:
         raise root.error("waypoints", "needs at least 1 way-point, got 0")
+    if len(items) > MAX_WAYPOINTS:
+        raise root.error("waypoints", f"at most {MAX_WAYPOINTS} way-points, got {len(items)}")
     result: list[Waypoint] = []
     for i, item in enumerate(items):
         field = f"waypoints[{i}]"
@@ -112,9 +124,9 @@ def _waypoints(root: Fields, source: str) -> tuple[Waypoint, ...]:
         for key in wp.data:
             if key not in _WAYPOINT_KEYS:
                 raise wp.error(str(key), f"unknown field (known: {list(_WAYPOINT_KEYS)})")
-        x = wp.number("x")
-        y = wp.number("y")
-        depth = wp.number("depth", minimum=0.0)  # negative = above the surface
+        x = wp.number("x", minimum=-MAX_EXTENT, maximum=MAX_EXTENT)
+        y = wp.number("y", minimum=-MAX_EXTENT, maximum=MAX_EXTENT)
+        depth = wp.number("depth", minimum=0.0, maximum=MAX_DEPTH)  # negative = above the surface
         speed = wp.number("speed", positive=True, maximum=MAX_SPEED)
         waypoint = Waypoint(north=y, east=x, depth=depth, speed=speed)
         if result and _same_place(result[-1], waypoint):
