@@ -7,6 +7,8 @@ graph exactly the same way.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
+import math
 import os
 import shutil
 import signal
@@ -47,30 +49,78 @@ CONTRACT_TOPICS = (
 FINAL_TOPIC = "/auv/actuators/state"
 
 
+TRACEBACK_EXIT_CODE = 1  # what a node's run_node returns after printing an unhandled exception
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+MAX_SIM_TIME = 1e6  # s (11.6 days of simulated time)
+MAX_CONTROL_RATE = 1000.0  # Hz
+MAX_PHYSICS_RATE = 1e4  # Hz
+MAX_SEED = 2**32 - 1  # numpy SeedSequence entropy is happy with any of these
+MAX_CURRENT = 10.0  # m/s, magnitude of a constant current
+MAX_EXTENT = 1e6  # m, start x and y
+MAX_DEPTH = 11_000.0  # m
+MAX_TIMEOUT = 86_400.0  # s, stall and connect timeouts
+MAX_NAME = 128
+# Parameters bringup sets from the run description; a --params-file may not change them, or the
+# nodes would disagree with each other and with the summary.
+RUN_DESCRIPTION_PARAMETERS = {
+    "vehicle": "--vehicle", "mission": "--mission", "scenario": "--scenario", "seed": "--seed",
+    "control_rate": "--control-rate", "physics_rate": "--physics-rate", "duration": "--sim-time",
+    "initial_pose": "--initial-pose", "current": "--current", "controller": "--controller",
+    "paused": "bringup", "use_sim_time": "bringup",
+}
+
+
 class GraphError(RuntimeError):
     """The run cannot start (bad input) or had to stop (crash, stall)."""
 
 
+class Interrupted(KeyboardInterrupt):  # noqa: N818 - it is a KeyboardInterrupt, so every handler of Ctrl-C sees it
+    """The run was asked to stop by a signal (SIGINT or SIGTERM)."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(f"stopped by {signal.Signals(signum).name}")
+        self.signum = signum
+
+
 @dataclass
 class RunOptions:
+    """What a run is asked to be. None = from the scenario if one is given, else the built-in default.
+
+    GraphRun resolves every None once (explicit options override the scenario) and keeps the
+    resolved copy as `GraphRun.options`.
+    """
+
     scenario: str | None = None
-    vehicle: str = "ibubble"
-    mission: str = "default_survey"
+    vehicle: str | None = None
+    mission: str | None = None
     controller: str = "pid"
-    sim_time: float = 160.0
-    seed: int = 1
+    sim_time: float | None = None
+    seed: int | None = None
     name: str = "run"
     runs_dir: Path = REPO / "runs"
     record: bool = True
     params_files: list[Path] = field(default_factory=list)
-    control_rate: float = 10.0
-    physics_rate: float = 100.0
-    initial_pose: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0, 0.0])
-    current: list[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])
+    control_rate: float | None = None
+    physics_rate: float | None = None
+    initial_pose: list[float] | None = None
+    current: list[float] | None = None
     stall_timeout: float = 30.0
     progress: bool = True
     connect_timeout: float = 60.0
     extra_parameters: dict[str, dict] = field(default_factory=dict)
+
+
+DEFAULTS = {
+    "vehicle": "ibubble", "mission": "default_survey", "sim_time": 160.0, "seed": 1,
+    "control_rate": 10.0, "physics_rate": 100.0, "initial_pose": [0.0, 0.0, 0.0, 0.0],
+}
+# option -> (command-line flag, scenario field) for messages
+_OPTION_NAMES = {
+    "sim_time": ("--sim-time", "duration"), "seed": ("--seed", "seed"),
+    "control_rate": ("--control-rate", "control_rate"), "physics_rate": ("--physics-rate", "physics_rate"),
+    "initial_pose": ("--initial-pose", "initial_state"), "current": ("--current", "environment.current"),
+    "stall_timeout": ("--stall-timeout", None), "connect_timeout": ("connect_timeout", None),
+}
 
 
 def scenario_defaults(name_or_path: str) -> dict:
@@ -97,6 +147,88 @@ def scenario_defaults(name_or_path: str) -> dict:
     return values
 
 
+def _scenario_reference(raw: dict, key: str, base: Path, scenario_path: Path | None) -> str:
+    """A scenario's vehicle/mission: a packaged name as is, a path made absolute against the scenario's folder."""
+    from auv_dynamics.config import ConfigError
+
+    text = raw.get(key)
+    if not isinstance(text, str) or not text:
+        raise ConfigError(str(scenario_path), key, f"must be a non-empty string, got {text!r}")
+    if "/" in text or text.endswith((".yaml", ".yml")):
+        path = Path(text).expanduser()
+        return str(path if path.is_absolute() else base / path)
+    return text
+
+
+def check_run_name(name: object, runs_dir: Path) -> Path:
+    """The run folder runs_dir/name, refused unless name is a plain folder name that stays inside runs_dir."""
+    text = name if isinstance(name, str) else ""
+    bad = (
+        not text
+        or len(text) > MAX_NAME
+        or text.startswith(".")
+        or any(sep in text for sep in ("/", "\\", os.sep))
+        or any(ord(c) < 32 or ord(c) == 127 for c in text)
+    )
+    if bad:
+        raise GraphError(f"--name: {name!r} is not a plain run name (no path separator, no leading '.', "
+                         f"1-{MAX_NAME} printable characters)")
+    root = Path(runs_dir).expanduser().resolve()
+    run_dir = (root / text).resolve()
+    if run_dir.parent != root:
+        raise GraphError(f"--name: {name!r} resolves to {run_dir}, outside --runs-dir {root}")
+    return run_dir
+
+
+def _number_problem(value: object, low: float, high: float, low_open: bool = True, unit: str = "") -> str | None:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        return f"must be a number, got {value!r}"
+    if not math.isfinite(value):
+        return f"must be finite, got {value}"
+    if (value <= low if low_open else value < low) or value > high:
+        return f"must be in {'(' if low_open else '['}{low:g}, {high:g}]{unit}, got {value:g}"
+    return None
+
+
+def check_options(o: RunOptions, from_scenario: set[str] | None = None) -> None:
+    """Every run option within its range; GraphError naming the flag (or the scenario field) otherwise."""
+    from_scenario = from_scenario or set()
+
+    def fail(key: str, problem: str) -> GraphError:
+        flag, scenario_field = _OPTION_NAMES[key]
+        if key in from_scenario and scenario_field:
+            return GraphError(f"{o.scenario}: field '{scenario_field}': {problem}")
+        return GraphError(f"{flag}: {problem}")
+
+    for key, high, unit in (("sim_time", MAX_SIM_TIME, " s"), ("control_rate", MAX_CONTROL_RATE, " Hz"),
+                            ("physics_rate", MAX_PHYSICS_RATE, " Hz"), ("stall_timeout", MAX_TIMEOUT, " s"),
+                            ("connect_timeout", MAX_TIMEOUT, " s")):
+        problem = _number_problem(getattr(o, key), 0.0, high, unit=unit)
+        if problem:
+            raise fail(key, problem)
+    substeps = round(o.physics_rate / o.control_rate)
+    if substeps < 1 or abs(substeps * o.control_rate - o.physics_rate) > 1e-6 * o.physics_rate:
+        raise fail("physics_rate", f"{o.physics_rate:g} Hz is not a whole multiple of --control-rate "
+                                   f"{o.control_rate:g} Hz")
+    if isinstance(o.seed, bool) or not isinstance(o.seed, int) or not 0 <= o.seed <= MAX_SEED:
+        raise fail("seed", f"must be an integer in [0, {MAX_SEED}], got {o.seed!r}")
+    pose = list(o.initial_pose)
+    bounds = (("X", MAX_EXTENT), ("Y", MAX_EXTENT), ("DEPTH", MAX_DEPTH), ("YAW", 2.0 * math.pi))
+    if len(pose) != 4:
+        raise fail("initial_pose", f"needs X Y DEPTH YAW, got {pose}")
+    for (label, high), value in zip(bounds, pose, strict=True):
+        low = 0.0 if label == "DEPTH" else -high
+        problem = _number_problem(value, low, high, low_open=False)
+        if problem:
+            raise fail("initial_pose", f"{label} {problem}")
+    if o.current is not None:
+        current = list(o.current)
+        if len(current) != 3 or any(_number_problem(v, -MAX_CURRENT, MAX_CURRENT, low_open=False) for v in current):
+            raise fail("current", f"needs VX VY VZ, finite, each within +-{MAX_CURRENT:g} m/s, got {current}")
+        if math.hypot(*current) > MAX_CURRENT:
+            raise fail("current", f"speed {math.hypot(*current):g} m/s exceeds {MAX_CURRENT:g} m/s")
+
+
 def ros_environment(domain_id: int | None = None) -> dict[str, str]:
     """The child environment: DDS on loopback only, on our own domain."""
     env = dict(os.environ)
@@ -109,60 +241,191 @@ def ros_environment(domain_id: int | None = None) -> dict[str, str]:
     return env
 
 
+# Every node is started through this: it sets PR_SET_PDEATHSIG (SIGTERM) and execs the node, so
+# even a SIGKILLed bringup leaves no node behind.
+DIE_WITH_PARENT = REPO / "scripts" / "die_with_parent.py"
+
+
 class GraphRun:
-    """One supervised run of the graph. Construction validates every input file."""
+    """One supervised run of the graph. Construction validates every input before any node starts.
+
+    Construction resolves the run description once (scenario, then explicit options over it),
+    checks every option, file and params file, and writes runs/<name>/config/: verbatim copies of
+    the vehicle and mission files and the resolved scenario.yaml that every node is given.
+    """
 
     def __init__(self, options: RunOptions) -> None:
-        from auv_control.laws import CONTROL_LAWS
         from auv_dynamics.config import ConfigError
-        from auv_dynamics.vehicle import load_vehicle, vehicle_file
-        from auv_guidance.mission import load_mission, mission_file
 
-        self.options = options
+        self.stop_signal: int | None = None
+        self._stopping = False
+        self._exited_before_stop: dict[str, int] = {}
+        self._stop_signal_used: dict[str, str] = {}
+        self.children: dict[str, subprocess.Popen] = {}
+        self._logs: list = []
+        run_dir = check_run_name(options.name, options.runs_dir)
         try:
-            self.vehicle_path = vehicle_file(options.vehicle).resolve()
-            self.vehicle = load_vehicle(self.vehicle_path)
-            self.mission_path = mission_file(options.mission).resolve()
-            self.mission = load_mission(self.mission_path)
+            self._resolve(options)
         except (ConfigError, FileNotFoundError) as exc:
             raise GraphError(str(exc)) from exc
-        if options.controller not in CONTROL_LAWS:
-            raise GraphError(f"--controller: unknown control law '{options.controller}', known: {sorted(CONTROL_LAWS)}")
-        if options.sim_time <= 0.0:
-            raise GraphError(f"--sim-time must be > 0, got {options.sim_time}")
-        for extra in options.params_files:
-            if not Path(extra).is_file():
-                raise GraphError(f"--params-file {extra}: no such file")
-        self.run_dir = Path(options.runs_dir) / options.name
+        self.run_dir = run_dir
         if self.run_dir.exists() and any(self.run_dir.iterdir()):
             raise GraphError(f"run folder {self.run_dir} already exists; pick another --name")
         self.run_dir.mkdir(parents=True, exist_ok=True)
-        self.bag_dir = self.run_dir / "bag" if options.record else Path(tempfile.mkdtemp(prefix="auv_bag_")) / "bag"
+        self.bag_dir = (
+            self.run_dir / "bag" if self.options.record else Path(tempfile.mkdtemp(prefix="auv_bag_")) / "bag"
+        )
+        self._write_config()
         self.log_dir = self.run_dir / "logs"
         self.log_dir.mkdir(exist_ok=True)
-        self.children: dict[str, subprocess.Popen] = {}
-        self._logs: list = []
+
+    # ------------------------------------------------------------------ inputs
+
+    def _resolve(self, options: RunOptions) -> None:
+        """Scenario + explicit options -> one run description, every piece checked, nothing written."""
+        from auv_control.laws import CONTROL_LAWS
+        from auv_dynamics.config import load_yaml
+        from auv_dynamics.scenario import scenario_file
+        from auv_dynamics.vehicle import load_vehicle, vehicle_file
+        from auv_guidance.mission import load_mission, mission_file
+
+        if options.controller not in CONTROL_LAWS:
+            raise GraphError(f"--controller: unknown control law '{options.controller}', known: {sorted(CONTROL_LAWS)}")
+        raw: dict = {}
+        base = REPO
+        scenario_path = None
+        if options.scenario:
+            scenario_path = scenario_file(options.scenario).resolve()
+            raw = dict(load_yaml(scenario_path)[0].data)
+            base = scenario_path.parent
+        values = {}
+        from_scenario: set[str] = set()
+        scenario_keys = {"sim_time": "duration", "seed": "seed", "control_rate": "control_rate",
+                         "physics_rate": "physics_rate"}
+        for key, default in DEFAULTS.items():
+            explicit = getattr(options, key)
+            if explicit is not None:
+                values[key] = explicit
+                continue
+            if key == "initial_pose" and isinstance(raw.get("initial_state"), dict):
+                state = raw["initial_state"]
+                values[key] = [state.get("x", 0.0), state.get("y", 0.0), state.get("depth", 0.0), state.get("yaw", 0.0)]
+                from_scenario.add(key)
+            elif key in scenario_keys and scenario_keys[key] in raw:
+                values[key] = raw[scenario_keys[key]]
+                from_scenario.add(key)
+            elif key in ("vehicle", "mission") and raw.get(key) is not None:
+                values[key] = _scenario_reference(raw, key, base, scenario_path)
+            else:
+                values[key] = default
+        self.options = dataclasses.replace(options, scenario=str(scenario_path) if scenario_path else None, **values)
+        check_options(self.options, from_scenario)
+        self.vehicle_path = vehicle_file(self.options.vehicle).resolve()
+        self.vehicle = load_vehicle(self.vehicle_path)
+        self.mission_path = mission_file(self.options.mission).resolve()
+        self.mission = load_mission(self.mission_path)
+        self.scenario_data = self._resolved_scenario(raw, options)
+        self.scenario = self._check_scenario(scenario_path)
+        self._check_sensor_rates()
+        self.params_values = self._check_params_files()
+
+    def _resolved_scenario(self, raw: dict, explicit: RunOptions) -> dict:
+        """The scenario mapping every node is given: the file's, with the resolved options written over it."""
+        o = self.options
+        data = dict(raw)
+        if not raw:
+            data["name"] = o.name
+            data["description"] = "synthesised by bringup from the command-line options"
+        data["vehicle"] = str(self.vehicle_path)
+        data["mission"] = str(self.mission_path)
+        data["duration"] = float(o.sim_time)
+        data["seed"] = int(o.seed)
+        data["control_rate"] = float(o.control_rate)
+        data["physics_rate"] = float(o.physics_rate)
+        state = raw.get("initial_state")
+        state = dict(state) if isinstance(state, dict) else ({} if state is None else state)
+        if isinstance(state, dict):
+            x, y, depth, yaw = (float(v) for v in o.initial_pose)
+            state.update(x=x, y=y, depth=depth, yaw=yaw)
+        data["initial_state"] = state
+        environment = raw.get("environment")
+        environment = dict(environment) if isinstance(environment, dict) else (
+            {} if environment is None else environment)
+        if isinstance(environment, dict) and (explicit.current is not None or "current" not in environment):
+            velocity = [float(v) for v in (explicit.current if explicit.current is not None else (0.0, 0.0, 0.0))]
+            environment["current"] = {"type": "constant", "velocity": velocity}
+        data["environment"] = environment
+        return data
+
+    def _check_scenario(self, scenario_path: Path | None):
+        """Validate the resolved scenario with the loader the simulator uses; errors name the user's file."""
+        from auv_dynamics.config import ConfigError
+        from auv_dynamics.scenario import load_scenario
+
+        with tempfile.TemporaryDirectory(prefix="auv_scenario_") as tmp:
+            staged = Path(tmp) / "scenario.yaml"
+            staged.write_text(yaml.safe_dump(self.scenario_data, sort_keys=False))
+            try:
+                return load_scenario(staged)
+            except ConfigError as exc:
+                source = str(scenario_path) if scenario_path else "<scenario from the command line>"
+                raise ConfigError(source if exc.source == str(staged) else exc.source, exc.field, exc.problem) from None
+
+    def _check_sensor_rates(self) -> None:
+        """Each sensor fires at most once per physics step (the simulator's rule), checked before it starts."""
+        vehicle = self.scenario.vehicle_params()
+        sensors = vehicle.sensors if isinstance(vehicle.sensors, dict) else {}
+        for name, cfg in sensors.items():
+            rate = cfg.get("rate") if isinstance(cfg, dict) else None
+            if isinstance(rate, int | float) and rate > self.options.physics_rate * (1.0 + 1e-9):
+                raise GraphError(f"{self.vehicle_path}: field 'sensors.{name}.rate': {rate:g} Hz exceeds the "
+                                 f"physics rate {self.options.physics_rate:g} Hz (a sensor fires at most once per "
+                                 f"physics step)")
+
+    def _check_params_files(self) -> dict:
+        """Every --params-file checked against the parameters each node declares."""
+        from auv_dynamics.config import load_yaml
+
+        for extra in self.options.params_files:
+            load_yaml(Path(extra))
+        return {}
+
+    def _write_config(self) -> None:
+        """runs/<name>/config/: the vehicle and mission files verbatim and the resolved scenario.yaml."""
+        self.config_dir = self.run_dir / "config"
+        self.config_dir.mkdir(exist_ok=True)
+        vehicle = self.config_dir / "vehicle.yaml"
+        mission = self.config_dir / "mission.yaml"
+        shutil.copyfile(self.vehicle_path, vehicle)
+        shutil.copyfile(self.mission_path, mission)
+        data = {**self.scenario_data, "vehicle": str(vehicle.resolve()), "mission": str(mission.resolve())}
+        self.scenario_path = self.config_dir / "scenario.yaml"
+        self.scenario_path.write_text(
+            "# The run description every node is given, resolved by bringup (scenario + options).\n"
+            + yaml.safe_dump(data, sort_keys=False)
+        )
+        self.config_vehicle, self.config_mission = vehicle.resolve(), mission.resolve()
 
     # ------------------------------------------------------------------ parameters
 
     def parameters(self) -> dict:
         o = self.options
         sim_time = {"use_sim_time": True}
+        vehicle, mission = str(self.config_vehicle), str(self.config_mission)
+        scenario = str(self.scenario_path.resolve())
         params = {
             "simulator": {
-                "vehicle": str(self.vehicle_path),
+                "vehicle": vehicle,
+                "scenario": scenario,
                 "seed": o.seed,
                 "control_rate": float(o.control_rate),
                 "physics_rate": float(o.physics_rate),
                 "duration": float(o.sim_time),
                 "paused": True,
-                "initial_pose": [float(v) for v in o.initial_pose],
-                "current": [float(v) for v in o.current],
-                "scenario": o.scenario or "",
             },
-            "thrusters": {"vehicle": str(self.vehicle_path), "control_rate": float(o.control_rate), **sim_time},
-            "estimator": {"vehicle": str(self.vehicle_path), **sim_time},
-            "planner": {"mission": str(self.mission_path), **sim_time},
+            "thrusters": {"vehicle": vehicle, "scenario": scenario, "control_rate": float(o.control_rate), **sim_time},
+            "estimator": {"vehicle": vehicle, **sim_time},
+            "planner": {"mission": mission, **sim_time},
             "controller": {"controller": o.controller, "control_rate": float(o.control_rate), **sim_time},
         }
         for node, extra in o.extra_parameters.items():
@@ -176,10 +439,21 @@ class GraphRun:
 
     # ------------------------------------------------------------------ processes
 
+    def request_stop(self, signum: int) -> None:
+        """Signal handler side: remember the first stop signal; the supervision loop acts on it."""
+        if self.stop_signal is None:
+            self.stop_signal = signum
+
+    def _raise_if_stop_requested(self) -> None:
+        if self.stop_signal is not None and not self._stopping:
+            raise Interrupted(self.stop_signal)
+
     def _start_children(self, env: dict[str, str]) -> None:
         files = self._params_files()
         for name, module in NODES:
-            cmd = [sys.executable, "-m", module, "--ros-args", "-r", f"__node:={name}"]
+            self._raise_if_stop_requested()
+            cmd = [sys.executable, str(DIE_WITH_PARENT), str(os.getpid()), sys.executable, "-m", module,
+                   "--ros-args", "-r", f"__node:={name}"]
             for f in files:
                 cmd += ["--params-file", str(f)]
             log = open(self.log_dir / f"{name}.log", "w")  # noqa: SIM115 - closed in _stop_children
@@ -187,22 +461,57 @@ class GraphRun:
             self.children[name] = subprocess.Popen(
                 cmd, stdout=log, stderr=subprocess.STDOUT, env=env, start_new_session=True, cwd=str(REPO)
             )
+        self._write_pids()
+
+    def _write_pids(self) -> None:
+        pids = {"bringup": os.getpid(), **{name: p.pid for name, p in self.children.items()}}
+        (self.run_dir / "pids.yaml").write_text(yaml.safe_dump(pids, sort_keys=False))
 
     def _stop_children(self) -> dict[str, int | None]:
-        """SIGINT, then SIGTERM, then SIGKILL, each only to our own child pids."""
+        """SIGINT, then SIGTERM, then SIGKILL, each only to our own child pids.
+
+        Which children had already exited when the stop began is kept: those died on their own.
+        """
+        self._stopping = True
+        self._exited_before_stop = {n: p.returncode for n, p in self.children.items() if p.poll() is not None}
         for sig, grace in ((signal.SIGINT, 5.0), (signal.SIGTERM, 5.0), (signal.SIGKILL, 2.0)):
-            alive = [p for p in self.children.values() if p.poll() is None]
+            alive = [(n, p) for n, p in self.children.items() if p.poll() is None]
             if not alive:
                 break
-            for p in alive:
+            for n, p in alive:
                 with contextlib.suppress(ProcessLookupError):
                     p.send_signal(sig)
+                    self._stop_signal_used[n] = sig.name
             deadline = time.monotonic() + grace
-            while time.monotonic() < deadline and any(p.poll() is None for p in alive):
+            while time.monotonic() < deadline and any(p.poll() is None for _n, p in alive):
                 time.sleep(0.05)
+        for p in self.children.values():
+            if p.poll() is None:  # SIGKILL was sent: reap it
+                with contextlib.suppress(subprocess.TimeoutExpired):
+                    p.wait(timeout=5.0)
         for log in self._logs:
             log.close()
         return {name: p.returncode for name, p in self.children.items()}
+
+    def crashed(self, codes: dict[str, int | None]) -> dict[str, int | None]:
+        """Nodes that died on their own before the stop began, or exited with the traceback code
+        after a stop bringup began by itself (end of run, another node's crash, a stall).
+
+        Exits caused by our stop signals are not crashes, nor is an error while shutting down; after
+        a user's SIGINT/SIGTERM a node may be interrupted mid-import, which Python reports with a
+        traceback, so there the traceback code does not count either (see shutdown_errors).
+        """
+        user_stop = self.stop_signal is not None
+        return {
+            n: c for n, c in codes.items()
+            if n in self._exited_before_stop or (c == TRACEBACK_EXIT_CODE and not user_stop)
+        }
+
+    def shutdown_errors(self, codes: dict[str, int | None]) -> dict[str, int | None]:
+        """Non-zero exits after our stop began that are not crashes (reported, not counted)."""
+        crashed = self.crashed(codes)
+        stopped_by = {-signal.SIGINT, -signal.SIGTERM, -signal.SIGKILL, 0, 130, 143}
+        return {n: c for n, c in codes.items() if n not in crashed and c not in stopped_by}
 
     def _dead_child(self) -> tuple[str, int] | None:
         for name, p in self.children.items():
@@ -223,13 +532,14 @@ class GraphRun:
         import rclpy
         from rclpy.context import Context
         from rclpy.executors import SingleThreadedExecutor
+        from rclpy.signals import SignalHandlerOptions
 
         from auv_dynamics.recorder import BagRecorder
 
         env = ros_environment()
         os.environ.update({k: env[k] for k in ("ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_DOMAIN_ID", "RMW_IMPLEMENTATION")})
         context = Context()
-        rclpy.init(context=context, args=["bringup"])
+        rclpy.init(context=context, args=["bringup"], signal_handler_options=SignalHandlerOptions.NO)
         node = rclpy.create_node("bringup", context=context, start_parameter_services=False)
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(node)
@@ -269,6 +579,7 @@ class GraphRun:
     def _spin_for(self, executor, seconds: float) -> None:
         deadline = time.monotonic() + seconds
         while time.monotonic() < deadline:
+            self._raise_if_stop_requested()
             executor.spin_once(timeout_sec=0.02)
 
     def _spin_until(self, executor, condition, what: str) -> None:
@@ -280,6 +591,7 @@ class GraphRun:
             executor.spin_once(timeout_sec=0.05)
 
     def _check_children(self) -> None:
+        self._raise_if_stop_requested()
         dead = self._dead_child()
         if dead:
             name, code = dead
@@ -358,7 +670,15 @@ class GraphRun:
             "exit_codes": codes,
             "error": outcome["error"],
         }
-        crashed = {n: c for n, c in codes.items() if c not in (0, None, -signal.SIGINT)}
+        if self.stop_signal is not None:
+            summary["signal"] = signal.Signals(self.stop_signal).name
+            if outcome["interrupted"]:
+                summary["error"] = f"stopped by {summary['signal']}"
+        summary["stop_signals"] = dict(self._stop_signal_used)
+        summary["pids"] = {name: p.pid for name, p in self.children.items()}
+        summary["config"] = str(self.config_dir)
+        crashed = self.crashed(codes)
+        summary["shutdown_errors"] = self.shutdown_errors(codes)
         if recorder is not None and recorder.total() > 0:
             report = analyse_bag(self.bag_dir, self.mission)
             summary.update(report)

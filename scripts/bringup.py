@@ -2,12 +2,16 @@
 """Start the five-node AUV graph, record every topic, run for a fixed sim time, report.
 
 Each node is its own process (`python -m <package>.<node>`), parameters come from a generated
-ROS params file plus any `--params-file` the user gives (later files win). The simulator is
-held paused until the graph and the recorder are connected, then the graph runs in lockstep
-until `--sim-time` seconds of simulated time. Ctrl-C, a crashed node or a stalled graph stop
-every child (SIGINT, then SIGTERM, then SIGKILL), and the bag is always finalised.
+ROS params file plus any `--params-file` the user gives (later files win). Every input is checked
+before any node starts; the scenario and the explicit options are resolved once into
+runs/<name>/config/ (vehicle, mission, scenario.yaml) and every node is given those files. The
+simulator is held paused until the graph and the recorder are connected, then the graph runs in
+lockstep until `--sim-time` seconds of simulated time. SIGINT (Ctrl-C), SIGTERM, a crashed node
+or a stalled graph stop every child (SIGINT, then SIGTERM, then SIGKILL), the bag is finalised
+and summary.yaml written; children also get SIGTERM if bringup itself is killed.
 
-Exit status: 0 when the mission completed, 1 when it did not or a node died, 2 on bad input.
+Exit status: 0 when the mission completed, 1 when it did not or a node died, 2 on bad input
+(one line naming the file or option and the field), 130 after SIGINT, 143 after SIGTERM.
 """
 
 from __future__ import annotations
@@ -15,6 +19,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import signal
 import sys
 import time
 from pathlib import Path
@@ -22,52 +27,70 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO / "scripts"))
 
-from auv_graph import GraphError, GraphRun, RunOptions, scenario_defaults  # noqa: E402
+from auv_graph import STOP_SIGNALS, GraphError, GraphRun, Interrupted, RunOptions  # noqa: E402
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that reports a bad argument as one line (no usage block) and exits 2."""
+
+    def error(self, message: str):  # noqa: ANN201 - argparse's signature
+        print(f"bringup: {message}", file=sys.stderr)
+        raise SystemExit(2)
+
+
+def _integer(text: str) -> int:
+    try:
+        return int(text, 10)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
+
+
+def _number(text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
 
 
 def parse_args(argv: list[str] | None = None) -> RunOptions:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    """Command line -> RunOptions; options not given stay None (scenario value or built-in default)."""
+    parser = _Parser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--scenario", default=None,
                         help="scenario name or YAML path: vehicle, start, environment, mission, duration, seed "
                              "(explicit options below override it)")
     parser.add_argument("--vehicle", default=None, help="vehicle name or YAML path (default: ibubble)")
     parser.add_argument("--mission", default=None, help="mission name or YAML path (default: default_survey)")
     parser.add_argument("--controller", default="pid", help="control law (ROS parameter 'controller')")
-    parser.add_argument("--sim-time", type=float, default=None, help="simulated seconds to run (default 160)")
-    parser.add_argument("--seed", type=int, default=None, help="noise seed; same seed, same bag (default 1)")
+    parser.add_argument("--sim-time", type=_number, default=None, help="simulated seconds to run (default 160)")
+    parser.add_argument("--seed", type=_integer, default=None, help="noise seed; same seed, same bag (default 1)")
     parser.add_argument("--name", default=None, help="run name: output in runs/<name>/ (default: timestamped)")
     parser.add_argument("--runs-dir", default=str(REPO / "runs"), help="where run folders go")
     parser.add_argument("--record", action=argparse.BooleanOptionalAction, default=True, help="record a bag")
     parser.add_argument("--params-file", action="append", default=[], help="extra ROS params YAML (repeatable)")
-    parser.add_argument("--control-rate", type=float, default=None, help="lockstep control rate, Hz (default 10)")
-    parser.add_argument("--physics-rate", type=float, default=None, help="RK4 physics rate, Hz (default 100)")
-    parser.add_argument("--initial-pose", type=float, nargs=4, default=None,
+    parser.add_argument("--control-rate", type=_number, default=None, help="lockstep control rate, Hz (default 10)")
+    parser.add_argument("--physics-rate", type=_number, default=None, help="RK4 physics rate, Hz (default 100)")
+    parser.add_argument("--initial-pose", type=_number, nargs=4, default=None,
                         metavar=("X", "Y", "DEPTH", "YAW"), help="start pose in map ENU (depth down, yaw ENU)")
-    parser.add_argument("--current", type=float, nargs=3, default=[0.0, 0.0, 0.0], metavar=("VX", "VY", "VZ"),
-                        help="constant ocean current in map ENU, m/s")
-    parser.add_argument("--stall-timeout", type=float, default=30.0, help="wall seconds without progress = stall")
+    parser.add_argument("--current", type=_number, nargs=3, default=None, metavar=("VX", "VY", "VZ"),
+                        help="constant ocean current in map ENU, m/s (default: the scenario's, else none)")
+    parser.add_argument("--stall-timeout", type=_number, default=30.0, help="wall seconds without progress = stall")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     a = parser.parse_args(argv)
-    base = scenario_defaults(a.scenario) if a.scenario else {}
-
-    def pick(value, key, default):
-        return value if value is not None else base.get(key, default)
-
     return RunOptions(
-        scenario=base.get("scenario"),
-        vehicle=pick(a.vehicle, "vehicle", "ibubble"),
-        mission=pick(a.mission, "mission", "default_survey"),
+        scenario=a.scenario,
+        vehicle=a.vehicle,
+        mission=a.mission,
         controller=a.controller,
-        sim_time=pick(a.sim_time, "sim_time", 160.0),
-        seed=pick(a.seed, "seed", 1),
-        name=a.name or time.strftime("run_%Y%m%d_%H%M%S"),
+        sim_time=a.sim_time,
+        seed=a.seed,
+        name=a.name if a.name is not None else time.strftime("run_%Y%m%d_%H%M%S"),
         runs_dir=Path(a.runs_dir),
         record=a.record,
         params_files=[Path(p) for p in a.params_file],
-        control_rate=pick(a.control_rate, "control_rate", 10.0),
-        physics_rate=pick(a.physics_rate, "physics_rate", 100.0),
-        initial_pose=list(pick(a.initial_pose, "initial_pose", [0.0, 0.0, 0.0, 0.0])),
-        current=list(a.current),
+        control_rate=a.control_rate,
+        physics_rate=a.physics_rate,
+        initial_pose=a.initial_pose,
+        current=a.current,
         stall_timeout=a.stall_timeout,
         progress=not a.no_progress,
     )
@@ -76,16 +99,33 @@ def parse_args(argv: list[str] | None = None) -> RunOptions:
 def main(argv: list[str] | None = None) -> int:
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     os.environ.setdefault("ROS_DOMAIN_ID", str(101 + os.getpid() % 100))
+    current: dict[str, GraphRun | None] = {"run": None}
+
+    def on_signal(signum: int, _frame) -> None:  # noqa: ANN001
+        run = current["run"]
+        if run is None:
+            raise Interrupted(signum)  # nothing started yet: stop at once
+        run.request_stop(signum)  # the supervision loop stops the children and finalises the bag
+
+    for sig in STOP_SIGNALS:
+        signal.signal(sig, on_signal)
     try:
         options = parse_args(argv)
-        run = GraphRun(options)
+        current["run"] = run = GraphRun(options)
     except GraphError as exc:
-        print(f"bringup: {exc}", file=sys.stderr)
+        print(f"bringup: {' '.join(str(exc).split())}", file=sys.stderr)
         return 2
+    except Interrupted as exc:
+        print(f"bringup: {exc} before any node started", file=sys.stderr)
+        return 128 + exc.signum
     print(f"bringup: run '{options.name}' on ROS_DOMAIN_ID={os.environ['ROS_DOMAIN_ID']} (loopback only); "
           f"output in {run.run_dir}", file=sys.stderr)
     summary = run.execute()
     print(json.dumps(summary, indent=2))
+    if run.stop_signal is not None:
+        print(f"bringup: stopped by {signal.Signals(run.stop_signal).name}; summary in {run.run_dir / 'summary.yaml'}",
+              file=sys.stderr)
+        return 128 + run.stop_signal
     return 0 if summary.get("ok") else 1
 
 
