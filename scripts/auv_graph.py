@@ -383,12 +383,38 @@ class GraphRun:
                                  f"physics step)")
 
     def _check_params_files(self) -> dict:
-        """Every --params-file checked against the parameters each node declares."""
-        from auv_dynamics.config import load_yaml
+        """Every --params-file checked against the parameters each node declares (auv_*/parameters.py).
 
-        for extra in self.options.params_files:
-            load_yaml(Path(extra))
-        return {}
+        Unknown node or key, wrong type, out of range: ConfigError naming the file and the field. Keys
+        bringup sets from the run description are refused (the nodes must agree with each other). The
+        merged law gains and EKF settings are then built by their cores, which check the combinations.
+        """
+        from auv_control.laws import make_control_law
+        from auv_dynamics.config import ConfigError
+        from auv_dynamics.parameters import graph_parameter_specs, load_params_file
+        from auv_estimation.ekf_config import ekf_config_from_params
+
+        specs = graph_parameter_specs()
+        merged: dict[str, dict] = {}
+        for f in [*(p for p in PACKAGE_PARAMS if p.is_file()), *self.options.params_files]:
+            values = load_params_file(Path(f), specs)
+            for node, params in values.items():
+                for name in params:
+                    if Path(f) not in PACKAGE_PARAMS and name in RUN_DESCRIPTION_PARAMETERS:
+                        raise ConfigError(str(f), f"{node}.ros__parameters.{name}", "is set by bringup from the run "
+                                          f"description; use {RUN_DESCRIPTION_PARAMETERS[name]}")
+                merged.setdefault(node, {}).update(params)
+        law = self.options.controller
+        controller = merged.get("controller", {})
+        gains = {k.removeprefix(f"{law}."): v for k, v in controller.items() if k.startswith(f"{law}.")}
+        try:
+            make_control_law(law, gains)
+        except ValueError as exc:
+            raise GraphError(f"--params-file: controller gains: {exc}") from None
+        ekf = {k.removeprefix("ekf."): v for k, v in merged.get("estimator", {}).items() if k.startswith("ekf.")}
+        ekf_config_from_params(ekf, self.vehicle if hasattr(self.vehicle, "thrusters") else None,
+                               source="--params-file estimator ekf.*")
+        return merged
 
     def _write_config(self) -> None:
         """runs/<name>/config/: the vehicle and mission files verbatim and the resolved scenario.yaml."""

@@ -33,7 +33,6 @@ setup(
     entry_points={
         "console_scripts": [
             "simulator_node = auv_dynamics.simulator_node:main",
-            "recorder_node = auv_dynamics.recorder_node:main",
         ],
     },
 )

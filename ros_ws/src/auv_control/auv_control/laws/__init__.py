@@ -1,7 +1,8 @@
 """Registry of swappable control laws: the controller node picks one by name.
 
-Add a law by writing a class that satisfies `ControlLaw` (name, reset, compute) with a
-`default_params()` static method, and listing it in CONTROL_LAWS.
+Add a law by writing a class that satisfies `ControlLaw` (name, reset, compute) with
+`default_params()` and `parameter_specs()` static methods (the second gives each parameter its
+range, see auv_dynamics.parameters.ParamSpec), and listing it in CONTROL_LAWS.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from auv_control.laws.base import (
     resolve_params,
 )
 from auv_control.laws.cascade_pid import CascadePidLaw
+from auv_dynamics.parameters import ParamSpec
 
 __all__ = [
     "CONTROL_LAWS",
@@ -27,6 +29,7 @@ __all__ = [
     "default_params",
     "flatten_params",
     "make_control_law",
+    "parameter_specs",
     "resolve_params",
 ]
 
@@ -48,3 +51,10 @@ def make_control_law(name: str, params: Mapping[str, Any] | None = None) -> Cont
 def default_params(name: str) -> dict[str, float]:
     """Flat default parameters of a law (what the node declares as `<name>.<key>`)."""
     return _law_class(name).default_params()
+
+
+def parameter_specs(name: str) -> list[ParamSpec]:
+    """Specs of a law's parameters as the controller node declares them: `<name>.<key>`, with ranges."""
+    import dataclasses
+
+    return [dataclasses.replace(spec, name=f"{name}.{spec.name}") for spec in _law_class(name).parameter_specs()]

@@ -28,6 +28,7 @@ from auv_control.laws.base import resolve_params
 from auv_control.pid import AntiWindupPid
 from auv_dynamics.frames import wrap_angle
 from auv_dynamics.nav_types import NavState, Reference
+from auv_dynamics.parameters import ParamSpec
 from auv_dynamics.rotations import euler_from_quaternion
 
 __all__ = ["CascadePidLaw"]
@@ -96,6 +97,30 @@ _DEFAULTS: dict[str, float] = {
 
 _LIMIT_KEYS = ("force_x", "force_y", "force_z", "moment_x", "moment_y", "moment_z")
 
+# Ranges of the gains (ParamSpec bounds), from the vehicle physics. Reference: the iBubble,
+# M ≈ 36-44 kg per translational axis, 1.6-3.2 kg m^2 per rotation, ~50 N per T200 thruster. The
+# maxima leave room for a vehicle ~40x heavier (a 1 t work-class ROV: kp = 2ζωM ≈ 1e4 at
+# ω = 5 rad/s), not for a typo: an inner gain of 1e9 N per m/s would saturate every command on
+# a millimetre-per-second error. Gains are >= 0 (a negative gain is positive feedback).
+MAX_OUTER_GAIN = 10.0  # 1/s: the outer P loop must stay well below the control rate's bandwidth
+MAX_FORCE_GAIN = 1e5  # N per m/s (kp), N per m (ki), N per m/s^2 (kd); N·m per rad/s, rad, rad/s^2 for yaw
+MAX_DRAG = 1e5  # N per m/s, N per (m/s)^2 feed-forward coefficients
+MAX_ATTITUDE_GAIN = 1e4  # N·m per rad (kp), per rad/s (kd) for roll/pitch levelling
+MAX_SPEED = 5.0  # m/s: speed set-point caps (missions allow 2 m/s)
+MAX_RATE = math.pi  # rad/s: yaw-rate set-point cap
+MAX_WRENCH = 1e6  # N, N·m: output limits (the vehicle file allows 1e6 N per thruster)
+MIN_CAP = 1e-3  # a speed cap or an output limit closer to zero than this disables the axis
+_DESCRIPTIONS = {
+    "kp_outer": ("Outer P gain: position/heading error to velocity set-point, 1/s.", 0.0, MAX_OUTER_GAIN),
+    "kp": ("Inner P gain on the velocity error.", 0.0, MAX_FORCE_GAIN),
+    "ki": ("Inner I gain on the velocity error.", 0.0, MAX_FORCE_GAIN),
+    "kd": ("Inner D gain on the velocity error.", 0.0, MAX_FORCE_GAIN),
+    "max_speed": ("Velocity set-point cap, m/s.", MIN_CAP, MAX_SPEED),
+    "max_rate": ("Yaw-rate set-point cap, rad/s.", MIN_CAP, MAX_RATE),
+    "drag_linear": ("Linear drag feed-forward coefficient.", 0.0, MAX_DRAG),
+    "drag_quadratic": ("Quadratic drag feed-forward coefficient.", 0.0, MAX_DRAG),
+}
+
 
 class _VelocityAxis:
     """Outer P (error -> set-point) is done by the law; this is the inner PI + drag feed-forward."""
@@ -137,6 +162,24 @@ class CascadePidLaw:
     @staticmethod
     def default_params() -> dict[str, float]:
         return dict(_DEFAULTS)
+
+    @staticmethod
+    def parameter_specs() -> list[ParamSpec]:
+        """Every parameter with its range (names without the 'pid.' prefix); see the MAX_* constants."""
+        specs = []
+        for key, default in _DEFAULTS.items():
+            group, name = key.split(".", 1)
+            if group == "limits":
+                low, high = (-MAX_WRENCH, -MIN_CAP) if name.endswith("_min") else (MIN_CAP, MAX_WRENCH)
+                axis = name.rsplit("_", 1)[0]
+                text = f"{'Lowest' if name.endswith('_min') else 'Highest'} {axis} command (N or N·m, FRD)."
+            elif group in ("roll", "pitch"):
+                text, low, high = (f"{group.capitalize()} levelling PD {name} gain.", 0.0, MAX_ATTITUDE_GAIN)
+            else:
+                description, low, high = _DESCRIPTIONS[name]
+                text = f"{group.capitalize()}: {description[0].lower()}{description[1:]}"
+            specs.append(ParamSpec(key, float(default), text, minimum=low, maximum=high))
+        return specs
 
     @staticmethod
     def _check(p: Mapping[str, float]) -> None:

@@ -1,0 +1,181 @@
+"""Every input is checked before any node starts: exit 2, one stderr line naming the file (or option)
+and the field, no traceback, no node started. Plus the one run description every node is given."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from auv_dynamics.parameters import ParamSpec, check_params_data, graph_parameter_specs
+from auv_graph import REPO, GraphRun, RunOptions, ros_environment
+
+VEHICLE = REPO / "ros_ws/src/auv_dynamics/config/vehicles/ibubble.yaml"
+
+
+def _bringup(tmp: Path, *args: str) -> subprocess.CompletedProcess:
+    cmd = [sys.executable, str(REPO / "scripts/bringup.py"), "--runs-dir", str(tmp / "runs"), "--name", "bad",
+           "--no-progress", *args]
+    return subprocess.run(cmd, env=ros_environment(), capture_output=True, text=True, timeout=120)
+
+
+def _refused(tmp: Path, *args: str, names: tuple[str, ...]) -> str:
+    result = _bringup(tmp, *args)
+    assert result.returncode == 2, result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1, result.stderr
+    assert "Traceback" not in result.stderr
+    for name in names:
+        assert name in lines[0], lines[0]
+    run = tmp / "runs" / "bad"
+    assert not (run / "params.yaml").exists() and not (run / "logs").exists()  # no node was started
+    return lines[0]
+
+
+@pytest.mark.parametrize(("args", "names"), [
+    (("--sim-time", "nan"), ("--sim-time", "finite")),
+    (("--sim-time", "inf"), ("--sim-time",)),
+    (("--sim-time", "1e308"), ("--sim-time",)),
+    (("--sim-time", "0"), ("--sim-time",)),
+    (("--sim-time", "-1"), ("--sim-time",)),
+    (("--control-rate", "0"), ("--control-rate",)),
+    (("--control-rate", "nan"), ("--control-rate",)),
+    (("--physics-rate", "105"), ("--physics-rate", "105 Hz is not a whole multiple of --control-rate 10 Hz")),
+    (("--initial-pose", "nan", "0", "0", "0"), ("--initial-pose",)),
+    (("--initial-pose", "0", "0", "-1", "0"), ("--initial-pose", "DEPTH")),
+    (("--current", "1e308", "0", "0"), ("--current",)),
+    (("--seed", "-1"), ("--seed",)),
+    (("--seed", "1.5"), ("--seed",)),
+    (("--seed", "abc"), ("--seed",)),
+    (("--stall-timeout", "0"), ("--stall-timeout",)),
+    (("--controller", "nope"), ("--controller", "pid")),
+    (("--scenario", "ibubble_current", "--control-rate", "30"), ("ibubble_current.yaml", "physics_rate")),
+])
+def test_bad_option_is_refused_before_any_node_starts(tmp_path, args, names):
+    _refused(tmp_path, *args, names=names)
+
+
+@pytest.mark.parametrize("name", ["../../x", "a/b", ".hidden", "..", ""])
+def test_run_name_must_stay_inside_the_runs_dir(tmp_path, name):
+    _refused(tmp_path, "--name", name, names=("--name",))
+    assert not (tmp_path / "x").exists()
+
+
+def _vehicle(tmp: Path, old: str, new: str) -> Path:
+    text = VEHICLE.read_text()
+    assert old in text
+    path = tmp / "vehicle.yaml"
+    path.write_text(text.replace(old, new, 1))
+    return path
+
+
+@pytest.mark.parametrize(("old", "new", "field"), [
+    ("mass: 24.0", "mass: 1.0e+308", "rigid_body.mass"),
+    ("mass: 24.0", "mass: .nan", "rigid_body.mass"),
+    ("linear_damping: [", "linear_damping: [1.0e+300, ", "linear_damping"),
+])
+def test_vehicle_outside_physical_ranges_is_refused(tmp_path, old, new, field):
+    line = _refused(tmp_path, "--vehicle", str(_vehicle(tmp_path, old, new)), names=("vehicle.yaml", field))
+    assert "must" in line
+
+
+def test_sensor_faster_than_the_physics_rate_is_refused_before_start(tmp_path):
+    text = VEHICLE.read_text()
+    data = yaml.safe_load(text)
+    rate = data["sensors"]["imu"]["rate"]
+    path = tmp_path / "vehicle.yaml"
+    path.write_text(text.replace(f"rate: {rate}", "rate: 500.0", 1))
+    _refused(tmp_path, "--vehicle", str(path), names=("vehicle.yaml", "sensors.imu.rate", "physics rate"))
+
+
+@pytest.mark.parametrize("kind", ["binary", "latin1", "huge", "list", "alias"])
+@pytest.mark.parametrize("option", ["--vehicle", "--mission", "--scenario", "--params-file"])
+def test_unreadable_files_are_refused_naming_the_file(tmp_path, option, kind):
+    path = tmp_path / f"input_{kind}.yaml"
+    content = {
+        "binary": b"\x00\x01\x02name: x\n",
+        "latin1": "name: caf\u00e9\n".encode("latin-1"),
+        "huge": b"name: x\nunknown: [" + b"1, " * 600_000 + b"1]\n",
+        "list": b"- 1\n- 2\n",
+        "alias": b"a: &x 1\nb: *x\n",
+    }[kind]
+    path.write_bytes(content)
+    _refused(tmp_path, option, str(path), names=(str(path), "<file>"))
+
+
+@pytest.mark.parametrize(("text", "field"), [
+    ("controller:\n  ros__parameters:\n    pid:\n      surge:\n        kpp: 1.0\n",
+     "'controller.ros__parameters.pid.surge.kpp': unknown parameter (known: "),
+    ("controller:\n  ros__parameters:\n    pid.surge.kp: 1.0e+9\n", "'controller.ros__parameters.pid.surge.kp'"),
+    ("estimator:\n  ros__parameters:\n    ekf.not_a_key: 1.0\n", "'estimator.ros__parameters.ekf.not_a_key'"),
+    ("simulator:\n  ros__parameters:\n    seed: \"abc\"\n", "'simulator.ros__parameters.seed'"),
+    ("nobody:\n  ros__parameters:\n    x: 1\n", "'nobody': unknown node"),
+    ("/**:\n  ros__parameters:\n    watchdog_timeout: 1.0\n", "'/**.ros__parameters.watchdog_timeout'"),
+    ("thrusters:\n  ros__parameters:\n    vehicle: sdv\n", "use --vehicle"),
+    ("thrusters:\n  ros__parameters:\n    allocator: magic\n", "'thrusters.ros__parameters.allocator'"),
+    ("controller:\n  ros__parameters:\n    pid.limits.force_x_min: 10.0\n", "force_x_min"),
+])
+def test_params_file_is_checked_against_what_each_node_declares(tmp_path, text, field):
+    path = tmp_path / "params.yaml"
+    path.write_text(text)
+    _refused(tmp_path, "--params-file", str(path), names=("params.yaml", field))
+
+
+def test_param_spec_check_types_ranges_and_choices():
+    gain = ParamSpec("kp", 1.0, "A gain.", minimum=0.0, maximum=10.0)
+    assert gain.check(3) is None and gain.coerce(3) == 3.0  # an int is fine where a double is declared
+    assert "finite" in gain.check(float("nan"))
+    assert "[0, 10]" in gain.check(11.0)
+    assert gain.check(True) and gain.check("1")
+    law = ParamSpec("law", "pid", "A law.", choices=("pid",))
+    assert law.check("pid") is None and "pid" in law.check("lqr")
+    subs = ParamSpec("subs", [], "Subscribers.", type="string_array", pattern=r"/[a-z/]+=[0-9]+")
+    assert subs.check([]) is None and subs.check(["/a=1"]) is None and subs.check(["nope"])
+    assert ParamSpec("seed", 1, "Seed.", minimum=0).check(1.0)  # a double is not an integer
+
+
+def test_generated_and_packaged_params_pass_their_own_specs(tmp_path):
+    run = GraphRun(RunOptions(name="ok", runs_dir=tmp_path, progress=False))
+    specs = graph_parameter_specs()
+    values = check_params_data(run.parameters(), specs, "generated")
+    assert set(values) == set(specs)
+    packaged = yaml.safe_load((REPO / "ros_ws/src/auv_control/config/controller.yaml").read_text())
+    assert check_params_data(packaged, specs, "controller.yaml")["controller"]["pid.surge.kp"] == 100.0
+    wildcard = {"/**": {"ros__parameters": {"use_sim_time": True, "lockstep": {"invalid_grace": 2}}}}
+    assert check_params_data(wildcard, specs, "w")["planner"]["lockstep.invalid_grace"] == 2.0
+
+
+def test_default_run_gets_a_synthesised_scenario_and_verbatim_copies(tmp_path):
+    run = GraphRun(RunOptions(name="ok", runs_dir=tmp_path, progress=False, current=[0.1, 0.0, 0.0]))
+    config = tmp_path / "ok" / "config"
+    assert (config / "vehicle.yaml").read_bytes() == VEHICLE.read_bytes()
+    scenario = yaml.safe_load((config / "scenario.yaml").read_text())
+    assert scenario["vehicle"] == str((config / "vehicle.yaml").resolve())
+    assert scenario["mission"] == str((config / "mission.yaml").resolve())
+    assert scenario["environment"]["current"] == {"type": "constant", "velocity": [0.1, 0.0, 0.0]}
+    assert (scenario["duration"], scenario["seed"], scenario["control_rate"]) == (160.0, 1, 10.0)
+    params = run.parameters()
+    assert params["simulator"]["ros__parameters"]["scenario"] == str((config / "scenario.yaml").resolve())
+
+
+def test_explicit_vehicle_overrides_the_scenario_for_every_node(tmp_path):
+    result = _bringup(tmp_path, "--scenario", "ibubble_current", "--vehicle", "jhurov", "--name", "jhu",
+                      "--sim-time", "0.5", "--no-record")
+    assert result.returncode in (0, 1), result.stderr
+    run = tmp_path / "runs" / "jhu"
+    config = run / "config"
+    jhurov = REPO / "ros_ws/src/auv_dynamics/config/vehicles/jhurov.yaml"
+    assert (config / "vehicle.yaml").read_bytes() == jhurov.read_bytes()
+    scenario = yaml.safe_load((config / "scenario.yaml").read_text())
+    assert scenario["vehicle"] == str((config / "vehicle.yaml").resolve())
+    assert scenario["environment"]["current"]["type"] == "gauss_markov"  # the scenario's water is kept
+    params = yaml.safe_load((run / "params.yaml").read_text())
+    for node in ("thrusters", "estimator"):
+        assert params[node]["ros__parameters"]["vehicle"] == str((config / "vehicle.yaml").resolve())
+    assert params["simulator"]["ros__parameters"]["scenario"] == str((config / "scenario.yaml").resolve())
+    assert "vehicle 'jhurov'" in (run / "logs" / "simulator.log").read_text()
+    summary = yaml.safe_load((run / "summary.yaml").read_text())
+    assert summary["vehicle"] == "jhurov" and not summary["crashed_nodes"]
