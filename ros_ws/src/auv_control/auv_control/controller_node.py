@@ -19,11 +19,15 @@ from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 
-from auv_control.laws import CONTROL_LAWS, UnknownControlLaw, default_params, make_control_law
+from auv_control.laws import CONTROL_LAWS, UnknownControlLaw, make_control_law
+from auv_control.parameters import CONTROLLER_PARAMETERS
 from auv_dynamics.lockstep import StepJoin
+from auv_dynamics.parameters import spec_table
 from auv_dynamics.ros_common import (
     Diagnostics,
     LockstepPort,
+    check_against_specs,
+    declare_from_specs,
     non_finite_fields,
     odometry_to_nav_state,
     odometry_to_reference,
@@ -34,22 +38,20 @@ from auv_dynamics.ros_common import (
 
 TOPIC_ODOM = "/auv/odometry/filtered"
 TOPIC_REF = "/auv/guidance/reference"
+CONTROLLER_SPECS = spec_table(CONTROLLER_PARAMETERS)
 
 
 class ControllerNode(Node):
     def __init__(self) -> None:
         super().__init__("controller")
-        self.declare_parameter("control_rate", 10.0)
-        for law in CONTROL_LAWS:
-            for key, value in default_params(law).items():
-                self.declare_parameter(f"{law}.{key}", value)
-        self.declare_parameter("controller", "pid")
+        declare_from_specs(self, CONTROLLER_PARAMETERS)
         name = self.get_parameter("controller").value
         if name not in CONTROL_LAWS:
             known = sorted(CONTROL_LAWS)
             raise UnknownControlLaw(f"parameter 'controller': unknown control law '{name}', known: {known}")
         self.law_name = name
         self.law = make_control_law(name, self._law_params(name))
+        self._pending_law: tuple[str, object] | None = None
         self.add_on_set_parameters_callback(self._validate_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
 
@@ -69,25 +71,35 @@ class ControllerNode(Node):
 
     # ------------------------------------------------------------------ parameters
 
-    def _law_params(self, law: str) -> dict:
-        return {key: p.value for key, p in self.get_parameters_by_prefix(law).items()}
+    def _law_params(self, law: str, changes: dict | None = None) -> dict:
+        """The law's parameters as declared, with `changes` ({full name: value}) laid over them."""
+        values = {key: p.value for key, p in self.get_parameters_by_prefix(law).items()}
+        for name, value in (changes or {}).items():
+            if name.startswith(f"{law}."):
+                values[name.removeprefix(f"{law}.")] = value
+        return values
 
     def _validate_parameters(self, params) -> SetParametersResult:
-        for p in params:
-            if p.name == "controller" and p.value not in CONTROL_LAWS:
-                return SetParametersResult(
-                    successful=False, reason=f"unknown control law '{p.value}', known: {sorted(CONTROL_LAWS)}"
-                )
-            if p.name == "control_rate" and not (isinstance(p.value, float) and p.value > 0.0):
-                return SetParametersResult(successful=False, reason="control_rate must be a positive float")
-        return SetParametersResult(successful=True)
+        """Refuse before anything changes: each value against its spec (type, range, read-only), then
+        the law a change would need is built here, so a law that refuses its gains refuses the set."""
+        self._pending_law = None
+        result = check_against_specs(CONTROLLER_SPECS, params)
+        if not result.successful:
+            return result
+        changes = {p.name: p.value for p in params}
+        new_name = changes.get("controller", self.law_name)
+        if "controller" in changes or any(n.startswith(f"{new_name}.") for n in changes):
+            try:
+                self._pending_law = (new_name, make_control_law(new_name, self._law_params(new_name, changes)))
+            except ValueError as exc:
+                return SetParametersResult(successful=False, reason=f"law '{new_name}' refuses it: {exc}")
+        return result
 
-    def _apply_parameters(self, params) -> None:
-        names = {p.name for p in params}
-        new_name = self.get_parameter("controller").value
-        if "controller" in names or any(n.startswith(f"{self.law_name}.") for n in names):
+    def _apply_parameters(self, _params) -> None:
+        if self._pending_law is not None:
             old = self.law_name
-            self.law = make_control_law(new_name, self._law_params(new_name))
+            new_name, self.law = self._pending_law
+            self._pending_law = None
             self.law_name = new_name
             self.switches += 1
             self.diagnostics.set_status(DiagnosticStatus.OK, f"controller {new_name}", controller=new_name)

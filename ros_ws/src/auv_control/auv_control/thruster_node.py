@@ -54,22 +54,25 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import SetParametersResult
-from rclpy.exceptions import ParameterUninitializedException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 
 from auv_control.allocation import ConstrainedAllocator, PseudoInverseAllocator, ReducedAllocator, unactuated_dofs
 from auv_control.motor_model import MotorBank
+from auv_control.parameters import ALLOCATORS, THRUSTER_PARAMETERS
 from auv_control.thrust_curve import ThrustCurve
 from auv_control.torpedo_actuation import TorpedoActuation, TorpedoStep
 from auv_control.watchdog import Watchdog
 from auv_dynamics.actuators import allocation_matrix
 from auv_dynamics.lockstep import StepJoin
 from auv_dynamics.nps_auv2 import NpsAuv2Params
+from auv_dynamics.parameters import spec_table
 from auv_dynamics.ros_common import (
     Diagnostics,
     LockstepPort,
+    check_against_specs,
+    declare_from_specs,
     non_finite_fields,
     run_node,
     stamp_ns,
@@ -80,7 +83,7 @@ from auv_dynamics.ros_common import (
 from auv_dynamics.scenario import load_scenario, scenario_file
 from auv_dynamics.vehicle import load_vehicle, vehicle_file
 
-ALLOCATORS = ("pseudo_inverse", "constrained")
+THRUSTER_SPECS = spec_table(THRUSTER_PARAMETERS)
 DOF_NAMES = ("surge", "sway", "heave", "roll", "pitch", "yaw")
 TOPIC_WRENCH = "/auv/control/wrench"
 TOPIC_COMMAND = "/auv/actuators/command"
@@ -99,20 +102,8 @@ def _valid_timeout(value: object) -> bool:
 class ThrusterNode(Node):
     def __init__(self) -> None:
         super().__init__("thrusters")
-        self.declare_parameter("vehicle", "ibubble")
-        self.declare_parameter("control_rate", 10.0)
-        self.declare_parameter("allocator", "constrained")
-        self.declare_parameter("dof_weights", [1.0, 1.0, 1.0, 1.0, 1.0, 1.0])
-        # Priority groups by DOF index (FRD: 0 X .. 5 N), first group kept first when saturated.
-        self.declare_parameter("priority_first", [2, 3, 4, 5])
-        self.declare_parameter("watchdog_timeout", 0.5)
-        self.declare_parameter("failed_thrusters", Parameter.Type.STRING_ARRAY)  # live: thruster names
-        self.declare_parameter("scenario", "")  # its faults.thrusters with reported_after are applied on schedule
-        try:
-            self.failed = list(self.get_parameter("failed_thrusters").value)
-        except ParameterUninitializedException:  # an empty list cannot be typed as a default
-            self.set_parameters([Parameter("failed_thrusters", Parameter.Type.STRING_ARRAY, [])])
-            self.failed = []
+        declare_from_specs(self, THRUSTER_PARAMETERS)
+        self.failed = [str(name) for name in self.get_parameter("failed_thrusters").value]
 
         self.vehicle = load_vehicle(vehicle_file(self.get_parameter("vehicle").value))
         if isinstance(self.vehicle, NpsAuv2Params):
@@ -273,11 +264,10 @@ class ThrusterNode(Node):
         self.diagnostics.update_values(failed_thrusters=failed, unactuated=unactuated)
 
     def _validate(self, params) -> SetParametersResult:
+        result = check_against_specs(THRUSTER_SPECS, params)
+        if not result.successful:
+            return result
         for p in params:
-            if p.name == "allocator" and p.value not in ALLOCATORS:
-                return SetParametersResult(successful=False, reason=f"unknown allocator, known: {list(ALLOCATORS)}")
-            if p.name == "watchdog_timeout" and not _valid_timeout(p.value):
-                return SetParametersResult(successful=False, reason="watchdog_timeout must be a float > 0 (s)")
             if p.name == "failed_thrusters" and self._refuse_failed(p.value):
                 return SetParametersResult(successful=False, reason=self._refuse_failed(p.value))
         return SetParametersResult(successful=True)

@@ -282,8 +282,6 @@ SIMULATOR_PARAMETERS: tuple[ParamSpec, ...] = (
               "down (m), yaw ENU (rad).", minimum=-1e6, maximum=1e6, length=4, read_only=True),
     ParamSpec("current", [0.0, 0.0, 0.0], "Constant current without a scenario, map ENU, m/s.", minimum=-10.0,
               maximum=10.0, length=3, read_only=True),
-    ParamSpec("required_subscribers", 1, "Subscribers the step manifest and ground truth need before the start.",
-              minimum=0, maximum=100, read_only=True),
 )
 
 

@@ -18,6 +18,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -357,6 +358,13 @@ class LockstepPort:
         self._grace_timer = None
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._service = node.create_service(Trigger, "~/lockstep_status", self._on_status)
+        node.add_post_set_parameters_callback(self._on_parameters)
+
+    def _on_parameters(self, params) -> None:
+        """The grace is live (validated by the node's own on-set callback against its specs)."""
+        for p in params:
+            if p.name == "lockstep.invalid_grace":
+                self.grace_s = float(p.value)
 
     def publisher(self, msg_type, topic: str):
         pub = self._node.create_publisher(msg_type, topic, LOCKSTEP_QOS)
@@ -459,7 +467,8 @@ def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> int:
     try:
         try:
             node = factory()
-        except ValueError as exc:  # ConfigError and parameter validation
+        except (ValueError, InvalidParameterValueException, InvalidParameterTypeException) as exc:
+            # ConfigError, parameter validation, a value its descriptor refuses: one line, exit 2
             print(f"start-up failed: {exc}", file=sys.stderr)
             return 2
         rclpy.spin(node)

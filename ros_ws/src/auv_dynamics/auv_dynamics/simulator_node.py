@@ -27,11 +27,14 @@ from auv_dynamics.environment import ConstantCurrent
 from auv_dynamics.lockstep import MANIFEST_STATUS, StepJoin, encode_manifest
 from auv_dynamics.models import VehicleModel
 from auv_dynamics.nav_types import NavState
+from auv_dynamics.parameters import SIMULATOR_PARAMETERS, spec_table
 from auv_dynamics.ros_common import (
     BASE_FRAME,
     MAP_FRAME,
     Diagnostics,
     LockstepPort,
+    check_against_specs,
+    declare_from_specs,
     key_values,
     nav_state_to_odometry,
     non_finite_fields,
@@ -58,6 +61,7 @@ NOT_MEASURED = -1.0  # REP/sensor_msgs convention: a covariance of -1 marks an a
 # deflection (rad) a position, a propeller's shaft speed a velocity (rad/s by ROS convention).
 JOINT_FIELD = {"thruster": "effort", "fin": "position", "propeller": "velocity"}
 RPM_PER_RAD_S = 60.0 / (2.0 * math.pi)
+SIMULATOR_SPECS = spec_table(SIMULATOR_PARAMETERS)
 
 
 def _diag9(var: np.ndarray) -> list[float]:
@@ -104,15 +108,7 @@ def actuators_from_joint_state(model: VehicleModel, msg: JointState) -> tuple[np
 class SimulatorNode(Node):
     def __init__(self) -> None:
         super().__init__("simulator")
-        self.declare_parameter("vehicle", "ibubble")
-        self.declare_parameter("seed", 1)
-        self.declare_parameter("control_rate", 10.0)
-        self.declare_parameter("physics_rate", 100.0)
-        self.declare_parameter("duration", 0.0)
-        self.declare_parameter("paused", False)
-        self.declare_parameter("initial_pose", [0.0, 0.0, 0.0, 0.0])  # map ENU x, y, depth (down), yaw ENU
-        self.declare_parameter("current", [0.0, 0.0, 0.0])  # map ENU, m/s
-        self.declare_parameter("scenario", "")  # a scenario file sets vehicle, start state and environment
+        declare_from_specs(self, SIMULATOR_PARAMETERS)
 
         seed = int(self.get_parameter("seed").value)
         clock = SimClock.from_rates(self.get_parameter("control_rate").value, self.get_parameter("physics_rate").value)
@@ -175,10 +171,7 @@ class SimulatorNode(Node):
     # ------------------------------------------------------------------ start / stop
 
     def _on_set_parameters(self, params) -> SetParametersResult:
-        for p in params:
-            if p.name not in ("paused",):
-                return SetParametersResult(successful=False, reason=f"'{p.name}' is read-only while running")
-        return SetParametersResult(successful=True)
+        return check_against_specs(SIMULATOR_SPECS, params)
 
     def _waiting_for(self) -> str:
         if not self.started:

@@ -17,36 +17,40 @@ from rclpy.node import Node
 from sensor_msgs.msg import FluidPressure, Imu, NavSatFix
 
 from auv_dynamics.lockstep import ManifestJoin, decode_manifest
+from auv_dynamics.parameters import spec_table
 from auv_dynamics.ros_common import (
     Diagnostics,
     LockstepPort,
+    check_against_specs,
+    declare_from_specs,
     nav_state_to_odometry,
     non_finite_fields,
     run_node,
+    spec_values,
     stamp_ns,
     take_queued,
     time_msg,
 )
 from auv_dynamics.vehicle import load_vehicle, vehicle_file
 from auv_estimation.ekf import Ekf
-from auv_estimation.ekf_config import DEFAULT_GATE_SIGMA, DEFAULT_PROCESS_NOISE, ekf_config_from_params
+from auv_estimation.ekf_config import ekf_config_from_params
+from auv_estimation.parameters import ESTIMATOR_PARAMETERS
 from auv_estimation.sensor_messages import SENSOR_TOPICS, sample_from_message
 
 # Fusion order for equal stamps is SENSOR_TOPICS order, shared with the offline re-estimator.
 TOPICS = dict(zip(SENSOR_TOPICS, (Imu, TwistWithCovarianceStamped, FluidPressure, PoseWithCovarianceStamped, NavSatFix),
                   strict=True))
 TOPIC_STEP = "/auv/sim/step"
+ESTIMATOR_SPECS = spec_table(ESTIMATOR_PARAMETERS)
 
 
 class EstimatorNode(Node):
     def __init__(self) -> None:
         super().__init__("estimator")
-        self.declare_parameter("vehicle", "ibubble")
-        self.declare_parameter("ekf.gate_sigma", DEFAULT_GATE_SIGMA)
-        self.declare_parameter("ekf.process_noise", list(DEFAULT_PROCESS_NOISE))
-        self.declare_parameter("ekf.use_imu_acceleration", False)
+        declare_from_specs(self, ESTIMATOR_PARAMETERS)
+        self.add_on_set_parameters_callback(lambda params: check_against_specs(ESTIMATOR_SPECS, params))
         vehicle = load_vehicle(vehicle_file(self.get_parameter("vehicle").value))
-        params = {key: p.value for key, p in self.get_parameters_by_prefix("ekf").items()}
+        params = spec_values(self, ESTIMATOR_PARAMETERS, "ekf.")
         self.ekf = Ekf(ekf_config_from_params(params, vehicle, source="estimator parameters 'ekf.*'"))
         self.diagnostics = Diagnostics(self)
         self.port = LockstepPort(self, self.diagnostics)

@@ -19,11 +19,14 @@ from rclpy.node import Node
 from auv_dynamics import frames
 from auv_dynamics.lockstep import StepJoin
 from auv_dynamics.nav_types import Reference
+from auv_dynamics.parameters import spec_table
 from auv_dynamics.ros_common import (
     LATCHED_QOS,
     MAP_FRAME,
     Diagnostics,
     LockstepPort,
+    check_against_specs,
+    declare_from_specs,
     key_values,
     non_finite_fields,
     odometry_to_nav_state,
@@ -34,8 +37,10 @@ from auv_dynamics.ros_common import (
 )
 from auv_guidance.los import LosGuidance
 from auv_guidance.mission import Mission, load_mission, mission_file
+from auv_guidance.parameters import PLANNER_PARAMETERS
 
 TOPIC_STATUS = "/auv/mission/status"
+PLANNER_SPECS = spec_table(PLANNER_PARAMETERS)
 TOPIC_ESTIMATE = "/auv/odometry/filtered"
 
 
@@ -56,7 +61,8 @@ def mission_path(mission: Mission) -> Path:
 class PlannerNode(Node):
     def __init__(self) -> None:
         super().__init__("planner")
-        self.declare_parameter("mission", "default_survey")
+        declare_from_specs(self, PLANNER_PARAMETERS)
+        self.add_on_set_parameters_callback(lambda params: check_against_specs(PLANNER_SPECS, params))
         source = mission_file(self.get_parameter("mission").value)
         self.mission = load_mission(source)
         self.guidance: LosGuidance | None = None

@@ -1,0 +1,93 @@
+"""Live parameter changes on a running graph: bad values are refused with a reason, the run goes on.
+
+Every node declares its parameters with descriptors (description, range, read-only) from the
+pure spec tables; a change is checked against its spec, and a control-law change builds the new
+law before the change is accepted, so a law that refuses its gains refuses the set.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import threading
+import time
+
+import rclpy
+from rclpy.parameter import Parameter
+from rclpy.parameter_client import AsyncParameterClient
+from rosbags.rosbag2 import Reader
+from rosbags.typesys import Stores, get_typestore
+
+from auv_graph import REPO, GraphRun, RunOptions, ros_environment
+
+BAD_VALUES = [
+    ("controller", "pid.surge.kp", -1.0, "range"),
+    ("controller", "pid.surge.kp", float("nan"), "nan"),
+    ("controller", "pid.surge.kp", 1.0e9, "range"),
+    ("controller", "controller", "bogus", "one of"),
+    ("controller", "control_rate", 20.0, "read-only"),
+    ("thrusters", "vehicle", "jhurov", "read-only"),
+    ("thrusters", "failed_thrusters", ["T9"], "T9"),
+    ("thrusters", "watchdog_timeout", -0.5, "range"),
+    ("estimator", "ekf.gate_sigma", 1.0, "read-only"),
+    ("simulator", "seed", 7, "read-only"),
+    ("planner", "mission", "other", "read-only"),
+]
+
+
+def _set(node, executor, target: str, name: str, value) -> tuple[bool, str]:
+    client = AsyncParameterClient(node, target)
+    assert client.wait_for_services(timeout_sec=30.0), f"no parameter service on {target}"
+    future = client.set_parameters([Parameter(name, value=value)])
+    deadline = time.monotonic() + 30.0
+    while not future.done() and time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.05)
+    assert future.done(), f"{target} did not answer"
+    result = future.result().results[0]
+    return result.successful, result.reason
+
+
+def test_bad_live_values_are_refused_with_a_reason_and_the_run_completes(tmp_path) -> None:
+    run = GraphRun(RunOptions(name="live", sim_time=40.0, runs_dir=tmp_path, progress=False))
+    summary: dict = {}
+    thread = threading.Thread(target=lambda: summary.update(run.execute()))
+    thread.start()
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    node = rclpy.create_node("live_probe", context=context)
+    executor = rclpy.executors.SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    answers = {}
+    try:
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and run.sim_time_ns < 1_000_000_000:
+            thread.join(timeout=0.1)
+        for target, name, value, _expect in BAD_VALUES:
+            answers[(target, name, repr(value))] = _set(node, executor, target, name, value)
+        good = _set(node, executor, "controller", "pid.surge.kp", 5.0)
+        # The user's path: scripts/param_set.py, refused with the node's reason, exit status 1.
+        cli = subprocess.run([sys.executable, str(REPO / "scripts/param_set.py"), "controller", "pid.surge.kp", "-1.0"],
+                             env={**ros_environment(), "ROS_DOMAIN_ID": os.environ["ROS_DOMAIN_ID"]},
+                             capture_output=True, text=True, timeout=60)
+    finally:
+        thread.join(timeout=180)
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown(context=context)
+    for target, name, value, expect in BAD_VALUES:
+        ok, reason = answers[(target, name, repr(value))]
+        assert not ok, f"{target}.{name} = {value!r} was accepted"
+        assert expect in reason, f"{target}.{name} = {value!r}: reason {reason!r} lacks {expect!r}"
+    assert good == (True, "")
+    assert cli.returncode == 1 and "refused" in cli.stderr and "range" in cli.stderr, cli.stderr
+    assert summary["error"] is None, summary["error"]
+    assert summary["sim_time"] == 40.0 and not summary["crashed_nodes"]
+    typestore = get_typestore(Stores.ROS2_JAZZY)
+    recreated = []
+    with Reader(run.bag_dir) as reader:
+        diag = [c for c in reader.connections if c.topic == "/diagnostics"]
+        for conn, t, raw in reader.messages(connections=diag):
+            recreated += [t for s in typestore.deserialize_cdr(raw, conn.msgtype).status
+                          if "re-created with new parameters" in s.message]
+    assert len(recreated) == 1  # the good change only: no refused value ever reached the law
