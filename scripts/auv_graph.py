@@ -78,7 +78,7 @@ RUN_DESCRIPTION_PARAMETERS = {
     "vehicle": "--vehicle", "mission": "--mission", "scenario": "--scenario", "seed": "--seed",
     "control_rate": "--control-rate", "physics_rate": "--physics-rate", "duration": "--sim-time",
     "initial_pose": "--initial-pose", "current": "--current", "controller": "--controller",
-    "paused": "bringup", "use_sim_time": "bringup",
+    "paused": "bringup", "use_sim_time": "bringup", "failure_reports": "--scenario (faults.thrusters[].reported_after)",
 }
 
 
@@ -137,7 +137,7 @@ _OPTION_NAMES = {
 
 def scenario_defaults(name_or_path: str) -> dict:
     """Run options a scenario file sets (vehicle, mission, start, duration, seed, rates)."""
-    from auv_dynamics.config import ConfigError
+    from auv_common.config import ConfigError
     from auv_dynamics.scenario import load_scenario, scenario_file
 
     try:
@@ -161,7 +161,7 @@ def scenario_defaults(name_or_path: str) -> dict:
 
 def _scenario_reference(raw: dict, key: str, base: Path, scenario_path: Path | None) -> str:
     """A scenario's vehicle/mission: a packaged name as is, a path made absolute against the scenario's folder."""
-    from auv_dynamics.config import ConfigError
+    from auv_common.config import ConfigError
 
     text = raw.get(key)
     if not isinstance(text, str) or not text:
@@ -311,7 +311,8 @@ def report_stall(recorder, waits: dict[str, str]) -> None:
     """An ERROR on /diagnostics (recorded) naming what each node waits for, stamped at the last /clock."""
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 
-    from auv_dynamics.ros_common import LOCKSTEP_QOS, time_msg
+    from auv_common.ros.conversions import time_msg
+    from auv_common.ros.qos import LOCKSTEP_QOS
 
     pub = recorder.node.create_publisher(DiagnosticArray, "/diagnostics", LOCKSTEP_QOS)
     msg = DiagnosticArray()
@@ -331,7 +332,7 @@ class GraphRun:
     """
 
     def __init__(self, options: RunOptions) -> None:
-        from auv_dynamics.config import ConfigError
+        from auv_common.config import ConfigError
 
         self.stop_signal: int | None = None
         self._stopping = False
@@ -360,10 +361,10 @@ class GraphRun:
 
     def _resolve(self, options: RunOptions) -> None:
         """Scenario + explicit options -> one run description, every piece checked, nothing written."""
+        from auv_common.config import load_yaml
+        from auv_common.vehicle import load_vehicle, vehicle_file
         from auv_control.laws import CONTROL_LAWS
-        from auv_dynamics.config import load_yaml
         from auv_dynamics.scenario import scenario_file
-        from auv_dynamics.vehicle import load_vehicle, vehicle_file
         from auv_guidance.mission import load_mission, mission_file
 
         if options.controller not in CONTROL_LAWS:
@@ -436,7 +437,7 @@ class GraphRun:
 
     def _check_scenario(self, scenario_path: Path | None):
         """Validate the resolved scenario with the loader the simulator uses; errors name the user's file."""
-        from auv_dynamics.config import ConfigError
+        from auv_common.config import ConfigError
         from auv_dynamics.scenario import load_scenario
 
         with tempfile.TemporaryDirectory(prefix="auv_scenario_") as tmp:
@@ -466,9 +467,10 @@ class GraphRun:
         bringup sets from the run description are refused (the nodes must agree with each other). The
         merged law gains and EKF settings are then built by their cores, which check the combinations.
         """
+        from auv_common.config import ConfigError
+        from auv_common.parameters import load_params_file
         from auv_control.laws import make_control_law
-        from auv_dynamics.config import ConfigError
-        from auv_dynamics.parameters import graph_parameter_specs, load_params_file
+        from auv_dynamics.parameters import graph_parameter_specs
         from auv_estimation.ekf_config import ekf_config_from_params
 
         specs = graph_parameter_specs()
@@ -513,7 +515,7 @@ class GraphRun:
 
     def expected_subscribers(self) -> list[str]:
         """`topic=count` for every lockstep topic: its consumer nodes plus the recorder."""
-        from auv_dynamics.nps_auv2 import NpsAuv2Params
+        from auv_common.nps_auv2_params import NpsAuv2Params
 
         consumers = dict(LOCKSTEP_CONSUMERS)
         if isinstance(self.vehicle, NpsAuv2Params):
@@ -524,6 +526,8 @@ class GraphRun:
         return [f"{topic}={n}" for topic, n in sorted(counts.items())]
 
     def parameters(self) -> dict:
+        from auv_control.parameters import failure_reports_parameter
+
         o = self.options
         expected = self.expected_subscribers()
         # Fresh values per node: a shared list would be written as a YAML alias, which rcl refuses.
@@ -540,11 +544,14 @@ class GraphRun:
                 "duration": float(o.sim_time),
                 "paused": True,
             },
-            "thrusters": {"vehicle": vehicle, "scenario": scenario, **sim_time},
+            "thrusters": {"vehicle": vehicle, **sim_time},
             "estimator": {"vehicle": vehicle, **sim_time},
             "planner": {"mission": mission, **sim_time},
             "controller": {"controller": o.controller, **sim_time},
         }
+        reports = failure_reports_parameter(self.scenario.faults.reports())
+        if reports:  # an empty list in a params file has no type for rcl; the default is already []
+            params["thrusters"]["failure_reports"] = reports
         for values in params.values():
             values["lockstep.expected_subscribers"] = list(expected)
         for node, extra in o.extra_parameters.items():
@@ -653,7 +660,7 @@ class GraphRun:
         from rclpy.executors import SingleThreadedExecutor
         from rclpy.signals import SignalHandlerOptions
 
-        from auv_dynamics.recorder import BagRecorder
+        from auv_common.ros.recorder import BagRecorder
 
         env = ros_environment()
         os.environ.update({k: env[k] for k in ("ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_DOMAIN_ID", "RMW_IMPLEMENTATION")})
@@ -741,6 +748,8 @@ class GraphRun:
             raise GraphError(f"simulator refused to start: {result.reason}")
 
     def _run_loop(self, executor, recorder, end_ns: int, status: LockstepStatus, outcome: dict) -> None:
+        from auv_common.stamps import NS_PER_S
+
         bar = None
         if self.options.progress:
             from tqdm import tqdm
@@ -766,9 +775,9 @@ class GraphRun:
                     raise GraphError(f"graph stalled for {self.options.stall_timeout:g} s wall at sim time "
                                      f"{recorder.clock_ns / 1e9:.3f} s: {described}")
                 self.sim_time_ns = recorder.clock_ns
-                if bar is not None and recorder.clock_ns // 1_000_000_000 > shown:
-                    bar.update(recorder.clock_ns // 1_000_000_000 - shown)
-                    shown = recorder.clock_ns // 1_000_000_000
+                if bar is not None and recorder.clock_ns // NS_PER_S > shown:
+                    bar.update(recorder.clock_ns // NS_PER_S - shown)
+                    shown = recorder.clock_ns // NS_PER_S
             self._drain(executor, recorder)
         finally:
             if bar is not None:

@@ -36,9 +36,9 @@ def _per_call_us(fn, calls: int, repeats: int = 5) -> float:
 
 def bench_vehicle_models() -> dict[str, float]:
     """One RK4 step (0.01 s) of every shipped vehicle model, through the simulator's model interface."""
+    from auv_common.vehicle import load_vehicle, vehicle_file
     from auv_dynamics.integrator import step_vehicle
     from auv_dynamics.models import make_vehicle_model
-    from auv_dynamics.vehicle import load_vehicle, vehicle_file
 
     out = {}
     for name in ("ibubble", "jhurov", "sdv"):
@@ -57,14 +57,14 @@ def bench_vehicle_models() -> dict[str, float]:
 
 
 def bench_cores() -> dict[str, float]:
+    from auv_common.actuators import allocation_matrix
+    from auv_common.nav_types import NavState
+    from auv_common.vehicle import load_vehicle, vehicle_file
     from auv_control.allocation import ConstrainedAllocator, PseudoInverseAllocator
     from auv_control.motor_model import MotorBank
-    from auv_dynamics.actuators import allocation_matrix
     from auv_dynamics.fossen import FossenModel
     from auv_dynamics.integrator import step_vehicle
-    from auv_dynamics.nav_types import NavState
     from auv_dynamics.sensors import SensorSuite
-    from auv_dynamics.vehicle import load_vehicle, vehicle_file
     from auv_estimation.ekf import Ekf
     from auv_estimation.ekf_config import ekf_config_from_params
 

@@ -18,8 +18,8 @@ from pathlib import Path
 
 import yaml
 
-from auv_dynamics.config import ConfigError
-from auv_dynamics.vehicle import load_vehicle, vehicle_file
+from auv_common.config import ConfigError
+from auv_common.vehicle import load_vehicle, vehicle_file
 from auv_estimation.offline import (
     errors_against_truth,
     recorded_estimate_positions,

@@ -28,7 +28,7 @@ def replay(bag: Path, topics: list[str] | None, rate: float, wait: float, node=N
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
     from rosbags.rosbag2 import Reader
 
-    from auv_dynamics.recorder import message_class
+    from auv_common.ros.recorder import message_class
 
     sent: dict[str, int] = {}
     with Reader(bag) as reader:

@@ -13,6 +13,8 @@ import math
 import numpy as np
 import pytest
 
+from auv_common.actuators import allocation_matrix
+from auv_common.vehicle import load_vehicle, vehicle_file
 from auv_control.allocation import (
     AllocationResult,
     ConstrainedAllocator,
@@ -20,8 +22,6 @@ from auv_control.allocation import (
     ReducedAllocator,
     unactuated_dofs,
 )
-from auv_dynamics.actuators import allocation_matrix
-from auv_dynamics.vehicle import load_vehicle, vehicle_file
 
 THRUSTERS = load_vehicle(vehicle_file("ibubble")).thrusters
 NAMES = [t.name for t in THRUSTERS]

@@ -23,7 +23,9 @@ from geometry_msgs.msg import WrenchStamped
 from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import JointState
 
-from auv_dynamics.ros_common import LOCKSTEP_QOS, stamp_ns, time_msg
+from auv_common.ros.conversions import time_msg
+from auv_common.ros.qos import LOCKSTEP_QOS
+from auv_common.stamps import stamp_to_ns
 
 DOMAIN = int(os.environ.get("AUV_ACTUATION_TEST_DOMAIN") or os.environ.get("ROS_DOMAIN_ID") or "172")
 REPO = Path(__file__).resolve().parent.parent
@@ -97,7 +99,7 @@ class Probe:
         self.pub.publish(msg)
         assert self.spin_until(lambda: len(self.received["state"]) > count), f"no actuator state for {t_ns} ns"
         command = self.received["command"][-1]
-        assert stamp_ns(command.header.stamp) == t_ns
+        assert stamp_to_ns(command.header.stamp) == t_ns
         return command
 
     def close(self) -> None:
@@ -146,15 +148,15 @@ def test_watchdog_zeroes_thrust_after_half_a_second_of_nan_wrenches(probe: Probe
         probe.spin_until(lambda: False, timeout=0.3)
         stamps = [k * STEP_NS for k in range(12)]
         for key, msgs in probe.received.items():
-            assert [stamp_ns(m.header.stamp) for m in msgs] == stamps, key
-        assert [stamp_ns(m.header.stamp) for m in probe.achieved] == stamps
+            assert [stamp_to_ns(m.header.stamp) for m in msgs] == stamps, key
+        assert [stamp_to_ns(m.header.stamp) for m in probe.achieved] == stamps
     finally:
         _stop(proc)
 
 
 def test_demand_on_an_unactuated_dof_is_warned(probe: Probe, tmp_path: Path) -> None:
     """Without T7 pitch cannot be pushed alone: start-up lists it, a pitch demand draws a WARN."""
-    source = (REPO / "ros_ws/src/auv_dynamics/config/vehicles/ibubble.yaml").read_text()
+    source = (REPO / "ros_ws/src/auv_common/config/vehicles/ibubble.yaml").read_text()
     lines = [line for line in source.splitlines() if not line.lstrip().startswith("- {name: T7")]
     vehicle = tmp_path / "six_thrusters.yaml"
     vehicle.write_text("\n".join(lines) + "\n")

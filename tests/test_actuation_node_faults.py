@@ -1,5 +1,6 @@
 """Thruster node with failed thrusters, over real ROS 2: the `failed_thrusters` parameter and the
-scenario's reported thruster faults. Same probe as test_actuation_node (the controller's side).
+reported thruster faults (`failure_reports`, which bringup computes from the scenario). Same probe
+as test_actuation_node (the controller's side).
 
 A 30 N surge demand on the intact iBubble is 30 / (4 cos30°) = 8.660 N on each of T1..T4; with
 T3 out, T1 and T2 carry it alone, 30 / (2 cos30°) = 17.321 N each, and T4 falls to 0.
@@ -8,10 +9,8 @@ T3 out, T1 and T2 carry it alone, 30 / (2 cos30°) = 17.321 N each, and T4 falls
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import pytest
-import yaml
 from diagnostic_msgs.msg import DiagnosticStatus
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
@@ -41,13 +40,9 @@ def _values(probe: Probe) -> dict[str, str]:
     return {kv.key: kv.value for s in probe.diagnostics if s.name == "thrusters" for kv in s.values}
 
 
-def test_a_reported_fault_and_live_failed_thrusters_redistribute_the_wrench(probe: Probe, tmp_path: Path) -> None:
-    scenario = tmp_path / "t3.yaml"
-    scenario.write_text(yaml.safe_dump({
-        "vehicle": "ibubble", "duration": 10.0, "seed": 1,
-        "faults": {"thrusters": [{"thruster": "T3", "mode": "dead", "at": 0.2, "reported_after": 0.1}]},
-    }))
-    proc = _start("-p", f"scenario:={scenario}")
+def test_a_reported_fault_and_live_failed_thrusters_redistribute_the_wrench(probe: Probe) -> None:
+    # A scenario's T3 dead at 0.2 s, reported_after 0.1 s, as bringup passes it on.
+    proc = _start("-p", "failure_reports:=[T3@0.3]")
     try:
         probe.connect()
         # Scheduled: told at 0.2 + 0.1 s, so the wrench stamped 0.3 s is the first one without T3.
@@ -90,3 +85,12 @@ def test_an_unknown_failed_thruster_at_start_up_stops_the_node() -> None:
     finally:
         output = _stop(proc)
     assert "failed_thrusters" in output and "T9" in output
+
+
+def test_an_unknown_reported_thruster_at_start_up_stops_the_node() -> None:
+    proc = _start("-p", "failure_reports:=[T9@1.0]")
+    try:
+        assert proc.wait(timeout=30) != 0
+    finally:
+        output = _stop(proc)
+    assert "failure_reports" in output and "T9" in output

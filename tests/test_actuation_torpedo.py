@@ -25,12 +25,14 @@ from nav_msgs.msg import Odometry
 from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import JointState
 
+from auv_common.ros.conversions import time_msg
+from auv_common.ros.qos import LOCKSTEP_QOS
+from auv_common.stamps import stamp_to_ns
+from auv_common.vehicle import load_vehicle, vehicle_file
 from auv_control.fins import sdv_fin_specs
 from auv_control.torpedo_actuation import ACTUATOR_NAMES, TorpedoActuation
 from auv_dynamics.models import make_vehicle_model
-from auv_dynamics.ros_common import LOCKSTEP_QOS, stamp_ns, time_msg
 from auv_dynamics.simulator_node import actuators_from_joint_state
-from auv_dynamics.vehicle import load_vehicle, vehicle_file
 
 PARAMS = load_vehicle(vehicle_file("sdv"))
 DT = 0.1
@@ -230,7 +232,7 @@ def test_thruster_node_drives_the_sdv_in_lockstep_with_wrench_and_odometry() -> 
 
         stamps = [k * STEP_NS for k in range(n_steps + 2)]
         for key, msgs in probe.received.items():
-            assert [stamp_ns(m.header.stamp) for m in msgs] == stamps, key
+            assert [stamp_to_ns(m.header.stamp) for m in msgs] == stamps, key
         commands, states = probe.received["command"], probe.received["state"]
         for msg in [*commands, *states, *probe.received["saturation"]]:
             assert list(msg.name) == list(ACTUATOR_NAMES)

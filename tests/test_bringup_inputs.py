@@ -10,10 +10,11 @@ from pathlib import Path
 import pytest
 import yaml
 
-from auv_dynamics.parameters import ParamSpec, check_params_data, graph_parameter_specs
+from auv_common.parameters import ParamSpec, check_params_data
+from auv_dynamics.parameters import graph_parameter_specs
 from auv_graph import REPO, GraphRun, RunOptions, ros_environment
 
-VEHICLE = REPO / "ros_ws/src/auv_dynamics/config/vehicles/ibubble.yaml"
+VEHICLE = REPO / "ros_ws/src/auv_common/config/vehicles/ibubble.yaml"
 
 
 def _bringup(tmp: Path, *args: str) -> subprocess.CompletedProcess:
@@ -167,7 +168,7 @@ def test_explicit_vehicle_overrides_the_scenario_for_every_node(tmp_path):
     assert result.returncode in (0, 1), result.stderr
     run = tmp_path / "runs" / "jhu"
     config = run / "config"
-    jhurov = REPO / "ros_ws/src/auv_dynamics/config/vehicles/jhurov.yaml"
+    jhurov = REPO / "ros_ws/src/auv_common/config/vehicles/jhurov.yaml"
     assert (config / "vehicle.yaml").read_bytes() == jhurov.read_bytes()
     scenario = yaml.safe_load((config / "scenario.yaml").read_text())
     assert scenario["vehicle"] == str((config / "vehicle.yaml").resolve())

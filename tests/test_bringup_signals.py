@@ -16,7 +16,7 @@ import yaml
 from rosbags.rosbag2 import Reader
 from rosgraph_msgs.msg import Clock
 
-from auv_dynamics.ros_common import LOCKSTEP_QOS
+from auv_common.ros.qos import LOCKSTEP_QOS
 from auv_graph import REPO, ros_environment
 
 NODES = ("simulator", "thrusters", "estimator", "planner", "controller")

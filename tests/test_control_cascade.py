@@ -18,6 +18,9 @@ import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from auv_common.frames import wrap_angle
+from auv_common.nav_types import NavState, Reference
+from auv_common.rotations import quaternion_from_euler, rotation_matrix_from_euler
 from auv_control.laws import (
     CONTROL_LAWS,
     CascadePidLaw,
@@ -27,9 +30,6 @@ from auv_control.laws import (
     default_params,
     make_control_law,
 )
-from auv_dynamics.frames import wrap_angle
-from auv_dynamics.nav_types import NavState, Reference
-from auv_dynamics.rotations import quaternion_from_euler, rotation_matrix_from_euler
 
 MASS = np.array([36.0, 44.4, 44.4, 1.64, 2.71, 3.16])
 D_LIN = np.array([5.0, 10.0, 10.0, 2.0, 2.0, 2.0])

@@ -11,12 +11,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.special import ellipk
 
-from auv_dynamics.actuators import allocation_matrix, max_pure_wrench
+from auv_common.actuators import allocation_matrix, max_pure_wrench
+from auv_common.rotations import euler_from_quaternion, quaternion_from_euler, rotation_matrix
+from auv_common.vehicle import VehicleParams, load_vehicle
 from auv_dynamics.environment import ConstantCurrent, CurrentModel
 from auv_dynamics.fossen import NU, POS, QUAT, FossenModel
 from auv_dynamics.integrator import step_vehicle
-from auv_dynamics.rotations import euler_from_quaternion, quaternion_from_euler, rotation_matrix
-from auv_dynamics.vehicle import VehicleParams, load_vehicle
 
 DT = 0.01
 

@@ -8,10 +8,10 @@ import math
 import numpy as np
 import pytest
 
+from auv_common.rotations import quaternion_from_euler
+from auv_common.vehicle import load_vehicle
 from auv_dynamics.fossen import QUAT, FossenModel
 from auv_dynamics.integrator import rk4_step, step_vehicle
-from auv_dynamics.rotations import quaternion_from_euler
-from auv_dynamics.vehicle import load_vehicle
 
 
 @pytest.fixture(scope="module")

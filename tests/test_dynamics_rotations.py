@@ -8,8 +8,8 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from auv_dynamics.frames import quat_multiply
-from auv_dynamics.rotations import (
+from auv_common.frames import quat_multiply
+from auv_common.rotations import (
     euler_from_quaternion,
     quaternion_from_euler,
     quaternion_rate,

@@ -12,9 +12,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from auv_dynamics.actuators import actuated_dofs, allocation_matrix, max_pure_wrench
-from auv_dynamics.config import ConfigError
-from auv_dynamics.vehicle import VEHICLE_DIR, VehicleParams, load_vehicle, vehicle_file
+from auv_common.actuators import actuated_dofs, allocation_matrix, max_pure_wrench
+from auv_common.config import ConfigError
+from auv_common.vehicle import VEHICLE_DIR, VehicleParams, load_vehicle, vehicle_file
 
 IBUBBLE = VEHICLE_DIR / "ibubble.yaml"
 
@@ -113,7 +113,7 @@ def test_max_pure_wrench_sway_is_limited_by_reverse_thrust(ibubble: VehicleParam
 
 def test_vehicle_file_resolves_names_and_paths(tmp_path: Path) -> None:
     assert vehicle_file("ibubble") == IBUBBLE
-    assert IBUBBLE.parent == Path(__file__).resolve().parents[1] / "ros_ws/src/auv_dynamics/config/vehicles"
+    assert IBUBBLE.parent == Path(__file__).resolve().parents[1] / "ros_ws/src/auv_common/config/vehicles"
     copy = tmp_path / "other.yaml"
     copy.write_text(IBUBBLE.read_text())
     assert vehicle_file(copy) == copy

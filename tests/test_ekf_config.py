@@ -8,7 +8,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from auv_dynamics.config import ConfigError
+from auv_common.config import ConfigError
 from auv_estimation.ekf import Ekf
 from auv_estimation.ekf_config import DEFAULT_PROCESS_NOISE, MEASUREMENTS, EkfConfig, ekf_config_from_params
 

@@ -9,8 +9,8 @@ import math
 import numpy as np
 import pytest
 
-from auv_dynamics.rotations import quaternion_from_euler
-from auv_dynamics.sensors import DvlSample, ImuSample, PressureSample, UsblSample
+from auv_common.rotations import quaternion_from_euler
+from auv_common.samples import DvlSample, ImuSample, PressureSample, UsblSample
 from auv_estimation.ekf import Ekf, EkfConfig, UpdateStatus, ekf_config_from_params
 
 USBL_VAR = np.full(3, 0.15**2)

@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from auv_dynamics.geodesy import ned_to_geodetic
-from auv_dynamics.rotations import euler_from_quaternion, quaternion_from_euler
-from auv_dynamics.sensors import ImuSample, PressureSample
+from auv_common.geodesy import ned_to_geodetic
+from auv_common.rotations import euler_from_quaternion, quaternion_from_euler
+from auv_common.samples import ImuSample, PressureSample
 from auv_estimation.depth import depth_from_pressure
 from auv_estimation.ekf import Ekf, EkfConfig, UpdateStatus
 from auv_estimation.ekf_model import derivative, jacobian

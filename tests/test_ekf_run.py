@@ -12,8 +12,8 @@ from dataclasses import dataclass
 import numpy as np
 import pytest
 
-from auv_dynamics.nav_types import NavState
-from auv_dynamics.rotations import quaternion_from_euler
+from auv_common.nav_types import NavState
+from auv_common.rotations import quaternion_from_euler
 from auv_dynamics.sensors import SensorSuite
 from auv_estimation.ekf import Ekf, EkfConfig
 

@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
+from auv_common.rotations import quaternion_from_euler, rotation_matrix
 from auv_dynamics.environment import DisturbanceWrench, Signal, Sinusoid
-from auv_dynamics.rotations import quaternion_from_euler, rotation_matrix
 
 EQ39 = DisturbanceWrench("ned", (Signal(10.0, (Sinusoid(5.0, 0.1),)), Signal(), Signal()))
 

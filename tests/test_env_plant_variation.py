@@ -8,10 +8,10 @@ import math
 import numpy as np
 import pytest
 
+from auv_common.rotations import quaternion_from_euler
+from auv_common.vehicle import VehicleParams, load_vehicle
 from auv_dynamics.fossen import FossenModel
 from auv_dynamics.plant_variation import ModelMismatch, ParameterVariation, apply_mismatch, scale_mass
-from auv_dynamics.rotations import quaternion_from_euler
-from auv_dynamics.vehicle import VehicleParams, load_vehicle
 
 
 @pytest.fixture(scope="module")

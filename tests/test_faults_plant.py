@@ -9,12 +9,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from auv_common.nav_types import NavState
+from auv_common.samples import DvlSample, ImuSample, PressureSample, UsblSample
+from auv_common.vehicle import load_vehicle, vehicle_file
 from auv_dynamics.faults import FaultSchedule, PlantThrusterFaults, SensorOutage, ThrusterFault
 from auv_dynamics.integrator import step_vehicle
-from auv_dynamics.nav_types import NavState
-from auv_dynamics.sensors import DvlSample, ImuSample, PressureSample, SensorSuite, UsblSample
+from auv_dynamics.sensors import SensorSuite
 from auv_dynamics.simulator import Disturbances, SimClock, Simulator
-from auv_dynamics.vehicle import load_vehicle, vehicle_file
 
 CLOCK = SimClock.from_rates(10.0, 100.0)
 IBUBBLE = load_vehicle(vehicle_file("ibubble"))

@@ -7,10 +7,10 @@ from pathlib import Path
 import pytest
 import yaml
 
-from auv_dynamics.config import ConfigError
+from auv_common.config import ConfigError
+from auv_common.vehicle import VEHICLE_DIR, load_vehicle, vehicle_file
 from auv_dynamics.faults import FaultSchedule, SensorOutage, ThrusterFault, seconds_to_ns
 from auv_dynamics.scenario import load_scenario
-from auv_dynamics.vehicle import VEHICLE_DIR, load_vehicle, vehicle_file
 
 BASE = {
     "vehicle": "ibubble",
@@ -148,3 +148,15 @@ def test_torpedo_vehicles_take_sensor_outages_but_no_thruster_faults(tmp_path: P
     with pytest.raises(ConfigError) as err:
         load_scenario(write(tmp_path, fins))
     assert err.value.field == "faults.thrusters[0].thruster"
+
+
+def test_bringup_tells_the_thruster_node_of_reported_faults_as_name_at_seconds() -> None:
+    from auv_control.parameters import failure_reports_parameter, parse_failure_reports
+
+    late = load_scenario("ibubble_thruster_failure_late_report").faults.reports()
+    assert failure_reports_parameter(late) == ["T3@30.5"]
+    assert parse_failure_reports(["T3@30.5"]) == late
+    assert parse_failure_reports(["T1@2", "T3@0.3"]) == [(300_000_000, "T3"), (2_000_000_000, "T1")]
+    for bad in ("T3", "@1.0", "T3@x", "T3@-1"):
+        with pytest.raises(ValueError, match="failure_reports"):
+            parse_failure_reports([bad])

@@ -98,7 +98,7 @@ def test_different_seed_gives_different_noise(runs):
 
 
 def test_recorded_bag_rerun_through_the_ekf_core_reproduces_the_live_estimate(runs):
-    from auv_dynamics.vehicle import load_vehicle, vehicle_file
+    from auv_common.vehicle import load_vehicle, vehicle_file
     from auv_estimation.offline import recorded_estimate_positions, reestimate
 
     bag = Path(runs["a"]["bag"])
@@ -120,7 +120,7 @@ def test_replay_publishes_the_recorded_messages_byte_for_byte(runs):
     import rclpy
     from geometry_msgs.msg import PoseWithCovarianceStamped
 
-    from auv_dynamics.ros_common import LOCKSTEP_QOS
+    from auv_common.ros.qos import LOCKSTEP_QOS
     from auv_graph import REPO, ros_environment
 
     bag = Path(runs["a"]["bag"])

@@ -30,7 +30,9 @@ from rosbags.typesys import Stores, get_typestore
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import FluidPressure, Imu, JointState
 
-from auv_dynamics.ros_common import LOCKSTEP_QOS, stamp_ns, time_msg
+from auv_common.ros.conversions import time_msg
+from auv_common.ros.qos import LOCKSTEP_QOS
+from auv_common.stamps import stamp_to_ns
 from auv_graph import GraphRun, RunOptions
 
 SIM_TIME = 15.0
@@ -138,7 +140,7 @@ class Injector:
         return msg
 
     def _on_clock(self, msg: Clock) -> None:
-        t_ns = stamp_ns(msg.clock)
+        t_ns = stamp_to_ns(msg.clock)
         if t_ns == 0 or t_ns >= END_NS or (t_ns // STEP_NS) % 2:
             return
         for topic, pub in self.pubs.items():

@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from auv_dynamics.nav_types import NavState
-from auv_dynamics.rotations import quaternion_from_euler
+from auv_common.nav_types import NavState
+from auv_common.rotations import quaternion_from_euler
 from auv_guidance.los import LosGuidance, los_heading, monitored_command
 from auv_guidance.mission import Mission, Waypoint
 from auv_guidance.track import Leg

@@ -14,9 +14,9 @@ from dataclasses import dataclass
 import numpy as np
 import pytest
 
-from auv_dynamics.frames import wrap_angle
-from auv_dynamics.nav_types import NavState
-from auv_dynamics.rotations import quaternion_from_euler
+from auv_common.frames import wrap_angle
+from auv_common.nav_types import NavState
+from auv_common.rotations import quaternion_from_euler
 from auv_guidance import metrics
 from auv_guidance.los import GuidanceOutput, LosGuidance
 from auv_guidance.mission import Mission, load_mission, mission_file

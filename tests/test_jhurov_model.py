@@ -15,13 +15,13 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from auv_dynamics.actuators import actuated_dofs, allocation_matrix, max_pure_wrench
-from auv_dynamics.config import ConfigError
+from auv_common.actuators import actuated_dofs, allocation_matrix, max_pure_wrench
+from auv_common.config import ConfigError
+from auv_common.rotations import euler_from_quaternion, quaternion_from_euler
+from auv_common.vehicle import VEHICLE_DIR, VehicleParams, load_vehicle
 from auv_dynamics.environment import DisturbanceWrench, Signal, Sinusoid
 from auv_dynamics.fossen import NU, QUAT, FossenModel
 from auv_dynamics.integrator import step_vehicle
-from auv_dynamics.rotations import euler_from_quaternion, quaternion_from_euler
-from auv_dynamics.vehicle import VEHICLE_DIR, VehicleParams, load_vehicle
 
 DT = 0.01
 # Table 1 (notes §1.5), independent of the YAML: M_RB + M_A, Reading A and Reading B drag, B - W_a.

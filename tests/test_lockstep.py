@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from auv_dynamics.lockstep import (
+from auv_common.lockstep import (
     ManifestJoin,
     StepJoin,
     decode_manifest,

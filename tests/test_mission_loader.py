@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from auv_dynamics.config import ConfigError
+from auv_common.config import ConfigError
 from auv_guidance.mission import MISSIONS_DIR, Mission, load_mission, mission_file
 
 GOOD = """\

@@ -19,7 +19,8 @@ from rclpy.parameter_client import AsyncParameterClient
 from rosbags.rosbag2 import Reader
 from sensor_msgs.msg import JointState
 
-from auv_dynamics.ros_common import LOCKSTEP_QOS, time_msg
+from auv_common.ros.conversions import time_msg
+from auv_common.ros.qos import LOCKSTEP_QOS
 from auv_graph import REPO, GraphRun, RunOptions, ros_environment
 
 
@@ -133,7 +134,7 @@ def test_malformed_mission_stops_startup_naming_file_and_field(tmp_path):
 
 
 def test_malformed_vehicle_stops_startup_naming_file_and_field(tmp_path):
-    source = (REPO / "ros_ws/src/auv_dynamics/config/vehicles/ibubble.yaml").read_text()
+    source = (REPO / "ros_ws/src/auv_common/config/vehicles/ibubble.yaml").read_text()
     vehicle = tmp_path / "heavy.yaml"
     vehicle.write_text(source.replace("mass: 24.0", "mass: -3.0", 1))
     assert "mass: -3.0" in vehicle.read_text()

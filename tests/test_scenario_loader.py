@@ -9,13 +9,13 @@ import numpy as np
 import pytest
 import yaml
 
-from auv_dynamics.config import ConfigError
+from auv_common.config import ConfigError
+from auv_common.frames import wrap_angle
+from auv_common.rotations import euler_from_quaternion, quaternion_from_euler
+from auv_common.vehicle import VEHICLE_DIR
 from auv_dynamics.environment import ConstantCurrent, GaussMarkovCurrent, GaussMarkovCurrentConfig
-from auv_dynamics.frames import wrap_angle
-from auv_dynamics.rotations import euler_from_quaternion, quaternion_from_euler
 from auv_dynamics.scenario import SCENARIO_DIR, Scenario, load_scenario, merge_sensors, scenario_file
 from auv_dynamics.sensors import SensorSuite
-from auv_dynamics.vehicle import VEHICLE_DIR
 from auv_guidance.mission import load_mission, mission_file
 
 SHIPPED = sorted(p.stem for p in SCENARIO_DIR.glob("*.yaml"))

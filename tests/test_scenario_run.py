@@ -7,12 +7,13 @@ import math
 import numpy as np
 import pytest
 
+from auv_common.nav_types import NavState
+from auv_common.samples import DvlSample, UsblSample
 from auv_dynamics.fossen import QUAT, FossenModel
 from auv_dynamics.integrator import step_vehicle
-from auv_dynamics.nav_types import NavState
 from auv_dynamics.plant_variation import ParameterVariation
 from auv_dynamics.scenario import load_scenario
-from auv_dynamics.sensors import DvlSample, SensorSuite, UsblSample
+from auv_dynamics.sensors import SensorSuite
 
 DT = 0.01
 

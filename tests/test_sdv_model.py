@@ -15,16 +15,17 @@ import numpy as np
 import pytest
 from sensor_msgs.msg import JointState
 
-from auv_dynamics.config import ConfigError
+from auv_common.config import ConfigError
+from auv_common.nav_types import NavState
+from auv_common.nps_auv2_params import FT, LBF, POWER, SLUG, NpsAuv2Params
+from auv_common.rotations import quaternion_from_euler, rotation_matrix
+from auv_common.vehicle import VEHICLE_DIR, VehicleParams, load_vehicle
 from auv_dynamics.fossen import FossenModel, coriolis_from_mass
 from auv_dynamics.integrator import step_vehicle
 from auv_dynamics.models import ThrusterVehicleModel, VehicleModel, make_vehicle_model
-from auv_dynamics.nav_types import NavState
-from auv_dynamics.nps_auv2 import FT, LBF, POWER, SLUG, NpsAuv2Model, NpsAuv2Params, trapezoid_weights
-from auv_dynamics.rotations import quaternion_from_euler, rotation_matrix
+from auv_dynamics.nps_auv2 import NpsAuv2Model, trapezoid_weights
 from auv_dynamics.simulator import SimClock, Simulator
 from auv_dynamics.simulator_node import actuators_from_joint_state
-from auv_dynamics.vehicle import VEHICLE_DIR, VehicleParams, load_vehicle
 
 SDV = VEHICLE_DIR / "sdv.yaml"
 # The listing's station table, inches (notes §1.6)

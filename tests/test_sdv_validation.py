@@ -15,11 +15,12 @@ import time
 import numpy as np
 import pytest
 
+from auv_common.nps_auv2_params import FT, NpsAuv2Params
+from auv_common.rotations import euler_from_quaternion, quaternion_from_euler
+from auv_common.vehicle import load_vehicle
 from auv_dynamics.integrator import step_vehicle
 from auv_dynamics.models import ThrusterVehicleModel
-from auv_dynamics.nps_auv2 import FT, NpsAuv2Model, NpsAuv2Params
-from auv_dynamics.rotations import euler_from_quaternion, quaternion_from_euler
-from auv_dynamics.vehicle import load_vehicle
+from auv_dynamics.nps_auv2 import NpsAuv2Model
 
 U_DESIGN = 6.0 * FT  # m/s: the thesis's nominal speed, held by 500 rpm (η = 0.012·500/6 = 1)
 DESIGN_RPM = 500.0

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from auv_dynamics.geodesy import geodetic_to_ned, ned_to_geodetic, radii_of_curvature
+from auv_common.geodesy import geodetic_to_ned, ned_to_geodetic, radii_of_curvature
 
 
 @pytest.mark.parametrize("origin", [(0.0, 0.0), (48.3904, -4.4861), (-33.9, 151.2), (70.0, 179.999)])

@@ -7,12 +7,13 @@ import math
 import numpy as np
 import pytest
 
-from auv_dynamics.config import ConfigError
-from auv_dynamics.frames import quat_multiply
-from auv_dynamics.geodesy import geodetic_to_ned
-from auv_dynamics.nav_types import NavState
-from auv_dynamics.rotations import quaternion_from_euler
-from auv_dynamics.sensors import GpsSample, ImuSample, SensorSuite, specific_force
+from auv_common.config import ConfigError
+from auv_common.frames import quat_multiply
+from auv_common.geodesy import geodetic_to_ned
+from auv_common.nav_types import NavState
+from auv_common.rotations import quaternion_from_euler
+from auv_common.samples import GpsSample, ImuSample
+from auv_dynamics.sensors import SensorSuite, specific_force
 
 RHO, G, DT = 1025.0, 9.81, 0.01
 SIGMA = {"orientation": 0.005, "gyro": 0.002, "accel": 0.02, "dvl": 0.003, "pressure": 50.0, "usbl": 0.15}

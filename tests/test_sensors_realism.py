@@ -7,9 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from auv_dynamics.config import ConfigError
-from auv_dynamics.nav_types import NavState
-from auv_dynamics.sensors import DvlSample, ImuSample, SensorSuite, UsblSample, specific_force
+from auv_common.config import ConfigError
+from auv_common.nav_types import NavState
+from auv_common.samples import DvlSample, ImuSample, UsblSample
+from auv_dynamics.sensors import SensorSuite, specific_force
 
 RHO, G, DT = 1025.0, 9.81, 0.01
 IMU = {"rate": 10.0, "orientation_noise": 0.0, "gyro_noise": 0.0, "accel_noise": 0.0}

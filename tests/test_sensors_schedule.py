@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from auv_dynamics.nav_types import NavState
-from auv_dynamics.sensors import DvlSample, GpsSample, ImuSample, PressureSample, SensorSuite, UsblSample, fires
+from auv_common.nav_types import NavState
+from auv_common.samples import DvlSample, GpsSample, ImuSample, PressureSample, UsblSample
+from auv_dynamics.sensors import SensorSuite, fires
 
 CONFIG = {
     "imu": {"rate": 50.0, "orientation_noise": 0.005, "gyro_noise": 0.002, "accel_noise": 0.02},

@@ -21,8 +21,9 @@ from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
 
-from auv_dynamics.ros_common import LOCKSTEP_QOS, stamp_ns
-from auv_dynamics.vehicle import load_vehicle, vehicle_file
+from auv_common.ros.qos import LOCKSTEP_QOS
+from auv_common.stamps import stamp_to_ns
+from auv_common.vehicle import load_vehicle, vehicle_file
 from auv_graph import ros_environment
 
 RPM_TO_RAD_S = 2.0 * math.pi / 60.0
@@ -52,7 +53,7 @@ def _fly(sim_args: list[str], names: list[str], fields: dict[str, list[float]], 
     steps = round(sim_time * 10)
     try:
         deadline = time.monotonic() + 120
-        while time.monotonic() < deadline and (not truth or stamp_ns(truth[-1].header.stamp) < steps * 100_000_000):
+        while time.monotonic() < deadline and (not truth or stamp_to_ns(truth[-1].header.stamp) < steps * 100_000_000):
             executor.spin_once(timeout_sec=0.05)
             assert proc.poll() is None, proc.stdout.read().decode()
     finally:

@@ -19,22 +19,17 @@ from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 
+from auv_common.finite import non_finite_fields
+from auv_common.lockstep import StepJoin
+from auv_common.parameters import spec_table
+from auv_common.ros.conversions import odometry_to_nav_state, odometry_to_reference, wrench_to_msg
+from auv_common.ros.diagnostics import Diagnostics
+from auv_common.ros.lockstep_port import LockstepPort
+from auv_common.ros.node_main import run_node
+from auv_common.ros.parameters import check_against_specs, declare_from_specs
+from auv_common.stamps import stamp_to_ns
 from auv_control.laws import CONTROL_LAWS, UnknownControlLaw, make_control_law
 from auv_control.parameters import CONTROLLER_PARAMETERS
-from auv_dynamics.lockstep import StepJoin
-from auv_dynamics.parameters import spec_table
-from auv_dynamics.ros_common import (
-    Diagnostics,
-    LockstepPort,
-    check_against_specs,
-    declare_from_specs,
-    non_finite_fields,
-    odometry_to_nav_state,
-    odometry_to_reference,
-    run_node,
-    stamp_ns,
-    wrench_to_msg,
-)
 
 TOPIC_ODOM = "/auv/odometry/filtered"
 TOPIC_REF = "/auv/guidance/reference"
@@ -117,7 +112,7 @@ class ControllerNode(Node):
     def _on_input(self, topic: str, msg: Odometry) -> None:
         bad = non_finite_fields(msg)
         problem = f"non-finite {', '.join(bad[:3])}" if bad else ""
-        self.port.refuse(topic, self.join.offer(topic, stamp_ns(msg.header.stamp), msg, problem))
+        self.port.refuse(topic, self.join.offer(topic, stamp_to_ns(msg.header.stamp), msg, problem))
         self.port.settle(self.join, self._compute)
 
     def _compute(self) -> None:

@@ -1,15 +1,19 @@
-"""Parameter specs (pure data) of the thruster and controller nodes; see auv_dynamics.parameters."""
+"""Parameter specs (pure data) of the thruster and controller nodes; see auv_common.parameters."""
 
 from __future__ import annotations
 
-from auv_control.laws import CONTROL_LAWS, parameter_specs
-from auv_dynamics.parameters import ParamSpec, common_parameters
+import re
+from collections.abc import Iterable
 
+from auv_common.parameters import ParamSpec, common_parameters
+from auv_common.stamps import ns_from_text, ns_to_text
+from auv_control.laws import CONTROL_LAWS, parameter_specs
+
+FAILURE_REPORT_PATTERN = r"[A-Za-z0-9_]+@[0-9]+(\.[0-9]+)?([eE][-+]?[0-9]+)?"
 ALLOCATORS = ("pseudo_inverse", "constrained")  # the thruster node's choices (same list as thruster_node.py)
 
 THRUSTER_PARAMETERS: tuple[ParamSpec, ...] = (
     ParamSpec("vehicle", "ibubble", "Vehicle description: packaged name or YAML path.", read_only=True),
-    ParamSpec("scenario", "", "Resolved scenario YAML of the run (bringup's config/scenario.yaml).", read_only=True),
     *common_parameters(),
     ParamSpec("allocator", "constrained", "Thrust allocation method.", choices=tuple(ALLOCATORS), read_only=True),
     ParamSpec("dof_weights", [1.0] * 6, "Weight of each DOF's wrench error [X, Y, Z, K, M, N] (constrained).",
@@ -20,7 +24,33 @@ THRUSTER_PARAMETERS: tuple[ParamSpec, ...] = (
               minimum=0.0, maximum=60.0, exclusive_minimum=True),
     ParamSpec("failed_thrusters", [], "Names of thrusters that deliver no thrust (fault injection).",
               type="string_array", pattern=r"[A-Za-z0-9_]+"),
+    ParamSpec("failure_reports", [], "Thruster failures the node is told of during the run, entries 'name@seconds' "
+              "(e.g. T3@30.5): from the first wrench stamped >= seconds the thruster joins failed_thrusters. "
+              "Bringup computes them from the scenario's faults.thrusters[].at + reported_after.",
+              type="string_array", pattern=FAILURE_REPORT_PATTERN, read_only=True),
 )
+
+
+def parse_failure_reports(entries: Iterable[str]) -> list[tuple[int, str]]:
+    """['T3@30.5', ...] -> [(sim time ns, thruster)] in time order (then name); ValueError naming a bad entry."""
+    reports = []
+    for entry in entries:
+        name, sep, when = str(entry).partition("@")
+        if not sep or not re.fullmatch(r"[A-Za-z0-9_]+", name):
+            raise ValueError(f"parameter 'failure_reports': entry {entry!r} is not 'name@seconds'")
+        try:
+            t_ns = ns_from_text(when)
+        except ValueError as exc:
+            raise ValueError(f"parameter 'failure_reports': entry {entry!r}: {exc}") from None
+        if t_ns < 0:
+            raise ValueError(f"parameter 'failure_reports': entry {entry!r}: the time must be >= 0 s")
+        reports.append((t_ns, name))
+    return sorted(reports)
+
+
+def failure_reports_parameter(reports: Iterable[tuple[int, str]]) -> list[str]:
+    """Inverse of parse_failure_reports: [(t_ns, name)] -> ['name@seconds'] (exact decimal seconds)."""
+    return [f"{name}@{ns_to_text(t_ns)}" for t_ns, name in sorted(reports)]
 
 
 def controller_parameters() -> tuple[ParamSpec, ...]:

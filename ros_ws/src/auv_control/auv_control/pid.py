@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import math
 
-from auv_dynamics.frames import wrap_angle
+from auv_common.frames import wrap_angle
 
 __all__ = ["AntiWindupPid", "HysteresisDeadband"]
 

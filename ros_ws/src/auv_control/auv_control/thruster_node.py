@@ -28,9 +28,10 @@ Refusals and faults, all on /diagnostics (sim-time driven):
   them out of the allocation (columns removed, `allocation.ReducedAllocator`; they are commanded
   0 N), `unactuated` is re-checked on the remaining columns and the change is an event on
   /diagnostics with the status values `failed_thrusters` and `unactuated`. Unknown names are
-  refused. The `scenario` parameter (a scenario file, default "") adds each `faults.thrusters`
-  entry with `reported_after` to that set at the first wrench stamped >= at + reported_after,
-  by setting the parameter (so it reads back as set), deterministically in sim time.
+  refused. The `failure_reports` parameter (entries `name@seconds`, default [], computed by bringup
+  from the scenario's `faults.thrusters[].at + reported_after`) adds each thruster to that set at
+  the first wrench stamped >= seconds, by setting the parameter (so it reads back as set),
+  deterministically in sim time.
 
 Torpedo vehicles (an `nps_auv2` vehicle file, e.g. `sdv`): the same four outputs per step, but from
 `torpedo_actuation` (fins + propeller, whose authority depends on speed). The node then also
@@ -58,30 +59,24 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 
+from auv_common.actuators import allocation_matrix
+from auv_common.finite import non_finite_fields
+from auv_common.lockstep import StepJoin
+from auv_common.nps_auv2_params import NpsAuv2Params
+from auv_common.parameters import spec_table
+from auv_common.ros.conversions import time_msg, wrench_from_msg, wrench_to_msg
+from auv_common.ros.diagnostics import Diagnostics
+from auv_common.ros.lockstep_port import LockstepPort
+from auv_common.ros.node_main import run_node
+from auv_common.ros.parameters import check_against_specs, declare_from_specs
+from auv_common.stamps import stamp_to_ns
+from auv_common.vehicle import load_vehicle, vehicle_file
 from auv_control.allocation import ConstrainedAllocator, PseudoInverseAllocator, ReducedAllocator, unactuated_dofs
 from auv_control.motor_model import MotorBank
-from auv_control.parameters import ALLOCATORS, THRUSTER_PARAMETERS
+from auv_control.parameters import ALLOCATORS, THRUSTER_PARAMETERS, parse_failure_reports
 from auv_control.thrust_curve import ThrustCurve
 from auv_control.torpedo_actuation import TorpedoActuation, TorpedoStep
 from auv_control.watchdog import Watchdog
-from auv_dynamics.actuators import allocation_matrix
-from auv_dynamics.lockstep import StepJoin
-from auv_dynamics.nps_auv2 import NpsAuv2Params
-from auv_dynamics.parameters import spec_table
-from auv_dynamics.ros_common import (
-    Diagnostics,
-    LockstepPort,
-    check_against_specs,
-    declare_from_specs,
-    non_finite_fields,
-    run_node,
-    stamp_ns,
-    time_msg,
-    wrench_from_msg,
-    wrench_to_msg,
-)
-from auv_dynamics.scenario import load_scenario, scenario_file
-from auv_dynamics.vehicle import load_vehicle, vehicle_file
 
 THRUSTER_SPECS = spec_table(THRUSTER_PARAMETERS)
 DOF_NAMES = ("surge", "sway", "heave", "roll", "pitch", "yaw")
@@ -159,7 +154,7 @@ class ThrusterNode(Node):
         # Torpedo odometry: only the twist matters here (surge speed for the fin authority).
         bad = non_finite_fields(msg.twist.twist if topic == TOPIC_ODOM else msg)
         problem = f"non-finite {', '.join(bad[:3])}" if bad else ""
-        self.port.refuse(topic, self.join.offer(topic, stamp_ns(msg.header.stamp), msg, problem))
+        self.port.refuse(topic, self.join.offer(topic, stamp_to_ns(msg.header.stamp), msg, problem))
         self.port.settle(self.join, self._answer)
 
     def _answer(self) -> None:
@@ -230,12 +225,11 @@ class ThrusterNode(Node):
         return f"unknown thrusters {unknown}, known: {self.names}" if unknown else ""
 
     def _scheduled_faults(self) -> list[tuple[int, str]]:
-        """(sim time ns, thruster) at which the scenario tells this node of a failure, in time order."""
-        path = str(self.get_parameter("scenario").value)
-        reports = load_scenario(scenario_file(path)).faults.reports() if path else []
+        """(sim time ns, thruster) at which this node is told of a failure (`failure_reports`), in time order."""
+        reports = parse_failure_reports(self.get_parameter("failure_reports").value or [])
         problem = self._refuse_failed([name for _t, name in reports])
         if problem:
-            raise ValueError(f"scenario {path}: faults.thrusters: {problem}")
+            raise ValueError(f"parameter 'failure_reports': {problem}")
         return reports
 
     def _apply_scheduled_faults(self, t_ns: int) -> None:

@@ -29,11 +29,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from auv_common.nps_auv2_params import ACTUATOR_NAMES, NpsAuv2Params
 from auv_control.actuator_lag import FIN_RATE_LIMIT, FIN_TIME_CONSTANT, RateLimitedLag
 from auv_control.fins import SDV_FIN_LINKS, FinAllocator, FinResult, FinSpec
 from auv_control.fins import SDV_FIN_MIN_SPEED as FIN_MIN_SPEED
 from auv_control.propeller import PropellerAllocator, PropellerResult, PropellerSpec
-from auv_dynamics.nps_auv2 import ACTUATOR_NAMES, NpsAuv2Params
 
 __all__ = [
     "ACTUATOR_NAMES",

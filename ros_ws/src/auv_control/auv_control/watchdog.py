@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 __all__ = ["Watchdog", "WatchdogState"]
 
-NS_PER_S = 1_000_000_000
+from auv_common.stamps import NS_PER_S
 
 
 @dataclass(frozen=True)

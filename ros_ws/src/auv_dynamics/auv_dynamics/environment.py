@@ -19,7 +19,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from auv_dynamics.rotations import rotation_matrix
+from auv_common.rotations import rotation_matrix
 
 # Tolerance of the grid-index computation t/dt: must not miss an integer it equals exactly.
 _GRID_EPS = 1e-9

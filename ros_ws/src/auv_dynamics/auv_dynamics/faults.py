@@ -32,9 +32,9 @@ from typing import Any
 
 import numpy as np
 
-from auv_dynamics.config import ConfigError, Fields
+from auv_common.config import ConfigError, Fields, reject_unknown
+from auv_common.stamps import NS_PER_S
 
-NS_PER_S = 1_000_000_000
 THRUSTER_MODES = ("dead", "stuck")
 SENSORS = ("imu", "dvl", "pressure", "usbl", "gps")
 _FAULTS_KEYS = {"thrusters", "sensor_outages"}
@@ -147,7 +147,7 @@ def parse_faults(fields: Fields, vehicle: Any, sensors: Mapping[str, Any]) -> Fa
     vehicle: VehicleParams (with .thrusters) or a torpedo vehicle (no thrusters: thruster faults
     are refused). Any defect raises ConfigError naming the file and the dotted field.
     """
-    _reject_unknown(fields, _FAULTS_KEYS)
+    reject_unknown(fields, _FAULTS_KEYS)
     thrusters = {t.name: t for t in getattr(vehicle, "thrusters", ()) or ()}
     faults: list[ThrusterFault] = []
     for item in _entries(fields, "thrusters"):
@@ -162,19 +162,13 @@ def parse_faults(fields: Fields, vehicle: Any, sensors: Mapping[str, Any]) -> Fa
     return FaultSchedule(tuple(faults), tuple(outages))
 
 
-def _reject_unknown(fields: Fields, allowed: set[str]) -> None:
-    for key in fields.data:
-        if key not in allowed:
-            raise fields.error(str(key), f"unknown field (allowed: {sorted(allowed)})")
-
-
 def _entries(fields: Fields, key: str) -> Iterable[Fields]:
     items = fields.items(key, [])
     return [Fields(item, fields.source, f"{fields.name(key)}[{i}]") for i, item in enumerate(items)]
 
 
 def _thruster_fault(item: Fields, thrusters: Mapping[str, Any]) -> ThrusterFault:
-    _reject_unknown(item, _THRUSTER_KEYS)
+    reject_unknown(item, _THRUSTER_KEYS)
     name = item.text("thruster")
     if name not in thrusters:
         raise item.error("thruster", f"unknown thruster {name!r}, the vehicle has {list(thrusters)}")
@@ -193,7 +187,7 @@ def _thruster_fault(item: Fields, thrusters: Mapping[str, Any]) -> ThrusterFault
 
 
 def _outage(item: Fields, sensors: Mapping[str, Any]) -> SensorOutage:
-    _reject_unknown(item, _OUTAGE_KEYS)
+    reject_unknown(item, _OUTAGE_KEYS)
     sensor = item.text("sensor", choices=SENSORS)
     if sensor not in sensors or sensors[sensor] is None:
         raise item.error("sensor", f"{sensor!r} is not in the vehicle's sensor suite {sorted(sensors)}")

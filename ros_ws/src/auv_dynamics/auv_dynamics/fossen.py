@@ -27,9 +27,9 @@ from collections.abc import Sequence
 import numpy as np
 from scipy.linalg import cho_factor, cho_solve
 
-from auv_dynamics.rigid_body import rigid_body_mass_matrix
-from auv_dynamics.rotations import euler_from_quaternion, quaternion_from_euler, rotation_matrix, skew
-from auv_dynamics.vehicle import VehicleParams
+from auv_common.rigid_body import rigid_body_mass_matrix
+from auv_common.rotations import euler_from_quaternion, quaternion_from_euler, rotation_matrix, skew
+from auv_common.vehicle import VehicleParams
 
 __all__ = [
     "FossenModel",

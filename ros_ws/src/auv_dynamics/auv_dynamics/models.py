@@ -15,10 +15,11 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from auv_dynamics.actuators import allocation_matrix
+from auv_common.actuators import allocation_matrix
+from auv_common.nps_auv2_params import NpsAuv2Params
+from auv_common.vehicle import VehicleParams
 from auv_dynamics.fossen import FossenModel
-from auv_dynamics.nps_auv2 import NpsAuv2Model, NpsAuv2Params
-from auv_dynamics.vehicle import VehicleParams
+from auv_dynamics.nps_auv2 import NpsAuv2Model
 
 ACTUATOR_KINDS = ("thruster", "fin", "propeller")
 

@@ -17,7 +17,7 @@ from typing import Protocol, TypeVar
 
 import numpy as np
 
-from auv_dynamics.vehicle import VehicleParams
+from auv_common.vehicle import VehicleParams
 
 MISMATCH_FIELDS = ("mass", "inertia", "added_mass", "linear_damping", "quadratic_damping")
 DEFAULT_MISMATCH_FIELDS = ("added_mass", "linear_damping", "quadratic_damping")

@@ -24,8 +24,12 @@ from typing import Any
 
 import numpy as np
 
-from auv_dynamics import frames
-from auv_dynamics.config import ConfigError, Fields, load_yaml, named_file, packaged_config_dir
+from auv_common import frames
+from auv_common.config import ConfigError, Fields, load_yaml, named_file, packaged_config_dir, reject_unknown
+from auv_common.nav_types import NavState
+from auv_common.nps_auv2_params import NpsAuv2Params
+from auv_common.rotations import quaternion_from_euler
+from auv_common.vehicle import VehicleParams, load_vehicle, vehicle_file
 from auv_dynamics.environment import (
     ConstantCurrent,
     CurrentModel,
@@ -37,12 +41,8 @@ from auv_dynamics.environment import (
     Sinusoid,
 )
 from auv_dynamics.faults import FaultSchedule, parse_faults
-from auv_dynamics.nav_types import NavState
-from auv_dynamics.nps_auv2 import NpsAuv2Params
 from auv_dynamics.plant_variation import MISMATCH_FIELDS, ModelMismatch, ParameterVariation
-from auv_dynamics.rotations import quaternion_from_euler
 from auv_dynamics.sensors import SensorSuite
-from auv_dynamics.vehicle import VehicleParams, load_vehicle, vehicle_file
 
 SCENARIO_DIR = packaged_config_dir(__file__, "auv_dynamics", "scenarios")
 
@@ -165,7 +165,7 @@ def scenario_file(name_or_path: str | Path) -> Path:
 def load_scenario(path: str | Path) -> Scenario:
     """Read and validate a scenario (path or packaged name); any defect raises ConfigError naming the field."""
     root, source = load_yaml(scenario_file(path))
-    _reject_unknown(root, _TOP_KEYS)
+    reject_unknown(root, _TOP_KEYS)
     base = Path(source).resolve().parent
     vehicle = _reference(root, "vehicle", base)
     try:
@@ -212,12 +212,6 @@ def load_scenario(path: str | Path) -> Scenario:
 # ------------------------------------------------------------------------------ sections
 
 
-def _reject_unknown(fields: Fields, allowed: set[str]) -> None:
-    for key in fields.data:
-        if key not in allowed:
-            raise fields.error(str(key), f"unknown field (allowed: {sorted(allowed)})")
-
-
 def _wrap(fields: Fields, key: str, build: Any) -> Any:
     """Run a constructor; its ValueError becomes a ConfigError on fields.key."""
     try:
@@ -248,7 +242,7 @@ def _reference(root: Fields, key: str, base: Path) -> str:
 
 
 def _initial_state(fields: Fields) -> InitialState:
-    _reject_unknown(fields, _INITIAL_KEYS)
+    reject_unknown(fields, _INITIAL_KEYS)
     velocity = fields.vector("body_velocity", 6, [0.0] * 6)
     for i, value in enumerate(velocity):
         if abs(value) > MAX_BODY_SPEED:
@@ -264,7 +258,7 @@ def _initial_state(fields: Fields) -> InitialState:
 
 
 def _environment(fields: Fields) -> Environment:
-    _reject_unknown(fields, _ENVIRONMENT_KEYS)
+    reject_unknown(fields, _ENVIRONMENT_KEYS)
     seabed = fields.raw("seabed_depth", None)
     return Environment(
         current=_current(fields.section("current")) if fields.has("current") else ConstantCurrent(),
@@ -280,12 +274,12 @@ def _current(fields: Fields) -> ConstantCurrent | GaussMarkovCurrentConfig:
     """constant: velocity [vx, vy, vz] map ENU (m/s, like --current). gauss_markov: see ibubble_current.yaml."""
     kind = fields.text("type", choices=("constant", "gauss_markov"))
     if kind == "constant":
-        _reject_unknown(fields, {"type", "velocity"})
+        reject_unknown(fields, {"type", "velocity"})
         velocity = fields.vector("velocity", 3)
         if not float(np.linalg.norm(velocity)) <= MAX_CURRENT:
             raise fields.error("velocity", f"speed must be <= {MAX_CURRENT:g} m/s, got {np.linalg.norm(velocity):g}")
         return ConstantCurrent(frames.enu_to_ned(velocity))
-    _reject_unknown(fields, {"type", "dt", "speed", "direction", "vertical_up"})
+    reject_unknown(fields, {"type", "dt", "speed", "direction", "vertical_up"})
     speed = _gauss_markov(fields.section("speed"), scale=1.0, default_min=0.0, limit=MAX_CURRENT)
     direction = _gauss_markov(fields.section("direction"), scale=math.pi / 180.0, limit=MAX_DIRECTION)
     vertical = None
@@ -306,7 +300,7 @@ def _gauss_markov(
 
     limit bounds |mean|, |min|, |max|, |initial| and noise in file units.
     """
-    _reject_unknown(fields, _GM_KEYS)
+    reject_unknown(fields, _GM_KEYS)
 
     def opt(key: str, default: float | None) -> float | None:
         return fields.number(key, minimum=-limit, maximum=limit) * scale if fields.has(key) else default
@@ -326,7 +320,7 @@ def _gauss_markov(
 
 
 def _disturbance(fields: Fields) -> DisturbanceWrench:
-    _reject_unknown(fields, {"frame", "force", "torque"})
+    reject_unknown(fields, {"frame", "force", "torque"})
     frame = fields.text("frame", choices=("ned", "body"))
     force = _signals(fields, "force")
     torque = _signals(fields, "torque")
@@ -351,7 +345,7 @@ def _signal(value: Any, source: str, name: str) -> Signal:
     bias, terms = 0.0, []
     for i, part in enumerate(parts):
         item = Fields(part, source, f"{name}[{i}]" if isinstance(value, list) else name)
-        _reject_unknown(item, _SINUSOID_KEYS)
+        reject_unknown(item, _SINUSOID_KEYS)
         bias += item.number("bias", 0.0, minimum=-MAX_WRENCH, maximum=MAX_WRENCH)
         if item.has("amplitude") or item.has("frequency_hz"):
             terms.append(Sinusoid(item.number("amplitude", minimum=-MAX_WRENCH, maximum=MAX_WRENCH),
@@ -363,7 +357,7 @@ def _signal(value: Any, source: str, name: str) -> Signal:
 
 
 def _variation(fields: Fields) -> ParameterVariation:
-    _reject_unknown(fields, {"mass_gain", "inertia_gain", "added_mass_gain", "omega", "phase"})
+    reject_unknown(fields, {"mass_gain", "inertia_gain", "added_mass_gain", "omega", "phase"})
     return _wrap(fields, "omega", lambda: ParameterVariation(
         mass_gain=fields.number("mass_gain", 0.0, minimum=0.0, maximum=MAX_GAIN),
         inertia_gain=fields.number("inertia_gain", 0.0, minimum=0.0, maximum=MAX_GAIN),
@@ -374,7 +368,7 @@ def _variation(fields: Fields) -> ParameterVariation:
 
 
 def _mismatch(fields: Fields) -> ModelMismatch:
-    _reject_unknown(fields, {"factor", "fields"})
+    reject_unknown(fields, {"factor", "fields"})
     names = fields.items("fields", list(ModelMismatch().fields))
     for i, name in enumerate(names):
         if name not in MISMATCH_FIELDS:

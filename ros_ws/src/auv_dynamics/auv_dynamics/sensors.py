@@ -31,86 +31,22 @@ from __future__ import annotations
 import math
 import zlib
 from collections.abc import Mapping
-from dataclasses import dataclass
 
 import numpy as np
 
-from auv_dynamics.config import Fields
+from auv_common.config import Fields
+from auv_common.frames import quat_multiply
+from auv_common.geodesy import ned_to_geodetic
+from auv_common.nav_types import NavState
+from auv_common.rotations import rotation_matrix
+from auv_common.samples import DvlSample, GpsSample, ImuSample, PressureSample, Sample, UsblSample
+from auv_common.vehicle import DEFAULT_GEODETIC_ORIGIN
 from auv_dynamics.faults import FaultSchedule
-from auv_dynamics.frames import quat_multiply
-from auv_dynamics.geodesy import ned_to_geodetic
-from auv_dynamics.nav_types import NavState
-from auv_dynamics.rotations import rotation_matrix
-from auv_dynamics.vehicle import DEFAULT_GEODETIC_ORIGIN
 
 # Tolerance of the firing test: n*dt*rate is a float product that must not miss an integer
 # it equals in exact arithmetic (e.g. 3 * 0.1 * 10 = 2.9999999999999996).
 _SCHEDULE_EPS = 1e-9
 
-
-@dataclass(frozen=True, eq=False, slots=True)
-class ImuSample:
-    """AHRS-style IMU reading.
-
-    quaternion: noisy attitude body FRD -> NED [w, x, y, z]. angular_velocity: rad/s, FRD.
-    linear_acceleration: specific force in FRD, m/s^2 (level at rest: [0, 0, -g]).
-    *_var: per-axis variances (attitude as a body-frame rotation vector, rad^2); a float means
-    the same variance on every axis (what a ROS driver may report).
-    """
-
-    t: float
-    quaternion: np.ndarray
-    angular_velocity: np.ndarray
-    linear_acceleration: np.ndarray
-    orientation_var: np.ndarray | float
-    gyro_var: np.ndarray | float
-    accel_var: np.ndarray | float
-
-
-@dataclass(frozen=True, eq=False, slots=True)
-class DvlSample:
-    """Bottom-track velocity over ground in FRD (m/s) with per-axis variances.
-
-    bottom_lock False: the ping found no bottom within range; velocity is NaN and must not be used.
-    """
-
-    t: float
-    velocity: np.ndarray
-    var: np.ndarray | float
-    bottom_lock: bool = True
-
-
-@dataclass(frozen=True, eq=False, slots=True)
-class PressureSample:
-    """Absolute pressure in Pa (atmospheric + rho g depth), variance in Pa^2."""
-
-    t: float
-    pressure_pa: float
-    var: float
-
-
-@dataclass(frozen=True, eq=False, slots=True)
-class UsblSample:
-    """Acoustic position fix of the vehicle in NED (m), per-axis variances."""
-
-    t: float
-    position_ned: np.ndarray
-    var: np.ndarray
-
-
-@dataclass(frozen=True, eq=False, slots=True)
-class GpsSample:
-    """WGS-84 fix (degrees, metres above the ellipsoid); only produced at the surface."""
-
-    t: float
-    latitude: float
-    longitude: float
-    altitude: float
-    var_horizontal: float
-    var_vertical: float = 0.0
-
-
-Sample = ImuSample | DvlSample | PressureSample | UsblSample | GpsSample
 
 # Sensor name -> (required fields, optional fields with defaults). Order = output order in a step.
 # IMU bias units: *_bias_walk in (rad/s or m/s²)/√s (the bias std after 1 s), *_turn_on_bias the

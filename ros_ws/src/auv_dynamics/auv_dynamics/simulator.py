@@ -10,18 +10,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from auv_common.nav_types import NavState
+from auv_common.nps_auv2_params import NpsAuv2Params
+from auv_common.stamps import NS_PER_S
+from auv_common.vehicle import VehicleParams
 from auv_dynamics.environment import ConstantCurrent, CurrentModel, DisturbanceWrench
 from auv_dynamics.faults import FaultSchedule, PlantThrusterFaults
 from auv_dynamics.integrator import step_vehicle
 from auv_dynamics.models import make_vehicle_model
-from auv_dynamics.nav_types import NavState
-from auv_dynamics.nps_auv2 import NpsAuv2Params
 from auv_dynamics.plant_variation import ParameterVariation
 from auv_dynamics.scenario import Scenario
 from auv_dynamics.sensors import SensorSuite
-from auv_dynamics.vehicle import VehicleParams
-
-NS_PER_S = 1_000_000_000
 
 
 @dataclass(frozen=True)

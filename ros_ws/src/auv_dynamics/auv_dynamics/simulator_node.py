@@ -22,30 +22,26 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import FluidPressure, Imu, JointState, NavSatFix, NavSatStatus
 
-from auv_dynamics import frames, sensors
+from auv_common import frames
+from auv_common.finite import non_finite_fields
+from auv_common.frames import BASE_FRAME, MAP_FRAME
+from auv_common.lockstep import MANIFEST_STATUS, StepJoin, encode_manifest
+from auv_common.nav_types import NavState
+from auv_common.parameters import spec_table
+from auv_common.ros.conversions import nav_state_to_odometry, time_msg
+from auv_common.ros.diagnostics import Diagnostics, key_values
+from auv_common.ros.lockstep_port import LockstepPort
+from auv_common.ros.node_main import run_node
+from auv_common.ros.parameters import check_against_specs, declare_from_specs
+from auv_common.rotations import quaternion_from_euler
+from auv_common.samples import DvlSample, GpsSample, ImuSample, PressureSample, UsblSample
+from auv_common.stamps import stamp_to_ns
+from auv_common.vehicle import load_vehicle, vehicle_file
 from auv_dynamics.environment import ConstantCurrent
-from auv_dynamics.lockstep import MANIFEST_STATUS, StepJoin, encode_manifest
 from auv_dynamics.models import VehicleModel
-from auv_dynamics.nav_types import NavState
-from auv_dynamics.parameters import SIMULATOR_PARAMETERS, spec_table
-from auv_dynamics.ros_common import (
-    BASE_FRAME,
-    MAP_FRAME,
-    Diagnostics,
-    LockstepPort,
-    check_against_specs,
-    declare_from_specs,
-    key_values,
-    nav_state_to_odometry,
-    non_finite_fields,
-    run_node,
-    stamp_ns,
-    time_msg,
-)
-from auv_dynamics.rotations import quaternion_from_euler
+from auv_dynamics.parameters import SIMULATOR_PARAMETERS
 from auv_dynamics.scenario import load_scenario, scenario_file
 from auv_dynamics.simulator import Disturbances, SimClock, Simulator, disturbances_from_scenario
-from auv_dynamics.vehicle import load_vehicle, vehicle_file
 
 TOPIC_IMU = "/auv/imu/data"
 TOPIC_DVL = "/auv/dvl/twist"
@@ -191,7 +187,7 @@ class SimulatorNode(Node):
     # ------------------------------------------------------------------ lockstep
 
     def _on_actuator_state(self, msg: JointState) -> None:
-        t_ns = stamp_ns(msg.header.stamp)
+        t_ns = stamp_to_ns(msg.header.stamp)
         if not self.started or self.finished:
             self.port.refuse(TOPIC_ACTUATOR_STATE, f"stamp {t_ns / 1e9:.3f} s arrived while not running")
             return
@@ -219,12 +215,12 @@ class SimulatorNode(Node):
         t_ns = self.sim.t_ns
         listed: dict[str, list[int]] = {topic: [] for topic in SENSOR_TOPICS}
         for sample in samples:
-            if isinstance(sample, sensors.DvlSample) and not sample.bottom_lock:
+            if isinstance(sample, DvlSample) and not sample.bottom_lock:
                 self.dvl_lost += 1  # no bottom lock: a real DVL reports no velocity
                 continue
             topic, message = self._sensor_message(sample)
             self.sensor_pubs[topic].publish(message)
-            listed[topic].append(stamp_ns(message.header.stamp))
+            listed[topic].append(stamp_to_ns(message.header.stamp))
         self.truth_pub.publish(nav_state_to_odometry(self.sim.state(), t_ns))
         manifest = DiagnosticArray()
         manifest.header.stamp = time_msg(t_ns)
@@ -252,7 +248,7 @@ class SimulatorNode(Node):
 
     def _sensor_message(self, s) -> tuple[str, object]:
         stamp = time_msg(round(s.t * 1e9))
-        if isinstance(s, sensors.ImuSample):
+        if isinstance(s, ImuSample):
             m = Imu()
             m.header.stamp, m.header.frame_id = stamp, BASE_FRAME
             q = frames.quat_ned_frd_to_enu_flu(s.quaternion)
@@ -263,19 +259,19 @@ class SimulatorNode(Node):
             m.angular_velocity_covariance = _diag9(np.full(3, s.gyro_var))
             m.linear_acceleration_covariance = _diag9(np.full(3, s.accel_var))
             return TOPIC_IMU, m
-        if isinstance(s, sensors.DvlSample):
+        if isinstance(s, DvlSample):
             m = TwistWithCovarianceStamped()
             m.header.stamp, m.header.frame_id = stamp, BASE_FRAME
             _set_vec(m.twist.twist.linear, frames.frd_to_flu(s.velocity))
             m.twist.covariance = _diag36(np.full(3, s.var), np.full(3, NOT_MEASURED))
             return TOPIC_DVL, m
-        if isinstance(s, sensors.PressureSample):
+        if isinstance(s, PressureSample):
             m = FluidPressure()
             m.header.stamp, m.header.frame_id = stamp, BASE_FRAME
             m.fluid_pressure = float(s.pressure_pa)
             m.variance = float(s.var)
             return TOPIC_PRESSURE, m
-        if isinstance(s, sensors.UsblSample):
+        if isinstance(s, UsblSample):
             m = PoseWithCovarianceStamped()
             m.header.stamp, m.header.frame_id = stamp, MAP_FRAME
             _set_vec(m.pose.pose.position, frames.ned_to_enu(s.position_ned))
@@ -283,7 +279,7 @@ class SimulatorNode(Node):
             var_enu = np.abs(frames.ned_to_enu(np.asarray(s.var, dtype=float)))
             m.pose.covariance = _diag36(var_enu, np.full(3, NOT_MEASURED))
             return TOPIC_USBL, m
-        if isinstance(s, sensors.GpsSample):
+        if isinstance(s, GpsSample):
             m = NavSatFix()
             m.header.stamp, m.header.frame_id = stamp, BASE_FRAME
             m.status.status = NavSatStatus.STATUS_FIX

@@ -21,11 +21,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from auv_dynamics.frames import wrap_angle
-from auv_dynamics.geodesy import geodetic_to_ned
-from auv_dynamics.nav_types import NavState
-from auv_dynamics.rotations import euler_from_quaternion, quaternion_from_euler
-from auv_dynamics.sensors import DvlSample, GpsSample, ImuSample, PressureSample, UsblSample
+from auv_common.frames import wrap_angle
+from auv_common.geodesy import geodetic_to_ned
+from auv_common.nav_types import NavState
+from auv_common.rotations import euler_from_quaternion, quaternion_from_euler
+from auv_common.samples import DvlSample, GpsSample, ImuSample, PressureSample, UsblSample
 from auv_estimation.depth import depth_from_pressure, depth_variance
 from auv_estimation.ekf_config import MEASUREMENTS, EkfConfig, ekf_config_from_params
 from auv_estimation.ekf_model import ANG, ATT, LIN, N_STATES, POS, euler_rate_matrix, jacobian, rk4_step

@@ -14,8 +14,8 @@ from typing import Any
 
 import numpy as np
 
-from auv_dynamics.config import ConfigError, Fields
-from auv_dynamics.vehicle import DEFAULT_GEODETIC_ORIGIN, VehicleParams
+from auv_common.config import ConfigError, Fields
+from auv_common.vehicle import DEFAULT_GEODETIC_ORIGIN, VehicleParams
 
 # Measurement names, used for gates and for the per-sensor counters.
 MEASUREMENTS = ("attitude", "rates", "dvl", "depth", "position", "gps")

@@ -74,7 +74,7 @@ def derivative(x: np.ndarray, specific_force: np.ndarray | None, gravity: float)
         0.0,
     ]
     if specific_force is not None:
-        # kinematic body acceleration = f + R^T g - omega x nu1 (see auv_dynamics.sensors)
+        # kinematic body acceleration = f + R^T g - omega x nu1 (the IMU's specific force, auv_common.samples.ImuSample)
         dx[6] = specific_force[0] - gravity * sth - (q * w - r * v)
         dx[7] = specific_force[1] + gravity * cth * sphi - (r * u - p * w)
         dx[8] = specific_force[2] + gravity * cth * cphi - (p * v - q * u)

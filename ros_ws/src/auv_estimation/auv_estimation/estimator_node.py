@@ -16,22 +16,17 @@ from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from sensor_msgs.msg import FluidPressure, Imu, NavSatFix
 
-from auv_dynamics.lockstep import ManifestJoin, decode_manifest
-from auv_dynamics.parameters import spec_table
-from auv_dynamics.ros_common import (
-    Diagnostics,
-    LockstepPort,
-    check_against_specs,
-    declare_from_specs,
-    nav_state_to_odometry,
-    non_finite_fields,
-    run_node,
-    spec_values,
-    stamp_ns,
-    take_queued,
-    time_msg,
-)
-from auv_dynamics.vehicle import load_vehicle, vehicle_file
+from auv_common.finite import non_finite_fields
+from auv_common.lockstep import ManifestJoin, decode_manifest
+from auv_common.parameters import spec_table
+from auv_common.ros.conversions import nav_state_to_odometry, time_msg
+from auv_common.ros.diagnostics import Diagnostics
+from auv_common.ros.lockstep_port import LockstepPort
+from auv_common.ros.node_main import run_node
+from auv_common.ros.parameters import check_against_specs, declare_from_specs, spec_values
+from auv_common.ros.qos import take_queued
+from auv_common.stamps import stamp_to_ns
+from auv_common.vehicle import load_vehicle, vehicle_file
 from auv_estimation.ekf import Ekf
 from auv_estimation.ekf_config import ekf_config_from_params
 from auv_estimation.parameters import ESTIMATOR_PARAMETERS
@@ -72,7 +67,7 @@ class EstimatorNode(Node):
         for message in (msg, *take_queued(self.subscriptions_by_topic[topic])):
             bad = non_finite_fields(message)
             problem = f"non-finite {', '.join(bad[:3])}" if bad else ""
-            self.port.refuse(topic, self.join.offer_sample(topic, stamp_ns(message.header.stamp), message, problem))
+            self.port.refuse(topic, self.join.offer_sample(topic, stamp_to_ns(message.header.stamp), message, problem))
         self._try_process()
 
     def _on_manifest(self, msg: DiagnosticArray) -> None:
@@ -84,7 +79,7 @@ class EstimatorNode(Node):
             listed = decode_manifest({kv.key: kv.value for kv in msg.status[0].values}, TOPICS)
         except ValueError as exc:
             problem = str(exc)
-        self.port.refuse(TOPIC_STEP, self.join.offer_manifest(stamp_ns(msg.header.stamp), listed, problem))
+        self.port.refuse(TOPIC_STEP, self.join.offer_manifest(stamp_to_ns(msg.header.stamp), listed, problem))
         self._try_process()
 
     def _try_process(self) -> None:

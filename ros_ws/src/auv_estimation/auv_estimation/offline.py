@@ -15,11 +15,11 @@ import numpy as np
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
 
-from auv_dynamics import frames
-from auv_dynamics.lockstep import decode_manifest, fusion_order
-from auv_dynamics.nav_types import NavState
-from auv_dynamics.stamps import header_ns
-from auv_dynamics.vehicle import VehicleParams
+from auv_common import frames
+from auv_common.lockstep import decode_manifest, fusion_order
+from auv_common.nav_types import NavState
+from auv_common.stamps import header_ns
+from auv_common.vehicle import VehicleParams
 from auv_estimation.ekf import Ekf
 from auv_estimation.ekf_config import ekf_config_from_params
 from auv_estimation.sensor_messages import SENSOR_TOPICS, sample_from_message

@@ -7,7 +7,7 @@ vehicle file, and for the per-sensor gates from `ekf.gate_sigma`.
 
 from __future__ import annotations
 
-from auv_dynamics.parameters import ParamSpec, common_parameters
+from auv_common.parameters import ParamSpec, common_parameters
 from auv_estimation.ekf_config import (
     DEFAULT_GATE_SIGMA,
     DEFAULT_INITIAL_COVARIANCE,

@@ -9,8 +9,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from auv_dynamics import frames, sensors
-from auv_dynamics.stamps import header_ns
+from auv_common import frames
+from auv_common.samples import DvlSample, GpsSample, ImuSample, PressureSample, UsblSample
+from auv_common.stamps import header_ns
 
 IMU = "/auv/imu/data"
 DVL = "/auv/dvl/twist"
@@ -40,7 +41,7 @@ def sample_from_message(topic: str, msg) -> object:
     t = stamp_seconds(msg)
     if topic == IMU:
         o = msg.orientation
-        return sensors.ImuSample(
+        return ImuSample(
             t=t,
             quaternion=frames.quat_enu_flu_to_ned_frd(np.array([o.w, o.x, o.y, o.z])),
             angular_velocity=frames.flu_to_frd(_vec(msg.angular_velocity)),
@@ -50,18 +51,18 @@ def sample_from_message(topic: str, msg) -> object:
             accel_var=float(_diag3(msg.linear_acceleration_covariance).max()),
         )
     if topic == DVL:
-        return sensors.DvlSample(t=t, velocity=frames.flu_to_frd(_vec(msg.twist.twist.linear)),
+        return DvlSample(t=t, velocity=frames.flu_to_frd(_vec(msg.twist.twist.linear)),
                                  var=float(_diag3(msg.twist.covariance).max()))
     if topic == PRESSURE:
-        return sensors.PressureSample(t=t, pressure_pa=float(msg.fluid_pressure), var=float(msg.variance))
+        return PressureSample(t=t, pressure_pa=float(msg.fluid_pressure), var=float(msg.variance))
     if topic == USBL:
-        return sensors.UsblSample(
+        return UsblSample(
             t=t,
             position_ned=frames.enu_to_ned(_vec(msg.pose.pose.position)),
             var=np.abs(frames.enu_to_ned(_diag3(msg.pose.covariance))),
         )
     if topic == GPS:
-        return sensors.GpsSample(
+        return GpsSample(
             t=t,
             latitude=float(msg.latitude),
             longitude=float(msg.longitude),

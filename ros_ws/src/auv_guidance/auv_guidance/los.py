@@ -64,9 +64,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from auv_dynamics.frames import wrap_angle
-from auv_dynamics.nav_types import NavState, Reference
-from auv_dynamics.rotations import euler_from_quaternion, rotation_matrix
+from auv_common.frames import wrap_angle
+from auv_common.nav_types import NavState, Reference
+from auv_common.rotations import euler_from_quaternion, rotation_matrix
 from auv_guidance.mission import Mission
 from auv_guidance.track import Leg
 

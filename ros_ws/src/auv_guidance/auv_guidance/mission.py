@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from auv_dynamics.config import ConfigError, Fields, load_yaml, named_file, packaged_config_dir
+from auv_common.config import ConfigError, Fields, load_yaml, named_file, packaged_config_dir
 
 MISSIONS_DIR = packaged_config_dir(__file__, "auv_guidance", "missions")
 FRAMES = ("map",)

@@ -1,8 +1,8 @@
-"""Parameter specs (pure data) of the planner node; see auv_dynamics.parameters."""
+"""Parameter specs (pure data) of the planner node; see auv_common.parameters."""
 
 from __future__ import annotations
 
-from auv_dynamics.parameters import ParamSpec, common_parameters
+from auv_common.parameters import ParamSpec, common_parameters
 
 PLANNER_PARAMETERS: tuple[ParamSpec, ...] = (
     ParamSpec("mission", "default_survey", "Mission file: packaged name or YAML path.", read_only=True),

@@ -16,25 +16,19 @@ from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry, Path
 from rclpy.node import Node
 
-from auv_dynamics import frames
-from auv_dynamics.lockstep import StepJoin
-from auv_dynamics.nav_types import Reference
-from auv_dynamics.parameters import spec_table
-from auv_dynamics.ros_common import (
-    LATCHED_QOS,
-    MAP_FRAME,
-    Diagnostics,
-    LockstepPort,
-    check_against_specs,
-    declare_from_specs,
-    key_values,
-    non_finite_fields,
-    odometry_to_nav_state,
-    reference_to_odometry,
-    run_node,
-    stamp_ns,
-    time_msg,
-)
+from auv_common import frames
+from auv_common.finite import non_finite_fields
+from auv_common.frames import MAP_FRAME
+from auv_common.lockstep import StepJoin
+from auv_common.nav_types import Reference
+from auv_common.parameters import spec_table
+from auv_common.ros.conversions import odometry_to_nav_state, reference_to_odometry, time_msg
+from auv_common.ros.diagnostics import Diagnostics, key_values
+from auv_common.ros.lockstep_port import LockstepPort
+from auv_common.ros.node_main import run_node
+from auv_common.ros.parameters import check_against_specs, declare_from_specs
+from auv_common.ros.qos import LATCHED_QOS
+from auv_common.stamps import stamp_to_ns
 from auv_guidance.los import LosGuidance
 from auv_guidance.mission import Mission, load_mission, mission_file
 from auv_guidance.parameters import PLANNER_PARAMETERS
@@ -81,7 +75,7 @@ class PlannerNode(Node):
     def _on_odometry(self, msg: Odometry) -> None:
         bad = non_finite_fields(msg)
         problem = f"non-finite {', '.join(bad[:3])}" if bad else ""
-        self.port.refuse(TOPIC_ESTIMATE, self.join.offer("estimate", stamp_ns(msg.header.stamp), msg, problem))
+        self.port.refuse(TOPIC_ESTIMATE, self.join.offer("estimate", stamp_to_ns(msg.header.stamp), msg, problem))
         self.port.settle(self.join, self._step)
 
     def _step(self) -> None:

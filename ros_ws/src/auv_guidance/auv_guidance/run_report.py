@@ -13,8 +13,8 @@ import numpy as np
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
 
-from auv_dynamics import frames
-from auv_dynamics.stamps import header_ns
+from auv_common import frames
+from auv_common.stamps import header_ns
 from auv_guidance.metrics import cross_track_rms, depth_rms, position_rms
 from auv_guidance.mission import Mission
 from auv_guidance.track import Leg

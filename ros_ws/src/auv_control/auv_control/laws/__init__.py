@@ -2,7 +2,7 @@
 
 Add a law by writing a class that satisfies `ControlLaw` (name, reset, compute) with
 `default_params()` and `parameter_specs()` static methods (the second gives each parameter its
-range, see auv_dynamics.parameters.ParamSpec), and listing it in CONTROL_LAWS.
+range, see auv_common.parameters.ParamSpec), and listing it in CONTROL_LAWS.
 """
 
 from __future__ import annotations
@@ -10,6 +10,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
+from auv_common.parameters import ParamSpec
 from auv_control.laws.base import (
     ControlLaw,
     InvalidControlParamsError,
@@ -18,7 +19,6 @@ from auv_control.laws.base import (
     resolve_params,
 )
 from auv_control.laws.cascade_pid import CascadePidLaw
-from auv_dynamics.parameters import ParamSpec
 
 __all__ = [
     "CONTROL_LAWS",

@@ -17,7 +17,7 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-from auv_dynamics.nav_types import NavState, Reference
+from auv_common.nav_types import NavState, Reference
 
 __all__ = [
     "ControlLaw",

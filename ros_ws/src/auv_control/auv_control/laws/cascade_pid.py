@@ -24,12 +24,12 @@ from typing import Any
 
 import numpy as np
 
+from auv_common.frames import wrap_angle
+from auv_common.nav_types import NavState, Reference
+from auv_common.parameters import ParamSpec
+from auv_common.rotations import euler_from_quaternion
 from auv_control.laws.base import resolve_params
 from auv_control.pid import AntiWindupPid
-from auv_dynamics.frames import wrap_angle
-from auv_dynamics.nav_types import NavState, Reference
-from auv_dynamics.parameters import ParamSpec
-from auv_dynamics.rotations import euler_from_quaternion
 
 __all__ = ["CascadePidLaw"]
 

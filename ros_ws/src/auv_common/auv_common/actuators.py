@@ -11,7 +11,7 @@ from collections.abc import Sequence
 import numpy as np
 from scipy.optimize import linprog
 
-from auv_dynamics.vehicle import Thruster
+from auv_common.vehicle import Thruster
 
 
 def allocation_matrix(thrusters: Sequence[Thruster]) -> np.ndarray:

@@ -26,7 +26,8 @@ from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, Qo
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
-from auv_dynamics.ros_common import take_queued
+from auv_common.ros.qos import take_queued
+from auv_common.stamps import NS_PER_S
 
 EXCLUDED_TOPICS = ("/rosout", "/parameter_events")
 STAMPED_FIRST_FIELDS = ("std_msgs/Header", "builtin_interfaces/Time")
@@ -44,7 +45,7 @@ def message_class(type_name: str):
 
 def _qos_time(duration) -> QosTime:
     ns = int(duration.nanoseconds)
-    return QosTime(sec=ns // 1_000_000_000, nsec=ns % 1_000_000_000)
+    return QosTime(sec=ns // NS_PER_S, nsec=ns % NS_PER_S)
 
 
 def to_bag_qos(profile: QoSProfile) -> Qos:
@@ -77,7 +78,7 @@ def cdr_stamp_ns(data: bytes) -> int:
     """Stamp of a CDR message whose first field is a Header or a Time (sec int32, nanosec uint32)."""
     endian = "<" if data[1] == 1 else ">"
     sec, nanosec = struct.unpack_from(endian + "iI", data, 4)
-    return sec * 1_000_000_000 + nanosec
+    return sec * NS_PER_S + nanosec
 
 
 @dataclass

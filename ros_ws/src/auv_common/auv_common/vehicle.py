@@ -16,11 +16,19 @@ from typing import Any
 
 import numpy as np
 
-from auv_dynamics.config import ConfigError, Fields, check_vector, load_yaml, packaged_config_dir
-from auv_dynamics.nps_auv2 import NpsAuv2Params, load_nps_auv2
-from auv_dynamics.rigid_body import rigid_body_mass_matrix
+from auv_common.config import (
+    ConfigError,
+    Fields,
+    check_vector,
+    load_yaml,
+    named_file,
+    packaged_config_dir,
+    reject_unknown,
+)
+from auv_common.nps_auv2_params import NpsAuv2Params, load_nps_auv2
+from auv_common.rigid_body import rigid_body_mass_matrix
 
-VEHICLE_DIR = packaged_config_dir(__file__, "auv_dynamics", "vehicles")
+VEHICLE_DIR = packaged_config_dir(__file__, "auv_common", "vehicles")
 MODELS = ("fossen", "nps_auv2")  # nps_auv2: fin-and-propeller SDV, loaded by nps_auv2.py
 DEFAULT_GEODETIC_ORIGIN = (48.3904, -4.4861)  # Brest harbour; only used to print lat/lon
 
@@ -150,15 +158,8 @@ def _frozen(value: Any, shape: tuple[int, ...]) -> np.ndarray:
 
 
 def vehicle_file(name_or_path: str | Path) -> Path:
-    """An existing path as is, or the packaged description of a bare vehicle name ("ibubble")."""
-    path = Path(name_or_path)
-    if path.is_file():
-        return path
-    candidate = VEHICLE_DIR / f"{name_or_path}.yaml"
-    if path.suffix == "" and len(path.parts) == 1 and candidate.is_file():
-        return candidate
-    known = sorted(p.stem for p in VEHICLE_DIR.glob("*.yaml"))
-    raise ConfigError(str(name_or_path), "<file>", f"no such file or packaged vehicle (known: {known})")
+    """A path as given, or the packaged description of a bare vehicle name ("ibubble"); see config.named_file."""
+    return named_file(name_or_path, VEHICLE_DIR, "vehicle")
 
 
 def load_vehicle(path: str | Path) -> VehicleParams | NpsAuv2Params:
@@ -172,32 +173,32 @@ def load_vehicle(path: str | Path) -> VehicleParams | NpsAuv2Params:
     top, source = load_yaml(vehicle_file(path))
     if top.text("model", choices=MODELS) == "nps_auv2":
         return load_nps_auv2(top, source)
-    _reject_unknown(top, _TOP_KEYS)
+    reject_unknown(top, _TOP_KEYS)
     name = top.text("name")
     model = top.text("model", choices=MODELS)
 
     geometry = top.section("geometry")
-    _reject_unknown(geometry, {"length", "width", "height"})
+    reject_unknown(geometry, {"length", "width", "height"})
     length, width, height = (
         geometry.number(k, positive=True, maximum=MAX_LENGTH) for k in ("length", "width", "height")
     )
 
     body = top.section("rigid_body")
-    _reject_unknown(body, {"mass", "inertia", "r_g"})
+    reject_unknown(body, {"mass", "inertia", "r_g"})
     mass = body.number("mass", positive=True, maximum=MAX_MASS)
     inertia = _bounded(body, "inertia", _square_matrix(body, "inertia", 3), MAX_INERTIA)
     _check_inertia(body, inertia)
     r_g = _bounded(body, "r_g", body.vector("r_g", 3), MAX_LENGTH)
 
     statics = top.section("hydrostatics")
-    _reject_unknown(statics, {"rho", "gravity", "volume", "r_b"})
+    reject_unknown(statics, {"rho", "gravity", "volume", "r_b"})
     rho = statics.number("rho", positive=True, maximum=MAX_DENSITY)
     gravity = statics.number("gravity", positive=True, maximum=MAX_GRAVITY)
     volume = statics.number("volume", positive=True, maximum=MAX_VOLUME)
     r_b = _bounded(statics, "r_b", statics.vector("r_b", 3), MAX_LENGTH)
 
     hydro = top.section("hydrodynamics")
-    _reject_unknown(hydro, {"added_mass", "linear_damping", "quadratic_damping"})
+    reject_unknown(hydro, {"added_mass", "linear_damping", "quadratic_damping"})
     added_mass = _bounded(hydro, "added_mass", _square_matrix(hydro, "added_mass", 6), MAX_COEFFICIENT)
     linear = _non_negative(hydro, "linear_damping")
     quadratic = _non_negative(hydro, "quadratic_damping")
@@ -209,7 +210,7 @@ def load_vehicle(path: str | Path) -> VehicleParams | NpsAuv2Params:
     origin = DEFAULT_GEODETIC_ORIGIN
     if top.has("geodetic_origin"):
         geo = top.section("geodetic_origin")
-        _reject_unknown(geo, {"latitude", "longitude"})
+        reject_unknown(geo, {"latitude", "longitude"})
         origin = (
             geo.number("latitude", minimum=-90.0, maximum=90.0),
             geo.number("longitude", minimum=-180.0, maximum=180.0),
@@ -238,12 +239,6 @@ def _locked_dofs(top: Fields) -> tuple[int, ...]:
     if len(indices) == len(DOF_NAMES):
         raise top.error("locked_dofs", "cannot lock all six DOFs")
     return tuple(sorted(indices))
-
-
-def _reject_unknown(fields: Fields, allowed: set[str]) -> None:
-    for key in fields.data:
-        if key not in allowed:
-            raise fields.error(str(key), f"unknown field (allowed: {sorted(allowed)})")
 
 
 def _square_matrix(fields: Fields, key: str, n: int) -> np.ndarray:
@@ -310,7 +305,7 @@ def _bounded(fields: Fields, key: str, values: np.ndarray, limit: float) -> np.n
 
 def _thrusters(top: Fields) -> tuple[Thruster, ...]:
     defaults = top.section("thruster_defaults", {})
-    _reject_unknown(defaults, _THRUSTER_DEFAULT_KEYS)
+    reject_unknown(defaults, _THRUSTER_DEFAULT_KEYS)
     entries = top.items("thrusters")
     if len(entries) > MAX_THRUSTERS:
         raise top.error("thrusters", f"at most {MAX_THRUSTERS} thrusters, got {len(entries)}")
@@ -318,7 +313,7 @@ def _thrusters(top: Fields) -> tuple[Thruster, ...]:
     seen: dict[str, str] = {}
     for i, entry in enumerate(entries):
         item = Fields(entry, top.source, f"{top.name('thrusters')}[{i}]")
-        _reject_unknown(item, _THRUSTER_KEYS)
+        reject_unknown(item, _THRUSTER_KEYS)
         name = item.text("name")
         if name in seen:
             raise item.error("name", f"duplicate thruster name {name!r} (also {seen[name]})")
@@ -347,7 +342,7 @@ def _pick(item: Fields, defaults: Fields, key: str) -> Fields:
 
 def _motor(motor: Fields) -> tuple[tuple[float, ...], tuple[float, ...]]:
     """A proper, stable transfer function with positive DC gain, or ConfigError naming num/den."""
-    _reject_unknown(motor, {"num", "den"})
+    reject_unknown(motor, {"num", "den"})
     num = _bounded(motor, "num", motor.vector("num"), MAX_MOTOR_COEFFICIENT)
     den = _bounded(motor, "den", motor.vector("den"), MAX_MOTOR_COEFFICIENT)
     if num.size > 8 or den.size > 8:

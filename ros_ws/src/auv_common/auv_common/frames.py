@@ -11,6 +11,10 @@ import math
 
 import numpy as np
 
+# REP-105 frame ids: the default of every node's `frames.map` / `frames.base_link` parameter.
+MAP_FRAME = "map"
+BASE_FRAME = "base_link"
+
 # Proper rotations (det = +1) between the conventions. Both are their own inverse.
 R_ENU_FROM_NED = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
 R_FLU_FROM_FRD = np.diag([1.0, -1.0, -1.0])

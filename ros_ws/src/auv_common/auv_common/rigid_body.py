@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from auv_dynamics.rotations import skew
+from auv_common.rotations import skew
 
 
 def rigid_body_mass_matrix(

@@ -24,7 +24,7 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 
-from auv_dynamics.stamps import NS_PER_S
+from auv_common.stamps import NS_PER_S
 
 MANIFEST_STATUS = "sim_step"
 MAX_BUFFERED_SAMPLES = 10_000

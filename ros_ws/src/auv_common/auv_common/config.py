@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 import re
 import stat
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -246,9 +246,11 @@ def packaged_config_dir(module_file: str, package: str, kind: str) -> Path:
 
 
 def named_file(name_or_path: str | Path, directory: Path, kind: str) -> Path:
-    """A path as given (anything with a '/' or a .yaml suffix), or directory/<name>.yaml for a bare name.
+    """The one name-or-path resolver of every description (vehicle, mission, scenario).
 
-    An unknown bare name raises a ConfigError that lists the packaged ones.
+    A path as given (a Path, or anything with a '/' or a .yaml suffix; a missing file is reported by
+    the loader, naming it), or directory/<name>.yaml for a bare name. An unknown bare name raises a
+    ConfigError that lists the packaged ones.
     """
     text = str(name_or_path)
     if isinstance(name_or_path, Path) or "/" in text or text.endswith((".yaml", ".yml")):
@@ -258,3 +260,11 @@ def named_file(name_or_path: str | Path, directory: Path, kind: str) -> Path:
         known = sorted(p.stem for p in directory.glob("*.yaml"))
         raise ConfigError(text, f"<{kind}>", f"no {kind} '{text}' in {directory}; known: {known}")
     return path
+
+
+def reject_unknown(fields: Fields, allowed: Iterable[str]) -> None:
+    """The one unknown-key check: a typo ("quadratic_dampng") must not silently fall back to a default."""
+    allowed = set(allowed)
+    for key in fields.data:
+        if key not in allowed:
+            raise fields.error(str(key), f"unknown field (allowed: {sorted(allowed)})")

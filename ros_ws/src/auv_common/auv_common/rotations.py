@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from auv_dynamics.frames import quat_multiply
+from auv_common.frames import quat_multiply
 
 __all__ = [
     "euler_from_quaternion",

@@ -1,0 +1,126 @@
+"""Messages <-> cores: sim-time stamps, odometry, references and wrenches.
+
+All frame changes go through `auv_common.frames`, so ENU/FLU appears on the wire and NED/FRD in
+the cores, nowhere mixed. Frame ids are arguments (the nodes' `frames.*` parameters), defaulting
+to REP-105's `map` and `base_link`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import WrenchStamped
+from nav_msgs.msg import Odometry
+
+from auv_common import frames
+from auv_common.frames import BASE_FRAME, MAP_FRAME
+from auv_common.nav_types import NavState, Reference
+from auv_common.stamps import NS_PER_S
+
+
+def time_msg(t_ns: int) -> Time:
+    """Integer nanoseconds to a builtin Time (exact, no float rounding)."""
+    return Time(sec=int(t_ns // NS_PER_S), nanosec=int(t_ns % NS_PER_S))
+
+
+def _quat_to_msg(q_wxyz: np.ndarray, target) -> None:
+    target.w, target.x, target.y, target.z = (float(c) for c in q_wxyz)
+
+
+def _quat_from_msg(q) -> np.ndarray:
+    return np.array([q.w, q.x, q.y, q.z], dtype=float)
+
+
+def _cov6_to_ros(cov_world: np.ndarray | None, cov_rot: np.ndarray | None, convert_world, convert_rot):
+    """Assemble a row-major 6x6 ROS covariance from NED/FRD blocks."""
+    out = np.zeros((6, 6))
+    if cov_world is not None:
+        out[:3, :3] = convert_world(cov_world)
+    if cov_rot is not None:
+        out[3:, 3:] = convert_rot(cov_rot)
+    return [float(v) for v in out.reshape(-1)]
+
+
+def nav_state_to_odometry(
+    state: NavState,
+    t_ns: int,
+    pose_cov_ned: np.ndarray | None = None,
+    twist_cov_body: np.ndarray | None = None,
+) -> Odometry:
+    """NED/FRD state to a REP-105 Odometry: pose in `map` (ENU), twist in `base_link` (FLU).
+
+    Covariances: position block rotated NED->ENU; attitude block rotated with the body-axis
+    permutation FRD->FLU (small-angle rotation-vector covariance, as REP-103 prescribes fixed axes).
+    """
+    msg = Odometry()
+    msg.header.stamp = time_msg(t_ns)
+    msg.header.frame_id = MAP_FRAME
+    msg.child_frame_id = BASE_FRAME
+    p = frames.ned_to_enu(state.position_ned)
+    msg.pose.pose.position.x, msg.pose.pose.position.y, msg.pose.pose.position.z = (float(v) for v in p)
+    _quat_to_msg(frames.quat_ned_frd_to_enu_flu(state.quaternion), msg.pose.pose.orientation)
+    lin = frames.frd_to_flu(state.velocity_body[:3])
+    ang = frames.frd_to_flu(state.velocity_body[3:])
+    msg.twist.twist.linear.x, msg.twist.twist.linear.y, msg.twist.twist.linear.z = (float(v) for v in lin)
+    msg.twist.twist.angular.x, msg.twist.twist.angular.y, msg.twist.twist.angular.z = (float(v) for v in ang)
+    if pose_cov_ned is not None:
+        msg.pose.covariance = _cov6_to_ros(
+            pose_cov_ned[:3, :3], pose_cov_ned[3:, 3:], frames.covariance_ned_to_enu, frames.covariance_frd_to_flu
+        )
+    if twist_cov_body is not None:
+        msg.twist.covariance = _cov6_to_ros(
+            twist_cov_body[:3, :3], twist_cov_body[3:, 3:], frames.covariance_frd_to_flu, frames.covariance_frd_to_flu
+        )
+    return msg
+
+
+def odometry_to_nav_state(msg: Odometry) -> NavState:
+    """Inverse of nav_state_to_odometry (covariances dropped)."""
+    pos = msg.pose.pose.position
+    lin = msg.twist.twist.linear
+    ang = msg.twist.twist.angular
+    return NavState(
+        position_ned=frames.enu_to_ned(np.array([pos.x, pos.y, pos.z])),
+        quaternion=frames.quat_enu_flu_to_ned_frd(_quat_from_msg(msg.pose.pose.orientation)),
+        velocity_body=np.concatenate(
+            [frames.flu_to_frd(np.array([lin.x, lin.y, lin.z])), frames.flu_to_frd(np.array([ang.x, ang.y, ang.z]))]
+        ),
+    )
+
+
+def reference_to_odometry(ref: Reference, t_ns: int) -> Odometry:
+    """A guidance reference as Odometry: desired pose in `map`, feed-forward twist in `base_link`."""
+    half = 0.5 * ref.yaw
+    q_ned = np.array([math.cos(half), 0.0, 0.0, math.sin(half)])
+    velocity = np.concatenate([ref.velocity_body, [0.0, 0.0, ref.yaw_rate]])
+    return nav_state_to_odometry(NavState(ref.position_ned, q_ned, velocity), t_ns)
+
+
+def odometry_to_reference(msg: Odometry) -> Reference:
+    state = odometry_to_nav_state(msg)
+    w, _x, _y, z = state.quaternion
+    return Reference(
+        position_ned=state.position_ned,
+        yaw=frames.wrap_angle(2.0 * math.atan2(z, w)),
+        velocity_body=state.velocity_body[:3].copy(),
+        yaw_rate=float(state.velocity_body[5]),
+    )
+
+
+def wrench_to_msg(tau_frd: np.ndarray, t_ns: int) -> WrenchStamped:
+    msg = WrenchStamped()
+    msg.header.stamp = time_msg(t_ns)
+    msg.header.frame_id = BASE_FRAME
+    tau = frames.wrench_frd_to_flu(tau_frd)
+    msg.wrench.force.x, msg.wrench.force.y, msg.wrench.force.z = (float(v) for v in tau[:3])
+    msg.wrench.torque.x, msg.wrench.torque.y, msg.wrench.torque.z = (float(v) for v in tau[3:])
+    return msg
+
+
+def wrench_from_msg(msg: WrenchStamped) -> np.ndarray:
+    f, m = msg.wrench.force, msg.wrench.torque
+    return frames.wrench_flu_to_frd(np.array([f.x, f.y, f.z, m.x, m.y, m.z]))
+
+

@@ -1,0 +1,147 @@
+"""One node's side of the lockstep: endpoints, readiness service, refusals, the invalid-input grace."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterable
+
+from diagnostic_msgs.msg import DiagnosticStatus
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from std_srvs.srv import Trigger
+
+from auv_common.ros.diagnostics import Diagnostics
+from auv_common.ros.qos import LOCKSTEP_QOS
+from auv_common.stamps import NS_PER_S
+
+
+def parse_expected_subscribers(entries: Iterable[str]) -> dict[str, int]:
+    """['/auv/imu/data=2', ...] -> {'/auv/imu/data': 2}; ValueError naming a malformed entry."""
+    out: dict[str, int] = {}
+    for entry in entries:
+        topic, sep, count = str(entry).rpartition("=")
+        if not sep or not topic or not count.isdigit():
+            raise ValueError(f"parameter 'lockstep.expected_subscribers': entry {entry!r} is not 'topic=count'")
+        out[topic] = int(count)
+    return out
+
+
+class LockstepPort:
+    """One node's side of the step protocol: its endpoints, refusals, the invalid-input grace, status.
+
+    * Readiness: bringup releases the simulator only when every node answers its
+      `~/lockstep_status` service with success, i.e. each lockstep subscription of the node sees
+      its publisher and each lockstep publisher has matched the subscribers the graph expects
+      (`lockstep.expected_subscribers`, set by bringup). Each node judges its own endpoints,
+      from its own side of each DDS match.
+    * Stalls: the same service says which step the node waits for and what is missing, so a stall
+      names the node, the topic and the stamp.
+    * Grace: an input that arrived only invalid for the awaited step (a NaN) is waited for during
+      `lockstep.invalid_grace` wall seconds; then the node answers with its hold output. A clean
+      graph never publishes an invalid lockstep message, so this never decides a clean run.
+    """
+
+    def __init__(self, node: Node, diagnostics: Diagnostics) -> None:
+        self._node = node
+        self._diagnostics = diagnostics
+        for name, default in (("control_rate", 10.0), ("lockstep.expected_subscribers", [""]),
+                              ("lockstep.invalid_grace", 1.0)):
+            if not node.has_parameter(name):
+                node.declare_parameter(name, default)
+        rate = float(node.get_parameter("control_rate").value)
+        if not (math.isfinite(rate) and rate > 0.0):
+            raise ValueError(f"parameter 'control_rate' must be a finite rate > 0 Hz, got {rate!r}")
+        self.step_ns = round(NS_PER_S / rate)
+        entries = [e for e in node.get_parameter("lockstep.expected_subscribers").value if e]
+        self.expected_subscribers = parse_expected_subscribers(entries)
+        self.grace_s = float(node.get_parameter("lockstep.invalid_grace").value)
+        if not (math.isfinite(self.grace_s) and self.grace_s > 0.0):
+            raise ValueError(f"parameter 'lockstep.invalid_grace' must be > 0 s, got {self.grace_s!r}")
+        self.publishers: dict[str, object] = {}
+        self.subscriptions: dict[str, object] = {}
+        self.waiting_for: Callable[[], str] = lambda: "nothing"
+        self._grace_timer = None
+        self._steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._service = node.create_service(Trigger, "~/lockstep_status", self._on_status)
+        node.add_post_set_parameters_callback(self._on_parameters)
+
+    def _on_parameters(self, params) -> None:
+        """The grace is live (validated by the node's own on-set callback against its specs)."""
+        for p in params:
+            if p.name == "lockstep.invalid_grace":
+                self.grace_s = float(p.value)
+
+    def publisher(self, msg_type, topic: str):
+        pub = self._node.create_publisher(msg_type, topic, LOCKSTEP_QOS)
+        self.publishers[topic] = pub
+        return pub
+
+    def subscription(self, msg_type, topic: str, callback):
+        sub = self._node.create_subscription(msg_type, topic, callback, LOCKSTEP_QOS)
+        self.subscriptions[topic] = sub
+        return sub
+
+    def refuse(self, topic: str, reasons: str | Iterable[str]) -> None:
+        for reason in [reasons] if isinstance(reasons, str) else reasons:
+            if reason:
+                self._diagnostics.reject(topic, reason)
+
+    def unmatched(self) -> list[str]:
+        """Endpoints not yet matched as the graph needs them, seen from this node's side."""
+        out = []
+        for topic, sub in sorted(self.subscriptions.items()):
+            if sub.get_publisher_count() < 1:
+                out.append(f"subscription {topic}: no publisher matched")
+        for topic, pub in sorted(self.publishers.items()):
+            need = self.expected_subscribers.get(topic, 0)
+            have = pub.get_subscription_count()
+            if have < need:
+                out.append(f"publisher {topic}: {have} of {need} subscribers matched")
+        return out
+
+    def _on_status(self, _request, response):
+        missing = self.unmatched()
+        response.success = not missing
+        response.message = ("unmatched: " + "; ".join(missing)) if missing else f"ready; awaits {self.waiting_for()}"
+        return response
+
+    def settle(self, join, answer: Callable[[], None]) -> None:
+        """After an offer: answer the step if complete, else start the grace if an input came only invalid.
+
+        On expiry the invalid inputs are given up (the step goes on without them, reported) and the
+        step is answered once nothing else is missing.
+        """
+        if join.complete():
+            self.disarm_grace()
+            answer()
+        elif join.grace_due():
+
+            def give_up() -> None:
+                given = join.give_up_invalid()
+                self._diagnostics.event(
+                    DiagnosticStatus.WARN,
+                    f"no valid {', '.join(given)} for step {join.expected_ns / NS_PER_S:.3f} s within "
+                    f"{self.grace_s:g} s; the step goes on without it",
+                )
+                self.settle(join, answer)
+
+            self.arm_grace(give_up)
+
+    def arm_grace(self, on_expire: Callable[[], None]) -> None:
+        """Start the invalid-input grace (once per step); on expiry `on_expire` answers with holds."""
+        if self._grace_timer is not None:
+            return
+
+        def expire() -> None:
+            self.disarm_grace()
+            on_expire()
+
+        self._grace_timer = self._node.create_timer(self.grace_s, expire, clock=self._steady)
+
+    def disarm_grace(self) -> None:
+        if self._grace_timer is not None:
+            self._grace_timer.cancel()
+            self._node.destroy_timer(self._grace_timer)
+            self._grace_timer = None
+
+

@@ -1,0 +1,59 @@
+"""The topic names of the graph, one constant each.
+
+Relative names (no leading '/'): every node is started in the graph's namespace (bringup's
+`--namespace`, default `auv`, given as `-r __ns:=/auv`), so `IMU` is `/auv/imu/data` on the wire.
+`/clock` and `/diagnostics` are global by ROS convention and stay absolute. Use `resolve` for the
+name a topic has on the wire under a namespace (recorder, bringup's tables, tests).
+"""
+
+from __future__ import annotations
+
+import re
+
+DEFAULT_NAMESPACE = "auv"
+
+CLOCK = "/clock"
+DIAGNOSTICS = "/diagnostics"
+
+GROUND_TRUTH = "ground_truth/odometry"
+IMU = "imu/data"
+DVL = "dvl/twist"
+PRESSURE = "pressure"
+USBL = "usbl/pose"
+GPS = "gps/fix"
+SIM_STEP = "sim/step"
+ESTIMATE = "odometry/filtered"
+MISSION_PATH = "mission/path"
+MISSION_STATUS = "mission/status"
+REFERENCE = "guidance/reference"
+WRENCH = "control/wrench"
+WRENCH_ACHIEVED = "control/wrench_achieved"
+ACTUATOR_COMMAND = "actuators/command"
+ACTUATOR_SATURATION = "actuators/saturation"
+ACTUATOR_STATE = "actuators/state"
+
+# Sensor key (the step manifest's key, the fault schema's sensor name) -> topic, in fusion order.
+SENSOR_TOPICS: dict[str, str] = {"imu": IMU, "dvl": DVL, "pressure": PRESSURE, "usbl": USBL, "gps": GPS}
+SENSOR_KEYS: tuple[str, ...] = tuple(SENSOR_TOPICS)
+
+LOCKSTEP_STATUS_SERVICE = "~/lockstep_status"
+
+_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+
+
+def check_namespace(namespace: str) -> str:
+    """The namespace without slashes ('auv' or 'fleet/auv1'); ValueError unless every token is a ROS name."""
+    text = str(namespace).strip("/")
+    tokens = text.split("/") if text else []
+    if not tokens or any(not _NAME.fullmatch(t) or "__" in t for t in tokens):
+        raise ValueError(f"{namespace!r} is not a valid ROS namespace (tokens of letters, digits and '_', "
+                         "not starting with a digit, no '__')")
+    return text
+
+
+def resolve(topic: str, namespace: str = DEFAULT_NAMESPACE) -> str:
+    """The absolute name of a topic under a namespace: 'imu/data' -> '/auv/imu/data'; absolute names as they are."""
+    if topic.startswith("/"):
+        return topic
+    ns = namespace.strip("/")
+    return f"/{ns}/{topic}" if ns else f"/{topic}"
