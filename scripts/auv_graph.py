@@ -21,6 +21,8 @@ from pathlib import Path
 
 import yaml
 
+from auv_common import topics as _t  # pure (no rclpy): the graph's topic names
+
 REPO = Path(__file__).resolve().parent.parent
 NODES = (
     ("simulator", "auv_dynamics.simulator_node"),
@@ -29,35 +31,37 @@ NODES = (
     ("planner", "auv_guidance.planner_node"),
     ("controller", "auv_control.controller_node"),
 )
-PACKAGE_PARAMS = (REPO / "ros_ws/src/auv_control/config/controller.yaml",)
-CONTRACT_TOPICS = (
-    "/clock",
-    "/auv/ground_truth/odometry",
-    "/auv/imu/data",
-    "/auv/dvl/twist",
-    "/auv/pressure",
-    "/auv/usbl/pose",
-    "/auv/gps/fix",
-    "/auv/odometry/filtered",
-    "/auv/mission/path",
-    "/auv/guidance/reference",
-    "/auv/control/wrench",
-    "/auv/actuators/command",
-    "/auv/actuators/state",
-    "/diagnostics",
-)
-FINAL_TOPIC = "/auv/actuators/state"
-SENSOR_TOPICS = ("/auv/imu/data", "/auv/dvl/twist", "/auv/pressure", "/auv/usbl/pose", "/auv/gps/fix")
+DEFAULT_NAMESPACE = _t.DEFAULT_NAMESPACE
+# The contract topics and who consumes each lockstep topic, as relative names (auv_common.topics);
+# resolved under the run's --namespace by contract_topics() / lockstep_consumers().
+_CONTRACT = (_t.CLOCK, _t.GROUND_TRUTH, _t.IMU, _t.DVL, _t.PRESSURE, _t.USBL, _t.GPS, _t.ESTIMATE, _t.MISSION_PATH,
+             _t.REFERENCE, _t.WRENCH, _t.ACTUATOR_COMMAND, _t.ACTUATOR_STATE, _t.DIAGNOSTICS)
+_FINAL = _t.ACTUATOR_STATE
 # Who consumes each lockstep topic (besides the recorder): a publisher is matched when it sees them all.
-LOCKSTEP_CONSUMERS = {
-    **dict.fromkeys(SENSOR_TOPICS, ("estimator",)),
-    "/auv/sim/step": ("estimator",),
-    "/auv/odometry/filtered": ("planner", "controller"),
-    "/auv/guidance/reference": ("controller",),
-    "/auv/control/wrench": ("thrusters",),
-    "/auv/actuators/state": ("simulator",),
+_CONSUMERS = {
+    **dict.fromkeys(_t.SENSOR_TOPICS.values(), ("estimator",)),
+    _t.SIM_STEP: ("estimator",),
+    _t.ESTIMATE: ("planner", "controller"),
+    _t.REFERENCE: ("controller",),
+    _t.WRENCH: ("thrusters",),
+    _t.ACTUATOR_STATE: ("simulator",),
 }
-TORPEDO_CONSUMERS = {"/auv/odometry/filtered": ("planner", "controller", "thrusters")}
+_TORPEDO_CONSUMERS = {_t.ESTIMATE: ("planner", "controller", "thrusters")}
+
+
+def contract_topics(namespace: str = DEFAULT_NAMESPACE) -> tuple[str, ...]:
+    """The README's topic contract as resolved names under the namespace."""
+    return tuple(_t.resolve(topic, namespace) for topic in _CONTRACT)
+
+
+def lockstep_consumers(namespace: str = DEFAULT_NAMESPACE, torpedo: bool = False) -> dict[str, tuple[str, ...]]:
+    """Resolved lockstep topic -> the nodes that consume it (torpedo vehicles: the thrusters read the estimate)."""
+    table = {**_CONSUMERS, **(_TORPEDO_CONSUMERS if torpedo else {})}
+    return {_t.resolve(topic, namespace): nodes for topic, nodes in table.items()}
+
+
+CONTRACT_TOPICS = contract_topics()
+FINAL_TOPIC = _t.resolve(_FINAL)
 
 
 
@@ -120,6 +124,7 @@ class RunOptions:
     progress: bool = True
     connect_timeout: float = 60.0
     extra_parameters: dict[str, dict] = field(default_factory=dict)
+    namespace: str = DEFAULT_NAMESPACE
 
 
 DEFAULTS = {
@@ -205,6 +210,10 @@ def _number_problem(value: object, low: float, high: float, low_open: bool = Tru
 def check_options(o: RunOptions, from_scenario: set[str] | None = None) -> None:
     """Every run option within its range; GraphError naming the flag (or the scenario field) otherwise."""
     from_scenario = from_scenario or set()
+    try:
+        _t.check_namespace(o.namespace)
+    except ValueError as exc:
+        raise GraphError(f"--namespace: {exc}") from None
 
     def fail(key: str, problem: str) -> GraphError:
         flag, scenario_field = _OPTION_NAMES[key]
@@ -261,11 +270,14 @@ DIE_WITH_PARENT = REPO / "scripts" / "die_with_parent.py"
 class LockstepStatus:
     """Bringup's view of every node's `~/lockstep_status` (std_srvs/Trigger): ready, or what it waits for."""
 
-    def __init__(self, node, names: list[str]) -> None:
+    def __init__(self, node, names: list[str], namespace: str = DEFAULT_NAMESPACE) -> None:
         from std_srvs.srv import Trigger
 
         self._request = Trigger.Request
-        self.clients = {name: node.create_client(Trigger, f"/{name}/lockstep_status") for name in names}
+        ns = _t.check_namespace(namespace)
+        # each node's ~/lockstep_status, i.e. /<namespace>/<node>/lockstep_status
+        self.clients = {name: node.create_client(Trigger, f"/{ns}/{name}/{_t.LOCKSTEP_STATUS_SERVICE[2:]}")
+                        for name in names}
         self.answers: dict[str, str] = dict.fromkeys(names, "no answer yet")
         self._ready: dict[str, bool] = dict.fromkeys(names, False)
         self._futures: dict[str, object] = {}
@@ -314,7 +326,7 @@ def report_stall(recorder, waits: dict[str, str]) -> None:
     from auv_common.ros.conversions import time_msg
     from auv_common.ros.qos import LOCKSTEP_QOS
 
-    pub = recorder.node.create_publisher(DiagnosticArray, "/diagnostics", LOCKSTEP_QOS)
+    pub = recorder.node.create_publisher(DiagnosticArray, _t.DIAGNOSTICS, LOCKSTEP_QOS)
     msg = DiagnosticArray()
     msg.header.stamp = time_msg(recorder.clock_ns)
     msg.status = [DiagnosticStatus(level=DiagnosticStatus.ERROR, name="bringup", message="graph stalled",
@@ -475,14 +487,16 @@ class GraphRun:
 
         specs = graph_parameter_specs()
         merged: dict[str, dict] = {}
-        for f in [*(p for p in PACKAGE_PARAMS if p.is_file()), *self.options.params_files]:
+        self.checked_params_files: list[tuple[Path, dict[str, dict]]] = []
+        for f in self.options.params_files:
             values = load_params_file(Path(f), specs)
             for node, params in values.items():
                 for name in params:
-                    if Path(f) not in PACKAGE_PARAMS and name in RUN_DESCRIPTION_PARAMETERS:
+                    if name in RUN_DESCRIPTION_PARAMETERS:
                         raise ConfigError(str(f), f"{node}.ros__parameters.{name}", "is set by bringup from the run "
                                           f"description; use {RUN_DESCRIPTION_PARAMETERS[name]}")
                 merged.setdefault(node, {}).update(params)
+            self.checked_params_files.append((Path(f), values))
         law = self.options.controller
         controller = merged.get("controller", {})
         gains = {k.removeprefix(f"{law}."): v for k, v in controller.items() if k.startswith(f"{law}.")}
@@ -517,11 +531,9 @@ class GraphRun:
         """`topic=count` for every lockstep topic: its consumer nodes plus the recorder."""
         from auv_common.nps_auv2_params import NpsAuv2Params
 
-        consumers = dict(LOCKSTEP_CONSUMERS)
-        if isinstance(self.vehicle, NpsAuv2Params):
-            consumers.update(TORPEDO_CONSUMERS)
+        consumers = lockstep_consumers(self.options.namespace, torpedo=isinstance(self.vehicle, NpsAuv2Params))
         counts = {topic: len(nodes) + 1 for topic, nodes in consumers.items()}
-        for topic in CONTRACT_TOPICS:
+        for topic in contract_topics(self.options.namespace):
             counts.setdefault(topic, 1)
         return [f"{topic}={n}" for topic, n in sorted(counts.items())]
 
@@ -556,12 +568,33 @@ class GraphRun:
             values["lockstep.expected_subscribers"] = list(expected)
         for node, extra in o.extra_parameters.items():
             params.setdefault(node, {}).update(extra)
-        return {node: {"ros__parameters": values} for node, values in params.items()}
+        return {self.node_name(node): {"ros__parameters": values} for node, values in params.items()}
+
+    def node_name(self, node: str) -> str:
+        """A node's fully qualified name in the run's namespace ('controller' -> '/auv/controller')."""
+        return f"/{_t.check_namespace(self.options.namespace)}/{node}"
 
     def _params_files(self) -> list[Path]:
+        """params.yaml (generated), then each --params-file as checked, keyed by the nodes' full names.
+
+        rcl matches a params file's node keys against the fully qualified node name (or /**), so a
+        user's `controller:` would not reach /auv/controller: bringup writes the checked values of
+        each file, in order, to params/<n>_<file>.yaml under the resolved names.
+        """
         generated = self.run_dir / "params.yaml"
         generated.write_text(yaml.safe_dump(self.parameters(), sort_keys=True))
-        return [*[p for p in PACKAGE_PARAMS if p.is_file()], generated, *self.options.params_files]
+        files = [generated]
+        folder = self.run_dir / "params"
+        for i, (source, values) in enumerate(self.checked_params_files):
+            folder.mkdir(exist_ok=True)
+            # an empty list has no type for rcl (and every array default that may be empty is [] already)
+            data = {self.node_name(node): {"ros__parameters": {k: v for k, v in p.items() if v != []}}
+                    for node, p in values.items()}
+            path = folder / f"{i:02d}_{source.stem}.yaml"
+            path.write_text(f"# {source}, checked and keyed by the nodes' full names by bringup\n"
+                            + yaml.safe_dump(data, sort_keys=True))
+            files.append(path)
+        return files
 
     # ------------------------------------------------------------------ processes
 
@@ -579,7 +612,7 @@ class GraphRun:
         for name, module in NODES:
             self._raise_if_stop_requested()
             cmd = [sys.executable, str(DIE_WITH_PARENT), str(os.getpid()), sys.executable, "-m", module,
-                   "--ros-args", "-r", f"__node:={name}"]
+                   "--ros-args", "-r", f"__node:={name}", "-r", f"__ns:=/{_t.check_namespace(self.options.namespace)}"]
             for f in files:
                 cmd += ["--params-file", str(f)]
             log = open(self.log_dir / f"{name}.log", "w")  # noqa: SIM115 - closed in _stop_children
@@ -681,7 +714,7 @@ class GraphRun:
             recorder = BagRecorder(node, self.bag_dir)
             for topic, types in sorted(node.get_topic_names_and_types()):
                 recorder.add_topic(topic, types[0])
-            status = LockstepStatus(node, [name for name, _ in NODES])
+            status = LockstepStatus(node, [name for name, _ in NODES], self.options.namespace)
             self._spin_until(executor, lambda: recorder.matched() and status.all_ready(executor),
                              "every lockstep link to match", status.describe)
             self._unpause(node, executor)
@@ -723,14 +756,15 @@ class GraphRun:
             raise GraphError(f"node '{name}' exited with code {code}:\n{self.log_tail(name)}")
 
     def _wait_for_graph(self, node, executor) -> None:
-        expected = {name for name, _ in NODES}
+        namespace = "/" + _t.check_namespace(self.options.namespace)
+        expected = {(name, namespace) for name, _ in NODES}
+        contract = contract_topics(self.options.namespace)
 
         def connected() -> bool:
-            names = {n for n, _ns in node.get_node_names_and_namespaces()}
-            if not expected <= names:
+            if not expected <= set(node.get_node_names_and_namespaces()):
                 return False
-            topics = {t for t, _ in node.get_topic_names_and_types()}
-            return all(t in topics and node.count_publishers(t) >= 1 for t in CONTRACT_TOPICS)
+            names = {t for t, _ in node.get_topic_names_and_types()}
+            return all(t in names and node.count_publishers(t) >= 1 for t in contract)
 
         self._spin_until(executor, connected, "all five nodes and the contract topics")
 
@@ -738,7 +772,7 @@ class GraphRun:
         from rclpy.parameter import Parameter
         from rclpy.parameter_client import AsyncParameterClient
 
-        client = AsyncParameterClient(node, "simulator")
+        client = AsyncParameterClient(node, self.node_name("simulator"))
         if not client.wait_for_services(timeout_sec=self.options.connect_timeout):
             raise GraphError("simulator parameter service not available")
         future = client.set_parameters([Parameter("paused", Parameter.Type.BOOL, False)])
@@ -755,7 +789,7 @@ class GraphRun:
             from tqdm import tqdm
 
             bar = tqdm(total=round(self.options.sim_time), unit="sim s", desc=self.options.name, mininterval=0.5)
-        final = recorder.topics[FINAL_TOPIC]
+        final = recorder.topics[_t.resolve(_FINAL, self.options.namespace)]
         last_progress = (recorder.total(), time.monotonic())
         shown = 0
         try:
@@ -804,6 +838,7 @@ class GraphRun:
             "mission": self.mission.name,
             "controller": self.options.controller,
             "seed": self.options.seed,
+            "namespace": "/" + _t.check_namespace(self.options.namespace),
             "exit_codes": codes,
             "error": outcome["error"],
             "release_wall_time": outcome["release_wall_time"],
@@ -820,7 +855,7 @@ class GraphRun:
         crashed = self.crashed(codes)
         summary["shutdown_errors"] = self.shutdown_errors(codes)
         if recorder is not None and recorder.total() > 0:
-            report = analyse_bag(self.bag_dir, self.mission)
+            report = analyse_bag(self.bag_dir, self.mission, namespace=self.options.namespace)
             summary.update(report)
             sim = report.get("sim_time", 0.0)
             summary["wall_time"] = round(wall_run, 3)

@@ -75,6 +75,8 @@ def parse_args(argv: list[str] | None = None) -> RunOptions:
                         help="constant ocean current in map ENU, m/s (default: the scenario's, else none)")
     parser.add_argument("--stall-timeout", type=_number, default=30.0, help="wall seconds without progress = stall")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.add_argument("--namespace", default="auv", help="ROS namespace every node is started in: topics "
+                        "/<namespace>/imu/data, ..., nodes /<namespace>/simulator, ... (default auv)")
     a = parser.parse_args(argv)
     return RunOptions(
         scenario=a.scenario,
@@ -93,6 +95,7 @@ def parse_args(argv: list[str] | None = None) -> RunOptions:
         current=a.current,
         stall_timeout=a.stall_timeout,
         progress=not a.no_progress,
+        namespace=a.namespace,
     )
 
 

@@ -3,6 +3,8 @@
 
 Example, swapping the control law of a running graph (use the ROS_DOMAIN_ID bringup printed):
     ROS_DOMAIN_ID=142 .venv/bin/python scripts/param_set.py controller controller pid
+A bare node name is looked up in the graph's namespace (--namespace, default auv: /auv/controller);
+a name with a leading '/' is taken as the node's full name.
 The value is parsed as YAML (1.5 -> double, 3 -> integer, true -> bool, [1, 2] -> array).
 Exit status 0 when the node accepted the value, 1 with the node's reason when it refused.
 """
@@ -22,6 +24,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("name", help="parameter name, e.g. controller or pid.surge.kp")
     parser.add_argument("value", help="new value (YAML)")
     parser.add_argument("--timeout", type=float, default=10.0)
+    parser.add_argument("--namespace", default="auv", help="the graph's namespace (bringup's --namespace)")
     a = parser.parse_args(argv)
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     if "ROS_DOMAIN_ID" not in os.environ:
@@ -35,9 +38,10 @@ def main(argv: list[str] | None = None) -> int:
     rclpy.init()
     node = rclpy.create_node("param_set")
     try:
-        client = AsyncParameterClient(node, a.node)
+        target = a.node if a.node.startswith("/") else f"/{a.namespace.strip('/')}/{a.node}"
+        client = AsyncParameterClient(node, target)
         if not client.wait_for_services(timeout_sec=a.timeout):
-            print(f"param_set: node '{a.node}' not found on ROS_DOMAIN_ID={os.environ.get('ROS_DOMAIN_ID')}",
+            print(f"param_set: node '{target}' not found on ROS_DOMAIN_ID={os.environ.get('ROS_DOMAIN_ID')}",
                   file=sys.stderr)
             return 1
         future = client.set_parameters([Parameter(a.name, value=yaml.safe_load(a.value))])

@@ -18,6 +18,7 @@ from pathlib import Path
 
 import yaml
 
+from auv_common.accuracy import estimate_errors
 from auv_common.config import ConfigError
 from auv_common.vehicle import load_vehicle, vehicle_file
 from auv_estimation.offline import (
@@ -47,25 +48,28 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--vehicle", default=None, help="vehicle name or path (default: the run's params.yaml)")
     parser.add_argument("--params-file", action="append", default=[], help="ROS params YAML with ekf.* keys")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="one EKF parameter")
+    parser.add_argument("--namespace", default=None, help="the graph's namespace (default: the run's params.yaml, "
+                        "else auv)")
     a = parser.parse_args(argv)
-    vehicle_name = a.vehicle
+    vehicle_name, namespace = a.vehicle, a.namespace
     run_params = a.bag.parent / "params.yaml"
-    if vehicle_name is None and run_params.is_file():
-        vehicle_name = yaml.safe_load(run_params.read_text())["estimator"]["ros__parameters"]["vehicle"]
+    if run_params.is_file():
+        # bringup keys the estimator's parameters by its full name, /<namespace>/estimator
+        key, values = next((k, v) for k, v in yaml.safe_load(run_params.read_text()).items()
+                           if k.endswith("/estimator"))
+        vehicle_name = vehicle_name or values["ros__parameters"]["vehicle"]
+        namespace = namespace or key.removesuffix("/estimator").strip("/")
+    namespace = namespace or "auv"
     try:
         vehicle = load_vehicle(vehicle_file(vehicle_name or "ibubble"))
-        estimate = reestimate(a.bag, vehicle, _ekf_params(a))
+        estimate = reestimate(a.bag, vehicle, _ekf_params(a), namespace=namespace)
     except (ConfigError, FileNotFoundError) as exc:
         print(f"reestimate: {exc}", file=sys.stderr)
         return 2
-    truth = truth_positions(a.bag)
-    live = recorded_estimate_positions(a.bag)
-    paired = [t for t in live if t in truth]
-    import numpy as np
-
-    live_err = np.array([live[t] - truth[t] for t in paired])
-    print(f"live estimate:  horizontal RMS {np.sqrt(np.mean(np.sum(live_err[:, :2] ** 2, axis=1))):.4f} m, "
-          f"depth RMS {np.sqrt(np.mean(live_err[:, 2] ** 2)):.4f} m over {len(paired)} steps")
+    truth = truth_positions(a.bag, namespace)
+    live = estimate_errors(recorded_estimate_positions(a.bag, namespace), truth)
+    print(f"live estimate:  horizontal RMS {live['horizontal_rms']:.4f} m, depth RMS {live['depth_rms']:.4f} m "
+          f"over {live['samples']} steps")
     err = errors_against_truth(estimate, truth)
     print(f"re-estimate:    horizontal RMS {err['horizontal_rms']:.4f} m, depth RMS {err['depth_rms']:.4f} m "
           f"over {err['samples']} steps")

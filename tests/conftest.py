@@ -1,10 +1,25 @@
-"""Shared test set-up: DDS stays on loopback and on a domain of this test run only."""
+"""Shared test set-up: DDS stays on loopback and on a domain of this test run only; ROS test helpers.
+
+Helpers for the node tests (each node runs as its own process, the test plays the rest of the graph):
+
+* `start_node(module, name, *ros_args)`: the node as a subprocess in the graph's namespace (`/auv`,
+  as bringup starts it), with the test run's ROS environment; `stop_node(proc)` stops it by its PID
+  (SIGINT, then SIGKILL) and returns its output;
+* `RosProbe`: a probe node with its own rclpy Context and executor, and `spin_until`;
+  the `ros_probe` fixture gives one and shuts it down.
+"""
 
 from __future__ import annotations
 
 import os
+import signal
+import subprocess
 import sys
+import time
+from collections.abc import Callable
 from pathlib import Path
+
+import pytest
 
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO / "scripts"))
@@ -12,3 +27,72 @@ sys.path.insert(0, str(REPO / "scripts"))
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 os.environ.setdefault("ROS_DOMAIN_ID", str(120 + os.getpid() % 80))
 os.environ.setdefault("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
+
+NAMESPACE = "auv"  # bringup's default --namespace: the nodes' public topics are /auv/...
+
+
+def node_name(name: str) -> str:
+    """The fully qualified name of a node started by start_node ('controller' -> '/auv/controller')."""
+    return f"/{NAMESPACE}/{name}"
+
+
+def start_node(module: str, name: str, *ros_args: str, namespace: str = NAMESPACE) -> subprocess.Popen:
+    """`python -m module` as node `name` in the namespace, output captured; stop it with stop_node."""
+    from auv_graph import ros_environment
+
+    cmd = [sys.executable, "-m", module, "--ros-args", "-r", f"__node:={name}", "-r", f"__ns:=/{namespace}",
+           *ros_args]
+    return subprocess.Popen(cmd, env=ros_environment(), start_new_session=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+
+
+def stop_node(proc: subprocess.Popen, timeout: float = 10.0) -> str:
+    """SIGINT to this child's PID (SIGKILL if it does not stop within timeout); its output."""
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGINT)
+        try:
+            proc.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+    return proc.stdout.read().decode(errors="replace") if proc.stdout else ""
+
+
+def spin_until(executor, condition: Callable[[], bool], timeout: float = 20.0) -> bool:
+    """Spin until condition() holds (True) or timeout wall seconds pass (then condition() once more)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if condition():
+            return True
+        executor.spin_once(timeout_sec=0.05)
+    return condition()
+
+
+class RosProbe:
+    """A test node on its own rclpy Context and single-threaded executor (never the global context)."""
+
+    def __init__(self, name: str = "test_probe") -> None:
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+
+        self._rclpy = rclpy
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context)
+        self.node = rclpy.create_node(name, context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+
+    def spin_until(self, condition: Callable[[], bool], timeout: float = 20.0) -> bool:
+        return spin_until(self.executor, condition, timeout)
+
+    def close(self) -> None:
+        self.executor.shutdown()
+        self.node.destroy_node()
+        self._rclpy.try_shutdown(context=self.context)
+
+
+@pytest.fixture
+def ros_probe():
+    probe = RosProbe()
+    yield probe
+    probe.close()

@@ -1,71 +1,38 @@
 """Thruster node over real ROS 2: watchdog on wrench stamps, NaN rejection, PWM and saturation flags.
 
-The node runs as a subprocess on loopback-only DDS; a probe node plays the controller, publishing
-wrenches stamped 0.0, 0.1, ... s one at a time and collecting what comes back. Domain: the test
-run's own ROS_DOMAIN_ID (conftest gives every run one), or AUV_ACTUATION_TEST_DOMAIN (e.g. 172).
-A fixed number is not safe: two suites running at once then drive each other's nodes.
+The node runs as a subprocess on loopback-only DDS in the graph's namespace (conftest.start_node); a
+probe node plays the controller, publishing wrenches stamped 0.0, 0.1, ... s one at a time and
+collecting what comes back, on the test run's own ROS_DOMAIN_ID (conftest gives every run one).
 """
 
 from __future__ import annotations
 
 import math
-import os
-import signal
-import subprocess
-import sys
-import time
+from functools import partial
 from pathlib import Path
 
 import pytest
-import rclpy
+from conftest import RosProbe, start_node, stop_node
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import WrenchStamped
-from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import JointState
 
 from auv_common.ros.conversions import time_msg
 from auv_common.ros.qos import LOCKSTEP_QOS
 from auv_common.stamps import stamp_to_ns
 
-DOMAIN = int(os.environ.get("AUV_ACTUATION_TEST_DOMAIN") or os.environ.get("ROS_DOMAIN_ID") or "172")
 REPO = Path(__file__).resolve().parent.parent
 STEP_NS = 100_000_000
 F_MAX = 36.3
+_start = partial(start_node, "auv_control.thruster_node", "thrusters")
+_stop = stop_node
 
 
-def _env() -> dict[str, str]:
-    env = dict(os.environ)
-    env.update(ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST", ROS_DOMAIN_ID=str(DOMAIN), PYTHONUNBUFFERED="1")
-    env.setdefault("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
-    return env
-
-
-def _start(*ros_args: str) -> subprocess.Popen:
-    cmd = [sys.executable, "-m", "auv_control.thruster_node", "--ros-args", "-r", "__node:=thrusters", *ros_args]
-    return subprocess.Popen(cmd, env=_env(), start_new_session=True, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
-
-
-def _stop(proc: subprocess.Popen) -> str:
-    if proc.poll() is None:
-        proc.send_signal(signal.SIGINT)
-        try:
-            proc.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
-    return proc.stdout.read().decode(errors="replace") if proc.stdout else ""
-
-
-class Probe:
+class Probe(RosProbe):
     """The controller's side of the lockstep: publish one wrench, wait for the node's answer."""
 
     def __init__(self) -> None:
-        os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-        self.context = rclpy.Context()
-        rclpy.init(context=self.context, domain_id=DOMAIN)
-        self.node = rclpy.create_node("actuation_probe", context=self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
+        super().__init__("actuation_probe")
         self.received: dict[str, list[JointState]] = {"command": [], "state": [], "saturation": []}
         self.achieved: list[WrenchStamped] = []
         self.diagnostics: list[DiagnosticStatus] = []
@@ -76,14 +43,6 @@ class Probe:
         self.node.create_subscription(DiagnosticArray, "/diagnostics", lambda m: self.diagnostics.extend(m.status),
                                       LOCKSTEP_QOS)
         self.pub = self.node.create_publisher(WrenchStamped, "/auv/control/wrench", LOCKSTEP_QOS)
-
-    def spin_until(self, condition, timeout: float = 20.0) -> bool:
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            if condition():
-                return True
-            self.executor.spin_once(timeout_sec=0.05)
-        return condition()
 
     def connect(self) -> None:
         assert self.spin_until(lambda: self.pub.get_subscription_count() >= 1)
@@ -102,10 +61,6 @@ class Probe:
         assert stamp_to_ns(command.header.stamp) == t_ns
         return command
 
-    def close(self) -> None:
-        self.executor.shutdown()
-        self.node.destroy_node()
-        rclpy.try_shutdown(context=self.context)
 
 
 @pytest.fixture

@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 
 import pytest
+from conftest import node_name
 from diagnostic_msgs.msg import DiagnosticStatus
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
@@ -29,7 +30,7 @@ def probe():
 
 
 def _set_failed(probe: Probe, names: list[str]):
-    client = AsyncParameterClient(probe.node, "thrusters")
+    client = AsyncParameterClient(probe.node, node_name("thrusters"))
     assert client.wait_for_services(timeout_sec=20.0)
     future = client.set_parameters([Parameter("failed_thrusters", Parameter.Type.STRING_ARRAY, names)])
     assert probe.spin_until(future.done)
@@ -78,19 +79,11 @@ def test_a_reported_fault_and_live_failed_thrusters_redistribute_the_wrench(prob
         _stop(proc)
 
 
-def test_an_unknown_failed_thruster_at_start_up_stops_the_node() -> None:
-    proc = _start("-p", "failed_thrusters:=[T9]")
+@pytest.mark.parametrize(("parameter", "value"), [("failed_thrusters", "[T9]"), ("failure_reports", "[T9@1.0]")])
+def test_an_unknown_thruster_at_start_up_stops_the_node(parameter: str, value: str) -> None:
+    proc = _start("-p", f"{parameter}:={value}")
     try:
         assert proc.wait(timeout=30) != 0
     finally:
         output = _stop(proc)
-    assert "failed_thrusters" in output and "T9" in output
-
-
-def test_an_unknown_reported_thruster_at_start_up_stops_the_node() -> None:
-    proc = _start("-p", "failure_reports:=[T9@1.0]")
-    try:
-        assert proc.wait(timeout=30) != 0
-    finally:
-        output = _stop(proc)
-    assert "failure_reports" in output and "T9" in output
+    assert parameter in output and "T9" in output

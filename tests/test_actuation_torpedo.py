@@ -10,19 +10,14 @@ The node test runs `auv_control.thruster_node` with vehicle:=sdv as a subprocess
 from __future__ import annotations
 
 import math
-import os
 import signal
-import subprocess
-import sys
-import time
 
 import numpy as np
 import pytest
-import rclpy
+from conftest import RosProbe, start_node, stop_node
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
-from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import JointState
 
 from auv_common.ros.conversions import time_msg
@@ -130,27 +125,14 @@ def test_achieved_wrench_and_watchdog_cut() -> None:
 # --------------------------------------------------------------------------- node
 
 
-DOMAIN = int(os.environ.get("AUV_ACTUATION_TEST_DOMAIN") or os.environ.get("ROS_DOMAIN_ID") or "172")
 STEP_NS = 100_000_000
 
 
-def _env() -> dict[str, str]:
-    env = dict(os.environ)
-    env.update(ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST", ROS_DOMAIN_ID=str(DOMAIN), PYTHONUNBUFFERED="1")
-    env.setdefault("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
-    return env
-
-
-class Probe:
+class Probe(RosProbe):
     """Controller + estimator side of the lockstep: wrench and odometry in, every output collected."""
 
     def __init__(self) -> None:
-        os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-        self.context = rclpy.Context()
-        rclpy.init(context=self.context, domain_id=DOMAIN)
-        self.node = rclpy.create_node("torpedo_probe", context=self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
+        super().__init__("torpedo_probe")
         self.received: dict[str, list] = {"command": [], "state": [], "saturation": [], "achieved": []}
         self.diagnostics: list[DiagnosticStatus] = []
         for key in ("command", "state", "saturation"):
@@ -162,14 +144,6 @@ class Probe:
                                       LOCKSTEP_QOS)
         self.wrench_pub = self.node.create_publisher(WrenchStamped, "/auv/control/wrench", LOCKSTEP_QOS)
         self.odom_pub = self.node.create_publisher(Odometry, "/auv/odometry/filtered", LOCKSTEP_QOS)
-
-    def spin_until(self, condition, timeout: float = 20.0) -> bool:
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            if condition():
-                return True
-            self.executor.spin_once(timeout_sec=0.05)
-        return condition()
 
     def connect(self) -> None:
         assert self.spin_until(lambda: self.wrench_pub.get_subscription_count() >= 1)
@@ -193,17 +167,9 @@ class Probe:
         assert self.spin_until(lambda: len(self.received["state"]) >= count), f"no state #{count}"
         return self.received["state"][-1]
 
-    def close(self) -> None:
-        self.executor.shutdown()
-        self.node.destroy_node()
-        rclpy.try_shutdown(context=self.context)
-
 
 def test_thruster_node_drives_the_sdv_in_lockstep_with_wrench_and_odometry() -> None:
-    cmd = [sys.executable, "-m", "auv_control.thruster_node", "--ros-args", "-r", "__node:=thrusters",
-           "-p", "vehicle:=sdv"]
-    proc = subprocess.Popen(cmd, env=_env(), start_new_session=True, stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT)
+    proc = start_node("auv_control.thruster_node", "thrusters", "-p", "vehicle:=sdv")
     probe = Probe()
     model = make_vehicle_model(PARAMS)
     try:
@@ -255,12 +221,6 @@ def test_thruster_node_drives_the_sdv_in_lockstep_with_wrench_and_odometry() -> 
         assert any("/auv/odometry/filtered" in s.message and "non-finite" in s.message for s in probe.diagnostics)
     finally:
         probe.close()
-        if proc.poll() is None:
-            proc.send_signal(signal.SIGINT)
-            try:
-                proc.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                proc.kill()
-                proc.wait()
+        stop_node(proc)
         out = proc.stdout.read().decode(errors="replace") if proc.stdout else ""
     assert proc.returncode in (0, -signal.SIGINT), out

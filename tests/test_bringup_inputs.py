@@ -138,13 +138,15 @@ def test_param_spec_check_types_ranges_and_choices():
     assert ParamSpec("seed", 1, "Seed.", minimum=0).check(1.0)  # a double is not an integer
 
 
-def test_generated_and_packaged_params_pass_their_own_specs(tmp_path):
+def test_generated_params_pass_their_own_specs(tmp_path):
     run = GraphRun(RunOptions(name="ok", runs_dir=tmp_path, progress=False))
     specs = graph_parameter_specs()
     values = check_params_data(run.parameters(), specs, "generated")
     assert set(values) == set(specs)
-    packaged = yaml.safe_load((REPO / "ros_ws/src/auv_control/config/controller.yaml").read_text())
-    assert check_params_data(packaged, specs, "controller.yaml")["controller"]["pid.surge.kp"] == 100.0
+    assert set(run.parameters()) == {f"/auv/{node}" for node in specs}  # keyed by the nodes' full names
+    # (the gains live in the law's defaults only: auv_control/config/controller.yaml is gone)
+    assert check_params_data({"/auv/controller": {"ros__parameters": {"pid.surge.kp": 100}}}, specs,
+                             "user.yaml")["controller"]["pid.surge.kp"] == 100.0
     wildcard = {"/**": {"ros__parameters": {"use_sim_time": True, "lockstep": {"invalid_grace": 2}}}}
     assert check_params_data(wildcard, specs, "w")["planner"]["lockstep.invalid_grace"] == 2.0
 
@@ -159,7 +161,7 @@ def test_default_run_gets_a_synthesised_scenario_and_verbatim_copies(tmp_path):
     assert scenario["environment"]["current"] == {"type": "constant", "velocity": [0.1, 0.0, 0.0]}
     assert (scenario["duration"], scenario["seed"], scenario["control_rate"]) == (160.0, 1, 10.0)
     params = run.parameters()
-    assert params["simulator"]["ros__parameters"]["scenario"] == str((config / "scenario.yaml").resolve())
+    assert params["/auv/simulator"]["ros__parameters"]["scenario"] == str((config / "scenario.yaml").resolve())
 
 
 def test_explicit_vehicle_overrides_the_scenario_for_every_node(tmp_path):
@@ -175,8 +177,8 @@ def test_explicit_vehicle_overrides_the_scenario_for_every_node(tmp_path):
     assert scenario["environment"]["current"]["type"] == "gauss_markov"  # the scenario's water is kept
     params = yaml.safe_load((run / "params.yaml").read_text())
     for node in ("thrusters", "estimator"):
-        assert params[node]["ros__parameters"]["vehicle"] == str((config / "vehicle.yaml").resolve())
-    assert params["simulator"]["ros__parameters"]["scenario"] == str((config / "scenario.yaml").resolve())
+        assert params[f"/auv/{node}"]["ros__parameters"]["vehicle"] == str((config / "vehicle.yaml").resolve())
+    assert params["/auv/simulator"]["ros__parameters"]["scenario"] == str((config / "scenario.yaml").resolve())
     assert "vehicle 'jhurov'" in (run / "logs" / "simulator.log").read_text()
     summary = yaml.safe_load((run / "summary.yaml").read_text())
     assert summary["vehicle"] == "jhurov" and not summary["crashed_nodes"]

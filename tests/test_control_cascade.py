@@ -14,7 +14,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -36,7 +35,6 @@ D_LIN = np.array([5.0, 10.0, 10.0, 2.0, 2.0, 2.0])
 D_QUAD = np.array([181.0, 606.0, 281.0, 2.0, 4.2, 3.45])
 RESTORING = 4.7  # N·m/rad: CB 2 cm above CG
 BUOYANCY = np.array([0.0, 0.0, -5.0, 0.0, 0.0, 0.0])  # net 5 N upward (FRD +z is down)
-CONFIG = Path(__file__).resolve().parents[1] / "ros_ws/src/auv_control/config/controller.yaml"
 
 
 class Plant:
@@ -286,17 +284,15 @@ def test_parameters_are_checked() -> None:
     assert nested.hi[5] == 30.0
 
 
-def test_defaults_are_floats_and_match_the_config_file() -> None:
+def test_defaults_are_floats_and_the_only_place_the_gains_are_written() -> None:
+    """The law's defaults are the gains (no package params file repeats them): the controller node
+    declares exactly these values, and its default law is a registered one."""
+    from auv_control.parameters import CONTROLLER_PARAMETERS
+
     defaults = default_params("pid")
     assert all(type(v) is float for v in defaults.values())  # ROS double parameters
     assert defaults["limits.force_z_max"] == 105.0 and defaults["limits.force_z_min"] == -83.0
-    node = yaml.safe_load(CONFIG.read_text())["controller"]["ros__parameters"]
-    assert node["controller"] in CONTROL_LAWS
-
-    def flat(d, prefix=""):
-        out = {}
-        for k, v in d.items():
-            out.update(flat(v, f"{prefix}{k}.") if isinstance(v, dict) else {f"{prefix}{k}": v})
-        return out
-
-    assert flat(node["pid"]) == defaults
+    declared = {spec.name: spec.default for spec in CONTROLLER_PARAMETERS}
+    assert declared["controller"] in CONTROL_LAWS
+    assert {k.removeprefix("pid."): v for k, v in declared.items() if k.startswith("pid.")} == defaults
+    assert not (Path(__file__).resolve().parents[1] / "ros_ws/src/auv_control/config/controller.yaml").exists()

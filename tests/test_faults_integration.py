@@ -22,10 +22,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from auv_common.bag import read_messages as read_topics
 from auv_common.stamps import header_ns
 from auv_estimation.ekf_config import DEFAULT_PROCESS_NOISE
 from auv_graph import GraphRun, RunOptions
-from auv_guidance.run_report import read_topics
 
 S = 1_000_000_000
 

@@ -127,7 +127,7 @@ class Injector:
         msg = cls()
         msg.header.stamp = time_msg(t_ns)
         if topic == "/auv/sim/step":
-            msg.status = [DiagnosticStatus(name="sim_step", values=[KeyValue(key="/auv/imu/data", value="1 x")])]
+            msg.status = [DiagnosticStatus(name="sim_step", values=[KeyValue(key="imu", value="1 x")])]
         elif topic == "/auv/actuators/state":
             msg.name = [f"T{i}" for i in range(1, 8)]
             msg.effort = [1.0] * 7

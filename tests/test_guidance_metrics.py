@@ -7,7 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from auv_guidance.metrics import cross_track_rms, depth_rms, position_rms, straight_leg_cross_track
+from auv_common.accuracy import depth_rms, position_rms
+from auv_guidance.metrics import cross_track_rms, straight_leg_cross_track
 from auv_guidance.track import Leg
 
 LEGS = [

@@ -13,7 +13,7 @@ import sys
 import threading
 import time
 
-import rclpy
+from conftest import RosProbe, node_name, spin_until
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 from rosbags.rosbag2 import Reader
@@ -37,12 +37,10 @@ BAD_VALUES = [
 
 
 def _set(node, executor, target: str, name: str, value) -> tuple[bool, str]:
-    client = AsyncParameterClient(node, target)
+    client = AsyncParameterClient(node, node_name(target))
     assert client.wait_for_services(timeout_sec=30.0), f"no parameter service on {target}"
     future = client.set_parameters([Parameter(name, value=value)])
-    deadline = time.monotonic() + 30.0
-    while not future.done() and time.monotonic() < deadline:
-        executor.spin_once(timeout_sec=0.05)
+    spin_until(executor, future.done, timeout=30.0)
     assert future.done(), f"{target} did not answer"
     result = future.result().results[0]
     return result.successful, result.reason
@@ -53,11 +51,8 @@ def test_bad_live_values_are_refused_with_a_reason_and_the_run_completes(tmp_pat
     summary: dict = {}
     thread = threading.Thread(target=lambda: summary.update(run.execute()))
     thread.start()
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    node = rclpy.create_node("live_probe", context=context)
-    executor = rclpy.executors.SingleThreadedExecutor(context=context)
-    executor.add_node(node)
+    probe = RosProbe("live_probe")
+    node, executor = probe.node, probe.executor
     answers = {}
     try:
         deadline = time.monotonic() + 120
@@ -72,9 +67,7 @@ def test_bad_live_values_are_refused_with_a_reason_and_the_run_completes(tmp_pat
                              capture_output=True, text=True, timeout=60)
     finally:
         thread.join(timeout=180)
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.try_shutdown(context=context)
+        probe.close()
     for target, name, value, expect in BAD_VALUES:
         ok, reason = answers[(target, name, repr(value))]
         assert not ok, f"{target}.{name} = {value!r} was accepted"

@@ -11,7 +11,7 @@ import time
 from pathlib import Path
 
 import pytest
-import rclpy
+from conftest import node_name, spin_until, start_node, stop_node
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import WrenchStamped
 from rclpy.parameter import Parameter
@@ -24,66 +24,32 @@ from auv_common.ros.qos import LOCKSTEP_QOS
 from auv_graph import REPO, GraphRun, RunOptions, ros_environment
 
 
-def _start(module: str, *ros_args: str) -> subprocess.Popen:
-    cmd = [sys.executable, "-m", module, "--ros-args", *ros_args]
-    return subprocess.Popen(cmd, env=ros_environment(), start_new_session=True,
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
-
-
-def _stop(proc: subprocess.Popen) -> str:
-    if proc.poll() is None:
-        proc.send_signal(signal.SIGINT)
-        try:
-            proc.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
-    return proc.stdout.read().decode(errors="replace") if proc.stdout else ""
-
-
 @pytest.fixture
-def ros_node():
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    node = rclpy.create_node("test_probe", context=context)
-    executor = rclpy.executors.SingleThreadedExecutor(context=context)
-    executor.add_node(node)
-    yield node, executor
-    executor.shutdown()
-    node.destroy_node()
-    rclpy.try_shutdown(context=context)
-
-
-def _spin_until(executor, condition, timeout: float = 20.0) -> bool:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if condition():
-            return True
-        executor.spin_once(timeout_sec=0.05)
-    return condition()
+def ros_node(ros_probe):
+    return ros_probe.node, ros_probe.executor
 
 
 def test_controller_parameter_refuses_unknown_law_with_the_known_ones(ros_node):
     node, executor = ros_node
-    proc = _start("auv_control.controller_node", "-r", "__node:=controller")
+    proc = start_node("auv_control.controller_node", "controller")
     try:
-        client = AsyncParameterClient(node, "controller")
-        assert _spin_until(executor, lambda: client.services_are_ready())
+        client = AsyncParameterClient(node, node_name("controller"))
+        assert spin_until(executor, lambda: client.services_are_ready())
         future = client.set_parameters([Parameter("controller", Parameter.Type.STRING, "no_such_law")])
-        assert _spin_until(executor, future.done)
+        assert spin_until(executor, future.done)
         result = future.result().results[0]
         assert not result.successful
         assert "no_such_law" in result.reason and "pid" in result.reason
         future = client.set_parameters([Parameter("controller", Parameter.Type.STRING, "pid")])
-        assert _spin_until(executor, future.done)
+        assert spin_until(executor, future.done)
         assert future.result().results[0].successful
     finally:
-        _stop(proc)
+        stop_node(proc)
 
 
 def test_thruster_node_rejects_nan_wrench_and_holds_last_good_value(ros_node):
     node, executor = ros_node
-    proc = _start("auv_control.thruster_node", "-r", "__node:=thrusters", "-p", "lockstep.invalid_grace:=0.2")
+    proc = start_node("auv_control.thruster_node", "thrusters", "-p", "lockstep.invalid_grace:=0.2")
     commands: list[JointState] = []
     warnings: list[str] = []
 
@@ -94,26 +60,26 @@ def test_thruster_node_rejects_nan_wrench_and_holds_last_good_value(ros_node):
         node.create_subscription(JointState, "/auv/actuators/command", commands.append, LOCKSTEP_QOS)
         node.create_subscription(DiagnosticArray, "/diagnostics", on_diagnostics, LOCKSTEP_QOS)
         pub = node.create_publisher(WrenchStamped, "/auv/control/wrench", LOCKSTEP_QOS)
-        assert _spin_until(executor, lambda: pub.get_subscription_count() >= 1)
-        assert _spin_until(executor, lambda: node.count_publishers("/auv/actuators/command") >= 1)
+        assert spin_until(executor, lambda: pub.get_subscription_count() >= 1)
+        assert spin_until(executor, lambda: node.count_publishers("/auv/actuators/command") >= 1)
         good = WrenchStamped()
         good.header.stamp = time_msg(0)
         good.wrench.force.x = 20.0
         pub.publish(good)
-        assert _spin_until(executor, lambda: len(commands) >= 1)
+        assert spin_until(executor, lambda: len(commands) >= 1)
         bad = WrenchStamped()
         bad.header.stamp = time_msg(100_000_000)
         bad.wrench.force.x = math.nan
         bad.wrench.torque.z = math.inf
         pub.publish(bad)
-        assert _spin_until(executor, lambda: len(commands) >= 2 and warnings)
+        assert spin_until(executor, lambda: len(commands) >= 2 and warnings)
         first, second = commands[0], commands[1]
         assert all(math.isfinite(v) for v in second.effort)
         assert list(second.effort) == pytest.approx(list(first.effort))
         assert sum(first.effort[:4]) > 0.0  # forward surge demand drives the horizontal thrusters
         assert any("non-finite" in w for w in warnings)
     finally:
-        _stop(proc)
+        stop_node(proc)
 
 
 def _bringup(*args: str, runs_dir: Path) -> subprocess.CompletedProcess:
@@ -174,7 +140,7 @@ def test_controller_rejects_nan_odometry_and_keeps_a_finite_wrench(ros_node):
     from nav_msgs.msg import Odometry
 
     node, executor = ros_node
-    proc = _start("auv_control.controller_node", "-r", "__node:=controller", "-p", "lockstep.invalid_grace:=0.2")
+    proc = start_node("auv_control.controller_node", "controller", "-p", "lockstep.invalid_grace:=0.2")
     wrenches: list[WrenchStamped] = []
     messages: list[str] = []
     try:
@@ -182,9 +148,9 @@ def test_controller_rejects_nan_odometry_and_keeps_a_finite_wrench(ros_node):
         _diagnostic_messages(node, messages)
         odom_pub = node.create_publisher(Odometry, "/auv/odometry/filtered", LOCKSTEP_QOS)
         ref_pub = node.create_publisher(Odometry, "/auv/guidance/reference", LOCKSTEP_QOS)
-        assert _spin_until(executor, lambda: odom_pub.get_subscription_count() >= 1
+        assert spin_until(executor, lambda: odom_pub.get_subscription_count() >= 1
                            and ref_pub.get_subscription_count() >= 1)
-        assert _spin_until(executor, lambda: node.count_publishers("/auv/control/wrench") >= 1)
+        assert spin_until(executor, lambda: node.count_publishers("/auv/control/wrench") >= 1)
         for k, bad in enumerate((False, True, True)):
             odom, ref = Odometry(), Odometry()
             odom.header.stamp = ref.header.stamp = time_msg(k * 100_000_000)
@@ -194,15 +160,15 @@ def test_controller_rejects_nan_odometry_and_keeps_a_finite_wrench(ros_node):
                 odom.pose.pose.position.y = math.nan
             odom_pub.publish(odom)
             ref_pub.publish(ref)
-            assert _spin_until(executor, lambda n=k + 1: len(wrenches) >= n)
-        assert _spin_until(executor, lambda: any("non-finite" in m for m in messages))
+            assert spin_until(executor, lambda n=k + 1: len(wrenches) >= n)
+        assert spin_until(executor, lambda: any("non-finite" in m for m in messages))
         for w in wrenches:
             values = [w.wrench.force.x, w.wrench.force.y, w.wrench.force.z,
                       w.wrench.torque.x, w.wrench.torque.y, w.wrench.torque.z]
             assert all(math.isfinite(v) for v in values)
         assert [w.header.stamp.nanosec for w in wrenches] == [0, 100_000_000, 200_000_000]
     finally:
-        _stop(proc)
+        stop_node(proc)
 
 
 def test_estimator_rejects_nan_sensor_message_and_still_publishes_a_finite_estimate(ros_node):
@@ -212,7 +178,7 @@ def test_estimator_rejects_nan_sensor_message_and_still_publishes_a_finite_estim
     from sensor_msgs.msg import FluidPressure
 
     node, executor = ros_node
-    proc = _start("auv_estimation.estimator_node", "-r", "__node:=estimator", "-p", "lockstep.invalid_grace:=0.2")
+    proc = start_node("auv_estimation.estimator_node", "estimator", "-p", "lockstep.invalid_grace:=0.2")
     estimates: list[Odometry] = []
     messages: list[str] = []
     try:
@@ -221,7 +187,7 @@ def test_estimator_rejects_nan_sensor_message_and_still_publishes_a_finite_estim
         usbl_pub = node.create_publisher(PoseWithCovarianceStamped, "/auv/usbl/pose", LOCKSTEP_QOS)
         pressure_pub = node.create_publisher(FluidPressure, "/auv/pressure", LOCKSTEP_QOS)
         step_pub = node.create_publisher(DiagnosticArray, "/auv/sim/step", LOCKSTEP_QOS)
-        assert _spin_until(executor, lambda: step_pub.get_subscription_count() >= 1
+        assert spin_until(executor, lambda: step_pub.get_subscription_count() >= 1
                            and usbl_pub.get_subscription_count() >= 1 and pressure_pub.get_subscription_count() >= 1)
         usbl = PoseWithCovarianceStamped()
         usbl.header.stamp = time_msg(0)
@@ -236,12 +202,12 @@ def test_estimator_rejects_nan_sensor_message_and_still_publishes_a_finite_estim
         manifest = DiagnosticArray()
         manifest.header.stamp = time_msg(0)
         manifest.status = [DiagnosticStatus(name="sim_step", values=[
-            KeyValue(key="step", value="0"), KeyValue(key="/auv/usbl/pose", value="0"),
-            KeyValue(key="/auv/pressure", value="0")])]
+            KeyValue(key="step", value="0"), KeyValue(key="usbl", value="0"),
+            KeyValue(key="pressure", value="0")])]
         step_pub.publish(manifest)
-        assert _spin_until(executor, lambda: estimates and any("non-finite" in m for m in messages))
+        assert spin_until(executor, lambda: estimates and any("non-finite" in m for m in messages))
         position = estimates[0].pose.pose.position
         assert [position.x, position.y, position.z] == pytest.approx([3.0, 4.0, -2.0])  # from the USBL fix only
         assert all(math.isfinite(v) for v in estimates[0].pose.covariance)
     finally:
-        _stop(proc)
+        stop_node(proc)

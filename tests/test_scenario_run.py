@@ -2,42 +2,31 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 
-from auv_common.nav_types import NavState
 from auv_common.samples import DvlSample, UsblSample
-from auv_dynamics.fossen import QUAT, FossenModel
-from auv_dynamics.integrator import step_vehicle
 from auv_dynamics.plant_variation import ParameterVariation
 from auv_dynamics.scenario import load_scenario
-from auv_dynamics.sensors import SensorSuite
+from auv_dynamics.simulator import SimClock, Simulator, disturbances_from_scenario
 
-DT = 0.01
+DT_NS = 10_000_000  # one physics step per control step, so every physics state is seen
 
 
 def fly(name: str, seconds: float, variation: ParameterVariation | None = None):
-    """Zero thrust; per step: plant model at t, current at t, τ_env at the step midpoint, then sensors."""
+    """Zero thrust through the simulator core (the node's Simulator), one 10 ms step at a time."""
     s = load_scenario(name)
-    vehicle = s.vehicle_params()
-    base = FossenModel(s.plant(vehicle))
-    current = s.environment.make_current(s.seed)
-    disturbance = s.environment.disturbance
-    sensors = SensorSuite(vehicle.sensors, s.seed, vehicle.rho, vehicle.gravity, vehicle.geodetic_origin,
-                          s.environment.seabed_depth)
-    n0 = s.initial_nav_state()
-    x = base.constrain_state(np.concatenate([n0.position_ned, n0.quaternion, n0.velocity_body]))
-    samples, states = [], [x]
-    for n in range(round(seconds / DT)):
-        t = n * DT
-        model = base if variation is None else variation.apply(base, t)
-        env = None if disturbance is None else disturbance.wrench(t + 0.5 * DT, x[QUAT])
-        x = step_vehicle(model, x, np.zeros(6), DT, current.velocity(t), env)
-        states.append(x)
-        nav = NavState(position_ned=x[0:3].copy(), quaternion=x[3:7].copy(), velocity_body=x[7:13].copy())
-        samples.extend(sensors.sample(n + 1, DT, nav, model.acceleration(x, np.zeros(6), current.velocity(t + DT))[:3]))
+    environment = disturbances_from_scenario(s, s.seed)
+    if variation is not None:
+        environment = dataclasses.replace(environment, parameter_variation=variation)
+    sim = Simulator(s.plant(), SimClock(step_ns=DT_NS, substeps=1), s.seed, s.initial_nav_state(), environment)
+    samples, states = [], [sim.x.copy()]
+    for _ in range(round(seconds * 1e9 / DT_NS)):
+        samples.extend(sim.advance())
+        states.append(sim.x.copy())
     return np.array(states), samples
 
 

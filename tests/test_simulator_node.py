@@ -8,15 +8,12 @@ same physics the cores are validated on (notes seed_004 §1.6, seed_000 §1.3 an
 from __future__ import annotations
 
 import math
-import signal
-import subprocess
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 import pytest
-import rclpy
+from conftest import RosProbe, start_node, stop_node
 from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import JointState
@@ -24,22 +21,15 @@ from sensor_msgs.msg import JointState
 from auv_common.ros.qos import LOCKSTEP_QOS
 from auv_common.stamps import stamp_to_ns
 from auv_common.vehicle import load_vehicle, vehicle_file
-from auv_graph import ros_environment
 
 RPM_TO_RAD_S = 2.0 * math.pi / 60.0
 
 
 def _fly(sim_args: list[str], names: list[str], fields: dict[str, list[float]], sim_time: float) -> list[Odometry]:
     """Run the simulator node alone, answering each step with the same actuator state."""
-    cmd = [sys.executable, "-m", "auv_dynamics.simulator_node", "--ros-args", "-r", "__node:=simulator",
-           "-p", f"duration:={sim_time}", *sim_args]
-    proc = subprocess.Popen(cmd, env=ros_environment(), start_new_session=True,
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    node = rclpy.create_node("open_loop_driver", context=context)
-    executor = rclpy.executors.SingleThreadedExecutor(context=context)
-    executor.add_node(node)
+    proc = start_node("auv_dynamics.simulator_node", "simulator", "-p", f"duration:={sim_time}", *sim_args)
+    probe = RosProbe("open_loop_driver")
+    node, executor = probe.node, probe.executor
     truth: list[Odometry] = []
     pub = node.create_publisher(JointState, "/auv/actuators/state", LOCKSTEP_QOS)
 
@@ -55,14 +45,10 @@ def _fly(sim_args: list[str], names: list[str], fields: dict[str, list[float]], 
         deadline = time.monotonic() + 120
         while time.monotonic() < deadline and (not truth or stamp_to_ns(truth[-1].header.stamp) < steps * 100_000_000):
             executor.spin_once(timeout_sec=0.05)
-            assert proc.poll() is None, proc.stdout.read().decode()
+            assert proc.poll() is None, stop_node(proc)
     finally:
-        if proc.poll() is None:
-            proc.send_signal(signal.SIGINT)
-            proc.wait(timeout=10)
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.try_shutdown(context=context)
+        stop_node(proc)
+        probe.close()
     return truth
 
 

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from auv_common.config import ConfigError, Fields, check_number, reject_unknown
-from auv_common.rigid_body import rigid_body_mass_matrix
+from auv_common.rigid_body import is_positive_definite, rigid_body_mass_matrix
 
 MODEL = "nps_auv2"
 
@@ -211,7 +211,7 @@ def load_nps_auv2(top: Fields, source: str) -> NpsAuv2Params:
     reject_unknown(inertia_fields, _INERTIA_KEYS)
     Ix, Iy, Iz, Ixy, Ixz, Iyz = (inertia_fields.number(k) * M_ * L_**2 for k in _INERTIA_KEYS)
     inertia = np.array([[Ix, -Ixy, -Ixz], [-Ixy, Iy, -Iyz], [-Ixz, -Iyz, Iz]])
-    if not _positive_definite(inertia):
+    if not is_positive_definite(inertia):
         raise body.error("inertia", f"tensor is not positive definite, eigenvalues {np.linalg.eigvalsh(inertia)}")
 
     hydro = top.section("hydrodynamics")
@@ -271,7 +271,7 @@ def load_nps_auv2(top: Fields, source: str) -> NpsAuv2Params:
     )
     M = params.mass_matrix
     symmetric = 0.5 * (M + M.T)  # ν^T M ν > 0 for every ν ≠ 0: positive kinetic energy
-    if not _positive_definite(symmetric):
+    if not is_positive_definite(symmetric):
         eigenvalues = np.round(np.linalg.eigvalsh(symmetric), 3).tolist()
         raise ConfigError(source, "hydrodynamics", f"mass matrix M_RB + M_A is not positive definite "
                           f"(eigenvalues of its symmetric part {eigenvalues}): check the acceleration derivatives")
@@ -284,13 +284,6 @@ def _sections(fields: Fields, key: str, n: int) -> np.ndarray:
         check_number(value, fields.source, f"{fields.name(key)}[{i}]", minimum=0.0)
     return values
 
-
-def _positive_definite(matrix: np.ndarray) -> bool:
-    try:
-        np.linalg.cholesky(matrix)
-    except np.linalg.LinAlgError:
-        return False
-    return True
 
 
 

@@ -211,12 +211,18 @@ def _known_text(name: str, specs: Mapping[str, ParamSpec]) -> str:
 
 
 def node_targets(key: Any, nodes: Sequence[str]) -> list[str] | None:
-    """The nodes a params-file top-level key reaches (root namespace), or None if it names no node."""
+    """The nodes a params-file top-level key reaches, or None if it names no node.
+
+    A node name (`controller`), its full name in any namespace (`/controller`, `/auv/controller`),
+    `/**/controller`, or a wildcard (/**, /*) for every node.
+    """
     if not isinstance(key, str):
         return None
     if key in WILDCARDS:
         return list(nodes)
-    name = key.removeprefix("/**/").removeprefix("/")
+    name = key.removeprefix("/**/")
+    if name.startswith("/"):
+        name = name.rsplit("/", 1)[1]
     return [name] if name in nodes else None
 
 

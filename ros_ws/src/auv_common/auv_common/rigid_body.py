@@ -23,3 +23,12 @@ def rigid_body_mass_matrix(
     inertia = np.asarray(inertia, dtype=float)
     M[3:, 3:] = inertia if inertia_about_origin else inertia - mass * S @ S
     return M
+
+
+def is_positive_definite(matrix: np.ndarray) -> bool:
+    """True when the (symmetric) matrix has a Cholesky factor."""
+    try:
+        np.linalg.cholesky(matrix)
+    except np.linalg.LinAlgError:
+        return False
+    return True

@@ -26,7 +26,7 @@ from auv_common.config import (
     reject_unknown,
 )
 from auv_common.nps_auv2_params import NpsAuv2Params, load_nps_auv2
-from auv_common.rigid_body import rigid_body_mass_matrix
+from auv_common.rigid_body import is_positive_definite, rigid_body_mass_matrix
 
 VEHICLE_DIR = packaged_config_dir(__file__, "auv_common", "vehicles")
 MODELS = ("fossen", "nps_auv2")  # nps_auv2: fin-and-propeller SDV, loaded by nps_auv2.py
@@ -257,16 +257,8 @@ def _square_matrix(fields: Fields, key: str, n: int) -> np.ndarray:
     return 0.5 * (matrix + matrix.T)
 
 
-def _is_positive_definite(matrix: np.ndarray) -> bool:
-    try:
-        np.linalg.cholesky(matrix)
-    except np.linalg.LinAlgError:
-        return False
-    return True
-
-
 def _check_inertia(fields: Fields, inertia: np.ndarray) -> None:
-    if not _is_positive_definite(inertia):
+    if not is_positive_definite(inertia):
         raise fields.error("inertia", f"must be positive definite, eigenvalues {np.linalg.eigvalsh(inertia)}")
     a, b, c = np.linalg.eigvalsh(inertia)
     if c > a + b + 1e-9 * c:  # principal moments of any real body obey the triangle inequality
@@ -279,7 +271,7 @@ def _check_added_mass(fields: Fields, params: VehicleParams) -> None:
         raise fields.error(
             "added_mass", "must be positive semi-definite (M_A = -[X_udot ...]: give -X_udot > 0, not X_udot)"
         )
-    if not _is_positive_definite(params.mass_matrix):
+    if not is_positive_definite(params.mass_matrix):
         raise fields.error("added_mass", "M_RB + M_A is not positive definite")
 
 

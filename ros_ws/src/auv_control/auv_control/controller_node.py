@@ -19,20 +19,21 @@ from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 
-from auv_common.finite import non_finite_fields
+from auv_common import topics
+from auv_common.finite import non_finite_problem
 from auv_common.lockstep import StepJoin
 from auv_common.parameters import spec_table
 from auv_common.ros.conversions import odometry_to_nav_state, odometry_to_reference, wrench_to_msg
 from auv_common.ros.diagnostics import Diagnostics
 from auv_common.ros.lockstep_port import LockstepPort
 from auv_common.ros.node_main import run_node
-from auv_common.ros.parameters import check_against_specs, declare_from_specs
+from auv_common.ros.parameters import check_against_specs, declare_from_specs, frame_ids
 from auv_common.stamps import stamp_to_ns
 from auv_control.laws import CONTROL_LAWS, UnknownControlLaw, make_control_law
 from auv_control.parameters import CONTROLLER_PARAMETERS
 
-TOPIC_ODOM = "/auv/odometry/filtered"
-TOPIC_REF = "/auv/guidance/reference"
+TOPIC_ODOM = topics.ESTIMATE
+TOPIC_REF = topics.REFERENCE
 CONTROLLER_SPECS = spec_table(CONTROLLER_PARAMETERS)
 
 
@@ -57,12 +58,13 @@ class ControllerNode(Node):
         self.diagnostics = Diagnostics(self)
         self.port = LockstepPort(self, self.diagnostics)
         self.join = StepJoin((TOPIC_ODOM, TOPIC_REF), self.port.step_ns)
-        self.pub = self.port.publisher(WrenchStamped, "/auv/control/wrench")
+        self.base_frame = frame_ids(self)[1]
+        self.pub = self.port.publisher(WrenchStamped, topics.WRENCH)
         self.diagnostics.set_status(DiagnosticStatus.OK, f"controller {name}", controller=name)
         self.port.subscription(Odometry, TOPIC_ODOM, lambda m: self._on_input(TOPIC_ODOM, m))
         self.port.subscription(Odometry, TOPIC_REF, lambda m: self._on_input(TOPIC_REF, m))
         self.port.waiting_for = lambda: (f"step {self.join.expected_ns / 1e9:.3f} s: "
-                                         f"{', '.join(self.join.missing()) or 'nothing'}")
+                                         f"{', '.join(map(self.port.resolve, self.join.missing())) or 'nothing'}")
 
     # ------------------------------------------------------------------ parameters
 
@@ -110,8 +112,7 @@ class ControllerNode(Node):
     # ------------------------------------------------------------------ lockstep
 
     def _on_input(self, topic: str, msg: Odometry) -> None:
-        bad = non_finite_fields(msg)
-        problem = f"non-finite {', '.join(bad[:3])}" if bad else ""
+        problem = non_finite_problem(msg)
         self.port.refuse(topic, self.join.offer(topic, stamp_to_ns(msg.header.stamp), msg, problem))
         self.port.settle(self.join, self._compute)
 
@@ -133,7 +134,7 @@ class ControllerNode(Node):
                 self.diagnostics.set_status(DiagnosticStatus.ERROR, f"law '{self.law_name}' gave a non-finite wrench")
                 self.diagnostics.event(DiagnosticStatus.ERROR, f"non-finite wrench at {t_ns / 1e9:.3f} s not sent")
                 tau = np.zeros(6)
-        self.pub.publish(wrench_to_msg(tau, t_ns))
+        self.pub.publish(wrench_to_msg(tau, t_ns, self.base_frame))
         self.diagnostics.tick(t_ns)
 
 

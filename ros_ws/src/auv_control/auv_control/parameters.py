@@ -5,7 +5,7 @@ from __future__ import annotations
 import re
 from collections.abc import Iterable
 
-from auv_common.parameters import ParamSpec, common_parameters
+from auv_common.parameters import ParamSpec, common_parameters, frame_parameters
 from auv_common.stamps import ns_from_text, ns_to_text
 from auv_control.laws import CONTROL_LAWS, parameter_specs
 
@@ -15,6 +15,7 @@ ALLOCATORS = ("pseudo_inverse", "constrained")  # the thruster node's choices (s
 THRUSTER_PARAMETERS: tuple[ParamSpec, ...] = (
     ParamSpec("vehicle", "ibubble", "Vehicle description: packaged name or YAML path.", read_only=True),
     *common_parameters(),
+    *frame_parameters(),
     ParamSpec("allocator", "constrained", "Thrust allocation method.", choices=tuple(ALLOCATORS), read_only=True),
     ParamSpec("dof_weights", [1.0] * 6, "Weight of each DOF's wrench error [X, Y, Z, K, M, N] (constrained).",
               minimum=0.0, maximum=1e6, length=6, read_only=True),
@@ -58,6 +59,7 @@ def controller_parameters() -> tuple[ParamSpec, ...]:
     laws = [spec for law in CONTROL_LAWS for spec in parameter_specs(law)]
     return (
         *common_parameters(),
+        *frame_parameters(),
         ParamSpec("controller", "pid", "Control law to run; a change re-creates the law.", choices=tuple(CONTROL_LAWS)),
         *laws,
     )

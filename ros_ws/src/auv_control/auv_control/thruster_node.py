@@ -59,8 +59,9 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 
+from auv_common import topics
 from auv_common.actuators import allocation_matrix
-from auv_common.finite import non_finite_fields
+from auv_common.finite import non_finite_problem
 from auv_common.lockstep import StepJoin
 from auv_common.nps_auv2_params import NpsAuv2Params
 from auv_common.parameters import spec_table
@@ -68,7 +69,7 @@ from auv_common.ros.conversions import time_msg, wrench_from_msg, wrench_to_msg
 from auv_common.ros.diagnostics import Diagnostics
 from auv_common.ros.lockstep_port import LockstepPort
 from auv_common.ros.node_main import run_node
-from auv_common.ros.parameters import check_against_specs, declare_from_specs
+from auv_common.ros.parameters import check_against_specs, declare_from_specs, frame_ids
 from auv_common.stamps import stamp_to_ns
 from auv_common.vehicle import load_vehicle, vehicle_file
 from auv_control.allocation import ConstrainedAllocator, PseudoInverseAllocator, ReducedAllocator, unactuated_dofs
@@ -80,12 +81,12 @@ from auv_control.watchdog import Watchdog
 
 THRUSTER_SPECS = spec_table(THRUSTER_PARAMETERS)
 DOF_NAMES = ("surge", "sway", "heave", "roll", "pitch", "yaw")
-TOPIC_WRENCH = "/auv/control/wrench"
-TOPIC_COMMAND = "/auv/actuators/command"
-TOPIC_SATURATION = "/auv/actuators/saturation"
-TOPIC_STATE = "/auv/actuators/state"
-TOPIC_ACHIEVED = "/auv/control/wrench_achieved"
-TOPIC_ODOM = "/auv/odometry/filtered"
+TOPIC_WRENCH = topics.WRENCH
+TOPIC_COMMAND = topics.ACTUATOR_COMMAND
+TOPIC_SATURATION = topics.ACTUATOR_SATURATION
+TOPIC_STATE = topics.ACTUATOR_STATE
+TOPIC_ACHIEVED = topics.WRENCH_ACHIEVED
+TOPIC_ODOM = topics.ESTIMATE
 RAD_S_PER_RPM = 2.0 * math.pi / 60.0
 TORPEDO_UNACTUATED = [1, 2, 3]  # sway, heave, roll: the fin allocator weights pitch and yaw only
 
@@ -98,6 +99,7 @@ class ThrusterNode(Node):
     def __init__(self) -> None:
         super().__init__("thrusters")
         declare_from_specs(self, THRUSTER_PARAMETERS)
+        self.base_frame = frame_ids(self)[1]
         self.failed = [str(name) for name in self.get_parameter("failed_thrusters").value]
 
         self.vehicle = load_vehicle(vehicle_file(self.get_parameter("vehicle").value))
@@ -148,12 +150,11 @@ class ThrusterNode(Node):
         if TOPIC_ODOM in inputs:
             self.port.subscription(Odometry, TOPIC_ODOM, lambda m: self._on_input(TOPIC_ODOM, m))
         self.port.waiting_for = lambda: (f"step {self.join.expected_ns / 1e9:.3f} s: "
-                                         f"{', '.join(self.join.missing()) or 'nothing'}")
+                                         f"{', '.join(map(self.port.resolve, self.join.missing())) or 'nothing'}")
 
     def _on_input(self, topic: str, msg) -> None:
         # Torpedo odometry: only the twist matters here (surge speed for the fin authority).
-        bad = non_finite_fields(msg.twist.twist if topic == TOPIC_ODOM else msg)
-        problem = f"non-finite {', '.join(bad[:3])}" if bad else ""
+        problem = non_finite_problem(msg.twist.twist if topic == TOPIC_ODOM else msg)
         self.port.refuse(topic, self.join.offer(topic, stamp_to_ns(msg.header.stamp), msg, problem))
         self.port.settle(self.join, self._answer)
 
@@ -279,7 +280,7 @@ class ThrusterNode(Node):
     def _joint_state(self, t_ns: int, effort: np.ndarray, position: np.ndarray | None = None) -> JointState:
         msg = JointState()
         msg.header.stamp = time_msg(t_ns)
-        msg.header.frame_id = "base_link"
+        msg.header.frame_id = self.base_frame
         msg.name = list(self.names)
         msg.effort = [float(v) for v in effort]
         if position is not None:
@@ -320,7 +321,7 @@ class ThrusterNode(Node):
         saturated = (command >= self.f_max - 1e-9) | (command <= self.f_min + 1e-9)
         self.command_pub.publish(self._joint_state(t_ns, command, position=self.curve.pwm(command)))
         self.saturation_pub.publish(self._joint_state(t_ns, saturated.astype(float)))
-        self.achieved_pub.publish(wrench_to_msg(self.B @ delivered, t_ns))
+        self.achieved_pub.publish(wrench_to_msg(self.B @ delivered, t_ns, self.base_frame))
         self.state_pub.publish(self._joint_state(t_ns, delivered))
         self.diagnostics.update_values(
             saturated_thrusters=int(np.count_nonzero(saturated)),
@@ -335,7 +336,7 @@ class ThrusterNode(Node):
     def _torpedo_joint_state(self, t_ns: int, values: np.ndarray, net_force: float) -> JointState:
         msg = JointState()
         msg.header.stamp = time_msg(t_ns)
-        msg.header.frame_id = "base_link"
+        msg.header.frame_id = self.base_frame
         msg.name = list(self.names)
         msg.position = [float(v) for v in values[:-1]] + [0.0]
         msg.velocity = [0.0] * (len(self.names) - 1) + [float(values[-1]) * RAD_S_PER_RPM]
@@ -351,14 +352,14 @@ class ThrusterNode(Node):
         spec = self.actuation.propeller_allocator.spec
         sat = JointState()
         sat.header.stamp = time_msg(t_ns)
-        sat.header.frame_id = "base_link"
+        sat.header.frame_id = self.base_frame
         sat.name = list(self.names)
         sat.effort = [float(v) for v in step.saturated]
         self.command_pub.publish(
             self._torpedo_joint_state(t_ns, step.command, spec.thrust(float(step.command[-1]), self.surge))
         )
         self.saturation_pub.publish(sat)
-        self.achieved_pub.publish(wrench_to_msg(step.achieved, t_ns))
+        self.achieved_pub.publish(wrench_to_msg(step.achieved, t_ns, self.base_frame))
         self.state_pub.publish(
             self._torpedo_joint_state(t_ns, step.delivered, spec.thrust(float(step.delivered[-1]), self.surge))
         )

@@ -1,8 +1,10 @@
 """Simulator node: owns /clock, advances physics in lockstep with the control graph.
 
 Each control step k it publishes the sensor samples of (t_{k-1}, t_k], the ground truth, a step
-manifest (the stamps of the samples that went out on each sensor topic) and /clock = t_k, then
-waits for `/auv/actuators/state` stamped t_k before integrating to t_{k+1}. Results therefore
+manifest (the stamps of the samples that went out for each sensor, keyed by sensor: imu, dvl, ...)
+and /clock = t_k, then waits for `actuators/state` stamped t_k before integrating to t_{k+1}.
+Topic names are relative (auv_common.topics), so they live in the namespace bringup starts the
+node in (`/auv`); frame ids are the read-only `frames.map` / `frames.base_link` parameters. Results therefore
 never depend on machine speed or message scheduling. A state with another stamp (stale,
 duplicate, injected) is refused and counted on /diagnostics; a NaN one is refused and, if no valid
 one follows within the lockstep grace, the last good actuators are held for the step.
@@ -22,9 +24,8 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import FluidPressure, Imu, JointState, NavSatFix, NavSatStatus
 
-from auv_common import frames
+from auv_common import frames, topics
 from auv_common.finite import non_finite_fields
-from auv_common.frames import BASE_FRAME, MAP_FRAME
 from auv_common.lockstep import MANIFEST_STATUS, StepJoin, encode_manifest
 from auv_common.nav_types import NavState
 from auv_common.parameters import spec_table
@@ -32,7 +33,7 @@ from auv_common.ros.conversions import nav_state_to_odometry, time_msg
 from auv_common.ros.diagnostics import Diagnostics, key_values
 from auv_common.ros.lockstep_port import LockstepPort
 from auv_common.ros.node_main import run_node
-from auv_common.ros.parameters import check_against_specs, declare_from_specs
+from auv_common.ros.parameters import check_against_specs, declare_from_specs, frame_ids
 from auv_common.rotations import quaternion_from_euler
 from auv_common.samples import DvlSample, GpsSample, ImuSample, PressureSample, UsblSample
 from auv_common.stamps import stamp_to_ns
@@ -43,15 +44,6 @@ from auv_dynamics.parameters import SIMULATOR_PARAMETERS
 from auv_dynamics.scenario import load_scenario, scenario_file
 from auv_dynamics.simulator import Disturbances, SimClock, Simulator, disturbances_from_scenario
 
-TOPIC_IMU = "/auv/imu/data"
-TOPIC_DVL = "/auv/dvl/twist"
-TOPIC_PRESSURE = "/auv/pressure"
-TOPIC_USBL = "/auv/usbl/pose"
-TOPIC_GPS = "/auv/gps/fix"
-TOPIC_TRUTH = "/auv/ground_truth/odometry"
-TOPIC_STEP = "/auv/sim/step"
-TOPIC_ACTUATOR_STATE = "/auv/actuators/state"
-SENSOR_TOPICS = (TOPIC_IMU, TOPIC_DVL, TOPIC_PRESSURE, TOPIC_USBL, TOPIC_GPS)
 NOT_MEASURED = -1.0  # REP/sensor_msgs convention: a covariance of -1 marks an absent quantity
 # Which JointState array carries each actuator kind's value: thrust (N) is an effort, a fin
 # deflection (rad) a position, a propeller's shaft speed a velocity (rad/s by ROS convention).
@@ -130,18 +122,15 @@ class SimulatorNode(Node):
         self.port = LockstepPort(self, self.diagnostics)
         if self.port.step_ns != clock.step_ns:
             raise ValueError("parameter 'control_rate' gives a step that the physics clock cannot keep")
-        self.clock_pub = self.port.publisher(Clock, "/clock")
-        self.truth_pub = self.port.publisher(Odometry, TOPIC_TRUTH)
-        self.step_pub = self.port.publisher(DiagnosticArray, TOPIC_STEP)
-        self.sensor_pubs = {
-            TOPIC_IMU: self.port.publisher(Imu, TOPIC_IMU),
-            TOPIC_DVL: self.port.publisher(TwistWithCovarianceStamped, TOPIC_DVL),
-            TOPIC_PRESSURE: self.port.publisher(FluidPressure, TOPIC_PRESSURE),
-            TOPIC_USBL: self.port.publisher(PoseWithCovarianceStamped, TOPIC_USBL),
-            TOPIC_GPS: self.port.publisher(NavSatFix, TOPIC_GPS),
-        }
-        self.join = StepJoin((TOPIC_ACTUATOR_STATE,), clock.step_ns)
-        self.port.subscription(JointState, TOPIC_ACTUATOR_STATE, self._on_actuator_state)
+        self.map_frame, self.base_frame = frame_ids(self)
+        self.clock_pub = self.port.publisher(Clock, topics.CLOCK)
+        self.truth_pub = self.port.publisher(Odometry, topics.GROUND_TRUTH)
+        self.step_pub = self.port.publisher(DiagnosticArray, topics.SIM_STEP)
+        types = {"imu": Imu, "dvl": TwistWithCovarianceStamped, "pressure": FluidPressure,
+                 "usbl": PoseWithCovarianceStamped, "gps": NavSatFix}
+        self.sensor_pubs = {key: self.port.publisher(types[key], topic) for key, topic in topics.SENSOR_TOPICS.items()}
+        self.join = StepJoin((topics.ACTUATOR_STATE,), clock.step_ns)
+        self.port.subscription(JointState, topics.ACTUATOR_STATE, self._on_actuator_state)
         self.port.waiting_for = self._waiting_for
         self.add_on_set_parameters_callback(self._on_set_parameters)
 
@@ -174,7 +163,7 @@ class SimulatorNode(Node):
             return "paused:=false" if self.get_parameter("paused").value else "its own endpoints to match"
         if self.finished:
             return f"nothing (finished at {self.sim.t_ns / 1e9:.3f} s)"
-        return f"{TOPIC_ACTUATOR_STATE} stamped {self.join.expected_ns / 1e9:.3f} s"
+        return f"{self.port.resolve(topics.ACTUATOR_STATE)} stamped {self.join.expected_ns / 1e9:.3f} s"
 
     def _try_start(self) -> None:
         if self.started or self.get_parameter("paused").value or self.port.unmatched():
@@ -189,10 +178,10 @@ class SimulatorNode(Node):
     def _on_actuator_state(self, msg: JointState) -> None:
         t_ns = stamp_to_ns(msg.header.stamp)
         if not self.started or self.finished:
-            self.port.refuse(TOPIC_ACTUATOR_STATE, f"stamp {t_ns / 1e9:.3f} s arrived while not running")
+            self.port.refuse(topics.ACTUATOR_STATE, f"stamp {t_ns / 1e9:.3f} s arrived while not running")
             return
         values, problem = actuators_from_joint_state(self.sim.model, msg)
-        self.port.refuse(TOPIC_ACTUATOR_STATE, self.join.offer(TOPIC_ACTUATOR_STATE, t_ns, values, problem))
+        self.port.refuse(topics.ACTUATOR_STATE, self.join.offer(topics.ACTUATOR_STATE, t_ns, values, problem))
         self.port.settle(self.join, self._advance)
 
     def _advance(self) -> None:
@@ -201,8 +190,8 @@ class SimulatorNode(Node):
         Actuators that never came valid for the step (given up after the grace) hold their last value.
         """
         _t_ns, inputs = self.join.take()
-        if inputs[TOPIC_ACTUATOR_STATE] is not None:
-            self.sim.set_actuators(inputs[TOPIC_ACTUATOR_STATE])
+        if inputs[topics.ACTUATOR_STATE] is not None:
+            self.sim.set_actuators(inputs[topics.ACTUATOR_STATE])
         if self.sim.step_index >= self.last_step:
             self.finished = True
             self.diagnostics.set_status(DiagnosticStatus.OK, "finished", step=self.sim.step_index)
@@ -213,15 +202,16 @@ class SimulatorNode(Node):
 
     def _publish_step(self, samples: list) -> None:
         t_ns = self.sim.t_ns
-        listed: dict[str, list[int]] = {topic: [] for topic in SENSOR_TOPICS}
+        listed: dict[str, list[int]] = {key: [] for key in topics.SENSOR_KEYS}
         for sample in samples:
             if isinstance(sample, DvlSample) and not sample.bottom_lock:
                 self.dvl_lost += 1  # no bottom lock: a real DVL reports no velocity
                 continue
-            topic, message = self._sensor_message(sample)
-            self.sensor_pubs[topic].publish(message)
-            listed[topic].append(stamp_to_ns(message.header.stamp))
-        self.truth_pub.publish(nav_state_to_odometry(self.sim.state(), t_ns))
+            key, message = self._sensor_message(sample)
+            self.sensor_pubs[key].publish(message)
+            listed[key].append(stamp_to_ns(message.header.stamp))
+        self.truth_pub.publish(nav_state_to_odometry(self.sim.state(), t_ns, map_frame=self.map_frame,
+                                                     base_frame=self.base_frame))
         manifest = DiagnosticArray()
         manifest.header.stamp = time_msg(t_ns)
         manifest.status = [
@@ -247,10 +237,11 @@ class SimulatorNode(Node):
     # ------------------------------------------------------------------ sensor messages
 
     def _sensor_message(self, s) -> tuple[str, object]:
+        """(sensor key, message) of one sample."""
         stamp = time_msg(round(s.t * 1e9))
         if isinstance(s, ImuSample):
             m = Imu()
-            m.header.stamp, m.header.frame_id = stamp, BASE_FRAME
+            m.header.stamp, m.header.frame_id = stamp, self.base_frame
             q = frames.quat_ned_frd_to_enu_flu(s.quaternion)
             m.orientation.w, m.orientation.x, m.orientation.y, m.orientation.z = (float(c) for c in q)
             _set_vec(m.angular_velocity, frames.frd_to_flu(s.angular_velocity))
@@ -258,36 +249,36 @@ class SimulatorNode(Node):
             m.orientation_covariance = _diag9(np.full(3, s.orientation_var))
             m.angular_velocity_covariance = _diag9(np.full(3, s.gyro_var))
             m.linear_acceleration_covariance = _diag9(np.full(3, s.accel_var))
-            return TOPIC_IMU, m
+            return "imu", m
         if isinstance(s, DvlSample):
             m = TwistWithCovarianceStamped()
-            m.header.stamp, m.header.frame_id = stamp, BASE_FRAME
+            m.header.stamp, m.header.frame_id = stamp, self.base_frame
             _set_vec(m.twist.twist.linear, frames.frd_to_flu(s.velocity))
             m.twist.covariance = _diag36(np.full(3, s.var), np.full(3, NOT_MEASURED))
-            return TOPIC_DVL, m
+            return "dvl", m
         if isinstance(s, PressureSample):
             m = FluidPressure()
-            m.header.stamp, m.header.frame_id = stamp, BASE_FRAME
+            m.header.stamp, m.header.frame_id = stamp, self.base_frame
             m.fluid_pressure = float(s.pressure_pa)
             m.variance = float(s.var)
-            return TOPIC_PRESSURE, m
+            return "pressure", m
         if isinstance(s, UsblSample):
             m = PoseWithCovarianceStamped()
-            m.header.stamp, m.header.frame_id = stamp, MAP_FRAME
+            m.header.stamp, m.header.frame_id = stamp, self.map_frame
             _set_vec(m.pose.pose.position, frames.ned_to_enu(s.position_ned))
             m.pose.pose.orientation.w = 1.0
             var_enu = np.abs(frames.ned_to_enu(np.asarray(s.var, dtype=float)))
             m.pose.covariance = _diag36(var_enu, np.full(3, NOT_MEASURED))
-            return TOPIC_USBL, m
+            return "usbl", m
         if isinstance(s, GpsSample):
             m = NavSatFix()
-            m.header.stamp, m.header.frame_id = stamp, BASE_FRAME
+            m.header.stamp, m.header.frame_id = stamp, self.base_frame
             m.status.status = NavSatStatus.STATUS_FIX
             m.status.service = NavSatStatus.SERVICE_GPS
             m.latitude, m.longitude, m.altitude = float(s.latitude), float(s.longitude), float(s.altitude)
             m.position_covariance = _diag9(np.array([s.var_horizontal, s.var_horizontal, 4.0 * s.var_horizontal]))
             m.position_covariance_type = NavSatFix.COVARIANCE_TYPE_DIAGONAL_KNOWN
-            return TOPIC_GPS, m
+            return "gps", m
         raise TypeError(f"unknown sensor sample {type(s).__name__}")
 
 

@@ -1,8 +1,8 @@
 """Estimator node: fuses IMU, DVL, pressure, USBL and GPS with the EKF core, in lockstep.
 
 Sensor messages of one simulator step may arrive in any order across topics; the node waits
-for the step manifest and for every sample it lists (matched by topic and stamp, never by
-arrival order), then fuses them sorted by stamp and publishes `/auv/odometry/filtered` stamped
+for the step manifest and for every sample it lists (matched by sensor key and stamp, never by
+arrival order), then fuses them sorted by stamp and publishes `odometry/filtered` stamped
 with the step time. Same inputs, same output, always. Samples the manifest does not list,
 duplicates, stale or future stamps and non-finite messages are refused and counted on
 /diagnostics; none of them can shift a later step.
@@ -16,26 +16,27 @@ from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from sensor_msgs.msg import FluidPressure, Imu, NavSatFix
 
-from auv_common.finite import non_finite_fields
+from auv_common import topics
+from auv_common.finite import non_finite_fields, non_finite_problem
 from auv_common.lockstep import ManifestJoin, decode_manifest
 from auv_common.parameters import spec_table
 from auv_common.ros.conversions import nav_state_to_odometry, time_msg
 from auv_common.ros.diagnostics import Diagnostics
 from auv_common.ros.lockstep_port import LockstepPort
 from auv_common.ros.node_main import run_node
-from auv_common.ros.parameters import check_against_specs, declare_from_specs, spec_values
+from auv_common.ros.parameters import check_against_specs, declare_from_specs, frame_ids, spec_values
 from auv_common.ros.qos import take_queued
 from auv_common.stamps import stamp_to_ns
+from auv_common.topics import SENSOR_KEYS
 from auv_common.vehicle import load_vehicle, vehicle_file
 from auv_estimation.ekf import Ekf
 from auv_estimation.ekf_config import ekf_config_from_params
 from auv_estimation.parameters import ESTIMATOR_PARAMETERS
-from auv_estimation.sensor_messages import SENSOR_TOPICS, sample_from_message
+from auv_estimation.sensor_messages import sample_from_message
 
-# Fusion order for equal stamps is SENSOR_TOPICS order, shared with the offline re-estimator.
-TOPICS = dict(zip(SENSOR_TOPICS, (Imu, TwistWithCovarianceStamped, FluidPressure, PoseWithCovarianceStamped, NavSatFix),
-                  strict=True))
-TOPIC_STEP = "/auv/sim/step"
+# Fusion order for equal stamps is SENSOR_KEYS order, shared with the offline re-estimator.
+MESSAGE_TYPES = dict(zip(SENSOR_KEYS, (Imu, TwistWithCovarianceStamped, FluidPressure, PoseWithCovarianceStamped,
+                                       NavSatFix), strict=True))
 ESTIMATOR_SPECS = spec_table(ESTIMATOR_PARAMETERS)
 
 
@@ -49,25 +50,26 @@ class EstimatorNode(Node):
         self.ekf = Ekf(ekf_config_from_params(params, vehicle, source="estimator parameters 'ekf.*'"))
         self.diagnostics = Diagnostics(self)
         self.port = LockstepPort(self, self.diagnostics)
-        self.join = ManifestJoin(tuple(TOPICS), self.port.step_ns)
-        self.subscriptions_by_topic = {
-            topic: self.port.subscription(msg_type, topic, lambda m, t=topic: self._on_sensor(t, m))
-            for topic, msg_type in TOPICS.items()
+        self.map_frame, self.base_frame = frame_ids(self)
+        self.join = ManifestJoin(SENSOR_KEYS, self.port.step_ns)
+        self.subscriptions_by_sensor = {
+            key: self.port.subscription(msg_type, topics.SENSOR_TOPICS[key], lambda m, k=key: self._on_sensor(k, m))
+            for key, msg_type in MESSAGE_TYPES.items()
         }
-        self.port.subscription(DiagnosticArray, TOPIC_STEP, self._on_manifest)
-        self.odom_pub = self.port.publisher(Odometry, "/auv/odometry/filtered")
+        self.port.subscription(DiagnosticArray, topics.SIM_STEP, self._on_manifest)
+        self.odom_pub = self.port.publisher(Odometry, topics.ESTIMATE)
         self.port.waiting_for = lambda: (f"step {self.join.expected_ns / 1e9:.3f} s: "
-                                         f"{', '.join(self.join.missing()[:6])}")
+                                         f"{', '.join(map(self._describe, self.join.missing()[:6]))}")
         self.diagnostics.set_status(DiagnosticStatus.OK, "waiting for sensors")
         self.last_odometry: Odometry | None = None
 
     # ------------------------------------------------------------------ lockstep bookkeeping
 
-    def _on_sensor(self, topic: str, msg) -> None:
-        for message in (msg, *take_queued(self.subscriptions_by_topic[topic])):
-            bad = non_finite_fields(message)
-            problem = f"non-finite {', '.join(bad[:3])}" if bad else ""
-            self.port.refuse(topic, self.join.offer_sample(topic, stamp_to_ns(message.header.stamp), message, problem))
+    def _on_sensor(self, key: str, msg) -> None:
+        for message in (msg, *take_queued(self.subscriptions_by_sensor[key])):
+            problem = non_finite_problem(message)
+            self.port.refuse(topics.SENSOR_TOPICS[key],
+                             self.join.offer_sample(key, stamp_to_ns(message.header.stamp), message, problem))
         self._try_process()
 
     def _on_manifest(self, msg: DiagnosticArray) -> None:
@@ -76,11 +78,16 @@ class EstimatorNode(Node):
         try:
             if not msg.status:
                 raise ValueError("manifest without status")
-            listed = decode_manifest({kv.key: kv.value for kv in msg.status[0].values}, TOPICS)
+            listed = decode_manifest({kv.key: kv.value for kv in msg.status[0].values}, SENSOR_KEYS)
         except ValueError as exc:
             problem = str(exc)
-        self.port.refuse(TOPIC_STEP, self.join.offer_manifest(stamp_to_ns(msg.header.stamp), listed, problem))
+        self.port.refuse(topics.SIM_STEP, self.join.offer_manifest(stamp_to_ns(msg.header.stamp), listed, problem))
         self._try_process()
+
+    def _describe(self, missing: str) -> str:
+        """'imu@0.100 s' -> '/auv/imu/data@0.100 s' (the manifest itself stays 'manifest')."""
+        key, sep, stamp = missing.partition("@")
+        return f"{self.port.resolve(topics.SENSOR_TOPICS[key])}@{stamp}" if sep else missing
 
     def _try_process(self) -> None:
         self.port.settle(self.join, self._fuse)
@@ -89,12 +96,13 @@ class EstimatorNode(Node):
 
     def _fuse(self) -> None:
         t_ns, batch = self.join.take()
-        samples = [sample_from_message(topic, msg) for _stamp, topic, msg in batch]
+        samples = [sample_from_message(key, msg) for _stamp, key, msg in batch]
         self.ekf.process(samples)
         self.ekf.predict_to(t_ns / 1e9)
         state = self.ekf.nav_state()
         twist_cov = self.ekf.twist_covariance_body() if self.ekf.initialised else None
-        odom = nav_state_to_odometry(state, t_ns, self.ekf.pose_covariance_ned(), twist_cov)
+        odom = nav_state_to_odometry(state, t_ns, self.ekf.pose_covariance_ned(), twist_cov, map_frame=self.map_frame,
+                                     base_frame=self.base_frame)
         if non_finite_fields(odom):
             # Never propagate a NaN: downstream holds its last valid estimate; say so loudly.
             self.diagnostics.set_status(DiagnosticStatus.ERROR, "filter state is not finite; estimate withheld")

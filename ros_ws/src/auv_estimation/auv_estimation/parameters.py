@@ -7,7 +7,7 @@ vehicle file, and for the per-sensor gates from `ekf.gate_sigma`.
 
 from __future__ import annotations
 
-from auv_common.parameters import ParamSpec, common_parameters
+from auv_common.parameters import ParamSpec, common_parameters, frame_parameters
 from auv_estimation.ekf_config import (
     DEFAULT_GATE_SIGMA,
     DEFAULT_INITIAL_COVARIANCE,
@@ -18,6 +18,7 @@ from auv_estimation.ekf_config import (
 ESTIMATOR_PARAMETERS: tuple[ParamSpec, ...] = (
     ParamSpec("vehicle", "ibubble", "Vehicle description: packaged name or YAML path.", read_only=True),
     *common_parameters(),
+    *frame_parameters(),
     ParamSpec("ekf.process_noise", list(DEFAULT_PROCESS_NOISE), "Process noise rates Q, state order "
               "[N E D roll pitch yaw u v w p q r], per second.", minimum=0.0, maximum=1e6, length=12, read_only=True),
     ParamSpec("ekf.initial_covariance", list(DEFAULT_INITIAL_COVARIANCE), "Initial covariance diagonal, state "

@@ -12,13 +12,10 @@ import numpy as np
 from auv_common import frames
 from auv_common.samples import DvlSample, GpsSample, ImuSample, PressureSample, UsblSample
 from auv_common.stamps import header_ns
+from auv_common.topics import SENSOR_KEYS
 
-IMU = "/auv/imu/data"
-DVL = "/auv/dvl/twist"
-PRESSURE = "/auv/pressure"
-USBL = "/auv/usbl/pose"
-GPS = "/auv/gps/fix"
-SENSOR_TOPICS = (IMU, DVL, PRESSURE, USBL, GPS)
+# Sensor keys (auv_common.topics.SENSOR_KEYS order = fusion order for equal stamps).
+IMU, DVL, PRESSURE, USBL, GPS = SENSOR_KEYS
 
 
 def stamp_seconds(msg) -> float:
@@ -36,10 +33,10 @@ def _diag3(cov) -> np.ndarray:
     return np.array([c[0], c[n + 1], c[2 * n + 2]])
 
 
-def sample_from_message(topic: str, msg) -> object:
-    """The core sample for one message of a sensor topic."""
+def sample_from_message(sensor: str, msg) -> object:
+    """The core sample for one message of a sensor ('imu', 'dvl', ...: auv_common.topics.SENSOR_KEYS)."""
     t = stamp_seconds(msg)
-    if topic == IMU:
+    if sensor == IMU:
         o = msg.orientation
         return ImuSample(
             t=t,
@@ -50,18 +47,18 @@ def sample_from_message(topic: str, msg) -> object:
             gyro_var=float(_diag3(msg.angular_velocity_covariance).max()),
             accel_var=float(_diag3(msg.linear_acceleration_covariance).max()),
         )
-    if topic == DVL:
+    if sensor == DVL:
         return DvlSample(t=t, velocity=frames.flu_to_frd(_vec(msg.twist.twist.linear)),
                                  var=float(_diag3(msg.twist.covariance).max()))
-    if topic == PRESSURE:
+    if sensor == PRESSURE:
         return PressureSample(t=t, pressure_pa=float(msg.fluid_pressure), var=float(msg.variance))
-    if topic == USBL:
+    if sensor == USBL:
         return UsblSample(
             t=t,
             position_ned=frames.enu_to_ned(_vec(msg.pose.pose.position)),
             var=np.abs(frames.enu_to_ned(_diag3(msg.pose.covariance))),
         )
-    if topic == GPS:
+    if sensor == GPS:
         return GpsSample(
             t=t,
             latitude=float(msg.latitude),
@@ -69,4 +66,4 @@ def sample_from_message(topic: str, msg) -> object:
             altitude=float(msg.altitude),
             var_horizontal=float(msg.position_covariance[0]),
         )
-    raise ValueError(f"not a sensor topic: {topic}")
+    raise ValueError(f"not a sensor: {sensor}")

@@ -9,11 +9,11 @@ from wherever the vehicle was at mission start (dive, approach) and is left out 
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 
 import numpy as np
 
+from auv_common.accuracy import rms
 from auv_guidance.track import Leg
 
 
@@ -51,36 +51,4 @@ def cross_track_rms(
 ) -> float:
     """RMS cross-track error on straight legs (see module doc); NaN when no sample qualifies."""
     errors = straight_leg_cross_track(positions_ned, leg_index, legs, settle_distance, include_first_leg)
-    return _rms(errors)
-
-
-def position_rms(est: np.ndarray, truth: np.ndarray, horizontal: bool = True) -> float:
-    """RMS of the position error norm, horizontal (N, E) or 3-D."""
-    error = _paired(est, truth)
-    error = error[:, :2] if horizontal else error[:, :3]
-    return _rms(np.linalg.norm(error, axis=1))
-
-
-def depth_rms(est: np.ndarray, truth: np.ndarray) -> float:
-    """RMS depth error; accepts (n, 3) positions or (n,) depths."""
-    e, t = np.asarray(est, dtype=float), np.asarray(truth, dtype=float)
-    if e.ndim == 2:
-        e, t = e[:, 2], t[:, 2]
-    if e.shape != t.shape:
-        raise ValueError(f"shapes differ: {e.shape} vs {t.shape}")
-    return _rms(e - t)
-
-
-def _paired(est: np.ndarray, truth: np.ndarray) -> np.ndarray:
-    e = np.asarray(est, dtype=float).reshape(len(est), -1)
-    t = np.asarray(truth, dtype=float).reshape(len(truth), -1)
-    if e.shape != t.shape:
-        raise ValueError(f"shapes differ: {e.shape} vs {t.shape}")
-    return e - t
-
-
-def _rms(values: np.ndarray) -> float:
-    values = np.asarray(values, dtype=float)
-    if values.size == 0:
-        return math.nan
-    return float(math.sqrt(np.mean(values**2)))
+    return rms(errors)

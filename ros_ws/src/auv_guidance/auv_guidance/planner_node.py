@@ -1,7 +1,8 @@
 """Planner node: flies the mission file with LOS guidance and leading-track leg switching.
 
-Driven by `/auv/odometry/filtered`: each step t_k yields exactly one guidance reference and one
-mission status stamped t_k, whatever the planner's state, which keeps the graph in lockstep.
+Driven by `odometry/filtered` (relative names, auv_common.topics): each step t_k yields exactly
+one guidance reference and one mission status stamped t_k, whatever the planner's state, which
+keeps the graph in lockstep.
 Estimates with another stamp (stale, duplicate, injected) are refused and counted on
 /diagnostics. A non-finite estimate is refused; if no valid one follows within the lockstep
 grace the planner answers from the last valid state, or, before any, with a hold reference at
@@ -16,8 +17,8 @@ from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry, Path
 from rclpy.node import Node
 
-from auv_common import frames
-from auv_common.finite import non_finite_fields
+from auv_common import frames, topics
+from auv_common.finite import non_finite_problem
 from auv_common.frames import MAP_FRAME
 from auv_common.lockstep import StepJoin
 from auv_common.nav_types import Reference
@@ -26,22 +27,20 @@ from auv_common.ros.conversions import odometry_to_nav_state, reference_to_odome
 from auv_common.ros.diagnostics import Diagnostics, key_values
 from auv_common.ros.lockstep_port import LockstepPort
 from auv_common.ros.node_main import run_node
-from auv_common.ros.parameters import check_against_specs, declare_from_specs
+from auv_common.ros.parameters import check_against_specs, declare_from_specs, frame_ids
 from auv_common.ros.qos import LATCHED_QOS
 from auv_common.stamps import stamp_to_ns
 from auv_guidance.los import LosGuidance
 from auv_guidance.mission import Mission, load_mission, mission_file
 from auv_guidance.parameters import PLANNER_PARAMETERS
 
-TOPIC_STATUS = "/auv/mission/status"
 PLANNER_SPECS = spec_table(PLANNER_PARAMETERS)
-TOPIC_ESTIMATE = "/auv/odometry/filtered"
 
 
-def mission_path(mission: Mission) -> Path:
+def mission_path(mission: Mission, map_frame: str = MAP_FRAME) -> Path:
     path = Path()
     path.header.stamp = time_msg(0)
-    path.header.frame_id = MAP_FRAME
+    path.header.frame_id = map_frame
     for wp in mission.waypoints:
         pose = PoseStamped()
         pose.header = path.header
@@ -64,18 +63,19 @@ class PlannerNode(Node):
         self.diagnostics = Diagnostics(self)
         self.port = LockstepPort(self, self.diagnostics)
         self.join = StepJoin(("estimate",), self.port.step_ns)
-        self.path_pub = self.create_publisher(Path, "/auv/mission/path", LATCHED_QOS)
-        self.ref_pub = self.port.publisher(Odometry, "/auv/guidance/reference")
-        self.status_pub = self.port.publisher(DiagnosticArray, TOPIC_STATUS)
-        self.port.subscription(Odometry, TOPIC_ESTIMATE, self._on_odometry)
-        self.port.waiting_for = lambda: f"{TOPIC_ESTIMATE} stamped {self.join.expected_ns / 1e9:.3f} s"
-        self.path_pub.publish(mission_path(self.mission))
+        self.map_frame, self.base_frame = frame_ids(self)
+        self.path_pub = self.create_publisher(Path, topics.MISSION_PATH, LATCHED_QOS)
+        self.ref_pub = self.port.publisher(Odometry, topics.REFERENCE)
+        self.status_pub = self.port.publisher(DiagnosticArray, topics.MISSION_STATUS)
+        self.port.subscription(Odometry, topics.ESTIMATE, self._on_odometry)
+        self.port.waiting_for = lambda: (f"{self.port.resolve(topics.ESTIMATE)} stamped "
+                                         f"{self.join.expected_ns / 1e9:.3f} s")
+        self.path_pub.publish(mission_path(self.mission, self.map_frame))
         self.get_logger().info(f"mission '{self.mission.name}' from {source}: {len(self.mission.waypoints)} way-points")
 
     def _on_odometry(self, msg: Odometry) -> None:
-        bad = non_finite_fields(msg)
-        problem = f"non-finite {', '.join(bad[:3])}" if bad else ""
-        self.port.refuse(TOPIC_ESTIMATE, self.join.offer("estimate", stamp_to_ns(msg.header.stamp), msg, problem))
+        problem = non_finite_problem(msg)
+        self.port.refuse(topics.ESTIMATE, self.join.offer("estimate", stamp_to_ns(msg.header.stamp), msg, problem))
         self.port.settle(self.join, self._step)
 
     def _step(self) -> None:
@@ -89,7 +89,7 @@ class PlannerNode(Node):
         if self.guidance is None:
             self.guidance = LosGuidance(self.mission, self.last_state.position_ned)
         out = self.guidance.update(t_ns / 1e9, self.last_state)
-        self.ref_pub.publish(reference_to_odometry(out.reference, t_ns))
+        self.ref_pub.publish(reference_to_odometry(out.reference, t_ns, self.map_frame, self.base_frame))
         status = out.status
         values = {
             "leg": status.leg_index,
@@ -106,7 +106,7 @@ class PlannerNode(Node):
     def _publish_waiting(self, t_ns: int) -> None:
         """Before any valid estimate: a reference at rest, so the step is still answered."""
         rest = Reference(position_ned=np.zeros(3), yaw=0.0, velocity_body=np.zeros(3))
-        self.ref_pub.publish(reference_to_odometry(rest, t_ns))
+        self.ref_pub.publish(reference_to_odometry(rest, t_ns, self.map_frame, self.base_frame))
         self._publish_status(t_ns, DiagnosticStatus.WARN, "waiting", {"reason": "waiting for a valid estimate"})
         self.diagnostics.set_status(DiagnosticStatus.WARN, "waiting for a valid estimate")
         self.diagnostics.tick(t_ns)

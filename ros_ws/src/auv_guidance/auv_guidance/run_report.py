@@ -6,42 +6,17 @@ estimation errors are not confused; the estimator is scored separately against t
 
 from __future__ import annotations
 
-from collections import defaultdict
 from pathlib import Path
 
 import numpy as np
-from rosbags.rosbag2 import Reader
-from rosbags.typesys import Stores, get_typestore
 
-from auv_common import frames
+from auv_common import topics
+from auv_common.accuracy import estimate_errors
+from auv_common.bag import message_counts, positions_ned, read_messages
 from auv_common.stamps import header_ns
-from auv_guidance.metrics import cross_track_rms, depth_rms, position_rms
+from auv_guidance.metrics import cross_track_rms
 from auv_guidance.mission import Mission
 from auv_guidance.track import Leg
-
-TRUTH = "/auv/ground_truth/odometry"
-ESTIMATE = "/auv/odometry/filtered"
-STATUS = "/auv/mission/status"
-
-
-def _ned(position) -> np.ndarray:
-    return frames.enu_to_ned(np.array([position.x, position.y, position.z]))
-
-
-def read_topics(bag_dir: Path, topics: tuple[str, ...]) -> dict[str, list]:
-    """Decoded messages per topic, in log-time order."""
-    typestore = get_typestore(Stores.ROS2_JAZZY)
-    out: dict[str, list] = defaultdict(list)
-    with Reader(bag_dir) as reader:
-        connections = [c for c in reader.connections if c.topic in topics]
-        for conn, _t, raw in reader.messages(connections=connections):
-            out[conn.topic].append(typestore.deserialize_cdr(raw, conn.msgtype))
-    return out
-
-
-def message_counts(bag_dir: Path) -> dict[str, int]:
-    with Reader(bag_dir) as reader:
-        return {c.topic: c.msgcount for c in reader.connections}
 
 
 def mission_legs(mission: Mission, start_ned: np.ndarray) -> list[Leg]:
@@ -49,9 +24,13 @@ def mission_legs(mission: Mission, start_ned: np.ndarray) -> list[Leg]:
     return [Leg(points[i], points[i + 1]) for i in range(len(points) - 1)]
 
 
-def analyse_bag(bag_dir: Path, mission: Mission, settle_distance: float | None = None) -> dict:
-    data = read_topics(Path(bag_dir), (TRUTH, ESTIMATE, STATUS))
-    truth = {header_ns(m): _ned(m.pose.pose.position) for m in data[TRUTH]}
+def analyse_bag(bag_dir: Path, mission: Mission, settle_distance: float | None = None,
+                namespace: str = topics.DEFAULT_NAMESPACE) -> dict:
+    """The run's figures of merit; topics are looked up under the graph's namespace (bringup's --namespace)."""
+    truth_topic, estimate_topic, status_topic = (topics.resolve(t, namespace) for t in
+                                                 (topics.GROUND_TRUTH, topics.ESTIMATE, topics.MISSION_STATUS))
+    data = read_messages(Path(bag_dir), (truth_topic, estimate_topic, status_topic))
+    truth = positions_ned(data[truth_topic])
     report: dict = {"message_counts": message_counts(Path(bag_dir))}
     if not truth:
         report.update(sim_time=0.0, mission_status="no data")
@@ -60,7 +39,7 @@ def analyse_bag(bag_dir: Path, mission: Mission, settle_distance: float | None =
     report["sim_time"] = round(stamps[-1] / 1e9, 3)
 
     status_by_stamp = {}
-    for m in data[STATUS]:
+    for m in data[status_topic]:
         values = {kv.key: kv.value for kv in m.status[0].values}
         status_by_stamp[header_ns(m)] = (m.status[0].message, int(values["leg"]))
     if status_by_stamp:
@@ -80,11 +59,9 @@ def analyse_bag(bag_dir: Path, mission: Mission, settle_distance: float | None =
     else:
         report["mission_status"] = "no status"
 
-    estimate = {header_ns(m): _ned(m.pose.pose.position) for m in data[ESTIMATE]}
-    paired = [t for t in stamps if t in estimate]
-    if paired:
-        est = np.array([estimate[t] for t in paired])
-        tru = np.array([truth[t] for t in paired])
-        report["estimator_horizontal_rms"] = round(float(position_rms(est, tru, horizontal=True)), 4)
-        report["estimator_depth_rms"] = round(float(depth_rms(est, tru)), 4)
+    estimate = positions_ned(data[estimate_topic])
+    errors = estimate_errors(estimate, truth)
+    if errors["samples"]:
+        report["estimator_horizontal_rms"] = round(errors["horizontal_rms"], 4)
+        report["estimator_depth_rms"] = round(errors["depth_rms"], 4)
     return report

@@ -48,6 +48,8 @@ def nav_state_to_odometry(
     t_ns: int,
     pose_cov_ned: np.ndarray | None = None,
     twist_cov_body: np.ndarray | None = None,
+    map_frame: str = MAP_FRAME,
+    base_frame: str = BASE_FRAME,
 ) -> Odometry:
     """NED/FRD state to a REP-105 Odometry: pose in `map` (ENU), twist in `base_link` (FLU).
 
@@ -56,8 +58,8 @@ def nav_state_to_odometry(
     """
     msg = Odometry()
     msg.header.stamp = time_msg(t_ns)
-    msg.header.frame_id = MAP_FRAME
-    msg.child_frame_id = BASE_FRAME
+    msg.header.frame_id = map_frame
+    msg.child_frame_id = base_frame
     p = frames.ned_to_enu(state.position_ned)
     msg.pose.pose.position.x, msg.pose.pose.position.y, msg.pose.pose.position.z = (float(v) for v in p)
     _quat_to_msg(frames.quat_ned_frd_to_enu_flu(state.quaternion), msg.pose.pose.orientation)
@@ -90,12 +92,14 @@ def odometry_to_nav_state(msg: Odometry) -> NavState:
     )
 
 
-def reference_to_odometry(ref: Reference, t_ns: int) -> Odometry:
+def reference_to_odometry(ref: Reference, t_ns: int, map_frame: str = MAP_FRAME,
+                          base_frame: str = BASE_FRAME) -> Odometry:
     """A guidance reference as Odometry: desired pose in `map`, feed-forward twist in `base_link`."""
     half = 0.5 * ref.yaw
     q_ned = np.array([math.cos(half), 0.0, 0.0, math.sin(half)])
     velocity = np.concatenate([ref.velocity_body, [0.0, 0.0, ref.yaw_rate]])
-    return nav_state_to_odometry(NavState(ref.position_ned, q_ned, velocity), t_ns)
+    return nav_state_to_odometry(NavState(ref.position_ned, q_ned, velocity), t_ns, map_frame=map_frame,
+                                 base_frame=base_frame)
 
 
 def odometry_to_reference(msg: Odometry) -> Reference:
@@ -109,10 +113,10 @@ def odometry_to_reference(msg: Odometry) -> Reference:
     )
 
 
-def wrench_to_msg(tau_frd: np.ndarray, t_ns: int) -> WrenchStamped:
+def wrench_to_msg(tau_frd: np.ndarray, t_ns: int, base_frame: str = BASE_FRAME) -> WrenchStamped:
     msg = WrenchStamped()
     msg.header.stamp = time_msg(t_ns)
-    msg.header.frame_id = BASE_FRAME
+    msg.header.frame_id = base_frame
     tau = frames.wrench_frd_to_flu(tau_frd)
     msg.wrench.force.x, msg.wrench.force.y, msg.wrench.force.z = (float(v) for v in tau[:3])
     msg.wrench.torque.x, msg.wrench.torque.y, msg.wrench.torque.z = (float(v) for v in tau[3:])

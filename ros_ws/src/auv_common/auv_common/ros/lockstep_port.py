@@ -10,6 +10,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from std_srvs.srv import Trigger
 
+from auv_common import topics
 from auv_common.ros.diagnostics import Diagnostics
 from auv_common.ros.qos import LOCKSTEP_QOS
 from auv_common.stamps import NS_PER_S
@@ -57,12 +58,13 @@ class LockstepPort:
         self.grace_s = float(node.get_parameter("lockstep.invalid_grace").value)
         if not (math.isfinite(self.grace_s) and self.grace_s > 0.0):
             raise ValueError(f"parameter 'lockstep.invalid_grace' must be > 0 s, got {self.grace_s!r}")
-        self.publishers: dict[str, object] = {}
+        self._resolved: dict[str, str] = {}
+        self.publishers: dict[str, object] = {}  # by resolved topic name (what expected_subscribers lists)
         self.subscriptions: dict[str, object] = {}
         self.waiting_for: Callable[[], str] = lambda: "nothing"
         self._grace_timer = None
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self._service = node.create_service(Trigger, "~/lockstep_status", self._on_status)
+        self._service = node.create_service(Trigger, topics.LOCKSTEP_STATUS_SERVICE, self._on_status)
         node.add_post_set_parameters_callback(self._on_parameters)
 
     def _on_parameters(self, params) -> None:
@@ -71,20 +73,28 @@ class LockstepPort:
             if p.name == "lockstep.invalid_grace":
                 self.grace_s = float(p.value)
 
+    def resolve(self, topic: str) -> str:
+        """The name a (relative) topic has on the wire: 'control/wrench' -> '/auv/control/wrench'."""
+        name = self._resolved.get(topic)
+        if name is None:
+            name = self._resolved[topic] = self._node.resolve_topic_name(topic)
+        return name
+
     def publisher(self, msg_type, topic: str):
         pub = self._node.create_publisher(msg_type, topic, LOCKSTEP_QOS)
-        self.publishers[topic] = pub
+        self.publishers[self.resolve(topic)] = pub
         return pub
 
     def subscription(self, msg_type, topic: str, callback):
         sub = self._node.create_subscription(msg_type, topic, callback, LOCKSTEP_QOS)
-        self.subscriptions[topic] = sub
+        self.subscriptions[self.resolve(topic)] = sub
         return sub
 
     def refuse(self, topic: str, reasons: str | Iterable[str]) -> None:
+        """Count each non-empty refusal reason on /diagnostics as `rejected.<resolved topic>`."""
         for reason in [reasons] if isinstance(reasons, str) else reasons:
             if reason:
-                self._diagnostics.reject(topic, reason)
+                self._diagnostics.reject(self.resolve(topic), reason)
 
     def unmatched(self) -> list[str]:
         """Endpoints not yet matched as the graph needs them, seen from this node's side."""

@@ -111,3 +111,8 @@ def spec_values(node: Node, specs, prefix: str = "") -> dict[str, object]:  # no
             continue
         values[spec.name.removeprefix(prefix)] = parameter.value
     return values
+
+
+def frame_ids(node: Node) -> tuple[str, str]:
+    """(map, base_link) frame ids from the node's read-only `frames.*` parameters (auv_common.parameters)."""
+    return str(node.get_parameter("frames.map").value), str(node.get_parameter("frames.base_link").value)
