@@ -12,14 +12,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from auv_dynamics.nav_types import NavState
-from auv_dynamics.rotations import quaternion_from_euler
-from auv_dynamics.sensors import DvlSample, GpsSample, ImuSample, PressureSample, SensorSuite, UsblSample
+from auv_common.nav_types import NavState
+from auv_common.rotations import quaternion_from_euler
+from auv_common.samples import DvlSample, GpsSample, ImuSample, PressureSample, UsblSample
+from auv_common.topics import SENSOR_KEYS
+from auv_dynamics.sensors import SensorSuite
 from auv_estimation.ekf import Ekf
-from auv_estimation.sensor_messages import DVL, GPS, IMU, PRESSURE, SENSOR_TOPICS, USBL
+from auv_estimation.sensor_messages import DVL, GPS, IMU, PRESSURE, USBL
 
 TOPIC_OF = {ImuSample: IMU, DvlSample: DVL, PressureSample: PRESSURE, UsblSample: USBL, GpsSample: GPS}
-RANK = {topic: i for i, topic in enumerate(SENSOR_TOPICS)}
+RANK = {topic: i for i, topic in enumerate(SENSOR_KEYS)}
 PHYSICS_NS = 10_000_000  # 100 Hz
 SUBSTEPS = 10  # control 10 Hz
 STEP_NS = PHYSICS_NS * SUBSTEPS

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from free_streams import STEP_NS, lockstep_estimates, lockstep_order, straight_run, truth
 
-from auv_dynamics.rotations import euler_from_quaternion
-from auv_dynamics.sensors import DvlSample, UsblSample
+from auv_common.rotations import euler_from_quaternion
+from auv_common.samples import DvlSample, UsblSample
 from auv_estimation.ekf import Ekf
 from auv_estimation.free_running import FreeRunningEstimator
 from auv_estimation.sensor_messages import DVL, IMU, USBL

@@ -7,8 +7,9 @@ import random
 import pytest
 from free_streams import RANK, lockstep_order, straight_run
 
+from auv_common.topics import SENSOR_KEYS
 from auv_estimation.reorder import ReorderBuffer
-from auv_estimation.sensor_messages import DVL, IMU, PRESSURE, SENSOR_TOPICS, USBL
+from auv_estimation.sensor_messages import DVL, IMU, PRESSURE, USBL
 
 MS = 1_000_000
 
@@ -32,7 +33,7 @@ def test_recorded_order_releases_the_lockstep_fusion_order() -> None:
     assert len(stream) == 1001 + 101 + 201 + 20
     lockstep = keys(lockstep_order(stream))
     assert keys(stream) != lockstep  # the delayed fixes really arrive out of stamp order
-    assert feed(ReorderBuffer(SENSOR_TOPICS, 50 * MS), stream) == lockstep
+    assert feed(ReorderBuffer(SENSOR_KEYS, 50 * MS), stream) == lockstep
 
 
 def test_jittered_arrivals_within_the_window_release_the_lockstep_order() -> None:
@@ -41,24 +42,24 @@ def test_jittered_arrivals_within_the_window_release_the_lockstep_order() -> Non
     rng = random.Random(5)
     arrivals = sorted(stream, key=lambda d: d.delivered_ns + rng.randrange(30 * MS))
     assert sum(a is not b for a, b in zip(arrivals, stream, strict=True)) > 400  # shuffled for real
-    assert feed(ReorderBuffer(SENSOR_TOPICS, 100 * MS), arrivals) == keys(lockstep_order(stream))
+    assert feed(ReorderBuffer(SENSOR_KEYS, 100 * MS), arrivals) == keys(lockstep_order(stream))
 
 
 def test_delay_beyond_a_control_step_is_fused_at_its_stamp_not_lockstep_late() -> None:
     """A 0.25 s USBL: the lockstep fuses it 0.2 s late into the current state, the buffer in stamp order."""
     stream = straight_run(5.0, usbl_delay=0.25)
-    released = feed(ReorderBuffer(SENSOR_TOPICS, 300 * MS), stream)
+    released = feed(ReorderBuffer(SENSOR_KEYS, 300 * MS), stream)
     assert released == sorted(keys(stream), key=lambda k: (k[0], RANK[k[1]]))
     assert released != keys(lockstep_order(stream))
     # the same stream with a window shorter than the delay: every fix refused as late, nothing else
-    buffer = ReorderBuffer(SENSOR_TOPICS, 50 * MS)
+    buffer = ReorderBuffer(SENSOR_KEYS, 50 * MS)
     reasons = [(d.topic, buffer.offer(d.topic, d.stamp_ns, None)[0]) for d in stream]
     assert [t for t, r in reasons if r] == [USBL] * 5 and all("late" in r for t, r in reasons if r)
     assert buffer.refused["late"] == 5
 
 
 def test_late_sample_refused_with_its_lateness() -> None:
-    b = ReorderBuffer(SENSOR_TOPICS, 50 * MS)
+    b = ReorderBuffer(SENSOR_KEYS, 50 * MS)
     b.offer(IMU, 1000 * MS, "a")
     assert b.offer(IMU, 1100 * MS, "b")[1][0].stamp_ns == 1000 * MS  # 1.000 released, watermark 1.050
     reason, out = b.offer(DVL, 1040 * MS, "late")
@@ -68,14 +69,14 @@ def test_late_sample_refused_with_its_lateness() -> None:
 
 
 def test_equal_stamps_come_out_in_topic_rank_order() -> None:
-    b = ReorderBuffer(SENSOR_TOPICS, 50 * MS)
+    b = ReorderBuffer(SENSOR_KEYS, 50 * MS)
     for topic in (USBL, PRESSURE, IMU, DVL):
         assert b.offer(topic, 500 * MS, topic)[0] == ""
     assert [r.topic for r in b.flush()] == [IMU, DVL, PRESSURE, USBL]
 
 
 def test_duplicates_refused_held_or_released() -> None:
-    b = ReorderBuffer(SENSOR_TOPICS, 50 * MS)
+    b = ReorderBuffer(SENSOR_KEYS, 50 * MS)
     b.offer(IMU, 100 * MS, 1)
     assert b.offer(IMU, 100 * MS, 2)[0] == "duplicate sample at 0.100 s"
     b.offer(IMU, 200 * MS, 3)  # releases 0.100
@@ -86,7 +87,7 @@ def test_duplicates_refused_held_or_released() -> None:
 
 
 def test_invalid_sample_does_not_take_the_slot_of_the_genuine_one() -> None:
-    b = ReorderBuffer(SENSOR_TOPICS, 50 * MS)
+    b = ReorderBuffer(SENSOR_KEYS, 50 * MS)
     assert b.offer(DVL, 100 * MS, "nan", problem="non-finite velocity") == ("non-finite velocity", [])
     assert b.offer(DVL, 100 * MS, "good")[0] == ""
     assert b.offer(DVL, 200.5, "x")[0] == "stamp 200.5 is not integer nanoseconds"
@@ -94,7 +95,7 @@ def test_invalid_sample_does_not_take_the_slot_of_the_genuine_one() -> None:
 
 
 def test_future_stamps_refused_against_the_clock() -> None:
-    b = ReorderBuffer(SENSOR_TOPICS, 50 * MS, future_tolerance_ns=20 * MS)
+    b = ReorderBuffer(SENSOR_KEYS, 50 * MS, future_tolerance_ns=20 * MS)
     reason, _ = b.offer(IMU, 1100 * MS, "ahead", now_ns=1000 * MS)
     assert reason == "stamp 1.100 s is 0.100 s ahead of the clock 1.000 s (tolerance 0.020 s): clock mismatch"
     assert b.offer(IMU, 1020 * MS, "within", now_ns=1000 * MS)[0] == ""
@@ -102,7 +103,7 @@ def test_future_stamps_refused_against_the_clock() -> None:
 
 
 def test_quiet_stream_drains_on_the_clock() -> None:
-    b = ReorderBuffer(SENSOR_TOPICS, 50 * MS)
+    b = ReorderBuffer(SENSOR_KEYS, 50 * MS)
     b.offer(USBL, 1000 * MS, "fix")
     assert b.release_due() == [] and len(b) == 1  # no newer stamp, no clock: held
     assert b.release_due(now_ns=1050 * MS) == []  # exactly one window: still held
@@ -112,10 +113,10 @@ def test_quiet_stream_drains_on_the_clock() -> None:
 
 def test_non_monotonic_flood_is_bounded_and_released_in_order() -> None:
     rng = random.Random(11)
-    b = ReorderBuffer(SENSOR_TOPICS, 10_000 * MS, max_held=8)  # a window the flood cannot pass
+    b = ReorderBuffer(SENSOR_KEYS, 10_000 * MS, max_held=8)  # a window the flood cannot pass
     released, refused, held_max = [], 0, 0
     for i in range(2000):
-        topic = SENSOR_TOPICS[i % 5]
+        topic = SENSOR_KEYS[i % 5]
         reason, out = b.offer(topic, rng.randrange(0, 5_000) * MS, i)
         refused += reason != ""
         released += [(r.stamp_ns, RANK[r.topic]) for r in out]
@@ -128,7 +129,7 @@ def test_non_monotonic_flood_is_bounded_and_released_in_order() -> None:
 
 
 def test_flush_releases_everything_and_closes_the_past() -> None:
-    b = ReorderBuffer(SENSOR_TOPICS, 50 * MS)
+    b = ReorderBuffer(SENSOR_KEYS, 50 * MS)
     for t in (30, 10, 20):
         b.offer(IMU, t * MS, t)
     assert [r.sample for r in b.flush()] == [10, 20, 30] and len(b) == 0
@@ -139,11 +140,11 @@ def test_flush_releases_everything_and_closes_the_past() -> None:
 @pytest.mark.parametrize("kwargs", [{"window_ns": -1}, {"window_ns": 0.05}, {"max_held": 0},
                                     {"future_tolerance_ns": -1}, {"topics": (IMU, IMU)}])
 def test_bad_configuration_refused(kwargs) -> None:
-    args = {"topics": SENSOR_TOPICS, **kwargs}
+    args = {"topics": SENSOR_KEYS, **kwargs}
     with pytest.raises(ValueError):
         ReorderBuffer(**args)
 
 
 def test_unknown_topic_is_a_programming_error() -> None:
     with pytest.raises(KeyError):
-        ReorderBuffer(SENSOR_TOPICS).offer("/auv/unknown", 0, None)
+        ReorderBuffer(SENSOR_KEYS).offer("/auv/unknown", 0, None)

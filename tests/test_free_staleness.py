@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
+from auv_common.nav_types import NavState, Reference
 from auv_control.staleness import ERROR, OK, WARN, StalenessGate, non_finite
-from auv_dynamics.nav_types import NavState, Reference
 
 MS = 1_000_000
 S = 1_000_000_000

@@ -30,11 +30,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from auv_dynamics.nav_types import NavState
-from auv_dynamics.stamps import NS_PER_S
+from auv_common.nav_types import NavState
+from auv_common.stamps import NS_PER_S
+from auv_common.topics import SENSOR_KEYS
 from auv_estimation.ekf import Ekf
 from auv_estimation.reorder import DEFAULT_MAX_HELD, DEFAULT_WINDOW_NS, Released, ReorderBuffer
-from auv_estimation.sensor_messages import SENSOR_TOPICS
 
 DEFAULT_MAX_FORECAST_NS = 500_000_000  # 0.5 s: ten IMU periods of silence before the real filter is advanced
 
@@ -70,7 +70,7 @@ class Estimate:
 class FreeRunningEstimator:
     """Reorder buffer + Ekf: `offer` each sample as it arrives, `tick(now)` at the publish rate."""
 
-    def __init__(self, ekf: Ekf, topics: tuple[str, ...] = SENSOR_TOPICS, window_ns: int = DEFAULT_WINDOW_NS,
+    def __init__(self, ekf: Ekf, topics: tuple[str, ...] = SENSOR_KEYS, window_ns: int = DEFAULT_WINDOW_NS,
                  max_held: int = DEFAULT_MAX_HELD, future_tolerance_ns: int | None = None,
                  max_forecast_ns: int = DEFAULT_MAX_FORECAST_NS) -> None:
         if isinstance(max_forecast_ns, bool) or not isinstance(max_forecast_ns, int) or max_forecast_ns < 0:

@@ -3,7 +3,7 @@
 Free-running, nothing tells the estimator that a stamp is complete, so it waits a short window
 instead. A sample is held until the horizon (newest stamp seen, or the receiver's clock when one
 is given, minus `window_ns`) passes it, then released in (stamp, rank) order, rank being the
-topic's place in `topics` (the lockstep's tie-break, `SENSOR_TOPICS`). Guarantee: a sample whose
+topic's place in `topics` (the lockstep's tie-break, `SENSOR_KEYS`). Guarantee: a sample whose
 arrival lags the horizon source (the newest stamp seen or the clock) by at most the window is
 never refused as late. Anything stamped before the watermark (the highest horizon released up
 to) is refused as late, so released stamps never go backwards and the filter never has to fuse
@@ -32,7 +32,7 @@ from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from auv_dynamics.stamps import NS_PER_S
+from auv_common.stamps import NS_PER_S
 
 DEFAULT_WINDOW_NS = 50_000_000  # 0.05 s: covers DDS jitter and the cross-topic order of one physics step
 DEFAULT_MAX_HELD = 1_000  # > 0.05 s of every sensor at its maximum rate, far below any memory concern
