@@ -36,6 +36,9 @@ DEFAULT_NAMESPACE = _t.DEFAULT_NAMESPACE
 # resolved under the run's --namespace by contract_topics() / lockstep_consumers().
 _CONTRACT = (_t.CLOCK, _t.GROUND_TRUTH, _t.IMU, _t.DVL, _t.PRESSURE, _t.USBL, _t.GPS, _t.ESTIMATE, _t.MISSION_PATH,
              _t.REFERENCE, _t.WRENCH, _t.ACTUATOR_COMMAND, _t.ACTUATOR_STATE, _t.DIAGNOSTICS)
+# Everything the graph publishes that the bag must hold from the first step: bringup waits for each
+# of these to exist and for its publisher to match the recorder before it releases the simulator.
+_RECORDED = (*_CONTRACT, _t.SIM_STEP, _t.MISSION_STATUS, _t.WRENCH_ACHIEVED, _t.ACTUATOR_SATURATION)
 _FINAL = _t.ACTUATOR_STATE
 # Who consumes each lockstep topic (besides the recorder): a publisher is matched when it sees them all.
 _CONSUMERS = {
@@ -52,6 +55,11 @@ _TORPEDO_CONSUMERS = {_t.ESTIMATE: ("planner", "controller", "thrusters")}
 def contract_topics(namespace: str = DEFAULT_NAMESPACE) -> tuple[str, ...]:
     """The README's topic contract as resolved names under the namespace."""
     return tuple(_t.resolve(topic, namespace) for topic in _CONTRACT)
+
+
+def recorded_topics(namespace: str = DEFAULT_NAMESPACE) -> tuple[str, ...]:
+    """Every topic of the graph the bag records from the first step, resolved under the namespace."""
+    return tuple(_t.resolve(topic, namespace) for topic in _RECORDED)
 
 
 def lockstep_consumers(namespace: str = DEFAULT_NAMESPACE, torpedo: bool = False) -> dict[str, tuple[str, ...]]:
@@ -533,7 +541,7 @@ class GraphRun:
 
         consumers = lockstep_consumers(self.options.namespace, torpedo=isinstance(self.vehicle, NpsAuv2Params))
         counts = {topic: len(nodes) + 1 for topic, nodes in consumers.items()}
-        for topic in contract_topics(self.options.namespace):
+        for topic in recorded_topics(self.options.namespace):
             counts.setdefault(topic, 1)
         return [f"{topic}={n}" for topic, n in sorted(counts.items())]
 
@@ -758,15 +766,15 @@ class GraphRun:
     def _wait_for_graph(self, node, executor) -> None:
         namespace = "/" + _t.check_namespace(self.options.namespace)
         expected = {(name, namespace) for name, _ in NODES}
-        contract = contract_topics(self.options.namespace)
+        recorded = recorded_topics(self.options.namespace)
 
         def connected() -> bool:
             if not expected <= set(node.get_node_names_and_namespaces()):
                 return False
             names = {t for t, _ in node.get_topic_names_and_types()}
-            return all(t in names and node.count_publishers(t) >= 1 for t in contract)
+            return all(t in names and node.count_publishers(t) >= 1 for t in recorded)
 
-        self._spin_until(executor, connected, "all five nodes and the contract topics")
+        self._spin_until(executor, connected, "all five nodes and every recorded topic")
 
     def _unpause(self, node, executor) -> None:
         from rclpy.parameter import Parameter
