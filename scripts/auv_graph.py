@@ -83,7 +83,9 @@ RUN_DESCRIPTION_PARAMETERS = {
     "control_rate": "--control-rate", "physics_rate": "--physics-rate", "duration": "--sim-time",
     "initial_pose": "--initial-pose", "current": "--current", "controller": "--controller",
     "paused": "bringup", "use_sim_time": "bringup", "failure_reports": "--scenario (faults.thrusters[].reported_after)",
+    "free_running": "--free-running", "free_running.real_time_factor": "--real-time-factor",
 }
+MAX_REAL_TIME_FACTOR = 100.0
 
 
 class GraphError(RuntimeError):
@@ -125,6 +127,8 @@ class RunOptions:
     connect_timeout: float = 60.0
     extra_parameters: dict[str, dict] = field(default_factory=dict)
     namespace: str = DEFAULT_NAMESPACE
+    free_running: bool = False  # README "Free-running mode": timers instead of the lockstep, not reproducible
+    real_time_factor: float = 1.0  # free-running only: sim seconds per wall second
 
 
 DEFAULTS = {
@@ -137,6 +141,7 @@ _OPTION_NAMES = {
     "control_rate": ("--control-rate", "control_rate"), "physics_rate": ("--physics-rate", "physics_rate"),
     "initial_pose": ("--initial-pose", "initial_state"), "current": ("--current", "environment.current"),
     "stall_timeout": ("--stall-timeout", None), "connect_timeout": ("connect_timeout", None),
+    "real_time_factor": ("--real-time-factor", None),
 }
 
 
@@ -227,6 +232,9 @@ def check_options(o: RunOptions, from_scenario: set[str] | None = None) -> None:
         problem = _number_problem(getattr(o, key), 0.0, high, unit=unit)
         if problem:
             raise fail(key, problem)
+    problem = _number_problem(o.real_time_factor, 0.0, MAX_REAL_TIME_FACTOR)
+    if problem:
+        raise fail("real_time_factor", problem)
     substeps = round(o.physics_rate / o.control_rate)
     if substeps < 1 or abs(substeps * o.control_rate - o.physics_rate) > 1e-6 * o.physics_rate:
         raise fail("physics_rate", f"{o.physics_rate:g} Hz is not a whole multiple of --control-rate "
@@ -566,9 +574,27 @@ class GraphRun:
             params["thrusters"]["failure_reports"] = reports
         for values in params.values():
             values["lockstep.expected_subscribers"] = list(expected)
+        if o.free_running:
+            self._free_running_parameters(params)
         for node, extra in o.extra_parameters.items():
             params.setdefault(node, {}).update(extra)
         return {self.node_name(node): {"ros__parameters": values} for node, values in params.items()}
+
+    def _free_running_parameters(self, params: dict) -> None:
+        """Free-running: every node gets `free_running: true`; the simulator its real-time factor. The
+        autopilot nodes keep `use_sim_time: true` so that timers and ages follow the simulator's clock."""
+        manifest = _t.resolve(_t.SIM_STEP, self.options.namespace)  # no node waits for it: the recorder only
+        expected = [f"{manifest}=1" if entry.startswith(f"{manifest}=") else entry
+                    for entry in self.expected_subscribers()]
+        for values in params.values():
+            values["free_running"] = True
+            values["lockstep.expected_subscribers"] = list(expected)
+        params["simulator"]["free_running.real_time_factor"] = float(self.options.real_time_factor)
+        from auv_estimation.free_running import simulated_reorder_window_ns
+
+        window_ns = simulated_reorder_window_ns(getattr(self.vehicle, "sensors", {}),
+                                                round(1e9 / self.options.control_rate), self.options.real_time_factor)
+        params["estimator"].setdefault("free_running.reorder_window", window_ns / 1e9)
 
     def node_name(self, node: str) -> str:
         """A node's fully qualified name in the run's namespace ('controller' -> '/auv/controller')."""
@@ -792,8 +818,14 @@ class GraphRun:
         final = recorder.topics[_t.resolve(_FINAL, self.options.namespace)]
         last_progress = (recorder.total(), time.monotonic())
         shown = 0
+
+        def running() -> bool:
+            if self.options.free_running:  # nothing waits for the thrusters: the run ends on sim time
+                return recorder.clock_ns < end_ns
+            return final.last_ns < end_ns
+
         try:
-            while final.last_ns < end_ns:
+            while running():
                 executor.spin_once(timeout_sec=0.02)
                 self._check_children()
                 total = recorder.total()
@@ -839,6 +871,7 @@ class GraphRun:
             "controller": self.options.controller,
             "seed": self.options.seed,
             "namespace": "/" + _t.check_namespace(self.options.namespace),
+            "mode": "free_running" if self.options.free_running else "lockstep",
             "exit_codes": codes,
             "error": outcome["error"],
             "release_wall_time": outcome["release_wall_time"],

@@ -77,7 +77,14 @@ def parse_args(argv: list[str] | None = None) -> RunOptions:
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument("--namespace", default="auv", help="ROS namespace every node is started in: topics "
                         "/<namespace>/imu/data, ..., nodes /<namespace>/simulator, ... (default auv)")
+    parser.add_argument("--free-running", action="store_true",
+                        help="free-running mode: the simulator steps on a wall-clock timer, the nodes on timers "
+                             "and arrivals (not byte-reproducible; lockstep is the default)")
+    parser.add_argument("--real-time-factor", type=_number, default=None,
+                        help="free-running only: sim seconds per wall second (default 1.0 = real time)")
     a = parser.parse_args(argv)
+    if a.real_time_factor is not None and not a.free_running:
+        parser.error("--real-time-factor: only with --free-running (lockstep runs as fast as it can)")
     return RunOptions(
         scenario=a.scenario,
         vehicle=a.vehicle,
@@ -96,6 +103,8 @@ def parse_args(argv: list[str] | None = None) -> RunOptions:
         stall_timeout=a.stall_timeout,
         progress=not a.no_progress,
         namespace=a.namespace,
+        free_running=a.free_running,
+        real_time_factor=1.0 if a.real_time_factor is None else a.real_time_factor,
     )
 
 

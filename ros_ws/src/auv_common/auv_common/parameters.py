@@ -278,3 +278,11 @@ def load_params_file(
     """Read (size-limited, strict YAML) and validate one ROS params file; see check_params_data."""
     fields, source = load_yaml(path)
     return check_params_data(fields.data, specs_by_node, source)
+
+
+def free_running_parameters() -> list[ParamSpec]:
+    """The mode switch every node declares (README "Free-running mode"); bringup sets it for the whole graph."""
+    return [
+        ParamSpec("free_running", False, "Free-running mode: act on each message as it arrives and on timers "
+                  "(no step manifest, no lockstep wait); false = lockstep (reproducible).", read_only=True),
+    ]

@@ -27,10 +27,11 @@ from auv_common.ros.conversions import odometry_to_nav_state, odometry_to_refere
 from auv_common.ros.diagnostics import Diagnostics
 from auv_common.ros.lockstep_port import LockstepPort
 from auv_common.ros.node_main import run_node
-from auv_common.ros.parameters import check_against_specs, declare_from_specs, frame_ids
+from auv_common.ros.parameters import check_against_specs, declare_from_specs, frame_ids, spec_values
 from auv_common.stamps import stamp_to_ns
 from auv_control.laws import CONTROL_LAWS, UnknownControlLaw, make_control_law
 from auv_control.parameters import CONTROLLER_PARAMETERS
+from auv_control.staleness import ERROR, OK, WARN, StalenessGate, default_max_age_ns
 
 TOPIC_ODOM = topics.ESTIMATE
 TOPIC_REF = topics.REFERENCE
@@ -61,6 +62,9 @@ class ControllerNode(Node):
         self.base_frame = frame_ids(self)[1]
         self.pub = self.port.publisher(WrenchStamped, topics.WRENCH)
         self.diagnostics.set_status(DiagnosticStatus.OK, f"controller {name}", controller=name)
+        if self.get_parameter("free_running").value:
+            self._init_free_running()
+            return
         self.port.subscription(Odometry, TOPIC_ODOM, lambda m: self._on_input(TOPIC_ODOM, m))
         self.port.subscription(Odometry, TOPIC_REF, lambda m: self._on_input(TOPIC_REF, m))
         self.port.waiting_for = lambda: (f"step {self.join.expected_ns / 1e9:.3f} s: "
@@ -134,6 +138,63 @@ class ControllerNode(Node):
                 self.diagnostics.set_status(DiagnosticStatus.ERROR, f"law '{self.law_name}' gave a non-finite wrench")
                 self.diagnostics.event(DiagnosticStatus.ERROR, f"non-finite wrench at {t_ns / 1e9:.3f} s not sent")
                 tau = np.zeros(6)
+        self.pub.publish(wrench_to_msg(tau, t_ns, self.base_frame))
+        self.diagnostics.tick(t_ns)
+
+
+    # ------------------------------------------------------------------ free-running
+
+    def _init_free_running(self) -> None:
+        """Free-running: latest estimate and reference into the staleness gate; the law on a timer."""
+        max_age = spec_values(self, CONTROLLER_PARAMETERS, "free_running.").get("max_age")
+        period_ns = self.port.step_ns
+        max_age_ns = default_max_age_ns(period_ns) if max_age is None else round(float(max_age) * 1e9)
+        # One period of tolerance for stamps ahead of our clock: the sender may see /clock before we do.
+        self.gate = StalenessGate(period_ns, max_age_ns, future_tolerance_ns=period_ns)
+        self._gate_level = WARN
+        self.port.subscription(Odometry, TOPIC_ODOM, self._on_estimate_free)
+        self.port.subscription(Odometry, TOPIC_REF, self._on_reference_free)
+        self.port.waiting_for = lambda: "nothing (free-running: law on a timer)"
+        self.diagnostics.update_values(max_age=max_age_ns / 1e9)
+        self._control_timer = self.create_timer(period_ns / 1e9, self._on_control_timer)
+
+    def _on_estimate_free(self, msg: Odometry) -> None:
+        problem = non_finite_problem(msg)
+        now_ns = self.get_clock().now().nanoseconds
+        reason = problem or self.gate.offer_estimate(stamp_to_ns(msg.header.stamp), odometry_to_nav_state(msg), now_ns)
+        self.port.refuse(TOPIC_ODOM, reason)
+
+    def _on_reference_free(self, msg: Odometry) -> None:
+        problem = non_finite_problem(msg)
+        now_ns = self.get_clock().now().nanoseconds
+        reason = problem or self.gate.offer_reference(stamp_to_ns(msg.header.stamp), odometry_to_reference(msg),
+                                                       now_ns)
+        self.port.refuse(TOPIC_REF, reason)
+
+    def _on_control_timer(self) -> None:
+        t_ns = self.get_clock().now().nanoseconds
+        tick = self.gate.tick(t_ns)
+        tau = np.zeros(6)
+        if tick.compute:
+            if tick.resumed:
+                self.law.reset()
+            tau = np.asarray(self.law.compute(tick.state, tick.reference, tick.dt), dtype=float)
+            if not np.all(np.isfinite(tau)):
+                self.diagnostics.set_status(DiagnosticStatus.ERROR, f"law '{self.law_name}' gave a non-finite wrench")
+                self.diagnostics.event(DiagnosticStatus.ERROR, f"non-finite wrench at {t_ns / 1e9:.3f} s not sent")
+                tau = np.zeros(6)
+            elif self._gate_level != OK:
+                self.diagnostics.set_status(DiagnosticStatus.OK, f"controller {self.law_name}")
+                self.diagnostics.event(DiagnosticStatus.OK, "inputs fresh again: control law resumed")
+            self._gate_level = OK
+        else:
+            level = DiagnosticStatus.ERROR if tick.level == ERROR else DiagnosticStatus.WARN
+            self.diagnostics.set_status(level, tick.reason)
+            if tick.level != self._gate_level:
+                self.diagnostics.event(level, f"at {t_ns / 1e9:.3f} s: {tick.reason}")
+            self._gate_level = tick.level
+        ages = {name: self.gate.age_s(name, t_ns) for name in ("estimate", "reference")}
+        self.diagnostics.update_values(**{f"{name}_age": -1.0 if age is None else age for name, age in ages.items()})
         self.pub.publish(wrench_to_msg(tau, t_ns, self.base_frame))
         self.diagnostics.tick(t_ns)
 

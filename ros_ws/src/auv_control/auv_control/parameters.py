@@ -5,7 +5,7 @@ from __future__ import annotations
 import re
 from collections.abc import Iterable
 
-from auv_common.parameters import ParamSpec, common_parameters, frame_parameters
+from auv_common.parameters import ParamSpec, common_parameters, frame_parameters, free_running_parameters
 from auv_common.stamps import ns_from_text, ns_to_text
 from auv_control.laws import CONTROL_LAWS, parameter_specs
 
@@ -29,6 +29,7 @@ THRUSTER_PARAMETERS: tuple[ParamSpec, ...] = (
               "(e.g. T3@30.5): from the first wrench stamped >= seconds the thruster joins failed_thrusters. "
               "Bringup computes them from the scenario's faults.thrusters[].at + reported_after.",
               type="string_array", pattern=FAILURE_REPORT_PATTERN, read_only=True),
+    *free_running_parameters(),
 )
 
 
@@ -62,6 +63,10 @@ def controller_parameters() -> tuple[ParamSpec, ...]:
         *frame_parameters(),
         ParamSpec("controller", "pid", "Control law to run; a change re-creates the law.", choices=tuple(CONTROL_LAWS)),
         *laws,
+        *free_running_parameters(),
+        ParamSpec("free_running.max_age", None, "Free-running: oldest estimate or reference the law may fly on, s; "
+                  "older -> zero wrench and ERROR (unset: 3 control periods).", type="double", minimum=0.0,
+                  maximum=60.0, exclusive_minimum=True, read_only=True),
     )
 
 

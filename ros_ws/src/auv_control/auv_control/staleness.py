@@ -166,3 +166,11 @@ class StalenessGate:
         self.last_compute_ns = now_ns
         est, ref = self._inputs[ESTIMATE], self._inputs[REFERENCE]
         return Tick(True, est.value, ref.value, dt_ns / NS_PER_S, OK, "", resumed)  # type: ignore[union-attr]
+
+
+DEFAULT_MAX_AGE_PERIODS = 3  # free_running.max_age unset: three control periods
+
+
+def default_max_age_ns(control_period_ns: int) -> int:
+    """The age limit when the parameter is unset: three control periods."""
+    return DEFAULT_MAX_AGE_PERIODS * control_period_ns

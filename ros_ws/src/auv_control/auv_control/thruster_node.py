@@ -62,6 +62,7 @@ from sensor_msgs.msg import JointState
 from auv_common import topics
 from auv_common.actuators import allocation_matrix
 from auv_common.finite import non_finite_problem
+from auv_common.freshness import ForwardStamps
 from auv_common.lockstep import StepJoin
 from auv_common.nps_auv2_params import NpsAuv2Params
 from auv_common.parameters import spec_table
@@ -146,6 +147,9 @@ class ThrusterNode(Node):
         self.saturation_pub = self.port.publisher(JointState, TOPIC_SATURATION)
         self.achieved_pub = self.port.publisher(WrenchStamped, TOPIC_ACHIEVED)
         self.state_pub = self.port.publisher(JointState, TOPIC_STATE)
+        if self.get_parameter("free_running").value:
+            self._init_free_running(inputs)
+            return
         self.port.subscription(WrenchStamped, TOPIC_WRENCH, lambda m: self._on_input(TOPIC_WRENCH, m))
         if TOPIC_ODOM in inputs:
             self.port.subscription(Odometry, TOPIC_ODOM, lambda m: self._on_input(TOPIC_ODOM, m))
@@ -161,6 +165,34 @@ class ThrusterNode(Node):
     def _answer(self) -> None:
         t_ns, inputs = self.join.take()
         self._step_handler(t_ns, inputs)
+
+    def _init_free_running(self, inputs: tuple[str, ...]) -> None:
+        """Free-running: one step (motor models advanced one control period) per wrench with a newer stamp.
+
+        Torpedo vehicles take the surge speed from the latest valid odometry, whatever its stamp.
+        """
+        self.wrenches_in = ForwardStamps(self.port.resolve(TOPIC_WRENCH))
+        self.latest_odometry: Odometry | None = None
+        self.port.subscription(WrenchStamped, TOPIC_WRENCH, self._on_wrench_free)
+        if TOPIC_ODOM in inputs:
+            self.port.subscription(Odometry, TOPIC_ODOM, self._on_odometry_free)
+        self.port.waiting_for = lambda: "nothing (free-running: a step per wrench)"
+
+    def _on_wrench_free(self, msg: WrenchStamped) -> None:
+        t_ns = stamp_to_ns(msg.header.stamp)
+        reason = self.wrenches_in.offer(t_ns, non_finite_problem(msg))
+        if reason:
+            self.port.refuse(TOPIC_WRENCH, reason)
+            return
+        odom, self.latest_odometry = self.latest_odometry, None
+        self._step_handler(t_ns, {TOPIC_WRENCH: msg, TOPIC_ODOM: odom})
+
+    def _on_odometry_free(self, msg: Odometry) -> None:
+        problem = non_finite_problem(msg.twist.twist)
+        if problem:
+            self.port.refuse(TOPIC_ODOM, problem)
+            return
+        self.latest_odometry = msg
 
     def _init_watchdog(self) -> float:
         """Watchdog and parameter callbacks, shared by the thruster and the torpedo paths."""

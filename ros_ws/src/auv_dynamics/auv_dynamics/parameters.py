@@ -3,7 +3,7 @@ specs of the whole graph for bringup's params-file check."""
 
 from __future__ import annotations
 
-from auv_common.parameters import ParamSpec, common_parameters, frame_parameters, spec_table
+from auv_common.parameters import ParamSpec, common_parameters, frame_parameters, free_running_parameters, spec_table
 
 SIMULATOR_PARAMETERS: tuple[ParamSpec, ...] = (
     ParamSpec("vehicle", "ibubble", "Vehicle description: packaged name or YAML path.", read_only=True),
@@ -22,6 +22,9 @@ SIMULATOR_PARAMETERS: tuple[ParamSpec, ...] = (
               "down (m), yaw ENU (rad).", minimum=-1e6, maximum=1e6, length=4, read_only=True),
     ParamSpec("current", [0.0, 0.0, 0.0], "Constant current without a scenario, map ENU, m/s.", minimum=-10.0,
               maximum=10.0, length=3, read_only=True),
+    *free_running_parameters(),
+    ParamSpec("free_running.real_time_factor", 1.0, "Free-running: sim seconds per wall second the simulator "
+              "steps at (1.0 = real time).", minimum=0.0, maximum=100.0, exclusive_minimum=True, read_only=True),
 )
 
 

@@ -20,12 +20,15 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseWithCovarianceStamped, TwistWithCovarianceStamped
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import SetParametersResult
+from rclpy.clock import Clock as RclpyClock
+from rclpy.clock import ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import FluidPressure, Imu, JointState, NavSatFix, NavSatStatus
 
 from auv_common import frames, topics
 from auv_common.finite import non_finite_fields
+from auv_common.freshness import ForwardStamps
 from auv_common.lockstep import MANIFEST_STATUS, StepJoin, encode_manifest
 from auv_common.nav_types import NavState
 from auv_common.parameters import spec_table
@@ -40,6 +43,7 @@ from auv_common.stamps import stamp_to_ns
 from auv_common.vehicle import load_vehicle, vehicle_file
 from auv_dynamics.environment import ConstantCurrent
 from auv_dynamics.models import VehicleModel
+from auv_dynamics.pacing import RealTimePacer
 from auv_dynamics.parameters import SIMULATOR_PARAMETERS
 from auv_dynamics.scenario import load_scenario, scenario_file
 from auv_dynamics.simulator import Disturbances, SimClock, Simulator, disturbances_from_scenario
@@ -137,6 +141,9 @@ class SimulatorNode(Node):
         self.started = False
         self.finished = False
         self.dvl_lost = 0
+        self.free_running = bool(self.get_parameter("free_running").value)
+        if self.free_running:
+            self._init_free_running()
         # Start gate on the wall clock: only decides *when* step 0 goes out, never what it holds.
         self._start_timer = self.create_timer(0.05, self._try_start)
         self.get_logger().info(
@@ -172,10 +179,15 @@ class SimulatorNode(Node):
         self._start_timer.cancel()
         self.diagnostics.set_status(DiagnosticStatus.OK, "running")
         self._publish_step(self.sim.initial_samples())
+        if self.free_running:
+            self._start_pacing()
 
     # ------------------------------------------------------------------ lockstep
 
     def _on_actuator_state(self, msg: JointState) -> None:
+        if self.free_running:
+            self._on_actuator_state_free(msg)
+            return
         t_ns = stamp_to_ns(msg.header.stamp)
         if not self.started or self.finished:
             self.port.refuse(topics.ACTUATOR_STATE, f"stamp {t_ns / 1e9:.3f} s arrived while not running")
@@ -233,6 +245,62 @@ class SimulatorNode(Node):
         )
         self.diagnostics.tick(t_ns)
         self.clock_pub.publish(Clock(clock=time_msg(t_ns)))
+
+    # ------------------------------------------------------------------ free-running
+
+    def _init_free_running(self) -> None:
+        """Free-running: steps paced on the wall clock at `free_running.real_time_factor`; never waits."""
+        self.rtf = float(self.get_parameter("free_running.real_time_factor").value)
+        self.actuators_in = ForwardStamps(self.port.resolve(topics.ACTUATOR_STATE), strict=False)
+        self.latest_actuators: np.ndarray | None = None
+        self.pacer: RealTimePacer | None = None
+        self._pace_timer = None
+        self.port.waiting_for = lambda: (
+            "nothing (free-running: paced by the wall clock)" if self.started
+            else "paused:=false" if self.get_parameter("paused").value else "its own endpoints to match")
+
+    def _start_pacing(self) -> None:
+        steady = RclpyClock(clock_type=ClockType.STEADY_TIME)
+        self.pacer = RealTimePacer(self.rtf, self.sim.clock.step_ns, lambda: steady.now().nanoseconds)
+        period_s = self.sim.clock.step_ns / 1e9 / self.rtf / 2.0  # twice per step: a step is late by < half a period
+        self._pace_timer = self.create_timer(period_s, self._on_pace, clock=steady)
+
+    def _on_actuator_state_free(self, msg: JointState) -> None:
+        """Latest valid actuator state (stamp not older than the last accepted); the next due step applies it."""
+        t_ns = stamp_to_ns(msg.header.stamp)
+        values, problem = actuators_from_joint_state(self.sim.model, msg)
+        if not self.started or self.finished:
+            problem = problem or f"stamp {t_ns / 1e9:.3f} s arrived while not running"
+        reason = self.actuators_in.offer(t_ns, problem)
+        if reason:
+            self.port.refuse(topics.ACTUATOR_STATE, reason)
+            return
+        self.latest_actuators = values
+
+    def _on_pace(self) -> None:
+        if self.pacer is None or self.finished:
+            return
+        pace = self.pacer.poll()
+        for _ in range(pace.steps):
+            if self.finished:
+                break
+            self._free_step()
+        self.diagnostics.update_values(lag_steps=pace.lag_steps, slipped_steps=pace.slipped_steps,
+                                       real_time_factor=self.rtf)
+
+    def _free_step(self) -> None:
+        """One due step: integrate t_k -> t_{k+1} on the latest actuators and publish it (or finish)."""
+        if self.latest_actuators is not None:
+            self.sim.set_actuators(self.latest_actuators)
+        if self.sim.step_index >= self.last_step:
+            self.finished = True
+            if self._pace_timer is not None:
+                self._pace_timer.cancel()
+            self.diagnostics.set_status(DiagnosticStatus.OK, "finished", step=self.sim.step_index)
+            self.diagnostics.tick(self.sim.t_ns, force=True)
+            self.get_logger().info(f"finished at sim time {self.sim.t_ns / 1e9:.3f} s (free-running)")
+            return
+        self._publish_step(self.sim.advance())
 
     # ------------------------------------------------------------------ sensor messages
 

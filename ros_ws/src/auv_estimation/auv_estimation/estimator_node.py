@@ -25,12 +25,13 @@ from auv_common.ros.diagnostics import Diagnostics
 from auv_common.ros.lockstep_port import LockstepPort
 from auv_common.ros.node_main import run_node
 from auv_common.ros.parameters import check_against_specs, declare_from_specs, frame_ids, spec_values
-from auv_common.ros.qos import take_queued
+from auv_common.ros.qos import SENSOR_DATA_QOS, take_queued
 from auv_common.stamps import stamp_to_ns
 from auv_common.topics import SENSOR_KEYS
 from auv_common.vehicle import load_vehicle, vehicle_file
 from auv_estimation.ekf import Ekf
 from auv_estimation.ekf_config import ekf_config_from_params
+from auv_estimation.free_running import FreeRunningEstimator, default_reorder_window_ns
 from auv_estimation.parameters import ESTIMATOR_PARAMETERS
 from auv_estimation.sensor_messages import sample_from_message
 
@@ -51,6 +52,9 @@ class EstimatorNode(Node):
         self.diagnostics = Diagnostics(self)
         self.port = LockstepPort(self, self.diagnostics)
         self.map_frame, self.base_frame = frame_ids(self)
+        if self.get_parameter("free_running").value:
+            self._init_free_running(vehicle)
+            return
         self.join = ManifestJoin(SENSOR_KEYS, self.port.step_ns)
         self.subscriptions_by_sensor = {
             key: self.port.subscription(msg_type, topics.SENSOR_TOPICS[key], lambda m, k=key: self._on_sensor(k, m))
@@ -118,6 +122,63 @@ class EstimatorNode(Node):
             self.last_odometry = odom
             self.odom_pub.publish(odom)
         self.diagnostics.tick(t_ns)
+
+
+    # ------------------------------------------------------------------ free-running
+
+    def _init_free_running(self, vehicle) -> None:  # noqa: ANN001 - a vehicle description
+        """Free-running: each sample into the reorder window as it arrives; the estimate on a timer.
+
+        Sensor subscriptions use the sensor-data QoS (best effort, volatile), which matches reliable
+        and best-effort publishers alike; no manifest is read.
+        """
+        free = spec_values(self, ESTIMATOR_PARAMETERS, "free_running.")
+        window = free.get("reorder_window")
+        window_ns = (default_reorder_window_ns(getattr(vehicle, "sensors", {})) if window is None
+                     else round(float(window) * 1e9))
+        rate = float(free.get("publish_rate", self.get_parameter("control_rate").value))
+        self.free = FreeRunningEstimator(self.ekf, SENSOR_KEYS, window_ns=window_ns)
+        self.subscriptions_by_sensor = {
+            key: self.port.sensor_subscription(msg_type, topics.SENSOR_TOPICS[key],
+                                               lambda m, k=key: self._on_sensor_free(k, m), SENSOR_DATA_QOS)
+            for key, msg_type in MESSAGE_TYPES.items()
+        }
+        self.odom_pub = self.port.publisher(Odometry, topics.ESTIMATE)
+        self.port.waiting_for = lambda: "nothing (free-running: estimate on a timer)"
+        self.diagnostics.set_status(DiagnosticStatus.OK, "waiting for sensors (free-running)")
+        self.diagnostics.update_values(reorder_window=window_ns / 1e9, publish_rate=rate)
+        self.last_odometry = None
+        self._publish_timer = self.create_timer(1.0 / rate, self._on_publish_timer)
+
+    def _on_sensor_free(self, key: str, msg) -> None:  # noqa: ANN001 - a sensor message
+        for message in (msg, *take_queued(self.subscriptions_by_sensor[key])):
+            t_ns = stamp_to_ns(message.header.stamp)
+            problem = non_finite_problem(message)
+            reason = problem or self.free.offer(key, t_ns, sample_from_message(key, message))
+            self.port.refuse(topics.SENSOR_TOPICS[key], reason)
+
+    def _on_publish_timer(self) -> None:
+        now_ns = self.get_clock().now().nanoseconds
+        estimate, why = self.free.tick(now_ns)
+        if estimate is None:
+            self.diagnostics.set_status(DiagnosticStatus.WARN, f"no estimate: {why}")
+            return
+        odom = nav_state_to_odometry(estimate.state, now_ns, estimate.pose_covariance_ned,
+                                     estimate.twist_covariance_body, map_frame=self.map_frame,
+                                     base_frame=self.base_frame)
+        extra = {"fused": self.free.fused, "forecast_s": estimate.forecast_s,
+                 "late_refused": self.free.buffer.refused["late"]}
+        if non_finite_fields(odom):
+            self.diagnostics.set_status(DiagnosticStatus.ERROR, "filter state is not finite; estimate withheld")
+            self.diagnostics.event(DiagnosticStatus.ERROR, f"non-finite estimate at {now_ns / 1e9:.3f} s withheld")
+            return
+        if estimate.initialised:
+            self.diagnostics.set_status(DiagnosticStatus.OK, "tracking", **self.ekf.statistics(), **extra)
+        else:
+            self.diagnostics.set_status(DiagnosticStatus.WARN, "not initialised: no position fix yet", **extra)
+        self.last_odometry = odom
+        self.odom_pub.publish(odom)
+        self.diagnostics.tick(now_ns)
 
 
 def main(args: list[str] | None = None) -> None:

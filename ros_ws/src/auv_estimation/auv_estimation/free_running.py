@@ -135,3 +135,33 @@ class FreeRunningEstimator:
             fused_until_ns=fused_until,
             forecast_s=0.0 if fused_until is None else (now_ns - fused_until) / NS_PER_S,
         )
+
+
+JITTER_MARGIN_NS = 50_000_000  # 0.05 s on top of the largest sensor delay: DDS and scheduling jitter
+
+
+def default_reorder_window_ns(sensors: object, margin_ns: int = JITTER_MARGIN_NS) -> int:
+    """The reorder window a vehicle needs: its largest sensor `delay` (vehicle file, s; the USBL's) + margin.
+
+    `sensors` is the vehicle's `sensors` mapping ({name: {rate, noise, delay, ...}}); anything else
+    (a vehicle without one) counts as no delay.
+    """
+    delays = [0.0]
+    if isinstance(sensors, dict):
+        for cfg in sensors.values():
+            delay = cfg.get("delay", 0.0) if isinstance(cfg, dict) else 0.0
+            if isinstance(delay, int | float) and not isinstance(delay, bool) and math.isfinite(delay):
+                delays.append(max(float(delay), 0.0))
+    return round(max(delays) * NS_PER_S) + margin_ns
+
+
+def simulated_reorder_window_ns(sensors: object, control_period_ns: int, real_time_factor: float) -> int:
+    """The window bringup gives the estimator in simulation: the vehicle's default plus one control period,
+    with the jitter margin scaled by the real-time factor (at or above 1).
+
+    The simulator publishes each step's samples together with `/clock = t_k`, so in sim time a
+    sample reaches the estimator up to one control period after its stamp; and wall-clock jitter
+    J costs J x RTF of sim time.
+    """
+    margin = round(JITTER_MARGIN_NS * max(1.0, float(real_time_factor)))
+    return default_reorder_window_ns(sensors, margin_ns=margin) + int(control_period_ns)

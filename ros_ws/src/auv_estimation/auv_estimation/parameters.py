@@ -7,7 +7,7 @@ vehicle file, and for the per-sensor gates from `ekf.gate_sigma`.
 
 from __future__ import annotations
 
-from auv_common.parameters import ParamSpec, common_parameters, frame_parameters
+from auv_common.parameters import ParamSpec, common_parameters, frame_parameters, free_running_parameters
 from auv_estimation.ekf_config import (
     DEFAULT_GATE_SIGMA,
     DEFAULT_INITIAL_COVARIANCE,
@@ -46,4 +46,10 @@ ESTIMATOR_PARAMETERS: tuple[ParamSpec, ...] = (
               type="double", minimum=-180.0, maximum=180.0, read_only=True),
     ParamSpec("ekf.min_variance", 1e-9, "Floor of reported measurement variances.", minimum=0.0, maximum=1.0,
               exclusive_minimum=True, read_only=True),
+    *free_running_parameters(),
+    ParamSpec("free_running.publish_rate", None, "Free-running: rate of the estimate, Hz (unset: control_rate).",
+              type="double", minimum=0.0, maximum=1000.0, exclusive_minimum=True, read_only=True),
+    ParamSpec("free_running.reorder_window", None, "Free-running: how long a sample may lag the newest one and "
+              "still be fused in stamp order, s (unset: the vehicle's largest sensor delay + 0.05 s).",
+              type="double", minimum=0.0, maximum=10.0, read_only=True),
 )

@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
-from auv_common.parameters import ParamSpec, common_parameters, frame_parameters
+from auv_common.parameters import ParamSpec, common_parameters, frame_parameters, free_running_parameters
 
 PLANNER_PARAMETERS: tuple[ParamSpec, ...] = (
     ParamSpec("mission", "default_survey", "Mission file: packaged name or YAML path.", read_only=True),
     *common_parameters(),
     *frame_parameters(),
+    *free_running_parameters(),
 )

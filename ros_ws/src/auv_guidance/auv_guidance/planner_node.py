@@ -20,6 +20,7 @@ from rclpy.node import Node
 from auv_common import frames, topics
 from auv_common.finite import non_finite_problem
 from auv_common.frames import MAP_FRAME
+from auv_common.freshness import ForwardStamps
 from auv_common.lockstep import StepJoin
 from auv_common.nav_types import Reference
 from auv_common.parameters import spec_table
@@ -67,7 +68,11 @@ class PlannerNode(Node):
         self.path_pub = self.create_publisher(Path, topics.MISSION_PATH, LATCHED_QOS)
         self.ref_pub = self.port.publisher(Odometry, topics.REFERENCE)
         self.status_pub = self.port.publisher(DiagnosticArray, topics.MISSION_STATUS)
-        self.port.subscription(Odometry, topics.ESTIMATE, self._on_odometry)
+        if self.get_parameter("free_running").value:
+            self.estimates_in = ForwardStamps("estimate")
+            self.port.subscription(Odometry, topics.ESTIMATE, self._on_odometry_free)
+        else:
+            self.port.subscription(Odometry, topics.ESTIMATE, self._on_odometry)
         self.port.waiting_for = lambda: (f"{self.port.resolve(topics.ESTIMATE)} stamped "
                                          f"{self.join.expected_ns / 1e9:.3f} s")
         self.path_pub.publish(mission_path(self.mission, self.map_frame))
@@ -86,6 +91,35 @@ class PlannerNode(Node):
         if self.last_state is None:
             self._publish_waiting(t_ns)
             return
+        if self.guidance is None:
+            self.guidance = LosGuidance(self.mission, self.last_state.position_ned)
+        out = self.guidance.update(t_ns / 1e9, self.last_state)
+        self.ref_pub.publish(reference_to_odometry(out.reference, t_ns, self.map_frame, self.base_frame))
+        status = out.status
+        values = {
+            "leg": status.leg_index,
+            "legs": status.legs,
+            "cross_track": status.cross_track,
+            "along_track_to_go": status.along_track_to_go,
+            "distance_to_waypoint": status.distance_to_waypoint,
+            "switch_reason": status.switch_reason,
+        }
+        self._publish_status(t_ns, DiagnosticStatus.OK, status.state, values)
+        self.diagnostics.set_status(DiagnosticStatus.OK, f"mission {status.state}", leg=status.leg_index)
+        self.diagnostics.tick(t_ns)
+
+    def _on_odometry_free(self, msg: Odometry) -> None:
+        """Free-running: answer each estimate with a strictly newer stamp as it arrives."""
+        t_ns = stamp_to_ns(msg.header.stamp)
+        reason = self.estimates_in.offer(t_ns, non_finite_problem(msg))
+        if reason:
+            self.port.refuse(topics.ESTIMATE, reason)
+            return
+        self.last_state = odometry_to_nav_state(msg)
+        self._answer(t_ns)
+
+    def _answer(self, t_ns: int) -> None:
+        """Guidance on the last valid state at t_ns (free-running); the same outputs as a lockstep step."""
         if self.guidance is None:
             self.guidance = LosGuidance(self.mission, self.last_state.position_ned)
         out = self.guidance.update(t_ns / 1e9, self.last_state)

@@ -154,4 +154,8 @@ class LockstepPort:
             self._node.destroy_timer(self._grace_timer)
             self._grace_timer = None
 
-
+    def sensor_subscription(self, msg_type, topic: str, callback, qos):  # noqa: ANN001 - a QoS profile
+        """A subscription on another QoS (free-running sensors), still checked by the readiness service."""
+        sub = self._node.create_subscription(msg_type, topic, callback, qos)
+        self.subscriptions[self.resolve(topic)] = sub
+        return sub

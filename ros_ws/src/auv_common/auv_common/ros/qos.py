@@ -22,6 +22,15 @@ LATCHED_QOS = QoSProfile(
     durability=DurabilityPolicy.TRANSIENT_LOCAL,
 )
 
+# Free-running sensor inputs: best effort matches both reliable and best-effort publishers (real
+# drivers publish best effort), volatile matches transient-local ones; deep enough for a burst.
+SENSOR_DATA_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=100,
+    reliability=ReliabilityPolicy.BEST_EFFORT,
+    durability=DurabilityPolicy.VOLATILE,
+)
+
 
 def take_queued(subscription) -> list:
     """Every message already queued on a subscription, taken without another executor pass.
