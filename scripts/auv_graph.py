@@ -590,11 +590,6 @@ class GraphRun:
             values["free_running"] = True
             values["lockstep.expected_subscribers"] = list(expected)
         params["simulator"]["free_running.real_time_factor"] = float(self.options.real_time_factor)
-        from auv_estimation.free_running import simulated_reorder_window_ns
-
-        window_ns = simulated_reorder_window_ns(getattr(self.vehicle, "sensors", {}),
-                                                round(1e9 / self.options.control_rate), self.options.real_time_factor)
-        params["estimator"].setdefault("free_running.reorder_window", window_ns / 1e9)
 
     def node_name(self, node: str) -> str:
         """A node's fully qualified name in the run's namespace ('controller' -> '/auv/controller')."""

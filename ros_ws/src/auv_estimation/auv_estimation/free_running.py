@@ -154,14 +154,3 @@ def default_reorder_window_ns(sensors: object, margin_ns: int = JITTER_MARGIN_NS
                 delays.append(max(float(delay), 0.0))
     return round(max(delays) * NS_PER_S) + margin_ns
 
-
-def simulated_reorder_window_ns(sensors: object, control_period_ns: int, real_time_factor: float) -> int:
-    """The window bringup gives the estimator in simulation: the vehicle's default plus one control period,
-    with the jitter margin scaled by the real-time factor (at or above 1).
-
-    The simulator publishes each step's samples together with `/clock = t_k`, so in sim time a
-    sample reaches the estimator up to one control period after its stamp; and wall-clock jitter
-    J costs J x RTF of sim time.
-    """
-    margin = round(JITTER_MARGIN_NS * max(1.0, float(real_time_factor)))
-    return default_reorder_window_ns(sensors, margin_ns=margin) + int(control_period_ns)
