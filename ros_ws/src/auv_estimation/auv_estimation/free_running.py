@@ -135,3 +135,22 @@ class FreeRunningEstimator:
             fused_until_ns=fused_until,
             forecast_s=0.0 if fused_until is None else (now_ns - fused_until) / NS_PER_S,
         )
+
+
+JITTER_MARGIN_NS = 50_000_000  # 0.05 s on top of the largest sensor delay: DDS and scheduling jitter
+
+
+def default_reorder_window_ns(sensors: object, margin_ns: int = JITTER_MARGIN_NS) -> int:
+    """The reorder window a vehicle needs: its largest sensor `delay` (vehicle file, s; the USBL's) + margin.
+
+    `sensors` is the vehicle's `sensors` mapping ({name: {rate, noise, delay, ...}}); anything else
+    (a vehicle without one) counts as no delay.
+    """
+    delays = [0.0]
+    if isinstance(sensors, dict):
+        for cfg in sensors.values():
+            delay = cfg.get("delay", 0.0) if isinstance(cfg, dict) else 0.0
+            if isinstance(delay, int | float) and not isinstance(delay, bool) and math.isfinite(delay):
+                delays.append(max(float(delay), 0.0))
+    return round(max(delays) * NS_PER_S) + margin_ns
+
