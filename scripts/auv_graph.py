@@ -125,6 +125,7 @@ class RunOptions:
     connect_timeout: float = 60.0
     extra_parameters: dict[str, dict] = field(default_factory=dict)
     namespace: str = DEFAULT_NAMESPACE
+    fleet: str | None = None  # fleet file (auv_dynamics/fleet.py): several vehicles, one graph
 
 
 DEFAULTS = {
@@ -275,9 +276,10 @@ class LockstepStatus:
 
         self._request = Trigger.Request
         ns = _t.check_namespace(namespace)
-        # each node's ~/lockstep_status, i.e. /<namespace>/<node>/lockstep_status
-        self.clients = {name: node.create_client(Trigger, f"/{ns}/{name}/{_t.LOCKSTEP_STATUS_SERVICE[2:]}")
-                        for name in names}
+        # each node's ~/lockstep_status, i.e. /<namespace>/<node>/lockstep_status (a full name '/x/node' as is)
+        self.clients = {name: node.create_client(
+            Trigger, f"{name if name.startswith('/') else f'/{ns}/{name}'}/{_t.LOCKSTEP_STATUS_SERVICE[2:]}")
+            for name in names}
         self.answers: dict[str, str] = dict.fromkeys(names, "no answer yet")
         self._ready: dict[str, bool] = dict.fromkeys(names, False)
         self._futures: dict[str, object] = {}
@@ -354,8 +356,13 @@ class GraphRun:
         self.sim_time_ns = 0  # last /clock the recorder saw: progress, for the bar and for tests
         self._logs: list = []
         run_dir = check_run_name(options.name, options.runs_dir)
+        self.fleet = None
+        self.members: dict[str, GraphRun] = {}
         try:
-            self._resolve(options)
+            if options.fleet is not None:
+                self._resolve_fleet(options)
+            else:
+                self._resolve(options)
         except (ConfigError, FileNotFoundError) as exc:
             raise GraphError(str(exc)) from exc
         self.run_dir = run_dir
@@ -365,7 +372,10 @@ class GraphRun:
         self.bag_dir = (
             self.run_dir / "bag" if self.options.record else Path(tempfile.mkdtemp(prefix="auv_bag_")) / "bag"
         )
-        self._write_config()
+        if self.fleet is not None:
+            self._write_fleet_config()
+        else:
+            self._write_config()
         self.log_dir = self.run_dir / "logs"
         self.log_dir.mkdir(exist_ok=True)
 
@@ -418,6 +428,43 @@ class GraphRun:
         self.scenario = self._check_scenario(scenario_path)
         self._check_sensor_rates()
         self.params_values = self._check_params_files()
+
+    def _resolve_fleet(self, options: RunOptions) -> None:
+        """A fleet file -> one resolved member run description per vehicle (each checked as a single run).
+
+        Seed, sim time and rates are global (explicit, else the defaults) and written over every member's
+        scenario; the simulator derives each vehicle's noise seed from (seed, namespace).
+        """
+        from auv_dynamics.fleet import load_fleet
+
+        for flag, value in (("--scenario", options.scenario), ("--vehicle", options.vehicle),
+                            ("--mission", options.mission), ("--initial-pose", options.initial_pose)):
+            if value is not None:
+                raise GraphError(f"{flag}: not with --fleet (give it per vehicle in the fleet file)")
+        if options.namespace != DEFAULT_NAMESPACE:
+            raise GraphError("--namespace: not with --fleet (each vehicle's namespace is in the fleet file)")
+        self.fleet = load_fleet(options.fleet)
+        shared = {k: DEFAULTS[k] if getattr(options, k) is None else getattr(options, k)
+                  for k in ("sim_time", "seed", "control_rate", "physics_rate")}
+        for entry in self.fleet.vehicles:
+            member = GraphRun.__new__(GraphRun)
+            member.fleet, member.members = None, {}
+            member._resolve(dataclasses.replace(
+                options, fleet=None, scenario=entry.scenario, vehicle=entry.vehicle, mission=entry.mission,
+                initial_pose=list(entry.initial_pose) if entry.initial_pose else None, namespace=entry.namespace,
+                **shared))
+            self.members[entry.namespace] = member
+        first_member = next(iter(self.members.values()))
+        first = first_member.options
+        # the same params files, checked against every member's vehicle; keys reach every vehicle's node
+        self.checked_params_files, self.params_values = first_member.checked_params_files, first_member.params_values
+        self.options = dataclasses.replace(first, fleet=str(Path(self.fleet.source).resolve()), scenario=None,
+                                           vehicle=None, mission=None, initial_pose=None,
+                                           namespace=DEFAULT_NAMESPACE)
+
+    def namespaces(self) -> list[str]:
+        """The vehicles' namespaces: the run's one, or the fleet's in file order."""
+        return list(self.members) if self.fleet is not None else [_t.check_namespace(self.options.namespace)]
 
     def _resolved_scenario(self, raw: dict, explicit: RunOptions) -> dict:
         """The scenario mapping every node is given: the file's, with the resolved options written over it."""
@@ -509,10 +556,10 @@ class GraphRun:
                                source="--params-file estimator ekf.*")
         return merged
 
-    def _write_config(self) -> None:
+    def _write_config(self, config_dir: Path | None = None) -> None:
         """runs/<name>/config/: the vehicle and mission files verbatim and the resolved scenario.yaml."""
-        self.config_dir = self.run_dir / "config"
-        self.config_dir.mkdir(exist_ok=True)
+        self.config_dir = config_dir or self.run_dir / "config"
+        self.config_dir.mkdir(parents=True, exist_ok=True)
         vehicle = self.config_dir / "vehicle.yaml"
         mission = self.config_dir / "mission.yaml"
         shutil.copyfile(self.vehicle_path, vehicle)
@@ -524,6 +571,15 @@ class GraphRun:
             + yaml.safe_dump(data, sort_keys=False)
         )
         self.config_vehicle, self.config_mission = vehicle.resolve(), mission.resolve()
+
+    def _write_fleet_config(self) -> None:
+        """runs/<name>/config/: the fleet file verbatim, and each vehicle's run description in config/<ns>/."""
+        self.config_dir = self.run_dir / "config"
+        self.config_dir.mkdir(exist_ok=True)
+        shutil.copyfile(self.fleet.source, self.config_dir / "fleet.yaml")
+        for ns, member in self.members.items():
+            member.run_dir = self.run_dir
+            member._write_config(self.config_dir / ns)
 
     # ------------------------------------------------------------------ parameters
 
@@ -537,9 +593,34 @@ class GraphRun:
             counts.setdefault(topic, 1)
         return [f"{topic}={n}" for topic, n in sorted(counts.items())]
 
+    def _fleet_expected_subscribers(self) -> list[str]:
+        """Every vehicle's `topic=count` entries together (each node checks only its own endpoints)."""
+        return sorted({entry for m in self.members.values() for entry in m.expected_subscribers()})
+
+    def _fleet_parameters(self) -> dict:
+        """/simulator hosts every vehicle; each vehicle's four nodes get their member's parameters."""
+        o = self.options
+        expected = self._fleet_expected_subscribers()
+        simulator = {
+            "vehicles": list(self.members),
+            "scenarios": [str(m.scenario_path.resolve()) for m in self.members.values()],
+            "seed": o.seed, "control_rate": float(o.control_rate), "physics_rate": float(o.physics_rate),
+            "duration": float(o.sim_time), "paused": True, "lockstep.expected_subscribers": list(expected),
+            **o.extra_parameters.get("simulator", {}),
+        }
+        params = {"/simulator": {"ros__parameters": simulator}}
+        for member in self.members.values():
+            for name, values in member.parameters().items():
+                if name != member.node_name("simulator"):
+                    values["ros__parameters"]["lockstep.expected_subscribers"] = list(expected)
+                    params[name] = values
+        return params
+
     def parameters(self) -> dict:
         from auv_control.parameters import failure_reports_parameter
 
+        if self.fleet is not None:
+            return self._fleet_parameters()
         o = self.options
         expected = self.expected_subscribers()
         # Fresh values per node: a shared list would be written as a YAML alias, which rcl refuses.
@@ -572,6 +653,8 @@ class GraphRun:
 
     def node_name(self, node: str) -> str:
         """A node's fully qualified name in the run's namespace ('controller' -> '/auv/controller')."""
+        if self.fleet is not None and node == "simulator":
+            return "/simulator"
         return f"/{_t.check_namespace(self.options.namespace)}/{node}"
 
     def _params_files(self) -> list[Path]:
@@ -588,15 +671,32 @@ class GraphRun:
         for i, (source, values) in enumerate(self.checked_params_files):
             folder.mkdir(exist_ok=True)
             # an empty list has no type for rcl (and every array default that may be empty is [] already)
-            data = {self.node_name(node): {"ros__parameters": {k: v for k, v in p.items() if v != []}}
-                    for node, p in values.items()}
+            data = {name: {"ros__parameters": {k: v for k, v in p.items() if v != []}}
+                    for node, p in values.items() for name in self._full_names(node)}
             path = folder / f"{i:02d}_{source.stem}.yaml"
             path.write_text(f"# {source}, checked and keyed by the nodes' full names by bringup\n"
                             + yaml.safe_dump(data, sort_keys=True))
             files.append(path)
         return files
 
+    def _full_names(self, node: str) -> list[str]:
+        """The full names a params file's node key reaches: fleets apply it to every vehicle's node."""
+        if self.fleet is None or node == "simulator":
+            return [self.node_name(node)]
+        return [m.node_name(node) for m in self.members.values()]
+
     # ------------------------------------------------------------------ processes
+
+    def processes(self) -> list[tuple[str, str, str]]:
+        """(label, module, namespace) of every node: the five in the run's namespace, or for a fleet one
+        `/simulator` hosting every vehicle and each vehicle's four nodes in its namespace ('auv1/planner')."""
+        if self.fleet is None:
+            ns = "/" + _t.check_namespace(self.options.namespace)
+            return [(name, module, ns) for name, module in NODES]
+        out = [("simulator", "auv_dynamics.fleet_simulator_node", "/")]
+        for ns in self.members:
+            out += [(f"{ns}/{name}", module, f"/{ns}") for name, module in NODES if name != "simulator"]
+        return out
 
     def request_stop(self, signum: int) -> None:
         """Signal handler side: remember the first stop signal; the supervision loop acts on it."""
@@ -609,12 +709,13 @@ class GraphRun:
 
     def _start_children(self, env: dict[str, str]) -> None:
         files = self._params_files()
-        for name, module in NODES:
+        for name, module, namespace in self.processes():
             self._raise_if_stop_requested()
             cmd = [sys.executable, str(DIE_WITH_PARENT), str(os.getpid()), sys.executable, "-m", module,
-                   "--ros-args", "-r", f"__node:={name}", "-r", f"__ns:=/{_t.check_namespace(self.options.namespace)}"]
+                   "--ros-args", "-r", f"__node:={name.rpartition('/')[2]}", "-r", f"__ns:={namespace}"]
             for f in files:
                 cmd += ["--params-file", str(f)]
+            (self.log_dir / f"{name}.log").parent.mkdir(parents=True, exist_ok=True)
             log = open(self.log_dir / f"{name}.log", "w")  # noqa: SIM115 - closed in _stop_children
             self._logs.append(log)
             self.children[name] = subprocess.Popen(
@@ -714,7 +815,9 @@ class GraphRun:
             recorder = BagRecorder(node, self.bag_dir)
             for topic, types in sorted(node.get_topic_names_and_types()):
                 recorder.add_topic(topic, types[0])
-            status = LockstepStatus(node, [name for name, _ in NODES], self.options.namespace)
+            names = [name for name, _ in NODES] if self.fleet is None else [
+                "/" + label for label, _m, _ns in self.processes()]
+            status = LockstepStatus(node, names, self.options.namespace)
             self._spin_until(executor, lambda: recorder.matched() and status.all_ready(executor),
                              "every lockstep link to match", status.describe)
             self._unpause(node, executor)
@@ -756,9 +859,8 @@ class GraphRun:
             raise GraphError(f"node '{name}' exited with code {code}:\n{self.log_tail(name)}")
 
     def _wait_for_graph(self, node, executor) -> None:
-        namespace = "/" + _t.check_namespace(self.options.namespace)
-        expected = {(name, namespace) for name, _ in NODES}
-        contract = contract_topics(self.options.namespace)
+        expected = {(label.rpartition("/")[2], namespace) for label, _m, namespace in self.processes()}
+        contract = [t for ns in self.namespaces() for t in contract_topics(ns)]
 
         def connected() -> bool:
             if not expected <= set(node.get_node_names_and_namespaces()):
@@ -789,11 +891,11 @@ class GraphRun:
             from tqdm import tqdm
 
             bar = tqdm(total=round(self.options.sim_time), unit="sim s", desc=self.options.name, mininterval=0.5)
-        final = recorder.topics[_t.resolve(_FINAL, self.options.namespace)]
+        finals = [recorder.topics[_t.resolve(_FINAL, ns)] for ns in self.namespaces()]
         last_progress = (recorder.total(), time.monotonic())
         shown = 0
         try:
-            while final.last_ns < end_ns:
+            while min(final.last_ns for final in finals) < end_ns:
                 executor.spin_once(timeout_sec=0.02)
                 self._check_children()
                 total = recorder.total()
@@ -831,14 +933,17 @@ class GraphRun:
     def _summary(self, outcome: dict, codes: dict, recorder, wall_run: float, wall_total: float) -> dict:
         from auv_guidance.run_report import analyse_bag
 
-        summary: dict = {
-            "run": self.options.name,
+        head = {"fleet": self.options.fleet} if self.fleet is not None else {
             "scenario": self.options.scenario,
             "vehicle": self.vehicle.name,
             "mission": self.mission.name,
+        }
+        summary: dict = {
+            "run": self.options.name,
+            **head,
             "controller": self.options.controller,
             "seed": self.options.seed,
-            "namespace": "/" + _t.check_namespace(self.options.namespace),
+            **({} if self.fleet is not None else {"namespace": "/" + _t.check_namespace(self.options.namespace)}),
             "exit_codes": codes,
             "error": outcome["error"],
             "release_wall_time": outcome["release_wall_time"],
@@ -855,7 +960,8 @@ class GraphRun:
         crashed = self.crashed(codes)
         summary["shutdown_errors"] = self.shutdown_errors(codes)
         if recorder is not None and recorder.total() > 0:
-            report = analyse_bag(self.bag_dir, self.mission, namespace=self.options.namespace)
+            report = (self._fleet_report() if self.fleet is not None
+                      else analyse_bag(self.bag_dir, self.mission, namespace=self.options.namespace))
             summary.update(report)
             sim = report.get("sim_time", 0.0)
             summary["wall_time"] = round(wall_run, 3)
@@ -869,3 +975,23 @@ class GraphRun:
             shutil.rmtree(self.bag_dir.parent, ignore_errors=True)
         (self.run_dir / "summary.yaml").write_text(yaml.safe_dump(summary, sort_keys=False))
         return summary
+
+    def _fleet_report(self) -> dict:
+        """Per-vehicle figures (`vehicles: {ns: {...}}`); mission_status 'completed' only if every vehicle completed."""
+        from auv_guidance.run_report import analyse_bag
+
+        vehicles: dict[str, dict] = {}
+        counts: dict = {}
+        for ns, member in self.members.items():
+            report = analyse_bag(self.bag_dir, member.mission, namespace=ns)
+            counts = report.pop("message_counts")
+            vehicles[ns] = {"scenario": member.options.scenario, "vehicle": member.vehicle.name,
+                            "mission": member.mission.name, **report}
+        unfinished = [f"{ns}: {v['mission_status']}" for ns, v in vehicles.items()
+                      if v["mission_status"] != "completed"]
+        return {
+            "message_counts": counts,
+            "sim_time": min(v.get("sim_time", 0.0) for v in vehicles.values()),
+            "mission_status": "completed" if not unfinished else "; ".join(unfinished),
+            "vehicles": vehicles,
+        }

@@ -77,6 +77,9 @@ def parse_args(argv: list[str] | None = None) -> RunOptions:
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument("--namespace", default="auv", help="ROS namespace every node is started in: topics "
                         "/<namespace>/imu/data, ..., nodes /<namespace>/simulator, ... (default auv)")
+    parser.add_argument("--fleet", default=None, help="fleet file (name in ros_ws/src/auv_dynamics/config/fleets/ "
+                        "or path): several vehicles, each in its own namespace, one simulator, one bag; not with "
+                        "--scenario/--vehicle/--mission/--initial-pose/--namespace")
     a = parser.parse_args(argv)
     return RunOptions(
         scenario=a.scenario,
@@ -96,6 +99,7 @@ def parse_args(argv: list[str] | None = None) -> RunOptions:
         stall_timeout=a.stall_timeout,
         progress=not a.no_progress,
         namespace=a.namespace,
+        fleet=a.fleet,
     )
 
 
