@@ -24,6 +24,16 @@ def mission_legs(mission: Mission, start_ned: np.ndarray) -> list[Leg]:
     return [Leg(points[i], points[i + 1]) for i in range(len(points) - 1)]
 
 
+def bag_namespaces(bag_dir: Path) -> list[str]:
+    """The vehicle namespaces a bag holds (the prefix of each recorded ground-truth topic), sorted.
+
+    '/auv/ground_truth/odometry' -> 'auv'; a fleet bag gives one namespace per vehicle ('auv1', 'auv2').
+    """
+    suffix = "/" + topics.GROUND_TRUTH
+    recorded = message_counts(Path(bag_dir))
+    return sorted(t[1:-len(suffix)] for t in recorded if t.endswith(suffix) and len(t) > len(suffix))
+
+
 def analyse_bag(bag_dir: Path, mission: Mission, settle_distance: float | None = None,
                 namespace: str = topics.DEFAULT_NAMESPACE) -> dict:
     """The run's figures of merit; topics are looked up under the graph's namespace (bringup's --namespace)."""

@@ -1,0 +1,154 @@
+"""Several vehicles in one graph: the fleet file (strict), per-vehicle seeds, and the ibubble_jhurov
+fleet flown through the whole graph twice (one simulator, one /clock, one bag; identical bags)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+from rosbags.rosbag2 import Reader
+
+from auv_common.config import ConfigError
+from auv_dynamics.fleet import fleet_file, load_fleet, vehicle_seed
+from auv_graph import REPO, GraphRun, RunOptions, ros_environment
+from auv_guidance.run_report import bag_namespaces
+
+SIM_TIME = 160.0
+FLEET = "ibubble_jhurov"
+
+
+def _write(tmp: Path, text: str) -> Path:
+    path = tmp / "fleet.yaml"
+    path.write_text(text)
+    return path
+
+
+def test_packaged_fleet_loads_with_two_vehicles():
+    fleet = load_fleet(FLEET)
+    assert fleet.namespaces == ("auv1", "auv2")
+    assert fleet.vehicles[0].scenario == "default"
+    assert (fleet.vehicles[1].vehicle, fleet.vehicles[1].mission) == ("jhurov", "jhurov_square")
+    assert fleet.vehicles[1].initial_pose[:3] == (-20.0, 0.0, 0.0)
+    assert fleet_file(FLEET).parent.name == "fleets"
+
+
+@pytest.mark.parametrize(("text", "field", "problem"), [
+    ("vehicles:\n  - {namespace: auv1, scenario: default, colour: red}\n", "vehicles[0].colour", "unknown field"),
+    ("vehicle:\n  - {namespace: auv1, scenario: default}\n", "vehicle", "unknown field"),
+    ("vehicles:\n  - {namespace: auv1, scenario: default}\n  - {namespace: /auv1/, scenario: default}\n",
+     "vehicles[1].namespace", "already used"),
+    ("vehicles:\n  - {namespace: 1auv, scenario: default}\n", "vehicles[0].namespace", "not a valid ROS namespace"),
+    ("vehicles:\n  - {namespace: a__b, scenario: default}\n", "vehicles[0].namespace", "not a valid ROS namespace"),
+    ("vehicles:\n  - {namespace: auv1, vehicle: jhurov}\n", "vehicles[0].mission", "is missing"),
+    ("vehicles:\n  - {scenario: default}\n", "vehicles[0].namespace", "is missing"),
+    ("vehicles: []\n", "vehicles", "1 to"),
+    ("vehicles:\n  - {namespace: auv1, scenario: default, initial_pose: [0, 0, -1, 0]}\n",
+     "vehicles[0].initial_pose", "depth"),
+    ("vehicles:\n  - {namespace: auv1, scenario: default, initial_pose: [0, 0, 1]}\n",
+     "vehicles[0].initial_pose", ""),
+])
+def test_malformed_fleet_is_refused_naming_file_and_field(tmp_path, text, field, problem):
+    path = _write(tmp_path, text)
+    with pytest.raises(ConfigError) as err:
+        load_fleet(path)
+    assert err.value.source == str(path)
+    assert err.value.field == field
+    assert problem in err.value.problem
+
+
+def test_vehicle_seeds_are_deterministic_and_distinct_per_namespace():
+    assert vehicle_seed(1, "auv1") == vehicle_seed(1, "/auv1/")
+    seeds = {vehicle_seed(s, ns) for s in (1, 2) for ns in ("auv1", "auv2", "auv")}
+    assert len(seeds) == 6
+    assert all(0 <= s < 2**32 for s in seeds)
+
+
+def _bringup(tmp: Path, *args: str) -> subprocess.CompletedProcess:
+    cmd = [sys.executable, str(REPO / "scripts/bringup.py"), "--runs-dir", str(tmp / "runs"), "--name", "bad",
+           "--no-progress", *args]
+    return subprocess.run(cmd, env=ros_environment(), capture_output=True, text=True, timeout=120)
+
+
+@pytest.mark.parametrize(("text", "args", "names"), [
+    ("vehicles:\n  - {namespace: auv1, scenario: default}\n  - {namespace: auv1, scenario: default}\n", (),
+     ("fleet.yaml", "vehicles[1].namespace", "already used")),
+    ("vehicles:\n  - {namespace: auv1, scenario: default, speed: 2}\n", (), ("fleet.yaml", "vehicles[0].speed")),
+    ("vehicles:\n  - {namespace: auv1, vehicle: no_such_vehicle, mission: default_survey}\n", (),
+     ("no_such_vehicle",)),
+    ("vehicles:\n  - {namespace: auv1, scenario: default}\n", ("--vehicle", "jhurov"), ("--vehicle", "--fleet")),
+])
+def test_bringup_refuses_a_malformed_fleet_before_any_node_starts(tmp_path, text, args, names):
+    result = _bringup(tmp_path, "--fleet", str(_write(tmp_path, text)), *args)
+    assert result.returncode == 2, result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in result.stderr, result.stderr
+    for name in names:
+        assert name in lines[0], lines[0]
+    run = tmp_path / "runs" / "bad"
+    assert not (run / "params.yaml").exists() and not (run / "logs").exists()
+
+
+@pytest.fixture(scope="module")
+def fleet_runs(tmp_path_factory) -> dict[str, dict]:
+    tmp = tmp_path_factory.mktemp("fleet_runs")
+    out = {}
+    for name in ("a", "b"):
+        options = RunOptions(fleet=FLEET, name=name, sim_time=SIM_TIME, seed=1, runs_dir=tmp, progress=False)
+        out[name] = GraphRun(options).execute()
+    return out
+
+
+def _topic_messages(bag: Path) -> dict[str, list[tuple[int, bytes]]]:
+    out: dict[str, list[tuple[int, bytes]]] = {}
+    with Reader(bag) as reader:
+        for conn, t, raw in reader.messages():
+            out.setdefault(conn.topic, []).append((t, bytes(raw)))
+    return out
+
+
+def test_both_vehicles_complete_with_the_published_accuracy(fleet_runs):
+    s = fleet_runs["a"]
+    assert s["error"] is None, s["error"]
+    assert s["ok"] is True and s["mission_status"] == "completed"
+    assert not s["crashed_nodes"]
+    assert set(s["vehicles"]) == {"auv1", "auv2"}
+    assert s["vehicles"]["auv1"]["vehicle"] == "ibubble" and s["vehicles"]["auv2"]["vehicle"] == "jhurov"
+    for ns, v in s["vehicles"].items():
+        assert v["mission_status"] == "completed", ns
+        assert v["mission_completed_at"] < SIM_TIME, ns
+        assert v["sim_time"] == pytest.approx(SIM_TIME), ns
+        assert v["cross_track_rms_straight"] <= 0.3, ns
+        assert v["estimator_horizontal_rms"] <= 0.5, ns
+    # one simulator node outside the namespaces, four nodes per vehicle in its namespace
+    assert set(s["exit_codes"]) == {"simulator"} | {f"{ns}/{n}" for ns in ("auv1", "auv2")
+                                                     for n in ("thrusters", "estimator", "planner", "controller")}
+
+
+def test_one_bag_holds_both_namespaces_and_one_clock(fleet_runs):
+    s = fleet_runs["a"]
+    bag = Path(s["bag"])
+    assert bag_namespaces(bag) == ["auv1", "auv2"]
+    counts = s["message_counts"]
+    for ns in ("auv1", "auv2"):
+        for topic in ("imu/data", "ground_truth/odometry", "sim/step", "odometry/filtered", "guidance/reference",
+                      "control/wrench", "actuators/state"):
+            assert counts.get(f"/{ns}/{topic}", 0) > 0, f"/{ns}/{topic}"
+        assert counts[f"/{ns}/actuators/state"] == 1601
+    assert not any(t.startswith("/auv/") for t in counts)
+    # one /clock per step for the whole fleet, each stamp once
+    clock = _topic_messages(bag)["/clock"]
+    assert len(clock) == 1601 == len({t for t, _ in clock})
+    params = yaml.safe_load((Path(s["config"]).parent / "params.yaml").read_text())
+    assert params["/simulator"]["ros__parameters"]["vehicles"] == ["auv1", "auv2"]
+    assert "/auv2/controller" in params and "/auv1/planner" in params
+
+
+def test_same_fleet_same_seed_gives_identical_bags(fleet_runs):
+    a = _topic_messages(Path(fleet_runs["a"]["bag"]))
+    b = _topic_messages(Path(fleet_runs["b"]["bag"]))
+    assert set(a) == set(b)
+    for topic in a:
+        assert a[topic] == b[topic], f"{topic} differs between two fleet runs of the same seed"
