@@ -82,6 +82,9 @@ def parse_args(argv: list[str] | None = None) -> RunOptions:
                              "and arrivals (not byte-reproducible; lockstep is the default)")
     parser.add_argument("--real-time-factor", type=_number, default=None,
                         help="free-running only: sim seconds per wall second (default 1.0 = real time)")
+    parser.add_argument("--fleet", default=None, help="fleet file (name in ros_ws/src/auv_dynamics/config/fleets/ "
+                        "or path): several vehicles, each in its own namespace, one simulator, one bag; not with "
+                        "--scenario/--vehicle/--mission/--initial-pose/--namespace")
     a = parser.parse_args(argv)
     if a.real_time_factor is not None and not a.free_running:
         parser.error("--real-time-factor: only with --free-running (lockstep runs as fast as it can)")
@@ -105,6 +108,7 @@ def parse_args(argv: list[str] | None = None) -> RunOptions:
         namespace=a.namespace,
         free_running=a.free_running,
         real_time_factor=1.0 if a.real_time_factor is None else a.real_time_factor,
+        fleet=a.fleet,
     )
 
 
