@@ -218,8 +218,8 @@ def parse_yaml(text: str, source: str) -> Any:
         raise ConfigError(source, "<file>", "is not valid YAML: nested too deeply") from None
 
 
-def load_yaml(path: str | Path, max_bytes: int = MAX_FILE_BYTES) -> tuple[Fields, str]:
-    """Read a YAML mapping into a Fields view; anything else raises ConfigError(file, '<file>').
+def read_mapping(path: str | Path, max_bytes: int = MAX_FILE_BYTES) -> tuple[Mapping[str, Any], str]:
+    """Read a YAML mapping (raw data, for a schema to validate) and its source name; else ConfigError(<file>).
 
     Refused before any parsing: files that are not regular files, larger than max_bytes (1 MiB),
     binary (a NUL byte) or not UTF-8. Refused by the parser: invalid YAML, aliases, duplicate
@@ -229,6 +229,12 @@ def load_yaml(path: str | Path, max_bytes: int = MAX_FILE_BYTES) -> tuple[Fields
     data = parse_yaml(read_text_file(path, max_bytes), source)
     if not isinstance(data, Mapping):
         raise ConfigError(source, "<file>", f"must be a YAML mapping, got {type(data).__name__}")
+    return data, source
+
+
+def load_yaml(path: str | Path, max_bytes: int = MAX_FILE_BYTES) -> tuple[Fields, str]:
+    """read_mapping as a Fields view (ROS parameter files, the bringup's scenario peek)."""
+    data, source = read_mapping(path, max_bytes)
     return Fields(data, source), source
 
 
