@@ -8,13 +8,17 @@ as a dive to a negative depth or a NaN heading half-way through a run.
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Annotated, Literal
 
 import numpy as np
+from pydantic import Field, model_validator
 
-from auv_common.config import ConfigError, Fields, load_yaml, named_file, packaged_config_dir
+from auv_common.config import named_file, packaged_config_dir, read_mapping
+from auv_common.schema import FieldError, Section, Text, magnitude, number, validate
 
 MISSIONS_DIR = packaged_config_dir(__file__, "auv_guidance", "missions")
 FRAMES = ("map",)
@@ -27,21 +31,6 @@ MAX_DEPTH = 11_000.0  # m: the deepest ocean
 MAX_DISTANCE = 1e3  # m: acceptance radius, depth acceptance, lookahead, slow-down distance
 MAX_TIME = 1e3  # s: leading-track monitor time
 MAX_WAYPOINTS = 10_000
-
-_TOP_KEYS = {
-    "name",
-    "frame",
-    "acceptance_radius",
-    "depth_acceptance",
-    "lookahead",
-    "switching",
-    "end_action",
-    "slow_down_distance",
-    "monitor_rate_time",
-    "waypoints",
-}
-_WAYPOINT_KEYS = ("x", "y", "depth", "speed")
-
 
 @dataclass(frozen=True)
 class Waypoint:
@@ -84,6 +73,46 @@ def mission_file(name_or_path: str | Path) -> Path:
     return named_file(name_or_path, MISSIONS_DIR, "mission")
 
 
+class WaypointModel(Section):
+    """One way-point in map ENU: x east, y north (m), depth positive down (m), speed to it (m/s)."""
+
+    x: magnitude(MAX_EXTENT)
+    y: magnitude(MAX_EXTENT)
+    depth: number(ge=0.0, le=MAX_DEPTH)  # negative = above the surface
+    speed: number(gt=0.0, le=MAX_SPEED)
+
+
+class MissionModel(Section):
+    """The mission file (config/missions/<name>.yaml); see Mission for the meaning of each field."""
+
+    name: Text | None = None
+    frame: Literal[FRAMES] = "map"
+    acceptance_radius: number(gt=0.0, le=MAX_DISTANCE)
+    lookahead: number(gt=0.0, le=MAX_DISTANCE)
+    switching: Literal[SWITCHING_MODES] = "acceptance"
+    end_action: Literal[END_ACTIONS] = "hold"
+    depth_acceptance: number(gt=0.0, le=MAX_DISTANCE) = 0.5
+    slow_down_distance: number(ge=0.0, le=MAX_DISTANCE) = 2.0
+    monitor_rate_time: number(ge=0.0, le=MAX_TIME) = 1.0
+    waypoints: Annotated[list[WaypointModel], Field(min_length=1, max_length=MAX_WAYPOINTS)]
+
+    @model_validator(mode="after")
+    def _no_repeated_waypoint(self) -> MissionModel:
+        for i, (a, b) in enumerate(itertools.pairwise(self.waypoints), start=1):
+            if all(math.isclose(u, v, rel_tol=0.0, abs_tol=DUPLICATE_TOLERANCE)
+                   for u, v in ((a.x, b.x), (a.y, b.y), (a.depth, b.depth))):
+                raise FieldError(("waypoints", i), f"duplicates waypoints[{i - 1}] (same x, y, depth)")
+        return self
+
+    def build(self, stem: str) -> Mission:
+        """The NED Mission of the cores (ENU x = east, y = north -> NED north = y, east = x)."""
+        return Mission(
+            name=self.name or stem,
+            waypoints=tuple(Waypoint(north=w.y, east=w.x, depth=w.depth, speed=w.speed) for w in self.waypoints),
+            **self.model_dump(exclude={"name", "frame", "waypoints"}),
+        )
+
+
 def load_mission(path: str | Path) -> Mission:
     """Read and validate a mission file; every problem raises ConfigError naming file and field.
 
@@ -91,52 +120,5 @@ def load_mission(path: str | Path) -> Mission:
     acceptance and lookahead (0, 1e3] m; slow-down distance [0, 1e3] m; monitor time [0, 1e3] s;
     1..10000 way-points.
     """
-    root, source = load_yaml(path)
-    for key in root.data:
-        if key not in _TOP_KEYS:
-            raise root.error(str(key), f"unknown field (known: {sorted(_TOP_KEYS)})")
-    root.text("frame", "map", choices=FRAMES)
-    name = root.text("name", Path(source).stem)
-    waypoints = _waypoints(root, source)
-    return Mission(
-        name=name,
-        waypoints=waypoints,
-        acceptance_radius=root.number("acceptance_radius", positive=True, maximum=MAX_DISTANCE),
-        lookahead=root.number("lookahead", positive=True, maximum=MAX_DISTANCE),
-        switching=root.text("switching", "acceptance", choices=SWITCHING_MODES),
-        end_action=root.text("end_action", "hold", choices=END_ACTIONS),
-        depth_acceptance=root.number("depth_acceptance", 0.5, positive=True, maximum=MAX_DISTANCE),
-        slow_down_distance=root.number("slow_down_distance", 2.0, minimum=0.0, maximum=MAX_DISTANCE),
-        monitor_rate_time=root.number("monitor_rate_time", 1.0, minimum=0.0, maximum=MAX_TIME),
-    )
-
-
-def _waypoints(root: Fields, source: str) -> tuple[Waypoint, ...]:
-    items = root.items("waypoints")
-    if not items:
-        raise root.error("waypoints", "needs at least 1 way-point, got 0")
-    if len(items) > MAX_WAYPOINTS:
-        raise root.error("waypoints", f"at most {MAX_WAYPOINTS} way-points, got {len(items)}")
-    result: list[Waypoint] = []
-    for i, item in enumerate(items):
-        field = f"waypoints[{i}]"
-        wp = Fields(item, source, field)
-        for key in wp.data:
-            if key not in _WAYPOINT_KEYS:
-                raise wp.error(str(key), f"unknown field (known: {list(_WAYPOINT_KEYS)})")
-        x = wp.number("x", minimum=-MAX_EXTENT, maximum=MAX_EXTENT)
-        y = wp.number("y", minimum=-MAX_EXTENT, maximum=MAX_EXTENT)
-        depth = wp.number("depth", minimum=0.0, maximum=MAX_DEPTH)  # negative = above the surface
-        speed = wp.number("speed", positive=True, maximum=MAX_SPEED)
-        waypoint = Waypoint(north=y, east=x, depth=depth, speed=speed)
-        if result and _same_place(result[-1], waypoint):
-            raise ConfigError(source, field, f"duplicates waypoints[{i - 1}] (same x, y, depth)")
-        result.append(waypoint)
-    return tuple(result)
-
-
-def _same_place(a: Waypoint, b: Waypoint) -> bool:
-    return all(
-        math.isclose(u, v, rel_tol=0.0, abs_tol=DUPLICATE_TOLERANCE)
-        for u, v in ((a.north, b.north), (a.east, b.east), (a.depth, b.depth))
-    )
+    data, source = read_mapping(path)
+    return validate(MissionModel, data, source).build(Path(source).stem)
