@@ -13,12 +13,13 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import Any
+from typing import Annotated, Any, Literal
 
 import numpy as np
+from pydantic import Field, create_model, model_validator
 
-from auv_common.config import ConfigError, Fields, check_number, reject_unknown
 from auv_common.rigid_body import is_positive_definite, rigid_body_mass_matrix
+from auv_common.schema import FieldError, GeodeticOriginModel, Number, Section, Text, number, validate, vector
 
 MODEL = "nps_auv2"
 
@@ -174,117 +175,147 @@ class NpsAuv2Params:
 
 
 
-# --------------------------------------------------------------------------- loader
+# --------------------------------------------------------------------------- schema
 
-_TOP_KEYS = {
-    "name", "model", "units", "body", "hydrodynamics", "cross_flow", "propulsion", "actuators", "sensors",
-    "geodetic_origin",
-}
-_BODY_KEYS = {"length", "weight", "buoyancy", "gravity", "rho", "viscosity", "r_g", "r_b", "inertia"}
-_INERTIA_KEYS = ("Ix", "Iy", "Iz", "Ixy", "Ixz", "Iyz")
-_CROSS_FLOW_KEYS = {"cdy", "cdz", "stations", "heights", "breadths"}
-_PROPULSION_KEYS = {
-    "speed_per_rpm", "thrust_coefficient", "disc_area", "cd0", "cd2", "reynolds0", "min_speed",
-}
 _DIAGONAL_ADDED_MASS = ("Xudot", "Yvdot", "Zwdot", "Kpdot", "Mqdot", "Nrdot")
+Positive = number(gt=0.0)
+NonNegative = number(ge=0.0)
 
 
-def load_nps_auv2(top: Fields, source: str) -> NpsAuv2Params:
+class InertiaModel(Section):
+    """Moments and products of inertia about the body origin (file units), Gertler-Hagen signs."""
+
+    Ix: Number
+    Iy: Number
+    Iz: Number
+    Ixy: Number
+    Ixz: Number
+    Iyz: Number
+
+    def tensor(self) -> np.ndarray:
+        return np.array([[self.Ix, -self.Ixy, -self.Ixz], [-self.Ixy, self.Iy, -self.Iyz],
+                         [-self.Ixz, -self.Iyz, self.Iz]])
+
+
+class BodyModel(Section):
+    length: Positive
+    weight: Positive
+    buoyancy: Positive
+    gravity: Positive
+    rho: Positive
+    viscosity: Positive
+    r_g: vector(Number, 3)
+    r_b: vector(Number, 3)
+    inertia: InertiaModel
+
+    @model_validator(mode="after")
+    def _positive_definite(self) -> BodyModel:
+        inertia = self.inertia.tensor()
+        if not is_positive_definite(inertia):
+            eigenvalues = np.linalg.eigvalsh(inertia)
+            raise FieldError(("inertia",), f"tensor is not positive definite, eigenvalues {eigenvalues}")
+        return self
+
+
+def _coefficient_table(group: str, names: dict[str, int]) -> type[Section]:
+    """One equation's prime coefficients; a diagonal acceleration derivative must be <= 0 (positive added mass)."""
+    fields: dict[str, Any] = {
+        key: (number(le=0.0) if key in _DIAGONAL_ADDED_MASS else Number, ...) for key in names
+    }
+    return create_model(f"{group}Coefficients", __base__=Section, **fields)
+
+
+HydrodynamicsModel = create_model(
+    "HydrodynamicsModel", __base__=Section,
+    **{group: (_coefficient_table(group, names), ...) for group, names in COEFFICIENTS.items()},
+)
+
+
+class CrossFlowModel(Section):
+    cdy: NonNegative
+    cdz: NonNegative
+    stations: Annotated[list[Number], Field(min_length=2)]
+    heights: list[NonNegative]
+    breadths: list[NonNegative]
+
+    @model_validator(mode="after")
+    def _strips(self) -> CrossFlowModel:
+        if np.any(np.diff(self.stations) <= 0.0):
+            raise FieldError(("stations",), f"must be at least two strictly increasing positions, got {self.stations}")
+        for key in ("heights", "breadths"):
+            if len(getattr(self, key)) != len(self.stations):
+                raise FieldError((key,), f"must have {len(self.stations)} entries (one per station), "
+                                 f"got {len(getattr(self, key))}")
+        return self
+
+
+class PropulsionModel(Section):
+    speed_per_rpm: Positive
+    thrust_coefficient: Positive
+    disc_area: Positive
+    cd0: NonNegative
+    cd2: NonNegative
+    reynolds0: NonNegative
+    min_speed: Positive
+
+
+class LimitModel(Section):
+    limit: Positive  # rad for a fin, rpm for the propeller
+
+
+ActuatorsModel = create_model(
+    "ActuatorsModel", __base__=Section, **{key: (LimitModel, ...) for key in ACTUATOR_NAMES},
+)
+
+
+class NpsAuv2Model(Section):
+    """An NPS AUV II vehicle file (model: nps_auv2), in SI or in the thesis's ft-slug-lbf (units: imperial)."""
+
+    model: Literal["nps_auv2"]
+    name: Text
+    units: Literal[tuple(UNITS)]
+    body: BodyModel
+    hydrodynamics: HydrodynamicsModel
+    cross_flow: CrossFlowModel
+    propulsion: PropulsionModel
+    actuators: ActuatorsModel
+    sensors: dict[str, Any]
+    geodetic_origin: GeodeticOriginModel
+
+    @model_validator(mode="after")
+    def _positive_kinetic_energy(self) -> NpsAuv2Model:
+        M = self.build().mass_matrix
+        symmetric = 0.5 * (M + M.T)  # ν^T M ν > 0 for every ν ≠ 0: positive kinetic energy
+        if not is_positive_definite(symmetric):
+            eigenvalues = np.round(np.linalg.eigvalsh(symmetric), 3).tolist()
+            raise FieldError(("hydrodynamics",), f"mass matrix M_RB + M_A is not positive definite (eigenvalues "
+                             f"of its symmetric part {eigenvalues}): check the acceleration derivatives")
+        return self
+
+    def build(self) -> NpsAuv2Params:
+        """The SI parameters (file units converted)."""
+        units = UNITS[self.units]
+        L_, M_, F_ = units.length, units.mass, units.force
+        body, flow, prop = self.body, self.cross_flow, self.propulsion
+        coefficients = {key: getattr(getattr(self.hydrodynamics, group), key)
+                        for group, names in COEFFICIENTS.items() for key in names}
+        limits = [getattr(self.actuators, key).limit for key in ACTUATOR_NAMES]
+        return NpsAuv2Params(
+            name=self.name, length=body.length * L_, rho=body.rho * M_ / L_**3, gravity=body.gravity * L_,
+            weight=body.weight * F_, buoyancy=body.buoyancy * F_, r_g=np.array(body.r_g) * L_,
+            r_b=np.array(body.r_b) * L_, inertia=body.inertia.tensor() * M_ * L_**2, coefficients=coefficients,
+            cdy=flow.cdy, cdz=flow.cdz, stations=np.array(flow.stations) * L_, heights=np.array(flow.heights) * L_,
+            breadths=np.array(flow.breadths) * L_, speed_per_rpm=prop.speed_per_rpm * L_,
+            thrust_coefficient=prop.thrust_coefficient, disc_area=prop.disc_area * L_**2, cd0=prop.cd0,
+            cd2=prop.cd2, reynolds0=prop.reynolds0, viscosity=body.viscosity * L_**2, min_speed=prop.min_speed * L_,
+            fin_limits=tuple(limits[:3]), max_rpm=limits[3], sensors=dict(self.sensors),
+            geodetic_origin=(self.geodetic_origin.latitude, self.geodetic_origin.longitude),
+        )
+
+
+def load_nps_auv2(data: Mapping[str, Any], source: str) -> NpsAuv2Params:
     """NpsAuv2Params (SI) from a parsed `model: nps_auv2` file; any defect raises ConfigError naming the field."""
-    reject_unknown(top, _TOP_KEYS)
-    name = top.text("name")
-    top.text("model", choices=(MODEL,))
-    units = UNITS[top.text("units", choices=tuple(UNITS))]
-    L_, M_, F_ = units.length, units.mass, units.force
-
-    body = top.section("body")
-    reject_unknown(body, _BODY_KEYS)
-    length = body.number("length", positive=True) * L_
-    weight = body.number("weight", positive=True) * F_
-    buoyancy = body.number("buoyancy", positive=True) * F_
-    gravity = body.number("gravity", positive=True) * L_
-    rho = body.number("rho", positive=True) * M_ / L_**3
-    viscosity = body.number("viscosity", positive=True) * L_**2
-    r_g = body.vector("r_g", 3) * L_
-    r_b = body.vector("r_b", 3) * L_
-    inertia_fields = body.section("inertia")
-    reject_unknown(inertia_fields, _INERTIA_KEYS)
-    Ix, Iy, Iz, Ixy, Ixz, Iyz = (inertia_fields.number(k) * M_ * L_**2 for k in _INERTIA_KEYS)
-    inertia = np.array([[Ix, -Ixy, -Ixz], [-Ixy, Iy, -Iyz], [-Ixz, -Iyz, Iz]])
-    if not is_positive_definite(inertia):
-        raise body.error("inertia", f"tensor is not positive definite, eigenvalues {np.linalg.eigvalsh(inertia)}")
-
-    hydro = top.section("hydrodynamics")
-    reject_unknown(hydro, COEFFICIENTS)
-    coefficients: dict[str, float] = {}
-    for group, names in COEFFICIENTS.items():
-        table = hydro.section(group)
-        reject_unknown(table, names)
-        for key in names:
-            coefficients[key] = table.number(key)
-    for key in _DIAGONAL_ADDED_MASS:
-        if coefficients[key] > 0.0:
-            raise hydro.section(key[0]).error(
-                key, f"must be <= 0 (the added mass -(ρ/2)L^k·{key} of a body is positive), got {coefficients[key]:g}"
-            )
-
-    flow = top.section("cross_flow")
-    reject_unknown(flow, _CROSS_FLOW_KEYS)
-    cdy = flow.number("cdy", minimum=0.0)
-    cdz = flow.number("cdz", minimum=0.0)
-    stations = flow.vector("stations")
-    if stations.size < 2 or np.any(np.diff(stations) <= 0.0):
-        raise flow.error("stations", f"must be at least two strictly increasing positions, got {stations.tolist()}")
-    heights = _sections(flow, "heights", stations.size)
-    breadths = _sections(flow, "breadths", stations.size)
-
-    prop = top.section("propulsion")
-    reject_unknown(prop, _PROPULSION_KEYS)
-    speed_per_rpm = prop.number("speed_per_rpm", positive=True) * L_
-    disc_area = prop.number("disc_area", positive=True) * L_**2
-    min_speed = prop.number("min_speed", positive=True) * L_
-
-    actuators = top.section("actuators")
-    reject_unknown(actuators, ACTUATOR_NAMES)
-    limits = [actuators.section(key).number("limit", positive=True) for key in ACTUATOR_NAMES]
-    for key in ACTUATOR_NAMES:
-        reject_unknown(actuators.section(key), ("limit",))
-
-    sensors = top.raw("sensors")
-    if not isinstance(sensors, Mapping):
-        raise top.error("sensors", f"must be a mapping, got {type(sensors).__name__}")
-    geo = top.section("geodetic_origin")
-    reject_unknown(geo, ("latitude", "longitude"))
-    origin = (
-        geo.number("latitude", minimum=-90.0, maximum=90.0),
-        geo.number("longitude", minimum=-180.0, maximum=180.0),
-    )
-
-    params = NpsAuv2Params(
-        name=name, length=length, rho=rho, gravity=gravity, weight=weight, buoyancy=buoyancy, r_g=r_g, r_b=r_b,
-        inertia=inertia, coefficients=coefficients, cdy=cdy, cdz=cdz, stations=stations * L_,
-        heights=heights * L_, breadths=breadths * L_, speed_per_rpm=speed_per_rpm,
-        thrust_coefficient=prop.number("thrust_coefficient", positive=True), disc_area=disc_area,
-        cd0=prop.number("cd0", minimum=0.0), cd2=prop.number("cd2", minimum=0.0),
-        reynolds0=prop.number("reynolds0", minimum=0.0), viscosity=viscosity, min_speed=min_speed,
-        fin_limits=tuple(limits[:3]), max_rpm=limits[3], sensors=dict(sensors), geodetic_origin=origin,
-    )
-    M = params.mass_matrix
-    symmetric = 0.5 * (M + M.T)  # ν^T M ν > 0 for every ν ≠ 0: positive kinetic energy
-    if not is_positive_definite(symmetric):
-        eigenvalues = np.round(np.linalg.eigvalsh(symmetric), 3).tolist()
-        raise ConfigError(source, "hydrodynamics", f"mass matrix M_RB + M_A is not positive definite "
-                          f"(eigenvalues of its symmetric part {eigenvalues}): check the acceleration derivatives")
-    return params
-
-
-def _sections(fields: Fields, key: str, n: int) -> np.ndarray:
-    values = fields.vector(key, n)
-    for i, value in enumerate(values):
-        check_number(value, fields.source, f"{fields.name(key)}[{i}]", minimum=0.0)
-    return values
-
-
+    return validate(NpsAuv2Model, data, source).build()
 
 
 __all__ = [
@@ -295,6 +326,7 @@ __all__ = [
     "LBF",
     "SLUG",
     "UNITS",
+    "NpsAuv2Model",
     "NpsAuv2Params",
     "load_nps_auv2",
 ]

@@ -9,37 +9,33 @@ makes it quietly wrong, or unstable minutes later.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any, Literal
 
 import numpy as np
+from pydantic import AfterValidator, BaseModel, ConfigDict, Discriminator, Field, Tag, field_validator, model_validator
 
-from auv_common.config import (
-    ConfigError,
-    Fields,
-    check_vector,
-    load_yaml,
-    named_file,
-    packaged_config_dir,
-    reject_unknown,
-)
+from auv_common.config import named_file, packaged_config_dir, read_mapping
 from auv_common.nps_auv2_params import NpsAuv2Params, load_nps_auv2
 from auv_common.rigid_body import is_positive_definite, rigid_body_mass_matrix
+from auv_common.schema import (
+    FieldError,
+    GeodeticOriginModel,
+    Number,
+    Section,
+    Text,
+    magnitude,
+    number,
+    validate,
+    vector,
+)
 
 VEHICLE_DIR = packaged_config_dir(__file__, "auv_common", "vehicles")
 MODELS = ("fossen", "nps_auv2")  # nps_auv2: fin-and-propeller SDV, loaded by nps_auv2.py
 DEFAULT_GEODETIC_ORIGIN = (48.3904, -4.4861)  # Brest harbour; only used to print lat/lon
 
-# Unknown keys are rejected: a typo ("quadratic_dampng") must not silently fall back to nothing.
-_TOP_KEYS = {
-    "name", "model", "geometry", "rigid_body", "hydrostatics", "hydrodynamics",
-    "thruster_defaults", "thrusters", "sensors", "geodetic_origin", "locked_dofs",
-}
 DOF_NAMES = ("surge", "sway", "heave", "roll", "pitch", "yaw")  # index = position in ν
-_THRUSTER_KEYS = {"name", "position", "direction", "max_thrust", "min_thrust", "motor"}
-_THRUSTER_DEFAULT_KEYS = {"max_thrust", "min_thrust", "motor"}
 _SYM_TOL = 1e-9
 
 # Physical ranges, wide enough for any real AUV or ROV (a 24 kg iBubble to a 1000 t submersible);
@@ -162,6 +158,227 @@ def vehicle_file(name_or_path: str | Path) -> Path:
     return named_file(name_or_path, VEHICLE_DIR, "vehicle")
 
 
+# ------------------------------------------------------------------------------ schema
+
+
+def _matrix_kind(value: Any) -> str:
+    return "rows" if isinstance(value, list) and value and all(isinstance(r, list) for r in value) else "diagonal"
+
+
+def _symmetric(value: list) -> list:
+    """n diagonal values or n rows of n; must be symmetric to rounding."""
+    matrix = np.array(value, dtype=float) if _matrix_kind(value) == "rows" else np.diag(value)
+    scale = max(1.0, float(np.max(np.abs(matrix))))
+    if np.max(np.abs(matrix - matrix.T)) > _SYM_TOL * scale:
+        raise ValueError("must be symmetric")
+    return value
+
+
+def _as_matrix(value: list) -> np.ndarray:
+    """The symmetrised matrix of a diagonal list or a list of rows."""
+    matrix = np.array(value, dtype=float) if _matrix_kind(value) == "rows" else np.diag(np.array(value, dtype=float))
+    return 0.5 * (matrix + matrix.T)
+
+
+def square_matrix(n: int, limit: float) -> Any:
+    """n diagonal entries or n rows of n, every |entry| <= limit, symmetric."""
+    entry = magnitude(limit)
+    return Annotated[
+        Annotated[vector(entry, n), Tag("diagonal")] | Annotated[vector(vector(entry, n), n), Tag("rows")],
+        Discriminator(_matrix_kind),
+        AfterValidator(_symmetric),
+    ]
+
+
+Position = vector(magnitude(MAX_LENGTH), 3)
+
+
+class GeometryModel(Section):
+    """Outer envelope (m)."""
+
+    length: number(gt=0.0, le=MAX_LENGTH)
+    width: number(gt=0.0, le=MAX_LENGTH)
+    height: number(gt=0.0, le=MAX_LENGTH)
+
+
+class RigidBodyModel(Section):
+    """Mass (kg), inertia about the CG (kg m^2: 3 principal values or a 3x3 matrix), CG r_g (m)."""
+
+    mass: number(gt=0.0, le=MAX_MASS)
+    inertia: square_matrix(3, MAX_INERTIA)
+    r_g: Position
+
+    @field_validator("inertia")
+    @classmethod
+    def _real_body(cls, value: list) -> list:
+        inertia = _as_matrix(value)
+        if not is_positive_definite(inertia):
+            raise ValueError(f"must be positive definite, eigenvalues {np.linalg.eigvalsh(inertia)}")
+        a, b, c = np.linalg.eigvalsh(inertia)
+        if c > a + b + 1e-9 * c:  # principal moments of any real body obey the triangle inequality
+            raise ValueError(f"principal moments {a:g}, {b:g}, {c:g} violate I3 <= I1 + I2 (no real body)")
+        return value
+
+
+class HydrostaticsModel(Section):
+    rho: number(gt=0.0, le=MAX_DENSITY)
+    gravity: number(gt=0.0, le=MAX_GRAVITY)
+    volume: number(gt=0.0, le=MAX_VOLUME)
+    r_b: Position
+
+
+Damping = vector(number(ge=0.0, le=MAX_COEFFICIENT), 6)  # >= 0: damping dissipates energy
+
+
+class HydrodynamicsModel(Section):
+    """M_A = -[X_udot ...] (6 values or 6x6, positive semi-definite); D = diag(linear) + diag(quadratic)|ν|."""
+
+    added_mass: square_matrix(6, MAX_COEFFICIENT)
+    linear_damping: Damping
+    quadratic_damping: Damping
+
+    @field_validator("added_mass")
+    @classmethod
+    def _positive_semi_definite(cls, value: list) -> list:
+        M_A = _as_matrix(value)
+        if np.min(np.linalg.eigvalsh(M_A)) < -_SYM_TOL * max(1.0, float(np.max(np.abs(M_A)))):
+            raise ValueError("must be positive semi-definite (M_A = -[X_udot ...]: give -X_udot > 0, not X_udot)")
+        return value
+
+
+Coefficients = vector(magnitude(MAX_MOTOR_COEFFICIENT), max_length=8)  # a motor is a low-order TF
+
+
+class MotorModel(Section):
+    """Transfer function num(s)/den(s), coefficients highest power first: proper, stable, DC gain > 0."""
+
+    num: Coefficients
+    den: Coefficients
+
+    @model_validator(mode="after")
+    def _proper_stable(self) -> MotorModel:
+        self.transfer_function()
+        return self
+
+    def transfer_function(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        num, den = np.array(self.num, dtype=float), np.array(self.den, dtype=float)
+        if den.size == 0 or den[0] == 0.0:
+            raise FieldError(("den",), f"leading coefficient must be non-zero, got {den.tolist()}")
+        nonzero = np.flatnonzero(num)
+        if nonzero.size == 0:
+            raise FieldError(("num",), "must not be all zeros (the thruster would never deliver thrust)")
+        num = num[nonzero[0]:]
+        if num.size > den.size:
+            raise FieldError(("num",), f"degree {num.size - 1} exceeds den degree {den.size - 1} (improper TF)")
+        poles = np.roots(den)
+        if poles.size and np.max(poles.real) >= 0.0:
+            raise FieldError(("den",), f"poles {poles.tolist()} must lie in the open left half-plane (stable)")
+        gain = num[-1] / den[-1]
+        if not (math.isfinite(gain) and gain > 0.0):
+            raise FieldError(("num",), f"DC gain num(0)/den(0) must be > 0, got {gain:g}")
+        return tuple(float(v) for v in num), tuple(float(v) for v in den)
+
+
+MaxThrust = number(gt=0.0, le=MAX_THRUST)
+MinThrust = number(ge=-MAX_THRUST, lt=0.0)  # reverse thrust, N
+
+
+class ThrusterDefaultsModel(Section):
+    """Limits (N) and motor shared by every thruster that does not give its own."""
+
+    max_thrust: MaxThrust | None = None
+    min_thrust: MinThrust | None = None
+    motor: MotorModel | None = None
+
+
+class ThrusterModel(ThrusterDefaultsModel):
+    """One fixed thruster: position (m) and direction in FRD about the body origin."""
+
+    name: Text
+    position: Position
+    direction: vector(Number, 3)
+
+    @field_validator("direction")
+    @classmethod
+    def _non_zero(cls, value: list) -> list:
+        if not np.linalg.norm(value) > 1e-9:
+            raise ValueError(f"must be a non-zero vector, got {value}")
+        return value
+
+
+class VehicleKind(BaseModel):
+    """The `model:` key alone, read first: it picks the schema of the rest of the file."""
+
+    model_config = ConfigDict(extra="ignore", strict=True)
+    model: Literal[MODELS]
+
+
+class VehicleModel(Section):
+    """A Fossen-model vehicle file (config/vehicles/<name>.yaml, model: fossen); see VehicleParams."""
+
+    model: Literal["fossen"]
+    name: Text
+    geometry: GeometryModel
+    rigid_body: RigidBodyModel
+    hydrostatics: HydrostaticsModel
+    hydrodynamics: HydrodynamicsModel
+    thruster_defaults: ThrusterDefaultsModel = ThrusterDefaultsModel()
+    thrusters: Annotated[list[ThrusterModel], Field(max_length=MAX_THRUSTERS)]
+    sensors: dict[str, Any] = {}
+    geodetic_origin: GeodeticOriginModel | None = None
+    locked_dofs: list[Literal[DOF_NAMES]] = []
+
+    @field_validator("locked_dofs")
+    @classmethod
+    def _distinct_and_one_free(cls, names: list[str]) -> list[str]:
+        for i, name in enumerate(names):
+            if name in names[:i]:
+                raise FieldError((i,), f"{name!r} is listed twice")
+        if len(names) == len(DOF_NAMES):
+            raise ValueError("cannot lock all six DOFs")
+        return names
+
+    @model_validator(mode="after")
+    def _consistent(self) -> VehicleModel:
+        seen: dict[str, int] = {}
+        for i, thruster in enumerate(self.thrusters):
+            if thruster.name in seen:
+                raise FieldError(("thrusters", i, "name"), f"duplicate thruster name {thruster.name!r} "
+                                 f"(also thrusters[{seen[thruster.name]}].name)")
+            seen[thruster.name] = i
+            for key in ("max_thrust", "min_thrust", "motor"):
+                if getattr(thruster, key) is None and getattr(self.thruster_defaults, key) is None:
+                    raise FieldError(("thrusters", i, key), "is missing (give it here or in thruster_defaults)")
+        params = self.build()
+        if not is_positive_definite(params.mass_matrix):
+            raise FieldError(("hydrodynamics", "added_mass"), "M_RB + M_A is not positive definite")
+        return self
+
+    def build(self) -> VehicleParams:
+        defaults = self.thruster_defaults
+
+        def pick(thruster: ThrusterModel, key: str) -> Any:
+            value = getattr(thruster, key)
+            return getattr(defaults, key) if value is None else value
+
+        thrusters = tuple(
+            Thruster(t.name, np.array(t.position), np.array(t.direction, dtype=float), pick(t, "max_thrust"),
+                     pick(t, "min_thrust"), *pick(t, "motor").transfer_function())
+            for t in self.thrusters
+        )
+        body, statics, hydro, geo = self.rigid_body, self.hydrostatics, self.hydrodynamics, self.geodetic_origin
+        return VehicleParams(
+            name=self.name, mass=body.mass, inertia=_as_matrix(body.inertia), r_g=np.array(body.r_g),
+            r_b=np.array(statics.r_b), volume=statics.volume, rho=statics.rho, gravity=statics.gravity,
+            added_mass=_as_matrix(hydro.added_mass), linear_damping=np.array(hydro.linear_damping),
+            quadratic_damping=np.array(hydro.quadratic_damping), thrusters=thrusters,
+            length=self.geometry.length, width=self.geometry.width, height=self.geometry.height,
+            sensors=dict(self.sensors),
+            geodetic_origin=DEFAULT_GEODETIC_ORIGIN if geo is None else (geo.latitude, geo.longitude),
+            model=self.model, locked_dofs=tuple(DOF_NAMES.index(n) for n in self.locked_dofs),
+        )
+
+
 def load_vehicle(path: str | Path) -> VehicleParams | NpsAuv2Params:
     """Read and validate a vehicle file (path or packaged name); any defect raises ConfigError.
 
@@ -170,187 +387,7 @@ def load_vehicle(path: str | Path) -> VehicleParams | NpsAuv2Params:
     positions <= 1e3 m; volume <= 1e4 m^3; rho <= 1e4 kg/m^3; gravity <= 100 m/s^2; added-mass and
     damping entries <= 1e9; thrust limits <= 1e6 N; motor TF coefficients <= 1e9; <= 64 thrusters.
     """
-    top, source = load_yaml(vehicle_file(path))
-    if top.text("model", choices=MODELS) == "nps_auv2":
-        return load_nps_auv2(top, source)
-    reject_unknown(top, _TOP_KEYS)
-    name = top.text("name")
-    model = top.text("model", choices=MODELS)
-
-    geometry = top.section("geometry")
-    reject_unknown(geometry, {"length", "width", "height"})
-    length, width, height = (
-        geometry.number(k, positive=True, maximum=MAX_LENGTH) for k in ("length", "width", "height")
-    )
-
-    body = top.section("rigid_body")
-    reject_unknown(body, {"mass", "inertia", "r_g"})
-    mass = body.number("mass", positive=True, maximum=MAX_MASS)
-    inertia = _bounded(body, "inertia", _square_matrix(body, "inertia", 3), MAX_INERTIA)
-    _check_inertia(body, inertia)
-    r_g = _bounded(body, "r_g", body.vector("r_g", 3), MAX_LENGTH)
-
-    statics = top.section("hydrostatics")
-    reject_unknown(statics, {"rho", "gravity", "volume", "r_b"})
-    rho = statics.number("rho", positive=True, maximum=MAX_DENSITY)
-    gravity = statics.number("gravity", positive=True, maximum=MAX_GRAVITY)
-    volume = statics.number("volume", positive=True, maximum=MAX_VOLUME)
-    r_b = _bounded(statics, "r_b", statics.vector("r_b", 3), MAX_LENGTH)
-
-    hydro = top.section("hydrodynamics")
-    reject_unknown(hydro, {"added_mass", "linear_damping", "quadratic_damping"})
-    added_mass = _bounded(hydro, "added_mass", _square_matrix(hydro, "added_mass", 6), MAX_COEFFICIENT)
-    linear = _non_negative(hydro, "linear_damping")
-    quadratic = _non_negative(hydro, "quadratic_damping")
-
-    thrusters = _thrusters(top)
-    sensors = top.raw("sensors", {})
-    if not isinstance(sensors, Mapping):
-        raise top.error("sensors", f"must be a mapping, got {type(sensors).__name__}")
-    origin = DEFAULT_GEODETIC_ORIGIN
-    if top.has("geodetic_origin"):
-        geo = top.section("geodetic_origin")
-        reject_unknown(geo, {"latitude", "longitude"})
-        origin = (
-            geo.number("latitude", minimum=-90.0, maximum=90.0),
-            geo.number("longitude", minimum=-180.0, maximum=180.0),
-        )
-
-    params = VehicleParams(
-        name=name, mass=mass, inertia=inertia, r_g=r_g, r_b=r_b, volume=volume, rho=rho,
-        gravity=gravity, added_mass=added_mass, linear_damping=linear, quadratic_damping=quadratic,
-        thrusters=thrusters, length=length, width=width, height=height, sensors=dict(sensors),
-        geodetic_origin=origin, model=model, locked_dofs=_locked_dofs(top),
-    )
-    _check_added_mass(hydro, params)
-    return params
-
-
-def _locked_dofs(top: Fields) -> tuple[int, ...]:
-    """Optional `locked_dofs: [roll, pitch]`: names from DOF_NAMES, no repeats, at least one DOF left free."""
-    names = top.items("locked_dofs", [])
-    indices: list[int] = []
-    for i, name in enumerate(names):
-        if name not in DOF_NAMES:
-            raise ConfigError(top.source, f"locked_dofs[{i}]", f"must be one of {list(DOF_NAMES)}, got {name!r}")
-        if DOF_NAMES.index(name) in indices:
-            raise ConfigError(top.source, f"locked_dofs[{i}]", f"{name!r} is listed twice")
-        indices.append(DOF_NAMES.index(name))
-    if len(indices) == len(DOF_NAMES):
-        raise top.error("locked_dofs", "cannot lock all six DOFs")
-    return tuple(sorted(indices))
-
-
-def _square_matrix(fields: Fields, key: str, n: int) -> np.ndarray:
-    """n diagonal values or an n x n list of lists; symmetric to rounding, returned symmetrised."""
-    value = fields.raw(key)
-    if isinstance(value, list) and value and all(isinstance(row, list) for row in value):
-        if len(value) != n:
-            raise fields.error(key, f"must be {n} numbers (diagonal) or {n} rows of {n}, got {len(value)} rows")
-        matrix = np.array([check_vector(row, fields.source, f"{fields.name(key)}[{i}]", n) for i, row in
-                           enumerate(value)])
-    else:
-        matrix = np.diag(fields.vector(key, n))
-    scale = max(1.0, float(np.max(np.abs(matrix))))
-    if np.max(np.abs(matrix - matrix.T)) > _SYM_TOL * scale:
-        raise fields.error(key, "must be symmetric")
-    return 0.5 * (matrix + matrix.T)
-
-
-def _check_inertia(fields: Fields, inertia: np.ndarray) -> None:
-    if not is_positive_definite(inertia):
-        raise fields.error("inertia", f"must be positive definite, eigenvalues {np.linalg.eigvalsh(inertia)}")
-    a, b, c = np.linalg.eigvalsh(inertia)
-    if c > a + b + 1e-9 * c:  # principal moments of any real body obey the triangle inequality
-        raise fields.error("inertia", f"principal moments {a:g}, {b:g}, {c:g} violate I3 <= I1 + I2 (no real body)")
-
-
-def _check_added_mass(fields: Fields, params: VehicleParams) -> None:
-    M_A = params.added_mass
-    if np.min(np.linalg.eigvalsh(M_A)) < -_SYM_TOL * max(1.0, float(np.max(np.abs(M_A)))):
-        raise fields.error(
-            "added_mass", "must be positive semi-definite (M_A = -[X_udot ...]: give -X_udot > 0, not X_udot)"
-        )
-    if not is_positive_definite(params.mass_matrix):
-        raise fields.error("added_mass", "M_RB + M_A is not positive definite")
-
-
-def _non_negative(fields: Fields, key: str) -> np.ndarray:
-    values = fields.vector(key, 6)
-    for i, value in enumerate(values):
-        if value < 0.0:
-            raise ConfigError(fields.source, f"{fields.name(key)}[{i}]",
-                              f"must be >= 0 (damping dissipates energy), got {value:g}")
-    return _bounded(fields, key, values, MAX_COEFFICIENT)
-
-
-def _bounded(fields: Fields, key: str, values: np.ndarray, limit: float) -> np.ndarray:
-    """values (vector or matrix) with every |entry| <= limit, or ConfigError naming the first one outside."""
-    outside = np.argwhere(np.abs(np.atleast_1d(values)) > limit)
-    if outside.size:
-        index = tuple(int(i) for i in outside[0])
-        where = "".join(f"[{i}]" for i in index)
-        raise ConfigError(fields.source, f"{fields.name(key)}{where}",
-                          f"magnitude must be <= {limit:g}, got {float(np.atleast_1d(values)[index]):g}")
-    return values
-
-
-def _thrusters(top: Fields) -> tuple[Thruster, ...]:
-    defaults = top.section("thruster_defaults", {})
-    reject_unknown(defaults, _THRUSTER_DEFAULT_KEYS)
-    entries = top.items("thrusters")
-    if len(entries) > MAX_THRUSTERS:
-        raise top.error("thrusters", f"at most {MAX_THRUSTERS} thrusters, got {len(entries)}")
-    thrusters: list[Thruster] = []
-    seen: dict[str, str] = {}
-    for i, entry in enumerate(entries):
-        item = Fields(entry, top.source, f"{top.name('thrusters')}[{i}]")
-        reject_unknown(item, _THRUSTER_KEYS)
-        name = item.text("name")
-        if name in seen:
-            raise item.error("name", f"duplicate thruster name {name!r} (also {seen[name]})")
-        seen[name] = item.name("name")
-        position = _bounded(item, "position", item.vector("position", 3), MAX_LENGTH)
-        direction = item.vector("direction", 3)
-        if not np.linalg.norm(direction) > 1e-9:
-            raise item.error("direction", f"must be a non-zero vector, got {direction.tolist()}")
-        max_thrust = _pick(item, defaults, "max_thrust").number("max_thrust", positive=True, maximum=MAX_THRUST)
-        min_src = _pick(item, defaults, "min_thrust")
-        min_thrust = min_src.number("min_thrust", minimum=-MAX_THRUST)
-        if not min_thrust < 0.0:
-            raise min_src.error("min_thrust", f"must be < 0 (reverse thrust, N), got {min_thrust:g}")
-        num, den = _motor(_pick(item, defaults, "motor").section("motor"))
-        thrusters.append(Thruster(name, position, direction, max_thrust, min_thrust, num, den))
-    return tuple(thrusters)
-
-
-def _pick(item: Fields, defaults: Fields, key: str) -> Fields:
-    if item.has(key):
-        return item
-    if defaults.has(key):
-        return defaults
-    raise item.error(key, "is missing (give it here or in thruster_defaults)")
-
-
-def _motor(motor: Fields) -> tuple[tuple[float, ...], tuple[float, ...]]:
-    """A proper, stable transfer function with positive DC gain, or ConfigError naming num/den."""
-    reject_unknown(motor, {"num", "den"})
-    num = _bounded(motor, "num", motor.vector("num"), MAX_MOTOR_COEFFICIENT)
-    den = _bounded(motor, "den", motor.vector("den"), MAX_MOTOR_COEFFICIENT)
-    if num.size > 8 or den.size > 8:
-        raise motor.error("den" if den.size > 8 else "num", "at most 8 coefficients (a motor is a low-order TF)")
-    if den.size == 0 or den[0] == 0.0:
-        raise motor.error("den", f"leading coefficient must be non-zero, got {den.tolist()}")
-    nonzero = np.flatnonzero(num)
-    if nonzero.size == 0:
-        raise motor.error("num", "must not be all zeros (the thruster would never deliver thrust)")
-    num = num[nonzero[0]:]
-    if num.size > den.size:
-        raise motor.error("num", f"degree {num.size - 1} exceeds den degree {den.size - 1} (improper TF)")
-    poles = np.roots(den)
-    if poles.size and np.max(poles.real) >= 0.0:
-        raise motor.error("den", f"poles {poles.tolist()} must lie in the open left half-plane (stable)")
-    gain = num[-1] / den[-1]
-    if not (math.isfinite(gain) and gain > 0.0):
-        raise motor.error("num", f"DC gain num(0)/den(0) must be > 0, got {gain:g}")
-    return tuple(float(v) for v in num), tuple(float(v) for v in den)
+    data, source = read_mapping(vehicle_file(path))
+    if validate(VehicleKind, data, source).model == "nps_auv2":
+        return load_nps_auv2(data, source)
+    return validate(VehicleModel, data, source).build()
