@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 import re
 import stat
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -266,11 +266,3 @@ def named_file(name_or_path: str | Path, directory: Path, kind: str) -> Path:
         known = sorted(p.stem for p in directory.glob("*.yaml"))
         raise ConfigError(text, f"<{kind}>", f"no {kind} '{text}' in {directory}; known: {known}")
     return path
-
-
-def reject_unknown(fields: Fields, allowed: Iterable[str]) -> None:
-    """The one unknown-key check: a typo ("quadratic_dampng") must not silently fall back to a default."""
-    allowed = set(allowed)
-    for key in fields.data:
-        if key not in allowed:
-            raise fields.error(str(key), f"unknown field (allowed: {sorted(allowed)})")

@@ -25,21 +25,18 @@ fault lands on the same physics step on every machine. Pure module: no rclpy.
 
 from __future__ import annotations
 
-import math
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
+from pydantic import ValidationInfo, model_validator
 
-from auv_common.config import ConfigError, Fields, reject_unknown
+from auv_common.schema import FieldError, Number, Section, Text, number, validate
 from auv_common.stamps import NS_PER_S
 
 THRUSTER_MODES = ("dead", "stuck")
 SENSORS = ("imu", "dvl", "pressure", "usbl", "gps")
-_FAULTS_KEYS = {"thrusters", "sensor_outages"}
-_THRUSTER_KEYS = {"thruster", "mode", "at", "thrust", "reported_after"}
-_OUTAGE_KEYS = {"sensor", "start", "end"}
 
 
 def seconds_to_ns(t: float) -> int:
@@ -138,73 +135,104 @@ class PlantThrusterFaults:
         return [f"{f.thruster}:{f.mode}" for _i, f in self.faults if t_ns >= f.at_ns]
 
 
-# ------------------------------------------------------------------------------ parsing
+# ------------------------------------------------------------------------------ schema
 
 
-def parse_faults(fields: Fields, vehicle: Any, sensors: Mapping[str, Any]) -> FaultSchedule:
-    """The `faults:` section against the vehicle (thruster names, limits) and the merged sensor suite.
+class ThrusterFaultModel(Section):
+    """One entry of faults.thrusters."""
 
-    vehicle: VehicleParams (with .thrusters) or a torpedo vehicle (no thrusters: thruster faults
-    are refused). Any defect raises ConfigError naming the file and the dotted field.
-    """
-    reject_unknown(fields, _FAULTS_KEYS)
-    thrusters = {t.name: t for t in getattr(vehicle, "thrusters", ()) or ()}
-    faults: list[ThrusterFault] = []
-    for item in _entries(fields, "thrusters"):
-        if not thrusters:
-            raise item.error("thruster", f"vehicle {getattr(vehicle, 'name', '?')!r} has no thrusters "
-                                         "(fin and propeller faults are not supported)")
-        faults.append(_thruster_fault(item, thrusters))
-        if any(f.thruster == faults[-1].thruster for f in faults[:-1]):
-            raise item.error("thruster", f"{faults[-1].thruster!r} already has a fault (one per thruster)")
-    outages = [_outage(item, sensors) for item in _entries(fields, "sensor_outages")]
-    _check_overlaps(fields, outages)
-    return FaultSchedule(tuple(faults), tuple(outages))
+    thruster: Text
+    mode: Literal[THRUSTER_MODES]
+    at: number(ge=0.0)
+    thrust: Number | None = None  # stuck only; within the thruster's limits (checked against the vehicle)
+    reported_after: number(ge=0.0) | None = None
+
+    @model_validator(mode="after")
+    def _thrust_only_when_stuck(self) -> ThrusterFaultModel:
+        if self.thrust is not None and self.mode != "stuck":
+            raise FieldError(("thrust",), f"only a stuck thruster takes a thrust (mode is {self.mode!r})")
+        return self
 
 
-def _entries(fields: Fields, key: str) -> Iterable[Fields]:
-    items = fields.items(key, [])
-    return [Fields(item, fields.source, f"{fields.name(key)}[{i}]") for i, item in enumerate(items)]
+class SensorOutageModel(Section):
+    """One entry of faults.sensor_outages: no samples during [start, end) s."""
+
+    sensor: Literal[SENSORS]
+    start: number(ge=0.0)
+    end: number(ge=0.0)
+
+    @model_validator(mode="after")
+    def _ordered(self) -> SensorOutageModel:
+        if not self.start < self.end:
+            raise FieldError(("end",), f"must be > start {self.start:g}, got {self.end:g}")
+        return self
 
 
-def _thruster_fault(item: Fields, thrusters: Mapping[str, Any]) -> ThrusterFault:
-    reject_unknown(item, _THRUSTER_KEYS)
-    name = item.text("thruster")
-    if name not in thrusters:
-        raise item.error("thruster", f"unknown thruster {name!r}, the vehicle has {list(thrusters)}")
-    mode = item.text("mode", choices=THRUSTER_MODES)
-    at = item.number("at", minimum=0.0)
-    thrust = None
-    if item.has("thrust"):
-        if mode != "stuck":
-            raise item.error("thrust", f"only a stuck thruster takes a thrust (mode is {mode!r})")
-        spec = thrusters[name]
-        thrust = item.number("thrust", minimum=spec.min_thrust, maximum=spec.max_thrust)
-    reported = item.number("reported_after", minimum=0.0) if item.has("reported_after") else None
-    if reported is not None and not math.isfinite(at + reported):
-        raise item.error("reported_after", "at + reported_after must be finite")
-    return ThrusterFault(name, mode, at, thrust, reported)
+class FaultsModel(Section):
+    """The scenario's `faults:` section; vehicle-dependent checks are in check_against()."""
+
+    thrusters: list[ThrusterFaultModel] = []
+    sensor_outages: list[SensorOutageModel] = []
+
+    @model_validator(mode="after")
+    def _one_fault_per_thruster_and_disjoint_windows(self) -> FaultsModel:
+        for i, fault in enumerate(self.thrusters):
+            if any(f.thruster == fault.thruster for f in self.thrusters[:i]):
+                raise FieldError(("thrusters", i, "thruster"),
+                                 f"{fault.thruster!r} already has a fault (one per thruster)")
+        for i, outage in enumerate(self.sensor_outages):
+            for earlier in self.sensor_outages[:i]:
+                if earlier.sensor == outage.sensor and outage.start < earlier.end and earlier.start < outage.end:
+                    raise FieldError(
+                        ("sensor_outages", i, "start"),
+                        f"{outage.sensor} window [{outage.start:g}, {outage.end:g}) overlaps "
+                        f"[{earlier.start:g}, {earlier.end:g})",
+                    )
+        return self
+
+    def check_against(self, vehicle: Any, sensors: Mapping[str, Any]) -> None:
+        """Thruster names and stuck thrusts against the vehicle, outages against the merged sensor suite.
+
+        vehicle: VehicleParams (with .thrusters) or a torpedo vehicle (no thrusters: thruster faults
+        are refused). Raises FieldError with the location below `faults`.
+        """
+        thrusters = {t.name: t for t in getattr(vehicle, "thrusters", ()) or ()}
+        for i, fault in enumerate(self.thrusters):
+            if not thrusters:
+                raise FieldError(("thrusters", i, "thruster"), f"vehicle {getattr(vehicle, 'name', '?')!r} has no "
+                                 "thrusters (fin and propeller faults are not supported)")
+            if fault.thruster not in thrusters:
+                raise FieldError(("thrusters", i, "thruster"),
+                                 f"unknown thruster {fault.thruster!r}, the vehicle has {list(thrusters)}")
+            spec = thrusters[fault.thruster]
+            if fault.thrust is not None and not spec.min_thrust <= fault.thrust <= spec.max_thrust:
+                raise FieldError(("thrusters", i, "thrust"), f"must be within the thruster's limits "
+                                 f"[{spec.min_thrust:g}, {spec.max_thrust:g}] N, got {fault.thrust:g}")
+        for i, outage in enumerate(self.sensor_outages):
+            if sensors.get(outage.sensor) is None:
+                raise FieldError(("sensor_outages", i, "sensor"),
+                                 f"{outage.sensor!r} is not in the vehicle's sensor suite {sorted(sensors)}")
+
+    def build(self) -> FaultSchedule:
+        return FaultSchedule(
+            tuple(ThrusterFault(f.thruster, f.mode, f.at, f.thrust, f.reported_after) for f in self.thrusters),
+            tuple(SensorOutage(o.sensor, o.start, o.end) for o in self.sensor_outages),
+        )
 
 
-def _outage(item: Fields, sensors: Mapping[str, Any]) -> SensorOutage:
-    reject_unknown(item, _OUTAGE_KEYS)
-    sensor = item.text("sensor", choices=SENSORS)
-    if sensor not in sensors or sensors[sensor] is None:
-        raise item.error("sensor", f"{sensor!r} is not in the vehicle's sensor suite {sorted(sensors)}")
-    start = item.number("start", minimum=0.0)
-    end = item.number("end", minimum=0.0)
-    if not start < end:
-        raise item.error("end", f"must be > start {start:g}, got {end:g}")
-    return SensorOutage(sensor, start, end)
+def parse_faults(data: Any, vehicle: Any, sensors: Mapping[str, Any], source: str = "<faults>") -> FaultSchedule:
+    """A `faults:` mapping against the vehicle and the merged sensor suite; any defect raises
+    ConfigError(source, 'faults.<field>', ...)."""
+    return validate(_FaultsSection, {"faults": data}, source, {"vehicle": vehicle, "sensors": sensors}).faults.build()
 
 
-def _check_overlaps(fields: Fields, outages: list[SensorOutage]) -> None:
-    for i, outage in enumerate(outages):
-        for earlier in outages[:i]:
-            if earlier.sensor == outage.sensor and outage.start < earlier.end and earlier.start < outage.end:
-                raise ConfigError(
-                    fields.source, f"{fields.name('sensor_outages')}[{i}].start",
-                    f"{outage.sensor} window [{outage.start:g}, {outage.end:g}) overlaps "
-                    f"[{earlier.start:g}, {earlier.end:g})",
-                )
+class _FaultsSection(Section):
+    faults: FaultsModel
 
+    @model_validator(mode="after")
+    def _against_the_vehicle(self, info: ValidationInfo) -> _FaultsSection:
+        try:
+            self.faults.check_against(info.context["vehicle"], info.context["sensors"])
+        except FieldError as exc:
+            raise FieldError(("faults", *exc.loc), exc.problem) from None
+        return self

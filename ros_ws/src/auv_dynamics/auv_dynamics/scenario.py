@@ -17,18 +17,20 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any, Literal, TypeVar
 
 import numpy as np
+from pydantic import Discriminator, Field, PrivateAttr, Tag, ValidationInfo, field_validator, model_validator
 
 from auv_common import frames
-from auv_common.config import ConfigError, Fields, load_yaml, named_file, packaged_config_dir, reject_unknown
+from auv_common.config import ConfigError, Fields, named_file, packaged_config_dir, read_mapping
 from auv_common.nav_types import NavState
 from auv_common.nps_auv2_params import NpsAuv2Params
 from auv_common.rotations import quaternion_from_euler
+from auv_common.schema import FieldError, Number, Section, Text, magnitude, number, validate, vector
 from auv_common.vehicle import VehicleParams, load_vehicle, vehicle_file
 from auv_dynamics.environment import (
     ConstantCurrent,
@@ -40,20 +42,13 @@ from auv_dynamics.environment import (
     Signal,
     Sinusoid,
 )
-from auv_dynamics.faults import FaultSchedule, parse_faults
+from auv_dynamics.faults import FaultSchedule, FaultsModel
 from auv_dynamics.plant_variation import MISMATCH_FIELDS, ModelMismatch, ParameterVariation
 from auv_dynamics.sensors import SensorSuite
 
 SCENARIO_DIR = packaged_config_dir(__file__, "auv_dynamics", "scenarios")
 
-_TOP_KEYS = {
-    "name", "description", "vehicle", "mission", "initial_state", "environment", "sensors",
-    "duration", "seed", "control_rate", "physics_rate", "faults",
-}
-_INITIAL_KEYS = {"x", "y", "depth", "yaw", "body_velocity"}
-_ENVIRONMENT_KEYS = {"current", "disturbance", "parameter_variation", "mismatch", "seabed_depth"}
-_GM_KEYS = {"mean", "time_constant", "noise", "min", "max", "initial"}
-_SINUSOID_KEYS = {"bias", "amplitude", "frequency_hz", "phase"}
+T = TypeVar("T")
 
 # Physical ranges of scenario numbers (any real AUV run fits; a value outside is a typo or a unit error).
 MAX_CURRENT = 10.0  # m/s: current speed, any component or the constant current's magnitude
@@ -164,220 +159,298 @@ def scenario_file(name_or_path: str | Path) -> Path:
 
 def load_scenario(path: str | Path) -> Scenario:
     """Read and validate a scenario (path or packaged name); any defect raises ConfigError naming the field."""
-    root, source = load_yaml(scenario_file(path))
-    reject_unknown(root, _TOP_KEYS)
-    base = Path(source).resolve().parent
-    vehicle = _reference(root, "vehicle", base)
-    try:
-        params = load_vehicle(vehicle_file(vehicle))
-    except ConfigError as exc:
-        raise root.error("vehicle", f"{vehicle!r} does not load: {exc}") from exc
-    mission = _reference(root, "mission", base) if root.has("mission") and root.raw("mission") is not None else None
-
-    sensors = root.raw("sensors", {}) or {}
-    if not isinstance(sensors, Mapping):
-        raise root.error("sensors", f"must be a mapping of sensor overrides, got {type(sensors).__name__}")
-    environment = _environment(root.section("environment", {}))
-    _check_sensors(root, merge_sensors(params.sensors, sensors), params, environment.seabed_depth)
-
-    control_rate = root.number("control_rate", 10.0, positive=True)
-    physics_rate = root.number("physics_rate", 100.0, positive=True)
-    substeps = round(physics_rate / control_rate)  # the simulator's SimClock.from_rates rule
-    if substeps < 1 or abs(substeps * control_rate - physics_rate) > 1e-6 * physics_rate:
-        raise root.error("physics_rate", f"{physics_rate:g} Hz is no whole multiple of control_rate {control_rate:g}")
-    env_fields = root.section("environment", {})
-    for key in ("mismatch", "parameter_variation"):  # both act on Fossen mass/damping coefficients
-        if getattr(environment, key) is not None and not isinstance(params, VehicleParams):
-            raise env_fields.error(key, f"needs a Fossen (model: fossen) vehicle, {vehicle!r} is {params.model!r}")
-    if environment.mismatch is not None:
-        _wrap(env_fields, "mismatch", lambda: environment.mismatch.apply(params))
-
+    data, source = read_mapping(scenario_file(path))
+    model = validate(ScenarioModel, data, source, {"base": Path(source).resolve().parent})
+    vehicle = model.vehicle_params
+    sensors = dict(model.sensors or {})
+    environment = model.environment.build()
+    # the merged sensor set must parse as the simulator will parse it; errors name the scenario
+    SensorSuite(Fields(merge_sensors(vehicle.sensors, sensors), source, "sensors"), 0, vehicle.rho, vehicle.gravity,
+                vehicle.geodetic_origin, environment.seabed_depth)
     return Scenario(
-        name=root.text("name", Path(source).stem),
-        description=_optional_text(root, "description"),
-        vehicle=vehicle,
-        mission=mission,
-        initial_state=_initial_state(root.section("initial_state", {})),
+        name=model.name or Path(source).stem,
+        description=model.description,
+        vehicle=model.vehicle,
+        mission=model.mission,
+        initial_state=model.initial_state.build(),
         environment=environment,
-        sensors=dict(sensors),
-        duration=root.number("duration", positive=True),
-        seed=root.integer("seed", minimum=0),
-        control_rate=control_rate,
-        physics_rate=physics_rate,
+        sensors=sensors,
+        duration=model.duration,
+        seed=model.seed,
+        control_rate=model.control_rate,
+        physics_rate=model.physics_rate,
         source=source,
-        faults=parse_faults(root.section("faults", {}), params, merge_sensors(params.sensors, sensors)),
+        faults=model.faults.build(),
     )
 
 
-# ------------------------------------------------------------------------------ sections
+# ------------------------------------------------------------------------------ schema
 
 
-def _wrap(fields: Fields, key: str, build: Any) -> Any:
-    """Run a constructor; its ValueError becomes a ConfigError on fields.key."""
+def _built(loc: tuple[str | int, ...], build: Callable[[], T]) -> T:
+    """Run a core constructor; its ValueError becomes a FieldError at loc."""
     try:
         return build()
     except ValueError as exc:
-        if isinstance(exc, ConfigError):
-            raise
-        raise fields.error(key, str(exc)) from exc
+        raise FieldError(loc, str(exc)) from exc
 
 
-def _optional_text(fields: Fields, key: str) -> str:
-    value = fields.raw(key, "")
-    if not isinstance(value, str):
-        raise fields.error(key, f"must be a string, got {value!r}")
-    return value
+class InitialStateModel(Section):
+    """Start pose in map ENU and body velocity in base_link FLU (see InitialState)."""
+
+    x: magnitude(MAX_EXTENT) = 0.0
+    y: magnitude(MAX_EXTENT) = 0.0
+    depth: number(ge=0.0, le=MAX_DEPTH) = 0.0
+    yaw: magnitude(2.0 * math.pi) = 0.0
+    body_velocity: vector(magnitude(MAX_BODY_SPEED), 6) = [0.0] * 6
+
+    def build(self) -> InitialState:
+        return InitialState(self.x, self.y, self.depth, self.yaw, tuple(self.body_velocity))
 
 
-def _reference(root: Fields, key: str, base: Path) -> str:
-    """A packaged name stays a name; a path is made absolute against the scenario's directory."""
-    text = root.text(key)
-    if "/" in text or text.endswith((".yaml", ".yml")):
+def _gauss_markov_model(limit: float, name: str) -> type[Section]:
+    """A Gauss-Markov section whose |mean|, |min|, |max|, |initial| and noise are bounded by limit (file units)."""
+
+    class GaussMarkovModel(Section):
+        mean: magnitude(limit)
+        time_constant: number(gt=0.0, le=MAX_TIME_CONSTANT)
+        noise: number(ge=0.0, le=limit)
+        min: magnitude(limit) | None = None
+        max: magnitude(limit) | None = None
+        initial: magnitude(limit) | None = None
+
+        @model_validator(mode="after")
+        def _ordered(self) -> GaussMarkovModel:
+            if self.min is not None and self.max is not None and not self.min < self.max:
+                raise FieldError(("max",), f"must be > min, got [{self.min:g}, {self.max:g}]")
+            return self
+
+        def build(self, scale: float = 1.0, default_min: float = -math.inf, sign: float = 1.0) -> GaussMarkovProcess:
+            """The process in core units: values times scale; sign -1 flips up (file) to down (core)."""
+            low = default_min if self.min is None else self.min * scale
+            high = math.inf if self.max is None else self.max * scale
+            low, high = (low, high) if sign > 0 else (-high, -low)
+            initial = None if self.initial is None else sign * self.initial * scale
+            return _built(("initial" if self.initial is not None else "mean",), lambda: GaussMarkovProcess(
+                sign * self.mean * scale, self.time_constant, self.noise * scale, low, high, initial))
+
+    GaussMarkovModel.__name__ = GaussMarkovModel.__qualname__ = name
+    return GaussMarkovModel
+
+
+GaussMarkovSpeed = _gauss_markov_model(MAX_CURRENT, "GaussMarkovSpeed")
+GaussMarkovDirection = _gauss_markov_model(MAX_DIRECTION, "GaussMarkovDirection")
+
+
+class ConstantCurrentModel(Section):
+    """type: constant; velocity [vx, vy, vz] map ENU (m/s, like --current)."""
+
+    type: Literal["constant"]
+    velocity: vector(Number, 3)
+
+    @model_validator(mode="after")
+    def _speed(self) -> ConstantCurrentModel:
+        speed = float(np.linalg.norm(self.velocity))
+        if not speed <= MAX_CURRENT:
+            raise FieldError(("velocity",), f"speed must be <= {MAX_CURRENT:g} m/s, got {speed:g}")
+        return self
+
+    def build(self) -> ConstantCurrent:
+        return ConstantCurrent(frames.enu_to_ned(np.array(self.velocity, dtype=float)))
+
+
+class GaussMarkovCurrentModel(Section):
+    """type: gauss_markov; speed (m/s), direction (deg, compass, toward), optional vertical_up (m/s, up)."""
+
+    type: Literal["gauss_markov"]
+    dt: number(gt=0.0, le=MAX_TIME_CONSTANT) = 0.1
+    speed: GaussMarkovSpeed
+    direction: GaussMarkovDirection
+    vertical_up: GaussMarkovSpeed | None = None
+
+    @model_validator(mode="after")
+    def _builds(self) -> GaussMarkovCurrentModel:
+        self.build()
+        return self
+
+    def build(self) -> GaussMarkovCurrentConfig:
+        speed = _nested(("speed",), lambda: self.speed.build(default_min=0.0))
+        direction = _nested(("direction",), lambda: self.direction.build(scale=math.pi / 180.0))
+        vertical = None
+        if self.vertical_up is not None:  # the file says up (ENU z); the core wants down (NED)
+            vertical = _nested(("vertical_up",), lambda: self.vertical_up.build(sign=-1.0))
+        return _built(("speed",), lambda: GaussMarkovCurrentConfig(speed, direction, vertical, self.dt))
+
+
+def _nested(loc: tuple[str | int, ...], build: Callable[[], T]) -> T:
+    """A child's FieldError re-rooted under loc."""
+    try:
+        return build()
+    except FieldError as exc:
+        raise FieldError(loc + exc.loc, exc.problem) from None
+
+
+class SinusoidModel(Section):
+    """bias + amplitude sin(2π frequency_hz t + phase); amplitude and frequency_hz come together."""
+
+    bias: magnitude(MAX_WRENCH) = 0.0
+    amplitude: magnitude(MAX_WRENCH) | None = None
+    frequency_hz: number(ge=0.0, le=MAX_FREQUENCY) | None = None
+    phase: Number | None = None
+
+    @model_validator(mode="after")
+    def _complete(self) -> SinusoidModel:
+        if (self.amplitude is None) != (self.frequency_hz is None):
+            raise FieldError(("frequency_hz" if self.frequency_hz is None else "amplitude",), "is missing")
+        if self.phase is not None and self.amplitude is None:
+            raise FieldError(("phase",), "needs an amplitude and a frequency_hz")
+        return self
+
+    def terms(self) -> tuple[Sinusoid, ...]:
+        if self.amplitude is None:
+            return ()
+        return (Sinusoid(self.amplitude, self.frequency_hz, self.phase or 0.0),)
+
+
+def _signal_kind(value: Any) -> str:
+    return "sinusoid" if isinstance(value, Mapping) else "sum" if isinstance(value, list) else "constant"
+
+
+# A number (constant), a {bias, amplitude, frequency_hz, phase} mapping, or a non-empty list of them (summed).
+SignalSpec = Annotated[
+    Annotated[magnitude(MAX_WRENCH), Tag("constant")]
+    | Annotated[SinusoidModel, Tag("sinusoid")]
+    | Annotated[Annotated[list[SinusoidModel], Field(min_length=1)], Tag("sum")],
+    Discriminator(_signal_kind),
+]
+
+
+def _signal(spec: float | SinusoidModel | list[SinusoidModel]) -> Signal:
+    if isinstance(spec, float):
+        return Signal(spec)
+    parts = spec if isinstance(spec, list) else [spec]
+    return Signal(sum(p.bias for p in parts), tuple(t for p in parts for t in p.terms()))
+
+
+class DisturbanceModel(Section):
+    """A wrench in NED or body FRD axes: three force and three torque signals (N, N m)."""
+
+    frame: Literal["ned", "body"]
+    force: vector(SignalSpec, 3) = [0.0, 0.0, 0.0]
+    torque: vector(SignalSpec, 3) = [0.0, 0.0, 0.0]
+
+    def build(self) -> DisturbanceWrench:
+        force, torque = (tuple(_signal(s) for s in v) for v in (self.force, self.torque))
+        return DisturbanceWrench(self.frame, force, torque)
+
+
+class ParameterVariationModel(Section):
+    """Payload variation: gains on mass, inertia, added mass at omega (rad/s)."""
+
+    mass_gain: number(ge=0.0, le=MAX_GAIN) = 0.0
+    inertia_gain: number(ge=0.0, le=MAX_GAIN) = 0.0
+    added_mass_gain: number(ge=0.0, le=MAX_GAIN) = 0.0
+    omega: number(gt=0.0, le=MAX_OMEGA)
+    phase: Number = 0.0
+
+    @model_validator(mode="after")
+    def _builds(self) -> ParameterVariationModel:
+        self.build()
+        return self
+
+    def build(self) -> ParameterVariation:
+        return _built(("omega",), lambda: ParameterVariation(
+            self.mass_gain, self.inertia_gain, self.added_mass_gain, self.omega, self.phase))
+
+
+class MismatchModel(Section):
+    """The plant's coefficients = factor x the vehicle file's, for the listed fields."""
+
+    factor: number(gt=0.0, le=MAX_GAIN)
+    fields: list[Literal[MISMATCH_FIELDS]] = list(ModelMismatch().fields)
+
+    @model_validator(mode="after")
+    def _builds(self) -> MismatchModel:
+        self.build()
+        return self
+
+    def build(self) -> ModelMismatch:
+        return _built(("fields",), lambda: ModelMismatch(self.factor, tuple(self.fields)))
+
+
+class EnvironmentModel(Section):
+    """Current (constant or Gauss-Markov), disturbance, payload variation, model mismatch, seabed (m)."""
+
+    current: Annotated[ConstantCurrentModel | GaussMarkovCurrentModel, Field(discriminator="type")] | None = None
+    disturbance: DisturbanceModel | None = None
+    parameter_variation: ParameterVariationModel | None = None
+    mismatch: MismatchModel | None = None
+    seabed_depth: number(gt=0.0, le=MAX_DEPTH) | None = None
+
+    def build(self) -> Environment:
+        def opt(part: Any) -> Any:
+            return None if part is None else part.build()
+
+        return Environment(
+            current=ConstantCurrent() if self.current is None else self.current.build(),
+            disturbance=opt(self.disturbance), parameter_variation=opt(self.parameter_variation),
+            mismatch=opt(self.mismatch), seabed_depth=self.seabed_depth,
+        )
+
+
+class ScenarioModel(Section):
+    """The scenario file (config/scenarios/<name>.yaml). vehicle/mission: packaged names or paths
+    (relative to the scenario's directory); sensors: per-sensor overrides of the vehicle's (null removes)."""
+
+    name: Text | None = None
+    description: str = ""
+    vehicle: Text
+    mission: Text | None = None
+    initial_state: InitialStateModel = InitialStateModel()
+    environment: EnvironmentModel = EnvironmentModel()
+    sensors: dict[str, Any] | None = None
+    duration: number(gt=0.0)
+    seed: Annotated[int, Field(ge=0)]
+    control_rate: number(gt=0.0) = 10.0
+    physics_rate: number(gt=0.0) = 100.0
+    faults: FaultsModel = FaultsModel()
+    _vehicle: Any = PrivateAttr(None)
+
+    @field_validator("vehicle", "mission")
+    @classmethod
+    def _reference(cls, text: str | None, info: ValidationInfo) -> str | None:
+        """A packaged name stays a name; a path is made absolute against the scenario's directory."""
+        if text is None or not ("/" in text or text.endswith((".yaml", ".yml"))):
+            return text
         path = Path(text).expanduser()
-        path = path if path.is_absolute() else base / path
+        path = path if path.is_absolute() else (info.context or {}).get("base", Path.cwd()) / path
         if not path.is_file():
-            raise root.error(key, f"no such file {path}")
+            raise FieldError((), f"no such file {path}")
         return str(path)
-    return text
 
+    @model_validator(mode="after")
+    def _consistent(self) -> ScenarioModel:
+        try:
+            params = load_vehicle(vehicle_file(self.vehicle))
+        except ConfigError as exc:
+            raise FieldError(("vehicle",), f"{self.vehicle!r} does not load: {exc}") from None
+        self._vehicle = params
+        substeps = round(self.physics_rate / self.control_rate)  # the simulator's SimClock.from_rates rule
+        if substeps < 1 or abs(substeps * self.control_rate - self.physics_rate) > 1e-6 * self.physics_rate:
+            raise FieldError(("physics_rate",), f"{self.physics_rate:g} Hz is no whole multiple of control_rate "
+                             f"{self.control_rate:g}")
+        env = self.environment
+        for key in ("mismatch", "parameter_variation"):  # both act on Fossen mass/damping coefficients
+            if getattr(env, key) is not None and not isinstance(params, VehicleParams):
+                raise FieldError(("environment", key),
+                                 f"needs a Fossen (model: fossen) vehicle, {self.vehicle!r} is {params.model!r}")
+        if env.mismatch is not None:
+            _built(("environment", "mismatch"), lambda: env.mismatch.build().apply(params))
+        sensors = merge_sensors(params.sensors, self.sensors or {})
+        _nested(("faults",), lambda: self.faults.check_against(params, sensors))
+        return self
 
-def _initial_state(fields: Fields) -> InitialState:
-    reject_unknown(fields, _INITIAL_KEYS)
-    velocity = fields.vector("body_velocity", 6, [0.0] * 6)
-    for i, value in enumerate(velocity):
-        if abs(value) > MAX_BODY_SPEED:
-            raise ConfigError(fields.source, f"{fields.name('body_velocity')}[{i}]",
-                              f"magnitude must be <= {MAX_BODY_SPEED:g}, got {value:g}")
-    return InitialState(
-        x=fields.number("x", 0.0, minimum=-MAX_EXTENT, maximum=MAX_EXTENT),
-        y=fields.number("y", 0.0, minimum=-MAX_EXTENT, maximum=MAX_EXTENT),
-        depth=fields.number("depth", 0.0, minimum=0.0, maximum=MAX_DEPTH),
-        yaw=fields.number("yaw", 0.0, minimum=-2.0 * math.pi, maximum=2.0 * math.pi),
-        body_velocity=tuple(float(v) for v in velocity),
-    )
-
-
-def _environment(fields: Fields) -> Environment:
-    reject_unknown(fields, _ENVIRONMENT_KEYS)
-    seabed = fields.raw("seabed_depth", None)
-    return Environment(
-        current=_current(fields.section("current")) if fields.has("current") else ConstantCurrent(),
-        disturbance=_disturbance(fields.section("disturbance")) if fields.has("disturbance") else None,
-        parameter_variation=_variation(fields.section("parameter_variation"))
-        if fields.has("parameter_variation") else None,
-        mismatch=_mismatch(fields.section("mismatch")) if fields.has("mismatch") else None,
-        seabed_depth=None if seabed is None else fields.number("seabed_depth", positive=True, maximum=MAX_DEPTH),
-    )
-
-
-def _current(fields: Fields) -> ConstantCurrent | GaussMarkovCurrentConfig:
-    """constant: velocity [vx, vy, vz] map ENU (m/s, like --current). gauss_markov: see ibubble_current.yaml."""
-    kind = fields.text("type", choices=("constant", "gauss_markov"))
-    if kind == "constant":
-        reject_unknown(fields, {"type", "velocity"})
-        velocity = fields.vector("velocity", 3)
-        if not float(np.linalg.norm(velocity)) <= MAX_CURRENT:
-            raise fields.error("velocity", f"speed must be <= {MAX_CURRENT:g} m/s, got {np.linalg.norm(velocity):g}")
-        return ConstantCurrent(frames.enu_to_ned(velocity))
-    reject_unknown(fields, {"type", "dt", "speed", "direction", "vertical_up"})
-    speed = _gauss_markov(fields.section("speed"), scale=1.0, default_min=0.0, limit=MAX_CURRENT)
-    direction = _gauss_markov(fields.section("direction"), scale=math.pi / 180.0, limit=MAX_DIRECTION)
-    vertical = None
-    if fields.has("vertical_up"):  # the file says up (ENU z); the core wants down (NED)
-        up = _gauss_markov(fields.section("vertical_up"), scale=1.0, limit=MAX_CURRENT)
-        vertical = _wrap(fields, "vertical_up", lambda: GaussMarkovProcess(
-            -up.mean, up.time_constant, up.noise, -up.maximum, -up.minimum,
-            None if up.initial is None else -up.initial,
-        ))
-    dt = fields.number("dt", 0.1, positive=True, maximum=MAX_TIME_CONSTANT)
-    return _wrap(fields, "speed", lambda: GaussMarkovCurrentConfig(speed, direction, vertical, dt))
-
-
-def _gauss_markov(
-    fields: Fields, scale: float, default_min: float = -math.inf, limit: float = math.inf
-) -> GaussMarkovProcess:
-    """mean, time_constant (s), noise (units/√s), optional min/max/initial; values times `scale`.
-
-    limit bounds |mean|, |min|, |max|, |initial| and noise in file units.
-    """
-    reject_unknown(fields, _GM_KEYS)
-
-    def opt(key: str, default: float | None) -> float | None:
-        return fields.number(key, minimum=-limit, maximum=limit) * scale if fields.has(key) else default
-
-    minimum = opt("min", default_min)
-    maximum = opt("max", math.inf)
-    if fields.has("min") and fields.has("max") and not minimum < maximum:
-        raise fields.error("max", f"must be > min, got [{minimum / scale:g}, {maximum / scale:g}]")
-    return _wrap(fields, "initial" if fields.has("initial") else "mean", lambda: GaussMarkovProcess(
-        mean=fields.number("mean", minimum=-limit, maximum=limit) * scale,
-        time_constant=fields.number("time_constant", positive=True, maximum=MAX_TIME_CONSTANT),
-        noise=fields.number("noise", minimum=0.0, maximum=limit) * scale,
-        minimum=minimum,
-        maximum=maximum,
-        initial=opt("initial", None),
-    ))
-
-
-def _disturbance(fields: Fields) -> DisturbanceWrench:
-    reject_unknown(fields, {"frame", "force", "torque"})
-    frame = fields.text("frame", choices=("ned", "body"))
-    force = _signals(fields, "force")
-    torque = _signals(fields, "torque")
-    return DisturbanceWrench(frame, force, torque)
-
-
-def _signals(fields: Fields, key: str) -> tuple[Signal, Signal, Signal]:
-    items = fields.items(key, [0.0, 0.0, 0.0])
-    if len(items) != 3:
-        raise fields.error(key, f"must have 3 components, got {len(items)}")
-    signals = [_signal(item, fields.source, f"{fields.name(key)}[{i}]") for i, item in enumerate(items)]
-    return signals[0], signals[1], signals[2]
-
-
-def _signal(value: Any, source: str, name: str) -> Signal:
-    """A number (constant), a {bias, amplitude, frequency_hz, phase} mapping, or a list of them (summed)."""
-    if isinstance(value, int | float) and not isinstance(value, bool):
-        return Signal(Fields({"bias": value}, source, name).number("bias", minimum=-MAX_WRENCH, maximum=MAX_WRENCH))
-    parts = value if isinstance(value, list) else [value]
-    if not parts:
-        raise ConfigError(source, name, "must be a number, a sinusoid mapping or a non-empty list of them")
-    bias, terms = 0.0, []
-    for i, part in enumerate(parts):
-        item = Fields(part, source, f"{name}[{i}]" if isinstance(value, list) else name)
-        reject_unknown(item, _SINUSOID_KEYS)
-        bias += item.number("bias", 0.0, minimum=-MAX_WRENCH, maximum=MAX_WRENCH)
-        if item.has("amplitude") or item.has("frequency_hz"):
-            terms.append(Sinusoid(item.number("amplitude", minimum=-MAX_WRENCH, maximum=MAX_WRENCH),
-                                  item.number("frequency_hz", minimum=0.0, maximum=MAX_FREQUENCY),
-                                  item.number("phase", 0.0)))
-        elif item.has("phase"):
-            raise item.error("phase", "needs an amplitude and a frequency_hz")
-    return Signal(bias, tuple(terms))
-
-
-def _variation(fields: Fields) -> ParameterVariation:
-    reject_unknown(fields, {"mass_gain", "inertia_gain", "added_mass_gain", "omega", "phase"})
-    return _wrap(fields, "omega", lambda: ParameterVariation(
-        mass_gain=fields.number("mass_gain", 0.0, minimum=0.0, maximum=MAX_GAIN),
-        inertia_gain=fields.number("inertia_gain", 0.0, minimum=0.0, maximum=MAX_GAIN),
-        added_mass_gain=fields.number("added_mass_gain", 0.0, minimum=0.0, maximum=MAX_GAIN),
-        omega=fields.number("omega", positive=True, maximum=MAX_OMEGA),
-        phase=fields.number("phase", 0.0),
-    ))
-
-
-def _mismatch(fields: Fields) -> ModelMismatch:
-    reject_unknown(fields, {"factor", "fields"})
-    names = fields.items("fields", list(ModelMismatch().fields))
-    for i, name in enumerate(names):
-        if name not in MISMATCH_FIELDS:
-            raise ConfigError(fields.source, f"{fields.name('fields')}[{i}]",
-                              f"must be one of {list(MISMATCH_FIELDS)}, got {name!r}")
-    return _wrap(fields, "fields", lambda: ModelMismatch(fields.number("factor", positive=True, maximum=MAX_GAIN),
-                                                                     tuple(names)))
-
-
-def _check_sensors(root: Fields, merged: dict[str, Any], params: Any, seabed: float | None) -> None:
-    """The merged sensor set must parse as the simulator will parse it; errors name the scenario."""
-    SensorSuite(Fields(merged, root.source, "sensors"), 0, params.rho, params.gravity, params.geodetic_origin, seabed)
+    @property
+    def vehicle_params(self) -> VehicleParams | NpsAuv2Params:
+        """The vehicle file as loaded by the validation."""
+        return self._vehicle
