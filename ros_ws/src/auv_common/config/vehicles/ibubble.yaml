@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../../../../schemas/vehicle.schema.json
 # iBubble "Beluga" hovering AUV (Notilo+), the default vehicle of the simulator.
 #
 # Source: N. Mehdi, "Stabilization and Navigation for an Autonomous Underwater Vehicle",

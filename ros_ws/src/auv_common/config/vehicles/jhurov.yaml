@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../../../../schemas/vehicle.schema.json
 # JHUROV, the 4-DOF open-frame box ROV of Johns Hopkins University, as used in the simulations of
 # Y. S. Song and M. R. Arshad, "Tracking Control Design for Autonomous Underwater Vehicle using
 # Robust Filter Approach", IEEE/OES AUV 2016 (seed 002; notes: shared/reference/notes/seed_002_notes.md).

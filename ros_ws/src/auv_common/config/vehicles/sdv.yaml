@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../../../../schemas/nps_auv2_vehicle.schema.json
 # Swimmer Delivery Vehicle (SDV) Mk 9, the "NPS AUV II" coefficient set: nonlinear 6-DOF
 # Gertler–Hagen model of a finned, single-screw AUV.
 #

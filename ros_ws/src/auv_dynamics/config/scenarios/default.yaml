@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../../../../schemas/scenario.schema.json
 # The default run, identical to the bringup's defaults: iBubble, default survey, 160 s, seed 1,
 # still water, no disturbance, the vehicle file's sensors. Loader: auv_dynamics/scenario.py.
 name: default

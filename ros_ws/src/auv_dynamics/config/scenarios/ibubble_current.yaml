@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../../../../schemas/scenario.schema.json
 # iBubble flies the default survey across a slowly wandering current: speed, direction and vertical
 # velocity are first-order Gauss–Markov processes (environment.GaussMarkovProcess):
 #   dx = -(x - mean)/T dt + noise dW,  stationary std = noise·sqrt(T/2),

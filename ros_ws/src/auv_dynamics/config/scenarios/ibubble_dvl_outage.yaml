@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../../../../schemas/scenario.schema.json
 # iBubble flies the default survey and its DVL goes silent for 60 s mid-mission (40-100 s: loss of
 # bottom track, a reboot). The estimator then dead-reckons on the IMU and the 1 Hz USBL fixes
 # alone; the horizontal error grows during the window and shrinks again once the DVL is back.

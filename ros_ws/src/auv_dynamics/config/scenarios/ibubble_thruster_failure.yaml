@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../../../../schemas/scenario.schema.json
 # iBubble flies the default survey and loses one horizontal thruster on the way: T3 (aft port,
 # direction [cos 30°, -sin 30°, 0]) dies at t = 30 s, early on the second leg, and the thruster
 # node knows at once (ESC telemetry reports the stalled motor in the same control step), so from

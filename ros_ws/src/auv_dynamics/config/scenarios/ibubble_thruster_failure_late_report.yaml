@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../../../../schemas/scenario.schema.json
 # iBubble flies the default survey and loses one horizontal thruster on the way: T3 (aft port,
 # direction [cos 30°, -sin 30°, 0]) dies at t = 30 s, early on the second leg, and the
 # thruster node hears of it 0.5 s later (a real ESC reports a stalled motor after a few

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../../../../schemas/scenario.schema.json
 # Song & Arshad 2016, scenario 1 (§3.1 of seed_002_notes.md): station keeping of the JHUROV under
 # the current + wave disturbance of eq. (39), W = [10 + 5 sin(0.2π t), 0, 0, 0] in the EARTH frame
 # (north), rotated into the body by the simulator (w = J^T W).

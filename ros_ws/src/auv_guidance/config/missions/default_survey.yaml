@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../../../../schemas/mission.schema.json
 # Default mission: a small lawn-mower survey for a hovering AUV (iBubble class, 0.8 m long).
 # Positions in the ROS `map` frame, ENU (x = east, y = north), metres; depth positive down (m);
 # speed (m/s) is the speed on the leg that ends at the way-point.

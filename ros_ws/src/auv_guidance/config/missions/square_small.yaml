@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../../../../schemas/mission.schema.json
 # Quick-test mission: a 6 m square at 2 m depth, clockwise seen from above (N, E, S, W),
 # starting with a dive in place at (0, 0). Positions map/ENU (x = east, y = north) in metres.
 name: square_small

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../../../../schemas/mission.schema.json
 # Station keeping: one way-point, hold the map origin at 10 m depth (Song & Arshad 2016 §3.1,
 # seed 002, with the set-point moved to the origin). Positions map/ENU (x = east, y = north), m.
 # The scenario song2016_station_keeping.yaml starts the vehicle at the surface 10 m south and 10 m
