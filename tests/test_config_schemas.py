@@ -16,6 +16,7 @@ from auv_common.config import ConfigError, read_mapping
 from auv_common.nps_auv2_params import NpsAuv2Model
 from auv_common.schema import render_loc
 from auv_common.vehicle import VEHICLE_DIR, VehicleModel, load_vehicle
+from auv_dynamics.fleet import FLEET_DIR, FleetModel
 from auv_dynamics.scenario import SCENARIO_DIR, ScenarioModel, load_scenario
 from auv_guidance.mission import MISSIONS_DIR, MissionModel, load_mission
 
@@ -31,12 +32,13 @@ def _packaged() -> list[tuple[Path, str]]:
         files.append((path, kind))
     files += [(p, "mission") for p in sorted(MISSIONS_DIR.glob("*.yaml"))]
     files += [(p, "scenario") for p in sorted(SCENARIO_DIR.glob("*.yaml"))]
+    files += [(p, "fleet") for p in sorted(FLEET_DIR.glob("*.yaml"))]
     return files
 
 
 PACKAGED = _packaged()
 MODELS = {"vehicle": VehicleModel, "nps_auv2_vehicle": NpsAuv2Model, "mission": MissionModel,
-          "scenario": ScenarioModel}
+          "scenario": ScenarioModel, "fleet": FleetModel}
 
 
 def test_shipped_schemas_equal_a_fresh_export() -> None:

@@ -24,12 +24,13 @@ import hashlib
 from dataclasses import dataclass
 from pathlib import Path
 
+from pydantic import model_validator
+
 from auv_common import topics
-from auv_common.config import ConfigError, Fields, load_yaml, named_file, packaged_config_dir, reject_unknown
+from auv_common.config import ConfigError, named_file, packaged_config_dir, read_mapping
+from auv_common.schema import FieldError, Section, Text, number, validate, vector
 
 FLEET_DIR = packaged_config_dir(__file__, "auv_dynamics", "fleets")
-_TOP_KEYS = {"name", "description", "vehicles"}
-_ENTRY_KEYS = {"namespace", "scenario", "vehicle", "mission", "initial_pose"}
 MAX_VEHICLES = 16
 SEED_MODULUS = 2**32
 
@@ -56,59 +57,76 @@ class Fleet:
         return tuple(v.namespace for v in self.vehicles)
 
 
+class FleetEntryModel(Section):
+    """One entry of `vehicles`: a namespace and a scenario, or a vehicle and a mission."""
+
+    namespace: Text
+    scenario: Text | None = None
+    vehicle: Text | None = None
+    mission: Text | None = None
+    initial_pose: vector(number(ge=-1e6, le=1e6), length=4) | None = None  # x, y, depth, yaw (map ENU)
+
+    @model_validator(mode="after")
+    def _what_it_flies(self) -> FleetEntryModel:
+        try:
+            topics.check_namespace(self.namespace)
+        except ValueError as exc:
+            raise FieldError(("namespace",), str(exc)) from None
+        if self.initial_pose is not None and not 0.0 <= self.initial_pose[2] <= 11_000.0:
+            raise FieldError(("initial_pose",), f"depth must be in [0, 11000] m, got {self.initial_pose[2]:g}")
+        if self.scenario is None:
+            for key in ("vehicle", "mission"):
+                if getattr(self, key) is None:
+                    raise FieldError((key,), "is missing (give a scenario, or a vehicle and a mission)")
+        return self
+
+
+class FleetModel(Section):
+    """The fleet file (config/fleets/<name>.yaml): several vehicles in one graph."""
+
+    name: Text | None = None
+    description: str | None = None
+    vehicles: list[FleetEntryModel]
+
+    @model_validator(mode="after")
+    def _unique_namespaces(self) -> FleetModel:
+        if not 1 <= len(self.vehicles) <= MAX_VEHICLES:
+            raise FieldError(("vehicles",), f"must list 1 to {MAX_VEHICLES} vehicles, got {len(self.vehicles)}")
+        seen: dict[str, int] = {}
+        for i, entry in enumerate(self.vehicles):
+            namespace = topics.check_namespace(entry.namespace)
+            if namespace in seen:
+                raise FieldError(("vehicles", i, "namespace"),
+                                 f"'{namespace}' is already used by vehicles[{seen[namespace]}]")
+            seen[namespace] = i
+        return self
+
+
 def fleet_file(name_or_path: str | Path) -> Path:
     """An existing path as is, or the packaged config/fleets/<name>.yaml of a bare name."""
     return named_file(name_or_path, FLEET_DIR, "fleet")
 
 
-def _reference(entry: Fields, key: str, base: Path) -> str | None:
+def _reference(text: str | None, base: Path) -> str | None:
     """A packaged name as is, a path made absolute against the fleet file's folder."""
-    if not entry.has(key):
-        return None
-    text = entry.text(key)
-    if "/" in text or text.endswith((".yaml", ".yml")):
-        path = Path(text).expanduser()
-        return str(path if path.is_absolute() else base / path)
-    return text
+    if text is None or not ("/" in text or text.endswith((".yaml", ".yml"))):
+        return text
+    path = Path(text).expanduser()
+    return str(path if path.is_absolute() else base / path)
 
 
 def load_fleet(name_or_path: str | Path) -> Fleet:
     """Read and validate a fleet file; any defect raises ConfigError naming the file and the field."""
-    root, source = load_yaml(fleet_file(name_or_path))
-    reject_unknown(root, _TOP_KEYS)
+    data, source = read_mapping(fleet_file(name_or_path))
+    model = validate(FleetModel, data, source)
     base = Path(source).resolve().parent
-    name = root.text("name", Path(source).stem)
-    if root.has("description"):
-        root.text("description")
-    items = root.items("vehicles")
-    if not 1 <= len(items) <= MAX_VEHICLES:
-        raise root.error("vehicles", f"must list 1 to {MAX_VEHICLES} vehicles, got {len(items)}")
-    entries: list[FleetEntry] = []
-    seen: dict[str, int] = {}
-    for i, item in enumerate(items):
-        entry = Fields(item, source, f"vehicles[{i}]")
-        reject_unknown(entry, _ENTRY_KEYS)
-        raw_ns = entry.text("namespace")
-        try:
-            namespace = topics.check_namespace(raw_ns)
-        except ValueError as exc:
-            raise entry.error("namespace", str(exc)) from None
-        if namespace in seen:
-            raise entry.error("namespace", f"'{namespace}' is already used by vehicles[{seen[namespace]}]")
-        seen[namespace] = i
-        scenario, vehicle, mission = (_reference(entry, k, base) for k in ("scenario", "vehicle", "mission"))
-        if scenario is None:
-            for key, value in (("vehicle", vehicle), ("mission", mission)):
-                if value is None:
-                    raise entry.error(key, "is missing (give a scenario, or a vehicle and a mission)")
-        pose = None
-        if entry.has("initial_pose"):
-            v = entry.vector("initial_pose", 4)
-            if not 0.0 <= v[2] <= 11_000.0:
-                raise entry.error("initial_pose", f"depth must be in [0, 11000] m, got {v[2]:g}")
-            pose = tuple(float(x) for x in v)
-        entries.append(FleetEntry(namespace, scenario, vehicle, mission, pose))
-    return Fleet(name=name, source=source, vehicles=tuple(entries))
+    entries = tuple(
+        FleetEntry(topics.check_namespace(e.namespace),
+                   *(_reference(v, base) for v in (e.scenario, e.vehicle, e.mission)),
+                   None if e.initial_pose is None else tuple(float(x) for x in e.initial_pose))
+        for e in model.vehicles
+    )
+    return Fleet(name=model.name or Path(source).stem, source=source, vehicles=entries)
 
 
 def vehicle_seed(seed: int, namespace: str) -> int:

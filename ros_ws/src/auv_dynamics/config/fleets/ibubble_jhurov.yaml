@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../../../../schemas/fleet.schema.json
 # Two vehicles in one graph (one simulator, one /clock, one bag): the iBubble flies the default
 # survey in /auv1 (x 0..20 m, y 0..12 m), the JHUROV an 8 m square at 2 m depth of its own in
 # /auv2 (x -28..-20 m, y 0..8 m): they start 20 m apart and never come closer.

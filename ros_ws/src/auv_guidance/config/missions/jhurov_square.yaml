@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../../../../schemas/mission.schema.json
 # Fleet mission of the JHUROV (fleet ibubble_jhurov, namespace auv2): an 8 m square at 2 m depth,
 # well clear of the default survey (which spans x 0..20 m, y 0..12 m): the square's nearest
 # corner is 20 m west of the survey. The vehicle starts at the first way-point (x -20, y 0) at
