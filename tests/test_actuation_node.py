@@ -129,6 +129,33 @@ def test_demand_on_an_unactuated_dof_is_warned(probe: Probe, tmp_path: Path) -> 
         _stop(proc)
 
 
+def test_an_exact_re_delivery_is_dropped_silently_a_different_stale_wrench_is_counted(probe: Probe) -> None:
+    """Transient-local history sent again after a re-match is the same message: the node drops it
+    without a /diagnostics count (clean bags stay identical); a stale wrench with other content is
+    refused and counted. Neither steps the motors."""
+    proc = _start()
+    try:
+        probe.connect()
+        first = WrenchStamped()
+        first.header.stamp = time_msg(0)
+        first.wrench.force.x = 20.0
+        probe.pub.publish(first)
+        assert probe.spin_until(lambda: len(probe.received["state"]) >= 1)
+        probe.pub.publish(first)  # an exact copy of the accepted wrench: a re-delivery
+        forged = WrenchStamped()
+        forged.header.stamp = time_msg(0)
+        forged.wrench.force.x = -20.0  # same stamp, other content: stale and foreign
+        probe.pub.publish(forged)
+        probe.send(STEP_NS, force_x=20.0)
+        probe.send(2 * STEP_NS, force_x=20.0)
+        assert probe.spin_until(lambda: any("stale stamp" in s.message for s in probe.diagnostics))
+        rejected = [s for s in probe.diagnostics if s.name.endswith("input rejected")]
+        assert len(rejected) == 1 and "stale stamp 0.000 s" in rejected[0].message
+        assert [stamp_to_ns(m.header.stamp) for m in probe.received["state"]] == [0, STEP_NS, 2 * STEP_NS]
+    finally:
+        _stop(proc)
+
+
 def test_bad_watchdog_timeout_stops_start_up() -> None:
     proc = _start("-p", "watchdog_timeout:=-1.0")
     try:

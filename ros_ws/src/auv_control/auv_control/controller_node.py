@@ -117,7 +117,8 @@ class ControllerNode(Node):
 
     def _on_input(self, topic: str, msg: Odometry) -> None:
         problem = non_finite_problem(msg)
-        self.port.refuse(topic, self.join.offer(topic, stamp_to_ns(msg.header.stamp), msg, problem))
+        stamp = stamp_to_ns(msg.header.stamp)
+        self.port.offer(topic, stamp, msg, lambda: self.join.offer(topic, stamp, msg, problem))
         self.port.settle(self.join, self._compute)
 
     def _compute(self) -> None:

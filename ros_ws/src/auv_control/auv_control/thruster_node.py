@@ -159,7 +159,8 @@ class ThrusterNode(Node):
     def _on_input(self, topic: str, msg) -> None:
         # Torpedo odometry: only the twist matters here (surge speed for the fin authority).
         problem = non_finite_problem(msg.twist.twist if topic == TOPIC_ODOM else msg)
-        self.port.refuse(topic, self.join.offer(topic, stamp_to_ns(msg.header.stamp), msg, problem))
+        stamp = stamp_to_ns(msg.header.stamp)
+        self.port.offer(topic, stamp, msg, lambda: self.join.offer(topic, stamp, msg, problem))
         self.port.settle(self.join, self._answer)
 
     def _answer(self) -> None:

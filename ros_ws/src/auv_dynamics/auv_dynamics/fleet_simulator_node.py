@@ -139,7 +139,7 @@ class FleetSimulatorNode(SimulatorNode):
             self.port.refuse(v.state_topic, f"stamp {t_ns / 1e9:.3f} s arrived while not running")
             return
         values, problem = actuators_from_joint_state(v.sim.model, msg)
-        self.port.refuse(v.state_topic, self.join.offer(v.state_topic, t_ns, values, problem))
+        self.port.offer(v.state_topic, t_ns, msg, lambda: self.join.offer(v.state_topic, t_ns, values, problem))
         self.port.settle(self.join, self._advance)
 
     def _advance(self) -> None:

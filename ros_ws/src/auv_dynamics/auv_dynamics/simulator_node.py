@@ -193,7 +193,8 @@ class SimulatorNode(Node):
             self.port.refuse(topics.ACTUATOR_STATE, f"stamp {t_ns / 1e9:.3f} s arrived while not running")
             return
         values, problem = actuators_from_joint_state(self.sim.model, msg)
-        self.port.refuse(topics.ACTUATOR_STATE, self.join.offer(topics.ACTUATOR_STATE, t_ns, values, problem))
+        self.port.offer(topics.ACTUATOR_STATE, t_ns, msg,
+                        lambda: self.join.offer(topics.ACTUATOR_STATE, t_ns, values, problem))
         self.port.settle(self.join, self._advance)
 
     def _advance(self) -> None:

@@ -72,8 +72,9 @@ class EstimatorNode(Node):
     def _on_sensor(self, key: str, msg) -> None:
         for message in (msg, *take_queued(self.subscriptions_by_sensor[key])):
             problem = non_finite_problem(message)
-            self.port.refuse(topics.SENSOR_TOPICS[key],
-                             self.join.offer_sample(key, stamp_to_ns(message.header.stamp), message, problem))
+            stamp = stamp_to_ns(message.header.stamp)
+            self.port.offer(topics.SENSOR_TOPICS[key], stamp, message,
+                            lambda k=key, s=stamp, m=message, p=problem: self.join.offer_sample(k, s, m, p))
         self._try_process()
 
     def _on_manifest(self, msg: DiagnosticArray) -> None:
@@ -85,7 +86,13 @@ class EstimatorNode(Node):
             listed = decode_manifest({kv.key: kv.value for kv in msg.status[0].values}, SENSOR_KEYS)
         except ValueError as exc:
             problem = str(exc)
-        self.port.refuse(topics.SIM_STEP, self.join.offer_manifest(stamp_to_ns(msg.header.stamp), listed, problem))
+        stamp = stamp_to_ns(msg.header.stamp)
+        if self.port.redelivery(topics.SIM_STEP, stamp, msg):
+            return
+        held = self.join.manifest_held()
+        self.port.refuse(topics.SIM_STEP, self.join.offer_manifest(stamp, listed, problem))
+        if not held and self.join.manifest_held():
+            self.port.remember(topics.SIM_STEP, stamp, msg)
         self._try_process()
 
     def _describe(self, missing: str) -> str:

@@ -80,7 +80,8 @@ class PlannerNode(Node):
 
     def _on_odometry(self, msg: Odometry) -> None:
         problem = non_finite_problem(msg)
-        self.port.refuse(topics.ESTIMATE, self.join.offer("estimate", stamp_to_ns(msg.header.stamp), msg, problem))
+        stamp = stamp_to_ns(msg.header.stamp)
+        self.port.offer(topics.ESTIMATE, stamp, msg, lambda: self.join.offer("estimate", stamp, msg, problem))
         self.port.settle(self.join, self._step)
 
     def _step(self) -> None:

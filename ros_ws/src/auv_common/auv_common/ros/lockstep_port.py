@@ -15,6 +15,10 @@ from auv_common.ros.diagnostics import Diagnostics
 from auv_common.ros.qos import LOCKSTEP_QOS
 from auv_common.stamps import NS_PER_S
 
+# Accepted messages kept per topic for the re-delivery check: more than the transient-local
+# history a writer can send again (LOCKSTEP_QOS depth).
+ACCEPTED_MEMORY = LOCKSTEP_QOS.depth + 56
+
 
 def parse_expected_subscribers(entries: Iterable[str]) -> dict[str, int]:
     """['/auv/imu/data=2', ...] -> {'/auv/imu/data': 2}; ValueError naming a malformed entry."""
@@ -62,6 +66,8 @@ class LockstepPort:
         self.publishers: dict[str, object] = {}  # by resolved topic name (what expected_subscribers lists)
         self.subscriptions: dict[str, object] = {}
         self.waiting_for: Callable[[], str] = lambda: "nothing"
+        self._accepted: dict[str, dict[int, object]] = {}
+        self.redelivered = 0
         self._grace_timer = None
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._service = node.create_service(Trigger, topics.LOCKSTEP_STATUS_SERVICE, self._on_status)
@@ -89,6 +95,39 @@ class LockstepPort:
         sub = self._node.create_subscription(msg_type, topic, callback, LOCKSTEP_QOS)
         self.subscriptions[self.resolve(topic)] = sub
         return sub
+
+    def offer(self, topic: str, stamp_ns: int, message: object, offer: Callable[[], str]) -> None:
+        """Offer one message to a join (`offer()` returns '' or the refusal reason) and account for it.
+
+        An accepted message is remembered; a message equal to one already accepted for the same
+        stamp is a re-delivery (transient-local history sent again after a DDS re-match, or an
+        exact copy): it is dropped before the join sees it, counted in `redelivered` and logged,
+        but not reported on /diagnostics, so the bag of a clean run never depends on transport
+        events. Everything else refused is counted on /diagnostics.
+        """
+        if self.redelivery(topic, stamp_ns, message):
+            return
+        reason = offer()
+        if reason:
+            self.refuse(topic, reason)
+        else:
+            self.remember(topic, stamp_ns, message)
+
+    def remember(self, topic: str, stamp_ns: int, message: object) -> None:
+        """Keep an accepted message for the re-delivery check (the last ACCEPTED_MEMORY stamps per topic)."""
+        kept = self._accepted.setdefault(topic, {})
+        kept[stamp_ns] = message
+        if len(kept) > ACCEPTED_MEMORY:
+            del kept[next(iter(kept))]
+
+    def redelivery(self, topic: str, stamp_ns: int, message: object) -> bool:
+        """True (and counted) when `message` equals the one already accepted on `topic` for `stamp_ns`."""
+        kept = self._accepted.get(topic, {}).get(stamp_ns)
+        if kept is None or kept != message:
+            return False
+        self.redelivered += 1
+        self._node.get_logger().debug(f"re-delivered {self.resolve(topic)} at {stamp_ns / NS_PER_S:.3f} s dropped")
+        return True
 
     def refuse(self, topic: str, reasons: str | Iterable[str]) -> None:
         """Count each non-empty refusal reason on /diagnostics as `rejected.<resolved topic>`."""
