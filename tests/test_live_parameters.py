@@ -8,6 +8,7 @@ law before the change is accepted, so a law that refuses its gains refuses the s
 from __future__ import annotations
 
 import os
+import signal
 import subprocess
 import sys
 import threading
@@ -46,8 +47,10 @@ def _set(node, executor, target: str, name: str, value) -> tuple[bool, str]:
     return result.successful, result.reason
 
 
-def test_bad_live_values_are_refused_with_a_reason_and_the_run_completes(tmp_path) -> None:
-    run = GraphRun(RunOptions(name="live", sim_time=40.0, runs_dir=tmp_path, progress=False))
+def test_bad_live_values_are_refused_with_a_reason_and_the_graph_flies_on(tmp_path) -> None:
+    # Long enough that the graph is still flying whatever the machine's speed; stopped (SIGINT path)
+    # once every change has been answered.
+    run = GraphRun(RunOptions(name="live", sim_time=3600.0, runs_dir=tmp_path, progress=False))
     summary: dict = {}
     thread = threading.Thread(target=lambda: summary.update(run.execute()))
     thread.start()
@@ -65,7 +68,9 @@ def test_bad_live_values_are_refused_with_a_reason_and_the_run_completes(tmp_pat
         cli = subprocess.run([sys.executable, str(REPO / "scripts/param_set.py"), "controller", "pid.surge.kp", "-1.0"],
                              env={**ros_environment(), "ROS_DOMAIN_ID": os.environ["ROS_DOMAIN_ID"]},
                              capture_output=True, text=True, timeout=60)
+        flying_at = run.sim_time_ns
     finally:
+        run.request_stop(signal.SIGINT)
         thread.join(timeout=180)
         probe.close()
     for target, name, value, expect in BAD_VALUES:
@@ -74,8 +79,9 @@ def test_bad_live_values_are_refused_with_a_reason_and_the_run_completes(tmp_pat
         assert expect in reason, f"{target}.{name} = {value!r}: reason {reason!r} lacks {expect!r}"
     assert good == (True, "")
     assert cli.returncode == 1 and "refused" in cli.stderr and "range" in cli.stderr, cli.stderr
-    assert summary["error"] is None, summary["error"]
-    assert summary["sim_time"] == 40.0 and not summary["crashed_nodes"]
+    assert summary["error"] == "stopped by SIGINT", summary["error"]
+    assert not summary["crashed_nodes"] and not summary["shutdown_errors"]
+    assert summary["sim_time"] * 1e9 >= flying_at > 1e9  # it flew on through every refused change
     typestore = get_typestore(Stores.ROS2_JAZZY)
     recreated = []
     with Reader(run.bag_dir) as reader:

@@ -92,22 +92,7 @@ class PlannerNode(Node):
         if self.last_state is None:
             self._publish_waiting(t_ns)
             return
-        if self.guidance is None:
-            self.guidance = LosGuidance(self.mission, self.last_state.position_ned)
-        out = self.guidance.update(t_ns / 1e9, self.last_state)
-        self.ref_pub.publish(reference_to_odometry(out.reference, t_ns, self.map_frame, self.base_frame))
-        status = out.status
-        values = {
-            "leg": status.leg_index,
-            "legs": status.legs,
-            "cross_track": status.cross_track,
-            "along_track_to_go": status.along_track_to_go,
-            "distance_to_waypoint": status.distance_to_waypoint,
-            "switch_reason": status.switch_reason,
-        }
-        self._publish_status(t_ns, DiagnosticStatus.OK, status.state, values)
-        self.diagnostics.set_status(DiagnosticStatus.OK, f"mission {status.state}", leg=status.leg_index)
-        self.diagnostics.tick(t_ns)
+        self._answer(t_ns)
 
     def _on_odometry_free(self, msg: Odometry) -> None:
         """Free-running: answer each estimate with a strictly newer stamp as it arrives."""
@@ -120,7 +105,7 @@ class PlannerNode(Node):
         self._answer(t_ns)
 
     def _answer(self, t_ns: int) -> None:
-        """Guidance on the last valid state at t_ns (free-running); the same outputs as a lockstep step."""
+        """Guidance on the last valid state at t_ns: the reference and mission status of one step (both modes)."""
         if self.guidance is None:
             self.guidance = LosGuidance(self.mission, self.last_state.position_ned)
         out = self.guidance.update(t_ns / 1e9, self.last_state)
