@@ -2,9 +2,9 @@
 within the lockstep's bounds at real time and at twice real time.
 
 Free-running runs are not reproducible, so only the mission's figures are asserted. RTF 1 costs
-the mission's duration in wall time: the runs are kept to these two. RTF 4 is not asserted: on a
-loaded 2-core machine the graph reaches about 3.9x, the pacer falls behind, the controller sees
-stale inputs and holds, and the mission does not complete in 130 s (measured; open work).
+the mission's duration in wall time: the runs are kept to these two. RTF 4 is not asserted: it completes
+on an idle machine (116.4 s, 3.94x reached) but not on a loaded one, where the pacer falls behind,
+the controller sees stale inputs and holds (measured; open work), and the suite must pass loaded.
 """
 
 from __future__ import annotations
