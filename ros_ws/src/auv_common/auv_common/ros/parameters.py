@@ -84,19 +84,6 @@ def check_against_specs(specs_by_name, params):  # noqa: ANN001, ANN201 - Mappin
     return SetParametersResult(successful=True)
 
 
-def coerce_to_specs(specs_by_name, params):  # noqa: ANN001, ANN201 - for add_pre_set_parameters_callback
-    """Pre-set callback helper: an integer given for a double parameter becomes a double (ros2 param set x 100)."""
-    from rclpy.parameter import Parameter
-
-    out = []
-    for p in params:
-        spec = specs_by_name.get(p.name)
-        if spec is not None and spec.element_type == "double" and spec.check(p.value) is None:
-            p = Parameter(p.name, value=spec.coerce(p.value))
-        out.append(p)
-    return out
-
-
 def spec_values(node: Node, specs, prefix: str = "") -> dict[str, object]:  # noqa: ANN001 - Iterable[ParamSpec]
     """{name: value} of the declared specs that have a value (typed-unset ones are left out, so the
     core's default applies); with a prefix, only names under it, with the prefix stripped (ekf.)."""
