@@ -566,7 +566,7 @@ class GraphRun:
         controller = merged.get("controller", {})
         gains = {k.removeprefix(f"{law}."): v for k, v in controller.items() if k.startswith(f"{law}.")}
         try:
-            make_control_law(law, gains)
+            make_control_law(law, gains, self.vehicle)
         except ValueError as exc:
             raise GraphError(f"--params-file: controller gains: {exc}") from None
         ekf = {k.removeprefix("ekf."): v for k, v in merged.get("estimator", {}).items() if k.startswith("ekf.")}
@@ -658,7 +658,7 @@ class GraphRun:
             "thrusters": {"vehicle": vehicle, **sim_time},
             "estimator": {"vehicle": vehicle, **sim_time},
             "planner": {"mission": mission, **sim_time},
-            "controller": {"controller": o.controller, **sim_time},
+            "controller": {"controller": o.controller, "vehicle": vehicle, **sim_time},
         }
         reports = failure_reports_parameter(self.scenario.faults.reports())
         if reports:  # an empty list in a params file has no type for rcl; the default is already []

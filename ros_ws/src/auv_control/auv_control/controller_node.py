@@ -29,6 +29,7 @@ from auv_common.ros.lockstep_port import LockstepPort
 from auv_common.ros.node_main import run_node
 from auv_common.ros.parameters import check_against_specs, declare_from_specs, frame_ids, spec_values
 from auv_common.stamps import stamp_to_ns
+from auv_common.vehicle import load_vehicle, vehicle_file
 from auv_control.laws import CONTROL_LAWS, UnknownControlLaw, make_control_law
 from auv_control.parameters import CONTROLLER_PARAMETERS
 from auv_control.staleness import ERROR, OK, WARN, StalenessGate, default_max_age_ns
@@ -47,7 +48,8 @@ class ControllerNode(Node):
             known = sorted(CONTROL_LAWS)
             raise UnknownControlLaw(f"parameter 'controller': unknown control law '{name}', known: {known}")
         self.law_name = name
-        self.law = make_control_law(name, self._law_params(name))
+        self.vehicle = load_vehicle(vehicle_file(self.get_parameter("vehicle").value))
+        self.law = make_control_law(name, self._law_params(name), self.vehicle)
         self._pending_law: tuple[str, object] | None = None
         self.add_on_set_parameters_callback(self._validate_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
@@ -91,7 +93,8 @@ class ControllerNode(Node):
         new_name = changes.get("controller", self.law_name)
         if "controller" in changes or any(n.startswith(f"{new_name}.") for n in changes):
             try:
-                self._pending_law = (new_name, make_control_law(new_name, self._law_params(new_name, changes)))
+                self._pending_law = (new_name, make_control_law(new_name, self._law_params(new_name, changes),
+                                                                     self.vehicle))
             except ValueError as exc:
                 return SetParametersResult(successful=False, reason=f"law '{new_name}' refuses it: {exc}")
         return result

@@ -59,6 +59,8 @@ def controller_parameters() -> tuple[ParamSpec, ...]:
     """The controller's own parameters plus `<law>.<key>` of every registered law, with ranges."""
     laws = [spec for law in CONTROL_LAWS for spec in parameter_specs(law)]
     return (
+        ParamSpec("vehicle", "ibubble", "Vehicle description given to the control law: packaged name or YAML path.",
+                  read_only=True),
         *common_parameters(),
         *frame_parameters(),
         ParamSpec("controller", "pid", "Control law to run; a change re-creates the law.", choices=tuple(CONTROL_LAWS)),

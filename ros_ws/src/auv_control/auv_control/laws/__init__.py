@@ -2,7 +2,11 @@
 
 Add a law by writing a class that satisfies `ControlLaw` (name, reset, compute) with
 `default_params()` and `parameter_specs()` static methods (the second gives each parameter its
-range, see auv_common.parameters.ParamSpec), and listing it in CONTROL_LAWS.
+range, see auv_common.parameters.ParamSpec), and listing it in CONTROL_LAWS. The constructor is
+`Law(params, vehicle=None)`: `vehicle` is the loaded vehicle description (auv_common.vehicle:
+VehicleParams for thruster vehicles, NpsAuv2Params for the fin-and-propeller SDV), so model-based
+laws and laws that compute gains at start-up get the model from the same file the simulator flies;
+a law that cannot fly the given vehicle raises ValueError naming why.
 """
 
 from __future__ import annotations
@@ -43,9 +47,12 @@ def _law_class(name: str) -> type:
         raise UnknownControlLaw(f"unknown control law {name!r}, known: {sorted(CONTROL_LAWS)}") from None
 
 
-def make_control_law(name: str, params: Mapping[str, Any] | None = None) -> ControlLaw:
-    """The law registered as `name`, built from (flat or nested) params over its defaults."""
-    return _law_class(name)(params)
+def make_control_law(name: str, params: Mapping[str, Any] | None = None, vehicle: Any = None) -> ControlLaw:
+    """The law registered as `name`, built from (flat or nested) params over its defaults, for `vehicle`.
+
+    `vehicle` is the loaded description (None: a law that needs none, e.g. `pid`, still builds).
+    """
+    return _law_class(name)(params, vehicle=vehicle)
 
 
 def default_params(name: str) -> dict[str, float]:

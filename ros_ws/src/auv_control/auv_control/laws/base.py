@@ -1,7 +1,8 @@
 """What every control law offers the controller node, and how its parameters are read.
 
 A law is a small object with a name, a reset and one pure step: navigation state plus
-guidance reference in, body wrench out (FRD, [X, Y, Z, K, M, N]). The node owns the clock,
+guidance reference in, body wrench out (FRD, [X, Y, Z, K, M, N]). It is built as
+`Law(params, vehicle=None)` from its parameters and the loaded vehicle description. The node owns the clock,
 the topics and the parameter server; the law never sees ROS, so it runs the same in a test.
 
 Parameters are flat, dotted names (`surge.kp`, `limits.force_x_max`) because that is what

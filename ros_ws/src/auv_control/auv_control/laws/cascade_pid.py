@@ -144,7 +144,8 @@ class CascadePidLaw:
 
     name = "pid"
 
-    def __init__(self, params: Mapping[str, Any] | None = None, dt: float = 0.1) -> None:
+    def __init__(self, params: Mapping[str, Any] | None = None, vehicle: Any = None, dt: float = 0.1) -> None:
+        del vehicle  # model-free: gains and limits are its parameters
         p = resolve_params(self.name, _DEFAULTS, params)
         self._check(p)
         self.params = p
