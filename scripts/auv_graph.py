@@ -1004,7 +1004,9 @@ class GraphRun:
             sim = report.get("sim_time", 0.0)
             summary["wall_time"] = round(wall_run, 3)
             summary["wall_time_total"] = round(wall_total, 3)
-            summary["real_time_factor"] = round(sim / wall_run, 2) if wall_run > 0 else None
+            summary["real_time_factor"] = round(sim / wall_run, 2) if wall_run > 0 else None  # achieved
+            if self.options.free_running:  # the world follows the loop: a late graph achieves less than asked
+                summary["real_time_factor_requested"] = float(self.options.real_time_factor)
             summary["bag"] = str(self.bag_dir) if self.options.record else None
         completed = summary.get("mission_status") == "completed"
         summary["crashed_nodes"] = crashed

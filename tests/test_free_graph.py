@@ -24,11 +24,11 @@ def _run(tmp: Path, rtf: float) -> dict:
     return GraphRun(options).execute()
 
 
-@pytest.mark.parametrize("rtf", [1.0, 2.0])
+@pytest.mark.parametrize("rtf", [1.0, 4.0])
 def test_default_mission_completes_free_running_within_the_lockstep_bounds(tmp_path, rtf):
     s = _run(tmp_path, rtf)
     print({k: s.get(k) for k in ("mission_completed_at", "cross_track_rms_straight", "estimator_horizontal_rms",
-                                 "estimator_depth_rms", "real_time_factor", "sim_time")})
+                                 "estimator_depth_rms", "real_time_factor", "sim_time")})  # real_time_factor: achieved
     assert s["error"] is None, s["error"]
     assert s["mode"] == "free_running"
     assert s["mission_status"] == "completed"

@@ -1,4 +1,4 @@
-"""Real-time pacer of the free-running simulator, on a fake wall clock (no sleeps)."""
+"""Real-time pacer of the free-running simulator and its loop-following limit, on a fake wall clock (no sleeps)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from fractions import Fraction
 
 import pytest
 
-from auv_dynamics.pacing import RealTimePacer, exact_factor
+from auv_dynamics.pacing import LoopLead, RealTimePacer, exact_factor
 
 MS = 1_000_000
 S = 1_000_000_000
@@ -133,3 +133,95 @@ def test_bad_limits_refused(kwargs) -> None:
     args = {"rtf": 1.0, "step_ns": 100 * MS, "clock": FakeClock(), **kwargs}
     with pytest.raises(ValueError):
         RealTimePacer(**args)
+
+
+# ---------------------------------------------------------------- following the loop (LoopLead + poll(limit))
+
+STEP = 100 * MS
+
+
+def test_a_held_poll_keeps_one_step_owed_and_slips_the_rest() -> None:
+    clock = FakeClock()
+    p = RealTimePacer(4.0, STEP, clock)
+    clock.advance(25 * MS)
+    pace = p.poll(limit=0)  # due, but the loop has not answered
+    assert (pace.steps, pace.lag_steps, pace.slipped_steps, pace.held) == (0, 1, 0, True)
+    clock.advance(100 * MS)  # 5 due in all, the loop still silent: one stays owed, 4 slip
+    pace = p.poll(limit=0)
+    assert (pace.steps, pace.lag_steps, pace.slipped_steps) == (0, 1, 4)
+    invariant(p, pace)
+    pace = p.poll(limit=3)  # the answer came: the owed step at once, no burst
+    assert (pace.steps, pace.lag_steps, pace.held) == (1, 0, False)
+    clock.advance(25 * MS)  # and from there RTF 4 again
+    assert p.poll(limit=5).steps == 1
+    assert p.poll(limit=5).steps == 0
+    assert p.steps_done * STEP / (clock.now - p.anchor_ns) == pytest.approx(200 / 150)  # achieved RTF < 4
+
+
+def test_a_limit_above_the_schedule_changes_nothing() -> None:
+    clock, free_clock = FakeClock(), FakeClock()
+    limited, free = RealTimePacer(4.0, STEP, clock), RealTimePacer(4.0, STEP, free_clock)
+    for dt in (25, 75, 10, 50, 25):
+        clock.advance(dt * MS)
+        free_clock.advance(dt * MS)
+        a, b = limited.poll(limit=4), free.poll()
+        assert (a.steps, a.lag_steps, a.slipped_steps, a.held) == (b.steps, b.lag_steps, b.slipped_steps, False)
+    assert limited.poll(limit=0).held is False  # nothing due: a zero limit holds nothing
+
+
+@pytest.mark.parametrize("limit", [-1, 1.0, True])
+def test_bad_limit_refused(limit) -> None:
+    with pytest.raises(ValueError):
+        RealTimePacer(1.0, STEP, FakeClock()).poll(limit)
+
+
+def test_lead_zero_lets_the_step_from_t_go_once_every_stream_answered_t() -> None:
+    lead = LoopLead(("actuators", "reference"), STEP, max_lead_ns=0)
+    assert lead.limit(0) == 1  # the first step: nothing to answer yet (both count as stamped at the start)
+    assert lead.limit(STEP) == 0
+    assert lead.heard("actuators", STEP) and lead.limit(STEP) == 0  # the reference still owes t = 0.1 s
+    assert lead.slowest() == ("reference", 0)
+    assert lead.heard("reference", 3 * STEP) and lead.limit(STEP) == 1  # the slowest counts
+    assert not lead.heard("reference", 2 * STEP)  # an older answer is not news
+    lead.heard("actuators", 3 * STEP)
+    assert lead.limit(STEP) == 3 and lead.limit(3 * STEP) == 1 and lead.limit(4 * STEP) == 0
+
+
+def test_a_lead_lets_the_world_run_that_far_ahead() -> None:
+    lead = LoopLead(("actuators",), STEP, max_lead_ns=2 * STEP, start_ns=5 * S)
+    assert lead.limit(5 * S) == 3  # from 5.0, 5.1 and 5.2 s
+    assert lead.limit(5 * S + 250 * MS) == 0
+    lead.heard("actuators", 5 * S + 50 * MS)  # between steps: the floor
+    assert lead.limit(5 * S + 200 * MS) == 1
+
+
+def test_a_wait_is_measured_on_the_wall_clock_and_a_silent_stream_is_given_up() -> None:
+    lead = LoopLead(("actuators", "reference"), STEP, max_lead_ns=0, max_wait_ns=1 * S)
+    lead.heard("actuators", STEP)
+    assert lead.held(STEP, wall_ns=10 * S) == [] and lead.waits == 1
+    assert lead.held(STEP, wall_ns=10 * S + 999 * MS) == []
+    assert lead.waiting_ns(10 * S + 500 * MS) == 500 * MS
+    assert lead.held(STEP, wall_ns=11 * S) == ["reference"]  # silent 1 s wall: an outage, not scheduling
+    assert lead.give_ups == ["reference"] and lead.waited_ns == 1 * S and lead.waiting_since is None
+    assert lead.limit(STEP) == 1  # only the actuators are followed now
+    lead.heard("actuators", 5 * STEP)
+    assert lead.limit(2 * STEP) == 4
+    assert lead.heard("reference", 2 * STEP)  # heard again: followed again, and it is the slowest
+    assert lead.limit(2 * STEP) == 1 and lead.limit(3 * STEP) == 0
+
+
+def test_every_stream_given_up_means_no_limit_and_a_short_wait_is_released() -> None:
+    lead = LoopLead(("actuators",), STEP, max_lead_ns=0, max_wait_ns=200 * MS)
+    lead.held(STEP, 0)
+    lead.released(50 * MS)  # answered in time
+    assert lead.waited_ns == 50 * MS and lead.give_ups == []
+    lead.held(STEP, 1 * S)
+    assert lead.held(STEP, 1 * S + 200 * MS) == ["actuators"] and lead.limit(STEP) is None
+
+
+@pytest.mark.parametrize("kwargs", [{"streams": ()}, {"streams": ("a", "a")}, {"step_ns": 0}, {"max_lead_ns": -1},
+                                    {"max_wait_ns": 0}, {"max_lead_ns": 0.5}])
+def test_bad_loop_lead_refused(kwargs) -> None:
+    args = {"streams": ("actuators",), "step_ns": STEP, "max_lead_ns": 0, **kwargs}
+    with pytest.raises(ValueError):
+        LoopLead(**args)

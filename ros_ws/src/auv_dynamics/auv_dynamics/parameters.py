@@ -25,6 +25,12 @@ SIMULATOR_PARAMETERS: tuple[ParamSpec, ...] = (
     *free_running_parameters(),
     ParamSpec("free_running.real_time_factor", 1.0, "Free-running: sim seconds per wall second the simulator "
               "steps at (1.0 = real time).", minimum=0.0, maximum=100.0, exclusive_minimum=True, read_only=True),
+    ParamSpec("free_running.max_lead", 0.0, "Free-running: how far behind the step about to be integrated the "
+              "loop's newest answers (actuator state, guidance reference) may be, s; 0: the step from t waits until "
+              "both answered t (at most free_running.max_wait).", minimum=0.0, maximum=60.0, read_only=True),
+    ParamSpec("free_running.max_wait", 1.0, "Free-running: wall seconds the world waits for a silent actuator "
+              "state or reference before running on without it (0: never wait, pure wall-clock pacing).",
+              minimum=0.0, maximum=60.0, read_only=True),
 )
 
 

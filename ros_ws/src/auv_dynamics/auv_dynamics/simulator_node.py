@@ -36,14 +36,15 @@ from auv_common.ros.conversions import nav_state_to_odometry, time_msg
 from auv_common.ros.diagnostics import Diagnostics, key_values
 from auv_common.ros.lockstep_port import LockstepPort
 from auv_common.ros.node_main import run_node
-from auv_common.ros.parameters import check_against_specs, declare_from_specs, frame_ids
+from auv_common.ros.parameters import check_against_specs, declare_from_specs, frame_ids, spec_values
+from auv_common.ros.qos import LOCKSTEP_QOS
 from auv_common.rotations import quaternion_from_euler
 from auv_common.samples import DvlSample, GpsSample, ImuSample, PressureSample, UsblSample
 from auv_common.stamps import stamp_to_ns
 from auv_common.vehicle import load_vehicle, vehicle_file
 from auv_dynamics.environment import ConstantCurrent
 from auv_dynamics.models import VehicleModel
-from auv_dynamics.pacing import RealTimePacer
+from auv_dynamics.pacing import LoopLead, RealTimePacer
 from auv_dynamics.parameters import SIMULATOR_PARAMETERS
 from auv_dynamics.scenario import load_scenario, scenario_file
 from auv_dynamics.simulator import Disturbances, SimClock, Simulator, disturbances_from_scenario
@@ -95,6 +96,9 @@ def actuators_from_joint_state(model: VehicleModel, msg: JointState) -> tuple[np
     if missing:
         return None, f"missing actuators {missing}"
     return np.array(values, dtype=float), ""
+
+
+CLOCK_RESEND_NS = 100_000_000  # free-running: a wait for the loop this long (wall) re-sends /clock
 
 
 class SimulatorNode(Node):
@@ -250,12 +254,22 @@ class SimulatorNode(Node):
     # ------------------------------------------------------------------ free-running
 
     def _init_free_running(self) -> None:
-        """Free-running: steps paced on the wall clock at `free_running.real_time_factor`; never waits."""
+        """Free-running: steps paced on the wall clock at `free_running.real_time_factor`, never more than
+        `free_running.max_lead` ahead of the loop's answers (actuator state, reference) unless one is
+        silent for `free_running.max_wait` wall seconds (pacing.py `LoopLead`)."""
         self.rtf = float(self.get_parameter("free_running.real_time_factor").value)
         self.actuators_in = ForwardStamps(self.port.resolve(topics.ACTUATOR_STATE), strict=False)
         self.latest_actuators: np.ndarray | None = None
         self.pacer: RealTimePacer | None = None
         self._pace_timer = None
+        self.loop: LoopLead | None = None
+        self._held = False
+        free = spec_values(self, SIMULATOR_PARAMETERS, "free_running.")
+        self._max_lead_ns = round(float(free.get("max_lead", 0.0)) * 1e9)
+        self._max_wait_ns = round(float(free.get("max_wait", 1.0)) * 1e9)
+        if self._max_wait_ns > 0:
+            # Not a port subscription: the world may start (and run, after max_wait) without a planner.
+            self.create_subscription(Odometry, topics.REFERENCE, self._on_reference_free, LOCKSTEP_QOS)
         self.port.waiting_for = lambda: (
             "nothing (free-running: paced by the wall clock)" if self.started
             else "paused:=false" if self.get_parameter("paused").value else "its own endpoints to match")
@@ -263,6 +277,9 @@ class SimulatorNode(Node):
     def _start_pacing(self) -> None:
         steady = RclpyClock(clock_type=ClockType.STEADY_TIME)
         self.pacer = RealTimePacer(self.rtf, self.sim.clock.step_ns, lambda: steady.now().nanoseconds)
+        if self._max_wait_ns > 0:
+            self.loop = LoopLead(("actuators", "reference"), self.sim.clock.step_ns, self._max_lead_ns,
+                                 self._max_wait_ns, start_ns=self.sim.t_ns)
         period_s = self.sim.clock.step_ns / 1e9 / self.rtf / 2.0  # twice per step: a step is late by < half a period
         self._pace_timer = self.create_timer(period_s, self._on_pace, clock=steady)
 
@@ -277,17 +294,48 @@ class SimulatorNode(Node):
             self.port.refuse(topics.ACTUATOR_STATE, reason)
             return
         self.latest_actuators = values
+        self._loop_heard("actuators", t_ns)
+
+    def _on_reference_free(self, msg: Odometry) -> None:
+        """The guidance reference answers each estimate with its stamp: how far the estimate chain has got."""
+        if self.started and not self.finished:
+            self._loop_heard("reference", stamp_to_ns(msg.header.stamp))
+
+    def _loop_heard(self, stream: str, t_ns: int) -> None:
+        """An answer of the loop; if the world was waiting for it, step now rather than at the next poll."""
+        if self.loop is not None and self.loop.heard(stream, t_ns) and self._held:
+            self._on_pace()
 
     def _on_pace(self) -> None:
         if self.pacer is None or self.finished:
             return
-        pace = self.pacer.poll()
+        pace = self.pacer.poll(None if self.loop is None else self.loop.limit(self.sim.t_ns))
+        self._held = pace.held
+        if self.loop is not None:
+            wall = self.pacer.clock()
+            if not pace.held:
+                self.loop.released(wall)
+            else:
+                for stream in self.loop.held(self.sim.t_ns, wall):
+                    self.diagnostics.event(DiagnosticStatus.WARN, (
+                        f"at {self.sim.t_ns / 1e9:.3f} s: no {stream} answer for {self._max_wait_ns / 1e9:g} s wall "
+                        f"(newest {self.loop.newest[stream] / 1e9:.3f} s): running on without waiting for it"))
+                if pace.steps == 0 and wall - (self.loop.waiting_since or wall) >= CLOCK_RESEND_NS:
+                    # /clock is read best effort: a node that lost t_k would never tick nor answer. The same
+                    # time again fires no timer twice, and the recorder drops the exact copy.
+                    self.clock_pub.publish(Clock(clock=time_msg(self.sim.t_ns)))
         for _ in range(pace.steps):
             if self.finished:
                 break
             self._free_step()
+        achieved = pace.achieved_factor
         self.diagnostics.update_values(lag_steps=pace.lag_steps, slipped_steps=pace.slipped_steps,
-                                       real_time_factor=self.rtf)
+                                       real_time_factor=self.rtf,
+                                       achieved_real_time_factor=-1.0 if achieved is None else round(achieved, 3))
+        if self.loop is not None:
+            self.diagnostics.update_values(loop_waits=self.loop.waits,
+                                           loop_waited_wall_s=round(self.loop.waiting_ns(self.pacer.clock()) / 1e9, 3),
+                                           loop_given_up=len(self.loop.give_ups))
 
     def _free_step(self) -> None:
         """One due step: integrate t_k -> t_{k+1} on the latest actuators and publish it (or finish)."""
