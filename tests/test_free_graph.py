@@ -1,10 +1,13 @@
 """The whole graph in free-running mode (README "Free-running mode"): the default mission completes
-within the lockstep's bounds at real time and at twice real time.
+within the lockstep's bounds at real time and at four times real time, on a loaded machine too.
 
-Free-running runs are not reproducible, so only the mission's figures are asserted. RTF 1 costs
-the mission's duration in wall time: the runs are kept to these two. RTF 4 is not asserted: it completes
-on an idle machine (116.4 s, 3.94x reached) but not on a loaded one, where the pacer falls behind,
-the controller sees stale inputs and holds (measured; open work), and the suite must pass loaded.
+Free-running runs are not reproducible, so only the mission's figures are asserted, never the speed.
+RTF 1 costs the mission's duration in wall time (~135 s); RTF 4 ~35 s idle, more on a busy machine,
+where the world waits for the late loop (pacing.py LoopLead) and the achieved RTF drops instead of
+the controller holding on stale inputs. Measured with `../shared/tools/under-load` (2 cores, other
+jobs too, load average 14-20): completed 115.3 s / 115.0 s, cross-track 0.030 / 0.031 m, estimator
+0.165 / 0.165 m, achieved RTF 3.18 / 2.13; RTF 1: 115.5 s, 0.027 m, 0.141 m, 0.98. Lockstep: 115.2 s,
+0.028 m, 0.130 m. RTF 2 (asserted before RTF 4 could be) is no longer run, to keep the suite's time.
 """
 
 from __future__ import annotations
