@@ -33,9 +33,13 @@ class Reference:
 
     position_ned: desired position [N, E, D]. yaw: desired heading (rad, NED, 0 = north).
     velocity_body: feed-forward [u, v, w] in FRD. yaw_rate: feed-forward r (rad/s).
+    course: NED course (rad) of the leg being followed, whose line passes through position_ned;
+    None when the planner follows no leg (station, homing, hold). Cross-track laws (the SDV's
+    sliding-mode steering) need it; heading laws (pid) ignore it.
     """
 
     position_ned: np.ndarray = _zeros(3)
     yaw: float = 0.0
     velocity_body: np.ndarray = _zeros(3)
     yaw_rate: float = 0.0
+    course: float | None = None

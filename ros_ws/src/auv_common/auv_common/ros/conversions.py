@@ -94,22 +94,35 @@ def odometry_to_nav_state(msg: Odometry) -> NavState:
 
 def reference_to_odometry(ref: Reference, t_ns: int, map_frame: str = MAP_FRAME,
                           base_frame: str = BASE_FRAME) -> Odometry:
-    """A guidance reference as Odometry: desired pose in `map`, feed-forward twist in `base_link`."""
+    """A guidance reference as Odometry: desired pose in `map`, feed-forward twist in `base_link`.
+
+    The leg course (Reference.course) rides in twist.angular.x/y, the reference's roll- and
+    pitch-rate feed-forward slots, which no law uses (references are level): the leg's unit
+    direction in map ENU, x = east = sin χ, y = north = cos χ; both 0 = no leg. A unit vector
+    rather than an angle, so an old reference (zeros) reads as "no course" and the pid law is
+    unaffected either way.
+    """
     half = 0.5 * ref.yaw
     q_ned = np.array([math.cos(half), 0.0, 0.0, math.sin(half)])
     velocity = np.concatenate([ref.velocity_body, [0.0, 0.0, ref.yaw_rate]])
-    return nav_state_to_odometry(NavState(ref.position_ned, q_ned, velocity), t_ns, map_frame=map_frame,
-                                 base_frame=base_frame)
+    msg = nav_state_to_odometry(NavState(ref.position_ned, q_ned, velocity), t_ns, map_frame=map_frame,
+                                base_frame=base_frame)
+    if ref.course is not None:
+        msg.twist.twist.angular.x = math.sin(ref.course)
+        msg.twist.twist.angular.y = math.cos(ref.course)
+    return msg
 
 
 def odometry_to_reference(msg: Odometry) -> Reference:
     state = odometry_to_nav_state(msg)
     w, _x, _y, z = state.quaternion
+    east, north = msg.twist.twist.angular.x, msg.twist.twist.angular.y
     return Reference(
         position_ned=state.position_ned,
         yaw=frames.wrap_angle(2.0 * math.atan2(z, w)),
         velocity_body=state.velocity_body[:3].copy(),
         yaw_rate=float(state.velocity_body[5]),
+        course=math.atan2(east, north) if math.hypot(east, north) > 0.5 else None,
     )
 
 

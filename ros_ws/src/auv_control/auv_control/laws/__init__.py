@@ -23,6 +23,7 @@ from auv_control.laws.base import (
     resolve_params,
 )
 from auv_control.laws.cascade_pid import CascadePidLaw
+from auv_control.laws.sdv_law import SDV_LAWS
 
 __all__ = [
     "CONTROL_LAWS",
@@ -38,6 +39,7 @@ __all__ = [
 ]
 
 CONTROL_LAWS: dict[str, type] = {"pid": CascadePidLaw}
+CONTROL_LAWS.update(SDV_LAWS)  # Chism's six SDV steering laws, sdv_<variant> (laws/sdv_law.py)
 
 
 def _law_class(name: str) -> type:

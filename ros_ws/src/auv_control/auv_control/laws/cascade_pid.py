@@ -145,7 +145,10 @@ class CascadePidLaw:
     name = "pid"
 
     def __init__(self, params: Mapping[str, Any] | None = None, vehicle: Any = None, dt: float = 0.1) -> None:
-        del vehicle  # model-free: gains and limits are its parameters
+        # Model-free (gains and limits are its parameters), but it needs thrusters in every DOF it drives.
+        if getattr(vehicle, "model", None) == "nps_auv2":
+            raise ValueError("control law 'pid' needs a thruster vehicle; a fin-and-propeller vehicle "
+                             f"('{vehicle.name}') has no sway/heave authority: use an sdv_* law")
         p = resolve_params(self.name, _DEFAULTS, params)
         self._check(p)
         self.params = p

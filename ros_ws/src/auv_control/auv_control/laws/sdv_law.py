@@ -1,0 +1,245 @@
+"""Chism's SDV autopilot as control laws: cross-track sliding-mode steering, planes for depth, rpm for speed.
+
+Six laws, one per steering variant of the thesis (seed 000; `sdv_steering` has the equations):
+`sdv_plain`, `sdv_integral`, `sdv_modified_integral`, `sdv_compensation` (known current, given
+as `current.north/east`), `sdv_dec` and `sdv_modified_dec` (reduced-order current observer).
+One name per variant, not one law with a `variant` parameter, because law parameters are
+numbers and each variant has its own parameter set (the integrator pole, ξ, observer poles).
+
+Gains are designed at construction (`sdv_design`) from the vehicle description at
+`design.speed` with `design.pole1..3` (+ `design.pole_integral`): never typed in. Bad input is a
+ValueError naming why (a thruster vehicle, poles that cannot be placed, a singular speed).
+
+Inputs. The reference must carry the leg (Reference.course, set by the planner on every leg):
+ψ − α from the yaw and the course, y = cross-track of the position from the leg's line through
+the reference position (positive right, ft), x = along-track position on that line. Without a
+course (station, homing, hold) the law steers to the reference yaw with y = 0. A changed leg
+(course or line) resets integrator and observer (notes §6.4).
+
+Depth and pitch through the stern planes (bow planes follow as δb = −δs in the actuation): a
+cascade θ_d = clamp(k_z (z − z_d), ±θ_max), δs = −sgn(M_δ)(k_θ (θ − θ_d) + k_q q). The signs
+come from the vehicle: M_δ = M_δs − M_δb (the planes' pitch moment per rad of δs) and
+ż = −u sin θ, so a vehicle too deep is pitched nose-up. The thesis's own depth loop has
+OCR-damaged signs (notes §1.10), hence this derived one; tests/test_sdv_depth.py checks it.
+Speed through rpm: the listing's rpm = u/a − K_u sat((u − u_d)/w) (a = rpm-to-speed constant,
+K_u = 1153.9 rpm, w = 1 ft/s), clamped to ±max_rpm. u_d = design speed whenever the reference
+asks to move (surge feed-forward > 0), else 0: the gains are designed for that speed, as the
+thesis holds u = 6 ft/s.
+
+Output: the wrench the fin/propeller actuation inverts exactly (`torpedo_actuation`): N = c_N
+u|u| δr, M = (c_Ms − c_Mb) u|u| δs, X = the propeller model's net force at rpm, with u the same
+estimated surge the actuation node reads, so the allocator returns δr to rounding (tested to
+1e-9 rad). Below the fins' minimum speed the fins have no authority and δ = 0 is sent.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from auv_common.frames import wrap_angle
+from auv_common.nav_types import NavState, Reference
+from auv_common.nps_auv2_params import FT, NpsAuv2Params
+from auv_common.parameters import ParamSpec
+from auv_common.rotations import euler_from_quaternion
+from auv_control.laws.base import InvalidControlParamsError, resolve_params
+from auv_control.laws.sdv_design import design_gains, design_model
+from auv_control.laws.sdv_steering import (
+    CURRENT_VARIANTS,
+    INTEGRAL_VARIANTS,
+    OBSERVER_VARIANTS,
+    XI_VARIANTS,
+    LegMeasurement,
+    SteeringCore,
+    SteeringSettings,
+    sat,
+)
+from auv_control.torpedo_actuation import FIN_MIN_SPEED, fin_specs_from_params, propeller_spec_from_params
+
+__all__ = ["SDV_LAWS", "SdvLaw", "sdv_law_class", "steering_from_params"]
+
+_COMMON: dict[str, tuple[float, str, float, float]] = {
+    # key: (default, description, minimum, maximum)
+    "design.speed": (6.0 * FT, "Design (and held) surge speed, m/s (thesis 6 ft/s).", 0.0, 10.0),
+    "design.pole1": (-0.35, "Closed-loop steering pole 1 (1/s), with the one at 0 (thesis -0.35).", -50.0, 0.0),
+    "design.pole2": (-0.36, "Closed-loop steering pole 2 (1/s) (thesis -0.36).", -50.0, 0.0),
+    "design.pole3": (-0.37, "Closed-loop steering pole 3 (1/s) (thesis -0.37).", -50.0, 0.0),
+    "steering.k_n": (2.0, "Switching gain k_n, rad (thesis 2).", 0.0, 1e4),
+    "steering.phi": (0.5, "Boundary layer φ of sat(σ/φ) (thesis 0.5; 5 for noisy navigation).", 0.0, 1e3),
+    "steering.rudder_lag": (0.0, "Software rudder lag T_r (s) of T_r δ' + δ = δ_c; 0 = none (thesis 0.5 s).",
+                            0.0, 60.0),
+    "depth.k_z": (0.1, "Depth error to pitch set-point, rad/m.", 0.0, 10.0),
+    "depth.max_pitch": (0.3, "Pitch set-point limit, rad.", 0.0, 1.2),
+    "pitch.k_theta": (1.0, "Pitch error to stern-plane angle, rad/rad.", 0.0, 100.0),
+    "pitch.k_q": (2.0, "Pitch rate to stern-plane angle, rad per rad/s.", 0.0, 100.0),
+    "speed.gain_rpm": (1153.9, "Speed loop gain K_u, rpm (listing 1153.9).", 0.0, 1e5),
+    "speed.boundary": (FT, "Speed loop boundary layer w, m/s (listing 1 ft/s).", 0.0, 10.0),
+}
+_INTEGRAL = {"design.pole_integral": (-0.05, "Integrator pole (1/s) (thesis -0.05).", -50.0, 0.0)}
+_XI = {"modified_integral": 0.1, "modified_dec": 0.5}
+_OBSERVER = {
+    "observer.pole1": (-1.0, "Current observer pole s1, 1/s (thesis -1.0).", -100.0, 0.0),
+    "observer.pole2": (-1.1, "Current observer pole s2, 1/s (thesis -1.1).", -100.0, 0.0),
+    "observer.pole3": (-1.2, "Current observer pole s3, 1/s (thesis -1.2).", -100.0, 0.0),
+}
+_CURRENT = {
+    "current.north": (0.0, "Known current toward north, m/s (compensation law's 'perfect knowledge').", -10.0, 10.0),
+    "current.east": (0.0, "Known current toward east, m/s.", -10.0, 10.0),
+}
+_EXCLUSIVE_ZERO = ("design.speed", "steering.k_n", "steering.phi", "speed.boundary", "steering.xi")
+
+
+def _table(variant: str) -> dict[str, tuple[float, str, float, float]]:
+    table = dict(_COMMON)
+    if variant in INTEGRAL_VARIANTS:
+        table.update(_INTEGRAL)
+    if variant in XI_VARIANTS:
+        table["steering.xi"] = (_XI[variant], "ξ of the modified law (σ' + ξσ = ...).", 0.0, 100.0)
+    if variant in OBSERVER_VARIANTS:
+        table.update(_OBSERVER)
+    if variant == "compensation":
+        table.update(_CURRENT)
+    return table
+
+
+def steering_from_params(vehicle: Any, variant: str, p: Mapping[str, float], law: str) -> SteeringCore:
+    """The steering core of `variant` designed for `vehicle` from resolved parameters (also the planner's)."""
+    if not isinstance(vehicle, NpsAuv2Params):
+        kind = "no vehicle description" if vehicle is None else f"vehicle '{getattr(vehicle, 'name', '?')}' " \
+            "(a thruster vehicle)"
+        raise ValueError(f"control law '{law}' steers a fin-and-propeller vehicle (model nps_auv2) with its "
+                         f"rudder; got {kind}")
+    poles = [p["design.pole1"], p["design.pole2"], p["design.pole3"]]
+    if variant in INTEGRAL_VARIANTS:
+        poles.append(p["design.pole_integral"])
+    model = design_model(vehicle)
+    try:
+        gains = design_gains(model, p["design.speed"] / FT, poles)
+    except ValueError as exc:
+        raise InvalidControlParamsError(f"control law '{law}': {exc}") from None
+    current = (p.get("current.north", 0.0) / FT, p.get("current.east", 0.0) / FT)
+    observer = tuple(p.get(f"observer.pole{i}", d) for i, d in ((1, -1.0), (2, -1.1), (3, -1.2)))
+    settings = SteeringSettings(
+        variant=variant, k_n=p["steering.k_n"], phi=p["steering.phi"], xi=p.get("steering.xi", 0.0),
+        rudder_limit=vehicle.fin_limits[0], rudder_lag=p["steering.rudder_lag"], observer_poles=observer,
+        known_current_ned=current,
+    )
+    return SteeringCore(model, gains, settings)
+
+
+def leg_measurement(state: NavState, ref: Reference) -> tuple[LegMeasurement, tuple[float, float] | None]:
+    """The state w.r.t. the reference's leg (thesis units) and a key naming the leg (None: no leg)."""
+    _, _, yaw = euler_from_quaternion(state.quaternion)
+    nu = state.velocity_body
+    p = np.asarray(state.position_ned, dtype=float)
+    if ref.course is None:
+        course, y, x, key = float(ref.yaw), 0.0, 0.0, None
+    else:
+        course = float(ref.course)
+        t = np.array([math.cos(course), math.sin(course)])
+        n = np.array([-t[1], t[0]])
+        offset = float(np.asarray(ref.position_ned, dtype=float)[:2] @ n)
+        y = float(p[:2] @ n) - offset
+        x = float(p[:2] @ t)
+        key = (round(course, 9), round(offset, 6))
+    meas = LegMeasurement(heading_error=wrap_angle(yaw - course), v=float(nu[1]) / FT, r=float(nu[5]),
+                          y=y / FT, x=x / FT, u=float(nu[0]) / FT, course=course)
+    return meas, key
+
+
+class SdvLaw:
+    """Base of the six SDV laws (module docstring); subclasses fix `name` and `variant`."""
+
+    name = "sdv"
+    variant = "plain"
+
+    def __init__(self, params: Mapping[str, Any] | None = None, vehicle: Any = None) -> None:
+        self.params = resolve_params(self.name, self.default_params(), params)
+        for key, (_, _, low, high) in _table(self.variant).items():
+            value = self.params[key]
+            if not (low <= value <= high) or (key in _EXCLUSIVE_ZERO and value == 0.0):
+                raise InvalidControlParamsError(f"control law '{self.name}': parameter '{key}' = {value:g} "
+                                                f"out of range [{low:g}, {high:g}]")
+        self.steering = steering_from_params(vehicle, self.variant, self.params, self.name)
+        self.vehicle: NpsAuv2Params = vehicle
+        fins = fin_specs_from_params(vehicle, FIN_MIN_SPEED)
+        self.rudder_spec, stern, bow = fins
+        self.propeller = propeller_spec_from_params(vehicle)
+        self.c_n = self.rudder_spec.dof_coefficients["N"]
+        # Pitch moment per rad of δs with the bow planes linked at δb = −δs.
+        self.c_m = stern.dof_coefficients["M"] - bow.dof_coefficients["M"]
+        if self.c_n == 0.0 or self.c_m == 0.0:
+            raise ValueError(f"control law '{self.name}': the vehicle's rudder or planes make no moment")
+        self.plane_sign = math.copysign(1.0, self.c_m)
+        self.min_speed = max(f.min_speed for f in fins)
+        self.last: dict[str, float] = {}
+
+    @classmethod
+    def default_params(cls) -> dict[str, float]:
+        return {key: default for key, (default, *_rest) in _table(cls.variant).items()}
+
+    @classmethod
+    def parameter_specs(cls) -> list[ParamSpec]:
+        return [ParamSpec(key, float(default), text, minimum=low, maximum=high,
+                          exclusive_minimum=key in _EXCLUSIVE_ZERO)
+                for key, (default, text, low, high) in _table(cls.variant).items()]
+
+    def reset(self) -> None:
+        self.steering.reset()
+
+    def rudder(self, state: NavState, ref: Reference, dt: float) -> float:
+        meas, key = leg_measurement(state, ref)
+        return self.steering.step(meas, dt, key)
+
+    def stern_planes(self, state: NavState, ref: Reference) -> float:
+        p = self.params
+        _, pitch, _ = euler_from_quaternion(state.quaternion)
+        depth_error = float(state.position_ned[2] - ref.position_ned[2])
+        limit = p["depth.max_pitch"]
+        pitch_sp = max(-limit, min(limit, p["depth.k_z"] * depth_error))
+        q = float(state.velocity_body[4])
+        delta = -self.plane_sign * (p["pitch.k_theta"] * (pitch - pitch_sp) + p["pitch.k_q"] * q)
+        limit_s = self.vehicle.fin_limits[1]
+        return max(-limit_s, min(limit_s, delta))
+
+    def rpm(self, state: NavState, ref: Reference) -> float:
+        p = self.params
+        u = float(state.velocity_body[0])
+        u_d = p["design.speed"] if ref.velocity_body[0] > 0.0 else 0.0
+        rpm = u / self.propeller.advance - p["speed.gain_rpm"] * sat((u - u_d) / p["speed.boundary"])
+        return max(-self.propeller.max_rpm, min(self.propeller.max_rpm, rpm))
+
+    def compute(self, state: NavState, ref: Reference, dt: float) -> np.ndarray:
+        u = float(state.velocity_body[0])
+        rudder = self.rudder(state, ref, dt)
+        planes = self.stern_planes(state, ref)
+        rpm = self.rpm(state, ref)
+        if abs(u) < self.min_speed:
+            rudder = planes = 0.0  # no fin authority: the actuation holds the fins at 0 rad too
+        self.last = {"rudder": rudder, "stern_planes": planes, "rpm": rpm, "sigma": self.steering.sigma,
+                     "current_estimate": self.steering.vc_hat * FT}
+        return self.wrench(rudder, planes, rpm, u)
+
+    def wrench(self, rudder: float, planes: float, rpm: float, u: float) -> np.ndarray:
+        """FRD wrench that `torpedo_actuation` turns back into exactly these actuator values at speed u."""
+        flow = u * abs(u)
+        tau = np.zeros(6)
+        tau[0] = self.propeller.thrust(rpm, u)
+        tau[4] = self.c_m * flow * planes
+        tau[5] = self.c_n * flow * rudder
+        return tau
+
+
+def sdv_law_class(variant: str) -> type[SdvLaw]:
+    """The registered class of one variant: name 'sdv_<variant>'."""
+    return type(f"Sdv_{variant}_Law", (SdvLaw,), {"name": f"sdv_{variant}", "variant": variant,
+                                                  "__doc__": f"Chism's {variant} steering law (sdv_law)."})
+
+
+SDV_LAWS: dict[str, type[SdvLaw]] = {
+    f"sdv_{v}": sdv_law_class(v)
+    for v in ("plain", "integral", "modified_integral", *CURRENT_VARIANTS)
+}
