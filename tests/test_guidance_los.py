@@ -10,7 +10,7 @@ import pytest
 
 from auv_common.nav_types import NavState
 from auv_common.rotations import quaternion_from_euler
-from auv_guidance.los import LosGuidance, los_heading, monitored_command
+from auv_guidance.los import LosGuidance, los_heading, predicted_cross_track
 from auv_guidance.mission import Mission, Waypoint
 from auv_guidance.track import Leg
 
@@ -144,60 +144,60 @@ def first_switch_to_go(guidance: LosGuidance, speed: float, start_north: float =
 
 
 @pytest.mark.parametrize("speed", [0.5, 0.8])
-def test_leading_track_switches_ahead_by_speed_times_rate_time(speed: float) -> None:
-    guidance = LosGuidance(mission(*CORNER, switching="leading_track", monitor_rate_time=2.0), START)
+def test_predicted_cross_track_switches_ahead_by_speed_times_rate_time(speed: float) -> None:
+    guidance = LosGuidance(mission(*CORNER, switching="predicted_cross_track", monitor_rate_time=2.0), START)
     to_go = first_switch_to_go(guidance, speed)
-    assert guidance.switch_log[0].reason == "leading_track"
+    assert guidance.switch_log[0].reason == "predicted_cross_track"
     assert to_go == pytest.approx(speed * 2.0, abs=speed * 0.1 + 1e-9)
     assert to_go > guidance.mission.acceptance_radius  # the turn starts before the circle
 
 
-def test_leading_track_never_switches_in_the_first_half() -> None:
+def test_predicted_cross_track_never_switches_in_the_first_half() -> None:
     # U·T_r = 0.8·6 = 4.8 m would fire at 4.8 m to go, but the 6 m leg's last half starts at 3 m.
     short = (wp(6.0, 0.0), wp(6.0, 6.0))
-    guidance = LosGuidance(mission(*short, switching="leading_track", monitor_rate_time=6.0), START)
+    guidance = LosGuidance(mission(*short, switching="predicted_cross_track", monitor_rate_time=6.0), START)
     to_go = first_switch_to_go(guidance, 0.8)
-    assert guidance.switch_log[0].reason == "leading_track"
+    assert guidance.switch_log[0].reason == "predicted_cross_track"
     assert 3.0 - 0.08 - 1e-9 <= to_go <= 3.0
 
 
-def test_leading_track_fires_when_nearer_the_next_track() -> None:
-    guidance = LosGuidance(mission(*CORNER, switching="leading_track"), START)
+def test_predicted_cross_track_fires_when_nearer_the_next_track() -> None:
+    guidance = LosGuidance(mission(*CORNER, switching="predicted_cross_track"), START)
     # first half, 7 m right of the current track and 6 m from the next: no switch yet
     assert guidance.update(0.0, state(4.0, 7.0)).status.leg_index == 0
     # last half, 3 m right of the current track, 2 m from the next one, hovering
     status = guidance.update(0.1, state(8.0, 3.0)).status
-    assert (status.leg_index, status.switch_reason) == (1, "leading_track_cross_track")
+    assert (status.leg_index, status.switch_reason) == (1, "predicted_cross_track_nearer")
 
 
 def test_hovering_in_the_last_half_does_not_trigger_the_monitor() -> None:
-    guidance = LosGuidance(mission(*CORNER, switching="leading_track"), START)
+    guidance = LosGuidance(mission(*CORNER, switching="predicted_cross_track"), START)
     for k, north in enumerate(np.arange(5.0, 9.2, 0.1)):
         assert guidance.update(0.1 * k, state(north, 0.0, u=0.0)).status.leg_index == 0
 
 
 def test_monitor_is_off_for_a_straight_continuation() -> None:
     straight = (wp(10.0, 0.0), wp(20.0, 0.0))
-    guidance = LosGuidance(mission(*straight, switching="leading_track"), START)
+    guidance = LosGuidance(mission(*straight, switching="predicted_cross_track"), START)
     first_switch_to_go(guidance, 0.8)
     assert guidance.switch_log[0].reason == "acceptance"
 
 
-def test_monitored_command_changes_sign_ahead_of_the_next_track() -> None:
+def test_predicted_cross_track_changes_sign_ahead_of_the_next_track() -> None:
     nxt = Leg(np.array([10.0, 0.0, 0.0]), np.array([10.0, 10.0, 0.0]))  # eastbound from the corner
     v = np.array([0.5, 0.0, 0.0])  # northbound at 0.5 m/s
-    assert monitored_command(nxt, np.array([8.0, 0.0, 0.0]), v, 0.0, 2.0) == pytest.approx(1.0)
-    assert monitored_command(nxt, np.array([9.0, 0.0, 0.0]), v, 0.0, 2.0) == pytest.approx(0.0)
-    assert monitored_command(nxt, np.array([9.5, 0.0, 0.0]), v, 0.0, 2.0) < 0.0
+    assert predicted_cross_track(nxt, np.array([8.0, 0.0, 0.0]), v, 0.0, 2.0) == pytest.approx(1.0)
+    assert predicted_cross_track(nxt, np.array([9.0, 0.0, 0.0]), v, 0.0, 2.0) == pytest.approx(0.0)
+    assert predicted_cross_track(nxt, np.array([9.5, 0.0, 0.0]), v, 0.0, 2.0) < 0.0
     # turning right (towards the new course) while approaching delays nothing at 90°: cos = 0
-    assert monitored_command(nxt, np.array([8.0, 0.0, 0.0]), v, 0.3, 2.0) == pytest.approx(1.0)
+    assert predicted_cross_track(nxt, np.array([8.0, 0.0, 0.0]), v, 0.3, 2.0) == pytest.approx(1.0)
 
 
 def test_left_turn_uses_the_other_side() -> None:
     left = (wp(10.0, 0.0), wp(10.0, -10.0))
-    guidance = LosGuidance(mission(*left, switching="leading_track"), START)
+    guidance = LosGuidance(mission(*left, switching="predicted_cross_track"), START)
     assert first_switch_to_go(guidance, 0.8) == pytest.approx(1.6, abs=0.09)
-    assert guidance.switch_log[0].reason == "leading_track"
+    assert guidance.switch_log[0].reason == "predicted_cross_track"
 
 
 # ---- dive, completion and hold ------------------------------------------------------------------
@@ -249,7 +249,7 @@ def test_single_waypoint_below_the_start_completes_in_place() -> None:
 
 
 def test_deterministic() -> None:
-    m = mission(*CORNER, switching="leading_track")
+    m = mission(*CORNER, switching="predicted_cross_track")
     a, b = LosGuidance(m, START), LosGuidance(dataclasses.replace(m), START.copy())
     rng = np.random.default_rng(7)
     for k in range(200):

@@ -91,7 +91,7 @@ def corner_switches(run: Run) -> list:
     return [ev for ev in run.guidance.switch_log if ev.reason not in ("station", "completed")]
 
 
-@pytest.mark.parametrize("switching", ["acceptance", "leading_track"])
+@pytest.mark.parametrize("switching", ["acceptance", "predicted_cross_track"])
 @pytest.mark.parametrize("tau", [1.0, 2.0])
 def test_default_mission_is_flown_in_order_and_tracked(switching: str, tau: float) -> None:
     run = fly(default(switching=switching), tau=tau)
@@ -133,12 +133,12 @@ def test_hold_after_completion() -> None:
 def test_fast_approach_turns_before_the_acceptance_circle() -> None:
     fast = at_speed(default(), 0.8)
     radius = fast.acceptance_radius
-    leading = fly(dataclasses.replace(fast, switching="leading_track"))
+    leading = fly(dataclasses.replace(fast, switching="predicted_cross_track"))
     plain = fly(dataclasses.replace(fast, switching="acceptance"))
     assert leading.completed_at is not None and plain.completed_at is not None
     for ev in corner_switches(leading):
         leg = leading.guidance.legs[ev.from_leg]
-        assert ev.reason == "leading_track"
+        assert ev.reason == "predicted_cross_track"
         assert ev.along_track_to_go > radius + 0.5  # well outside the circle: ≈ U·T_r = 1.6 m
         assert ev.along_track_to_go <= 0.5 * leg.length  # last half only
     for ev in corner_switches(plain):
@@ -151,11 +151,11 @@ def test_fast_approach_turns_before_the_acceptance_circle() -> None:
     assert rms_leading < rms_plain <= 0.3
 
 
-def test_leading_track_switch_distance_grows_with_speed() -> None:
+def test_predicted_cross_track_switch_distance_grows_with_speed() -> None:
     def mean_to_go(speed: float) -> float:
         run = fly(at_speed(default(acceptance_radius=0.2), speed))
         events = corner_switches(run)
-        assert all(ev.reason == "leading_track" for ev in events)
+        assert all(ev.reason == "predicted_cross_track" for ev in events)
         return float(np.mean([ev.along_track_to_go for ev in events]))
 
     slow, fast = mean_to_go(0.3), mean_to_go(0.8)

@@ -36,7 +36,7 @@ def test_default_mission_is_a_small_survey_with_right_angle_turns() -> None:
     assert all(w.speed == 0.5 for w in mission.waypoints)
     flight_time = sum(leg.length for leg in legs) / 0.5
     assert flight_time <= 220.0
-    assert mission.switching == "leading_track"
+    assert mission.switching == "predicted_cross_track"
     assert mission.end_action == "hold"
 
 

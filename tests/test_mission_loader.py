@@ -17,7 +17,7 @@ name: test_mission
 frame: map
 acceptance_radius: 1.0
 lookahead: 3.0
-switching: leading_track
+switching: predicted_cross_track
 waypoints:
   - {x: 0.0, y: 0.0, depth: 2.0, speed: 0.5}
   - {x: 0.0, y: 10.0, depth: 2.0, speed: 0.5}
@@ -40,7 +40,7 @@ def test_good_file_maps_enu_to_ned(tmp_path: Path) -> None:
     mission = load_mission(write(tmp_path, GOOD))
     assert isinstance(mission, Mission)
     assert mission.name == "test_mission"
-    assert mission.switching == "leading_track"
+    assert mission.switching == "predicted_cross_track"
     assert mission.end_action == "hold"
     third = mission.waypoints[2]
     # map/ENU x = east, y = north -> NED north = y, east = x; depth stays positive down
@@ -50,7 +50,7 @@ def test_good_file_maps_enu_to_ned(tmp_path: Path) -> None:
 
 
 def test_optional_fields_take_documented_defaults(tmp_path: Path) -> None:
-    text = GOOD.replace("switching: leading_track\n", "").replace("name: test_mission\n", "")
+    text = GOOD.replace("switching: predicted_cross_track\n", "").replace("name: test_mission\n", "")
     mission = load_mission(write(tmp_path, text, "unnamed.yaml"))
     assert mission.name == "unnamed"  # the file stem
     assert mission.switching == "acceptance"
@@ -82,7 +82,8 @@ def test_optional_fields_take_documented_defaults(tmp_path: Path) -> None:
         ("acceptance_radius: 1.0", "acceptance_radius: -2", "acceptance_radius"),
         ("lookahead: 3.0", "lookahead: 0", "lookahead"),
         ("lookahead: 3.0", "lookahead: far", "lookahead"),
-        ("switching: leading_track", "switching: target_distance", "switching"),
+        ("switching: predicted_cross_track", "switching: nearest", "switching"),
+        ("switching: predicted_cross_track", "switching: target_distance", "target_distance"),
         ("frame: map", "frame: odom", "frame"),
         ("acceptance_radius: 1.0", "acceptance_raduis: 1.0", "acceptance_raduis"),
     ],

@@ -1,4 +1,4 @@
-"""Line-of-sight way-point guidance with Chism's leading-track monitoring, as a pure core.
+"""Line-of-sight way-point guidance with four leg-switching modes, as a pure core.
 
 Legs: leg 0 runs from the vehicle's position at mission start to way-point 0, leg i from
 way-point i−1 to way-point i. On each leg (Fossen's LOS, signs of track.py, e > 0 = right):
@@ -22,32 +22,31 @@ Switching, checked every update (the first rule that holds names the switch_reas
   * "passed": along-track distance to go ≤ 0, in every mode (a way-point passed outside the
     capture circle is not chased);
   * "acceptance": horizontal distance to the way-point ≤ acceptance_radius, in every mode;
-  * mode leading_track, only in the last half of the leg (to go ≤ L/2), Chism's monitor:
-    "leading_track": the monitored steering command of the NEXT leg changed sign, or
-    "leading_track_cross_track": |e_next| < |e| (the vehicle is already nearer the next track).
+  * mode predicted_cross_track, only in the last half of the leg (to go ≤ L/2):
+    "predicted_cross_track": the next leg's cross-track predicted T_r = mission.monitor_rate_time
+    ahead changed sign w.r.t. the side the current leg comes from, or
+    "predicted_cross_track_nearer": |e_next| < |e| (the vehicle is already nearer the next track);
+  * mode target_distance: "target_distance", Chism's DAWAY = |to go| ≤ mission.target_distance;
+  * mode leading_track: "leading_track", Chism's monitor as Appendix B codes it (chism_switching.py:
+    the next leg's full sliding-mode law, monitored every step, switches when its rudder changes
+    sign in the last half of the leg). It needs the vehicle description (LosGuidance(vehicle=...)).
+In the two Chism modes the final way-point completes when the along-track distance to go is
+≤ 0.1 ft (the listing's DAWAY < 0.1), whatever the depth, as the thesis's runs end; the
+reference carries the leg course (Reference.course) for the cross-track laws in every mode.
 
-The monitored command. Chism's leading-track rudder is a linear combination of heading error,
-cross-track error, sway and yaw rate w.r.t. the next leg, GG1(ψ−β) + GG4·y + GG2·v + GG3·r; it
-changes sign where the next-leg law stops asking to close on the next track and starts asking to
-turn along it. The literal LOS analogue, wrap(ψ_d,next − ψ) − T_r·r, cannot change sign when
-approaching a turn of 90° or more along the current track (|atan| < 90°, so the next-leg LOS
-always asks to turn towards the new course): it would never fire. What the next-leg LOS law does
-feed back linearly is the numerator of its atan, so the monitored command is that numerator
-predicted one response time T_r (= mission.monitor_rate_time) ahead:
+The predicted-cross-track rule is a kinematic rule for any vehicle, NOT Chism's monitor (it was
+called leading_track and claimed to match it term for term, which it does not):
 
     s = e_n + T_r·ė_n + ½·T_r²·ë_n,   ė_n = U sin(χ_g − β),   ë_n = U cos(χ_g − β)·r
 
 (e_n cross-track to the next leg, β its course, U and χ_g the ground speed and course, r the
-yaw rate): the cross-track the next-leg law will see T_r from now if nothing changes.
-Linearised (small ψ − β), s ≈ e_n + T_r·U·(ψ − β) + T_r·v + ½T_r²·U·r: Chism's combination, term for term
-(heading error, cross-track, sway, rate). The leading-track LOS correction −atan(s/Δ) then
-flips sign, from "close on the next track" to "already across it, turn along it", exactly when s
-does: the switch fires when holding the present course for one heading-response time would
-reach the next track, so the turn starts that much ahead of the corner. For a straight approach
-at speed U that is U·T_r before the way-point for any turn angle below 180°: earlier when
-faster, as Chism's automatically chosen distance grows with resultant speed. With a first-order
-heading lag τ the kinematic model has the least overshoot for T_r ≈ 1.3–2 τ. The reference sign
-is the side of the next track the current leg comes from (sign of e_n at the current leg's start),
+yaw rate): the cross-track to the next leg T_r from now if nothing changes. It switches when s
+reaches the next track's other side, i.e. for a straight approach at speed U exactly U·T_r
+before the way-point's normal line, for every turn angle below 180° (measured 0.975 m for 5°,
+45°, 90°, 135°, 177°). Chism's monitored rudder changes sign further out as the turn grows
+(his best fixed distances 2, 2–3, 4 L for 5°, 45°, 90°), because it weighs the heading error
+to the next leg with the surface gain s1, which this rule does not have. The reference sign is
+the side of the next track the current leg comes from (sign of e_n at the current leg's start),
 so a sign change that happened during the first half is acted on when the last half begins.
 Turns within 2° of 0° or 180° have no defined side: only passing/acceptance apply there.
 
@@ -69,6 +68,9 @@ from auv_common.nav_types import NavState, Reference
 from auv_common.rotations import euler_from_quaternion, rotation_matrix
 from auv_guidance.mission import Mission
 from auv_guidance.track import Leg
+
+CHISM_MODES = ("target_distance", "leading_track")
+FINISH_TO_GO = 0.1 * 0.3048  # m: the listing's DAWAY < 0.1 ft at the last way-point (Chism modes)
 
 MIN_SPEED_FRACTION = 0.2  # surge floor inside the slow-down zone, so the way-point is reached
 MIN_MONITOR_TURN = math.radians(2.0)
@@ -117,8 +119,18 @@ class _Kinematics:
 class LosGuidance:
     """Flies `mission` from `start_position_ned`; call `update` once per navigation estimate."""
 
-    def __init__(self, mission: Mission, start_position_ned: np.ndarray) -> None:
+    def __init__(self, mission: Mission, start_position_ned: np.ndarray, vehicle: object = None) -> None:
         self.mission = mission
+        self.monitor = None
+        self._monitored = False
+        if mission.switching == "leading_track":
+            from auv_guidance.chism_switching import LeadingTrackMonitor
+
+            try:
+                self.monitor = LeadingTrackMonitor(mission.monitor_law, mission.monitor_params, vehicle)
+            except ValueError as exc:
+                raise ValueError(f"mission '{mission.name}': switching 'leading_track' (use "
+                                 f"'predicted_cross_track' for vehicles without a cross-track law): {exc}") from None
         points = [np.asarray(start_position_ned, dtype=float).reshape(3)]
         points += [wp.position_ned for wp in mission.waypoints]
         self.legs: list[Leg] = [Leg(a, b) for a, b in zip(points[:-1], points[1:], strict=True)]
@@ -135,9 +147,12 @@ class LosGuidance:
         kin = _kinematics(state)
         if self._last_yaw_ref is None:
             self._last_yaw_ref = kin.yaw
+        self._monitored = False  # Appendix B: one monitor evaluation per step, even across a switch
         if not self.completed:
-            self._advance(t, kin)
+            self._advance(t, kin, state)
         reference = self._hold_reference() if self.completed else self._reference(kin)
+        if self.monitor is not None and not self.completed:
+            self.monitor.follow(t, state, self.legs[self.leg_index], self.leg_index)
         self._last_yaw_ref = reference.yaw
         return GuidanceOutput(reference, self._status(kin))
 
@@ -146,9 +161,9 @@ class LosGuidance:
         return self.legs[index].length <= self.mission.acceptance_radius
 
     # ---- switching ----------------------------------------------------------------------------
-    def _advance(self, t: float, kin: _Kinematics) -> None:
+    def _advance(self, t: float, kin: _Kinematics, state: NavState) -> None:
         while not self.completed:
-            reason = self._switch_reason(kin)
+            reason = self._switch_reason(kin, state)
             if reason is None:
                 return
             leg = self.legs[self.leg_index]
@@ -160,10 +175,18 @@ class LosGuidance:
             else:
                 self.leg_index += 1
 
-    def _switch_reason(self, kin: _Kinematics) -> str | None:
+    def _switch_reason(self, kin: _Kinematics, state: NavState) -> str | None:
         i = self.leg_index
         leg = self.legs[i]
         last = i == len(self.legs) - 1
+        chism = self.mission.switching in CHISM_MODES
+        if last and chism and not self.is_station_leg(i):
+            return "completed" if leg.to_go(kin.position) <= FINISH_TO_GO else None
+        # Appendix B evaluates the monitor every step (DROLD follows), so before any other rule.
+        monitored = None
+        if self.monitor is not None and not self._monitored and not self.is_station_leg(i + 1):
+            self._monitored = True
+            monitored = self.monitor.decide(state, leg, self.legs[i + 1])
         if last or self.is_station_leg(i):
             if not self._arrived_3d(leg, kin.position):
                 return None
@@ -174,11 +197,13 @@ class LosGuidance:
             return "passed"
         if _horizontal_distance(leg.end, p) <= self.mission.acceptance_radius:
             return "acceptance"
-        if self.mission.switching == "leading_track" and to_go <= 0.5 * leg.length:
-            return self._leading_track(i, kin)
-        return None
+        if self.mission.switching == "predicted_cross_track" and to_go <= 0.5 * leg.length:
+            return self._predicted_cross_track(i, kin)
+        if self.mission.switching == "target_distance" and abs(to_go) <= self.mission.target_distance:
+            return "target_distance"
+        return monitored
 
-    def _leading_track(self, i: int, kin: _Kinematics) -> str | None:
+    def _predicted_cross_track(self, i: int, kin: _Kinematics) -> str | None:
         leg, nxt = self.legs[i], self.legs[i + 1]
         if self.is_station_leg(i + 1):
             return None
@@ -186,11 +211,11 @@ class LosGuidance:
         if turn < MIN_MONITOR_TURN or turn > math.pi - MIN_MONITOR_TURN:
             return None
         side = math.copysign(1.0, nxt.cross_track(leg.start))
-        s = monitored_command(nxt, kin.position, kin.velocity_ned, kin.yaw_rate, self.mission.monitor_rate_time)
+        s = predicted_cross_track(nxt, kin.position, kin.velocity_ned, kin.yaw_rate, self.mission.monitor_rate_time)
         if s * side <= 0.0:
-            return "leading_track"
+            return "predicted_cross_track"
         if abs(nxt.cross_track(kin.position)) < abs(leg.cross_track(kin.position)):
-            return "leading_track_cross_track"
+            return "predicted_cross_track_nearer"
         return None
 
     def _arrived_3d(self, leg: Leg, p: np.ndarray) -> bool:
@@ -212,7 +237,8 @@ class LosGuidance:
             return self._homing_reference(leg.end, kin, speed, self._last_yaw_ref)
         yaw = los_heading(leg, p, self.mission.lookahead)
         surge = speed * self._slow_factor(i, p) * max(0.0, math.cos(wrap_angle(yaw - kin.yaw)))
-        return Reference(position_ned=leg.closest_point(p), yaw=yaw, velocity_body=np.array([surge, 0.0, 0.0]))
+        return Reference(position_ned=leg.closest_point(p), yaw=yaw, velocity_body=np.array([surge, 0.0, 0.0]),
+                         course=leg.course)
 
     def _station_reference(self, i: int, kin: _Kinematics, speed: float) -> Reference:
         leg = self.legs[i]
@@ -263,8 +289,8 @@ def los_heading(leg: Leg, p: np.ndarray, lookahead: float) -> float:
     return wrap_angle(leg.course - math.atan(leg.cross_track(p) / lookahead))
 
 
-def monitored_command(leg: Leg, p: np.ndarray, v_ned: np.ndarray, yaw_rate: float, rate_time: float) -> float:
-    """Leading-track monitor: the next leg's LOS numerator, predicted `rate_time` seconds ahead."""
+def predicted_cross_track(leg: Leg, p: np.ndarray, v_ned: np.ndarray, yaw_rate: float, rate_time: float) -> float:
+    """Cross-track to `leg` predicted `rate_time` seconds ahead (the predicted_cross_track rule)."""
     beta = leg.course
     u = float(math.hypot(v_ned[0], v_ned[1]))
     chi = float(math.atan2(v_ned[1], v_ned[0])) if u > 1e-9 else beta

@@ -10,7 +10,8 @@ from __future__ import annotations
 
 import itertools
 import math
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Literal
 
@@ -18,11 +19,13 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from auv_common.config import named_file, packaged_config_dir, read_mapping
-from auv_common.schema import FieldError, Section, Text, magnitude, number, validate
+from auv_common.schema import FieldError, Number, Section, Text, magnitude, number, validate
 
 MISSIONS_DIR = packaged_config_dir(__file__, "auv_guidance", "missions")
 FRAMES = ("map",)
-SWITCHING_MODES = ("acceptance", "leading_track")
+# acceptance: capture circle + passing; predicted_cross_track: los.py's kinematic rule (any vehicle);
+# target_distance and leading_track: Chism's rules (chism_switching.py), the second for SDV laws only.
+SWITCHING_MODES = ("acceptance", "predicted_cross_track", "target_distance", "leading_track")
 END_ACTIONS = ("hold",)
 MAX_SPEED = 2.0  # m/s: well above any hovering AUV's cruise; a larger value is a typo, not a plan
 DUPLICATE_TOLERANCE = 1e-6  # m
@@ -52,9 +55,14 @@ class Mission:
 
     acceptance_radius: horizontal capture radius (m). depth_acceptance: vertical tolerance (m) for
     arrival at the final way-point and at vertical (station) legs. lookahead: LOS Δ (m).
-    switching: "acceptance" (capture circle + passing) or "leading_track" (adds the monitor).
+    switching: "acceptance" (capture circle + passing), "predicted_cross_track" (adds los.py's
+    predicted next-leg cross-track rule), "target_distance" (Chism's DAWAY <= target_distance) or
+    "leading_track" (Chism's monitored next-leg rudder, for vehicles flown by an sdv_* law).
     slow_down_distance: surge ramps down within this horizontal distance of the final way-point.
-    monitor_rate_time: T_r (s) of the leading-track monitor (see los.py).
+    monitor_rate_time: T_r (s) of the predicted-cross-track rule (see los.py).
+    target_distance: d (m) of the target_distance mode (required there).
+    monitor_law, monitor_params: the leading_track monitor's law (an sdv_* name) and its parameters,
+    which must be the controller's (chism_switching.py).
     """
 
     name: str
@@ -66,6 +74,9 @@ class Mission:
     depth_acceptance: float = 0.5
     slow_down_distance: float = 2.0
     monitor_rate_time: float = 1.0
+    target_distance: float | None = None
+    monitor_law: str = "sdv_dec"
+    monitor_params: Mapping[str, float] = field(default_factory=dict)
 
 
 def mission_file(name_or_path: str | Path) -> Path:
@@ -94,6 +105,9 @@ class MissionModel(Section):
     depth_acceptance: number(gt=0.0, le=MAX_DISTANCE) = 0.5
     slow_down_distance: number(ge=0.0, le=MAX_DISTANCE) = 2.0
     monitor_rate_time: number(ge=0.0, le=MAX_TIME) = 1.0
+    target_distance: number(gt=0.0, le=MAX_DISTANCE) | None = None
+    monitor_law: Text = "sdv_dec"
+    monitor_params: dict[str, Number] = Field(default_factory=dict)
     waypoints: Annotated[list[WaypointModel], Field(min_length=1, max_length=MAX_WAYPOINTS)]
 
     @model_validator(mode="after")
@@ -102,6 +116,12 @@ class MissionModel(Section):
             if all(math.isclose(u, v, rel_tol=0.0, abs_tol=DUPLICATE_TOLERANCE)
                    for u, v in ((a.x, b.x), (a.y, b.y), (a.depth, b.depth))):
                 raise FieldError(("waypoints", i), f"duplicates waypoints[{i - 1}] (same x, y, depth)")
+        return self
+
+    @model_validator(mode="after")
+    def _mode_parameters(self) -> MissionModel:
+        if self.switching == "target_distance" and self.target_distance is None:
+            raise FieldError(("target_distance",), "is required by switching 'target_distance' (Chism's DAWAY <= d, m)")
         return self
 
     def build(self, stem: str) -> Mission:

@@ -6,6 +6,8 @@ from auv_common.parameters import ParamSpec, common_parameters, frame_parameters
 
 PLANNER_PARAMETERS: tuple[ParamSpec, ...] = (
     ParamSpec("mission", "default_survey", "Mission file: packaged name or YAML path.", read_only=True),
+    ParamSpec("vehicle", "", "Vehicle description (packaged name or YAML path) for the leading_track monitor's "
+              "law; '' = none (every other switching mode).", read_only=True),
     *common_parameters(),
     *frame_parameters(),
     *free_running_parameters(),

@@ -31,6 +31,7 @@ from auv_common.ros.node_main import run_node
 from auv_common.ros.parameters import check_against_specs, declare_from_specs, frame_ids
 from auv_common.ros.qos import LATCHED_QOS
 from auv_common.stamps import stamp_to_ns
+from auv_common.vehicle import load_vehicle, vehicle_file
 from auv_guidance.los import LosGuidance
 from auv_guidance.mission import Mission, load_mission, mission_file
 from auv_guidance.parameters import PLANNER_PARAMETERS
@@ -59,6 +60,9 @@ class PlannerNode(Node):
         self.add_on_set_parameters_callback(lambda params: check_against_specs(PLANNER_SPECS, params))
         source = mission_file(self.get_parameter("mission").value)
         self.mission = load_mission(source)
+        vehicle_name = self.get_parameter("vehicle").value
+        self.vehicle = load_vehicle(vehicle_file(vehicle_name)) if vehicle_name else None
+        LosGuidance(self.mission, np.zeros(3), self.vehicle)  # a mode the vehicle cannot fly stops start-up
         self.guidance: LosGuidance | None = None
         self.last_state = None
         self.diagnostics = Diagnostics(self)
@@ -107,7 +111,7 @@ class PlannerNode(Node):
     def _answer(self, t_ns: int) -> None:
         """Guidance on the last valid state at t_ns: the reference and mission status of one step (both modes)."""
         if self.guidance is None:
-            self.guidance = LosGuidance(self.mission, self.last_state.position_ned)
+            self.guidance = LosGuidance(self.mission, self.last_state.position_ned, self.vehicle)
         out = self.guidance.update(t_ns / 1e9, self.last_state)
         self.ref_pub.publish(reference_to_odometry(out.reference, t_ns, self.map_frame, self.base_frame))
         status = out.status

@@ -23,8 +23,9 @@ come from the vehicle: M_δ = M_δs − M_δb (the planes' pitch moment per rad 
 OCR-damaged signs (notes §1.10), hence this derived one; tests/test_sdv_depth.py checks it.
 Speed through rpm: the listing's rpm = u/a − K_u sat((u − u_d)/w) (a = rpm-to-speed constant,
 K_u = 1153.9 rpm, w = 1 ft/s), clamped to ±max_rpm. u_d = design speed whenever the reference
-asks to move (surge feed-forward > 0), else 0: the gains are designed for that speed, as the
-thesis holds u = 6 ft/s.
+follows a leg or asks to move (surge feed-forward > 0), else 0 (the final hold): the gains are
+designed for that speed, as the thesis holds u = 6 ft/s; the planner's heading-dependent surge
+feed-forward, made for vehicles that turn in place, would stop a torpedo in a sharp turn.
 
 Output: the wrench the fin/propeller actuation inverts exactly (`torpedo_actuation`): N = c_N
 u|u| δr, M = (c_Ms − c_Mb) u|u| δs, X = the propeller model's net force at rpm, with u the same
@@ -208,7 +209,8 @@ class SdvLaw:
     def rpm(self, state: NavState, ref: Reference) -> float:
         p = self.params
         u = float(state.velocity_body[0])
-        u_d = p["design.speed"] if ref.velocity_body[0] > 0.0 else 0.0
+        moving = ref.course is not None or ref.velocity_body[0] > 0.0
+        u_d = p["design.speed"] if moving else 0.0
         rpm = u / self.propeller.advance - p["speed.gain_rpm"] * sat((u - u_d) / p["speed.boundary"])
         return max(-self.propeller.max_rpm, min(self.propeller.max_rpm, rpm))
 

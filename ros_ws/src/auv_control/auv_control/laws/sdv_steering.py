@@ -90,7 +90,7 @@ class CurrentObserver:
     listing. The global current (north, east) is formed every step so a new leg starts from it.
     """
 
-    def __init__(self, model: DesignModel, poles: tuple[float, float, float]) -> None:
+    def __init__(self, model: DesignModel, poles: tuple[float, float, float], measured_sway: bool = False) -> None:
         if len(poles) != 3 or not all(math.isfinite(p) and p < 0.0 for p in poles):
             raise ValueError(f"observer poles must be three finite numbers < 0, got {poles}")
         self.model = model
@@ -98,6 +98,9 @@ class CurrentObserver:
         self.z = np.zeros(3)
         self.current_ned = np.zeros(2)  # global (north, east) estimate, ft/s
         self.started = False
+        # measured_sway: v̂ = the measured v (no z1, no rudder input): the v_c channel alone. The
+        # planner's leading-track monitor uses it, as it does not know the rudder the vehicle has.
+        self.measured_sway = measured_sway
 
     def _gain(self, u: float) -> float:
         m = self.model
@@ -107,10 +110,16 @@ class CurrentObserver:
         """(v̂, v̂_c, û_c) now, ft/s."""
         s1, s2, s3 = self.poles
         u = max(meas.u, MIN_SPEED)
-        v_hat = self.z[0] + self._gain(u) * meas.r
+        v_hat = meas.v if self.measured_sway else self.z[0] + self._gain(u) * meas.r
         vc_hat = self.z[1] - s2 * meas.y
         uc_hat = (self.z[2] - s3 * meas.x) - u * math.cos(meas.heading_error)
         return v_hat, vc_hat, uc_hat
+
+    def global_current(self, meas: LegMeasurement) -> tuple[float, float]:
+        """(north, east) current estimate now, ft/s: the local estimates rotated off the active leg."""
+        _, vc_hat, uc_hat = self.estimates(meas)
+        ca, sa = math.cos(meas.course), math.sin(meas.course)
+        return uc_hat * ca - vc_hat * sa, uc_hat * sa + vc_hat * ca
 
     def start_leg(self, meas: LegMeasurement, v_hat: float | None = None) -> None:
         """(Re)initialise on a new leg from the global current estimate (5.25–5.28)."""
@@ -131,16 +140,18 @@ class CurrentObserver:
         m = self.model
         s1, s2, s3 = self.poles
         u = max(meas.u, MIN_SPEED)
-        r, y = meas.r, meas.y
-        z1, z2, z3 = self.z
+        r = meas.r
+        z1, z3 = self.z[0], self.z[2]
         dz1 = (s1 * z1 + (s1 * (m.a11 + m.a22) / m.a21 + (m.a12 - m.a11 * m.a22 / m.a21) * u
                           - s1 * s1 / (m.a21 * u)) * r
                + (m.b1 * u - m.b2 * (m.a11 * u - s1) / m.a21) * u * delta)
-        dz2 = s2 * z1 + s2 * z2 + s2 * u * math.sin(meas.heading_error) - s2 * s2 * y + s2 * self._gain(u) * r
+        # = s2 z1 + s2 z2 + s2 u sin(ψ−α) − s2² y + s2 l r of the listing, with v̂ = z1 + l r
+        v_hat, vc_hat, _ = self.estimates(meas)
+        dz2 = s2 * (v_hat + u * math.sin(meas.heading_error) + vc_hat)
         dz3 = s3 * z3 - s3 * s3 * meas.x
-        _, vc_hat, uc_hat = self.estimates(meas)
-        ca, sa = math.cos(meas.course), math.sin(meas.course)
-        self.current_ned = np.array([uc_hat * ca - vc_hat * sa, uc_hat * sa + vc_hat * ca])
+        if self.measured_sway:
+            dz1 = 0.0
+        self.current_ned = np.array(self.global_current(meas))
         self.z = self.z + dt * np.array([dz1, dz2, dz3])
 
 

@@ -9,7 +9,7 @@ frame: map
 acceptance_radius: 0.75   # m
 depth_acceptance: 0.3     # m
 lookahead: 3.0            # m, LOS Delta
-switching: leading_track
+switching: predicted_cross_track
 monitor_rate_time: 2.0    # s
 slow_down_distance: 2.0   # m
 end_action: hold
