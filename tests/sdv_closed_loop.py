@@ -131,7 +131,7 @@ def nonlinear_run(law_name: str, params: dict, guide, duration: float, dt: float
             roll, pitch, yaw = euler_from_quaternion(q)
             quat = quaternion_from_euler(roll, pitch, yaw + rng.normal(0.0, noise[0]))
             nu[5] += rng.normal(0.0, noise[1])
-            position[:2] += rng.normal(0.0, noise[2]) * np.array([1.0, 1.0]) / math.sqrt(2.0)
+            position[:2] += rng.normal(0.0, noise[2], 2)  # σ on each axis, so σ on the cross-track
         state = NavState(position_ned=position, quaternion=quat, velocity_body=nu)
         ref, leg = guide(t, state)
         if guidance is not None and guidance.completed:
