@@ -119,7 +119,7 @@ class RunOptions:
     scenario: str | None = None
     vehicle: str | None = None
     mission: str | None = None
-    controller: str = "pid"
+    controller: str | None = None  # None = the scenario's `controller`, else pid
     sim_time: float | None = None
     seed: int | None = None
     name: str = "run"
@@ -189,6 +189,51 @@ def _scenario_reference(raw: dict, key: str, base: Path, scenario_path: Path | N
         path = Path(text).expanduser()
         return str(path if path.is_absolute() else base / path)
     return text
+
+
+def _scenario_controller(explicit: str | None, raw: dict, scenario_path: Path | None, laws) -> str:
+    """--controller, else the scenario's `controller`, else pid; an unknown scenario law names the file."""
+    from auv_common.config import ConfigError
+
+    if explicit is not None:
+        return explicit
+    name = raw.get("controller") or "pid"
+    if name not in laws:
+        raise ConfigError(str(scenario_path), "controller", f"unknown control law {name!r}, known: {sorted(laws)}")
+    return name
+
+
+def _check_switching(mission, mission_path: Path, vehicle) -> None:
+    """A switching mode the vehicle cannot fly (leading_track needs a cross-track law) stops start-up."""
+    import numpy as np
+
+    from auv_common.config import ConfigError
+    from auv_guidance.los import LosGuidance
+
+    try:
+        LosGuidance(mission, np.zeros(3), vehicle)
+    except ValueError as exc:
+        raise ConfigError(str(mission_path), "switching", str(exc)) from None
+
+
+def _check_monitor_matches_law(mission, mission_path: Path, law: str, gains: dict) -> None:
+    """leading_track evaluates the controller's law for the next leg: same law, same parameters, or exit 2."""
+    from auv_common.config import ConfigError
+    from auv_control.laws import CONTROL_LAWS
+
+    if mission.switching != "leading_track":
+        return
+    if mission.monitor_law != law:
+        raise ConfigError(str(mission_path), "monitor_law", f"is '{mission.monitor_law}' but the controller flies "
+                          f"'{law}': the leading-track monitor must evaluate the controller's law")
+    cls = CONTROL_LAWS[law]
+    flown = cls.default_params() | {k: float(v) for k, v in gains.items()}
+    monitored = cls.default_params() | {k: float(v) for k, v in mission.monitor_params.items()}
+    differ = sorted(k for k in flown if flown[k] != monitored.get(k))
+    if differ:
+        raise ConfigError(str(mission_path), "monitor_params", f"differ from the controller's '{law}' parameters "
+                          f"in {differ} (controller {[flown[k] for k in differ]}, monitor "
+                          f"{[monitored.get(k) for k in differ]})")
 
 
 def check_run_name(name: object, runs_dir: Path) -> Path:
@@ -407,7 +452,7 @@ class GraphRun:
         from auv_dynamics.scenario import scenario_file
         from auv_guidance.mission import load_mission, mission_file
 
-        if options.controller not in CONTROL_LAWS:
+        if options.controller is not None and options.controller not in CONTROL_LAWS:
             raise GraphError(f"--controller: unknown control law '{options.controller}', known: {sorted(CONTROL_LAWS)}")
         raw: dict = {}
         base = REPO
@@ -436,12 +481,14 @@ class GraphRun:
                 values[key] = _scenario_reference(raw, key, base, scenario_path)
             else:
                 values[key] = default
+        values["controller"] = _scenario_controller(options.controller, raw, scenario_path, CONTROL_LAWS)
         self.options = dataclasses.replace(options, scenario=str(scenario_path) if scenario_path else None, **values)
         check_options(self.options, from_scenario)
         self.vehicle_path = vehicle_file(self.options.vehicle).resolve()
         self.vehicle = load_vehicle(self.vehicle_path)
         self.mission_path = mission_file(self.options.mission).resolve()
         self.mission = load_mission(self.mission_path)
+        _check_switching(self.mission, self.mission_path, self.vehicle)
         self.scenario_data = self._resolved_scenario(raw, options)
         self.scenario = self._check_scenario(scenario_path)
         self._check_sensor_rates()
@@ -526,6 +573,13 @@ class GraphRun:
                 source = str(scenario_path) if scenario_path else "<scenario from the command line>"
                 raise ConfigError(source if exc.source == str(staged) else exc.source, exc.field, exc.problem) from None
 
+    def scenario_law_params(self) -> dict:
+        """The scenario's controller_params when the run flies the scenario's own law, else none."""
+        scenario = getattr(self, "scenario", None)
+        if scenario is None or scenario.controller != self.options.controller:
+            return {}
+        return dict(scenario.controller_params)
+
     def _check_sensor_rates(self) -> None:
         """Each sensor fires at most once per physics step (the simulator's rule), checked before it starts."""
         vehicle = self.scenario.vehicle_params()
@@ -564,11 +618,13 @@ class GraphRun:
             self.checked_params_files.append((Path(f), values))
         law = self.options.controller
         controller = merged.get("controller", {})
-        gains = {k.removeprefix(f"{law}."): v for k, v in controller.items() if k.startswith(f"{law}.")}
+        gains = {**self.scenario_law_params(),
+                 **{k.removeprefix(f"{law}."): v for k, v in controller.items() if k.startswith(f"{law}.")}}
         try:
             make_control_law(law, gains, self.vehicle)
         except ValueError as exc:
-            raise GraphError(f"--params-file: controller gains: {exc}") from None
+            raise GraphError(f"controller '{law}' (--controller/--params-file): {exc}") from None
+        _check_monitor_matches_law(self.mission, self.mission_path, law, gains)
         ekf = {k.removeprefix("ekf."): v for k, v in merged.get("estimator", {}).items() if k.startswith("ekf.")}
         ekf_config_from_params(ekf, self.vehicle if hasattr(self.vehicle, "thrusters") else None,
                                source="--params-file estimator ekf.*")
@@ -657,8 +713,9 @@ class GraphRun:
             },
             "thrusters": {"vehicle": vehicle, **sim_time},
             "estimator": {"vehicle": vehicle, **sim_time},
-            "planner": {"mission": mission, **sim_time},
-            "controller": {"controller": o.controller, "vehicle": vehicle, **sim_time},
+            "planner": {"mission": mission, "vehicle": vehicle, **sim_time},
+            "controller": {"controller": o.controller, "vehicle": vehicle, **sim_time,
+                           **{f"{o.controller}.{k}": float(v) for k, v in self.scenario_law_params().items()}},
         }
         reports = failure_reports_parameter(self.scenario.faults.reports())
         if reports:  # an empty list in a params file has no type for rcl; the default is already []

@@ -60,7 +60,8 @@ def parse_args(argv: list[str] | None = None) -> RunOptions:
                              "(explicit options below override it)")
     parser.add_argument("--vehicle", default=None, help="vehicle name or YAML path (default: ibubble)")
     parser.add_argument("--mission", default=None, help="mission name or YAML path (default: default_survey)")
-    parser.add_argument("--controller", default="pid", help="control law (ROS parameter 'controller')")
+    parser.add_argument("--controller", default=None,
+                        help="control law (ROS parameter 'controller'; default: the scenario's, else pid)")
     parser.add_argument("--sim-time", type=_number, default=None, help="simulated seconds to run (default 160)")
     parser.add_argument("--seed", type=_integer, default=None, help="noise seed; same seed, same bag (default 1)")
     parser.add_argument("--name", default=None, help="run name: output in runs/<name>/ (default: timestamped)")

@@ -107,9 +107,10 @@ def mission_guidance(guidance):
 
 def nonlinear_run(law_name: str, params: dict, guide, duration: float, dt: float = 0.1,
                   current_ned=(0.0, 0.0, 0.0), x0: np.ndarray | None = None, noise=None, nav_every: int = 1,
-                  rng_seed: int = 0, guidance=None) -> NonlinearRun:
+                  rng_seed: int = 0, guidance=None, servo: bool = False) -> NonlinearRun:
     """Fly `law_name` on the 6-DOF SDV. noise: (σψ rad, σr rad/s, σy m) on the law's inputs (Ch. VII);
-    nav_every: position (hence y) refreshed every n steps, held in between (Figs. 55–62)."""
+    nav_every: position (hence y) refreshed every n steps, held in between (Figs. 55–62); servo: apply
+    the actuation's lagged, rate-limited fin and shaft outputs (as the graph does) instead of the commands."""
     law = make_control_law(law_name, params, SDV)
     actuation = TorpedoActuation.from_params(SDV, dt)
     current = np.asarray(current_ned, dtype=float)
@@ -142,6 +143,8 @@ def nonlinear_run(law_name: str, params: dict, guide, duration: float, dt: float
         command = actuation.fin_allocator.allocate(tau, float(nu[0])).angles
         rpm = actuation.propeller_allocator.allocate(float(tau[0]), float(nu[0])).rpm
         act = np.array([command[0], command[1], command[2], rpm])
+        if servo:
+            act = actuation.step(tau, float(nu[0])).delivered
         x = step_vehicle(MODEL, x, act, dt, current)
         hist[i] = (t, *x[:3], euler_from_quaternion(x[3:7])[2], command[0], law.last["rudder"],
                    law.last["current_estimate"], leg)

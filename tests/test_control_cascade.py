@@ -255,7 +255,8 @@ def test_reset_forgets_the_integrators() -> None:
 
 def test_registry_and_protocol() -> None:
     assert CONTROL_LAWS["pid"] is CascadePidLaw
-    assert sorted(CONTROL_LAWS) == ["pid"]
+    assert {"pid", "sdv_plain", "sdv_integral", "sdv_modified_integral", "sdv_compensation", "sdv_dec",
+            "sdv_modified_dec"} <= set(CONTROL_LAWS)
     law = make_control_law("pid", {})
     assert isinstance(law, ControlLaw)
     assert law.name == "pid"
@@ -265,7 +266,7 @@ def test_unknown_controller_name_rejected_with_a_reason() -> None:
     with pytest.raises(UnknownControlLaw) as info:
         make_control_law("lqr", {})
     assert isinstance(info.value, ValueError)
-    assert "'lqr'" in str(info.value) and "['pid']" in str(info.value)
+    assert "'lqr'" in str(info.value) and "'pid'" in str(info.value)
     with pytest.raises(UnknownControlLaw, match="known"):
         default_params("mpc")
 

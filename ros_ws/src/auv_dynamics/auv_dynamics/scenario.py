@@ -123,6 +123,8 @@ class Scenario:
     description: str = ""
     source: str = ""
     faults: FaultSchedule = field(default_factory=FaultSchedule)  # faults.py: thruster failures, sensor outages
+    controller: str | None = None  # control law to fly with (bringup's --controller default); None = pid
+    controller_params: Mapping[str, float] = field(default_factory=dict)  # that law's parameters (flat keys)
 
     def initial_nav_state(self) -> NavState:
         return self.initial_state.nav_state()
@@ -181,6 +183,8 @@ def load_scenario(path: str | Path) -> Scenario:
         physics_rate=model.physics_rate,
         source=source,
         faults=model.faults.build(),
+        controller=model.controller,
+        controller_params=dict(model.controller_params),
     )
 
 
@@ -406,6 +410,8 @@ class ScenarioModel(Section):
     description: str = ""
     vehicle: Text
     mission: Text | None = None
+    controller: Text | None = None  # a registered control law name (auv_control.laws); checked by bringup
+    controller_params: dict[str, Number] = Field(default_factory=dict)  # its parameters, e.g. steering.phi: 5.0
     initial_state: InitialStateModel = InitialStateModel()
     environment: EnvironmentModel = EnvironmentModel()
     sensors: dict[str, Any] | None = None

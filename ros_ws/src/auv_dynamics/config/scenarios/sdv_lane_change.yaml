@@ -1,0 +1,19 @@
+# yaml-language-server: $schema=../../../../../schemas/scenario.schema.json
+# The SDV (NPS AUV II, seed 000) flies sdv_lane_change with Chism's DEC sliding-mode law (sdv_dec).
+# Start as the thesis: at the origin, 10 m deep, heading north (map yaw pi/2), at 6 ft/s.
+name: sdv_lane_change
+description: "SDV lane change (Chism 1990)."
+vehicle: sdv
+mission: sdv_lane_change
+controller: sdv_dec
+# The thesis's nominal law (defaults). controller_params: {key: value} would set the law's
+# parameters (e.g. steering.phi: 5.0); a leading_track mission's monitor_params must then match.
+controller_params: {}
+initial_state: {x: 0.0, y: 0.0, depth: 10.0, yaw: 1.5707963267948966,
+                body_velocity: [1.8288, 0.0, 0.0, 0.0, 0.0, 0.0]}
+environment:
+  current: {type: constant, velocity: [0.0, 0.0, 0.0]}   # map ENU, m/s
+duration: 140
+seed: 1
+control_rate: 10.0
+physics_rate: 100.0
