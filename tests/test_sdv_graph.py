@@ -85,3 +85,18 @@ def test_bad_sdv_combinations_stop_bringup(tmp_path: Path, args, names) -> None:
     for name in names:
         assert name in lines[0], lines[0]
     assert not (tmp_path / "bad" / "logs").exists()
+
+
+SDV_SCENARIOS = sorted(p.stem for p in (REPO / "ros_ws/src/auv_dynamics/config/scenarios").glob("sdv_*.yaml"))
+
+
+def test_every_shipped_sdv_scenario_passes_bringup_checks(tmp_path: Path) -> None:
+    """Law, vehicle, mission mode and monitor parameters agree for each shipped scenario (no node starts)."""
+    from auv_graph import GraphRun, RunOptions
+
+    assert len(SDV_SCENARIOS) == 12
+    for name in SDV_SCENARIOS:
+        run = GraphRun(RunOptions(scenario=name, runs_dir=tmp_path, name=name, progress=False))
+        assert run.options.controller == "sdv_dec" and run.options.vehicle == "sdv"
+        current = run.scenario.environment.current
+        assert ("current" in name) == (current is not None and "0.6096" in repr(current))

@@ -146,3 +146,24 @@ def test_switching_modes_are_named_errors(tmp_path) -> None:
     bad = Mission(**{**mission(LANE, "leading_track").__dict__, "monitor_params": {"steering.kn": 2.0}})
     with pytest.raises(ValueError, match="unknown parameter 'steering.kn'"):
         LosGuidance(bad, START, SDV)
+
+
+@pytest.mark.parametrize("current", [(0.0, 0.0, 0.0), (0.0, 2.0 * FT, 0.0)], ids=["still", "2ft/s"])
+def test_packaged_3d_survey_flies(current) -> None:
+    """The shipped sdv_survey_3d mission (90° turns, glides 10 -> 15 -> 20 m) on the 6-DOF SDV."""
+    from auv_guidance.mission import mission_file
+
+    guidance = LosGuidance(load_mission(mission_file("sdv_survey_3d")), START, SDV)
+    run = nonlinear_run("sdv_dec", {}, mission_guidance(guidance), 340.0, current_ned=current, guidance=guidance)
+    assert run.completed
+    reasons = [e.reason for e in guidance.switch_log]
+    pairs = zip(run.position, run.leg, strict=True)
+    depth_error = np.array([p[2] - guidance.legs[i].closest_point(p)[2] for p, i in pairs])
+    rms = float(np.sqrt(np.mean(depth_error**2)))
+    assert rms < 1.0 and abs(run.position[-1, 2] - 20.0) < 0.1
+    assert reasons == ["leading_track"] * 4 + ["completed"]
+    if current[1] == 0.0:
+        assert max(overshoots(run, guidance)) < 0.05  # with the current: measured and printed only
+    print(f"3-D survey, current {current[1] / FT:g} ft/s: {run.t[-1]:.0f} s, switches {reasons}, depth error "
+          f"rms {rms:.2f} m (max {np.max(np.abs(depth_error)):.2f}), overshoot "
+          + "/".join(f"{o:.2f}" for o in overshoots(run, guidance)) + " L")

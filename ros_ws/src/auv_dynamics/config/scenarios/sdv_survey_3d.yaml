@@ -13,7 +13,7 @@ initial_state: {x: 0.0, y: 0.0, depth: 10.0, yaw: 1.5707963267948966,
                 body_velocity: [1.8288, 0.0, 0.0, 0.0, 0.0, 0.0]}
 environment:
   current: {type: constant, velocity: [0.0, 0.0, 0.0]}   # map ENU, m/s
-duration: 260
+duration: 340
 seed: 1
 control_rate: 10.0
 physics_rate: 100.0

@@ -1,5 +1,5 @@
 # yaml-language-server: $schema=../../../../../schemas/mission.schema.json
-# A 3-D lawn-mower for the SDV: 90 deg turns, glides between 10 and 20 m, leading-track monitoring.
+# A 3-D lawn-mower for the SDV: 90 deg turns, glides between 10 and 20 m, leading-track monitoring. Legs 15 L: the 90 deg monitor fires 4.1 L before the corner in still water and further out with the current behind, and Appendix B only looks in the last half of a leg.
 # Way-points in map ENU metres: x = east = Y·L, y = north = X·L (L = 17.4 ft = 5.3035 m). Speed 6 ft/s;
 # the SDV laws hold their design speed on every leg (auv_control/laws/sdv_law.py). Fly it with an sdv_* law.
 name: sdv_survey_3d
@@ -15,7 +15,7 @@ monitor_params: {}
 end_action: hold
 waypoints:
   - {x: 0.0, y: 79.5528, depth: 10, speed: 1.8288}   # (15, 0.0) L
-  - {x: 42.4282, y: 79.5528, depth: 15, speed: 1.8288}   # (15, 8) L
-  - {x: 42.4282, y: 0.0, depth: 15, speed: 1.8288}   # (0.0, 8) L
-  - {x: 84.8563, y: 0.0, depth: 20, speed: 1.8288}   # (0.0, 16) L
-  - {x: 84.8563, y: 79.5528, depth: 20, speed: 1.8288}   # (15, 16) L
+  - {x: 79.5528, y: 79.5528, depth: 15, speed: 1.8288}   # (15, 15) L
+  - {x: 79.5528, y: 0.0, depth: 15, speed: 1.8288}   # (0.0, 15) L
+  - {x: 159.1056, y: 0.0, depth: 20, speed: 1.8288}   # (0.0, 30) L
+  - {x: 159.1056, y: 79.5528, depth: 20, speed: 1.8288}   # (15, 30) L
