@@ -91,6 +91,7 @@ RUN_DESCRIPTION_PARAMETERS = {
     "control_rate": "--control-rate", "physics_rate": "--physics-rate", "duration": "--sim-time",
     "initial_pose": "--initial-pose", "current": "--current", "controller": "--controller",
     "paused": "bringup", "use_sim_time": "bringup", "failure_reports": "--scenario (faults.thrusters[].reported_after)",
+    "law_schedule": "--scenario (control.law_schedule)",
     "free_running": "--free-running", "free_running.real_time_factor": "--real-time-factor",
 }
 MAX_REAL_TIME_FACTOR = 100.0
@@ -444,6 +445,7 @@ class GraphRun:
         self.mission = load_mission(self.mission_path)
         self.scenario_data = self._resolved_scenario(raw, options)
         self.scenario = self._check_scenario(scenario_path)
+        self._check_law_schedule(scenario_path)
         self._check_sensor_rates()
         self.params_values = self._check_params_files()
 
@@ -663,6 +665,7 @@ class GraphRun:
         reports = failure_reports_parameter(self.scenario.faults.reports())
         if reports:  # an empty list in a params file has no type for rcl; the default is already []
             params["thrusters"]["failure_reports"] = reports
+        self._law_schedule_parameter(params)
         for values in params.values():
             values["lockstep.expected_subscribers"] = list(expected)
         if o.free_running:
@@ -670,6 +673,23 @@ class GraphRun:
         for node, extra in o.extra_parameters.items():
             params.setdefault(node, {}).update(extra)
         return {self.node_name(node): {"ros__parameters": values} for node, values in params.items()}
+
+    def _check_law_schedule(self, scenario_path: Path | None) -> None:
+        """control.law_schedule names registered laws (the scenario schema checks only the form)."""
+        from auv_control.parameters import parse_law_schedule
+
+        try:
+            parse_law_schedule(self.scenario.law_schedule)
+        except ValueError as exc:
+            raise GraphError(f"{scenario_path}: field 'control.law_schedule': {exc}") from None
+
+    def _law_schedule_parameter(self, params: dict) -> None:
+        """The scenario's control.law_schedule -> the controller's law_schedule (law names checked)."""
+        from auv_control.parameters import law_schedule_parameter, parse_law_schedule
+
+        if self.scenario.law_schedule:  # an empty list has no type for rcl; the default is already []
+            schedule = parse_law_schedule(self.scenario.law_schedule)
+            params["controller"]["law_schedule"] = law_schedule_parameter(schedule)
 
     def _free_running_parameters(self, params: dict) -> None:
         """Free-running: every node gets `free_running: true`; the simulator its real-time factor. The

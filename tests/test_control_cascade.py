@@ -255,7 +255,7 @@ def test_reset_forgets_the_integrators() -> None:
 
 def test_registry_and_protocol() -> None:
     assert CONTROL_LAWS["pid"] is CascadePidLaw
-    assert sorted(CONTROL_LAWS) == ["pid"]
+    assert sorted(CONTROL_LAWS) == ["nn_backstepping", "pid", "robust_filter", "roc", "tdc"]
     law = make_control_law("pid", {})
     assert isinstance(law, ControlLaw)
     assert law.name == "pid"
@@ -265,7 +265,7 @@ def test_unknown_controller_name_rejected_with_a_reason() -> None:
     with pytest.raises(UnknownControlLaw) as info:
         make_control_law("lqr", {})
     assert isinstance(info.value, ValueError)
-    assert "'lqr'" in str(info.value) and "['pid']" in str(info.value)
+    assert "'lqr'" in str(info.value) and "'pid'" in str(info.value) and "'roc'" in str(info.value)
     with pytest.raises(UnknownControlLaw, match="known"):
         default_params("mpc")
 

@@ -8,6 +8,13 @@ any valid state or reference the wrench is zero). A non-finite law output is nev
 wrench is zero and /diagnostics says ERROR. The law can be swapped at run time with
 `ros2 param set /controller controller <name>` (or any parameter client); an unknown name is
 refused with the list of known laws, and the switch is reported on /diagnostics.
+
+Law swaps are bumpless: the new law is initialised from the current state, reference and the last
+wrench sent (`initialize_law`), so its first wrench equals the last one; in lockstep a swap set
+through the parameter takes effect on the next step, and `law_schedule` (['roc@30', ...], bringup
+fills it from the scenario's `control.law_schedule`) swaps at given sim times, so a swapped run is
+reproducible to the byte. Each swap is a /diagnostics event stamped with its step, giving the
+wrench jump (`swap_jump`, the largest |Δτ| over the six DOFs).
 """
 
 from __future__ import annotations
@@ -18,6 +25,7 @@ from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 
 from auv_common import topics
 from auv_common.finite import non_finite_problem
@@ -30,8 +38,8 @@ from auv_common.ros.node_main import run_node
 from auv_common.ros.parameters import check_against_specs, declare_from_specs, frame_ids, spec_values
 from auv_common.stamps import stamp_to_ns
 from auv_common.vehicle import load_vehicle, vehicle_file
-from auv_control.laws import CONTROL_LAWS, UnknownControlLaw, make_control_law
-from auv_control.parameters import CONTROLLER_PARAMETERS
+from auv_control.laws import CONTROL_LAWS, UnknownControlLaw, initialize_law, make_control_law
+from auv_control.parameters import CONTROLLER_PARAMETERS, parse_law_schedule
 from auv_control.staleness import ERROR, OK, WARN, StalenessGate, default_max_age_ns
 
 TOPIC_ODOM = topics.ESTIMATE
@@ -51,6 +59,11 @@ class ControllerNode(Node):
         self.vehicle = load_vehicle(vehicle_file(self.get_parameter("vehicle").value))
         self.law = make_control_law(name, self._law_params(name), self.vehicle)
         self._pending_law: tuple[str, object] | None = None
+        self._next_step_law: tuple[str, object, str] | None = None  # lockstep: swap on the next step
+        self._scheduling = False
+        self.law_schedule = parse_law_schedule(self.get_parameter("law_schedule").value)
+        self.last_tau = np.zeros(6)
+        self._swap_note: str | None = None
         self.add_on_set_parameters_callback(self._validate_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
 
@@ -87,7 +100,7 @@ class ControllerNode(Node):
         the law a change would need is built here, so a law that refuses its gains refuses the set."""
         self._pending_law = None
         result = check_against_specs(CONTROLLER_SPECS, params)
-        if not result.successful:
+        if not result.successful or self._scheduling:  # a scheduled swap builds its law itself
             return result
         changes = {p.name: p.value for p in params}
         new_name = changes.get("controller", self.law_name)
@@ -101,20 +114,52 @@ class ControllerNode(Node):
 
     def _apply_parameters(self, _params) -> None:
         if self._pending_law is not None:
-            old = self.law_name
-            new_name, self.law = self._pending_law
+            new_name, law = self._pending_law
             self._pending_law = None
-            self.law_name = new_name
-            self.switches += 1
-            self.diagnostics.set_status(DiagnosticStatus.OK, f"controller {new_name}", controller=new_name)
-            self.diagnostics.update_values(switches=self.switches)
-            change = (
-                f"control law changed from '{old}' to '{new_name}'"
-                if old != new_name
-                else f"control law '{new_name}' re-created with new parameters"
-            )
-            self.diagnostics.event(DiagnosticStatus.OK, change)
-            self.get_logger().info(f"control law now '{new_name}' (was '{old}')")
+            if self.get_parameter("free_running").value:
+                self._swap_law(new_name, law, None, "parameter")
+            else:  # lockstep: the swap belongs to a step, so it happens (and is stamped) on the next one
+                self._next_step_law = (new_name, law, "parameter")
+
+    def _swap_law(self, new_name: str, law, t_ns: int | None, cause: str) -> None:
+        """Make `law` the running law, seeded from the current state, reference and last wrench."""
+        old = self.law_name
+        seeded = False
+        if self.last_state is not None and self.last_reference is not None:
+            seeded = initialize_law(law, self.last_state, self.last_reference, self.last_tau)
+        else:
+            law.reset()
+        self.law, self.law_name = law, new_name
+        self.switches += 1
+        self.diagnostics.set_status(DiagnosticStatus.OK, f"controller {new_name}", controller=new_name)
+        self.diagnostics.update_values(switches=self.switches)
+        change = (
+            f"control law changed from '{old}' to '{new_name}'"
+            if old != new_name
+            else f"control law '{new_name}' re-created with new parameters"
+        )
+        when = "" if t_ns is None else f" at {t_ns / 1e9:.3f} s"
+        self._swap_note = f"{change}{when} ({cause}{', bumpless' if seeded else ''})"
+        self.get_logger().info(f"control law now '{new_name}' (was '{old}'){when}")
+        if t_ns is None:
+            self.diagnostics.event(DiagnosticStatus.OK, self._swap_note)
+            self._swap_note = None
+
+    def _swap_due(self, t_ns: int) -> None:
+        """Lockstep: a swap asked for through the parameter, then any scheduled for this step's time."""
+        if self._next_step_law is not None:
+            name, law, cause = self._next_step_law
+            self._next_step_law = None
+            self._swap_law(name, law, t_ns, cause)
+        while self.law_schedule and self.law_schedule[0][0] <= t_ns:
+            at_ns, name = self.law_schedule.pop(0)
+            law = make_control_law(name, self._law_params(name), self.vehicle)
+            self._swap_law(name, law, t_ns, f"law_schedule {name}@{at_ns / 1e9:g}")
+            self._scheduling = True
+            try:  # the parameter tells what runs; the callbacks see _scheduling and build nothing
+                self.set_parameters([Parameter("controller", Parameter.Type.STRING, name)])
+            finally:
+                self._scheduling = False
 
     # ------------------------------------------------------------------ lockstep
 
@@ -134,6 +179,8 @@ class ControllerNode(Node):
         nominal_dt = 1.0 / float(self.get_parameter("control_rate").value)
         dt = nominal_dt if self.last_ns is None else max((t_ns - self.last_ns) / 1e9, 1e-6)
         self.last_ns = t_ns
+        self._swap_note = None
+        self._swap_due(t_ns)
         if self.last_state is None or self.last_reference is None:
             tau = [0.0] * 6
         else:
@@ -142,6 +189,12 @@ class ControllerNode(Node):
                 self.diagnostics.set_status(DiagnosticStatus.ERROR, f"law '{self.law_name}' gave a non-finite wrench")
                 self.diagnostics.event(DiagnosticStatus.ERROR, f"non-finite wrench at {t_ns / 1e9:.3f} s not sent")
                 tau = np.zeros(6)
+        tau = np.asarray(tau, dtype=float)
+        if self._swap_note is not None:
+            jump = float(np.max(np.abs(tau - self.last_tau)))
+            self.diagnostics.update_values(swap_jump=jump, last_swap_at=t_ns / 1e9)
+            self.diagnostics.event(DiagnosticStatus.OK, f"{self._swap_note}: first wrench jump {jump:.6g}")
+        self.last_tau = tau
         self.pub.publish(wrench_to_msg(tau, t_ns, self.base_frame))
         self.diagnostics.tick(t_ns)
 

@@ -55,6 +55,32 @@ def failure_reports_parameter(reports: Iterable[tuple[int, str]]) -> list[str]:
     return [f"{name}@{ns_to_text(t_ns)}" for t_ns, name in sorted(reports)]
 
 
+LAW_SCHEDULE_PATTERN = r"[a-z_0-9]+@[0-9]+(\.[0-9]+)?([eE][-+]?[0-9]+)?"
+
+
+def parse_law_schedule(entries: Iterable[str]) -> list[tuple[int, str]]:
+    """['roc@30', 'robust_filter@60'] -> [(sim time ns, law)] in time order; ValueError naming a bad entry."""
+    schedule = []
+    for entry in entries:
+        name, sep, when = str(entry).partition("@")
+        if not sep or name not in CONTROL_LAWS:
+            raise ValueError(f"parameter 'law_schedule': entry {entry!r} is not 'law@seconds' with a law from "
+                             f"{sorted(CONTROL_LAWS)}")
+        try:
+            t_ns = ns_from_text(when)
+        except ValueError as exc:
+            raise ValueError(f"parameter 'law_schedule': entry {entry!r}: {exc}") from None
+        if t_ns < 0:
+            raise ValueError(f"parameter 'law_schedule': entry {entry!r}: the time must be >= 0 s")
+        schedule.append((t_ns, name))
+    return sorted(schedule)
+
+
+def law_schedule_parameter(schedule: Iterable[tuple[int, str]]) -> list[str]:
+    """Inverse of parse_law_schedule: [(t_ns, law)] -> ['law@seconds'] (exact decimal seconds)."""
+    return [f"{name}@{ns_to_text(t_ns)}" for t_ns, name in sorted(schedule)]
+
+
 def controller_parameters() -> tuple[ParamSpec, ...]:
     """The controller's own parameters plus `<law>.<key>` of every registered law, with ranges."""
     laws = [spec for law in CONTROL_LAWS for spec in parameter_specs(law)]
@@ -63,7 +89,11 @@ def controller_parameters() -> tuple[ParamSpec, ...]:
                   read_only=True),
         *common_parameters(),
         *frame_parameters(),
-        ParamSpec("controller", "pid", "Control law to run; a change re-creates the law.", choices=tuple(CONTROL_LAWS)),
+        ParamSpec("controller", "pid", "Control law to run; a change re-creates the law (bumpless, on the next step).",
+                  choices=tuple(CONTROL_LAWS)),
+        ParamSpec("law_schedule", [], "Law swaps at sim times, entries 'law@seconds' (e.g. roc@30): from the first "
+                  "step stamped >= seconds that law runs, seeded bumplessly. Bringup fills it from the scenario's "
+                  "control.law_schedule.", type="string_array", pattern=LAW_SCHEDULE_PATTERN, read_only=True),
         *laws,
         *free_running_parameters(),
         ParamSpec("free_running.max_age", None, "Free-running: oldest estimate or reference the law may fly on, s; "

@@ -123,6 +123,7 @@ class Scenario:
     description: str = ""
     source: str = ""
     faults: FaultSchedule = field(default_factory=FaultSchedule)  # faults.py: thruster failures, sensor outages
+    law_schedule: tuple[str, ...] = ()  # control.law_schedule: 'law@seconds' swaps for the controller node
 
     def initial_nav_state(self) -> NavState:
         return self.initial_state.nav_state()
@@ -181,6 +182,7 @@ def load_scenario(path: str | Path) -> Scenario:
         physics_rate=model.physics_rate,
         source=source,
         faults=model.faults.build(),
+        law_schedule=tuple(model.control.law_schedule),
     )
 
 
@@ -398,6 +400,19 @@ class EnvironmentModel(Section):
         )
 
 
+LAW_ENTRY = r"[a-z_0-9]+@[0-9]+(\.[0-9]+)?([eE][-+]?[0-9]+)?"
+
+
+class ControlModel(Section):
+    """What the controller node is told besides its law: live swaps scheduled at sim times.
+
+    law_schedule entries are 'law@seconds' (e.g. roc@30); bringup hands them to the controller's
+    `law_schedule` parameter and checks the law names against the registry (auv_control.laws).
+    """
+
+    law_schedule: list[Annotated[str, Field(pattern=f"^{LAW_ENTRY}$")]] = []
+
+
 class ScenarioModel(Section):
     """The scenario file (config/scenarios/<name>.yaml). vehicle/mission: packaged names or paths
     (relative to the scenario's directory); sensors: per-sensor overrides of the vehicle's (null removes)."""
@@ -414,6 +429,7 @@ class ScenarioModel(Section):
     control_rate: number(gt=0.0) = 10.0
     physics_rate: number(gt=0.0) = 100.0
     faults: FaultsModel = FaultsModel()
+    control: ControlModel = ControlModel()
     _vehicle: Any = PrivateAttr(None)
 
     @field_validator("vehicle", "mission")

@@ -20,9 +20,14 @@ from auv_control.laws.base import (
     InvalidControlParamsError,
     UnknownControlLaw,
     flatten_params,
+    initialize_law,
     resolve_params,
 )
 from auv_control.laws.cascade_pid import CascadePidLaw
+from auv_control.laws.nn_backstepping import NnBacksteppingLaw
+from auv_control.laws.robust_filter import RobustFilterLaw
+from auv_control.laws.roc import RocLaw
+from auv_control.laws.tdc import TdcLaw
 
 __all__ = [
     "CONTROL_LAWS",
@@ -32,12 +37,19 @@ __all__ = [
     "UnknownControlLaw",
     "default_params",
     "flatten_params",
+    "initialize_law",
     "make_control_law",
     "parameter_specs",
     "resolve_params",
 ]
 
-CONTROL_LAWS: dict[str, type] = {"pid": CascadePidLaw}
+CONTROL_LAWS: dict[str, type] = {
+    "pid": CascadePidLaw,
+    "tdc": TdcLaw,  # seed 001 time-delay control
+    "roc": RocLaw,  # seed 001 robust outer-loop control
+    "robust_filter": RobustFilterLaw,  # seed 002
+    "nn_backstepping": NnBacksteppingLaw,  # seed 003
+}
 
 
 def _law_class(name: str) -> type:

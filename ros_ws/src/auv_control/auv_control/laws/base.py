@@ -5,6 +5,10 @@ guidance reference in, body wrench out (FRD, [X, Y, Z, K, M, N]). It is built as
 `Law(params, vehicle=None)` from its parameters and the loaded vehicle description. The node owns the clock,
 the topics and the parameter server; the law never sees ROS, so it runs the same in a test.
 
+A law may also offer `initialize(state, ref, last_wrench)`, the bumpless start of a live swap: its
+memory (integrators, filter states, delayed samples, network weights) is seeded so that its next
+wrench equals `last_wrench`. `initialize_law` calls it, or `reset` for a law without one.
+
 Parameters are flat, dotted names (`surge.kp`, `limits.force_x_max`) because that is what
 rclpy hands over for a nested YAML block; nested dicts are flattened here too.
 """
@@ -25,6 +29,7 @@ __all__ = [
     "InvalidControlParamsError",
     "UnknownControlLaw",
     "flatten_params",
+    "initialize_law",
     "resolve_params",
 ]
 
@@ -50,6 +55,17 @@ class ControlLaw(Protocol):
     def compute(self, state: NavState, ref: Reference, dt: float) -> np.ndarray:
         """Wrench (6,) to hold over the next dt seconds."""
         ...
+
+
+def initialize_law(law: ControlLaw, state: NavState, ref: Reference, last_wrench: np.ndarray) -> bool:
+    """Bumpless start of `law` from the current state, reference and last wrench sent; False if the
+    law has no `initialize` (it is only reset, and its first wrench may jump)."""
+    initialize = getattr(law, "initialize", None)
+    if initialize is None:
+        law.reset()
+        return False
+    initialize(state, ref, np.asarray(last_wrench, dtype=float))
+    return True
 
 
 def flatten_params(params: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:

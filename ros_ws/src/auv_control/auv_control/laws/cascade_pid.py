@@ -29,7 +29,7 @@ from auv_common.nav_types import NavState, Reference
 from auv_common.parameters import ParamSpec
 from auv_common.rotations import euler_from_quaternion
 from auv_control.laws.base import resolve_params
-from auv_control.pid import AntiWindupPid
+from auv_control.pid import AntiWindupPid, HysteresisDeadband
 
 __all__ = ["CascadePidLaw"]
 
@@ -80,6 +80,14 @@ _DEFAULTS: dict[str, float] = {
     "roll.kd": 4.0,
     "pitch.kp": 12.0,
     "pitch.kd": 6.0,
+    # Seed 004 Algorithm 2 (off by default): a Schmitt-trigger deadband on each outer-loop error
+    # (body-frame surge/sway position error, depth, heading). The thesis gives no thresholds; these
+    # sit above the iBubble's USBL-class noise (0.1 m) so a settled vehicle stops chasing it.
+    "hysteresis.enabled": 0.0,
+    "hysteresis.position_delta1": 0.1,
+    "hysteresis.position_delta2": 0.3,
+    "hysteresis.yaw_delta1": 0.02,
+    "hysteresis.yaw_delta2": 0.06,
     # what the thrusters can give per DOF (N, N·m), FRD: +Z pushes down
     "limits.force_x_min": -98.0,
     "limits.force_x_max": 122.0,
@@ -110,6 +118,14 @@ MAX_SPEED = 5.0  # m/s: speed set-point caps (missions allow 2 m/s)
 MAX_RATE = math.pi  # rad/s: yaw-rate set-point cap
 MAX_WRENCH = 1e6  # N, N·m: output limits (the vehicle file allows 1e6 N per thruster)
 MIN_CAP = 1e-3  # a speed cap or an output limit closer to zero than this disables the axis
+MAX_HYSTERESIS = {"position": 100.0, "yaw": math.pi}  # m, rad: thresholds of the deadband
+_HYSTERESIS = {
+    "enabled": "Seed 004 Algorithm 2 hysteresis pre-filter on the outer-loop errors: 1 on, 0 off.",
+    "position_delta1": "Hysteresis: position error (m) below which the axis latches 'settled' (error 0).",
+    "position_delta2": "Hysteresis: position error (m) above which a settled axis tracks again.",
+    "yaw_delta1": "Hysteresis: heading error (rad) below which heading latches 'settled'.",
+    "yaw_delta2": "Hysteresis: heading error (rad) above which a settled heading tracks again.",
+}
 _DESCRIPTIONS = {
     "kp_outer": ("Outer P gain: position/heading error to velocity set-point, 1/s.", 0.0, MAX_OUTER_GAIN),
     "kp": ("Inner P gain on the velocity error.", 0.0, MAX_FORCE_GAIN),
@@ -159,6 +175,12 @@ class CascadePidLaw:
         self.max_w, self.max_r = p["depth.max_speed"], p["yaw.max_rate"]
         self.last_setpoint = np.zeros(4)  # [u, v, w, r] the outer loops asked for (diagnostics)
         self.last_input_valid = True
+        self.hysteresis: list[HysteresisDeadband] | None = None
+        if p["hysteresis.enabled"] >= 0.5:
+            pos = (p["hysteresis.position_delta1"], p["hysteresis.position_delta2"])
+            yaw = (p["hysteresis.yaw_delta1"], p["hysteresis.yaw_delta2"])
+            self.hysteresis = [HysteresisDeadband(*pos) for _ in range(3)] + [HysteresisDeadband(*yaw)]
+        self._pending_seed: np.ndarray | None = None
 
     @staticmethod
     def default_params() -> dict[str, float]:
@@ -174,6 +196,9 @@ class CascadePidLaw:
                 low, high = (-MAX_WRENCH, -MIN_CAP) if name.endswith("_min") else (MIN_CAP, MAX_WRENCH)
                 axis = name.rsplit("_", 1)[0]
                 text = f"{'Lowest' if name.endswith('_min') else 'Highest'} {axis} command (N or N·m, FRD)."
+            elif group == "hysteresis":
+                text = _HYSTERESIS[name]
+                low, high = (0.0, 1.0) if name == "enabled" else (0.0, MAX_HYSTERESIS[name.split("_")[0]])
             elif group in ("roll", "pitch"):
                 text, low, high = (f"{group.capitalize()} levelling PD {name} gain.", 0.0, MAX_ATTITUDE_GAIN)
             else:
@@ -192,6 +217,11 @@ class CascadePidLaw:
         for key in ("surge.max_speed", "sway.max_speed", "depth.max_speed", "yaw.max_rate"):
             if p[key] <= 0.0:
                 raise ValueError(f"control law 'pid': parameter '{key}' must be > 0, got {p[key]}")
+        for kind in ("position", "yaw"):
+            d1, d2 = p[f"hysteresis.{kind}_delta1"], p[f"hysteresis.{kind}_delta2"]
+            if not d1 < d2:
+                raise ValueError(f"control law 'pid': hysteresis.{kind}_delta1 < hysteresis.{kind}_delta2 required, "
+                                 f"got {d1}, {d2}")
         for k in _LIMIT_KEYS:
             lo, hi = p[f"limits.{k}_min"], p[f"limits.{k}_max"]
             if not lo < 0.0 < hi:
@@ -200,20 +230,46 @@ class CascadePidLaw:
     def reset(self) -> None:
         for axis in self.axes.values():
             axis.pid.reset()
+        for band in self.hysteresis or ():
+            band.reset()
         self.last_setpoint = np.zeros(4)
+        self._pending_seed = None
+
+    def initialize(self, state: NavState, ref: Reference, last_wrench: np.ndarray) -> None:
+        """Bumpless start: on the next step each velocity PI's integrator is seeded so that its output
+        equals last_wrench (surge, sway, heave, yaw); roll/pitch levelling is a memoryless PD."""
+        del state, ref
+        self.reset()
+        self._pending_seed = np.clip(np.asarray(last_wrench, dtype=float), self.lo, self.hi)
 
     def _setpoints(self, state: NavState, ref: Reference, yaw: float) -> np.ndarray:
         """Outer loops: [u, v, w, r] set-points from position and heading errors."""
         e_n, e_e, e_d = np.asarray(ref.position_ned, float) - np.asarray(state.position_ned, float)
         c, s = math.cos(yaw), math.sin(yaw)
+        errors = [c * e_n + s * e_e, -s * e_n + c * e_e, e_d, wrap_angle(ref.yaw - yaw)]
+        if self.hysteresis is not None:
+            errors = [band(e) for band, e in zip(self.hysteresis, errors, strict=True)]
         ff = np.asarray(ref.velocity_body, float)
-        u_sp = ff[0] + self.axes["surge"].kp_outer * (c * e_n + s * e_e)
-        v_sp = ff[1] + self.axes["sway"].kp_outer * (-s * e_n + c * e_e)
+        u_sp = ff[0] + self.axes["surge"].kp_outer * errors[0]
+        v_sp = ff[1] + self.axes["sway"].kp_outer * errors[1]
         scale = min(1.0, self.max_u / max(abs(u_sp), 1e-12), self.max_v / max(abs(v_sp), 1e-12))
-        w_sp = min(max(ff[2] + self.axes["depth"].kp_outer * e_d, -self.max_w), self.max_w)
-        r_sp = ref.yaw_rate + self.axes["yaw"].kp_outer * wrap_angle(ref.yaw - yaw)
+        w_sp = min(max(ff[2] + self.axes["depth"].kp_outer * errors[2], -self.max_w), self.max_w)
+        r_sp = ref.yaw_rate + self.axes["yaw"].kp_outer * errors[3]
         r_sp = min(max(r_sp, -self.max_r), self.max_r)
         return np.array([scale * u_sp, scale * v_sp, w_sp, r_sp])
+
+    def _seed_integrators(self, sp: np.ndarray, velocity: tuple[float, ...], dt: float) -> None:
+        """I = last − P − feed-forward (D state at rest), so v = P + I + D + ff is the last wrench."""
+        target, self._pending_seed = self._pending_seed, None
+        for (axis, i), k, vel in zip((("surge", 0), ("sway", 1), ("depth", 2), ("yaw", 5)), range(4), velocity,
+                                      strict=True):
+            loop = self.axes[axis]
+            pid = loop.pid
+            if dt != pid.dt:
+                pid._set_dt(dt)
+            pid.reset(y0=vel)
+            drag_ff = loop.d_l * sp[k] + loop.d_q * abs(sp[k]) * sp[k]
+            pid.integral = float(target[i] - pid.kp * (sp[k] - vel) - drag_ff)
 
     def compute(self, state: NavState, ref: Reference, dt: float) -> np.ndarray:
         """Body wrench FRD [X, Y, Z, K, M, N], within the configured limits.
@@ -239,6 +295,8 @@ class CascadePidLaw:
         u, v, w, p, q, r = np.asarray(state.velocity_body, float)
         sp = self._setpoints(state, ref, yaw)
         self.last_setpoint = sp
+        if self._pending_seed is not None:
+            self._seed_integrators(sp, (u, v, w, r), dt)
         tau = np.empty(6)
         tau[0] = self.axes["surge"].force(sp[0], u, dt)
         tau[1] = self.axes["sway"].force(sp[1], v, dt)

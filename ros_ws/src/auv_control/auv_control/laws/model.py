@@ -1,0 +1,233 @@
+"""What the model-based laws share: the nominal model, the Euler kinematics and the reference rates.
+
+The ROV laws of seeds 001-003 are written in the earth frame, η = [x, y, z, φ, θ, ψ] (NED, ZYX
+Euler), with η̇ = J(η) ν. They need the vehicle's nominal model (M, damping, restoring forces)
+and the reference's first two derivatives, which the guidance's `Reference` carries only in part
+(position, heading, body feed-forward velocity, yaw rate). So:
+
+* `NominalModel` is the vehicle file's Fossen model as the controller believes it, deliberately
+  wrong when the law's `nominal.mass_scale` / `nominal.damping_scale` say so (seed 003 flies with
+  every coefficient 20 % low). The simulator's own plant mismatch (scenario `environment.mismatch`)
+  is the other side of the same experiment; the laws never import the simulator.
+* `ReferenceRates` turns the sequence of references into η_d, η̇_d and η̈_d; η̈_d is the backward
+  difference of η̇_d between control steps (the reference is a computed signal, not a noisy
+  measurement, so differencing it is exact for ramps and one step late for kinks).
+* `wrench_limits` is each DOF's pure capacity from the thruster layout (auv_common.actuators), the
+  box every law clips its output to and the scale of the 5 % bumpless-swap criterion.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from auv_common.actuators import allocation_matrix, max_pure_wrench
+from auv_common.frames import wrap_angle
+from auv_common.nav_types import NavState, Reference
+from auv_common.parameters import ParamSpec
+from auv_common.rigid_body import rigid_body_mass_matrix
+from auv_common.rotations import euler_from_quaternion, rotation_matrix_from_euler
+from auv_common.vehicle import VehicleParams
+
+__all__ = [
+    "MAX_DT",
+    "NOMINAL_DEFAULTS",
+    "NominalModel",
+    "ReferenceRates",
+    "euler_rate_matrix",
+    "euler_rate_matrix_dot",
+    "input_finite",
+    "jacobian",
+    "nominal_specs",
+    "require_fossen",
+    "state_eta",
+    "wrench_limits",
+]
+
+MAX_DT = 1.0  # s: a longer gap (paused clock) is taken as 1 s, as the cascade PID does
+NOMINAL_DEFAULTS = {"nominal.mass_scale": 1.0, "nominal.damping_scale": 1.0, "nominal.restoring_scale": 1.0}
+MAX_SCALE = 10.0  # the plant-mismatch factor's range (auv_dynamics.scenario.MAX_GAIN)
+
+
+def nominal_specs() -> list[ParamSpec]:
+    """The three nominal-model scale factors every model-based law exposes."""
+    text = {
+        "nominal.mass_scale": "Nominal model: factor on m, I and M_A the law believes (1 = the vehicle file).",
+        "nominal.damping_scale": "Nominal model: factor on linear and quadratic damping (seed 003 uses 0.8).",
+        "nominal.restoring_scale": "Nominal model: factor on W - B and the restoring arm (seed 003's W0 = 0.8 W GM_L).",
+    }
+    return [ParamSpec(k, v, text[k], minimum=0.01, maximum=MAX_SCALE) for k, v in NOMINAL_DEFAULTS.items()]
+
+
+def require_fossen(law: str, vehicle: Any) -> VehicleParams:
+    """The vehicle as a Fossen description, or ValueError naming why the law cannot fly it."""
+    if vehicle is None:
+        raise ValueError(f"control law '{law}' is model-based: it needs the vehicle description")
+    if not isinstance(vehicle, VehicleParams) or vehicle.model != "fossen":
+        kind = getattr(vehicle, "model", vehicle)
+        raise ValueError(f"control law '{law}' needs a Fossen thruster vehicle, got {kind!r}")
+    return vehicle
+
+
+def _skew(v: np.ndarray) -> np.ndarray:
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+def _coriolis(M: np.ndarray, nu: np.ndarray) -> np.ndarray:
+    """C(ν) of a symmetric mass matrix (Fossen Thm 3.2), the same form the simulator integrates."""
+    h = M @ nu
+    S1, S2 = _skew(h[:3]), _skew(h[3:])
+    return np.block([[np.zeros((3, 3)), -S1], [-S1, -S2]])
+
+
+class NominalModel:
+    """M ν̇ + C(ν) ν + D(ν) ν + g(η) = τ with the vehicle file's coefficients times the scales."""
+
+    def __init__(self, vehicle: VehicleParams, mass_scale: float = 1.0, damping_scale: float = 1.0,
+                 restoring_scale: float = 1.0) -> None:
+        v = vehicle
+        self.M_rb = rigid_body_mass_matrix(v.mass * mass_scale, np.asarray(v.inertia) * mass_scale, v.r_g)
+        self.M_a = np.asarray(v.added_mass, dtype=float) * mass_scale
+        self.M = self.M_rb + self.M_a
+        self.d_lin = np.asarray(v.linear_damping, dtype=float) * damping_scale
+        self.d_quad = np.asarray(v.quadratic_damping, dtype=float) * damping_scale
+        self.weight = v.weight * restoring_scale
+        self.buoyancy = v.buoyancy * restoring_scale
+        self.r_g, self.r_b = np.asarray(v.r_g, dtype=float), np.asarray(v.r_b, dtype=float)
+        self.locked = tuple(v.locked_dofs)
+
+    def restoring(self, R: np.ndarray) -> np.ndarray:
+        """g(η) in FRD (R: body -> NED): weight at r_g, buoyancy at r_b."""
+        f_g = R.T @ np.array([0.0, 0.0, self.weight])
+        f_b = -R.T @ np.array([0.0, 0.0, self.buoyancy])
+        return -np.concatenate([f_g + f_b, np.cross(self.r_g, f_g) + np.cross(self.r_b, f_b)])
+
+    def bias(self, nu: np.ndarray, R: np.ndarray) -> np.ndarray:
+        """C(ν) ν + D(ν) ν + g(η): everything in the model but the inertia term."""
+        coriolis = (_coriolis(self.M_rb, nu) + _coriolis(self.M_a, nu)) @ nu
+        drag = (self.d_lin + self.d_quad * np.abs(nu)) * nu
+        return coriolis + drag + self.restoring(R)
+
+
+def euler_rate_matrix(phi: float, theta: float) -> np.ndarray:
+    """T(Θ): Θ̇ = T ω (ZYX Euler angles), singular at θ = ±90°."""
+    sp, cp, ct, tt = math.sin(phi), math.cos(phi), math.cos(theta), math.tan(theta)
+    return np.array([[1.0, sp * tt, cp * tt], [0.0, cp, -sp], [0.0, sp / ct, cp / ct]])
+
+
+def euler_rate_matrix_dot(phi: float, theta: float, phi_dot: float, theta_dot: float) -> np.ndarray:
+    """dT/dt = φ̇ ∂T/∂φ + θ̇ ∂T/∂θ (analytic)."""
+    sp, cp, st, ct, tt = math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta), math.tan(theta)
+    d_phi = np.array([[0.0, cp * tt, -sp * tt], [0.0, -sp, -cp], [0.0, cp / ct, -sp / ct]])
+    c2 = ct * ct
+    d_theta = np.array([[0.0, sp / c2, cp / c2], [0.0, 0.0, 0.0], [0.0, sp * st / c2, cp * st / c2]])
+    return phi_dot * d_phi + theta_dot * d_theta
+
+
+def jacobian(euler: tuple[float, float, float]) -> tuple[np.ndarray, np.ndarray]:
+    """J(η) = diag(R, T) (6x6) and R itself."""
+    R = rotation_matrix_from_euler(*euler)
+    J = np.zeros((6, 6))
+    J[:3, :3] = R
+    J[3:, 3:] = euler_rate_matrix(euler[0], euler[1])
+    return J, R
+
+
+def jacobian_dot_nu(euler: tuple[float, float, float], R: np.ndarray, nu: np.ndarray,
+                    eta_dot: np.ndarray) -> np.ndarray:
+    """J̇ ν: Ṙ v = R S(ω) v and Ṫ ω."""
+    out = np.empty(6)
+    out[:3] = R @ np.cross(nu[3:], nu[:3])
+    out[3:] = euler_rate_matrix_dot(euler[0], euler[1], eta_dot[3], eta_dot[4]) @ nu[3:]
+    return out
+
+
+def state_eta(state: NavState) -> tuple[np.ndarray, tuple[float, float, float]]:
+    """η = [N, E, D, φ, θ, ψ] and the Euler angles."""
+    euler = euler_from_quaternion(np.asarray(state.quaternion, dtype=float))
+    return np.concatenate([np.asarray(state.position_ned, dtype=float), euler]), euler
+
+
+def input_finite(state: NavState, ref: Reference, dt: float) -> bool:
+    """Every input number finite, dt > 0 and a usable quaternion (else a law answers zero and keeps its state)."""
+    values = np.concatenate([np.ravel(state.position_ned), np.ravel(state.quaternion), np.ravel(state.velocity_body),
+                             np.ravel(ref.position_ned), np.ravel(ref.velocity_body), [ref.yaw, ref.yaw_rate, dt]])
+    return bool(np.all(np.isfinite(values))) and dt > 0.0 and float(np.linalg.norm(state.quaternion)) > 0.0
+
+
+class ReferenceRates:
+    """η_d, η̇_d, η̈_d from guidance references: roll/pitch references are level, η̈_d by backward difference."""
+
+    def __init__(self) -> None:
+        self.reset()
+
+    def reset(self) -> None:
+        self._last_rate: np.ndarray | None = None
+
+    def __call__(self, ref: Reference, dt: float, commit: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        psi = float(ref.yaw)
+        c, s = math.cos(psi), math.sin(psi)
+        ff = np.asarray(ref.velocity_body, dtype=float)
+        eta_d = np.array([*np.asarray(ref.position_ned, dtype=float), 0.0, 0.0, psi])
+        rate = np.array([c * ff[0] - s * ff[1], s * ff[0] + c * ff[1], ff[2], 0.0, 0.0, float(ref.yaw_rate)])
+        accel = np.zeros(6) if self._last_rate is None else (rate - self._last_rate) / dt
+        if commit:
+            self._last_rate = rate
+        return eta_d, rate, accel
+
+    def seed(self, ref: Reference) -> None:
+        """Take ref's rate as the previous one (after a swap: no acceleration spike on the first step)."""
+        self(ref, 1.0, commit=True)
+
+
+def tracking_errors(eta: np.ndarray, eta_dot: np.ndarray, eta_d: np.ndarray,
+                    eta_d_dot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """e1 = η − η_d (angles wrapped), e2 = η̇ − η̇_d."""
+    e1 = eta - eta_d
+    for i in (3, 4, 5):
+        e1[i] = wrap_angle(e1[i])
+    return e1, eta_dot - eta_d_dot
+
+
+def wrench_limits(vehicle: VehicleParams) -> tuple[np.ndarray, np.ndarray]:
+    """Per-DOF pure capacity [X, Y, Z, K, M, N] of the thruster layout (lower <= 0 <= upper).
+
+    An unactuated DOF gets limits 0 (the law's command there is dropped, as allocation would).
+    """
+    B = allocation_matrix(vehicle.thrusters)
+    lo_t = [t.min_thrust for t in vehicle.thrusters]
+    hi_t = [t.max_thrust for t in vehicle.thrusters]
+    lo, hi = np.zeros(6), np.zeros(6)
+    for j in range(6):
+        e = np.eye(6)[j]
+        hi[j] = max_pure_wrench(B, lo_t, hi_t, e)[0]
+        lo[j] = -max_pure_wrench(B, lo_t, hi_t, -e)[0]
+    return lo, hi
+
+
+LIMIT_KEYS = ("force_x", "force_y", "force_z", "moment_x", "moment_y", "moment_z")
+MAX_WRENCH = 1e6
+
+
+def limit_specs() -> list[ParamSpec]:
+    """`limits.<axis>_min/_max`: 0 means "the vehicle's pure capacity" (computed from its thrusters)."""
+    specs = []
+    for k in LIMIT_KEYS:
+        specs.append(ParamSpec(f"limits.{k}_min", 0.0, f"Lowest {k} command (N or N·m, FRD); 0 = the vehicle's "
+                               "pure capacity.", minimum=-MAX_WRENCH, maximum=0.0))
+        specs.append(ParamSpec(f"limits.{k}_max", 0.0, f"Highest {k} command (N or N·m, FRD); 0 = the vehicle's "
+                               "pure capacity.", minimum=0.0, maximum=MAX_WRENCH))
+    return specs
+
+
+LIMIT_DEFAULTS = {spec.name: spec.default for spec in limit_specs()}
+
+
+def resolve_limits(p: dict[str, float], vehicle: VehicleParams) -> tuple[np.ndarray, np.ndarray]:
+    """The law's clip box: explicit limits where given, the vehicle's capacity where 0."""
+    lo_v, hi_v = wrench_limits(vehicle)
+    lo = np.array([p[f"limits.{k}_min"] or lo_v[i] for i, k in enumerate(LIMIT_KEYS)])
+    hi = np.array([p[f"limits.{k}_max"] or hi_v[i] for i, k in enumerate(LIMIT_KEYS)])
+    return lo, hi
