@@ -160,7 +160,8 @@ def input_finite(state: NavState, ref: Reference, dt: float) -> bool:
 class ReferenceRates:
     """η_d, η̇_d, η̈_d from guidance references: roll/pitch references are level, η̈_d by backward difference."""
 
-    def __init__(self) -> None:
+    def __init__(self, max_accel: float = math.inf) -> None:
+        self.max_accel = max_accel  # clip on ‖η̈_d‖ (translation and rotation each), 0 = no feed-forward
         self.reset()
 
     def reset(self) -> None:
@@ -173,6 +174,10 @@ class ReferenceRates:
         eta_d = np.array([*np.asarray(ref.position_ned, dtype=float), 0.0, 0.0, psi])
         rate = np.array([c * ff[0] - s * ff[1], s * ff[0] + c * ff[1], ff[2], 0.0, 0.0, float(ref.yaw_rate)])
         accel = np.zeros(6) if self._last_rate is None else (rate - self._last_rate) / dt
+        for part in (slice(0, 3), slice(3, 6)):  # a leg switch steps the rate: a bounded, not infinite, kick
+            norm = float(np.linalg.norm(accel[part]))
+            if norm > self.max_accel:
+                accel[part] *= self.max_accel / norm
         if commit:
             self._last_rate = rate
         return eta_d, rate, accel
@@ -182,12 +187,23 @@ class ReferenceRates:
         self(ref, 1.0, commit=True)
 
 
-def tracking_errors(eta: np.ndarray, eta_dot: np.ndarray, eta_d: np.ndarray,
-                    eta_d_dot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """e1 = η − η_d (angles wrapped), e2 = η̇ − η̇_d."""
+def tracking_errors(eta: np.ndarray, eta_dot: np.ndarray, eta_d: np.ndarray, eta_d_dot: np.ndarray,
+                    clip_position: float = 0.0, clip_angle: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """e1 = η − η_d (angles wrapped), e2 = η̇ − η̇_d; e1 optionally clipped (position as a vector).
+
+    The clip is the computed-torque laws' answer to a way-point switch: with e1 bounded, the outer
+    loop asks for at most K1·clip, so a 90° heading step is turned at ≈ clip·K1/K2 rad/s instead of
+    saturating every thruster (the cascade PID caps its set-points for the same reason). 0 = off.
+    """
     e1 = eta - eta_d
     for i in (3, 4, 5):
         e1[i] = wrap_angle(e1[i])
+    if clip_position > 0.0:
+        norm = float(np.linalg.norm(e1[:3]))
+        if norm > clip_position:
+            e1[:3] *= clip_position / norm
+    if clip_angle > 0.0:
+        e1[3:] = np.clip(e1[3:], -clip_angle, clip_angle)
     return e1, eta_dot - eta_d_dot
 
 

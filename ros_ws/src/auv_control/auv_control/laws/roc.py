@@ -16,9 +16,16 @@ Choices, each where the paper is silent or damaged (notes §2.3-2.5):
 * `disturbance_bound` is b̄γ directly, in m/s² (the paper gives neither b̄ nor γ).
 * Uncontrolled DOFs (both gains 0: roll in the paper, which has no roll actuator) get no wrench,
   so roll is left to the vehicle's passive stability, as on AUV-150.
+* On a way-point mission the reference steps (a 90° heading change at a leg switch): e1 is clipped
+  (`error_clip.*`, 0.5 m / 0.35 rad) and the differenced η̈_d bounded (`reference.max_accel`, A1),
+  so the outer loop asks for what the thrusters can give. Without it, ROC on the default survey
+  saturated every DOF after the first turn (δ grows with ‖e‖) and lost the vehicle. Errors below
+  the clips (every F-case) see the seed's law unchanged.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 from scipy.linalg import solve_continuous_lyapunov
@@ -34,9 +41,17 @@ MAX_GAIN = 1e4
 
 
 def outer_loop_specs() -> list[ParamSpec]:
-    """Seed 001 §2.4: K1 = K2 = diag(4, 4, 4, 0, 4, 4): ω = 2 rad/s, ζ = 1 per controlled DOF."""
+    """Seed 001 §2.4: K1 = K2 = diag(4, 4, 4, 0, 4, 4): ω = 2 rad/s, ζ = 1 per controlled DOF; and the
+    bounds that keep the computed-torque outer loop inside the thrusters on a way-point mission."""
     return [*gain_specs("k1", (4.0, 4.0, 4.0, 0.0, 4.0, 4.0), "Outer-loop stiffness K1, 1/s²", MAX_GAIN),
-            *gain_specs("k2", (4.0, 4.0, 4.0, 0.0, 4.0, 4.0), "Outer-loop damping K2, 1/s", MAX_GAIN)]
+            *gain_specs("k2", (4.0, 4.0, 4.0, 0.0, 4.0, 4.0), "Outer-loop damping K2, 1/s", MAX_GAIN),
+            ParamSpec("error_clip.position", 0.5, "Position error fed to the outer loop is clipped to this norm, m "
+                      "(approach at ≈ clip·K1/K2 m/s; 0 = off, the seed's unbounded law).", minimum=0.0, maximum=1e3),
+            ParamSpec("error_clip.angle", 0.35, "Attitude errors fed to the outer loop are clipped to this, rad "
+                      "(turns at ≈ clip·K1/K2 rad/s; 0 = off).", minimum=0.0, maximum=math.pi),
+            ParamSpec("reference.max_accel", 0.5, "Bound on the differenced reference acceleration η̈_d "
+                      "(m/s², rad/s²; seed 001 A1: ‖η̈_d‖ < Λ). A leg switch steps the reference rate.",
+                      minimum=0.0, maximum=100.0)]
 
 
 class RocLaw(ModelBasedLaw):
@@ -71,7 +86,7 @@ class RocLaw(ModelBasedLaw):
             self.p21[i], self.p22[i] = P[1, 0], P[1, 1]
         K = np.hstack([np.diag(self.k1[self.controlled]), np.diag(self.k2[self.controlled])])
         self.k_norm = float(np.linalg.norm(K, 2)) if self.controlled else 0.0
-        self.rates = ReferenceRates()
+        self.rates = ReferenceRates(p["reference.max_accel"])
         self._step_ref = None
         self.last_robust = np.zeros(6)
 
@@ -103,7 +118,8 @@ class RocLaw(ModelBasedLaw):
         eta_dot = J @ nu
         eta_d, eta_d_dot, eta_d_ddot = self.rates(ref, dt, commit=False)
         self._step_ref = ref
-        e1, e2 = tracking_errors(eta, eta_dot, eta_d, eta_d_dot)
+        e1, e2 = tracking_errors(eta, eta_dot, eta_d, eta_d_dot, self.params["error_clip.position"],
+                                 self.params["error_clip.angle"])
         u = eta_d_ddot - self.k1 * e1 - self.k2 * e2
         du = self.robust_term(e1, e2)
         self.last_robust = du

@@ -51,7 +51,7 @@ class TdcLaw(ModelBasedLaw):
         if p["added_mass_in_nominal"] >= 0.5:
             m_hat += np.diag(self.model.M_a)
         self.m_hat = m_hat
-        self.rates = ReferenceRates()
+        self.rates = ReferenceRates(p["reference.max_accel"])
         self.history: deque[tuple[np.ndarray, np.ndarray]] = deque()
         self._step: dict | None = None
         self.last_acceleration = np.zeros(6)
@@ -71,7 +71,8 @@ class TdcLaw(ModelBasedLaw):
         J, _ = jacobian(euler)
         eta_dot = J @ nu
         eta_d, eta_d_dot, eta_d_ddot = self.rates(ref, dt, commit=False)
-        e1, e2 = tracking_errors(eta, eta_dot, eta_d, eta_d_dot)
+        e1, e2 = tracking_errors(eta, eta_dot, eta_d, eta_d_dot, self.params["error_clip.position"],
+                                 self.params["error_clip.angle"])
         u = eta_d_ddot - self.k1 * e1 - self.k2 * e2
         n = self._delay_steps(dt)
         if len(self.history) >= n:

@@ -1,0 +1,105 @@
+"""Live law swaps in the graph: pid -> roc -> robust_filter at scheduled sim times, bumpless, reproducible.
+
+The scenario's `control.law_schedule` is turned by bringup into the controller's `law_schedule`
+parameter; the controller swaps on the first step at or after each time, seeding the new law from
+the current state, reference and last wrench (initialize_law). The run must complete the default
+mission, record each swap on /diagnostics with its stamp, keep the wrench jump at each swap within
+5 % of the wrench limits, and give the same bag twice for the same seed.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from rosbags.rosbag2 import Reader
+
+from auv_common.bag import read_messages
+from auv_common.stamps import header_ns
+from auv_common.vehicle import load_vehicle
+from auv_control.laws import make_control_law
+from auv_graph import GraphError, GraphRun, RunOptions
+
+SWAPS = {40.0: ("pid", "roc"), 80.0: ("roc", "robust_filter")}
+# Seed 002's gains are the JHUROV's (K_P = 0.04: 251 s settling); on the iBubble mission the position
+# stiffness is raised to 0.4 (still K_D² > 4 K_P) and roll/pitch get the cascade's levelling PD, since
+# the iBubble's 4.7 N·m/rad of restoring alone does not hold it level while its thrusters work.
+ROBUST_FILTER_ON_IBUBBLE = {"robust_filter.kp.x": 0.4, "robust_filter.kp.y": 0.4, "robust_filter.kp.z": 0.4,
+                            "robust_filter.level.kp": 10.0, "robust_filter.level.kd": 5.0}
+
+
+def _scenario(tmp: Path, schedule: list[str]) -> Path:
+    path = tmp / "swap.yaml"
+    path.write_text(yaml.safe_dump({
+        "name": "law_swap", "description": "default survey, pid -> roc -> robust_filter",
+        "vehicle": "ibubble", "mission": "default_survey", "duration": 160.0, "seed": 1,
+        "control": {"law_schedule": schedule},
+    }))
+    return path
+
+
+def _run(tmp: Path, name: str) -> dict:
+    options = RunOptions(scenario=str(_scenario(tmp, ["roc@40", "robust_filter@80"])), name=name, runs_dir=tmp,
+                         progress=False, extra_parameters={"controller": dict(ROBUST_FILTER_ON_IBUBBLE)})
+    return GraphRun(options).execute()
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory) -> list[dict]:
+    tmp = tmp_path_factory.mktemp("swap")
+    return [_run(tmp, "swap_a"), _run(tmp, "swap_b")]
+
+
+def _wrenches(bag: str) -> tuple[np.ndarray, np.ndarray]:
+    msgs = read_messages(bag, ["/auv/control/wrench"])["/auv/control/wrench"]
+    t = np.array([header_ns(m) for m in msgs]) / 1e9
+    w = np.array([[m.wrench.force.x, m.wrench.force.y, m.wrench.force.z,
+                   m.wrench.torque.x, m.wrench.torque.y, m.wrench.torque.z] for m in msgs])
+    return t, w
+
+
+def test_scheduled_swaps_complete_the_default_mission_without_a_bump(runs) -> None:
+    s = runs[0]
+    assert s["error"] is None, s["error"]
+    assert s["mission_status"] == "completed" and s["ok"] is True
+    assert not s["crashed_nodes"]
+    events = []
+    for array in read_messages(s["bag"], ["/diagnostics"])["/diagnostics"]:
+        for status in array.status:
+            if status.name.endswith("controller") and "control law changed" in status.message:
+                events.append((header_ns(array) / 1e9, status.message))
+    assert [t for t, _ in events] == list(SWAPS)
+    for (t, message), (old, new) in zip(events, SWAPS.values(), strict=True):
+        assert f"from '{old}' to '{new}' at {t:.3f} s" in message and "bumpless" in message
+    ibubble = load_vehicle("ibubble")
+    roc = make_control_law("roc", {}, ibubble)
+    limits = np.maximum(np.abs(roc.lo), roc.hi)  # FRD per-DOF capacity; the wire's FLU only flips signs
+    t, w = _wrenches(s["bag"])
+    for t_swap, (old, new) in SWAPS.items():
+        k = int(np.flatnonzero(np.isclose(t, t_swap))[0])
+        jump = np.abs(w[k] - w[k - 1])
+        print(f"swap {old} -> {new} at {t_swap} s: wrench jump {np.round(jump, 4)} "
+              f"(largest {100 * (jump / limits).max():.3f} % of the limits); the step after: "
+              f"{np.round(np.abs(w[k + 1] - w[k]), 3)}")
+        assert np.all(jump <= 0.05 * limits)
+    print(f"cross-track RMS on straight legs {s['cross_track_rms_straight']} m")
+
+
+def test_a_swapped_run_is_reproducible_to_the_byte(runs) -> None:
+    def messages(bag: str) -> dict[str, list[tuple[int, bytes]]]:
+        out: dict[str, list[tuple[int, bytes]]] = {}
+        with Reader(Path(bag)) as reader:
+            for conn, stamp, raw in reader.messages():
+                out.setdefault(conn.topic, []).append((stamp, bytes(raw)))
+        return out
+
+    assert runs[1]["error"] is None
+    assert messages(runs[0]["bag"]) == messages(runs[1]["bag"])
+
+
+def test_an_unknown_law_in_the_schedule_stops_bringup_naming_the_field(tmp_path) -> None:
+    path = _scenario(tmp_path, ["lqr@10"])
+    with pytest.raises(GraphError, match="control.law_schedule.*lqr"):
+        GraphRun(RunOptions(scenario=str(path), name="bad", runs_dir=tmp_path, progress=False))
