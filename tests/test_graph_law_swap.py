@@ -103,3 +103,44 @@ def test_an_unknown_law_in_the_schedule_stops_bringup_naming_the_field(tmp_path)
     path = _scenario(tmp_path, ["lqr@10"])
     with pytest.raises(GraphError, match="control.law_schedule.*lqr"):
         GraphRun(RunOptions(scenario=str(path), name="bad", runs_dir=tmp_path, progress=False))
+
+
+def test_a_live_parameter_swap_happens_on_the_next_step_without_a_bump(tmp_path) -> None:
+    """`controller: roc` set through the parameter service while the graph flies (the
+    `ros2 param set` path): accepted, applied on the next lockstep step, stamped and bumpless."""
+    import signal
+    import threading
+    import time
+
+    from conftest import RosProbe
+    from test_live_parameters import _set
+
+    run = GraphRun(RunOptions(name="live_swap", sim_time=3600.0, runs_dir=tmp_path, progress=False))
+    summary: dict = {}
+    thread = threading.Thread(target=lambda: summary.update(run.execute()))
+    thread.start()
+    probe = RosProbe("swap_probe")
+    try:
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and run.sim_time_ns < 5_000_000_000:
+            thread.join(timeout=0.1)
+        answer = _set(probe.node, probe.executor, "controller", "controller", "roc")
+        set_at = run.sim_time_ns
+        while time.monotonic() < deadline + 60 and run.sim_time_ns < set_at + 3_000_000_000:
+            thread.join(timeout=0.1)
+    finally:
+        run.request_stop(signal.SIGINT)
+        thread.join(timeout=180)
+        probe.close()
+    assert answer == (True, "")
+    assert not summary["crashed_nodes"]
+    events = [(header_ns(a) / 1e9, s.message) for a in read_messages(run.bag_dir, ["/diagnostics"])["/diagnostics"]
+              for s in a.status if "control law changed" in s.message]
+    assert len(events) == 1
+    t_swap, message = events[0]
+    assert f"from 'pid' to 'roc' at {t_swap:.3f} s (parameter, bumpless)" in message
+    roc = make_control_law("roc", {}, load_vehicle("ibubble"))
+    t, w = _wrenches(str(run.bag_dir))
+    k = int(np.flatnonzero(np.isclose(t, t_swap))[0])
+    print(f"live swap pid -> roc at {t_swap} s: wrench jump {np.round(np.abs(w[k] - w[k - 1]), 4)}")
+    assert np.all(np.abs(w[k] - w[k - 1]) <= 0.05 * np.maximum(np.abs(roc.lo), roc.hi))

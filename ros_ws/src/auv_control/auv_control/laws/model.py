@@ -40,6 +40,7 @@ __all__ = [
     "euler_rate_matrix_dot",
     "input_finite",
     "jacobian",
+    "jacobian_inverse",
     "nominal_specs",
     "require_fossen",
     "state_eta",
@@ -71,15 +72,9 @@ def require_fossen(law: str, vehicle: Any) -> VehicleParams:
     return vehicle
 
 
-def _skew(v: np.ndarray) -> np.ndarray:
-    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
-
-
-def _coriolis(M: np.ndarray, nu: np.ndarray) -> np.ndarray:
-    """C(ν) of a symmetric mass matrix (Fossen Thm 3.2), the same form the simulator integrates."""
-    h = M @ nu
-    S1, S2 = _skew(h[:3]), _skew(h[3:])
-    return np.block([[np.zeros((3, 3)), -S1], [-S1, -S2]])
+def _cross(a, b) -> tuple[float, float, float]:
+    """a × b on three floats (np.cross costs ~20x more for 3-vectors)."""
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
 
 
 class NominalModel:
@@ -97,18 +92,29 @@ class NominalModel:
         self.buoyancy = v.buoyancy * restoring_scale
         self.r_g, self.r_b = np.asarray(v.r_g, dtype=float), np.asarray(v.r_b, dtype=float)
         self.locked = tuple(v.locked_dofs)
+        # restoring moment = (W r_g − B r_b) × k, k = Rᵀ e_z (gravity's direction in body axes)
+        self._arm = tuple(float(x) for x in self.weight * self.r_g - self.buoyancy * self.r_b)
+        self._net = float(self.weight - self.buoyancy)
 
     def restoring(self, R: np.ndarray) -> np.ndarray:
-        """g(η) in FRD (R: body -> NED): weight at r_g, buoyancy at r_b."""
-        f_g = R.T @ np.array([0.0, 0.0, self.weight])
-        f_b = -R.T @ np.array([0.0, 0.0, self.buoyancy])
-        return -np.concatenate([f_g + f_b, np.cross(self.r_g, f_g) + np.cross(self.r_b, f_b)])
+        """g(η) in FRD (R: body -> NED): weight at r_g, buoyancy at r_b (the simulator's form)."""
+        k = (float(R[2, 0]), float(R[2, 1]), float(R[2, 2]))
+        m = _cross(self._arm, k)
+        n = self._net
+        return np.array([-n * k[0], -n * k[1], -n * k[2], -m[0], -m[1], -m[2]])
 
     def bias(self, nu: np.ndarray, R: np.ndarray) -> np.ndarray:
-        """C(ν) ν + D(ν) ν + g(η): everything in the model but the inertia term."""
-        coriolis = (_coriolis(self.M_rb, nu) + _coriolis(self.M_a, nu)) @ nu
-        drag = (self.d_lin + self.d_quad * np.abs(nu)) * nu
-        return coriolis + drag + self.restoring(R)
+        """C(ν) ν + D(ν) ν + g(η): everything in the model but the inertia term.
+
+        C_RB + C_A is linear in M, so (C_RB(ν) + C_A(ν)) ν = [ω × P1; v × P1 + ω × P2] with P = M ν
+        (Kirchhoff form of Fossen Thm 3.2, as the simulator computes it)."""
+        P = self.M @ nu
+        v, w = nu[:3].tolist(), nu[3:].tolist()
+        p1, p2 = P[:3].tolist(), P[3:].tolist()
+        a = _cross(w, p1)
+        b, c = _cross(v, p1), _cross(w, p2)
+        coriolis = np.array([a[0], a[1], a[2], b[0] + c[0], b[1] + c[1], b[2] + c[2]])
+        return coriolis + (self.d_lin + self.d_quad * np.abs(nu)) * nu + self.restoring(R)
 
 
 def euler_rate_matrix(phi: float, theta: float) -> np.ndarray:
@@ -135,11 +141,20 @@ def jacobian(euler: tuple[float, float, float]) -> tuple[np.ndarray, np.ndarray]
     return J, R
 
 
+def jacobian_inverse(euler: tuple[float, float, float], R: np.ndarray) -> np.ndarray:
+    """J⁻¹ = diag(Rᵀ, T⁻¹), T⁻¹ = [[1, 0, −sθ], [0, cφ, cθ sφ], [0, −sφ, cθ cφ]] (no 6x6 solve)."""
+    sp, cp, st, ct = math.sin(euler[0]), math.cos(euler[0]), math.sin(euler[1]), math.cos(euler[1])
+    Ji = np.zeros((6, 6))
+    Ji[:3, :3] = R.T
+    Ji[3:, 3:] = ((1.0, 0.0, -st), (0.0, cp, ct * sp), (0.0, -sp, ct * cp))
+    return Ji
+
+
 def jacobian_dot_nu(euler: tuple[float, float, float], R: np.ndarray, nu: np.ndarray,
                     eta_dot: np.ndarray) -> np.ndarray:
     """J̇ ν: Ṙ v = R S(ω) v and Ṫ ω."""
     out = np.empty(6)
-    out[:3] = R @ np.cross(nu[3:], nu[:3])
+    out[:3] = R @ np.array(_cross(nu[3:].tolist(), nu[:3].tolist()))
     out[3:] = euler_rate_matrix_dot(euler[0], euler[1], eta_dot[3], eta_dot[4]) @ nu[3:]
     return out
 
@@ -151,10 +166,15 @@ def state_eta(state: NavState) -> tuple[np.ndarray, tuple[float, float, float]]:
 
 
 def input_finite(state: NavState, ref: Reference, dt: float) -> bool:
-    """Every input number finite, dt > 0 and a usable quaternion (else a law answers zero and keeps its state)."""
-    values = np.concatenate([np.ravel(state.position_ned), np.ravel(state.quaternion), np.ravel(state.velocity_body),
-                             np.ravel(ref.position_ned), np.ravel(ref.velocity_body), [ref.yaw, ref.yaw_rate, dt]])
-    return bool(np.all(np.isfinite(values))) and dt > 0.0 and float(np.linalg.norm(state.quaternion)) > 0.0
+    """Every input number finite, dt > 0 and a usable quaternion (else a law answers zero and keeps its state).
+
+    One sum per array: a NaN or an infinity anywhere makes it non-finite (only |x| ~ 1e308 could
+    overflow a finite sum, far beyond any state)."""
+    q = np.asarray(state.quaternion, dtype=float)
+    total = (float(np.sum(state.position_ned)) + float(np.sum(q)) + float(np.sum(state.velocity_body))
+             + float(np.sum(ref.position_ned)) + float(np.sum(ref.velocity_body)) + float(ref.yaw)
+             + float(ref.yaw_rate) + float(dt))
+    return math.isfinite(total) and dt > 0.0 and float(q @ q) > 0.0
 
 
 class ReferenceRates:
@@ -175,7 +195,7 @@ class ReferenceRates:
         rate = np.array([c * ff[0] - s * ff[1], s * ff[0] + c * ff[1], ff[2], 0.0, 0.0, float(ref.yaw_rate)])
         accel = np.zeros(6) if self._last_rate is None else (rate - self._last_rate) / dt
         for part in (slice(0, 3), slice(3, 6)):  # a leg switch steps the rate: a bounded, not infinite, kick
-            norm = float(np.linalg.norm(accel[part]))
+            norm = math.sqrt(float(accel[part] @ accel[part]))
             if norm > self.max_accel:
                 accel[part] *= self.max_accel / norm
         if commit:
@@ -199,7 +219,7 @@ def tracking_errors(eta: np.ndarray, eta_dot: np.ndarray, eta_d: np.ndarray, eta
     for i in (3, 4, 5):
         e1[i] = wrap_angle(e1[i])
     if clip_position > 0.0:
-        norm = float(np.linalg.norm(e1[:3]))
+        norm = math.sqrt(float(e1[:3] @ e1[:3]))
         if norm > clip_position:
             e1[:3] *= clip_position / norm
     if clip_angle > 0.0:

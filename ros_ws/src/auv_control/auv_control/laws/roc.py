@@ -32,7 +32,14 @@ from scipy.linalg import solve_continuous_lyapunov
 
 from auv_common.nav_types import NavState, Reference
 from auv_common.parameters import ParamSpec
-from auv_control.laws.model import ReferenceRates, jacobian, jacobian_dot_nu, state_eta, tracking_errors
+from auv_control.laws.model import (
+    ReferenceRates,
+    jacobian,
+    jacobian_dot_nu,
+    jacobian_inverse,
+    state_eta,
+    tracking_errors,
+)
 from auv_control.laws.model_based import ModelBasedLaw, gain_specs, gains
 
 __all__ = ["RocLaw", "outer_loop_specs"]
@@ -100,11 +107,11 @@ class RocLaw(ModelBasedLaw):
         s = self.p21 * e1 + self.p22 * e2
         s[self.uncontrolled + self.locked] = 0.0
         c = self.controlled
-        e_norm = float(np.linalg.norm(np.concatenate([e1[c], e2[c]])))
+        e_norm = math.sqrt(float(e1[c] @ e1[c] + e2[c] @ e2[c]))
         beta = p["beta"]
         k_term = self.k_norm * e_norm * (beta if p["bound_form"] < 0.5 else 1.0)
         delta = (beta * p["accel_bound"] + k_term + p["disturbance_bound"]) / (1.0 - beta)
-        norm = float(np.linalg.norm(s))
+        norm = math.sqrt(float(s @ s))
         if delta == 0.0 or norm == 0.0:
             return np.zeros(6)
         mu = p["mu"]
@@ -125,7 +132,7 @@ class RocLaw(ModelBasedLaw):
         self.last_robust = du
         a_star = u + du
         a_star[self.uncontrolled + self.locked] = 0.0
-        nu_dot = np.linalg.solve(J, a_star - jacobian_dot_nu(euler, R, nu, eta_dot))
+        nu_dot = jacobian_inverse(euler, R) @ (a_star - jacobian_dot_nu(euler, R, nu, eta_dot))
         nu_dot[self.locked] = 0.0
         tau = self.model.M @ nu_dot + self.model.bias(nu, R)
         tau[self.uncontrolled] = 0.0
