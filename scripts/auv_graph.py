@@ -682,11 +682,33 @@ class GraphRun:
             parse_law_schedule(self.scenario.law_schedule)
         except ValueError as exc:
             raise GraphError(f"{scenario_path}: field 'control.law_schedule': {exc}") from None
+        self._check_control_parameters(scenario_path)
+
+    def _check_control_parameters(self, scenario_path: Path | None) -> None:
+        """control.parameters: each a declared law parameter in range, and every law they touch builds."""
+        from auv_common.parameters import spec_table
+        from auv_control.laws import make_control_law
+        from auv_control.parameters import CONTROLLER_PARAMETERS
+
+        specs = spec_table(CONTROLLER_PARAMETERS)
+        values = dict(getattr(self.scenario, "control_parameters", {}) or {})
+        for name, value in values.items():
+            spec = specs.get(name)
+            problem = "is not a control-law parameter" if spec is None or "." not in name else spec.check(value)
+            if problem:
+                raise GraphError(f"{scenario_path}: field 'control.parameters.{name}': {problem}")
+        for law in sorted({name.split(".", 1)[0] for name in values}):
+            gains = {k.removeprefix(f"{law}."): v for k, v in values.items() if k.startswith(f"{law}.")}
+            try:
+                make_control_law(law, gains, self.vehicle)
+            except ValueError as exc:
+                raise GraphError(f"{scenario_path}: field 'control.parameters': {exc}") from None
 
     def _law_schedule_parameter(self, params: dict) -> None:
         """The scenario's control.law_schedule -> the controller's law_schedule (law names checked)."""
         from auv_control.parameters import law_schedule_parameter, parse_law_schedule
 
+        params["controller"].update({k: float(v) for k, v in self.scenario.control_parameters.items()})
         if self.scenario.law_schedule:  # an empty list has no type for rcl; the default is already []
             schedule = parse_law_schedule(self.scenario.law_schedule)
             params["controller"]["law_schedule"] = law_schedule_parameter(schedule)

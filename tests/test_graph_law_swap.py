@@ -144,3 +144,24 @@ def test_a_live_parameter_swap_happens_on_the_next_step_without_a_bump(tmp_path)
     k = int(np.flatnonzero(np.isclose(t, t_swap))[0])
     print(f"live swap pid -> roc at {t_swap} s: wrench jump {np.round(np.abs(w[k] - w[k - 1]), 4)}")
     assert np.all(np.abs(w[k] - w[k - 1]) <= 0.05 * np.maximum(np.abs(roc.lo), roc.hi))
+
+
+def test_scenario_control_parameters_give_the_law_a_wrong_nominal_model(tmp_path) -> None:
+    """control.parameters (e.g. seed 003's 20 % low nominal model) reach the controller's parameters;
+    an unknown or out-of-range one, or a combination the law refuses, stops bringup naming the field."""
+    def scenario(parameters: dict) -> str:
+        path = tmp_path / "nominal.yaml"
+        path.write_text(yaml.safe_dump({"name": "nominal", "vehicle": "ibubble", "mission": "default_survey",
+                                        "duration": 10.0, "seed": 1, "control": {"parameters": parameters}}))
+        return str(path)
+
+    run = GraphRun(RunOptions(scenario=scenario({"roc.nominal.mass_scale": 0.8, "roc.nominal.damping_scale": 0.8}),
+                              controller="roc", name="good", runs_dir=tmp_path, progress=False))
+    controller = run.parameters()["/auv/controller"]["ros__parameters"]
+    assert controller["roc.nominal.mass_scale"] == 0.8 and controller["roc.nominal.damping_scale"] == 0.8
+    for bad, expect in (({"roc.nominal.mass_scale": -1.0}, "control.parameters.roc.nominal.mass_scale"),
+                        ({"roc.no_such_gain": 1.0}, "not a control-law parameter"),
+                        ({"robust_filter.kd.x": 0.1}, "K_D² > 4 K_P")):
+        with pytest.raises(GraphError, match=expect):
+            GraphRun(RunOptions(scenario=scenario(bad), name=f"bad{len(str(bad))}", runs_dir=tmp_path,
+                                progress=False))

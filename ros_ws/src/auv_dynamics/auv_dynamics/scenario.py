@@ -124,6 +124,7 @@ class Scenario:
     source: str = ""
     faults: FaultSchedule = field(default_factory=FaultSchedule)  # faults.py: thruster failures, sensor outages
     law_schedule: tuple[str, ...] = ()  # control.law_schedule: 'law@seconds' swaps for the controller node
+    control_parameters: Mapping[str, float] = field(default_factory=dict)  # control.parameters: '<law>.<key>'
 
     def initial_nav_state(self) -> NavState:
         return self.initial_state.nav_state()
@@ -183,6 +184,7 @@ def load_scenario(path: str | Path) -> Scenario:
         source=source,
         faults=model.faults.build(),
         law_schedule=tuple(model.control.law_schedule),
+        control_parameters=dict(model.control.parameters),
     )
 
 
@@ -408,9 +410,12 @@ class ControlModel(Section):
 
     law_schedule entries are 'law@seconds' (e.g. roc@30); bringup hands them to the controller's
     `law_schedule` parameter and checks the law names against the registry (auv_control.laws).
+    parameters are law parameters '<law>.<key>' (e.g. roc.nominal.mass_scale: 0.8, a deliberately
+    wrong nominal model), checked by bringup against the laws' specs and given to the controller.
     """
 
     law_schedule: list[Annotated[str, Field(pattern=f"^{LAW_ENTRY}$")]] = []
+    parameters: dict[Annotated[str, Field(pattern=r"^[a-z_0-9]+\.[A-Za-z_0-9.]+$")], Number] = {}
 
 
 class ScenarioModel(Section):
