@@ -91,6 +91,7 @@ RUN_DESCRIPTION_PARAMETERS = {
     "control_rate": "--control-rate", "physics_rate": "--physics-rate", "duration": "--sim-time",
     "initial_pose": "--initial-pose", "current": "--current", "controller": "--controller",
     "paused": "bringup", "use_sim_time": "bringup", "failure_reports": "--scenario (faults.thrusters[].reported_after)",
+    "law_schedule": "--scenario (control.law_schedule)",
     "free_running": "--free-running", "free_running.real_time_factor": "--real-time-factor",
 }
 MAX_REAL_TIME_FACTOR = 100.0
@@ -192,14 +193,15 @@ def _scenario_reference(raw: dict, key: str, base: Path, scenario_path: Path | N
 
 
 def _scenario_controller(explicit: str | None, raw: dict, scenario_path: Path | None, laws) -> str:
-    """--controller, else the scenario's `controller`, else pid; an unknown scenario law names the file."""
+    """--controller, else the scenario's `control.law`, else pid; an unknown scenario law names the file."""
     from auv_common.config import ConfigError
 
     if explicit is not None:
         return explicit
-    name = raw.get("controller") or "pid"
+    control = raw.get("control") if isinstance(raw.get("control"), dict) else {}
+    name = control.get("law") or "pid"
     if name not in laws:
-        raise ConfigError(str(scenario_path), "controller", f"unknown control law {name!r}, known: {sorted(laws)}")
+        raise ConfigError(str(scenario_path), "control.law", f"unknown control law {name!r}, known: {sorted(laws)}")
     return name
 
 
@@ -491,6 +493,7 @@ class GraphRun:
         _check_switching(self.mission, self.mission_path, self.vehicle)
         self.scenario_data = self._resolved_scenario(raw, options)
         self.scenario = self._check_scenario(scenario_path)
+        self._check_law_schedule(scenario_path)
         self._check_sensor_rates()
         self.params_values = self._check_params_files()
 
@@ -574,11 +577,11 @@ class GraphRun:
                 raise ConfigError(source if exc.source == str(staged) else exc.source, exc.field, exc.problem) from None
 
     def scenario_law_params(self) -> dict:
-        """The scenario's controller_params when the run flies the scenario's own law, else none."""
+        """The scenario's control.parameters of the law this run flies ('<law>.' removed)."""
         scenario = getattr(self, "scenario", None)
-        if scenario is None or scenario.controller != self.options.controller:
-            return {}
-        return dict(scenario.controller_params)
+        law = self.options.controller
+        values = dict(getattr(scenario, "control_parameters", {}) or {})
+        return {k.removeprefix(f"{law}."): v for k, v in values.items() if k.startswith(f"{law}.")}
 
     def _check_sensor_rates(self) -> None:
         """Each sensor fires at most once per physics step (the simulator's rule), checked before it starts."""
@@ -714,12 +717,12 @@ class GraphRun:
             "thrusters": {"vehicle": vehicle, **sim_time},
             "estimator": {"vehicle": vehicle, **sim_time},
             "planner": {"mission": mission, "vehicle": vehicle, **sim_time},
-            "controller": {"controller": o.controller, "vehicle": vehicle, **sim_time,
-                           **{f"{o.controller}.{k}": float(v) for k, v in self.scenario_law_params().items()}},
+            "controller": {"controller": o.controller, "vehicle": vehicle, **sim_time},
         }
         reports = failure_reports_parameter(self.scenario.faults.reports())
         if reports:  # an empty list in a params file has no type for rcl; the default is already []
             params["thrusters"]["failure_reports"] = reports
+        self._law_schedule_parameter(params)
         for values in params.values():
             values["lockstep.expected_subscribers"] = list(expected)
         if o.free_running:
@@ -727,6 +730,45 @@ class GraphRun:
         for node, extra in o.extra_parameters.items():
             params.setdefault(node, {}).update(extra)
         return {self.node_name(node): {"ros__parameters": values} for node, values in params.items()}
+
+    def _check_law_schedule(self, scenario_path: Path | None) -> None:
+        """control.law_schedule names registered laws (the scenario schema checks only the form)."""
+        from auv_control.parameters import parse_law_schedule
+
+        try:
+            parse_law_schedule(self.scenario.law_schedule)
+        except ValueError as exc:
+            raise GraphError(f"{scenario_path}: field 'control.law_schedule': {exc}") from None
+        self._check_control_parameters(scenario_path)
+
+    def _check_control_parameters(self, scenario_path: Path | None) -> None:
+        """control.parameters: each a declared law parameter in range, and every law they touch builds."""
+        from auv_common.parameters import spec_table
+        from auv_control.laws import make_control_law
+        from auv_control.parameters import CONTROLLER_PARAMETERS
+
+        specs = spec_table(CONTROLLER_PARAMETERS)
+        values = dict(getattr(self.scenario, "control_parameters", {}) or {})
+        for name, value in values.items():
+            spec = specs.get(name)
+            problem = "is not a control-law parameter" if spec is None or "." not in name else spec.check(value)
+            if problem:
+                raise GraphError(f"{scenario_path}: field 'control.parameters.{name}': {problem}")
+        for law in sorted({name.split(".", 1)[0] for name in values}):
+            gains = {k.removeprefix(f"{law}."): v for k, v in values.items() if k.startswith(f"{law}.")}
+            try:
+                make_control_law(law, gains, self.vehicle)
+            except ValueError as exc:
+                raise GraphError(f"{scenario_path}: field 'control.parameters': {exc}") from None
+
+    def _law_schedule_parameter(self, params: dict) -> None:
+        """The scenario's control.law_schedule -> the controller's law_schedule (law names checked)."""
+        from auv_control.parameters import law_schedule_parameter, parse_law_schedule
+
+        params["controller"].update({k: float(v) for k, v in self.scenario.control_parameters.items()})
+        if self.scenario.law_schedule:  # an empty list has no type for rcl; the default is already []
+            schedule = parse_law_schedule(self.scenario.law_schedule)
+            params["controller"]["law_schedule"] = law_schedule_parameter(schedule)
 
     def _free_running_parameters(self, params: dict) -> None:
         """Free-running: every node gets `free_running: true`; the simulator its real-time factor. The

@@ -123,8 +123,9 @@ class Scenario:
     description: str = ""
     source: str = ""
     faults: FaultSchedule = field(default_factory=FaultSchedule)  # faults.py: thruster failures, sensor outages
-    controller: str | None = None  # control law to fly with (bringup's --controller default); None = pid
-    controller_params: Mapping[str, float] = field(default_factory=dict)  # that law's parameters (flat keys)
+    controller: str | None = None  # control.law: the law to fly with (bringup's --controller default); None = pid
+    law_schedule: tuple[str, ...] = ()  # control.law_schedule: 'law@seconds' swaps for the controller node
+    control_parameters: Mapping[str, float] = field(default_factory=dict)  # control.parameters: '<law>.<key>'
 
     def initial_nav_state(self) -> NavState:
         return self.initial_state.nav_state()
@@ -183,8 +184,9 @@ def load_scenario(path: str | Path) -> Scenario:
         physics_rate=model.physics_rate,
         source=source,
         faults=model.faults.build(),
-        controller=model.controller,
-        controller_params=dict(model.controller_params),
+        controller=model.control.law,
+        law_schedule=tuple(model.control.law_schedule),
+        control_parameters=dict(model.control.parameters),
     )
 
 
@@ -402,6 +404,25 @@ class EnvironmentModel(Section):
         )
 
 
+LAW_ENTRY = r"[a-z_0-9]+@[0-9]+(\.[0-9]+)?([eE][-+]?[0-9]+)?"
+
+
+class ControlModel(Section):
+    """What the controller node is told: the law to fly, its parameters, live swaps at sim times.
+
+    law is a registered control law name (auv_control.laws), used unless --controller is given;
+    checked by bringup (unset: pid).
+    law_schedule entries are 'law@seconds' (e.g. roc@30); bringup hands them to the controller's
+    `law_schedule` parameter and checks the law names against the registry (auv_control.laws).
+    parameters are law parameters '<law>.<key>' (e.g. roc.nominal.mass_scale: 0.8, a deliberately
+    wrong nominal model), checked by bringup against the laws' specs and given to the controller.
+    """
+
+    law: Text | None = None
+    law_schedule: list[Annotated[str, Field(pattern=f"^{LAW_ENTRY}$")]] = []
+    parameters: dict[Annotated[str, Field(pattern=r"^[a-z_0-9]+\.[A-Za-z_0-9.]+$")], Number] = {}
+
+
 class ScenarioModel(Section):
     """The scenario file (config/scenarios/<name>.yaml). vehicle/mission: packaged names or paths
     (relative to the scenario's directory); sensors: per-sensor overrides of the vehicle's (null removes)."""
@@ -410,8 +431,6 @@ class ScenarioModel(Section):
     description: str = ""
     vehicle: Text
     mission: Text | None = None
-    controller: Text | None = None  # a registered control law name (auv_control.laws); checked by bringup
-    controller_params: dict[str, Number] = Field(default_factory=dict)  # its parameters, e.g. steering.phi: 5.0
     initial_state: InitialStateModel = InitialStateModel()
     environment: EnvironmentModel = EnvironmentModel()
     sensors: dict[str, Any] | None = None
@@ -420,6 +439,7 @@ class ScenarioModel(Section):
     control_rate: number(gt=0.0) = 10.0
     physics_rate: number(gt=0.0) = 100.0
     faults: FaultsModel = FaultsModel()
+    control: ControlModel = ControlModel()
     _vehicle: Any = PrivateAttr(None)
 
     @field_validator("vehicle", "mission")

@@ -5,10 +5,10 @@ name: sdv_survey_3d_current
 description: "SDV survey 3d in a 2 ft/s east current (Chism 1990)."
 vehicle: sdv
 mission: sdv_survey_3d
-controller: sdv_dec
-# The thesis's nominal law (defaults). controller_params: {key: value} would set the law's
-# parameters (e.g. steering.phi: 5.0); a leading_track mission's monitor_params must then match.
-controller_params: {}
+control:
+  law: sdv_dec
+  # The thesis's nominal law (defaults). parameters: {'sdv_dec.<key>': value} would set the law's
+  # parameters (e.g. sdv_dec.steering.phi: 5.0); a leading_track mission's monitor_params must then match.
 initial_state: {x: 0.0, y: 0.0, depth: 10.0, yaw: 1.5707963267948966,
                 body_velocity: [1.8288, 0.0, 0.0, 0.0, 0.0, 0.0]}
 environment:

@@ -9,7 +9,7 @@ depth_acceptance: 0.5
 lookahead: 10.0          # m, LOS Delta (unused by the SDV laws)
 switching: leading_track
 monitor_law: sdv_dec        # the law the monitor evaluates for the next leg: the controller's
-# its parameters: the controller's (the scenario's controller_params over the law's defaults);
+# its parameters: the controller's (the scenario's control.parameters over the law's defaults);
 # bringup refuses a mismatch. Defaults: poles -0.35/-0.36/-0.37 at 6 ft/s, k_n 2, phi 0.5.
 monitor_params: {}
 end_action: hold
