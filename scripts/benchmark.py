@@ -3,6 +3,7 @@
 
     .venv/bin/python scripts/benchmark.py              # cores + one 120 s graph run, recording on
     .venv/bin/python scripts/benchmark.py --cores-only
+    .venv/bin/python scripts/benchmark.py --ekf-only    # the estimator's 0.1 s step (target <= 500 us)
 
 Numbers are wall-clock measurements on this machine; they are printed, never asserted.
 """
@@ -58,15 +59,11 @@ def bench_vehicle_models() -> dict[str, float]:
 
 def bench_cores() -> dict[str, float]:
     from auv_common.actuators import allocation_matrix
-    from auv_common.nav_types import NavState
     from auv_common.vehicle import load_vehicle, vehicle_file
     from auv_control.allocation import ConstrainedAllocator, PseudoInverseAllocator
     from auv_control.motor_model import MotorBank
     from auv_dynamics.fossen import FossenModel
     from auv_dynamics.integrator import step_vehicle
-    from auv_dynamics.sensors import SensorSuite
-    from auv_estimation.ekf import Ekf
-    from auv_estimation.ekf_config import ekf_config_from_params
 
     vehicle = load_vehicle(vehicle_file("ibubble"))
     model = FossenModel(vehicle)
@@ -98,22 +95,60 @@ def bench_cores() -> dict[str, float]:
             out[f"allocate_{name}_{label}_plus_motor_us"] = _per_call_us(step, 2000)
     out.update(_bench_actuation(B, f_min, f_max, motors, demand_ok, demand_sat))
 
-    suite = SensorSuite(vehicle.sensors, 1, vehicle.rho, vehicle.gravity, vehicle.geodetic_origin)
-    state = NavState(position_ned=np.array([0.0, 0.0, 2.0]), velocity_body=np.array([0.5, 0, 0, 0, 0, 0.0]))
-    samples = []
-    for step in range(1, 11):
-        samples += suite.sample(step, 0.01, state, np.zeros(3))
-    ekf = Ekf(ekf_config_from_params({}, vehicle))
-    ekf.process(suite.sample(0, 0.01, state, np.zeros(3)))
-    t = [0.0]
+    out.update(bench_ekf())
+    return out
 
-    def ekf_cycle() -> None:
-        t[0] += 0.1
-        shifted = [type(s)(**{**{f: getattr(s, f) for f in s.__slots__}, "t": s.t + t[0]}) for s in samples]
-        ekf.process(shifted)
-        ekf.predict_to(t[0] + 0.1)
 
-    out["ekf_step_of_0.1s_us"] = _per_call_us(ekf_cycle, 300)
+def _ekf_batches(vehicle, sensors: dict, steps: int, seed: int = 1) -> list[list]:
+    """Sensor batches of `steps` 0.1 s control steps on a 3 deg/s turn at 0.5 m/s, 2 m deep."""
+    import math
+
+    from auv_common.nav_types import NavState
+    from auv_common.rotations import quaternion_from_euler
+    from auv_dynamics.sensors import SensorSuite
+
+    suite = SensorSuite(sensors, seed, vehicle.rho, vehicle.gravity, vehicle.geodetic_origin)
+    rate, speed = math.radians(3.0), 0.5
+    batches, pending = [], []
+    for n in range(steps * 10 + 1):
+        t = n * 0.01
+        psi = rate * t
+        pos = np.array([speed / rate * math.sin(psi), speed / rate * (1.0 - math.cos(psi)), 2.0])
+        state = NavState(pos, quaternion_from_euler(0.0, 0.0, psi), np.array([speed, 0, 0, 0, 0, rate]))
+        pending += suite.sample(n, 0.01, state, np.zeros(3))
+        if n % 10 == 0:
+            batches.append((t, pending))
+            pending = []
+    return batches
+
+
+def bench_ekf() -> dict[str, float]:
+    """One 0.1 s control step of the estimator core (every predict and update of the step's samples),
+    as the node runs it: process(batch) then predict_to(step end). Samples are made beforehand, so only
+    the filter is timed; each filter first runs 60 s to be initialised and in steady state."""
+    from auv_common.vehicle import load_vehicle, vehicle_file
+    from auv_estimation.ekf_config import ekf_config_from_params
+    from auv_estimation.filters import make_filter
+
+    vehicle = load_vehicle(vehicle_file("ibubble"))
+    delayed = {**vehicle.sensors, "usbl": {**vehicle.sensors["usbl"], "delay": 1.0}}
+    out = {}
+    for label, sensors, params in (("ins", vehicle.sensors, {}),
+                                   ("ins_usbl_delay_1s", delayed, {}),
+                                   ("constant_velocity", vehicle.sensors, {"process_model": "constant_velocity"})):
+        batches = _ekf_batches(vehicle, sensors, 600 + 5 * 300)
+        ekf = make_filter(ekf_config_from_params(params, vehicle))
+        for t, batch in batches[:600]:
+            ekf.process(batch)
+            ekf.predict_to(t)
+        timed = iter(batches[600:])
+
+        def step(ekf=ekf, timed=timed) -> None:
+            t, batch = next(timed)
+            ekf.process(batch)
+            ekf.predict_to(t)
+
+        out[f"ekf_step_of_0.1s_{label}_us"] = _per_call_us(step, 300)
     return out
 
 
@@ -168,13 +203,14 @@ def bench_graph(sim_time: float, control_rate: float) -> dict:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--cores-only", action="store_true")
+    parser.add_argument("--ekf-only", action="store_true", help="only the estimator's step cost")
     parser.add_argument("--sim-time", type=float, default=120.0)
     parser.add_argument("--control-rate", type=float, default=10.0)
     a = parser.parse_args()
     print("core step costs (median of 5, microseconds):")
-    for name, value in bench_cores().items():
+    for name, value in (bench_ekf() if a.ekf_only else bench_cores()).items():
         print(f"  {name:45s} {value:9.1f}")
-    if not a.cores_only:
+    if not (a.cores_only or a.ekf_only):
         print(f"graph, {a.sim_time:g} s sim time at {a.control_rate:g} Hz, recording on:")
         for name, value in bench_graph(a.sim_time, a.control_rate).items():
             print(f"  {name:45s} {value}")

@@ -21,6 +21,8 @@ Realism, all off by default (a vehicle file without these keys behaves exactly a
     t; each ping is lost with probability `dropout` (stream (seed, "usbl.dropout")). sample()
     returns what is DELIVERED on the step, each sample stamped with its measurement time.
   * GPS: only at the surface (depth <= max_depth).
+  * Geometry (auv_common.sensor_geometry): the DVL measures at its lever arm in its own axes,
+    C^T (nu1 + omega x r); the USBL fixes the transponder at p + R r. Absent fields: at the origin.
   * Outages (the scenario's `faults.sensor_outages`, module faults): a sample measured or due for
     delivery inside a window is dropped and counted in `outage_suppressed`; its noise is drawn
     all the same, so every sample outside the window is bit-identical to a run without it.
@@ -40,6 +42,7 @@ from auv_common.geodesy import ned_to_geodetic
 from auv_common.nav_types import NavState
 from auv_common.rotations import rotation_matrix
 from auv_common.samples import DvlSample, GpsSample, ImuSample, PressureSample, Sample, UsblSample
+from auv_common.sensor_geometry import GEOMETRY_FIELDS, SensorGeometry, sensor_geometry
 from auv_common.vehicle import DEFAULT_GEODETIC_ORIGIN
 from auv_dynamics.faults import FaultSchedule
 
@@ -64,6 +67,8 @@ _SCHEMA: dict[str, tuple[tuple[str, ...], dict[str, float]]] = {
     "usbl": (("rate", "noise"), {"delay": 0.0, "dropout": 0.0}),
     "gps": (("rate", "noise"), {"max_depth": 0.15}),
 }
+# Sensors whose lever arm / mounting rotation (auv_common.sensor_geometry) the models apply.
+_GEOMETRY_SENSORS = ("dvl", "usbl")
 # Admissible (minimum, maximum, strictly positive) of optional fields; unlisted ones must be > 0.
 _LIMITS: dict[str, tuple[float | None, float | None, bool]] = {
     "max_depth": (None, None, False),
@@ -115,8 +120,10 @@ def specific_force(state: NavState, accel_body: np.ndarray, gravity: float) -> n
 class _Sensor:
     """Rate, noise generator and parameters of one configured sensor, and its fixes still in flight."""
 
-    def __init__(self, name: str, params: dict[str, float], seed: int) -> None:
+    def __init__(self, name: str, params: dict[str, float], seed: int,
+                 geometry: SensorGeometry | None = None) -> None:
         self.name = name
+        self.geometry = geometry or SensorGeometry()
         self.rate = params["rate"]
         self.params = params
         self.rng = sensor_rng(seed, name)
@@ -193,7 +200,16 @@ class SensorSuite:
                 raise fields.error(str(name), f"unknown sensor, expected one of {sorted(_SCHEMA)}")
         for name, (required, optional) in _SCHEMA.items():
             if fields.has(name):
-                self.sensors[name] = _Sensor(name, _parse_sensor(fields.section(name), required, optional), self.seed)
+                section = fields.section(name)
+                geometry = None
+                if name in _GEOMETRY_SENSORS:
+                    try:
+                        geometry = sensor_geometry(fields.data, name)
+                    except ValueError as exc:
+                        key = next((k for k in GEOMETRY_FIELDS if f".{k}:" in str(exc)), GEOMETRY_FIELDS[0])
+                        raise section.error(key, str(exc).split(": ", 1)[-1]) from None
+                params = _parse_sensor(section, required, optional, GEOMETRY_FIELDS if geometry else ())
+                self.sensors[name] = _Sensor(name, params, self.seed, geometry)
         dvl = self.sensors.get("dvl")
         if dvl is not None and not dvl.params["min_altitude"] < dvl.params["max_altitude"]:
             raise fields.section("dvl").error("min_altitude", f"must be < max_altitude {dvl.params['max_altitude']:g}")
@@ -274,7 +290,9 @@ class SensorSuite:
 
     def _dvl(self, s: _Sensor, t: float, state: NavState, accel_body: np.ndarray) -> DvlSample:
         sigma = s.params["noise"]
-        v = np.asarray(state.velocity_body[0:3], float) + sigma * s.rng.standard_normal(3)
+        nu = np.asarray(state.velocity_body, float)
+        v_head = nu[0:3] + np.cross(nu[3:6], s.geometry.lever_arm)  # velocity of the DVL head, FRD
+        v = s.geometry.rotation.T @ v_head + sigma * s.rng.standard_normal(3)  # in the DVL's axes
         if not self.bottom_lock(float(state.position_ned[2])):
             return DvlSample(t, np.full(3, math.nan), np.full(3, sigma * sigma), bottom_lock=False)
         return DvlSample(t, v, np.full(3, sigma * sigma))
@@ -296,7 +314,8 @@ class SensorSuite:
     def _usbl(self, s: _Sensor, t: float, state: NavState, accel_body: np.ndarray) -> UsblSample | None:
         """The fix of the ping at t (None if the ping is lost); noise is drawn for every ping either way."""
         sigma = s.params["noise"]
-        pos = np.asarray(state.position_ned, float) + sigma * s.rng.standard_normal(3)
+        arm = rotation_matrix(state.quaternion) @ s.geometry.lever_arm  # transponder offset, NED
+        pos = np.asarray(state.position_ned, float) + arm + sigma * s.rng.standard_normal(3)
         if s.params["dropout"] > 0.0 and self._dropout_rng.random() < s.params["dropout"]:
             self.dropouts["usbl"] += 1
             return None
@@ -313,11 +332,15 @@ class SensorSuite:
         return GpsSample(t, lat, lon, alt, sigma * sigma, sigma * sigma)
 
 
-def _parse_sensor(fields: Fields, required: tuple[str, ...], optional: dict[str, float]) -> dict[str, float]:
-    """Numbers of one sensor section; unknown keys are errors so a typo cannot silently drop noise."""
+def _parse_sensor(fields: Fields, required: tuple[str, ...], optional: dict[str, float],
+                  extra: tuple[str, ...] = ()) -> dict[str, float]:
+    """Numbers of one sensor section; unknown keys are errors so a typo cannot silently drop noise.
+
+    extra: keys read elsewhere (the geometry), accepted here and left out of the numbers.
+    """
     for key in fields.data:
-        if key not in required and key not in optional:
-            raise fields.error(str(key), f"unknown field, expected one of {sorted([*required, *optional])}")
+        if key not in required and key not in optional and key not in extra:
+            raise fields.error(str(key), f"unknown field, expected one of {sorted([*required, *optional, *extra])}")
     params: dict[str, float] = {}
     for key in required:
         params[key] = fields.number(key, positive=True) if key == "rate" else fields.number(key, minimum=0.0)

@@ -42,6 +42,7 @@ class UpdateStatus(enum.Enum):
     INITIALISED = "initialised"  # copied into previously unmeasured states
     REJECTED = "rejected"  # failed the Mahalanobis gate; state untouched
     INVALID = "invalid"  # non-finite or malformed input; state untouched
+    REINITIALISED = "reinitialised"  # rejected too often in a row: states re-initialised from it (ins_ekf)
 
 
 @dataclass

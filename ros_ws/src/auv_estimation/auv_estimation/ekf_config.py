@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from auv_common.config import ConfigError, Fields
+from auv_common.sensor_geometry import SensorGeometry, sensor_geometry
 from auv_common.vehicle import DEFAULT_GEODETIC_ORIGIN, VehicleParams
 
 # Measurement names, used for gates and for the per-sensor counters.
@@ -32,6 +33,50 @@ DEFAULT_INITIAL_COVARIANCE = (1e2, 1e2, 1e2, 1.0, 1.0, 10.0, 1.0, 1.0, 1.0, 0.1,
 
 DEFAULT_GATE_SIGMA = 5.0
 
+PROCESS_MODELS = ("ins", "constant_velocity")
+# Sensors with a timeout (auv_common.topics.SENSOR_KEYS names); GPS is absent under water by design.
+TIMEOUT_SENSORS = ("imu", "dvl", "pressure", "usbl")
+
+
+@dataclass(frozen=True)
+class Setting:
+    """One scalar setting of the inertial filter: default, bounds, meaning (also its ROS descriptor)."""
+
+    name: str
+    default: float
+    minimum: float
+    maximum: float
+    description: str
+    exclusive_minimum: bool = False
+
+
+# Settings of the inertial (error-state) filter, `ins_ekf`. Noise densities are per sqrt(second).
+# The IMU's own white noise is not here: each sample carries its variance, which sets the
+# velocity and attitude random walks exactly (var * sample interval). These are what the
+# samples do not say: unmodelled acceleration, bias instability, and the start-up spreads.
+INS_SETTINGS: tuple[Setting, ...] = (
+    Setting("ins_position_noise", 1e-4, 0.0, 10.0, "Position random walk not explained by the velocity, m/sqrt(s)."),
+    Setting("ins_velocity_noise", 1e-3, 0.0, 10.0, "Velocity random walk on top of the accelerometer's white "
+            "noise (input hold, vibration), m/s/sqrt(s)."),
+    Setting("ins_attitude_noise", 1e-4, 0.0, 1.0, "Attitude random walk on top of the gyro's white noise, "
+            "rad/sqrt(s)."),
+    Setting("gyro_bias_walk", 1e-4, 0.0, 1.0, "Gyro bias random walk, rad/s/sqrt(s)."),
+    Setting("accel_bias_walk", 1e-3, 0.0, 10.0, "Accelerometer bias random walk, m/s^2/sqrt(s)."),
+    Setting("initial_position_sigma", 10.0, 0.0, 1e5, "Position sigma before the first fix, m.", True),
+    Setting("initial_velocity_sigma", 1.0, 0.0, 100.0, "Velocity sigma before the first DVL sample, m/s.", True),
+    Setting("initial_attitude_sigma", 1.0, 0.0, 10.0, "Attitude sigma before the first IMU sample, rad.", True),
+    Setting("initial_gyro_bias_sigma", 0.005, 0.0, 1.0, "Gyro turn-on bias sigma, rad/s.", True),
+    Setting("initial_accel_bias_sigma", 0.05, 0.0, 10.0, "Accelerometer turn-on bias sigma, m/s^2.", True),
+    Setting("history_window", 2.0, 0.0, 30.0, "How far back a late measurement (USBL) is fused at its own stamp "
+            "by re-propagating the history, s (0: fused into the current state as if fresh)."),
+    Setting("lockout_rejections", 10.0, 1.0, 1e6, "Consecutive gate rejections of one measurement after which the "
+            "filter, not the sensor, is taken to be wrong: its states are re-initialised from the measurement."),
+    Setting("timeout_error_factor", 5.0, 1.0, 1e3, "A sensor silent for this many times its timeout is an ERROR "
+            "(after its timeout: WARN)."),
+    Setting("gps_max_depth", 0.5, 0.0, 1e3, "GPS fixes are used only while the estimated depth is below this, m."),
+)
+DEFAULT_TIMEOUTS = {"imu": 0.5, "dvl": 2.0, "pressure": 1.0, "usbl": 5.0}
+
 
 @dataclass(frozen=True)
 class EkfConfig:
@@ -44,6 +89,11 @@ class EkfConfig:
     water_density, gravity, atmospheric_pressure: pressure -> depth map.
     datum_latitude, datum_longitude: NED origin of the GPS map (must match the simulator's).
     min_variance: floor applied to reported measurement variances (robot_localization: 1e-9).
+    process_model: "ins" (IMU-driven error-state filter, `ins_ekf`) or "constant_velocity" (`ekf`).
+    ins: the INS_SETTINGS values; lockout: consecutive rejections before a re-initialisation, per
+        measurement; timeouts: WARN after this silence, per sensor (s, 0 = none).
+    dvl_geometry, usbl_geometry: lever arm and mounting of the DVL and the USBL transponder.
+    process_noise, initial_covariance, initial_state: the constant-velocity filter's 12-state tuning.
     """
 
     process_noise: np.ndarray = field(default_factory=lambda: np.array(DEFAULT_PROCESS_NOISE))
@@ -58,6 +108,12 @@ class EkfConfig:
     datum_latitude: float = DEFAULT_GEODETIC_ORIGIN[0]
     datum_longitude: float = DEFAULT_GEODETIC_ORIGIN[1]
     min_variance: float = 1e-9
+    process_model: str = "ins"
+    ins: dict[str, float] = field(default_factory=lambda: {st.name: st.default for st in INS_SETTINGS})
+    lockout: dict[str, int] = field(default_factory=lambda: dict.fromkeys(MEASUREMENTS, 10))
+    timeouts: dict[str, float] = field(default_factory=lambda: dict(DEFAULT_TIMEOUTS))
+    dvl_geometry: SensorGeometry = field(default_factory=SensorGeometry)
+    usbl_geometry: SensorGeometry = field(default_factory=SensorGeometry)
 
     def __post_init__(self) -> None:
         for name in ("process_noise", "initial_covariance", "initial_state"):
@@ -86,6 +142,13 @@ _KEYS = (
     "datum_latitude",
     "datum_longitude",
     "min_variance",
+    "process_model",
+    *(st.name for st in INS_SETTINGS),
+    *(f"lockout_rejections_{m}" for m in MEASUREMENTS),
+    *(f"timeout_{k}" for k in TIMEOUT_SENSORS),
+    "dvl_lever_arm",
+    "dvl_mounting_rpy",
+    "usbl_lever_arm",
 )
 
 
@@ -117,6 +180,19 @@ def ekf_config_from_params(
                 raise f.error(f"{name}[{i}]", f"must be >= 0, got {value:g}")
     common = f.number("gate_sigma", DEFAULT_GATE_SIGMA, positive=True)
     gates = {m: f.number(f"gate_sigma_{m}", common, positive=True) for m in MEASUREMENTS}
+    ins = {st.name: f.number(st.name, d.ins[st.name], minimum=st.minimum, maximum=st.maximum,
+                             positive=st.exclusive_minimum) for st in INS_SETTINGS}
+    lockout = {}
+    for m in MEASUREMENTS:
+        n = f.number(f"lockout_rejections_{m}", ins["lockout_rejections"], minimum=1.0, maximum=1e6)
+        if n != int(n):
+            raise f.error(f"lockout_rejections_{m}", f"must be a whole number, got {n:g}")
+        lockout[m] = int(n)
+    if ins["lockout_rejections"] != int(ins["lockout_rejections"]):
+        raise f.error("lockout_rejections", f"must be a whole number, got {ins['lockout_rejections']:g}")
+    timeouts = {k: f.number(f"timeout_{k}", d.timeouts[k], minimum=0.0, maximum=1e4) for k in TIMEOUT_SENSORS}
+    dvl = _geometry(f, "dvl", d.dvl_geometry, with_rotation=True)
+    usbl = _geometry(f, "usbl", d.usbl_geometry, with_rotation=False)
     return EkfConfig(
         process_noise=q,
         initial_covariance=p0,
@@ -130,7 +206,32 @@ def ekf_config_from_params(
         datum_latitude=f.number("datum_latitude", d.datum_latitude, minimum=-89.0, maximum=89.0),
         datum_longitude=f.number("datum_longitude", d.datum_longitude, minimum=-180.0, maximum=180.0),
         min_variance=f.number("min_variance", d.min_variance, positive=True),
+        process_model=f.text("process_model", d.process_model, choices=PROCESS_MODELS),
+        ins=ins,
+        lockout=lockout,
+        timeouts=timeouts,
+        dvl_geometry=dvl,
+        usbl_geometry=usbl,
     )
+
+
+def _geometry(f: Fields, sensor: str, default: SensorGeometry, with_rotation: bool) -> SensorGeometry:
+    """A sensor's geometry from `<sensor>_lever_arm` / `<sensor>_mounting_rpy` (deg) over the vehicle's."""
+    keys = [f"{sensor}_lever_arm", *([f"{sensor}_mounting_rpy"] if with_rotation else [])]
+    if not any(f.has(k) for k in keys):
+        return default
+    section: dict[str, Any] = {"lever_arm": list(default.lever_arm)}
+    for key in keys:
+        if f.has(key):
+            section[key.removeprefix(f"{sensor}_")] = f.raw(key)
+    try:
+        geometry = sensor_geometry({sensor: section}, sensor)
+    except ValueError as exc:
+        bad = next((k for k in keys if k.removeprefix(f"{sensor}_") + ":" in str(exc)), keys[0])
+        raise f.error(bad, str(exc).split(": ", 1)[-1]) from None
+    if not f.has(f"{sensor}_mounting_rpy"):
+        geometry = SensorGeometry(geometry.lever_arm, default.rotation)
+    return geometry
 
 
 def _vehicle_defaults(vehicle: VehicleParams) -> EkfConfig:
@@ -139,7 +240,20 @@ def _vehicle_defaults(vehicle: VehicleParams) -> EkfConfig:
     pressure = vehicle.sensors.get("pressure") if isinstance(vehicle.sensors, Mapping) else None
     if isinstance(pressure, Mapping) and pressure.get("atmospheric") is not None:
         atmospheric = float(pressure["atmospheric"])  # already validated by the SensorSuite
+    sensors = vehicle.sensors if isinstance(vehicle.sensors, Mapping) else {}
+    ins = {st.name: st.default for st in INS_SETTINGS}
+    imu = sensors.get("imu")
+    if isinstance(imu, Mapping):  # the IMU's data-sheet bias figures, as the simulator uses them
+        for ours, theirs in (("gyro_bias_walk", "gyro_bias_walk"), ("accel_bias_walk", "accel_bias_walk"),
+                             ("initial_gyro_bias_sigma", "gyro_turn_on_bias"),
+                             ("initial_accel_bias_sigma", "accel_turn_on_bias")):
+            value = imu.get(theirs)
+            if isinstance(value, int | float) and not isinstance(value, bool) and value > 0.0:
+                ins[ours] = float(value)
     return EkfConfig(
+        ins=ins,
+        dvl_geometry=sensor_geometry(sensors, "dvl"),
+        usbl_geometry=sensor_geometry(sensors, "usbl"),
         water_density=float(vehicle.rho),
         gravity=float(vehicle.gravity),
         atmospheric_pressure=atmospheric,

@@ -6,17 +6,26 @@ arrival order), then fuses them sorted by stamp and publishes `odometry/filtered
 with the step time. Same inputs, same output, always. Samples the manifest does not list,
 duplicates, stale or future stamps and non-finite messages are refused and counted on
 /diagnostics; none of them can shift a later step.
+
+Filter health goes on /diagnostics too: sensors silent past their timeout (WARN, then ERROR),
+and every lock-out re-initialisation as an event. Like robot_localization, `~/reset`
+(std_srvs/Trigger) restarts the filter and `set_pose` (geometry_msgs/PoseWithCovarianceStamped,
+map ENU / base_link FLU) imposes a pose; both take effect at the next step the node fuses (an
+operator's command is not part of the recorded sensor data, so re-estimating such a bag offline
+differs from the live run from that step on).
 """
 
 from __future__ import annotations
 
+import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseWithCovarianceStamped, TwistWithCovarianceStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from sensor_msgs.msg import FluidPressure, Imu, NavSatFix
+from std_srvs.srv import Trigger
 
-from auv_common import topics
+from auv_common import frames, topics
 from auv_common.finite import non_finite_fields, non_finite_problem
 from auv_common.lockstep import ManifestJoin, decode_manifest
 from auv_common.parameters import spec_table
@@ -29,8 +38,8 @@ from auv_common.ros.qos import SENSOR_DATA_QOS, take_queued
 from auv_common.stamps import stamp_to_ns
 from auv_common.topics import SENSOR_KEYS
 from auv_common.vehicle import load_vehicle, vehicle_file
-from auv_estimation.ekf import Ekf
 from auv_estimation.ekf_config import ekf_config_from_params
+from auv_estimation.filters import make_filter
 from auv_estimation.free_running import FreeRunningEstimator, default_reorder_window_ns
 from auv_estimation.parameters import ESTIMATOR_PARAMETERS
 from auv_estimation.sensor_messages import sample_from_message
@@ -39,6 +48,14 @@ from auv_estimation.sensor_messages import sample_from_message
 MESSAGE_TYPES = dict(zip(SENSOR_KEYS, (Imu, TwistWithCovarianceStamped, FluidPressure, PoseWithCovarianceStamped,
                                        NavSatFix), strict=True))
 ESTIMATOR_SPECS = spec_table(ESTIMATOR_PARAMETERS)
+SET_POSE_TOPIC = "set_pose"  # robot_localization's name, in the node's namespace
+RESET_SERVICE = "~/reset"
+_HEALTH_LEVEL = {1: DiagnosticStatus.WARN, 2: DiagnosticStatus.ERROR}
+# ENU -> NED for positions, FLU -> FRD for body rotation vectors (both their own inverse)
+_POSE_COV_TO_NED = np.zeros((6, 6))
+_POSE_COV_TO_NED[0, 1] = _POSE_COV_TO_NED[1, 0] = 1.0
+_POSE_COV_TO_NED[2, 2] = -1.0
+_POSE_COV_TO_NED[3:6, 3:6] = np.diag([1.0, -1.0, -1.0])
 
 
 class EstimatorNode(Node):
@@ -48,8 +65,11 @@ class EstimatorNode(Node):
         self.add_on_set_parameters_callback(lambda params: check_against_specs(ESTIMATOR_SPECS, params))
         vehicle = load_vehicle(vehicle_file(self.get_parameter("vehicle").value))
         params = spec_values(self, ESTIMATOR_PARAMETERS, "ekf.")
-        self.ekf = Ekf(ekf_config_from_params(params, vehicle, source="estimator parameters 'ekf.*'"))
+        self.ekf = make_filter(ekf_config_from_params(params, vehicle, source="estimator parameters 'ekf.*'"))
         self.diagnostics = Diagnostics(self)
+        self._commands: list[tuple[str, object]] = []  # reset / set_pose, applied at the next fused step
+        self.create_service(Trigger, RESET_SERVICE, self._on_reset)
+        self.create_subscription(PoseWithCovarianceStamped, SET_POSE_TOPIC, self._on_set_pose, 10)
         self.port = LockstepPort(self, self.diagnostics)
         self.map_frame, self.base_frame = frame_ids(self)
         if self.get_parameter("free_running").value:
@@ -105,8 +125,47 @@ class EstimatorNode(Node):
 
     # ------------------------------------------------------------------ fusion
 
+    def _on_reset(self, _request, response):  # noqa: ANN001 - std_srvs/Trigger
+        self._commands.append(("reset", None))
+        response.success = True
+        response.message = "filter reset at the next step"
+        return response
+
+    def _on_set_pose(self, msg: PoseWithCovarianceStamped) -> None:
+        self._commands.append(("set_pose", msg))
+
+    def _apply_commands(self, t_ns: int) -> None:
+        for command, msg in self._commands:
+            if command == "reset":
+                self.ekf.reset()
+                self.diagnostics.event(DiagnosticStatus.WARN, f"filter reset at {t_ns / 1e9:.3f} s")
+                continue
+            ok = hasattr(self.ekf, "set_pose") and not non_finite_fields(msg)
+            if ok:
+                p, o = msg.pose.pose.position, msg.pose.pose.orientation
+                cov = np.asarray(msg.pose.covariance, dtype=float).reshape(6, 6)
+                ok = self.ekf.set_pose(t_ns / 1e9, frames.enu_to_ned(np.array([p.x, p.y, p.z])),
+                                       frames.quat_enu_flu_to_ned_frd(np.array([o.w, o.x, o.y, o.z])),
+                                       _POSE_COV_TO_NED @ cov @ _POSE_COV_TO_NED.T)
+            level = DiagnosticStatus.WARN if ok else DiagnosticStatus.ERROR
+            self.diagnostics.event(level, f"set_pose at {t_ns / 1e9:.3f} s " + ("applied" if ok else "refused"))
+        self._commands.clear()
+
+    def _health(self, t_ns: int) -> tuple[bytes, str]:
+        """Worst sensor-timeout level and its message; lock-out events go out as events."""
+        for text in getattr(self.ekf, "take_events", list)():
+            self.diagnostics.event(DiagnosticStatus.WARN, text)
+        silent = self.ekf.health(t_ns / 1e9) if hasattr(self.ekf, "health") else []
+        if not silent:
+            return DiagnosticStatus.OK, "tracking"
+        worst = max(level for level, _s, _a in silent)
+        text = ", ".join(f"{sensor} silent {age:.1f} s" for _l, sensor, age in silent)
+        return _HEALTH_LEVEL[worst], f"tracking; {text}"
+
     def _fuse(self) -> None:
         t_ns, batch = self.join.take()
+        if self._commands:
+            self._apply_commands(t_ns)
         samples = [sample_from_message(key, msg) for _stamp, key, msg in batch]
         self.ekf.process(samples)
         self.ekf.predict_to(t_ns / 1e9)
@@ -121,7 +180,8 @@ class EstimatorNode(Node):
             odom = self.last_odometry if self.last_odometry is not None else odom
             odom.header.stamp = time_msg(t_ns)
         elif self.ekf.initialised:
-            self.diagnostics.set_status(DiagnosticStatus.OK, "tracking", **self.ekf.statistics())
+            level, message = self._health(t_ns)
+            self.diagnostics.set_status(level, message, **self.ekf.statistics())
         else:
             # Keep the lockstep moving: publish the prior, flagged as not initialised.
             self.diagnostics.set_status(DiagnosticStatus.WARN, "not initialised: no position fix yet")

@@ -22,8 +22,8 @@ from auv_common.nav_types import NavState
 from auv_common.stamps import header_ns
 from auv_common.topics import SENSOR_KEYS
 from auv_common.vehicle import VehicleParams
-from auv_estimation.ekf import Ekf
 from auv_estimation.ekf_config import ekf_config_from_params
+from auv_estimation.filters import make_filter
 from auv_estimation.sensor_messages import sample_from_message
 
 
@@ -45,7 +45,7 @@ def reestimate(bag_dir: Path, vehicle: VehicleParams, ekf_params: dict | None = 
     sensor_topics = {key: topics.resolve(topics.SENSOR_TOPICS[key], namespace) for key in SENSOR_KEYS}
     step_topic = topics.resolve(topics.SIM_STEP, namespace)
     data = read_messages(Path(bag_dir), (*sensor_topics.values(), step_topic))
-    ekf = Ekf(ekf_config_from_params(ekf_params or {}, vehicle, source="offline ekf parameters"))
+    ekf = make_filter(ekf_config_from_params(ekf_params or {}, vehicle, source="offline ekf parameters"))
     by_stamp: dict[tuple[str, int], object] = {}
     for key, topic in sensor_topics.items():
         for msg in data[topic]:

@@ -12,27 +12,59 @@ from auv_estimation.ekf_config import (
     DEFAULT_GATE_SIGMA,
     DEFAULT_INITIAL_COVARIANCE,
     DEFAULT_PROCESS_NOISE,
+    DEFAULT_TIMEOUTS,
+    INS_SETTINGS,
     MEASUREMENTS,
+    PROCESS_MODELS,
+    TIMEOUT_SENSORS,
 )
+
+# Unset (None): the vehicle file's value (IMU bias figures, sensor geometry).
+_FROM_VEHICLE = ("gyro_bias_walk", "accel_bias_walk", "initial_gyro_bias_sigma", "initial_accel_bias_sigma")
 
 ESTIMATOR_PARAMETERS: tuple[ParamSpec, ...] = (
     ParamSpec("vehicle", "ibubble", "Vehicle description: packaged name or YAML path.", read_only=True),
     *common_parameters(),
     *frame_parameters(),
-    ParamSpec("ekf.process_noise", list(DEFAULT_PROCESS_NOISE), "Process noise rates Q, state order "
-              "[N E D roll pitch yaw u v w p q r], per second.", minimum=0.0, maximum=1e6, length=12, read_only=True),
-    ParamSpec("ekf.initial_covariance", list(DEFAULT_INITIAL_COVARIANCE), "Initial covariance diagonal, state "
-              "order.", minimum=0.0, maximum=1e12, length=12, read_only=True),
-    ParamSpec("ekf.initial_state", [0.0] * 12, "Initial state, NED/FRD, state order.", minimum=-1e6, maximum=1e6,
+    ParamSpec("ekf.process_model", "ins", "Process model: 'ins' (IMU-driven strapdown, error-state, bias "
+              "states) or 'constant_velocity' (12-state kinematic EKF).", choices=PROCESS_MODELS, read_only=True),
+    *(ParamSpec(f"ekf.{st.name}", None if st.name in _FROM_VEHICLE else st.default,
+                st.description + (" Unset: the vehicle file's IMU figure, else "
+                                  f"{st.default:g}." if st.name in _FROM_VEHICLE else ""),
+                type="double", minimum=st.minimum, maximum=st.maximum, exclusive_minimum=st.exclusive_minimum,
+                read_only=True)
+      for st in INS_SETTINGS),
+    *(ParamSpec(f"ekf.lockout_rejections_{m}", None, f"Lock-out count of the {m} measurement (unset: "
+                "ekf.lockout_rejections).", type="double", minimum=1.0, maximum=1e6, read_only=True)
+      for m in MEASUREMENTS),
+    *(ParamSpec(f"ekf.timeout_{k}", DEFAULT_TIMEOUTS[k], f"Silence of the {k} after which /diagnostics says "
+                "WARN (ERROR after ekf.timeout_error_factor times it), s; 0: no timeout.", minimum=0.0,
+                maximum=1e4, read_only=True)
+      for k in TIMEOUT_SENSORS),
+    ParamSpec("ekf.dvl_lever_arm", None, "DVL head position, FRD, m (unset: the vehicle file's "
+              "sensors.dvl.lever_arm).", type="double_array", minimum=-100.0, maximum=100.0, length=3, read_only=True),
+    ParamSpec("ekf.dvl_mounting_rpy", None, "DVL mounting rotation (ZYX, deg, DVL axes -> body; unset: the "
+              "vehicle file's).", type="double_array", minimum=-360.0, maximum=360.0, length=3, read_only=True),
+    ParamSpec("ekf.usbl_lever_arm", None, "USBL transponder position, FRD, m (unset: the vehicle file's).",
+              type="double_array", minimum=-100.0, maximum=100.0, length=3, read_only=True),
+    ParamSpec("ekf.process_noise", list(DEFAULT_PROCESS_NOISE), "constant_velocity model: process noise rates "
+              "Q, state order [N E D roll pitch yaw u v w p q r], per second.", minimum=0.0, maximum=1e6, length=12,
+              read_only=True),
+    ParamSpec("ekf.initial_covariance", list(DEFAULT_INITIAL_COVARIANCE), "constant_velocity model: initial "
+              "covariance diagonal, state order.", minimum=0.0, maximum=1e12, length=12, read_only=True),
+    ParamSpec("ekf.initial_state", [0.0] * 12, "constant_velocity model: initial state, NED/FRD, state order.",
+              minimum=-1e6, maximum=1e6,
               length=12, read_only=True),
     ParamSpec("ekf.gate_sigma", DEFAULT_GATE_SIGMA, "Mahalanobis gate of every measurement, sigmas.", minimum=0.0,
               maximum=1e3, exclusive_minimum=True, read_only=True),
     *(ParamSpec(f"ekf.gate_sigma_{m}", None, f"Gate of the {m} measurement, sigmas (unset: ekf.gate_sigma).",
                 type="double", minimum=0.0, maximum=1e3, exclusive_minimum=True, read_only=True)
       for m in MEASUREMENTS),
-    ParamSpec("ekf.max_predict_step", 0.05, "Longest prediction sub-step, s.", minimum=0.0, maximum=1.0,
+    ParamSpec("ekf.max_predict_step", 0.05, "constant_velocity model: longest prediction sub-step, s.",
+              minimum=0.0, maximum=1.0,
               exclusive_minimum=True, read_only=True),
-    ParamSpec("ekf.use_imu_acceleration", False, "Drive the body velocity from the IMU specific force.",
+    ParamSpec("ekf.use_imu_acceleration", False, "constant_velocity model: drive the body velocity from the IMU "
+              "specific force.",
               read_only=True),
     ParamSpec("ekf.water_density", None, "Water density of the depth map, kg/m^3 (unset: the vehicle's).",
               type="double", minimum=0.0, maximum=1e4, exclusive_minimum=True, read_only=True),
