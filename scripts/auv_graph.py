@@ -589,6 +589,23 @@ class GraphRun:
             + yaml.safe_dump(data, sort_keys=False)
         )
         self.config_vehicle, self.config_mission = vehicle.resolve(), mission.resolve()
+        self.estimator_vehicle = self._write_estimator_vehicle(vehicle)
+
+    def _write_estimator_vehicle(self, vehicle: Path) -> Path:
+        """The vehicle file with the scenario's sensor overrides merged in, for the estimator.
+
+        The estimator reads sensor geometry, IMU bias figures and delays from its vehicle file, so
+        it must see the sensors the simulator flies; without overrides it is the verbatim copy.
+        """
+        flown = self.scenario.vehicle_params().sensors
+        if flown == self.vehicle.sensors:
+            return vehicle.resolve()
+        data = yaml.safe_load(vehicle.read_text())
+        data["sensors"] = flown
+        path = vehicle.with_name("vehicle_estimator.yaml")
+        path.write_text("# The vehicle file with the scenario's sensor overrides, as the estimator reads it.\n"
+                        + yaml.safe_dump(data, sort_keys=False))
+        return path.resolve()
 
     def _write_fleet_config(self) -> None:
         """runs/<name>/config/: the fleet file verbatim, and each vehicle's run description in config/<ns>/."""
@@ -656,7 +673,7 @@ class GraphRun:
                 "paused": True,
             },
             "thrusters": {"vehicle": vehicle, **sim_time},
-            "estimator": {"vehicle": vehicle, **sim_time},
+            "estimator": {"vehicle": str(getattr(self, "estimator_vehicle", vehicle)), **sim_time},
             "planner": {"mission": mission, **sim_time},
             "controller": {"controller": o.controller, "vehicle": vehicle, **sim_time},
         }

@@ -24,14 +24,14 @@ REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO / "scripts"))
 
 
-def _per_call_us(fn, calls: int, repeats: int = 5) -> float:
-    """Median over repeats of the mean cost of one call, microseconds."""
+def _per_call_us(fn, calls: int, repeats: int = 5, clock=time.perf_counter) -> float:
+    """Median over repeats of the mean cost of one call, microseconds (wall clock unless told)."""
     samples = []
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0 = clock()
         for _ in range(calls):
             fn()
-        samples.append((time.perf_counter() - t0) / calls * 1e6)
+        samples.append((clock() - t0) / calls * 1e6)
     return statistics.median(samples)
 
 
@@ -148,7 +148,10 @@ def bench_ekf() -> dict[str, float]:
             ekf.process(batch)
             ekf.predict_to(t)
 
-        out[f"ekf_step_of_0.1s_{label}_us"] = _per_call_us(step, 300)
+        out[f"ekf_step_of_0.1s_{label}_us"] = _per_call_us(step, 150)
+        # CPU time of this process: what the step costs when the machine is shared (wall time
+        # then also counts the time other processes hold the core)
+        out[f"ekf_step_of_0.1s_{label}_cpu_us"] = _per_call_us(step, 150, clock=time.process_time)
     return out
 
 

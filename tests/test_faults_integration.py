@@ -5,11 +5,12 @@
 (a') ibubble_thruster_failure_late_report: the same fault, told at 30.5 s. Until then the
     allocator still counts on T3, so the plant sees an unbalanced yaw moment (T3 carried ~13 N at
     0.528 m arm: ~7 N·m on 3.19 kg·m² of yaw inertia incl. added mass). That yaw kick is far
-    outside the EKF's default rate process noise (0.1 rad/s²/√Hz): with the defaults it gates out
-    every IMU attitude and rate sample from 30.5 s on, loses the heading and the vehicle spins
-    (measured: ~200 °/s, mission never completes). The run here therefore uses ekf.process_noise
-    r = 1.0 (1 rad/s²/√Hz), a tuning question the estimator rework must settle.
-(b) ibubble_dvl_outage: the DVL is silent 40-100 s; the estimator dead-reckons on IMU + 1 Hz USBL.
+    outside the constant-velocity EKF's rate process noise (0.1 rad/s²/√Hz): that filter gated out
+    every IMU sample from 30.5 s on and lost the heading (it needed ekf.process_noise r = 1.0). The
+    inertial filter (default) takes the gyro as an input, so the kick is simply integrated: the
+    run here uses every estimator setting at its default.
+(b) ibubble_dvl_outage: the DVL is silent 40-100 s; the estimator dead-reckons on IMU + 1 Hz USBL,
+    its error grows within its reported 3 sigma and both recover once the DVL is back.
 
 Figures are printed (pytest -s) for the report: cross-track RMS, completion time, error levels.
 """
@@ -24,7 +25,6 @@ import pytest
 
 from auv_common.bag import read_messages as read_topics
 from auv_common.stamps import header_ns
-from auv_estimation.ekf_config import DEFAULT_PROCESS_NOISE
 from auv_graph import GraphRun, RunOptions
 
 S = 1_000_000_000
@@ -52,10 +52,8 @@ def test_a_dead_horizontal_thruster_reported_at_once_the_survey_completes_on_def
 
 
 def test_a_dead_horizontal_thruster_reported_late_the_survey_still_completes(tmp_path: Path) -> None:
-    process_noise = [*DEFAULT_PROCESS_NOISE[:11], 1.0]  # yaw-rate white acceleration 1 rad/s²/√Hz
     options = RunOptions(name="thruster_failure_late", scenario="ibubble_thruster_failure_late_report",
-                         sim_time=160.0, runs_dir=tmp_path, progress=False,
-                         extra_parameters={"estimator": {"ekf.process_noise": process_noise}})
+                         sim_time=160.0, runs_dir=tmp_path, progress=False)
     s = GraphRun(options).execute()
     assert s["error"] is None, s["error"]
     assert s["mission_status"] == "completed" and s["ok"] is True
@@ -125,5 +123,6 @@ def test_a_dvl_outage_grows_the_estimator_error_which_recovers_after(tmp_path: P
     print(f"\nDVL outage: horizontal error RMS before {before:.3f} m, during {_rms(during):.3f} m "
           f"(peak {during.max():.3f} m), {end + 25:g}-{end + 30:g} s {after:.3f} m; "
           f"error / 3 sigma during: max {ratio.max():.2f}, mean {ratio.mean():.2f}")
-    assert _rms(during) > 3.0 * before and during.max() > 5.0 * before
-    assert after < 2.0 * before and after < 0.2 * during.max()
+    assert _rms(during) > 2.0 * before and during.max() > 3.0 * before  # the error grows ...
+    assert ratio.max() <= 1.0  # ... within the reported 3 sigma
+    assert after < 2.0 * before and after < 0.5 * during.max()

@@ -90,3 +90,17 @@ def test_a_60_s_dvl_outage_grows_the_error_within_3_sigma_and_both_recover_withi
     assert np.all(error[during] <= 3.0 * sigma[during])
     assert rms["after"] <= 2.0 * rms["before"] and rms["after"] <= 0.5 * error[during].max()
     assert sigma[after].mean() <= 2.0 * sigma[before].mean()
+
+
+def test_the_constant_velocity_filter_loses_the_reversals_and_its_lock_out_breaker_limits_the_damage():
+    """Issue 11's symptom, reproduced: with body velocity held constant the DVL is gated out in each
+    reversal; breaking the lock-out (default 10 rejections) re-initialises instead of drifting on."""
+    runs = {label: fly(zigzag, 120.0, seed=3, agility=AGILE, params={"process_model": "constant_velocity", **extra})
+            for label, extra in (("breaker", {}), ("locked", {"lockout_rejections": 1e6}))}
+    peak = {k: float(r.horizontal_error[r.t >= 5.0].max()) for k, r in runs.items()}
+    print(f"\nconstant-velocity filter on the reversals: peak error {peak['locked']:.2f} m locked out, "
+          f"{peak['breaker']:.2f} m with the breaker ({runs['breaker'].filter.counters['dvl'].reinitialised} DVL "
+          "re-initialisations)")
+    assert peak["locked"] > 3.0  # metres off: what the issue saw
+    assert runs["breaker"].filter.counters["dvl"].reinitialised >= 1
+    assert peak["breaker"] < 0.5 * peak["locked"]

@@ -121,3 +121,18 @@ def test_every_filter_setting_is_a_declared_ros_parameter_and_a_reestimate_key()
         ekf_config_from_params({"process_model": "ukf"})
     with pytest.raises(ConfigError, match="dvl_lever_arm"):
         ekf_config_from_params({"dvl_lever_arm": [0.1, 0.0]})
+
+
+def test_a_deep_copy_forecasts_without_touching_the_original():
+    """The free-running estimator forecasts on a deep copy; the copy shares no mutable state."""
+    import copy
+
+    ekf = _started()
+    x, P, n = ekf.nominal(), ekf.covariance(), len(ekf._history)
+    f = copy.deepcopy(ekf)
+    f.predict_to(ekf.time + 1.0)
+    f.fuse(UsblSample(ekf.time - 0.5, ekf.nav_state().position_ned + 0.1, np.full(3, 0.0225)))  # a late fix
+    np.testing.assert_array_equal(ekf.nominal(), x)
+    np.testing.assert_array_equal(ekf.covariance(), P)
+    assert len(ekf._history) == n and ekf.counters["position"].late == 0
+    assert f.counters["position"].late == 1 and f.time == ekf.time + 1.0

@@ -7,6 +7,8 @@ State [N, E, D, roll, pitch, yaw, u, v, w, p, q, r]; model in `ekf_model`, tunin
 - The first measurement of a state copies value and variance into x and P (cross terms zeroed)
   instead of a blind update, so a USBL fix far from the initial guess is not gated out.
 - A non-finite value, variance or stamp is refused before anything is touched.
+- No gate lock-out: a measurement rejected `config.lockout[name]` times in a row re-initialises
+  its states from itself (counted as `reinitialised`), as the inertial filter does.
 - Time only runs forward: a measurement stamped before the filter time is fused into the current
   state without predicting backwards (robot_localization with smooth_lagged_data off). With
   sensors a few ms apart this costs far less than the replay machinery it avoids.
@@ -53,6 +55,7 @@ class MeasurementCounters:
     initialised: int = 0
     rejected: int = 0
     invalid: int = 0
+    reinitialised: int = 0
 
 
 def _finite_time(t: object) -> bool:
@@ -98,6 +101,7 @@ class Ekf:
         self._t: float | None = None
         self._force: np.ndarray | None = None
         self.counters = {m: MeasurementCounters() for m in MEASUREMENTS}
+        self._streak = dict.fromkeys(MEASUREMENTS, 0)
 
     # ----------------------------------------------------------------- queries
     @property
@@ -294,7 +298,14 @@ class Ekf:
             status = UpdateStatus.INITIALISED
         if not self._correct(name, idx, z, R, angular=sl == ATT):
             counters.rejected += 1
-            return UpdateStatus.REJECTED
+            self._streak[name] += 1
+            if self._streak[name] < self.config.lockout[name]:
+                return UpdateStatus.REJECTED
+            self._streak[name] = 0
+            self._initialise(idx, z, R)
+            counters.reinitialised += 1
+            return UpdateStatus.REINITIALISED
+        self._streak[name] = 0
         if status is UpdateStatus.INITIALISED:
             counters.initialised += 1
         else:

@@ -39,6 +39,8 @@ state as if fresh, counted as `late_as_fresh`.
 from __future__ import annotations
 
 import bisect
+import copy
+import dataclasses
 import math
 from collections import deque
 from collections.abc import Iterable
@@ -222,6 +224,17 @@ class InsEkf:
         self._history_t: deque[float] = deque()
         self._replaying = False
         self.last_seen: dict[str, float] = {}
+
+    def __deepcopy__(self, memo: dict) -> InsEkf:
+        """An independent filter (a forecast copy) that shares the immutable parts: config and history entries."""
+        new = copy.copy(self)
+        new._x, new._u, new._known, new._streak = list(self._x), list(self._u), list(self._known), list(self._streak)
+        new._P, new._qd, new._F = self._P.copy(), self._qd.copy(), self._F.copy()
+        new._F_flat = new._F.reshape(-1)
+        new._history, new._history_t = deque(self._history), deque(self._history_t)
+        new.counters = {m: dataclasses.replace(c) for m, c in self.counters.items()}
+        new.events, new.last_seen = list(self.events), dict(self.last_seen)
+        return new
 
     # ----------------------------------------------------------------- queries
     @property

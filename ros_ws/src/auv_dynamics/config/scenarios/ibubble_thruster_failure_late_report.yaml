@@ -7,9 +7,9 @@
 # still span surge, sway and yaw (the 3 x 3 block of T1, T2, T4 has determinant -4·cos·sin·a ≠ 0),
 # but pure surge now comes from the two front thrusters alone: half the 4-thruster force, enough
 # for the 0.5 m/s legs (quadratic drag: (0.5 / 0.823)² = 37 % of full thrust).
-# The unannounced half second is a yaw kick (~7 N·m, the yaw rate jumps to ~35 °/s) that the EKF's
-# default yaw-rate process noise cannot follow: it then gates out the IMU and loses the heading.
-# Fly it with ekf.process_noise r = 1.0 for the estimator (tests/test_faults_integration.py).
+# The unannounced half second is a yaw kick (~7 N·m, the yaw rate jumps to ~35 °/s). The inertial
+# estimator (default) integrates it from the gyro; the constant-velocity one (ekf.process_model
+# constant_velocity) needs ekf.process_noise r = 1.0 to follow it (tests/test_faults_integration.py).
 # Faults: auv_dynamics/faults.py.
 name: ibubble_thruster_failure_late_report
 description: iBubble default survey with horizontal thruster T3 dead from 30 s (reported after 0.5 s).
