@@ -862,6 +862,8 @@ class GraphRun:
             self._wait_for_graph(node, executor)
             recorder = BagRecorder(node, self.bag_dir)
             for topic, types in sorted(node.get_topic_names_and_types()):
+                if topic.rsplit("/", 1)[-1] in _t.OPERATOR_INPUTS and not node.count_publishers(topic):
+                    continue  # only subscribed (the estimator's set_pose): waiting for its publisher would stall
                 recorder.add_topic(topic, types[0])
             names = [name for name, _ in NODES] if self.fleet is None else [
                 "/" + label for label, _m, _ns in self.processes()]

@@ -2,10 +2,12 @@
 """Tune the estimator on a recorded run: re-run the EKF core on a bag with other parameters.
 
     .venv/bin/python scripts/reestimate.py runs/<name>/bag
-    .venv/bin/python scripts/reestimate.py runs/<name>/bag --set gate_sigma=3 --set use_imu_acceleration=true
+    .venv/bin/python scripts/reestimate.py runs/<name>/bag --set gate_sigma=3 --set history_window=0
+    .venv/bin/python scripts/reestimate.py runs/<name>/bag --set process_model=constant_velocity
     .venv/bin/python scripts/reestimate.py runs/<name>/bag --params-file my_ekf.yaml
 
-The params file is ROS-style (`estimator: ros__parameters: ekf.<key>: value`). Prints the live
+The params file is ROS-style (`estimator: ros__parameters: ekf.<key>: value`); --set takes the same
+names as the node's `ekf.*` parameters, without the prefix (auv_estimation/parameters.py). Prints the live
 estimate's error and the re-run's error against the recorded ground truth. With no changes the
 re-run reproduces the live estimate exactly (same samples, same order, same core).
 """

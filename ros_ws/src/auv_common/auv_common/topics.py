@@ -23,6 +23,9 @@ USBL = "usbl/pose"
 GPS = "gps/fix"
 SIM_STEP = "sim/step"
 ESTIMATE = "odometry/filtered"
+ESTIMATOR_SET_POSE = "set_pose"  # operator input of the estimator (robot_localization's name)
+# Topics a node subscribes to that only an operator publishes: bringup records them only if published.
+OPERATOR_INPUTS = (ESTIMATOR_SET_POSE,)
 MISSION_PATH = "mission/path"
 MISSION_STATUS = "mission/status"
 REFERENCE = "guidance/reference"

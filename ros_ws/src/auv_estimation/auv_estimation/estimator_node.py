@@ -48,7 +48,7 @@ from auv_estimation.sensor_messages import sample_from_message
 MESSAGE_TYPES = dict(zip(SENSOR_KEYS, (Imu, TwistWithCovarianceStamped, FluidPressure, PoseWithCovarianceStamped,
                                        NavSatFix), strict=True))
 ESTIMATOR_SPECS = spec_table(ESTIMATOR_PARAMETERS)
-SET_POSE_TOPIC = "set_pose"  # robot_localization's name, in the node's namespace
+SET_POSE_TOPIC = topics.ESTIMATOR_SET_POSE  # robot_localization's name, in the node's namespace
 RESET_SERVICE = "~/reset"
 _HEALTH_LEVEL = {1: DiagnosticStatus.WARN, 2: DiagnosticStatus.ERROR}
 # ENU -> NED for positions, FLU -> FRD for body rotation vectors (both their own inverse)

@@ -1,0 +1,86 @@
+"""The estimator node's standard reset / set-pose interfaces (robot_localization's), over real ROS 2.
+
+The node applies a command at the next step it fuses, so the test sends empty step manifests until
+the command's /diagnostics event is out, then reads the estimate of that step.
+"""
+
+from __future__ import annotations
+
+import pytest
+from conftest import node_name, spin_until, start_node, stop_node
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import PoseWithCovarianceStamped
+from nav_msgs.msg import Odometry
+from std_srvs.srv import Trigger
+
+from auv_common.ros.conversions import time_msg
+from auv_common.ros.qos import LOCKSTEP_QOS
+
+STEP_NS = 100_000_000
+
+
+def test_set_pose_then_reset_through_the_standard_topic_and_service(ros_probe):
+    node, executor = ros_probe.node, ros_probe.executor
+    proc = start_node("auv_estimation.estimator_node", "estimator")
+    estimates: dict[int, Odometry] = {}
+    events: list[tuple[int, str]] = []
+    levels: dict[int, tuple[bytes, str]] = {}
+
+    def on_diagnostics(msg: DiagnosticArray) -> None:
+        stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
+        if msg.status and msg.status[0].name == "estimator":
+            levels[stamp] = (msg.status[0].level, msg.status[0].message)  # the node's status, then its events
+            events.extend((stamp, s.message) for s in msg.status[1:])
+
+    try:
+        node.create_subscription(Odometry, "/auv/odometry/filtered",
+                                 lambda m: estimates.__setitem__(m.header.stamp.sec * 10**9 + m.header.stamp.nanosec,
+                                                                 m), LOCKSTEP_QOS)
+        node.create_subscription(DiagnosticArray, "/diagnostics", on_diagnostics, LOCKSTEP_QOS)
+        step_pub = node.create_publisher(DiagnosticArray, "/auv/sim/step", LOCKSTEP_QOS)
+        pose_pub = node.create_publisher(PoseWithCovarianceStamped, "/auv/set_pose", 10)
+        reset = node.create_client(Trigger, node_name("estimator") + "/reset")
+        assert spin_until(executor, lambda: step_pub.get_subscription_count() >= 1
+                          and pose_pub.get_subscription_count() >= 1 and reset.service_is_ready())
+        step = [0]
+
+        def next_step() -> None:
+            manifest = DiagnosticArray()
+            manifest.header.stamp = time_msg(step[0] * STEP_NS)
+            manifest.status = [DiagnosticStatus(name="sim_step", values=[KeyValue(key="step", value=str(step[0]))])]
+            step_pub.publish(manifest)
+            step[0] += 1
+
+        def until_event(text: str) -> int:
+            def done() -> bool:
+                hit = [t for t, m in events if text in m]
+                if hit and hit[0] in estimates:
+                    return True
+                if len(estimates) >= step[0]:
+                    next_step()
+                return False
+
+            assert spin_until(executor, done, timeout=60.0), f"no '{text}' event"
+            return next(t for t, m in events if text in m)
+
+        pose = PoseWithCovarianceStamped()
+        pose.header.frame_id = "map"
+        pose.pose.pose.position.x, pose.pose.pose.position.y, pose.pose.pose.position.z = 3.0, 4.0, -2.0
+        pose.pose.pose.orientation.w = 1.0
+        for i, v in enumerate((0.04, 0.09, 0.01, 1e-4, 1e-4, 4e-4)):
+            pose.pose.covariance[7 * i] = v
+        pose_pub.publish(pose)
+        t_set = until_event("set_pose at")
+        odom = estimates[t_set]
+        p = odom.pose.pose.position
+        assert [p.x, p.y, p.z] == pytest.approx([3.0, 4.0, -2.0])
+        assert [odom.pose.covariance[0], odom.pose.covariance[7], odom.pose.covariance[14]] == pytest.approx(
+            [0.04, 0.09, 0.01], abs=1e-6)  # ENU in, ENU out
+        assert "applied" in next(m for t, m in events if "set_pose at" in m)
+        future = reset.call_async(Trigger.Request())
+        assert spin_until(executor, future.done) and future.result().success
+        t_reset = until_event("filter reset at")
+        assert spin_until(executor, lambda: t_reset in levels)
+        assert levels[t_reset][0] == DiagnosticStatus.WARN and "not initialised" in levels[t_reset][1]
+    finally:
+        stop_node(proc)
