@@ -2,11 +2,12 @@
 
 (a) ibubble_thruster_failure: T3 (aft port, horizontal) dies at 30 s and the thruster node knows
     at once: with every setting at its default the survey completes within the foundation's bounds.
-(a') ibubble_thruster_failure_late_report: the same fault, told at 30.5 s. Until then the
+(a') ibubble_thruster_failure_late_report: the same fault at 36 s (early on the second leg), told at
+    36.5 s. Until then the
     allocator still counts on T3, so the plant sees an unbalanced yaw moment (T3 carried ~13 N at
     0.528 m arm: ~7 N·m on 3.19 kg·m² of yaw inertia incl. added mass). That yaw kick is far
     outside the constant-velocity EKF's rate process noise (0.1 rad/s²/√Hz): that filter gated out
-    every IMU sample from 30.5 s on and lost the heading (it needed ekf.process_noise r = 1.0). The
+    every IMU sample from the report on and lost the heading (it needed ekf.process_noise r = 1.0). The
     inertial filter (default) takes the gyro as an input, so the kick is simply integrated: the
     run here uses every estimator setting at its default.
 (b) ibubble_dvl_outage: the DVL is silent 40-100 s; the estimator dead-reckons on IMU + 1 Hz USBL,
@@ -67,21 +68,21 @@ def test_a_dead_horizontal_thruster_reported_late_the_survey_still_completes(tmp
     t3 = names.index("T3")
     command = {header_ns(m): m.effort[t3] for m in data["/auv/actuators/command"]}
     delivered = {header_ns(m): m.effort[t3] for m in data["/auv/actuators/state"]}
-    # 30-30.5 s: not yet told, the node still commands T3 (more and more, to hold the heading) ...
-    assert all(command[k * S // 10] > 10.0 for k in range(300, 305))
+    # 36-36.5 s: not yet told, the node still commands T3 (more and more, to hold the heading) ...
+    assert all(command[k * S // 10] > 10.0 for k in range(360, 365))
     # ... from the report on it commands exactly 0 N, and the motor model has decayed to ~0 in 0.2 s
-    assert all(v == 0.0 for t, v in command.items() if t >= 30.5 * S)
-    assert max(abs(v) for t, v in delivered.items() if t >= 30.7 * S) < 1e-6
-    # The plant lost T3 at 30 s: the yaw rate kicks from < 3 °/s to > 30 °/s in the half second
+    assert all(v == 0.0 for t, v in command.items() if t >= 36.5 * S)
+    assert max(abs(v) for t, v in delivered.items() if t >= 36.7 * S) < 1e-6
+    # The plant lost T3 at 36 s: the yaw rate kicks from < 3 °/s to > 30 °/s in the half second
     # the autopilot does not know (ground truth, base_link FLU).
     yaw_rate = {header_ns(m): abs(math.degrees(m.twist.twist.angular.z)) for m in data["/auv/ground_truth/odometry"]}
-    assert max(v for t, v in yaw_rate.items() if 29 * S < t <= 30 * S) < 5.0
-    assert max(v for t, v in yaw_rate.items() if 30 * S < t <= 31 * S) > 20.0
+    assert max(v for t, v in yaw_rate.items() if 35 * S < t <= 36 * S) < 5.0
+    assert max(v for t, v in yaw_rate.items() if 36 * S < t <= 37 * S) > 20.0
     sim = {header_ns(m): _values(st) for m in data["/diagnostics"] for st in m.status if st.name == "simulator"}
-    assert sim[29 * S]["thruster_faults"] == "none" and sim[30 * S]["thruster_faults"] == "T3:dead"
+    assert sim[35 * S]["thruster_faults"] == "none" and sim[36 * S]["thruster_faults"] == "T3:dead"
     node = [(header_ns(m), st) for m in data["/diagnostics"] for st in m.status if st.name == "thrusters"]
     event = [(t, st) for t, st in node if st.message.startswith("failed thrusters: T3")]
-    assert event and event[0][0] == 30.5 * S
+    assert event and event[0][0] == 36.5 * S
     assert _values(node[-1][1])["failed_thrusters"] == "T3" and _values(node[-1][1])["unactuated"] == "none"
 
 

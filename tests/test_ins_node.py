@@ -84,3 +84,27 @@ def test_set_pose_then_reset_through_the_standard_topic_and_service(ros_probe):
         assert levels[t_reset][0] == DiagnosticStatus.WARN and "not initialised" in levels[t_reset][1]
     finally:
         stop_node(proc)
+
+
+def test_the_estimator_is_given_the_sensors_the_scenario_flies(tmp_path):
+    """ibubble_nav_sensors overrides the vehicle's sensors (lever arms, IMU biases, USBL delay): bringup
+    hands the estimator a vehicle file with those merged in, so its geometry matches the simulator's."""
+    import numpy as np
+
+    from auv_common.sensor_geometry import sensor_geometry
+    from auv_common.vehicle import load_vehicle
+    from auv_estimation.ekf_config import ekf_config_from_params
+    from auv_graph import GraphRun, RunOptions
+
+    run = GraphRun(RunOptions(name="nav", scenario="ibubble_nav_sensors", runs_dir=tmp_path, progress=False))
+    params = run.parameters()
+    path = params["/auv/estimator"]["ros__parameters"]["vehicle"]
+    assert path.endswith("vehicle_estimator.yaml")
+    vehicle = load_vehicle(path)
+    np.testing.assert_array_equal(sensor_geometry(vehicle.sensors, "dvl").lever_arm, [-0.3, 0.0, 0.25])
+    assert vehicle.sensors["usbl"]["delay"] == 1.0
+    cfg = ekf_config_from_params({}, vehicle)
+    assert cfg.ins["gyro_bias_walk"] == 1e-4 and cfg.ins["initial_accel_bias_sigma"] == 0.01
+    np.testing.assert_array_equal(cfg.usbl_geometry.lever_arm, [0.0, 0.0, -0.3])
+    plain = GraphRun(RunOptions(name="plain", runs_dir=tmp_path, progress=False)).parameters()
+    assert plain["/auv/estimator"]["ros__parameters"]["vehicle"].endswith("config/vehicle.yaml")
