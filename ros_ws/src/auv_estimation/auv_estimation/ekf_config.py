@@ -182,14 +182,14 @@ def ekf_config_from_params(
     gates = {m: f.number(f"gate_sigma_{m}", common, positive=True) for m in MEASUREMENTS}
     ins = {st.name: f.number(st.name, d.ins[st.name], minimum=st.minimum, maximum=st.maximum,
                              positive=st.exclusive_minimum) for st in INS_SETTINGS}
+    if ins["lockout_rejections"] != int(ins["lockout_rejections"]):
+        raise f.error("lockout_rejections", f"must be a whole number, got {ins['lockout_rejections']:g}")
     lockout = {}
     for m in MEASUREMENTS:
         n = f.number(f"lockout_rejections_{m}", ins["lockout_rejections"], minimum=1.0, maximum=1e6)
         if n != int(n):
             raise f.error(f"lockout_rejections_{m}", f"must be a whole number, got {n:g}")
         lockout[m] = int(n)
-    if ins["lockout_rejections"] != int(ins["lockout_rejections"]):
-        raise f.error("lockout_rejections", f"must be a whole number, got {ins['lockout_rejections']:g}")
     timeouts = {k: f.number(f"timeout_{k}", d.timeouts[k], minimum=0.0, maximum=1e4) for k in TIMEOUT_SENSORS}
     dvl = _geometry(f, "dvl", d.dvl_geometry, with_rotation=True)
     usbl = _geometry(f, "usbl", d.usbl_geometry, with_rotation=False)

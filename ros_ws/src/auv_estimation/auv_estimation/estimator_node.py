@@ -12,7 +12,8 @@ and every lock-out re-initialisation as an event. Like robot_localization, `~/re
 (std_srvs/Trigger) restarts the filter and `set_pose` (geometry_msgs/PoseWithCovarianceStamped,
 map ENU / base_link FLU) imposes a pose; both take effect at the next step the node fuses (an
 operator's command is not part of the recorded sensor data, so re-estimating such a bag offline
-differs from the live run from that step on).
+differs from the live run from that step on). Free-running mode refuses both, and reports no
+timeouts (its reorder buffer, not the filter, decides when samples are fused).
 """
 
 from __future__ import annotations
@@ -126,12 +127,19 @@ class EstimatorNode(Node):
     # ------------------------------------------------------------------ fusion
 
     def _on_reset(self, _request, response):  # noqa: ANN001 - std_srvs/Trigger
+        if self.get_parameter("free_running").value:
+            response.success = False
+            response.message = "not supported in free-running mode (the reorder buffer holds samples)"
+            return response
         self._commands.append(("reset", None))
         response.success = True
         response.message = "filter reset at the next step"
         return response
 
     def _on_set_pose(self, msg: PoseWithCovarianceStamped) -> None:
+        if self.get_parameter("free_running").value:
+            self.diagnostics.event(DiagnosticStatus.WARN, "set_pose refused: not supported in free-running mode")
+            return
         self._commands.append(("set_pose", msg))
 
     def _apply_commands(self, t_ns: int) -> None:
