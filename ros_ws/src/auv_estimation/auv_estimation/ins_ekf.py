@@ -21,7 +21,7 @@ Measurements, with the vehicle file's geometry (auv_common.sensor_geometry):
     DVL   z = Cᵀ (Rᵀ v + ω × r)      attitude  z = q (innovation 2 vec(q̂⁻¹ ⊗ z))
     USBL  z = p + R r                depth     z = p_D (pressure through the water density)
     GPS   z = p_N, p_E (only while the estimated depth is below gps_max_depth)
-Correction: Mahalanobis gate per measurement (counted), P ← P − K S Kᵀ symmetrised, the error
+Correction: Mahalanobis gate per measurement (counted), P ← P − K S Kᵀ (symmetrised at each predict), the error
 injected into the nominal state (the O(δθ²) covariance reset is neglected).
 
 Robustness: a measurement rejected `lockout` times in a row re-initialises its states from
