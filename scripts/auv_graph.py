@@ -648,6 +648,23 @@ class GraphRun:
             + yaml.safe_dump(data, sort_keys=False)
         )
         self.config_vehicle, self.config_mission = vehicle.resolve(), mission.resolve()
+        self.estimator_vehicle = self._write_estimator_vehicle(vehicle)
+
+    def _write_estimator_vehicle(self, vehicle: Path) -> Path:
+        """The vehicle file with the scenario's sensor overrides merged in, for the estimator.
+
+        The estimator reads sensor geometry, IMU bias figures and delays from its vehicle file, so
+        it must see the sensors the simulator flies; without overrides it is the verbatim copy.
+        """
+        flown = self.scenario.vehicle_params().sensors
+        if flown == self.vehicle.sensors:
+            return vehicle.resolve()
+        data = yaml.safe_load(vehicle.read_text())
+        data["sensors"] = flown
+        path = vehicle.with_name("vehicle_estimator.yaml")
+        path.write_text("# The vehicle file with the scenario's sensor overrides, as the estimator reads it.\n"
+                        + yaml.safe_dump(data, sort_keys=False))
+        return path.resolve()
 
     def _write_fleet_config(self) -> None:
         """runs/<name>/config/: the fleet file verbatim, and each vehicle's run description in config/<ns>/."""
@@ -715,7 +732,7 @@ class GraphRun:
                 "paused": True,
             },
             "thrusters": {"vehicle": vehicle, **sim_time},
-            "estimator": {"vehicle": vehicle, **sim_time},
+            "estimator": {"vehicle": str(getattr(self, "estimator_vehicle", vehicle)), **sim_time},
             "planner": {"mission": mission, "vehicle": vehicle, **sim_time},
             "controller": {"controller": o.controller, "vehicle": vehicle, **sim_time},
         }
@@ -944,6 +961,8 @@ class GraphRun:
             self._wait_for_graph(node, executor)
             recorder = BagRecorder(node, self.bag_dir)
             for topic, types in sorted(node.get_topic_names_and_types()):
+                if topic.rsplit("/", 1)[-1] in _t.OPERATOR_INPUTS and not node.count_publishers(topic):
+                    continue  # only subscribed (the estimator's set_pose): waiting for its publisher would stall
                 recorder.add_topic(topic, types[0])
             names = [name for name, _ in NODES] if self.fleet is None else [
                 "/" + label for label, _m, _ns in self.processes()]
