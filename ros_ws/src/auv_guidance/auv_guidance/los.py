@@ -18,10 +18,12 @@ next leg's course so the turn is done in place during the dive; they end on 3-D 
 vehicle outside the capture circle of a station way-point, or past the final way-point, homes on
 it (yaw = bearing to it, slowed surge, zero while facing away) instead of following the leg.
 
-Switching, checked every update (the first rule that holds names the switch_reason):
-  * "passed": along-track distance to go ≤ 0, in every mode (a way-point passed outside the
-    capture circle is not chased);
-  * "acceptance": horizontal distance to the way-point ≤ acceptance_radius, in every mode;
+Heading law: mission.guidance.law (heading_laws.py: los, ilos, alos), with the lookahead scaled by
+the leg's speed when guidance.lookahead_time > 0; the law's integrator is reset at every switch.
+
+Switching, checked every update (the first rule that holds names the switch_reason): the
+mission's switching rule from switching.py (acceptance: "passed" past the capture line, then
+"acceptance" inside the circle; capture_line: "passed" only; slip_radius: adds "slip_radius"), then
   * mode leading_track, only in the last half of the leg (to go ≤ L/2), Chism's monitor:
     "leading_track": the monitored steering command of the NEXT leg changed sign, or
     "leading_track_cross_track": |e_next| < |e| (the vehicle is already nearer the next track).
@@ -67,7 +69,9 @@ import numpy as np
 from auv_common.frames import wrap_angle
 from auv_common.nav_types import NavState, Reference
 from auv_common.rotations import euler_from_quaternion, rotation_matrix
+from auv_guidance.heading_laws import HeadingLaw, lookahead, pitch_reference
 from auv_guidance.mission import Mission
+from auv_guidance.switching import make_rule
 from auv_guidance.track import Leg
 
 MIN_SPEED_FRACTION = 0.2  # surge floor inside the slow-down zone, so the way-point is reached
@@ -85,6 +89,7 @@ class MissionStatus:
     along_track_to_go: float
     distance_to_waypoint: float
     switch_reason: str
+    compensation: float = 0.0  # rad: the heading law's current-compensation (ALOS β̂, ILOS atan(κ y_i/Δ))
 
 
 @dataclass(frozen=True)
@@ -93,6 +98,7 @@ class GuidanceOutput:
 
     reference: Reference
     status: MissionStatus
+    pitch: float | None = None  # rad, nose up: the pitch reference when guidance.vertical is "pitch"
 
 
 @dataclass(frozen=True)
@@ -128,6 +134,10 @@ class LosGuidance:
         self._reason = ""
         self._hold_yaw: float | None = None
         self._last_yaw_ref: float | None = None
+        self._rule = make_rule(mission)
+        self._law = HeadingLaw(mission.guidance)
+        self._last_t: float | None = None
+        self._rule.start_leg(self.legs[0], points[0])
 
     # ---- public -------------------------------------------------------------------------------
     def update(self, t: float, state: NavState) -> GuidanceOutput:
@@ -137,9 +147,38 @@ class LosGuidance:
             self._last_yaw_ref = kin.yaw
         if not self.completed:
             self._advance(t, kin)
+        self._dt = 0.0 if self._last_t is None else max(0.0, t - self._last_t)
+        self._last_t = t
         reference = self._hold_reference() if self.completed else self._reference(kin)
         self._last_yaw_ref = reference.yaw
-        return GuidanceOutput(reference, self._status(kin))
+        pitch = None
+        if self.mission.guidance.vertical == "pitch":
+            g = self.mission.guidance
+            pitch = pitch_reference(self.legs[self.leg_index], kin.position, g.vertical_lookahead, g.max_pitch)
+        return GuidanceOutput(reference, self._status(kin), pitch)
+
+    def skip_leg(self, t: float, position_ned: np.ndarray) -> None:
+        """Give up the current way-point (a supervision action): on to the next leg, or complete."""
+        if self.completed:
+            return
+        p = np.asarray(position_ned, dtype=float)
+        leg = self.legs[self.leg_index]
+        self.switch_log.append(SwitchEvent(t, self.leg_index, p.copy(), leg.to_go(p), "skipped"))
+        self._reason = "skipped"
+        if self.leg_index == len(self.legs) - 1:
+            self.completed = True
+            self._hold_yaw = self._last_yaw_ref
+        else:
+            self.leg_index += 1
+            self._start_leg(p)
+
+    def status_of(self, state: NavState) -> MissionStatus:
+        """The progress on the current leg for a state, without stepping the guidance."""
+        return self._status(_kinematics(state))
+
+    def _start_leg(self, p: np.ndarray) -> None:
+        self._law.reset()
+        self._rule.start_leg(self.legs[self.leg_index], p)
 
     def is_station_leg(self, index: int) -> bool:
         """A leg too short horizontally to steer along: flown as a vertical move to its end."""
@@ -159,6 +198,7 @@ class LosGuidance:
                 self._hold_yaw = self._last_yaw_ref
             else:
                 self.leg_index += 1
+                self._start_leg(kin.position)
 
     def _switch_reason(self, kin: _Kinematics) -> str | None:
         i = self.leg_index
@@ -170,10 +210,9 @@ class LosGuidance:
             return "completed" if last else "station"
         p = kin.position
         to_go = leg.to_go(p)
-        if to_go <= 0.0:
-            return "passed"
-        if _horizontal_distance(leg.end, p) <= self.mission.acceptance_radius:
-            return "acceptance"
+        reason = self._rule.reason(leg, p)  # switching.py: capture line, circle, slip radius
+        if reason is not None:
+            return reason
         if self.mission.switching == "leading_track" and to_go <= 0.5 * leg.length:
             return self._leading_track(i, kin)
         return None
@@ -210,7 +249,8 @@ class LosGuidance:
             return self._station_reference(i, kin, speed)
         if last and leg.to_go(p) <= 0.0:
             return self._homing_reference(leg.end, kin, speed, self._last_yaw_ref)
-        yaw = los_heading(leg, p, self.mission.lookahead)
+        delta = lookahead(self.mission.guidance, self.mission.lookahead, speed)
+        yaw = self._law.heading(leg.course, leg.cross_track(p), delta, self._dt)
         surge = speed * self._slow_factor(i, p) * max(0.0, math.cos(wrap_angle(yaw - kin.yaw)))
         return Reference(position_ned=leg.closest_point(p), yaw=yaw, velocity_body=np.array([surge, 0.0, 0.0]))
 
@@ -255,6 +295,7 @@ class LosGuidance:
             along_track_to_go=leg.to_go(p),
             distance_to_waypoint=float(np.linalg.norm(leg.end - p)),
             switch_reason=self._reason,
+            compensation=self._law.compensation_angle(self.mission.lookahead),
         )
 
 

@@ -8,6 +8,7 @@ as a dive to a negative depth or a NaN heading half-way through a run.
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 from dataclasses import dataclass
@@ -19,10 +20,13 @@ from pydantic import Field, model_validator
 
 from auv_common.config import named_file, packaged_config_dir, read_mapping
 from auv_common.schema import FieldError, Section, Text, magnitude, number, validate
+from auv_guidance.heading_laws import HEADING_LAWS, VERTICAL_MODES, GuidanceConfig
+from auv_guidance.supervision import ACTIONS, LEVELS, MonitorConfig, SupervisionConfig
+from auv_guidance.switching import SWITCHING_RULES
 
 MISSIONS_DIR = packaged_config_dir(__file__, "auv_guidance", "missions")
 FRAMES = ("map",)
-SWITCHING_MODES = ("acceptance", "leading_track")
+SWITCHING_MODES = tuple(SWITCHING_RULES)  # auv_guidance/switching.py
 END_ACTIONS = ("hold",)
 MAX_SPEED = 2.0  # m/s: well above any hovering AUV's cruise; a larger value is a typo, not a plan
 DUPLICATE_TOLERANCE = 1e-6  # m
@@ -31,6 +35,7 @@ MAX_DEPTH = 11_000.0  # m: the deepest ocean
 MAX_DISTANCE = 1e3  # m: acceptance radius, depth acceptance, lookahead, slow-down distance
 MAX_TIME = 1e3  # s: leading-track monitor time
 MAX_WAYPOINTS = 10_000
+
 
 @dataclass(frozen=True)
 class Waypoint:
@@ -55,6 +60,9 @@ class Mission:
     switching: "acceptance" (capture circle + passing) or "leading_track" (adds the monitor).
     slow_down_distance: surge ramps down within this horizontal distance of the final way-point.
     monitor_rate_time: T_r (s) of the leading-track monitor (see los.py).
+    slip_radius: MOOS-IvP slip radius (m) of switching "slip_radius" (switching.py).
+    guidance: heading law, lookahead scaling and vertical mode (heading_laws.py).
+    supervision: monitors and their actions (supervision.py).
     """
 
     name: str
@@ -66,6 +74,9 @@ class Mission:
     depth_acceptance: float = 0.5
     slow_down_distance: float = 2.0
     monitor_rate_time: float = 1.0
+    slip_radius: float = 0.0
+    guidance: GuidanceConfig = GuidanceConfig()
+    supervision: SupervisionConfig = SupervisionConfig()
 
 
 def mission_file(name_or_path: str | Path) -> Path:
@@ -82,6 +93,100 @@ class WaypointModel(Section):
     speed: number(gt=0.0, le=MAX_SPEED)
 
 
+class GuidanceModel(Section):
+    """`guidance:` heading law (los | ilos | alos), lookahead scaling, vertical mode (glide | pitch).
+
+    Angles in degrees. Defaults: plain LOS with the fixed `lookahead`, depth glide.
+    """
+
+    law: Literal[HEADING_LAWS] = "los"
+    lookahead_time: number(ge=0.0, le=MAX_TIME) = 0.0  # s: Δ = clamp(T·U, lookahead, lookahead_max)
+    lookahead_max: number(gt=0.0, le=MAX_DISTANCE) = MAX_DISTANCE
+    integral_gain: number(ge=0.0, le=10.0) = 0.1  # ILOS κ
+    adaptation_gain: number(ge=0.0, le=10.0) = 0.01  # ALOS γ, rad/s per m
+    max_compensation_deg: number(gt=0.0, lt=90.0) = 45.0  # anti-windup projection bound
+    corridor: number(gt=0.0, le=MAX_DISTANCE) = 5.0  # m: integrators freeze beyond it
+    vertical: Literal[VERTICAL_MODES] = "glide"
+    vertical_lookahead: number(gt=0.0, le=MAX_DISTANCE) = 5.0  # m, Δ_v of the pitch reference
+    max_pitch_deg: number(gt=0.0, lt=90.0) = 30.0
+
+    def build(self) -> GuidanceConfig:
+        return GuidanceConfig(
+            law=self.law, lookahead_time=self.lookahead_time, lookahead_max=self.lookahead_max,
+            integral_gain=self.integral_gain, adaptation_gain=self.adaptation_gain,
+            max_compensation=math.radians(self.max_compensation_deg), corridor=self.corridor,
+            vertical=self.vertical, vertical_lookahead=self.vertical_lookahead,
+            max_pitch=math.radians(self.max_pitch_deg),
+        )
+
+
+class MonitorModel(Section):
+    """Common to every monitor: persistence time (s), action on a trip and its level."""
+
+    time: number(ge=0.0, le=MAX_TIME) = 0.0
+    action: Literal[ACTIONS] = "warn"
+    level: Literal[LEVELS] = "WARN"
+
+    def build(self) -> MonitorConfig:
+        return MonitorConfig(**self.model_dump())
+
+
+class CrossTrackMonitorModel(MonitorModel):
+    limit: number(gt=0.0, le=MAX_DISTANCE)
+
+
+class ProgressMonitorModel(MonitorModel):
+    time: number(gt=0.0, le=MAX_TIME)
+    min_progress: number(gt=0.0, le=MAX_DISTANCE)
+
+
+class DepthMonitorModel(MonitorModel):
+    min_depth: number(ge=0.0, le=MAX_DEPTH) | None = None
+    max_depth: number(gt=0.0, le=MAX_DEPTH) | None = None
+
+    @model_validator(mode="after")
+    def _bounds(self) -> DepthMonitorModel:
+        if self.min_depth is None and self.max_depth is None:
+            raise FieldError(("max_depth",), "is missing (give min_depth, max_depth or both)")
+        if self.min_depth is not None and self.max_depth is not None and not self.min_depth < self.max_depth:
+            raise FieldError(("max_depth",), f"must be > min_depth {self.min_depth:g}, got {self.max_depth:g}")
+        return self
+
+
+class EstimatorMonitorModel(MonitorModel):
+    max_position_std: number(gt=0.0, le=MAX_DISTANCE) | None = None
+    sensor_timeout: number(gt=0.0, le=MAX_TIME) | None = None
+    sensors: list[Text] = []
+
+    @model_validator(mode="after")
+    def _something(self) -> EstimatorMonitorModel:
+        if self.max_position_std is None and self.sensor_timeout is None:
+            raise FieldError(("max_position_std",), "is missing (give max_position_std, sensor_timeout or both)")
+        if self.sensor_timeout is not None and not self.sensors:
+            raise FieldError(("sensors",), "must name at least one sensor when sensor_timeout is set")
+        return self
+
+    def build(self) -> MonitorConfig:
+        return MonitorConfig(**{**self.model_dump(), "sensors": tuple(self.sensors)})
+
+
+class SupervisionModel(Section):
+    """`supervision:` the monitors (each optional) and the ascent of the "surface" action."""
+
+    surface_rate: number(gt=0.0, le=5.0) = 0.2  # m/s
+    surface_depth: number(ge=0.0, le=MAX_DEPTH) = 0.3  # m
+    cross_track: CrossTrackMonitorModel | None = None
+    progress: ProgressMonitorModel | None = None
+    depth: DepthMonitorModel | None = None
+    estimator: EstimatorMonitorModel | None = None
+    saturation: MonitorModel | None = None
+
+    def build(self) -> SupervisionConfig:
+        names = ("cross_track", "progress", "depth", "estimator", "saturation")
+        monitors = {n: getattr(self, n).build() for n in names if getattr(self, n) is not None}
+        return SupervisionConfig(monitors=monitors, surface_rate=self.surface_rate, surface_depth=self.surface_depth)
+
+
 class MissionModel(Section):
     """The mission file (config/missions/<name>.yaml); see Mission for the meaning of each field."""
 
@@ -94,6 +199,9 @@ class MissionModel(Section):
     depth_acceptance: number(gt=0.0, le=MAX_DISTANCE) = 0.5
     slow_down_distance: number(ge=0.0, le=MAX_DISTANCE) = 2.0
     monitor_rate_time: number(ge=0.0, le=MAX_TIME) = 1.0
+    slip_radius: number(ge=0.0, le=MAX_DISTANCE) = 0.0
+    guidance: GuidanceModel = GuidanceModel()
+    supervision: SupervisionModel = SupervisionModel()
     waypoints: Annotated[list[WaypointModel], Field(min_length=1, max_length=MAX_WAYPOINTS)]
 
     @model_validator(mode="after")
@@ -102,6 +210,9 @@ class MissionModel(Section):
             if all(math.isclose(u, v, rel_tol=0.0, abs_tol=DUPLICATE_TOLERANCE)
                    for u, v in ((a.x, b.x), (a.y, b.y), (a.depth, b.depth))):
                 raise FieldError(("waypoints", i), f"duplicates waypoints[{i - 1}] (same x, y, depth)")
+        if self.switching == "slip_radius" and not self.slip_radius > self.acceptance_radius:
+            raise FieldError(("slip_radius",), f"must be > acceptance_radius {self.acceptance_radius:g} m with "
+                             f"switching slip_radius, got {self.slip_radius:g}")
         return self
 
     def build(self, stem: str) -> Mission:
@@ -109,7 +220,9 @@ class MissionModel(Section):
         return Mission(
             name=self.name or stem,
             waypoints=tuple(Waypoint(north=w.y, east=w.x, depth=w.depth, speed=w.speed) for w in self.waypoints),
-            **self.model_dump(exclude={"name", "frame", "waypoints"}),
+            guidance=self.guidance.build(),
+            supervision=self.supervision.build(),
+            **self.model_dump(exclude={"name", "frame", "waypoints", "guidance", "supervision"}),
         )
 
 
@@ -122,3 +235,22 @@ def load_mission(path: str | Path) -> Mission:
     """
     data, source = read_mapping(path)
     return validate(MissionModel, data, source).build(Path(source).stem)
+
+
+def replacement_mission(base: Mission, points_enu: list[tuple[float, float, float]], speed: float,
+                        source: str = "mission/replace", frame: str = "map") -> Mission:
+    """The mission a nav_msgs/Path replacement asks for, validated like a file (ConfigError naming the field).
+
+    points_enu: the poses' positions in map ENU (x east, y north, z up: depth = −z), speed (m/s) for
+    every way-point; everything else (radii, switching, guidance, supervision) stays the base mission's.
+    """
+    data = {
+        "frame": frame or "map",
+        "acceptance_radius": base.acceptance_radius,
+        "lookahead": base.lookahead,
+        "waypoints": [{"x": float(x), "y": float(y), "depth": -float(z) if z != 0.0 else 0.0, "speed": float(speed)}
+                      for x, y, z in points_enu],
+    }
+    checked = validate(MissionModel, data, source)
+    waypoints = tuple(Waypoint(north=w.y, east=w.x, depth=w.depth, speed=w.speed) for w in checked.waypoints)
+    return dataclasses.replace(base, name=f"{base.name} (replaced)", waypoints=waypoints)

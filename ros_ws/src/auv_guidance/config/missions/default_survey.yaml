@@ -14,6 +14,15 @@ switching: leading_track  # Chism's monitor of the next leg (see auv_guidance/lo
 monitor_rate_time: 2.0    # s, T_r: heading response time the monitor predicts ahead by
 slow_down_distance: 2.0   # m, surge ramps down before the final way-point
 end_action: hold
+guidance:                 # auv_guidance/heading_laws.py; README "Guidance laws"
+  law: los                # los | ilos | alos
+supervision:              # auv_guidance/supervision.py; README "Mission supervision"
+  surface_rate: 0.2       # m/s, controlled ascent of the "surface" action
+  cross_track: {limit: 2.0, time: 10.0, action: surface, level: ERROR}      # m, s (RMS is ~0.05 m)
+  progress: {min_progress: 0.5, time: 30.0, action: surface, level: ERROR}  # m per s
+  depth: {max_depth: 4.0, action: surface, level: ERROR}                    # m (the survey flies 2-2.5 m)
+  estimator: {max_position_std: 3.0, time: 10.0, sensor_timeout: 5.0, sensors: [dvl], action: warn, level: WARN}
+  saturation: {time: 5.0, action: warn, level: WARN}                        # s of saturated thrusters
 waypoints:
   - {x: 0.0, y: 0.0, depth: 2.0, speed: 0.5}
   - {x: 0.0, y: 12.0, depth: 2.0, speed: 0.5}

@@ -1,0 +1,181 @@
+"""Mission executive: guidance + supervision + commands (pause, resume, abort, replace), pure.
+
+The planner node holds one MissionExecutive and calls `update` once per step. States:
+
+  * "active": LOS guidance flies the legs (los.py); monitors watch (supervision.py);
+  * "paused" (command pause) / "holding" (a monitor's hold action): station at the pose where it
+    began (position, heading), zero feed-forward; "resume" returns to "active" on the same leg;
+  * "surfacing" (command abort or a monitor's surface action): the horizontal position and heading
+    of the abort are held while the depth reference rises at supervision.surface_rate (with the
+    matching heave feed-forward) up to surface_depth; then "aborted", held at the surface;
+  * "completed": the guidance's final hold.
+
+A monitor's "skip" action abandons the current way-point (LosGuidance.skip_leg). Commands are
+applied at the step they are given for (the planner queues live service calls to the next step
+boundary and the `command_schedule` ones to their sim time), so a lockstep run stays reproducible.
+Replacement missions start a new LosGuidance from the current position; the old mission's switch
+log and trips are kept.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from auv_common.nav_types import NavState, Reference
+from auv_common.rotations import euler_from_quaternion
+from auv_guidance.los import GuidanceOutput, LosGuidance, MissionStatus
+from auv_guidance.mission import Mission
+from auv_guidance.supervision import MonitorInputs, Supervisor, Trip
+
+COMMANDS = ("pause", "resume", "abort")
+FLYING = "active"
+
+
+@dataclass(frozen=True)
+class Health:
+    """Inputs of the monitors that do not come from the estimate itself (None = not known)."""
+
+    sensor_counts: dict[str, int] | None = None
+    saturated: bool | None = None
+
+
+@dataclass
+class ExecutiveOutput:
+    reference: Reference
+    state: str
+    status: MissionStatus
+    trips: list[Trip] = field(default_factory=list)
+    events: list[str] = field(default_factory=list)  # what changed this step (commands, actions)
+    pitch: float | None = None
+
+
+class MissionExecutive:
+    def __init__(self, mission: Mission, start_position_ned: np.ndarray) -> None:
+        self.mission = mission
+        self.guidance = LosGuidance(mission, start_position_ned)
+        self.supervisor = Supervisor(mission.supervision)
+        self.state = FLYING
+        self._hold: tuple[np.ndarray, float] | None = None  # (position, yaw) of pause/hold/abort
+        self._surface_from: tuple[float, float] | None = None  # (t, depth) where the ascent began
+        self._pending: list[str] = []
+        self._replacement: Mission | None = None
+        self.events: list[tuple[float, str]] = []
+
+    # ---- commands ---------------------------------------------------------------------------
+    def command(self, name: str) -> str:
+        """Queue pause / resume / abort for the next update; '' if accepted, else why not."""
+        if name not in COMMANDS:
+            return f"unknown command {name!r}, known: {list(COMMANDS)}"
+        self._pending.append(name)
+        return ""
+
+    def replace(self, mission: Mission) -> None:
+        """Fly `mission` from the next update on, from wherever the vehicle then is."""
+        self._replacement = mission
+
+    # ---- step -------------------------------------------------------------------------------
+    def update(self, t: float, state: NavState, health: Health = Health(),
+               position_std: float | None = None) -> ExecutiveOutput:
+        events: list[str] = []
+        p = np.asarray(state.position_ned, dtype=float)
+        yaw = float(euler_from_quaternion(np.asarray(state.quaternion, dtype=float))[2])
+        if self._replacement is not None:
+            self.mission, self._replacement = self._replacement, None
+            self.guidance = LosGuidance(self.mission, p)
+            self.state = FLYING
+            self._hold = None
+            events.append(f"mission replaced by '{self.mission.name}' ({len(self.mission.waypoints)} way-points)")
+        for name in self._pending:
+            events.extend(self._apply(t, name, p, yaw))
+        self._pending = []
+        trips: list[Trip] = []
+        out: GuidanceOutput | None = None
+        if self.state == FLYING:
+            out = self.guidance.update(t, state)
+            if out.status.state == "completed":
+                self.state = "completed"
+            else:
+                inputs = MonitorInputs(cross_track=out.status.cross_track, to_go=self._progress_measure(out.status),
+                                       leg_index=out.status.leg_index, depth=float(p[2]), position_std=position_std,
+                                       sensor_counts=health.sensor_counts, saturated=health.saturated)
+                trips = self.supervisor.update(t, inputs)
+                for trip in trips:
+                    events.extend(self._act(t, trip, p, yaw))
+        elif self.state == "completed":
+            out = self.guidance.update(t, state)
+        else:
+            self.supervisor.suspend()
+        if out is not None and self.state in (FLYING, "completed"):
+            reference, status, pitch = out.reference, out.status, out.pitch
+        else:
+            reference, pitch = self._held_reference(t), None
+            status = self.guidance.status_of(state)
+        self.events.extend((t, e) for e in events)
+        return ExecutiveOutput(reference, self.state, status, trips, events, pitch)
+
+    # ---- internals --------------------------------------------------------------------------
+    def _apply(self, t: float, name: str, p: np.ndarray, yaw: float) -> list[str]:
+        if name == "pause":
+            if self.state != FLYING:
+                return [f"pause ignored: mission {self.state}"]
+            self._hold, self.state = (p.copy(), yaw), "paused"
+            return ["paused: holding station"]
+        if name == "resume":
+            if self.state not in ("paused", "holding"):
+                return [f"resume ignored: mission {self.state}"]
+            self.state, self._hold = FLYING, None
+            return ["resumed"]
+        return self._abort(t, p, yaw, "abort commanded")
+
+    def _abort(self, t: float, p: np.ndarray, yaw: float, why: str) -> list[str]:
+        if self.state in ("surfacing", "aborted"):
+            return []
+        if self._hold is None or self.state not in ("paused", "holding"):
+            self._hold = (p.copy(), yaw)
+        self._surface_from = (t, float(p[2]))
+        self.state = "surfacing"
+        return [f"{why}: surfacing at {self.mission.supervision.surface_rate:g} m/s"]
+
+    def _act(self, t: float, trip: Trip, p: np.ndarray, yaw: float) -> list[str]:
+        if trip.action == "hold":
+            self._hold, self.state = (p.copy(), yaw), "holding"
+            return [f"monitor {trip.monitor}: holding station"]
+        if trip.action == "surface":
+            return self._abort(t, p, yaw, f"monitor {trip.monitor}")
+        if trip.action == "skip":
+            leg = self.guidance.leg_index
+            self.guidance.skip_leg(t, p)
+            return [f"monitor {trip.monitor}: skipped way-point {leg}"]
+        return []
+
+    def _held_reference(self, t: float) -> Reference:
+        position, yaw = self._hold
+        target = position.copy()
+        heave = 0.0
+        if self.state in ("surfacing", "aborted"):
+            s = self.mission.supervision
+            t0, z0 = self._surface_from
+            goal = min(z0, s.surface_depth)
+            target[2] = max(goal, z0 - s.surface_rate * (t - t0))
+            if target[2] > goal:
+                heave = -s.surface_rate
+            elif self.state == "surfacing":
+                self.state = "aborted"
+        return Reference(position_ned=target, yaw=yaw, velocity_body=np.array([0.0, 0.0, heave]))
+
+    def _progress_measure(self, status: MissionStatus) -> float:
+        if self.guidance.is_station_leg(status.leg_index):
+            return status.distance_to_waypoint
+        return status.along_track_to_go
+
+
+def position_std_from_covariance(covariance: np.ndarray) -> float | None:
+    """√max(P_NN, P_EE) of a 6 x 6 pose covariance (None when not finite or not positive)."""
+    c = np.asarray(covariance, dtype=float).reshape(6, 6)
+    north, east = float(c[0, 0]), float(c[1, 1])
+    if not (math.isfinite(north) and math.isfinite(east)) or min(north, east) < 0.0:
+        return None
+    return math.sqrt(max(north, east))
