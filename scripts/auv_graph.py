@@ -48,6 +48,7 @@ _CONSUMERS = {
     _t.REFERENCE: ("controller",),
     _t.WRENCH: ("thrusters",),
     _t.ACTUATOR_STATE: ("simulator",),
+    _t.ACTUATOR_SATURATION: ("planner",),  # supervision's saturation monitor
 }
 _TORPEDO_CONSUMERS = {_t.ESTIMATE: ("planner", "controller", "thrusters")}
 
@@ -91,6 +92,7 @@ RUN_DESCRIPTION_PARAMETERS = {
     "control_rate": "--control-rate", "physics_rate": "--physics-rate", "duration": "--sim-time",
     "initial_pose": "--initial-pose", "current": "--current", "controller": "--controller",
     "paused": "bringup", "use_sim_time": "bringup", "failure_reports": "--scenario (faults.thrusters[].reported_after)",
+    "command_schedule": "--scenario (commands)",
     "free_running": "--free-running", "free_running.real_time_factor": "--real-time-factor",
 }
 MAX_REAL_TIME_FACTOR = 100.0
@@ -265,6 +267,20 @@ def check_options(o: RunOptions, from_scenario: set[str] | None = None) -> None:
             raise fail("current", f"needs VX VY VZ, finite, each within +-{MAX_CURRENT:g} m/s, got {current}")
         if math.hypot(*current) > MAX_CURRENT:
             raise fail("current", f"speed {math.hypot(*current):g} m/s exceeds {MAX_CURRENT:g} m/s")
+
+
+def monitor_failures(summary: dict) -> list[str]:
+    """'vehicle: monitor at t s: message' of every ERROR-level supervision trip (a failed run)."""
+    groups = summary.get("vehicles") or {"": summary}
+    return [f"{ns + ': ' if ns else ''}{trip['monitor']} at {trip['t']:g} s: {trip['message']}"
+            for ns, report in groups.items() for trip in report.get("monitor_trips", []) if trip["level"] == "ERROR"]
+
+
+def scenario_command_schedule(scenario) -> list[str]:
+    """The planner's `command_schedule` from the scenario's `commands` ('pause@40', ...)."""
+    from auv_guidance.parameters import command_schedule_parameter
+
+    return command_schedule_parameter(scenario.commands)
 
 
 def ros_environment(domain_id: int | None = None) -> dict[str, str]:
@@ -663,6 +679,9 @@ class GraphRun:
         reports = failure_reports_parameter(self.scenario.faults.reports())
         if reports:  # an empty list in a params file has no type for rcl; the default is already []
             params["thrusters"]["failure_reports"] = reports
+        commands = scenario_command_schedule(self.scenario)
+        if commands:
+            params["planner"]["command_schedule"] = commands
         for values in params.values():
             values["lockstep.expected_subscribers"] = list(expected)
         if o.free_running:
@@ -845,7 +864,8 @@ class GraphRun:
             self._wait_for_graph(node, executor)
             recorder = BagRecorder(node, self.bag_dir)
             for topic, types in sorted(node.get_topic_names_and_types()):
-                recorder.add_topic(topic, types[0])
+                if node.count_publishers(topic) >= 1:  # not a subscribed-only input (the planner's mission/replace)
+                    recorder.add_topic(topic, types[0])
             names = [name for name, _ in NODES] if self.fleet is None else [
                 "/" + label for label, _m, _ns in self.processes()]
             status = LockstepStatus(node, names, self.options.namespace)
@@ -1008,7 +1028,10 @@ class GraphRun:
             summary["bag"] = str(self.bag_dir) if self.options.record else None
         completed = summary.get("mission_status") == "completed"
         summary["crashed_nodes"] = crashed
-        summary["ok"] = bool(outcome["ok"] and completed and not crashed)
+        failed_monitors = monitor_failures(summary)
+        if failed_monitors:
+            summary["failed_monitors"] = failed_monitors
+        summary["ok"] = bool(outcome["ok"] and completed and not crashed and not failed_monitors)
         if not self.options.record:
             shutil.rmtree(self.bag_dir.parent, ignore_errors=True)
         (self.run_dir / "summary.yaml").write_text(yaml.safe_dump(summary, sort_keys=False))

@@ -31,6 +31,7 @@ from auv_common.nav_types import NavState
 from auv_common.nps_auv2_params import NpsAuv2Params
 from auv_common.rotations import quaternion_from_euler
 from auv_common.schema import FieldError, Number, Section, Text, magnitude, number, validate, vector
+from auv_common.stamps import ns_from_seconds
 from auv_common.vehicle import VehicleParams, load_vehicle, vehicle_file
 from auv_dynamics.environment import (
     ConstantCurrent,
@@ -123,6 +124,7 @@ class Scenario:
     description: str = ""
     source: str = ""
     faults: FaultSchedule = field(default_factory=FaultSchedule)  # faults.py: thruster failures, sensor outages
+    commands: tuple[tuple[int, str], ...] = ()  # (sim time ns, pause|resume|abort): the planner's command_schedule
 
     def initial_nav_state(self) -> NavState:
         return self.initial_state.nav_state()
@@ -181,6 +183,7 @@ def load_scenario(path: str | Path) -> Scenario:
         physics_rate=model.physics_rate,
         source=source,
         faults=model.faults.build(),
+        commands=tuple(sorted((ns_from_seconds(c.at), c.command) for c in model.commands)),
     )
 
 
@@ -398,6 +401,13 @@ class EnvironmentModel(Section):
         )
 
 
+class MissionCommandModel(Section):
+    """A mission command at a sim time (s): the planner applies it at the first step stamped >= at."""
+
+    command: Literal["pause", "resume", "abort"]
+    at: number(ge=0.0, le=1e6)
+
+
 class ScenarioModel(Section):
     """The scenario file (config/scenarios/<name>.yaml). vehicle/mission: packaged names or paths
     (relative to the scenario's directory); sensors: per-sensor overrides of the vehicle's (null removes)."""
@@ -414,6 +424,7 @@ class ScenarioModel(Section):
     control_rate: number(gt=0.0) = 10.0
     physics_rate: number(gt=0.0) = 100.0
     faults: FaultsModel = FaultsModel()
+    commands: list[MissionCommandModel] = []  # mission commands at sim times (planner's command_schedule)
     _vehicle: Any = PrivateAttr(None)
 
     @field_validator("vehicle", "mission")

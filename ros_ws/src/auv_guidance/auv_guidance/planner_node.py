@@ -7,6 +7,18 @@ Estimates with another stamp (stale, duplicate, injected) are refused and counte
 /diagnostics. A non-finite estimate is refused; if no valid one follows within the lockstep
 grace the planner answers from the last valid state, or, before any, with a hold reference at
 rest (the controller then holds zero wrench) and the status "waiting for a valid estimate".
+
+Mission control (executive.py): std_srvs/Trigger services `~/pause`, `~/resume`, `~/abort` and the
+topic `mission/replace` (nav_msgs/Path in map ENU, depth = −z, every way-point at the parameter
+`replacement_speed`) take effect at the next step boundary; a replacement is validated like a
+mission file and a bad one refused with its reason on /diagnostics (the current mission goes on).
+The `command_schedule` parameter ('pause@40') applies commands at sim times: the reproducible way.
+Supervision reads the estimate (cross-track, progress, depth, position covariance), the
+estimator's /diagnostics (accepted-measurement counters, for sensor timeouts) and
+actuators/saturation. Those two arrive outside the lockstep join, so a step t_k uses only reports
+stamped ≤ t_k − one step: they were published a whole graph round-trip before the estimate of t_k,
+so the same reports are used in every run. Trips go on mission/status (one status entry per trip
+after the mission's) and /diagnostics.
 """
 
 from __future__ import annotations
@@ -16,8 +28,11 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry, Path
 from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from std_srvs.srv import Trigger
 
 from auv_common import frames, topics
+from auv_common.config import ConfigError
 from auv_common.finite import non_finite_problem
 from auv_common.frames import MAP_FRAME
 from auv_common.freshness import ForwardStamps
@@ -29,13 +44,19 @@ from auv_common.ros.diagnostics import Diagnostics, key_values
 from auv_common.ros.lockstep_port import LockstepPort
 from auv_common.ros.node_main import run_node
 from auv_common.ros.parameters import check_against_specs, declare_from_specs, frame_ids
-from auv_common.ros.qos import LATCHED_QOS
+from auv_common.ros.qos import LATCHED_QOS, LOCKSTEP_QOS
 from auv_common.stamps import stamp_to_ns
-from auv_guidance.los import LosGuidance
-from auv_guidance.mission import Mission, load_mission, mission_file
-from auv_guidance.parameters import PLANNER_PARAMETERS
+from auv_guidance.executive import Health, MissionExecutive, position_std_from_covariance
+from auv_guidance.mission import Mission, load_mission, mission_file, replacement_mission
+from auv_guidance.parameters import PLANNER_PARAMETERS, parse_command_schedule
 
 PLANNER_SPECS = spec_table(PLANNER_PARAMETERS)
+MISSION_REPLACE = "mission/replace"
+ESTIMATOR_NODE = "estimator"  # the name the estimator's /diagnostics status carries
+STATUS_LEVEL = {"active": DiagnosticStatus.OK, "completed": DiagnosticStatus.OK, "paused": DiagnosticStatus.WARN,
+                "holding": DiagnosticStatus.WARN, "surfacing": DiagnosticStatus.ERROR,
+                "aborted": DiagnosticStatus.ERROR}
+TRIP_LEVEL = {"WARN": DiagnosticStatus.WARN, "ERROR": DiagnosticStatus.ERROR}
 
 
 def mission_path(mission: Mission, map_frame: str = MAP_FRAME) -> Path:
@@ -52,6 +73,15 @@ def mission_path(mission: Mission, map_frame: str = MAP_FRAME) -> Path:
     return path
 
 
+def latest_until(reports: list[tuple[int, object]], limit_ns: int) -> tuple[object | None, list[tuple[int, object]]]:
+    """The value of the newest (stamp, value) report stamped ≤ limit_ns, and the reports still to keep."""
+    due = sorted((r for r in reports if r[0] <= limit_ns), key=lambda r: r[0])
+    later = [r for r in reports if r[0] > limit_ns]
+    if not due:
+        return None, later
+    return due[-1][1], [due[-1], *later]
+
+
 class PlannerNode(Node):
     def __init__(self) -> None:
         super().__init__("planner")
@@ -59,8 +89,14 @@ class PlannerNode(Node):
         self.add_on_set_parameters_callback(lambda params: check_against_specs(PLANNER_SPECS, params))
         source = mission_file(self.get_parameter("mission").value)
         self.mission = load_mission(source)
-        self.guidance: LosGuidance | None = None
+        self.executive: MissionExecutive | None = None
+        self.schedule = parse_command_schedule(self.get_parameter("command_schedule").value or [])
+        self._live_commands: list[str] = []
+        self._replacement: Mission | None = None
+        self._estimator_reports: list[tuple[int, dict[str, int]]] = []  # (stamp, counters), stamp order
+        self._saturation: list[tuple[int, bool]] = []
         self.last_state = None
+        self._last_covariance: np.ndarray | None = None
         self.diagnostics = Diagnostics(self)
         self.port = LockstepPort(self, self.diagnostics)
         self.join = StepJoin(("estimate",), self.port.step_ns)
@@ -75,6 +111,11 @@ class PlannerNode(Node):
             self.port.subscription(Odometry, topics.ESTIMATE, self._on_odometry)
         self.port.waiting_for = lambda: (f"{self.port.resolve(topics.ESTIMATE)} stamped "
                                          f"{self.join.expected_ns / 1e9:.3f} s")
+        for name in ("pause", "resume", "abort"):
+            self.create_service(Trigger, f"~/{name}", lambda req, res, n=name: self._on_command(n, res))
+        self.create_subscription(Path, MISSION_REPLACE, self._on_replace, 10)
+        self.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, self._on_diagnostics, LOCKSTEP_QOS)
+        self.create_subscription(JointState, topics.ACTUATOR_SATURATION, self._on_saturation, LOCKSTEP_QOS)
         self.path_pub.publish(mission_path(self.mission, self.map_frame))
         self.get_logger().info(f"mission '{self.mission.name}' from {source}: {len(self.mission.waypoints)} way-points")
 
@@ -89,6 +130,7 @@ class PlannerNode(Node):
         t_ns, inputs = self.join.take()
         if inputs["estimate"] is not None:
             self.last_state = odometry_to_nav_state(inputs["estimate"])
+            self._last_covariance = np.array(inputs["estimate"].pose.covariance)
         if self.last_state is None:
             self._publish_waiting(t_ns)
             return
@@ -102,13 +144,76 @@ class PlannerNode(Node):
             self.port.refuse(topics.ESTIMATE, reason)
             return
         self.last_state = odometry_to_nav_state(msg)
+        self._last_covariance = np.array(msg.pose.covariance)
         self._answer(t_ns)
 
+    # ---- mission control and health inputs (outside the lockstep join) ------------------------
+    def _on_command(self, name: str, response: Trigger.Response) -> Trigger.Response:
+        """A live pause/resume/abort: queued, applied at the next step boundary."""
+        self._live_commands.append(name)
+        response.success, response.message = True, f"{name} queued for the next step"
+        self.get_logger().info(f"service {name}: queued")
+        return response
+
+    def _on_replace(self, msg: Path) -> None:
+        """A replacement mission: validated like a file; refused with the reason on /diagnostics."""
+        points = [(p.pose.position.x, p.pose.position.y, p.pose.position.z) for p in msg.poses]
+        frame = msg.header.frame_id or self.map_frame
+        try:
+            if frame != self.map_frame:
+                raise ConfigError(MISSION_REPLACE, "header.frame_id", f"must be '{self.map_frame}', got {frame!r}")
+            speed = float(self.get_parameter("replacement_speed").value)
+            mission = replacement_mission(self.mission, points, speed, MISSION_REPLACE)
+        except ConfigError as exc:
+            self.diagnostics.event(DiagnosticStatus.ERROR, f"mission replacement refused: {exc}")
+            self.get_logger().error(f"mission replacement refused: {exc}")
+            return
+        self._replacement = mission
+        self.get_logger().info(f"mission replacement accepted: {len(mission.waypoints)} way-points")
+
+    def _on_diagnostics(self, msg: DiagnosticArray) -> None:
+        stamp = stamp_to_ns(msg.header.stamp)
+        for st in msg.status:
+            if st.name == ESTIMATOR_NODE:
+                counts = {}
+                for kv in st.values:
+                    if kv.key.endswith("_accepted"):
+                        try:
+                            counts[kv.key.removesuffix("_accepted")] = int(kv.value)
+                        except ValueError:
+                            continue
+                if counts:
+                    self._estimator_reports.append((stamp, counts))
+
+    def _on_saturation(self, msg: JointState) -> None:
+        self._saturation.append((stamp_to_ns(msg.header.stamp), any(e >= 0.5 for e in msg.effort)))
+
+    def _health(self, t_ns: int) -> Health:
+        """The latest reports stamped ≤ t_ns − one step (see the module doc); older ones are dropped."""
+        limit = t_ns - self.port.step_ns
+        counts, self._estimator_reports = latest_until(self._estimator_reports, limit)
+        saturated, self._saturation = latest_until(self._saturation, limit)
+        return Health(sensor_counts=counts, saturated=saturated)
+
+    def _due_commands(self, t_ns: int) -> list[str]:
+        due = [name for when, name in self.schedule if when <= t_ns]
+        self.schedule = [(when, name) for when, name in self.schedule if when > t_ns]
+        live, self._live_commands = self._live_commands, []
+        return due + live
+
+    # ---- the step -------------------------------------------------------------------------------
     def _answer(self, t_ns: int) -> None:
         """Guidance on the last valid state at t_ns: the reference and mission status of one step (both modes)."""
-        if self.guidance is None:
-            self.guidance = LosGuidance(self.mission, self.last_state.position_ned)
-        out = self.guidance.update(t_ns / 1e9, self.last_state)
+        if self.executive is None:
+            self.executive = MissionExecutive(self.mission, self.last_state.position_ned)
+        if self._replacement is not None:
+            self.executive.replace(self._replacement)
+            self.mission, self._replacement = self._replacement, None
+            self.path_pub.publish(mission_path(self.mission, self.map_frame))
+        for name in self._due_commands(t_ns):
+            self.executive.command(name)
+        std = position_std_from_covariance(self._last_covariance) if self._last_covariance is not None else None
+        out = self.executive.update(t_ns / 1e9, self.last_state, self._health(t_ns), std)
         self.ref_pub.publish(reference_to_odometry(out.reference, t_ns, self.map_frame, self.base_frame))
         status = out.status
         values = {
@@ -118,9 +223,26 @@ class PlannerNode(Node):
             "along_track_to_go": status.along_track_to_go,
             "distance_to_waypoint": status.distance_to_waypoint,
             "switch_reason": status.switch_reason,
+            "compensation": status.compensation,
+            "trips": len(self.executive.supervisor.trips),
         }
-        self._publish_status(t_ns, DiagnosticStatus.OK, status.state, values)
-        self.diagnostics.set_status(DiagnosticStatus.OK, f"mission {status.state}", leg=status.leg_index)
+        if out.pitch is not None:
+            values["pitch_reference"] = out.pitch
+        if out.events:
+            values["event"] = "; ".join(out.events)
+        level = STATUS_LEVEL.get(out.state, DiagnosticStatus.OK)
+        trips = [DiagnosticStatus(level=TRIP_LEVEL[trip.level], name=f"monitor {trip.monitor}", message=trip.message,
+                                  hardware_id=self.mission.name,
+                                  values=key_values({"action": trip.action, "level": trip.level, "t": trip.t}))
+                 for trip in out.trips]
+        self._publish_status(t_ns, level, out.state, values, trips)
+        for trip in out.trips:
+            self.diagnostics.event(TRIP_LEVEL[trip.level], f"monitor {trip.monitor} tripped ({trip.action}): "
+                                                           f"{trip.message}")
+        for event in out.events:
+            self.diagnostics.event(level, f"mission: {event}")
+        self.diagnostics.set_status(level, f"mission {out.state}", leg=status.leg_index,
+                                    trips=len(self.executive.supervisor.trips))
         self.diagnostics.tick(t_ns)
 
     def _publish_waiting(self, t_ns: int) -> None:
@@ -131,12 +253,14 @@ class PlannerNode(Node):
         self.diagnostics.set_status(DiagnosticStatus.WARN, "waiting for a valid estimate")
         self.diagnostics.tick(t_ns)
 
-    def _publish_status(self, t_ns: int, level: bytes, state: str, values: dict) -> None:
+    def _publish_status(self, t_ns: int, level: bytes, state: str, values: dict,
+                        extra: list[DiagnosticStatus] | None = None) -> None:
         report = DiagnosticArray()
         report.header.stamp = time_msg(t_ns)
         report.status = [
             DiagnosticStatus(level=level, name="mission", message=state, hardware_id=self.mission.name,
-                             values=key_values(values))
+                             values=key_values(values)),
+            *(extra or []),
         ]
         self.status_pub.publish(report)
 

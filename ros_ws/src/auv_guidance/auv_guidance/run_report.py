@@ -34,6 +34,19 @@ def bag_namespaces(bag_dir: Path) -> list[str]:
     return sorted(t[1:-len(suffix)] for t in recorded if t.endswith(suffix) and len(t) > len(suffix))
 
 
+def monitor_trips(status_messages: list) -> list[dict]:
+    """The supervision trips a run's mission/status messages carry (entries after the mission's own)."""
+    trips = []
+    for m in status_messages:
+        for st in m.status[1:]:
+            if st.name.startswith("monitor "):
+                values = {kv.key: kv.value for kv in st.values}
+                trips.append({"t": round(header_ns(m) / 1e9, 3), "monitor": st.name.removeprefix("monitor "),
+                              "level": values.get("level", ""), "action": values.get("action", ""),
+                              "message": st.message})
+    return trips
+
+
 def analyse_bag(bag_dir: Path, mission: Mission, settle_distance: float | None = None,
                 namespace: str = topics.DEFAULT_NAMESPACE) -> dict:
     """The run's figures of merit; topics are looked up under the graph's namespace (bringup's --namespace)."""
@@ -51,7 +64,10 @@ def analyse_bag(bag_dir: Path, mission: Mission, settle_distance: float | None =
     status_by_stamp = {}
     for m in data[status_topic]:
         values = {kv.key: kv.value for kv in m.status[0].values}
+        if "leg" not in values:  # "waiting for a valid estimate"
+            continue
         status_by_stamp[header_ns(m)] = (m.status[0].message, int(values["leg"]))
+    report["monitor_trips"] = monitor_trips(data[status_topic])
     if status_by_stamp:
         last = status_by_stamp[max(status_by_stamp)]
         report["mission_status"] = last[0]
