@@ -10,7 +10,8 @@ lockstep until `--sim-time` seconds of simulated time. SIGINT (Ctrl-C), SIGTERM,
 or a stalled graph stop every child (SIGINT, then SIGTERM, then SIGKILL), the bag is finalised
 and summary.yaml written; children also get SIGTERM if bringup itself is killed.
 
-Exit status: 0 when the mission completed, 1 when it did not or a node died, 2 on bad input
+Exit status: 0 when the mission completed, 1 when it did not, a node died or an ERROR-level mission
+monitor tripped, 2 on bad input
 (one line naming the file or option and the field), 130 after SIGINT, 143 after SIGTERM.
 """
 

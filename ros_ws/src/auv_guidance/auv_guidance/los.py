@@ -137,6 +137,7 @@ class LosGuidance:
         self._rule = make_rule(mission)
         self._law = HeadingLaw(mission.guidance)
         self._last_t: float | None = None
+        self._delta = mission.lookahead  # the lookahead of the last LOS step (scaled with speed)
         self._rule.start_leg(self.legs[0], points[0])
 
     # ---- public -------------------------------------------------------------------------------
@@ -250,6 +251,7 @@ class LosGuidance:
         if last and leg.to_go(p) <= 0.0:
             return self._homing_reference(leg.end, kin, speed, self._last_yaw_ref)
         delta = lookahead(self.mission.guidance, self.mission.lookahead, speed)
+        self._delta = delta
         yaw = self._law.heading(leg.course, leg.cross_track(p), delta, self._dt)
         surge = speed * self._slow_factor(i, p) * max(0.0, math.cos(wrap_angle(yaw - kin.yaw)))
         return Reference(position_ned=leg.closest_point(p), yaw=yaw, velocity_body=np.array([surge, 0.0, 0.0]))
@@ -295,7 +297,7 @@ class LosGuidance:
             along_track_to_go=leg.to_go(p),
             distance_to_waypoint=float(np.linalg.norm(leg.end - p)),
             switch_reason=self._reason,
-            compensation=self._law.compensation_angle(self.mission.lookahead),
+            compensation=self._law.compensation_angle(self._delta),
         )
 
 
