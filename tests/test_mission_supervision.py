@@ -221,3 +221,13 @@ def test_position_std_from_a_pose_covariance() -> None:
     assert position_std_from_covariance(c.flatten()) == 3.0
     c[1, 1] = float("nan")
     assert position_std_from_covariance(c) is None
+
+
+def test_a_pause_does_not_wind_up_the_integral_law() -> None:
+    # ALOS in a beam current, paused 20 s: on resume its crab estimate continues from where it was,
+    # not from one 20 s Euler step of the adaptation law
+    m = dataclasses.replace(default(), guidance=dataclasses.replace(default().guidance, law="alos"))
+    flight = fly(m, current_ned=(0.0, 0.15), commands={40.0: "pause", 60.0: "resume"}, t_max=80.0)
+    k = flight.states.index("active", first(flight, "paused"))
+    before, after = flight.outputs[k - 1].status.compensation, flight.outputs[k].status.compensation
+    assert abs(after - before) < 0.01

@@ -127,6 +127,7 @@ class MissionExecutive:
             if self.state not in ("paused", "holding"):
                 return [f"resume ignored: mission {self.state}"]
             self.state, self._hold = FLYING, None
+            self.guidance.restart_clock()
             return ["resumed"]
         return self._abort(t, p, yaw, "abort commanded")
 

@@ -137,6 +137,7 @@ class LosGuidance:
         self._rule = make_rule(mission)
         self._law = HeadingLaw(mission.guidance)
         self._last_t: float | None = None
+        self._dt = 0.0
         self._delta = mission.lookahead  # the lookahead of the last LOS step (scaled with speed)
         self._rule.start_leg(self.legs[0], points[0])
 
@@ -172,6 +173,10 @@ class LosGuidance:
         else:
             self.leg_index += 1
             self._start_leg(p)
+
+    def restart_clock(self) -> None:
+        """After a pause or hold: the next update integrates nothing over the time not flown."""
+        self._last_t = None
 
     def status_of(self, state: NavState) -> MissionStatus:
         """The progress on the current leg for a state, without stepping the guidance."""
