@@ -81,8 +81,8 @@ def test_strong_beam_current_saturates_and_leaves_the_corridor_then_holds(tmp_pa
     data = read_topics(Path(s["bag"]), (STATUS, "/auv/guidance/reference"))
     states = {header_ns(m): m.status[0].message for m in data[STATUS]}
     assert all(state == "holding" for t, state in states.items() if t >= t_hold)
-    refs = [m.pose.pose.position for m in data["/auv/guidance/reference"] if header_ns(m) >= t_hold]
-    assert len({(p.x, p.y, p.z) for p in refs}) == 1  # one station from the trip on
+    refs = [m.pose.pose.position for m in data["/auv/guidance/reference"] if header_ns(m) >= t_hold + 5 * S]
+    assert len({(p.x, p.y, p.z) for p in refs}) == 1  # one station once the surge reference has braked
 
 
 def test_default_scenario_trips_no_monitor(tmp_path: Path) -> None:
@@ -105,6 +105,7 @@ def test_scheduled_pause_resume_is_reproducible(tmp_path: Path) -> None:
     runs = [_run(tmp_path, f"pause{i}", scenario="ibubble_pause_resume") for i in range(2)]
     for s in runs:
         assert s["error"] is None and s["mission_status"] == "completed" and s["ok"] is True
+        assert s["estimator_horizontal_rms"] <= 0.5 and s["cross_track_rms_straight"] <= 0.3  # a clean stop
     states = {header_ns(m): m.status[0].message for m in _status(runs[0])}
     assert states[40 * S - S // 10] == "active" and states[40 * S] == "paused"
     assert states[60 * S - S // 10] == "paused" and states[60 * S] == "active"

@@ -92,10 +92,10 @@ def test_depth_envelope_trips_and_the_vehicle_surfaces_keeping_its_heading() -> 
     assert flight.outputs[k].status.leg_index == 3  # the gliding leg
     assert flight.positions[k][2] > 2.3
     yaw = flight.outputs[k].reference.yaw
-    held = flight.outputs[k].reference.position_ned[:2]
     after = flight.outputs[k:]
     assert all(o.reference.yaw == yaw for o in after)
-    assert all(np.array_equal(o.reference.position_ned[:2], held) for o in after)
+    braked = after[60:]  # the surge reference has braked to 0 (≤ 0.5 m/s at 0.1 m/s²): one horizontal station
+    assert all(np.array_equal(o.reference.position_ned[:2], braked[0].reference.position_ned[:2]) for o in braked)
     # the depth reference rises at 0.2 m/s to 0.3 m, then the mission is "aborted" at the surface
     z_ref = np.array([o.reference.position_ned[2] for o in after])
     rate = -np.diff(z_ref[:30]) / DT
@@ -117,8 +117,15 @@ def test_cross_track_corridor_trips_after_its_time_and_holds_station() -> None:
     k = first(flight, "holding")
     assert flight.t[k] == pytest.approx(trips[0].t)
     assert all(s == "holding" for s in flight.states[k:])
-    refs = [o.reference for o in flight.outputs[k:]]
+    # the surge reference brakes at 0.1 m/s² along the heading, then one station at zero velocity
+    surge = np.array([o.reference.velocity_body[0] for o in flight.outputs[k:]])
+    u0 = flight.outputs[k - 1].reference.velocity_body[0]
+    stop = k + int(round(u0 / 0.1 / DT))
+    np.testing.assert_allclose(-np.diff(surge[: stop - k]) / DT, 0.1, atol=1e-9)
+    refs = [o.reference for o in flight.outputs[stop:]]
     assert all(np.array_equal(r.position_ned, refs[0].position_ned) and np.all(r.velocity_body == 0) for r in refs)
+    run = np.linalg.norm(refs[0].position_ned[:2] - flight.outputs[k].reference.position_ned[:2])
+    assert run == pytest.approx(u0 * u0 / 0.2, rel=1e-6)  # the braking distance u²/2a
 
 
 def test_no_progress_trips_and_skips_to_the_next_waypoint() -> None:
@@ -180,10 +187,14 @@ def test_pause_holds_station_and_resume_completes_the_mission() -> None:
     paused = fly(default(), commands={40.0: "pause", 60.0: "resume"})
     k0, k1 = first(paused, "paused"), paused.states.index("active", first(paused, "paused"))
     assert paused.t[k0] == pytest.approx(40.0) and paused.t[k1] == pytest.approx(60.0)
-    hold = paused.outputs[k0].reference.position_ned
-    np.testing.assert_allclose(hold, paused.positions[k0])
-    drift = np.linalg.norm(paused.positions[k0:k1, :2] - hold[:2], axis=1)
-    assert drift.max() < 0.3  # it stops and stays within a surge-lag distance of where it was
+    np.testing.assert_allclose(paused.outputs[k0].reference.position_ned, paused.positions[k0])
+    station = paused.outputs[k1 - 1].reference.position_ned  # after braking 0.5 m/s at 0.1 m/s²: 1.25 m on
+    assert np.linalg.norm(station[:2] - paused.positions[k0][:2]) == pytest.approx(1.25, abs=1e-3)
+    drift = np.linalg.norm(paused.positions[k1 - 50:k1, :2] - station[:2], axis=1)
+    assert drift.max() < 0.3  # stopped: the last 5 s of the pause at the station
+    surge = np.array([o.reference.velocity_body[0] for o in paused.outputs[k1:k1 + 60]])
+    assert surge[0] == pytest.approx(0.0) and np.all(np.diff(surge) <= 0.1 * DT + 1e-12)  # ramps up from rest
+    assert surge.max() == pytest.approx(0.5)
     assert "completed" in paused.states
     done = paused.t[first(paused, "completed")] - plain.t[first(plain, "completed")]
     assert 15.0 <= done <= 25.0  # the 20 s pause, nothing else, delays the completion
@@ -226,8 +237,10 @@ def test_position_std_from_a_pose_covariance() -> None:
 def test_a_pause_does_not_wind_up_the_integral_law() -> None:
     # ALOS in a beam current, paused 20 s: on resume its crab estimate continues from where it was,
     # not from one 20 s Euler step of the adaptation law
-    m = dataclasses.replace(default(), guidance=dataclasses.replace(default().guidance, law="alos"))
+    m = dataclasses.replace(default(), guidance=dataclasses.replace(default().guidance, law="alos"),
+                            waypoints=(Waypoint(0.0, 0.0, 2.0, 0.5), Waypoint(100.0, 0.0, 2.0, 0.5)))
     flight = fly(m, current_ned=(0.0, 0.15), commands={40.0: "pause", 60.0: "resume"}, t_max=80.0)
+    assert flight.outputs[first(flight, "paused")].status.compensation > 0.1  # learning the 17° crab
     k = flight.states.index("active", first(flight, "paused"))
     before, after = flight.outputs[k - 1].status.compensation, flight.outputs[k].status.compensation
     assert abs(after - before) < 0.01

@@ -3,8 +3,11 @@
 The planner node holds one MissionExecutive and calls `update` once per step. States:
 
   * "active": LOS guidance flies the legs (los.py); monitors watch (supervision.py);
-  * "paused" (command pause) / "holding" (a monitor's hold action): station at the pose where it
-    began (position, heading), zero feed-forward; "resume" returns to "active" on the same leg;
+  * "paused" (command pause) / "holding" (a monitor's hold action): station where it began, heading
+    kept; the surge reference brakes from its last value at BRAKE_DECELERATION along the heading
+    (a stop of u²/2a, 1.25 m from 0.5 m/s) instead of stepping to zero: a step to a standstill
+    saturates the iBubble's thrusters and, in the graph, made the EKF lose the position by 5 m;
+    "resume" returns to "active" on the same leg, its surge reference ramping up at the same rate;
   * "surfacing" (command abort or a monitor's surface action): the horizontal position and heading
     of the abort are held while the depth reference rises at supervision.surface_rate (with the
     matching heave feed-forward) up to surface_depth; then "aborted", held at the surface;
@@ -32,6 +35,7 @@ from auv_guidance.supervision import MonitorInputs, Supervisor, Trip
 
 COMMANDS = ("pause", "resume", "abort")
 FLYING = "active"
+BRAKE_DECELERATION = 0.1  # m/s²: a pause or hold brakes the surge reference at this rate, not in one step
 
 
 @dataclass(frozen=True)
@@ -58,7 +62,9 @@ class MissionExecutive:
         self.guidance = LosGuidance(mission, start_position_ned)
         self.supervisor = Supervisor(mission.supervision)
         self.state = FLYING
-        self._hold: tuple[np.ndarray, float] | None = None  # (position, yaw) of pause/hold/abort
+        self._hold: tuple[np.ndarray, float, float, float] | None = None  # (position, yaw, surge, t) at the stop
+        self._last_surge = 0.0
+        self._ramp_from: float | None = None  # t of the last step while resuming: surge ramps up from rest
         self._surface_from: tuple[float, float] | None = None  # (t, depth) where the ascent began
         self._pending: list[str] = []
         self._replacement: Mission | None = None
@@ -109,10 +115,11 @@ class MissionExecutive:
         else:
             self.supervisor.suspend()
         if out is not None and self.state in (FLYING, "completed"):
-            reference, status, pitch = out.reference, out.status, out.pitch
+            reference, status, pitch = self._ramped(t, out.reference), out.status, out.pitch
         else:
             reference, pitch = self._held_reference(t), None
             status = self.guidance.status_of(state)
+        self._last_surge = float(reference.velocity_body[0])
         self.events.extend((t, e) for e in events)
         return ExecutiveOutput(reference, self.state, status, trips, events, pitch)
 
@@ -121,13 +128,14 @@ class MissionExecutive:
         if name == "pause":
             if self.state != FLYING:
                 return [f"pause ignored: mission {self.state}"]
-            self._hold, self.state = (p.copy(), yaw), "paused"
+            self._hold, self.state = self._stop(t, p, yaw), "paused"
             return ["paused: holding station"]
         if name == "resume":
             if self.state not in ("paused", "holding"):
                 return [f"resume ignored: mission {self.state}"]
             self.state, self._hold = FLYING, None
             self.guidance.restart_clock()
+            self._ramp_from = t
             return ["resumed"]
         return self._abort(t, p, yaw, "abort commanded")
 
@@ -135,14 +143,14 @@ class MissionExecutive:
         if self.state in ("surfacing", "aborted"):
             return []
         if self._hold is None or self.state not in ("paused", "holding"):
-            self._hold = (p.copy(), yaw)
+            self._hold = self._stop(t, p, yaw)
         self._surface_from = (t, float(p[2]))
         self.state = "surfacing"
         return [f"{why}: surfacing at {self.mission.supervision.surface_rate:g} m/s"]
 
     def _act(self, t: float, trip: Trip, p: np.ndarray, yaw: float) -> list[str]:
         if trip.action == "hold":
-            self._hold, self.state = (p.copy(), yaw), "holding"
+            self._hold, self.state = self._stop(t, p, yaw), "holding"
             return [f"monitor {trip.monitor}: holding station"]
         if trip.action == "surface":
             return self._abort(t, p, yaw, f"monitor {trip.monitor}")
@@ -152,9 +160,30 @@ class MissionExecutive:
             return [f"monitor {trip.monitor}: skipped way-point {leg}"]
         return []
 
+    def _ramped(self, t: float, reference: Reference) -> Reference:
+        """After a resume the surge reference rises from its last value at BRAKE_DECELERATION, not in a step."""
+        if self._ramp_from is None:
+            return reference
+        allowed = self._last_surge + BRAKE_DECELERATION * max(0.0, t - self._ramp_from)
+        self._ramp_from = t
+        if reference.velocity_body[0] <= allowed:
+            self._ramp_from = None
+            return reference
+        velocity = reference.velocity_body.copy()
+        velocity[0] = allowed
+        return Reference(position_ned=reference.position_ned, yaw=reference.yaw, velocity_body=velocity,
+                         yaw_rate=reference.yaw_rate)
+
+    def _stop(self, t: float, p: np.ndarray, yaw: float) -> tuple[np.ndarray, float, float, float]:
+        return p.copy(), yaw, max(0.0, self._last_surge), t
+
     def _held_reference(self, t: float) -> Reference:
-        position, yaw = self._hold
-        target = position.copy()
+        position, yaw, u0, t_stop = self._hold
+        braking = u0 / BRAKE_DECELERATION
+        dt = min(max(t - t_stop, 0.0), braking)
+        run = u0 * dt - 0.5 * BRAKE_DECELERATION * dt * dt  # along the heading since the stop began
+        surge = u0 - BRAKE_DECELERATION * dt
+        target = position + run * np.array([math.cos(yaw), math.sin(yaw), 0.0])
         heave = 0.0
         if self.state in ("surfacing", "aborted"):
             s = self.mission.supervision
@@ -165,7 +194,7 @@ class MissionExecutive:
                 heave = -s.surface_rate
             elif self.state == "surfacing":
                 self.state = "aborted"
-        return Reference(position_ned=target, yaw=yaw, velocity_body=np.array([0.0, 0.0, heave]))
+        return Reference(position_ned=target, yaw=yaw, velocity_body=np.array([surge, 0.0, heave]))
 
     def _progress_measure(self, status: MissionStatus) -> float:
         if self.guidance.is_station_leg(status.leg_index):
