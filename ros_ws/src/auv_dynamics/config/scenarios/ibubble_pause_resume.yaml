@@ -2,7 +2,7 @@
 # The default run with mission commands at sim times: pause at 40 s (hold station at the pose of
 # that step), resume at 60 s. Bringup turns `commands` into the planner's command_schedule
 # ('pause@40'), applied at the first step stamped >= the time, so same-seed lockstep runs give
-# the same bag byte for byte. The survey completes about 20 s later than the default run.
+# the same bag byte for byte. The survey completes at 135.2 s (default run: 115.2 s).
 name: ibubble_pause_resume
 description: iBubble default survey paused 40-60 s by scheduled mission commands.
 vehicle: ibubble
