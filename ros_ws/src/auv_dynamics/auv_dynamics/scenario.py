@@ -31,6 +31,7 @@ from auv_common.nav_types import NavState
 from auv_common.nps_auv2_params import NpsAuv2Params
 from auv_common.rotations import quaternion_from_euler
 from auv_common.schema import FieldError, Number, Section, Text, magnitude, number, validate, vector
+from auv_common.stamps import ns_from_seconds
 from auv_common.vehicle import VehicleParams, load_vehicle, vehicle_file
 from auv_dynamics.environment import (
     ConstantCurrent,
@@ -126,6 +127,7 @@ class Scenario:
     controller: str | None = None  # control.law: the law to fly with (bringup's --controller default); None = pid
     law_schedule: tuple[str, ...] = ()  # control.law_schedule: 'law@seconds' swaps for the controller node
     control_parameters: Mapping[str, float] = field(default_factory=dict)  # control.parameters: '<law>.<key>'
+    commands: tuple[tuple[int, str], ...] = ()  # (sim time ns, pause|resume|abort): the planner's command_schedule
 
     def initial_nav_state(self) -> NavState:
         return self.initial_state.nav_state()
@@ -187,6 +189,7 @@ def load_scenario(path: str | Path) -> Scenario:
         controller=model.control.law,
         law_schedule=tuple(model.control.law_schedule),
         control_parameters=dict(model.control.parameters),
+        commands=tuple(sorted((ns_from_seconds(c.at), c.command) for c in model.commands)),
     )
 
 
@@ -421,6 +424,11 @@ class ControlModel(Section):
     law: Text | None = None
     law_schedule: list[Annotated[str, Field(pattern=f"^{LAW_ENTRY}$")]] = []
     parameters: dict[Annotated[str, Field(pattern=r"^[a-z_0-9]+\.[A-Za-z_0-9.]+$")], Number] = {}
+class MissionCommandModel(Section):
+    """A mission command at a sim time (s): the planner applies it at the first step stamped >= at."""
+
+    command: Literal["pause", "resume", "abort"]
+    at: number(ge=0.0, le=1e6)
 
 
 class ScenarioModel(Section):
@@ -440,6 +448,7 @@ class ScenarioModel(Section):
     physics_rate: number(gt=0.0) = 100.0
     faults: FaultsModel = FaultsModel()
     control: ControlModel = ControlModel()
+    commands: list[MissionCommandModel] = []  # mission commands at sim times (planner's command_schedule)
     _vehicle: Any = PrivateAttr(None)
 
     @field_validator("vehicle", "mission")
