@@ -138,6 +138,7 @@ class RunOptions:
     free_running: bool = False  # README "Free-running mode": timers instead of the lockstep, not reproducible
     real_time_factor: float = 1.0  # free-running only: sim seconds per wall second
     fleet: str | None = None  # fleet file (auv_dynamics/fleet.py): several vehicles, one graph
+    report: bool = False  # write report.html + metrics.json (auv_guidance.report) from the bag; bringup sets it
 
 
 DEFAULTS = {
@@ -843,7 +844,8 @@ class GraphRun:
         try:
             self._start_children(env)
             self._wait_for_graph(node, executor)
-            recorder = BagRecorder(node, self.bag_dir)
+            map_frame = self.params_values.get("simulator", {}).get("frames.map", "map")
+            recorder = BagRecorder(node, self.bag_dir, prefix_frames=self.fleet is not None, map_frame=map_frame)
             for topic, types in sorted(node.get_topic_names_and_types()):
                 recorder.add_topic(topic, types[0])
             names = [name for name, _ in NODES] if self.fleet is None else [
@@ -1009,10 +1011,36 @@ class GraphRun:
         completed = summary.get("mission_status") == "completed"
         summary["crashed_nodes"] = crashed
         summary["ok"] = bool(outcome["ok"] and completed and not crashed)
+        if self.options.record and self.options.report and summary.get("bag"):
+            self._write_report(summary)
         if not self.options.record:
             shutil.rmtree(self.bag_dir.parent, ignore_errors=True)
         (self.run_dir / "summary.yaml").write_text(yaml.safe_dump(summary, sort_keys=False))
         return summary
+
+    def _write_report(self, summary: dict) -> None:
+        """report.html + metrics.json in the run folder (a fleet: reports/<ns>/ per vehicle); the summary
+        gains `report` (the page's path). A report that cannot be drawn is noted, never fails the run."""
+        from auv_guidance.report import REPORT_FILE, write_report
+
+        run_figures = {k: summary.get(k) for k in ("run", "vehicle", "mission", "controller", "seed", "mode", "ok",
+                                                     "error", "wall_time", "real_time_factor") if k in summary}
+        try:
+            if self.fleet is None:
+                metrics = write_report(self.bag_dir, self.run_dir, self.mission, namespace=self.options.namespace,
+                                       run_figures=run_figures, title=f"AUV run report: {self.options.name}")
+                for key, value in metrics.items():  # the report's own figures join the summary
+                    summary.setdefault(key, value)
+                summary["report"] = str(self.run_dir / REPORT_FILE)
+                return
+            for ns, member in self.members.items():
+                write_report(self.bag_dir, self.run_dir / "reports" / ns, member.mission, namespace=ns,
+                             run_figures={**run_figures, "vehicle": member.vehicle.name,
+                                          "mission": member.mission.name},
+                             title=f"AUV run report: {self.options.name}, {ns}")
+            summary["report"] = str(self.run_dir / "reports")
+        except Exception as exc:  # noqa: BLE001 - a figure problem must not lose the run's summary
+            summary["report_error"] = f"{type(exc).__name__}: {exc}"
 
     def _fleet_report(self) -> dict:
         """Per-vehicle figures (`vehicles: {ns: {...}}`); mission_status 'completed' only if every vehicle completed."""

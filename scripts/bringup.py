@@ -8,7 +8,9 @@ runs/<name>/config/ (vehicle, mission, scenario.yaml) and every node is given th
 simulator is held paused until the graph and the recorder are connected, then the graph runs in
 lockstep until `--sim-time` seconds of simulated time. SIGINT (Ctrl-C), SIGTERM, a crashed node
 or a stalled graph stop every child (SIGINT, then SIGTERM, then SIGKILL), the bag is finalised
-and summary.yaml written; children also get SIGTERM if bringup itself is killed.
+and summary.yaml written; children also get SIGTERM if bringup itself is killed. A recorded run
+also gets report.html (figures, self-contained) and metrics.json (every summary figure) in its
+folder (`--no-report` to skip). The terminal shows a short table; `--json` prints the full summary.
 
 Exit status: 0 when the mission completed, 1 when it did not or a node died, 2 on bad input
 (one line naming the file or option and the field), 130 after SIGINT, 143 after SIGTERM.
@@ -54,6 +56,11 @@ def _number(text: str) -> float:
 
 def parse_args(argv: list[str] | None = None) -> RunOptions:
     """Command line -> RunOptions; options not given stay None (scenario value or built-in default)."""
+    return parse_cli(argv)[0]
+
+
+def parse_cli(argv: list[str] | None = None) -> tuple[RunOptions, bool]:
+    """Command line -> (RunOptions, print the summary as JSON)."""
     parser = _Parser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--scenario", default=None,
                         help="scenario name or YAML path: vehicle, start, environment, mission, duration, seed "
@@ -85,6 +92,9 @@ def parse_args(argv: list[str] | None = None) -> RunOptions:
     parser.add_argument("--fleet", default=None, help="fleet file (name in ros_ws/src/auv_dynamics/config/fleets/ "
                         "or path): several vehicles, each in its own namespace, one simulator, one bag; not with "
                         "--scenario/--vehicle/--mission/--initial-pose/--namespace")
+    parser.add_argument("--report", action=argparse.BooleanOptionalAction, default=True,
+                        help="write report.html and metrics.json into the run folder (recorded runs)")
+    parser.add_argument("--json", action="store_true", help="print the full summary as JSON instead of a table")
     a = parser.parse_args(argv)
     if a.real_time_factor is not None and not a.free_running:
         parser.error("--real-time-factor: only with --free-running (lockstep runs as fast as it can)")
@@ -109,7 +119,8 @@ def parse_args(argv: list[str] | None = None) -> RunOptions:
         free_running=a.free_running,
         real_time_factor=1.0 if a.real_time_factor is None else a.real_time_factor,
         fleet=a.fleet,
-    )
+        report=a.report,
+    ), a.json
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -126,7 +137,7 @@ def main(argv: list[str] | None = None) -> int:
     for sig in STOP_SIGNALS:
         signal.signal(sig, on_signal)
     try:
-        options = parse_args(argv)
+        options, as_json = parse_cli(argv)
         current["run"] = run = GraphRun(options)
     except GraphError as exc:
         print(f"bringup: {' '.join(str(exc).split())}", file=sys.stderr)
@@ -137,7 +148,12 @@ def main(argv: list[str] | None = None) -> int:
     print(f"bringup: run '{options.name}' on ROS_DOMAIN_ID={os.environ['ROS_DOMAIN_ID']} (loopback only); "
           f"output in {run.run_dir}", file=sys.stderr)
     summary = run.execute()
-    print(json.dumps(summary, indent=2))
+    if as_json:
+        print(json.dumps(summary, indent=2))
+    else:
+        from auv_guidance.report.table import summary_table
+
+        print(summary_table(summary))
     if run.stop_signal is not None:
         print(f"bringup: stopped by {signal.Signals(run.stop_signal).name}; summary in {run.run_dir / 'summary.yaml'}",
               file=sys.stderr)

@@ -10,6 +10,10 @@ Payloads are stored in canonical CDR (decoded and re-encoded by `rosbags`): the 
 leaves whatever was in memory in alignment padding, which would make equal messages differ.
 A message equal to one already recorded (same topic, stamp and canonical bytes: a transient-local
 re-delivery after a re-match, or an exact copy) is written once.
+For viewers the bag also gets messages derived from recorded ones (auv_common.ros.visuals): /tf
+(map -> base_link from the ground truth, map -> base_link_estimated from the estimate: one message
+per stamp holding both, written once both came, so its content does not depend on arrival order)
+and /<ns>/mission/markers from the mission path, which is also published live.
 """
 
 from __future__ import annotations
@@ -26,7 +30,9 @@ from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, Qo
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
-from auv_common.ros.qos import take_queued
+from auv_common import topics as _topics
+from auv_common.ros import visuals
+from auv_common.ros.qos import LATCHED_QOS, take_queued
 from auv_common.stamps import NS_PER_S
 
 EXCLUDED_TOPICS = ("/rosout", "/parameter_events")
@@ -35,6 +41,11 @@ STAMPED_FIRST_FIELDS = ("std_msgs/Header", "builtin_interfaces/Time")
 REORDER_WINDOW_NS = 2_000_000_000
 # How far behind /clock an exact copy of a recorded message is still recognised and dropped.
 DUPLICATE_HORIZON_NS = 30_000_000_000
+# /tf as tf2_ros publishes it (reliable, volatile, keep last 100)
+TF_QOS = Qos(history=QosHistory.KEEP_LAST, depth=100, reliability=QosReliability.RELIABLE,
+             durability=QosDurability.VOLATILE, deadline=QosTime(sec=0, nsec=0), lifespan=QosTime(sec=0, nsec=0),
+             liveliness=QosLiveliness.AUTOMATIC, liveliness_lease_duration=QosTime(sec=0, nsec=0),
+             avoid_ros_namespace_conventions=False)
 
 
 def message_class(type_name: str):
@@ -95,8 +106,18 @@ class TopicRecord:
 class BagRecorder:
     """Owns one bag; topics are added once their publishers (and QoS) are known."""
 
-    def __init__(self, node: Node, bag_dir: Path) -> None:
+    def __init__(self, node: Node, bag_dir: Path, prefix_frames: bool = False, map_frame: str = "map") -> None:
+        """prefix_frames: several vehicles in one bag; their /tf child frames become '<ns>/base_link'.
+        map_frame: the graph's map frame id; /tf comes only from odometry stamped in it."""
         self.node = node
+        self.map_frame = map_frame
+        self.prefix_frames = prefix_frames
+        self._derived: dict[str, object] = {}  # derived topic -> bag connection
+        self._tf_children: dict[str, str] = {}  # odometry topic -> /tf child frame suffix
+        # One /tf message per stamp, written once every odometry of the stamp came (order-free):
+        self._tf_parts: dict[int, dict[str, object]] = {}  # stamp -> odometry topic -> transform
+        self._tf_written: dict[int, None] = {}  # stamps whose /tf is out (within the duplicate horizon)
+        self._marker_publishers: dict[str, object] = {}
         self.bag_dir = Path(bag_dir)
         self.typestore = get_typestore(Stores.ROS2_JAZZY)
         self.writer = Writer(self.bag_dir, version=9, storage_plugin=StoragePlugin.MCAP)
@@ -127,6 +148,55 @@ class BagRecorder:
             cls, topic, lambda data, r=record: self._on_message(r, data), subscription_qos(offered), raw=True
         )
         self.topics[topic] = record
+        self._add_derived(topic)
+
+    def _add_derived(self, topic: str) -> None:
+        """Connections for what the bag derives from `topic`: /tf from odometry, markers from the path."""
+        for relative, suffix in ((_topics.GROUND_TRUTH, ""), (_topics.ESTIMATE, visuals.ESTIMATED_SUFFIX)):
+            if topic.endswith("/" + relative):
+                self._tf_children[topic] = suffix
+                self._derived_connection(visuals.TF_TOPIC, visuals.TF_TYPE, [TF_QOS])
+        if topic.endswith("/" + _topics.MISSION_PATH):
+            markers = topic[: -len(_topics.MISSION_PATH)] + visuals.MARKERS
+            self._derived_connection(markers, visuals.MARKERS_TYPE, [to_bag_qos(LATCHED_QOS)])
+            self._marker_publishers[topic] = self.node.create_publisher(
+                message_class(visuals.MARKERS_TYPE), markers, LATCHED_QOS)
+
+    def _write_tf(self, t_ns: int) -> None:
+        """Hold the /tf of one stamp (every odometry's transform that came) for the bag."""
+        parts = self._tf_parts.pop(t_ns)
+        self._tf_written[t_ns] = None
+        self._pending.append((t_ns, visuals.TF_TOPIC, visuals.tf_message(self.typestore, parts.values())))
+
+    def _derived_connection(self, topic: str, type_name: str, offered: list[Qos]) -> None:
+        if topic not in self._derived:
+            self._derived[topic] = self.writer.add_connection(
+                topic, type_name, typestore=self.typestore, serialization_format="cdr", offered_qos_profiles=offered)
+
+    def _derive(self, record: TopicRecord, t_ns: int, decoded) -> None:
+        """Held (like recorded messages) for the bag: the /tf or markers this recorded message gives."""
+        if record.topic in self._tf_children:
+            if not visuals.is_vehicle_pose(decoded, self.map_frame):
+                return  # a foreign or malformed message (the nodes refuse it too) moves no frame
+            child = decoded.child_frame_id + self._tf_children[record.topic]
+            if self.prefix_frames:
+                relative = _topics.GROUND_TRUTH if not self._tf_children[record.topic] else _topics.ESTIMATE
+                child = f"{record.topic[1:-len(relative) - 1]}/{child}"
+            if t_ns in self._tf_written:
+                return  # this stamp's /tf is out already
+            parts = self._tf_parts.setdefault(t_ns, {})
+            parts.setdefault(record.topic, visuals.transform_stamped(self.typestore, decoded, child))
+            if len(parts) == len(self._tf_children):
+                self._write_tf(t_ns)
+        elif record.topic in self._marker_publishers:
+            from rclpy.serialization import serialize_message
+
+            namespace = record.topic[1:-len(_topics.MISSION_PATH) - 1]
+            markers = visuals.mission_markers(decoded, namespace)
+            self._marker_publishers[record.topic].publish(markers)
+            topic = record.topic[: -len(_topics.MISSION_PATH)] + visuals.MARKERS
+            wire = self.typestore.deserialize_cdr(serialize_message(markers), visuals.MARKERS_TYPE)
+            self._pending.append((t_ns, topic, bytes(self.typestore.serialize_cdr(wire, visuals.MARKERS_TYPE))))
 
     def _on_message(self, record: TopicRecord, data: bytes) -> None:
         if self.closed:
@@ -146,6 +216,7 @@ class BagRecorder:
             return
         self._seen[key] = None
         self._pending.append((t_ns, record.topic, canonical))
+        self._derive(record, t_ns, decoded)
         record.count += 1
         record.last_ns = max(record.last_ns, t_ns)
         if record.topic == "/clock" and t_ns > self.clock_ns:
@@ -160,11 +231,15 @@ class BagRecorder:
             ready = [m for m in self._pending if m[0] <= up_to_ns]
             self._pending = [m for m in self._pending if m[0] > up_to_ns]
         for t_ns, topic, data in sorted(ready):
-            self.writer.write(self.topics[topic].connection, t_ns, data)
+            connection = self._derived[topic] if topic in self._derived else self.topics[topic].connection
+            self.writer.write(connection, t_ns, data)
         if up_to_ns is not None:
             horizon = self.clock_ns - DUPLICATE_HORIZON_NS
             if self._seen and next(iter(self._seen))[0] <= horizon - REORDER_WINDOW_NS:
                 self._seen = {key: None for key in self._seen if key[0] > horizon}
+                self._tf_written = {t: None for t in self._tf_written if t > horizon}
+            for t_ns in [t for t in self._tf_parts if t <= horizon]:  # an odometry that never came
+                self._write_tf(t_ns)
 
     def matched(self) -> bool:
         """Every recorded topic's subscription sees at least one publisher."""
@@ -179,5 +254,7 @@ class BagRecorder:
         self.closed = True
         for record in self.topics.values():
             self.node.destroy_subscription(record.subscription)
+        for t_ns in sorted(self._tf_parts):  # stamps whose other odometry never came (a node stopped first)
+            self._write_tf(t_ns)
         self._flush()
         self.writer.close()

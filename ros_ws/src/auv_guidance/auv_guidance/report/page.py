@@ -1,0 +1,58 @@
+"""The static report page: one self-contained HTML file (figures inlined as base64 PNG, no script, no link
+outside the file), so it opens offline, from a mail attachment or a CI artefact alike."""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+from collections.abc import Mapping, Sequence
+
+STYLE = """
+body { font-family: sans-serif; margin: 2em auto; max-width: 1000px; color: #222; }
+table { border-collapse: collapse; margin-bottom: 1.5em; }
+td, th { border: 1px solid #ccc; padding: 0.25em 0.6em; text-align: left; font-size: 0.9em; }
+th { background: #f2f2f2; }
+figure { margin: 1.5em 0; }
+img { max-width: 100%; }
+.ok { color: #1a7f37; font-weight: bold; } .bad { color: #b42318; font-weight: bold; }
+"""
+
+
+def _cell(value: object) -> str:
+    if isinstance(value, dict | list):
+        return html.escape(json.dumps(value, sort_keys=True))
+    return html.escape("—" if value is None else str(value))
+
+
+def metrics_table(metrics: Mapping[str, object]) -> str:
+    rows = "".join(f"<tr><th>{html.escape(key)}</th><td>{_cell(value)}</td></tr>"
+                   for key, value in metrics.items() if key != "message_counts")
+    return f"<table>{rows}</table>"
+
+
+def counts_table(counts: Mapping[str, int]) -> str:
+    rows = "".join(f"<tr><td>{html.escape(topic)}</td><td>{count}</td></tr>" for topic, count in sorted(counts.items()))
+    return f"<table><tr><th>topic</th><th>messages</th></tr>{rows}</table>"
+
+
+def render(title: str, metrics: Mapping[str, object], figures: Sequence[tuple[str, str, bytes]]) -> str:
+    """The page: verdict, metrics table, every figure, the bag's message counts."""
+    status = metrics.get("mission_status")
+    verdict_class = "ok" if status == "completed" else "bad"
+    blocks = "".join(
+        f'<figure id="{html.escape(stem)}"><figcaption><h3>{html.escape(caption)}</h3></figcaption>'
+        f'<img alt="{html.escape(caption)}" src="data:image/png;base64,{base64.b64encode(png).decode("ascii")}">'
+        f"</figure>"
+        for stem, caption, png in figures)
+    counts = metrics.get("message_counts")
+    return (
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
+        f"<title>{html.escape(title)}</title><style>{STYLE}</style></head><body>"
+        f"<h1>{html.escape(title)}</h1>"
+        f'<p>mission: <span class="{verdict_class}">{html.escape(str(status))}</span></p>'
+        f"<h2>Figures of merit</h2>{metrics_table(metrics)}"
+        f"<h2>Figures</h2>{blocks}"
+        + (f"<h2>Bag</h2>{counts_table(counts)}" if isinstance(counts, dict) else "")
+        + "</body></html>\n"
+    )

@@ -1,0 +1,69 @@
+#!/usr/bin/env python3
+"""Write the run report of any recorded bag: report.html (self-contained, opens offline) and metrics.json.
+
+    .venv/bin/python scripts/report.py runs/<name>/bag                 # into runs/<name>/
+    .venv/bin/python scripts/report.py BAG --mission M.yaml --out DIR  # a bag without its run folder
+    .venv/bin/python scripts/report.py BAG --json                      # metrics as JSON on stdout
+
+The mission defaults to the run folder's config/mission.yaml (config/<namespace>/ for a fleet run).
+Exit status: 0 written, 2 bad input (one line naming the bag, mission or option).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # noqa: ANN201 - argparse's signature
+        print(f"report: {message}", file=sys.stderr)
+        raise SystemExit(2)
+
+
+def default_mission(bag: Path, namespace: str, fleet: bool) -> Path:
+    config = bag.resolve().parent / "config"
+    return config / namespace / "mission.yaml" if fleet else config / "mission.yaml"
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = _Parser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("bag", type=Path, help="bag folder (runs/<name>/bag)")
+    parser.add_argument("--mission", type=Path, default=None, help="mission YAML (default: the run's config/)")
+    parser.add_argument("--namespace", default=None, help="vehicle namespace (default: the bag's only one)")
+    parser.add_argument("--out", type=Path, default=None, help="output folder (default: the bag's parent)")
+    parser.add_argument("--json", action="store_true", help="print the metrics as JSON instead of a table")
+    a = parser.parse_args(argv)
+
+    from auv_common.config import ConfigError
+    from auv_guidance.mission import load_mission
+    from auv_guidance.report import REPORT_FILE, write_report
+    from auv_guidance.report.table import summary_table
+    from auv_guidance.run_report import bag_namespaces
+
+    if not (a.bag / "metadata.yaml").is_file():
+        parser.error(f"{a.bag}: not a rosbag2 folder (no metadata.yaml)")
+    namespaces = bag_namespaces(a.bag)
+    if a.namespace is None and len(namespaces) != 1:
+        parser.error(f"--namespace: the bag holds vehicles {namespaces}; name one")
+    namespace = a.namespace.strip("/") if a.namespace else namespaces[0]
+    if namespace not in namespaces:
+        parser.error(f"--namespace: '{namespace}' not in the bag (it holds {namespaces})")
+    mission_path = a.mission or default_mission(a.bag, namespace, fleet=len(namespaces) > 1)
+    try:
+        mission = load_mission(mission_path)
+    except (ConfigError, FileNotFoundError) as exc:
+        parser.error(f"--mission: {' '.join(str(exc).split())}")
+    out = a.out or a.bag.resolve().parent
+    metrics = write_report(a.bag, out, mission, namespace=namespace)
+    if a.json:
+        print(json.dumps(metrics, indent=2))
+    else:
+        print(summary_table({**metrics, "report": str(out / REPORT_FILE)}))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
