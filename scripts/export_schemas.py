@@ -21,6 +21,7 @@ from typing import Any
 from auv_common.nps_auv2_params import NpsAuv2Model
 from auv_common.schema import json_schema
 from auv_common.vehicle import VehicleModel
+from auv_dynamics.campaign import CampaignModel
 from auv_dynamics.fleet import FleetModel
 from auv_dynamics.scenario import ScenarioModel
 from auv_guidance.mission import MissionModel
@@ -32,6 +33,7 @@ MODELS = {
     "mission": (MissionModel, "AUV mission (map frame way-points)"),
     "scenario": (ScenarioModel, "AUV simulation scenario"),
     "fleet": (FleetModel, "AUV fleet: several vehicles in one graph"),
+    "campaign": (CampaignModel, "AUV Monte-Carlo campaign: scenarios x laws x seeds x perturbations"),
 }
 
 

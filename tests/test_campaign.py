@@ -1,0 +1,113 @@
+"""Campaigns (scripts/campaign.py): a malformed file is refused before any run, naming the entry; a small
+campaign runs on a Dask LocalCluster, records a failed run as failed and goes on, and a re-run skips
+what finished.
+
+The small campaign: default scenario, pid, 3 seeds x 2 perturbations (nominal, a 0.2 m/s cross
+current), 20 s each, on two workers (ROS_DOMAIN_ID 100 and 101), plus one perturbation whose runs
+cannot finish (a run timeout shorter than any run), in a second campaign file of the same folder.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from auv_graph import REPO, ros_environment
+
+CAMPAIGN = REPO / "scripts" / "campaign.py"
+GOOD = """\
+name: small
+sim_time: 20
+scenarios: [default]
+laws: [pid]
+seeds: [1, 2, 3]
+perturbations:
+  - {name: nominal}
+  - {name: current_02, current: [0.0, 0.2, 0.0]}
+"""
+
+
+def _campaign(path: Path, out: Path, *extra: str, timeout: float = 900) -> subprocess.CompletedProcess:
+    cmd = [sys.executable, str(CAMPAIGN), str(path), "--out", str(out), "--workers", "2", "--domain-base", "100",
+           "--no-progress", *extra]
+    return subprocess.run(cmd, env=ros_environment(), capture_output=True, text=True, timeout=timeout)
+
+
+@pytest.mark.parametrize(("edit", "entry"), [
+    (("laws: [pid]", "laws: [pid, no_such_law]"), "field 'laws[1]': unknown control law 'no_such_law'"),
+    (("scenarios: [default]", "scenarios: [default, nowhere]"), "field 'scenarios[1]'"),
+    (("sim_time: 20", "sim_time: 20\nspeed: 3"), "field 'speed': unknown field"),
+    (("seeds: [1, 2, 3]", "seeds: []"), "field 'seeds': must have at least 1"),
+    (("seeds: [1, 2, 3]", "seeds: [1, 2, 1]"), "field 'seeds[2]': repeats 1"),
+    (("{name: nominal}", "{name: nominal, params: {controller: {pid.surge.kp: -5.0}}}"),
+     "field 'perturbations[0]': params: field 'controller.ros__parameters.pid.surge.kp'"),
+    (("current: [0.0, 0.2, 0.0]", "current: [0.0, 0.2]"), "field 'perturbations[1].current'"),
+])
+def test_malformed_campaign_is_refused_before_any_run_naming_the_entry(tmp_path, edit, entry):
+    path = tmp_path / "campaign.yaml"
+    assert edit[0] in GOOD
+    path.write_text(GOOD.replace(*edit))
+    out = tmp_path / "out"
+    result = _campaign(path, out, timeout=120)
+    assert result.returncode == 2, result.stderr
+    assert result.stderr.count("\n") == 1 and str(path) in result.stderr and entry in result.stderr, result.stderr
+    assert not out.exists(), "nothing may be written before the file is accepted"
+
+
+def _table(path: Path) -> list[dict]:
+    with path.open() as f:
+        return list(csv.DictReader(f))
+
+
+def test_small_campaign_runs_every_cell_records_failures_and_skips_finished_runs_on_a_rerun(tmp_path):
+    from matplotlib.image import imread
+
+    path = tmp_path / "campaign.yaml"
+    path.write_text(GOOD)
+    out = tmp_path / "out"
+    first = _campaign(path, out)
+    assert first.returncode == 0, first.stderr[-3000:]
+    rows = _table(out / "campaign.csv")
+    assert [(r["perturbation"], int(r["seed"])) for r in rows] == [
+        (p, s) for p in ("nominal", "current_02") for s in (1, 2, 3)]
+    assert {r["status"] for r in rows} == {"finished"}
+    assert {int(r["ros_domain_id"]) for r in rows} <= {100, 101}
+    for r in rows:
+        run_dir = out / "runs" / r["run_id"]
+        metrics = json.loads((run_dir / "metrics.json").read_text())
+        assert float(r["sim_time"]) == pytest.approx(20.0) == metrics["sim_time"]
+        assert float(r["cross_track_rms_straight"]) == metrics["cross_track_rms_straight"]
+        assert int(r["seed"]) == metrics["seed"] and (run_dir / "report.html").is_file()
+    by_cell = {(r["perturbation"], int(r["seed"])): r for r in rows}
+    # the seed changes the noise, the current changes the flight: no two cells share a figure
+    assert len({r["estimator_horizontal_rms"] for r in rows}) == len(rows)
+    for seed in (1, 2, 3):
+        assert by_cell[("current_02", seed)]["depth_tracking_rms"] != by_cell[("nominal", seed)]["depth_tracking_rms"]
+    boxes = imread(out / "boxplots.png")
+    assert boxes.shape[0] > 500 and boxes[:, :, :3].std() > 0.05
+
+    # re-run: every run is finished, nothing is run again (run folders untouched), same table
+    stamps = {r["run_id"]: os.stat(out / "runs" / r["run_id"] / "summary.yaml").st_mtime_ns for r in rows}
+    again = _campaign(path, out)
+    assert again.returncode == 0, again.stderr[-3000:]
+    assert "6 already finished, 0 to run" in again.stderr
+    assert _table(out / "campaign.csv") == rows
+    assert stamps == {r["run_id"]: os.stat(out / "runs" / r["run_id"] / "summary.yaml").st_mtime_ns for r in rows}
+
+    # a matrix that grows: the new cells run, and runs that cannot finish are recorded, the others kept
+    path.write_text(GOOD.replace("seeds: [1, 2, 3]", "seeds: [1, 2, 3, 4]") + "run_timeout: 1.5\n")
+    grown = _campaign(path, out)
+    assert grown.returncode == 1, grown.stderr[-3000:]
+    assert "6 already finished, 2 to run" in grown.stderr
+    rows = _table(out / "campaign.csv")
+    assert len(rows) == 8
+    late = [r for r in rows if r["seed"] == "4"]
+    assert [r["status"] for r in late] == ["timeout", "timeout"]
+    assert all("still running after 1.5 s" in r["error"] for r in late)
+    assert [r["status"] for r in rows if r["seed"] != "4"] == ["finished"] * 6
