@@ -139,6 +139,7 @@ class RunOptions:
     real_time_factor: float = 1.0  # free-running only: sim seconds per wall second
     fleet: str | None = None  # fleet file (auv_dynamics/fleet.py): several vehicles, one graph
     report: bool = False  # write report.html + metrics.json (auv_guidance.report) from the bag; bringup sets it
+    composed: bool = False  # the five nodes in one process on one executor (scripts/composed_graph.py)
 
 
 DEFAULTS = {
@@ -283,6 +284,8 @@ def ros_environment(domain_id: int | None = None) -> dict[str, str]:
 # Every node is started through this: it sets PR_SET_PDEATHSIG (SIGTERM) and execs the node, so
 # even a SIGKILLed bringup leaves no node behind.
 DIE_WITH_PARENT = REPO / "scripts" / "die_with_parent.py"
+COMPOSED_GRAPH = REPO / "scripts" / "composed_graph.py"  # --composed: the five nodes in one process
+COMPOSED_LABEL = "graph"
 
 
 class LockstepStatus:
@@ -377,6 +380,8 @@ class GraphRun:
         self.members: dict[str, GraphRun] = {}
         if options.fleet is not None and options.free_running:
             raise GraphError("--free-running: not available with --fleet yet (a fleet flies in lockstep)")
+        if options.composed and (options.fleet is not None or options.free_running):
+            raise GraphError("--composed: a single vehicle in lockstep only (not with --fleet or --free-running)")
         try:
             if options.fleet is not None:
                 self._resolve_fleet(options)
@@ -739,8 +744,24 @@ class GraphRun:
         if self.stop_signal is not None and not self._stopping:
             raise Interrupted(self.stop_signal)
 
+    def _start_composed(self, env: dict[str, str], files: list[Path]) -> None:
+        """One child holding the five nodes (their default names, the run's namespace, the same params)."""
+        namespace = "/" + _t.check_namespace(self.options.namespace)
+        cmd = [sys.executable, str(DIE_WITH_PARENT), str(os.getpid()), sys.executable, str(COMPOSED_GRAPH),
+               "--ros-args", "-r", f"__ns:={namespace}"]
+        for f in files:
+            cmd += ["--params-file", str(f)]
+        log = open(self.log_dir / f"{COMPOSED_LABEL}.log", "w")  # noqa: SIM115 - closed in _stop_children
+        self._logs.append(log)
+        self.children[COMPOSED_LABEL] = subprocess.Popen(
+            cmd, stdout=log, stderr=subprocess.STDOUT, env=env, start_new_session=True, cwd=str(REPO))
+        self._write_pids()
+
     def _start_children(self, env: dict[str, str]) -> None:
         files = self._params_files()
+        if self.options.composed:
+            self._start_composed(env, files)
+            return
         for name, module, namespace in self.processes():
             self._raise_if_stop_requested()
             cmd = [sys.executable, str(DIE_WITH_PARENT), str(os.getpid()), sys.executable, "-m", module,
@@ -984,6 +1005,7 @@ class GraphRun:
             "seed": self.options.seed,
             **({} if self.fleet is not None else {"namespace": "/" + _t.check_namespace(self.options.namespace)}),
             "mode": "free_running" if self.options.free_running else "lockstep",
+            **({"composed": True} if self.options.composed else {}),
             "exit_codes": codes,
             "error": outcome["error"],
             "release_wall_time": outcome["release_wall_time"],

@@ -1,8 +1,13 @@
 #!/usr/bin/env python3
 """Print the speed figures of the project: core step costs and the graph's real-time factor.
 
-    .venv/bin/python scripts/benchmark.py              # cores + one 120 s graph run, recording on
+    .venv/bin/python scripts/benchmark.py              # cores + 120 s graph runs (multi-process, composed)
     .venv/bin/python scripts/benchmark.py --cores-only
+    .venv/bin/python scripts/benchmark.py --graph-only --sim-time 60
+
+The graph figure is also given as round trips per lockstep step: the wall time of one step divided
+by the wall time of one round trip between two rclpy processes (measured before and after the run,
+same QoS), so it says how many message hops a step costs, whatever the machine's speed.
 
 Numbers are wall-clock measurements on this machine; they are printed, never asserted.
 """
@@ -153,16 +158,138 @@ def _bench_actuation(B, f_min, f_max, motors, demand_ok, demand_sat) -> dict[str
     return out
 
 
-def bench_graph(sim_time: float, control_rate: float) -> dict:
+PING, PONG = "/benchmark/ping", "/benchmark/pong"
+
+
+def echo_main() -> int:
+    """The far end of the round-trip measurement: answer every ping with the same number."""
+    import contextlib
+
+    import rclpy
+    from rclpy.executors import ExternalShutdownException
+    from std_msgs.msg import UInt64
+
+    from auv_common.ros.qos import LOCKSTEP_QOS
+
+    rclpy.init()
+    node = rclpy.create_node("benchmark_echo", start_parameter_services=False)
+    pub = node.create_publisher(UInt64, PONG, LOCKSTEP_QOS)
+    node.create_subscription(UInt64, PING, pub.publish, LOCKSTEP_QOS)
+    with contextlib.suppress(KeyboardInterrupt, ExternalShutdownException):
+        rclpy.spin(node)
+    return 0
+
+
+def bench_round_trips(seconds: float = 3.0) -> float:
+    """Round trips per wall second between two rclpy processes (publish, the other answers, receive),
+    with the graph's reliable QoS and executor: the unit one lockstep step is counted in."""
+    import subprocess
+
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from std_msgs.msg import UInt64
+
+    from auv_common.ros.qos import LOCKSTEP_QOS
+
+    echo = subprocess.Popen([sys.executable, __file__, "--echo"], env=dict(os.environ))
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    node = rclpy.create_node("benchmark_ping", context=context, start_parameter_services=False)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    got: list[int] = []
+    node.create_subscription(UInt64, PONG, lambda m: got.append(m.data), LOCKSTEP_QOS)
+    pub = node.create_publisher(UInt64, PING, LOCKSTEP_QOS)
+    try:
+        deadline = time.monotonic() + 30.0
+        while time.monotonic() < deadline and not got:  # until the echo is matched both ways
+            pub.publish(UInt64(data=0))
+            executor.spin_once(timeout_sec=0.1)
+        count, start = 0, time.monotonic()
+        while time.monotonic() - start < seconds:
+            count += 1
+            pub.publish(UInt64(data=count))
+            while not got or got[-1] != count:
+                executor.spin_once(timeout_sec=1.0)
+        return count / (time.monotonic() - start)
+    finally:
+        echo.terminate()
+        echo.wait(timeout=10)
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown(context=context)
+
+
+CLOCK_TICKS = os.sysconf("SC_CLK_TCK") if hasattr(os, "sysconf") else 100
+PAGE = os.sysconf("SC_PAGE_SIZE") if hasattr(os, "sysconf") else 4096
+
+
+def process_usage(pid: int) -> tuple[float, float] | None:
+    """(CPU seconds user+system, RSS MiB) of a live process from /proc; None once it is gone."""
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+        rss_pages = int(Path(f"/proc/{pid}/statm").read_text().split()[1])
+    except (OSError, IndexError, ValueError):
+        return None
+    return (int(stat[11]) + int(stat[12])) / CLOCK_TICKS, rss_pages * PAGE / 2**20
+
+
+class UsageSampler:
+    """Samples CPU and RSS of bringup and every node once a wall second while a GraphRun executes; keeps
+    the last sample (CPU over the run) and the RSS when sim time first passed `checkpoint_s`."""
+
+    def __init__(self, run, checkpoint_s: float) -> None:
+        import threading
+
+        self.run, self.checkpoint_ns = run, int(checkpoint_s * 1e9)
+        self.last: dict[str, tuple[float, float]] = {}
+        self.at_checkpoint: dict[str, float] = {}
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._loop, daemon=True)
+        self._thread.start()
+
+    def _loop(self) -> None:
+        while not self._stop.wait(1.0):
+            pids = {"bringup": os.getpid(), **{n: p.pid for n, p in list(self.run.children.items())}}
+            for name, pid in pids.items():
+                usage = process_usage(pid)
+                if usage is not None and usage[1] > 0.0:  # an exited child (zombie) reads 0 RSS
+                    self.last[name] = usage
+            if not self.at_checkpoint and self.run.sim_time_ns >= self.checkpoint_ns:
+                self.at_checkpoint = {name: rss for name, (_cpu, rss) in self.last.items()}
+
+    def stop(self) -> None:
+        self._stop.set()
+        self._thread.join(timeout=5)
+
+
+def bench_graph(sim_time: float, control_rate: float, rss_checkpoint: float = 300.0, composed: bool = False) -> dict:
     from auv_graph import GraphRun, RunOptions
 
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     os.environ.setdefault("ROS_DOMAIN_ID", str(180 + os.getpid() % 50))
     with tempfile.TemporaryDirectory() as tmp:
         options = RunOptions(name="benchmark", sim_time=sim_time, runs_dir=Path(tmp), progress=False,
-                             control_rate=control_rate)
-        summary = GraphRun(options).execute()
-    return {k: summary.get(k) for k in ("sim_time", "wall_time", "real_time_factor", "mission_status", "error")}
+                             control_rate=control_rate, composed=composed)
+        run = GraphRun(options)
+        sampler = UsageSampler(run, min(rss_checkpoint, sim_time / 2.0))
+        try:
+            summary = run.execute()
+        finally:
+            sampler.stop()
+    out = {k: summary.get(k) for k in ("sim_time", "wall_time", "real_time_factor", "mission_status", "error")}
+    for name, (cpu, rss) in sampler.last.items():
+        start = sampler.at_checkpoint.get(name)
+        growth = f", {100.0 * (rss / start - 1.0):+.1f} % since sim {sampler.checkpoint_ns / 1e9:g} s" if start else ""
+        out[f"process {name}"] = f"CPU {cpu:.1f} s, RSS {rss:.0f} MiB{growth}"
+    return out
+
+
+def round_trips_per_step(real_time_factor: float | None, control_rate: float, round_trips_per_s: float) -> float | None:
+    """What one lockstep step costs in wall time, counted in two-process round trips."""
+    if not real_time_factor:
+        return None
+    return round_trips_per_s / (real_time_factor * control_rate)
 
 
 def main() -> int:
@@ -170,14 +297,32 @@ def main() -> int:
     parser.add_argument("--cores-only", action="store_true")
     parser.add_argument("--sim-time", type=float, default=120.0)
     parser.add_argument("--control-rate", type=float, default=10.0)
+    parser.add_argument("--graph-only", action="store_true", help="skip the core step costs")
+    parser.add_argument("--mode", choices=("multi", "composed", "both"), default="both",
+                        help="graph run(s): the five processes, bringup --composed, or both (default)")
+    parser.add_argument("--rss-checkpoint", type=float, default=300.0,
+                        help="sim time (s) of the first RSS reading; the last is at the end (default 300)")
+    parser.add_argument("--echo", action="store_true", help=argparse.SUPPRESS)  # the round-trip far end
     a = parser.parse_args()
-    print("core step costs (median of 5, microseconds):")
-    for name, value in bench_cores().items():
-        print(f"  {name:45s} {value:9.1f}")
+    if a.echo:
+        return echo_main()
+    if not a.graph_only:
+        print("core step costs (median of 5, microseconds):")
+        for name, value in bench_cores().items():
+            print(f"  {name:45s} {value:9.1f}")
     if not a.cores_only:
-        print(f"graph, {a.sim_time:g} s sim time at {a.control_rate:g} Hz, recording on:")
-        for name, value in bench_graph(a.sim_time, a.control_rate).items():
-            print(f"  {name:45s} {value}")
+        for composed in {"multi": (False,), "composed": (True,), "both": (False, True)}[a.mode]:
+            label = "composed (one process, one executor)" if composed else "multi-process"
+            before = bench_round_trips()
+            print(f"graph, {label}, {a.sim_time:g} s sim time at {a.control_rate:g} Hz, recording on:")
+            graph = bench_graph(a.sim_time, a.control_rate, a.rss_checkpoint, composed=composed)
+            after = bench_round_trips()
+            rate = (before + after) / 2.0
+            for name, value in graph.items():
+                print(f"  {name:45s} {value}")
+            print(f"  {'two-process round trips per s':45s} {rate:.0f} (before {before:.0f}, after {after:.0f})")
+            per_step = round_trips_per_step(graph.get("real_time_factor"), a.control_rate, rate)
+            print(f"  {'round trips per lockstep step':45s} {'-' if per_step is None else f'{per_step:.1f}'}")
     return 0
 
 

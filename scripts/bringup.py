@@ -92,6 +92,8 @@ def parse_cli(argv: list[str] | None = None) -> tuple[RunOptions, bool]:
     parser.add_argument("--fleet", default=None, help="fleet file (name in ros_ws/src/auv_dynamics/config/fleets/ "
                         "or path): several vehicles, each in its own namespace, one simulator, one bag; not with "
                         "--scenario/--vehicle/--mission/--initial-pose/--namespace")
+    parser.add_argument("--composed", action="store_true",
+                        help="the five nodes in one process on one executor (same nodes, topics and bag)")
     parser.add_argument("--report", action=argparse.BooleanOptionalAction, default=True,
                         help="write report.html and metrics.json into the run folder (recorded runs)")
     parser.add_argument("--json", action="store_true", help="print the full summary as JSON instead of a table")
@@ -120,6 +122,7 @@ def parse_cli(argv: list[str] | None = None) -> tuple[RunOptions, bool]:
         real_time_factor=1.0 if a.real_time_factor is None else a.real_time_factor,
         fleet=a.fleet,
         report=a.report,
+        composed=a.composed,
     ), a.json
 
 
