@@ -17,6 +17,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from rosbags.rosbag2 import Reader
 
 from auv_graph import REPO, ros_environment
 
@@ -60,6 +61,13 @@ def test_malformed_campaign_is_refused_before_any_run_naming_the_entry(tmp_path,
     assert not out.exists(), "nothing may be written before the file is accepted"
 
 
+def _first_and_last(run_dir: Path, topic: str) -> tuple[bytes, bytes]:
+    with Reader(run_dir / "bag") as reader:
+        raw = [bytes(data) for _c, _t, data in reader.messages(
+            connections=[c for c in reader.connections if c.topic == topic])]
+    return raw[0], raw[-1]
+
+
 def _table(path: Path) -> list[dict]:
     with path.open() as f:
         return list(csv.DictReader(f))
@@ -84,11 +92,15 @@ def test_small_campaign_runs_every_cell_records_failures_and_skips_finished_runs
         assert float(r["sim_time"]) == pytest.approx(20.0) == metrics["sim_time"]
         assert float(r["cross_track_rms_straight"]) == metrics["cross_track_rms_straight"]
         assert int(r["seed"]) == metrics["seed"] and (run_dir / "report.html").is_file()
-    by_cell = {(r["perturbation"], int(r["seed"])): r for r in rows}
-    # the seed changes the noise, the current changes the flight: no two cells share a figure
-    assert len({r["estimator_horizontal_rms"] for r in rows}) == len(rows)
-    for seed in (1, 2, 3):
-        assert by_cell[("current_02", seed)]["depth_tracking_rms"] != by_cell[("nominal", seed)]["depth_tracking_rms"]
+    # each cell is its own run: the seed changes the noise, the current changes the flight
+    first_imu = {(r["perturbation"], r["seed"]): _first_and_last(out / "runs" / r["run_id"], "/auv/imu/data")[0]
+                 for r in rows}
+    for perturbation in ("nominal", "current_02"):
+        assert len({first_imu[(perturbation, seed)] for seed in ("1", "2", "3")}) == 3
+    for seed in ("1", "2", "3"):
+        end = {p: _first_and_last(out / "runs" / f"default__pid__{p}__seed{seed}", "/auv/ground_truth/odometry")[1]
+               for p in ("nominal", "current_02")}
+        assert end["nominal"] != end["current_02"]
     boxes = imread(out / "boxplots.png")
     assert boxes.shape[0] > 500 and boxes[:, :, :3].std() > 0.05
 
