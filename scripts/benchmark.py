@@ -236,7 +236,8 @@ def process_usage(pid: int) -> tuple[float, float] | None:
 
 class UsageSampler:
     """Samples CPU and RSS of bringup and every node once a wall second while a GraphRun executes; keeps
-    the last sample (CPU over the run) and the RSS when sim time first passed `checkpoint_s`."""
+    the CPU of the last sample, the RSS of the last sample taken while sim time advanced (the end of
+    the flight, before the summary reads the bag back) and the RSS when sim time first passed `checkpoint_s`."""
 
     def __init__(self, run, checkpoint_s: float) -> None:
         import threading
@@ -249,12 +250,17 @@ class UsageSampler:
         self._thread.start()
 
     def _loop(self) -> None:
+        flying_ns = -1
         while not self._stop.wait(1.0):
             pids = {"bringup": os.getpid(), **{n: p.pid for n, p in list(self.run.children.items())}}
-            for name, pid in pids.items():
-                usage = process_usage(pid)
-                if usage is not None and usage[1] > 0.0:  # an exited child (zombie) reads 0 RSS
-                    self.last[name] = usage
+            sample = {name: usage for name, pid in pids.items()
+                      if (usage := process_usage(pid)) is not None and usage[1] > 0.0}  # a zombie reads 0 RSS
+            for name, (cpu, _rss) in sample.items():  # CPU: to the end; RSS: while sim time still advances,
+                self.last[name] = (cpu, self.last.get(name, (0.0, 0.0))[1])  # not while the summary reads the bag
+            if self.run.sim_time_ns > flying_ns:
+                flying_ns = self.run.sim_time_ns
+                for name, (cpu, rss) in sample.items():
+                    self.last[name] = (cpu, rss)
             if not self.at_checkpoint and self.run.sim_time_ns >= self.checkpoint_ns:
                 self.at_checkpoint = {name: rss for name, (_cpu, rss) in self.last.items()}
 
