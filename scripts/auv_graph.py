@@ -141,6 +141,8 @@ class RunOptions:
     free_running: bool = False  # README "Free-running mode": timers instead of the lockstep, not reproducible
     real_time_factor: float = 1.0  # free-running only: sim seconds per wall second
     fleet: str | None = None  # fleet file (auv_dynamics/fleet.py): several vehicles, one graph
+    report: bool = False  # write report.html + metrics.json (auv_guidance.report) from the bag; bringup sets it
+    composed: bool = False  # the five nodes in one process on one executor (scripts/composed_graph.py)
 
 
 DEFAULTS = {
@@ -345,6 +347,8 @@ def ros_environment(domain_id: int | None = None) -> dict[str, str]:
 # Every node is started through this: it sets PR_SET_PDEATHSIG (SIGTERM) and execs the node, so
 # even a SIGKILLed bringup leaves no node behind.
 DIE_WITH_PARENT = REPO / "scripts" / "die_with_parent.py"
+COMPOSED_GRAPH = REPO / "scripts" / "composed_graph.py"  # --composed: the five nodes in one process
+COMPOSED_LABEL = "graph"
 
 
 class LockstepStatus:
@@ -439,6 +443,8 @@ class GraphRun:
         self.members: dict[str, GraphRun] = {}
         if options.fleet is not None and options.free_running:
             raise GraphError("--free-running: not available with --fleet yet (a fleet flies in lockstep)")
+        if options.composed and (options.fleet is not None or options.free_running):
+            raise GraphError("--composed: a single vehicle in lockstep only (not with --fleet or --free-running)")
         try:
             if options.fleet is not None:
                 self._resolve_fleet(options)
@@ -873,8 +879,24 @@ class GraphRun:
         if self.stop_signal is not None and not self._stopping:
             raise Interrupted(self.stop_signal)
 
+    def _start_composed(self, env: dict[str, str], files: list[Path]) -> None:
+        """One child holding the five nodes (their default names, the run's namespace, the same params)."""
+        namespace = "/" + _t.check_namespace(self.options.namespace)
+        cmd = [sys.executable, str(DIE_WITH_PARENT), str(os.getpid()), sys.executable, str(COMPOSED_GRAPH),
+               "--ros-args", "-r", f"__ns:={namespace}"]
+        for f in files:
+            cmd += ["--params-file", str(f)]
+        log = open(self.log_dir / f"{COMPOSED_LABEL}.log", "w")  # noqa: SIM115 - closed in _stop_children
+        self._logs.append(log)
+        self.children[COMPOSED_LABEL] = subprocess.Popen(
+            cmd, stdout=log, stderr=subprocess.STDOUT, env=env, start_new_session=True, cwd=str(REPO))
+        self._write_pids()
+
     def _start_children(self, env: dict[str, str]) -> None:
         files = self._params_files()
+        if self.options.composed:
+            self._start_composed(env, files)
+            return
         for name, module, namespace in self.processes():
             self._raise_if_stop_requested()
             cmd = [sys.executable, str(DIE_WITH_PARENT), str(os.getpid()), sys.executable, "-m", module,
@@ -978,7 +1000,8 @@ class GraphRun:
         try:
             self._start_children(env)
             self._wait_for_graph(node, executor)
-            recorder = BagRecorder(node, self.bag_dir)
+            map_frame = self.params_values.get("simulator", {}).get("frames.map", "map")
+            recorder = BagRecorder(node, self.bag_dir, prefix_frames=self.fleet is not None, map_frame=map_frame)
             for topic, types in sorted(node.get_topic_names_and_types()):
                 if node.count_publishers(topic) >= 1:  # not a subscribed-only input (the planner's mission/replace)
                     recorder.add_topic(topic, types[0])
@@ -1118,6 +1141,7 @@ class GraphRun:
             "seed": self.options.seed,
             **({} if self.fleet is not None else {"namespace": "/" + _t.check_namespace(self.options.namespace)}),
             "mode": "free_running" if self.options.free_running else "lockstep",
+            **({"composed": True} if self.options.composed else {}),
             "exit_codes": codes,
             "error": outcome["error"],
             "release_wall_time": outcome["release_wall_time"],
@@ -1150,10 +1174,36 @@ class GraphRun:
         if failed_monitors:
             summary["failed_monitors"] = failed_monitors
         summary["ok"] = bool(outcome["ok"] and completed and not crashed and not failed_monitors)
+        if self.options.record and self.options.report and summary.get("bag"):
+            self._write_report(summary)
         if not self.options.record:
             shutil.rmtree(self.bag_dir.parent, ignore_errors=True)
         (self.run_dir / "summary.yaml").write_text(yaml.safe_dump(summary, sort_keys=False))
         return summary
+
+    def _write_report(self, summary: dict) -> None:
+        """report.html + metrics.json in the run folder (a fleet: reports/<ns>/ per vehicle); the summary
+        gains `report` (the page's path). A report that cannot be drawn is noted, never fails the run."""
+        from auv_guidance.report import REPORT_FILE, write_report
+
+        run_figures = {k: summary.get(k) for k in ("run", "vehicle", "mission", "controller", "seed", "mode", "ok",
+                                                     "error", "wall_time", "real_time_factor") if k in summary}
+        try:
+            if self.fleet is None:
+                metrics = write_report(self.bag_dir, self.run_dir, self.mission, namespace=self.options.namespace,
+                                       run_figures=run_figures, title=f"AUV run report: {self.options.name}")
+                for key, value in metrics.items():  # the report's own figures join the summary
+                    summary.setdefault(key, value)
+                summary["report"] = str(self.run_dir / REPORT_FILE)
+                return
+            for ns, member in self.members.items():
+                write_report(self.bag_dir, self.run_dir / "reports" / ns, member.mission, namespace=ns,
+                             run_figures={**run_figures, "vehicle": member.vehicle.name,
+                                          "mission": member.mission.name},
+                             title=f"AUV run report: {self.options.name}, {ns}")
+            summary["report"] = str(self.run_dir / "reports")
+        except Exception as exc:  # noqa: BLE001 - a figure problem must not lose the run's summary
+            summary["report_error"] = f"{type(exc).__name__}: {exc}"
 
     def _fleet_report(self) -> dict:
         """Per-vehicle figures (`vehicles: {ns: {...}}`); mission_status 'completed' only if every vehicle completed."""
