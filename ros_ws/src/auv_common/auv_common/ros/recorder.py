@@ -221,7 +221,22 @@ class BagRecorder:
         record.last_ns = max(record.last_ns, t_ns)
         if record.topic == "/clock" and t_ns > self.clock_ns:
             self.clock_ns = t_ns
+            self._drain_all()
             self._flush(self.clock_ns - REORDER_WINDOW_NS)
+
+    def _drain_all(self) -> None:
+        """Take what every subscription has queued before a flush.
+
+        The executor serves one ready subscription at a time; on a starved recorder /clock can run far
+        ahead of another topic's backlog, and a flush would then write that backlog's messages after
+        later ones (same-seed bags then differed in the order of /diagnostics under load). Whatever DDS
+        delivered before this /clock sample is taken now, so the flush window only has to cover
+        messages still in flight, which the lockstep bounds to a step or two.
+        """
+        for record in list(self.topics.values()):
+            if record.topic != "/clock":
+                for data in take_queued(record.subscription):
+                    self._store(record, data)
 
     def _flush(self, up_to_ns: int | None = None) -> None:
         """Write held messages stamped <= up_to_ns (all if None) in deterministic order."""
