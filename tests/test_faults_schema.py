@@ -43,8 +43,8 @@ def test_shipped_fault_scenarios() -> None:
     assert failure.thrusters == (ThrusterFault("T3", "dead", 30.0, None, 0.0),) and not failure.sensor_outages
     assert failure.reports() == [(30_000_000_000, "T3")]
     late = load_scenario("ibubble_thruster_failure_late_report").faults
-    assert late.thrusters == (ThrusterFault("T3", "dead", 30.0, None, 0.5),)
-    assert late.reports() == [(30_500_000_000, "T3")]
+    assert late.thrusters == (ThrusterFault("T3", "dead", 36.0, None, 0.5),)
+    assert late.reports() == [(36_500_000_000, "T3")]
     horizontal = {t.name for t in load_vehicle(vehicle_file("ibubble")).thrusters if t.direction[2] == 0.0}
     assert "T3" in horizontal
     outage = load_scenario("ibubble_dvl_outage").faults
@@ -154,8 +154,8 @@ def test_bringup_tells_the_thruster_node_of_reported_faults_as_name_at_seconds()
     from auv_control.parameters import failure_reports_parameter, parse_failure_reports
 
     late = load_scenario("ibubble_thruster_failure_late_report").faults.reports()
-    assert failure_reports_parameter(late) == ["T3@30.5"]
-    assert parse_failure_reports(["T3@30.5"]) == late
+    assert failure_reports_parameter(late) == ["T3@36.5"]
+    assert parse_failure_reports(["T3@36.5"]) == late
     assert parse_failure_reports(["T1@2", "T3@0.3"]) == [(300_000_000, "T3"), (2_000_000_000, "T1")]
     for bad in ("T3", "@1.0", "T3@x", "T3@-1"):
         with pytest.raises(ValueError, match="failure_reports"):

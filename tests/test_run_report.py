@@ -116,6 +116,13 @@ def _expected_metrics(bag: Path) -> dict:
     delivered = np.array([m.effort for _t, m in raw["/auv/actuators/state"]])
     saturated = [any(v > 0.5 for v in m.effort) for _t, m in raw["/auv/actuators/saturation"]]
     completed = [t for t, state, _leg in status if state == "completed"]
+    trips = []  # supervision trips: the status entries named "monitor <name>" after the mission's own
+    for t_ns, m in raw["/auv/mission/status"]:
+        for st in m.status[1:]:
+            if st.name.startswith("monitor "):
+                kv = {v.key: v.value for v in st.values}
+                trips.append({"t": round(_ns(m) / 1e9, 3), "monitor": st.name[len("monitor "):],
+                              "level": kv.get("level", ""), "action": kv.get("action", ""), "message": st.message})
     return {
         "sim_time": max(truth) / 1e9,
         "mission_status": status[-1][1],
@@ -133,6 +140,7 @@ def _expected_metrics(bag: Path) -> dict:
         "wrench_torque_error_rms": _rms(torque),
         "mean_abs_thrust": float(np.mean(np.abs(delivered))),
         "message_counts": {topic: len(messages) for topic, messages in raw.items()},
+        "monitor_trips": trips,
     }
 
 
