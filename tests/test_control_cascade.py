@@ -256,7 +256,8 @@ def test_reset_forgets_the_integrators() -> None:
 def test_registry_and_protocol() -> None:
     assert CONTROL_LAWS["pid"] is CascadePidLaw
     assert {"pid", "tdc", "roc", "robust_filter", "nn_backstepping", "sdv_plain", "sdv_integral",
-            "sdv_modified_integral", "sdv_compensation", "sdv_dec", "sdv_modified_dec"} == set(CONTROL_LAWS)
+            "sdv_modified_integral", "sdv_compensation", "sdv_dec", "sdv_modified_dec",
+            "sdv_heading"} == set(CONTROL_LAWS)
     law = make_control_law("pid", {})
     assert isinstance(law, ControlLaw)
     assert law.name == "pid"

@@ -27,6 +27,7 @@ from auv_control.laws.cascade_pid import CascadePidLaw
 from auv_control.laws.nn_backstepping import NnBacksteppingLaw
 from auv_control.laws.robust_filter import RobustFilterLaw
 from auv_control.laws.roc import RocLaw
+from auv_control.laws.sdv_heading import SdvHeadingLaw
 from auv_control.laws.sdv_law import SDV_LAWS
 from auv_control.laws.tdc import TdcLaw
 
@@ -52,6 +53,7 @@ CONTROL_LAWS: dict[str, type] = {
     "nn_backstepping": NnBacksteppingLaw,  # seed 003
 }
 CONTROL_LAWS.update(SDV_LAWS)  # Chism's six SDV steering laws, sdv_<variant> (laws/sdv_law.py)
+CONTROL_LAWS["sdv_heading"] = SdvHeadingLaw  # SDV heading sliding mode: flies the planner's LOS/ILOS/ALOS ψ_d
 
 
 def _law_class(name: str) -> type:

@@ -32,7 +32,8 @@ import numpy as np
 
 from auv_common.nps_auv2_params import FT, NpsAuv2Params
 
-__all__ = ["DesignModel", "SlidingGains", "design_model", "design_gains", "place_with_zero"]
+__all__ = ["DesignModel", "SlidingGains", "check_design_speed", "design_model", "design_gains", "place_with_zero",
+           "sliding_gains"]
 
 MIN_CONDITION = 1e-12  # reciprocal condition number below which the controllability matrix is singular
 
@@ -112,22 +113,36 @@ class SlidingGains:
         return float(np.linalg.norm(self.b))
 
 
+def check_design_speed(speed_ft: float) -> None:
+    """ValueError unless the design speed is finite and > 0 (the model has no rudder authority at 0)."""
+    if not (math.isfinite(speed_ft) and speed_ft > 0.0):
+        raise ValueError(f"design speed must be > 0 (the design model is singular at u = {speed_ft:g} ft/s: "
+                         "the rudder has no authority)")
+
+
 def design_gains(model: DesignModel, speed_ft: float, poles: Sequence[float]) -> SlidingGains:
     """Pole placement + left eigenvector (module docstring). 3 poles: plain law; 4: with the integrator.
 
     ValueError naming the reason: a speed where the model is singular, poles that are not finite
     and negative (or repeated, where the left null vector is not unique), an uncontrollable model.
     """
-    if not (math.isfinite(speed_ft) and speed_ft > 0.0):
-        raise ValueError(f"design speed must be > 0 (the design model is singular at u = {speed_ft:g} ft/s: "
-                         "the rudder has no authority)")
+    check_design_speed(speed_ft)
     poles = tuple(float(p) for p in poles)
     if len(poles) not in (3, 4):
         raise ValueError(f"need 3 poles (plain laws) or 4 (with the integrator pole), got {len(poles)}")
+    A, b = model.matrices(speed_ft, integral=len(poles) == 4)
+    return sliding_gains(A, b, poles, speed_ft)
+
+
+def sliding_gains(A: np.ndarray, b: np.ndarray, poles: Sequence[float], speed_ft: float) -> SlidingGains:
+    """K placing {0} ∪ poles, k = −K, and s the left null vector of A − bK with sᵀb = −‖b‖ (any state size).
+
+    Shared by the cross-track design (design_gains) and the heading design (sdv_heading).
+    """
+    poles = tuple(float(p) for p in poles)
     for i, p in enumerate(poles):
         if not (math.isfinite(p) and p < 0.0):
             raise ValueError(f"pole {i + 1} = {p:g}: poles must be finite and < 0 (the 0 pole is added by the design)")
-    A, b = model.matrices(speed_ft, integral=len(poles) == 4)
     K = place_with_zero(A, b, poles)
     closed = A - np.outer(b, K)
     achieved = np.sort(np.real(np.linalg.eigvals(closed)))

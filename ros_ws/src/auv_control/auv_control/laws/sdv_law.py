@@ -60,7 +60,7 @@ from auv_control.laws.sdv_steering import (
 )
 from auv_control.torpedo_actuation import FIN_MIN_SPEED, fin_specs_from_params, propeller_spec_from_params
 
-__all__ = ["SDV_LAWS", "SdvLaw", "sdv_law_class", "steering_from_params"]
+__all__ = ["LOOP_PARAMS", "SDV_LAWS", "SdvLaw", "require_fin_vehicle", "sdv_law_class", "steering_from_params"]
 
 _COMMON: dict[str, tuple[float, str, float, float]] = {
     # key: (default, description, minimum, maximum)
@@ -90,6 +90,9 @@ _CURRENT = {
     "current.north": (0.0, "Known current toward north, m/s (compensation law's 'perfect knowledge').", -10.0, 10.0),
     "current.east": (0.0, "Known current toward east, m/s.", -10.0, 10.0),
 }
+LOOP_PARAMS = ("design.speed", "steering.k_n", "steering.phi", "depth.k_z", "depth.max_pitch", "pitch.k_theta",
+               "pitch.k_q", "speed.gain_rpm", "speed.boundary")
+"""Keys of _COMMON that a law with another rudder law reuses: speed, switching gain, planes and rpm loops."""
 _EXCLUSIVE_ZERO = ("design.speed", "steering.k_n", "steering.phi", "speed.boundary", "steering.xi")
 
 
@@ -106,13 +109,24 @@ def _table(variant: str) -> dict[str, tuple[float, str, float, float]]:
     return table
 
 
-def steering_from_params(vehicle: Any, variant: str, p: Mapping[str, float], law: str) -> SteeringCore:
-    """The steering core of `variant` designed for `vehicle` from resolved parameters (also the planner's)."""
+def loop_params() -> dict[str, tuple[float, str, float, float]]:
+    """The LOOP_PARAMS rows of the parameter table (default, description, minimum, maximum)."""
+    return {key: _COMMON[key] for key in LOOP_PARAMS}
+
+
+def require_fin_vehicle(vehicle: Any, law: str) -> NpsAuv2Params:
+    """`vehicle` if it is a fin-and-propeller description, else ValueError naming why the law cannot fly it."""
     if not isinstance(vehicle, NpsAuv2Params):
         kind = "no vehicle description" if vehicle is None else f"vehicle '{getattr(vehicle, 'name', '?')}' " \
             "(a thruster vehicle)"
         raise ValueError(f"control law '{law}' steers a fin-and-propeller vehicle (model nps_auv2) with its "
                          f"rudder; got {kind}")
+    return vehicle
+
+
+def steering_from_params(vehicle: Any, variant: str, p: Mapping[str, float], law: str) -> SteeringCore:
+    """The steering core of `variant` designed for `vehicle` from resolved parameters (also the planner's)."""
+    require_fin_vehicle(vehicle, law)
     poles = [p["design.pole1"], p["design.pole2"], p["design.pole3"]]
     if variant in INTEGRAL_VARIANTS:
         poles.append(p["design.pole_integral"])
@@ -152,19 +166,23 @@ def leg_measurement(state: NavState, ref: Reference) -> tuple[LegMeasurement, tu
 
 
 class SdvLaw:
-    """Base of the six SDV laws (module docstring); subclasses fix `name` and `variant`."""
+    """Base of the SDV laws (module docstring); subclasses fix `name` and `variant`.
+
+    A law with another rudder law (sdv_heading) overrides `param_table`, `make_steering` and `rudder`
+    and keeps the planes, rpm and wrench of this class.
+    """
 
     name = "sdv"
     variant = "plain"
 
     def __init__(self, params: Mapping[str, Any] | None = None, vehicle: Any = None) -> None:
         self.params = resolve_params(self.name, self.default_params(), params)
-        for key, (_, _, low, high) in _table(self.variant).items():
+        for key, (_, _, low, high) in self.param_table().items():
             value = self.params[key]
             if not (low <= value <= high) or (key in _EXCLUSIVE_ZERO and value == 0.0):
                 raise InvalidControlParamsError(f"control law '{self.name}': parameter '{key}' = {value:g} "
                                                 f"out of range [{low:g}, {high:g}]")
-        self.steering = steering_from_params(vehicle, self.variant, self.params, self.name)
+        self.steering = self.make_steering(vehicle)
         self.vehicle: NpsAuv2Params = vehicle
         fins = fin_specs_from_params(vehicle, FIN_MIN_SPEED)
         self.rudder_spec, stern, bow = fins
@@ -179,14 +197,23 @@ class SdvLaw:
         self.last: dict[str, float] = {}
 
     @classmethod
+    def param_table(cls) -> dict[str, tuple[float, str, float, float]]:
+        """key: (default, description, minimum, maximum) of every parameter of the law."""
+        return _table(cls.variant)
+
+    def make_steering(self, vehicle: Any) -> SteeringCore:
+        """The rudder law's core, designed for `vehicle` (ValueError if it cannot fly it)."""
+        return steering_from_params(vehicle, self.variant, self.params, self.name)
+
+    @classmethod
     def default_params(cls) -> dict[str, float]:
-        return {key: default for key, (default, *_rest) in _table(cls.variant).items()}
+        return {key: default for key, (default, *_rest) in cls.param_table().items()}
 
     @classmethod
     def parameter_specs(cls) -> list[ParamSpec]:
         return [ParamSpec(key, float(default), text, minimum=low, maximum=high,
                           exclusive_minimum=key in _EXCLUSIVE_ZERO)
-                for key, (default, text, low, high) in _table(cls.variant).items()]
+                for key, (default, text, low, high) in cls.param_table().items()]
 
     def reset(self) -> None:
         self.steering.reset()
