@@ -117,7 +117,7 @@ def _expected_metrics(bag: Path) -> dict:
     saturated = [any(v > 0.5 for v in m.effort) for _t, m in raw["/auv/actuators/saturation"]]
     completed = [t for t, state, _leg in status if state == "completed"]
     trips = []  # supervision trips: the status entries named "monitor <name>" after the mission's own
-    for t_ns, m in raw["/auv/mission/status"]:
+    for _t, m in raw["/auv/mission/status"]:
         for st in m.status[1:]:
             if st.name.startswith("monitor "):
                 kv = {v.key: v.value for v in st.values}
