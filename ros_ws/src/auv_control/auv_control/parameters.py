@@ -6,7 +6,7 @@ import re
 from collections.abc import Iterable
 
 from auv_common.parameters import ParamSpec, common_parameters, frame_parameters, free_running_parameters
-from auv_common.stamps import ns_from_text, ns_to_text
+from auv_common.timed_entries import parse_timed_entries, timed_entries_parameter
 from auv_control.laws import CONTROL_LAWS, parameter_specs
 
 FAILURE_REPORT_PATTERN = r"[A-Za-z0-9_]+@[0-9]+(\.[0-9]+)?([eE][-+]?[0-9]+)?"
@@ -35,24 +35,13 @@ THRUSTER_PARAMETERS: tuple[ParamSpec, ...] = (
 
 def parse_failure_reports(entries: Iterable[str]) -> list[tuple[int, str]]:
     """['T3@30.5', ...] -> [(sim time ns, thruster)] in time order (then name); ValueError naming a bad entry."""
-    reports = []
-    for entry in entries:
-        name, sep, when = str(entry).partition("@")
-        if not sep or not re.fullmatch(r"[A-Za-z0-9_]+", name):
-            raise ValueError(f"parameter 'failure_reports': entry {entry!r} is not 'name@seconds'")
-        try:
-            t_ns = ns_from_text(when)
-        except ValueError as exc:
-            raise ValueError(f"parameter 'failure_reports': entry {entry!r}: {exc}") from None
-        if t_ns < 0:
-            raise ValueError(f"parameter 'failure_reports': entry {entry!r}: the time must be >= 0 s")
-        reports.append((t_ns, name))
-    return sorted(reports)
+    return parse_timed_entries(entries, "failure_reports", lambda name: re.fullmatch(r"[A-Za-z0-9_]+", name)
+                               is not None, "'name@seconds'")
 
 
 def failure_reports_parameter(reports: Iterable[tuple[int, str]]) -> list[str]:
     """Inverse of parse_failure_reports: [(t_ns, name)] -> ['name@seconds'] (exact decimal seconds)."""
-    return [f"{name}@{ns_to_text(t_ns)}" for t_ns, name in sorted(reports)]
+    return timed_entries_parameter(reports)
 
 
 LAW_SCHEDULE_PATTERN = r"[a-z_0-9]+@[0-9]+(\.[0-9]+)?([eE][-+]?[0-9]+)?"
@@ -60,25 +49,13 @@ LAW_SCHEDULE_PATTERN = r"[a-z_0-9]+@[0-9]+(\.[0-9]+)?([eE][-+]?[0-9]+)?"
 
 def parse_law_schedule(entries: Iterable[str]) -> list[tuple[int, str]]:
     """['roc@30', 'robust_filter@60'] -> [(sim time ns, law)] in time order; ValueError naming a bad entry."""
-    schedule = []
-    for entry in entries:
-        name, sep, when = str(entry).partition("@")
-        if not sep or name not in CONTROL_LAWS:
-            raise ValueError(f"parameter 'law_schedule': entry {entry!r} is not 'law@seconds' with a law from "
-                             f"{sorted(CONTROL_LAWS)}")
-        try:
-            t_ns = ns_from_text(when)
-        except ValueError as exc:
-            raise ValueError(f"parameter 'law_schedule': entry {entry!r}: {exc}") from None
-        if t_ns < 0:
-            raise ValueError(f"parameter 'law_schedule': entry {entry!r}: the time must be >= 0 s")
-        schedule.append((t_ns, name))
-    return sorted(schedule)
+    return parse_timed_entries(entries, "law_schedule", lambda name: name in CONTROL_LAWS,
+                               f"'law@seconds' with a law from {sorted(CONTROL_LAWS)}")
 
 
 def law_schedule_parameter(schedule: Iterable[tuple[int, str]]) -> list[str]:
     """Inverse of parse_law_schedule: [(t_ns, law)] -> ['law@seconds'] (exact decimal seconds)."""
-    return [f"{name}@{ns_to_text(t_ns)}" for t_ns, name in sorted(schedule)]
+    return timed_entries_parameter(schedule)
 
 
 def controller_parameters() -> tuple[ParamSpec, ...]:

@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 
 from auv_common.parameters import ParamSpec, common_parameters, frame_parameters, free_running_parameters
-from auv_common.stamps import ns_from_text, ns_to_text
+from auv_common.timed_entries import parse_timed_entries, timed_entries_parameter
 
 COMMAND_NAMES = ("pause", "resume", "abort")  # the same as executive.COMMANDS
 COMMAND_PATTERN = r"(pause|resume|abort)@[0-9]+(\.[0-9]+)?([eE][-+]?[0-9]+)?"
@@ -28,22 +28,10 @@ PLANNER_PARAMETERS: tuple[ParamSpec, ...] = (
 
 def parse_command_schedule(entries: Iterable[str]) -> list[tuple[int, str]]:
     """['pause@40', ...] -> [(sim time ns, command)] in time order; ValueError naming a bad entry."""
-    out = []
-    for entry in entries:
-        name, sep, when = str(entry).partition("@")
-        if not sep or name not in COMMAND_NAMES:
-            raise ValueError(f"parameter 'command_schedule': entry {entry!r} is not 'command@seconds' "
-                             f"with command one of {list(COMMAND_NAMES)}")
-        try:
-            t_ns = ns_from_text(when)
-        except ValueError as exc:
-            raise ValueError(f"parameter 'command_schedule': entry {entry!r}: {exc}") from None
-        if t_ns < 0:
-            raise ValueError(f"parameter 'command_schedule': entry {entry!r}: the time must be >= 0 s")
-        out.append((t_ns, name))
-    return sorted(out)
+    return parse_timed_entries(entries, "command_schedule", lambda name: name in COMMAND_NAMES,
+                               f"'command@seconds' with command one of {list(COMMAND_NAMES)}")
 
 
 def command_schedule_parameter(commands: Iterable[tuple[int, str]]) -> list[str]:
     """Inverse of parse_command_schedule: [(t_ns, command)] -> ['command@seconds']."""
-    return [f"{name}@{ns_to_text(t_ns)}" for t_ns, name in sorted(commands)]
+    return timed_entries_parameter(commands)
