@@ -23,6 +23,11 @@ from auv_common.ros.conversions import time_msg
 from auv_common.ros.qos import LOCKSTEP_QOS
 from auv_graph import REPO, GraphRun, RunOptions, ros_environment
 
+# A parameter service is discovered as soon as rclpy creates it, before the node has finished
+# construction and started spinning; on a loaded machine the first reply can take tens of seconds.
+# A deadline, not a speed figure: the wait ends as soon as the reply comes.
+REPLY_DEADLINE = 120.0
+
 
 @pytest.fixture
 def ros_node(ros_probe):
@@ -34,14 +39,14 @@ def test_controller_parameter_refuses_unknown_law_with_the_known_ones(ros_node):
     proc = start_node("auv_control.controller_node", "controller")
     try:
         client = AsyncParameterClient(node, node_name("controller"))
-        assert spin_until(executor, lambda: client.services_are_ready())
+        assert spin_until(executor, lambda: client.services_are_ready(), timeout=REPLY_DEADLINE)
         future = client.set_parameters([Parameter("controller", Parameter.Type.STRING, "no_such_law")])
-        assert spin_until(executor, future.done)
+        assert spin_until(executor, future.done, timeout=REPLY_DEADLINE)
         result = future.result().results[0]
         assert not result.successful
         assert "no_such_law" in result.reason and "pid" in result.reason
         future = client.set_parameters([Parameter("controller", Parameter.Type.STRING, "pid")])
-        assert spin_until(executor, future.done)
+        assert spin_until(executor, future.done, timeout=REPLY_DEADLINE)
         assert future.result().results[0].successful
     finally:
         stop_node(proc)
