@@ -26,10 +26,12 @@ from auv_control.laws.model import (
     MAX_DT,
     NominalModel,
     input_finite,
+    jacobian,
     limit_specs,
     nominal_specs,
     require_fossen,
     resolve_limits,
+    state_eta,
 )
 
 __all__ = ["ModelBasedLaw"]
@@ -131,6 +133,14 @@ class ModelBasedLaw:
         self._after(tau, raw, dt)
         self.last_wrench = tau
         return tau
+
+    def _kinematics(self, state: NavState):
+        """η, Euler angles, ν (locked DOFs zeroed), J(η) with its rotation block R, and η̇ = J ν."""
+        eta, euler = state_eta(state)
+        nu = np.asarray(state.velocity_body, dtype=float).copy()
+        nu[self.locked] = 0.0
+        J, R = jacobian(euler)
+        return eta, euler, nu, J, R, J @ nu
 
     def _finish(self, tau: np.ndarray) -> np.ndarray:
         tau = np.asarray(tau, dtype=float).copy()

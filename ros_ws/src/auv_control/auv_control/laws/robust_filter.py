@@ -27,7 +27,7 @@ from scipy.linalg import expm
 
 from auv_common.nav_types import NavState, Reference
 from auv_common.parameters import ParamSpec
-from auv_control.laws.model import ReferenceRates, jacobian, state_eta, tracking_errors
+from auv_control.laws.model import ReferenceRates, tracking_errors
 from auv_control.laws.model_based import ModelBasedLaw
 
 __all__ = ["RobustFilterLaw", "discretise"]
@@ -95,11 +95,7 @@ class RobustFilterLaw(ModelBasedLaw):
         return self._cache[key]
 
     def _wrench(self, state: NavState, ref: Reference, dt: float) -> np.ndarray:
-        eta, euler = state_eta(state)
-        nu = np.asarray(state.velocity_body, dtype=float).copy()
-        nu[self.locked] = 0.0
-        J, R = jacobian(euler)
-        eta_dot = J @ nu
+        eta, euler, nu, J, R, eta_dot = self._kinematics(state)
         eta_d, eta_d_dot, eta_d_ddot = self.rates(ref, dt, commit=False)
         e1, e2 = tracking_errors(eta, eta_dot, eta_d, eta_d_dot)  # η − η_d: the seed's e is −e1
         idx = list(DOFS)

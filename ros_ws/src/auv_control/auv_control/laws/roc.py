@@ -34,10 +34,8 @@ from auv_common.nav_types import NavState, Reference
 from auv_common.parameters import ParamSpec
 from auv_control.laws.model import (
     ReferenceRates,
-    jacobian,
     jacobian_dot_nu,
     jacobian_inverse,
-    state_eta,
     tracking_errors,
 )
 from auv_control.laws.model_based import ModelBasedLaw, gain_specs, gains
@@ -118,11 +116,7 @@ class RocLaw(ModelBasedLaw):
         return -delta * s / norm if norm >= mu else -(delta / mu) * s
 
     def _wrench(self, state: NavState, ref: Reference, dt: float) -> np.ndarray:
-        eta, euler = state_eta(state)
-        nu = np.asarray(state.velocity_body, dtype=float).copy()
-        nu[self.locked] = 0.0
-        J, R = jacobian(euler)
-        eta_dot = J @ nu
+        eta, euler, nu, J, R, eta_dot = self._kinematics(state)
         eta_d, eta_d_dot, eta_d_ddot = self.rates(ref, dt, commit=False)
         self._step_ref = ref
         e1, e2 = tracking_errors(eta, eta_dot, eta_d, eta_d_dot, self.params["error_clip.position"],

@@ -25,7 +25,7 @@ import numpy as np
 
 from auv_common.nav_types import NavState, Reference
 from auv_common.parameters import ParamSpec
-from auv_control.laws.model import ReferenceRates, jacobian, state_eta, tracking_errors
+from auv_control.laws.model import ReferenceRates, tracking_errors
 from auv_control.laws.model_based import ModelBasedLaw, gains
 from auv_control.laws.roc import outer_loop_specs
 
@@ -65,11 +65,7 @@ class TdcLaw(ModelBasedLaw):
         return max(1, round(self.params["time_delay"] / dt))
 
     def _wrench(self, state: NavState, ref: Reference, dt: float) -> np.ndarray:
-        eta, euler = state_eta(state)
-        nu = np.asarray(state.velocity_body, dtype=float).copy()
-        nu[self.locked] = 0.0
-        J, _ = jacobian(euler)
-        eta_dot = J @ nu
+        eta, _euler, nu, J, _R, eta_dot = self._kinematics(state)
         eta_d, eta_d_dot, eta_d_ddot = self.rates(ref, dt, commit=False)
         e1, e2 = tracking_errors(eta, eta_dot, eta_d, eta_d_dot, self.params["error_clip.position"],
                                  self.params["error_clip.angle"])
