@@ -1093,6 +1093,7 @@ class GraphRun:
         try:
             while running():
                 executor.spin_once(timeout_sec=0.02)
+                recorder.poll()
                 self._check_children()
                 total = recorder.total()
                 now = time.monotonic()
@@ -1121,6 +1122,7 @@ class GraphRun:
         quiet_since, count = time.monotonic(), recorder.total()
         while time.monotonic() - quiet_since < 0.5:
             executor.spin_once(timeout_sec=0.02)
+            recorder.poll()
             if recorder.total() != count:
                 quiet_since, count = time.monotonic(), recorder.total()
 

@@ -6,8 +6,13 @@ schemas, the publishers' offered QoS and RIHS01 type hashes, so `ros2 bag`, Foxg
 not the arrival time, so two runs with the same seed produce the same bag content. Messages
 are held for a short sim-time window and written sorted by (stamp, topic, bytes): messages of
 one stamp from several publishers (e.g. /diagnostics) land in the same order in every run.
-Payloads are stored in canonical CDR (decoded and re-encoded by `rosbags`): the DDS serializer
-leaves whatever was in memory in alignment padding, which would make equal messages differ.
+Payloads are stored in canonical CDR (padding zeroed by `auv_common.cdr_canonical`, the bytes a
+`rosbags` decode and re-encode gives): the DDS serializer leaves whatever was in memory in alignment
+padding, which would make equal messages differ.
+Only /clock wakes the recorder: every other topic is subscribed on a tap node no executor spins,
+and what it queued is taken when /clock moves (and at every `poll`). An executor rebuilds its wait
+set on each wake-up, so one wake-up per step instead of one per message is most of the recorder's
+cost gone; nothing is lost, since each tap keeps 2000 messages and a step brings a handful.
 A message equal to one already recorded (same topic, stamp and canonical bytes: a transient-local
 re-delivery after a re-match, or an exact copy) is written once.
 For viewers the bag also gets messages derived from recorded ones (auv_common.ros.visuals): /tf
@@ -24,6 +29,7 @@ import struct
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import rclpy
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
@@ -31,6 +37,7 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
 from auv_common import topics as _topics
+from auv_common.cdr_canonical import canonical_cdr, compile_plan
 from auv_common.ros import visuals
 from auv_common.ros.qos import LATCHED_QOS, take_queued
 from auv_common.stamps import NS_PER_S
@@ -101,6 +108,7 @@ class TopicRecord:
     count: int = 0
     last_ns: int = -1
     subscription: object = field(default=None, repr=False)
+    plan: tuple | None = field(default=None, repr=False)  # the canonical-CDR walk (None: decode, re-encode)
 
 
 class BagRecorder:
@@ -122,6 +130,9 @@ class BagRecorder:
         self.typestore = get_typestore(Stores.ROS2_JAZZY)
         self.writer = Writer(self.bag_dir, version=9, storage_plugin=StoragePlugin.MCAP)
         self.writer.open()
+        # The taps: subscriptions nobody spins (drained on /clock); same context as the node.
+        self._taps = rclpy.create_node(f"{node.get_name()}_recorder", namespace=node.get_namespace(),
+                                       context=node.context, start_parameter_services=False)
         self.topics: dict[str, TopicRecord] = {}
         self.clock_ns = 0
         self.closed = False
@@ -143,8 +154,10 @@ class BagRecorder:
         )
         cls = message_class(type_name)
         first_type = next(iter(cls.get_fields_and_field_types().values()), "")
-        record = TopicRecord(topic, type_name, first_type in STAMPED_FIRST_FIELDS, connection)
-        record.subscription = self.node.create_subscription(
+        record = TopicRecord(topic, type_name, first_type in STAMPED_FIRST_FIELDS, connection,
+                             plan=compile_plan(self.typestore, type_name))
+        host = self.node if topic == "/clock" else self._taps
+        record.subscription = host.create_subscription(
             cls, topic, lambda data, r=record: self._on_message(r, data), subscription_qos(offered), raw=True
         )
         self.topics[topic] = record
@@ -208,15 +221,20 @@ class BagRecorder:
     def _store(self, record: TopicRecord, data: bytes) -> None:
         # A bag's log time cannot be negative; a (foreign) message stamped before 0 is logged at 0.
         t_ns = max(cdr_stamp_ns(data), 0) if record.stamped else self.clock_ns
-        decoded = self.typestore.deserialize_cdr(data, record.type_name)
-        canonical = bytes(self.typestore.serialize_cdr(decoded, record.type_name))
+        decoded = None
+        if record.plan is None:
+            decoded = self.typestore.deserialize_cdr(data, record.type_name)
+            canonical = bytes(self.typestore.serialize_cdr(decoded, record.type_name))
+        else:
+            canonical = canonical_cdr(record.plan, data)
         key = (t_ns, record.topic, hashlib.blake2b(canonical, digest_size=16).digest())
         if key in self._seen:
             self.duplicates += 1
             return
         self._seen[key] = None
         self._pending.append((t_ns, record.topic, canonical))
-        self._derive(record, t_ns, decoded)
+        if record.topic in self._tf_children or record.topic in self._marker_publishers:
+            self._derive(record, t_ns, decoded or self.typestore.deserialize_cdr(canonical, record.type_name))
         record.count += 1
         record.last_ns = max(record.last_ns, t_ns)
         if record.topic == "/clock" and t_ns > self.clock_ns:
@@ -224,14 +242,19 @@ class BagRecorder:
             self._drain_all()
             self._flush(self.clock_ns - REORDER_WINDOW_NS)
 
-    def _drain_all(self) -> None:
-        """Take what every subscription has queued before a flush.
+    def poll(self) -> None:
+        """Take what the taps queued (the run loop calls this after each executor pass)."""
+        if not self.closed:
+            self._drain_all()
 
-        The executor serves one ready subscription at a time; on a starved recorder /clock can run far
-        ahead of another topic's backlog, and a flush would then write that backlog's messages after
-        later ones (same-seed bags then differed in the order of /diagnostics under load). Whatever DDS
-        delivered before this /clock sample is taken now, so the flush window only has to cover
-        messages still in flight, which the lockstep bounds to a step or two.
+    def _drain_all(self) -> None:
+        """Take what every tap has queued, before a flush.
+
+        On a starved recorder /clock can run far ahead of another topic's backlog, and a flush would
+        then write that backlog's messages after later ones (same-seed bags once differed in the order
+        of /diagnostics under load for this reason). Whatever DDS delivered before this /clock sample
+        is taken now, so the flush window only has to cover messages still in flight, which the
+        lockstep bounds to a step or two.
         """
         for record in list(self.topics.values()):
             if record.topic != "/clock":
@@ -266,9 +289,12 @@ class BagRecorder:
     def close(self) -> None:
         if self.closed:
             return
+        self._drain_all()
         self.closed = True
         for record in self.topics.values():
-            self.node.destroy_subscription(record.subscription)
+            host = self.node if record.topic == "/clock" else self._taps
+            host.destroy_subscription(record.subscription)
+        self._taps.destroy_node()
         for t_ns in sorted(self._tf_parts):  # stamps whose other odometry never came (a node stopped first)
             self._write_tf(t_ns)
         self._flush()
