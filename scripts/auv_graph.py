@@ -982,13 +982,14 @@ class GraphRun:
         from rclpy.executors import SingleThreadedExecutor
         from rclpy.signals import SignalHandlerOptions
 
+        from auv_common.ros.graph_node import GraphNode
         from auv_common.ros.recorder import BagRecorder
 
         env = ros_environment()
         os.environ.update({k: env[k] for k in ("ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_DOMAIN_ID", "RMW_IMPLEMENTATION")})
         context = Context()
         rclpy.init(context=context, args=["bringup"], signal_handler_options=SignalHandlerOptions.NO)
-        node = rclpy.create_node("bringup", context=context, start_parameter_services=False)
+        node = GraphNode("bringup", context=context, start_parameter_services=False)
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(node)
         recorder: BagRecorder | None = None

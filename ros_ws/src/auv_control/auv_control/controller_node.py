@@ -24,7 +24,6 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import SetParametersResult
-from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from auv_common import topics
@@ -33,6 +32,7 @@ from auv_common.lockstep import StepJoin
 from auv_common.parameters import spec_table
 from auv_common.ros.conversions import odometry_to_nav_state, odometry_to_reference, wrench_to_msg
 from auv_common.ros.diagnostics import Diagnostics
+from auv_common.ros.graph_node import GraphNode
 from auv_common.ros.lockstep_port import LockstepPort
 from auv_common.ros.node_main import run_node
 from auv_common.ros.parameters import check_against_specs, declare_from_specs, frame_ids, spec_values
@@ -47,7 +47,7 @@ TOPIC_REF = topics.REFERENCE
 CONTROLLER_SPECS = spec_table(CONTROLLER_PARAMETERS)
 
 
-class ControllerNode(Node):
+class ControllerNode(GraphNode):
     def __init__(self) -> None:
         super().__init__("controller")
         declare_from_specs(self, CONTROLLER_PARAMETERS)

@@ -55,7 +55,6 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import SetParametersResult
-from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 
@@ -68,6 +67,7 @@ from auv_common.nps_auv2_params import NpsAuv2Params
 from auv_common.parameters import spec_table
 from auv_common.ros.conversions import time_msg, wrench_from_msg, wrench_to_msg
 from auv_common.ros.diagnostics import Diagnostics
+from auv_common.ros.graph_node import GraphNode
 from auv_common.ros.lockstep_port import LockstepPort
 from auv_common.ros.node_main import run_node
 from auv_common.ros.parameters import check_against_specs, declare_from_specs, frame_ids
@@ -96,7 +96,7 @@ def _valid_timeout(value: object) -> bool:
     return isinstance(value, float) and math.isfinite(value) and value > 0.0
 
 
-class ThrusterNode(Node):
+class ThrusterNode(GraphNode):
     def __init__(self) -> None:
         super().__init__("thrusters")
         declare_from_specs(self, THRUSTER_PARAMETERS)

@@ -24,7 +24,6 @@ from pathlib import Path
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseWithCovarianceStamped, TwistWithCovarianceStamped
 from nav_msgs.msg import Odometry
-from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import FluidPressure, Imu, JointState, NavSatFix
 
@@ -33,6 +32,7 @@ from auv_common.lockstep import MANIFEST_STATUS, StepJoin, encode_manifest
 from auv_common.parameters import ParamSpec, spec_table
 from auv_common.ros.conversions import nav_state_to_odometry, time_msg
 from auv_common.ros.diagnostics import Diagnostics, key_values
+from auv_common.ros.graph_node import GraphNode
 from auv_common.ros.lockstep_port import LockstepPort
 from auv_common.ros.node_main import run_node
 from auv_common.ros.parameters import declare_from_specs, frame_ids
@@ -73,7 +73,7 @@ class FleetSimulatorNode(SimulatorNode):
     """N vehicles, one clock; message conversion is the single-vehicle node's (`_sensor_message`)."""
 
     def __init__(self) -> None:  # noqa: D107 - the module docstring describes the node
-        Node.__init__(self, "simulator")
+        GraphNode.__init__(self, "simulator")
         declare_from_specs(self, FLEET_SIMULATOR_PARAMETERS)
         namespaces = [topics.check_namespace(n) for n in self.get_parameter("vehicles").value]
         scenarios = list(self.get_parameter("scenarios").value)

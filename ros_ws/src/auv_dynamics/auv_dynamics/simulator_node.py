@@ -22,7 +22,6 @@ from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock as RclpyClock
 from rclpy.clock import ClockType
-from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import FluidPressure, Imu, JointState, NavSatFix, NavSatStatus
 
@@ -34,6 +33,7 @@ from auv_common.nav_types import NavState
 from auv_common.parameters import spec_table
 from auv_common.ros.conversions import nav_state_to_odometry, time_msg
 from auv_common.ros.diagnostics import Diagnostics, key_values
+from auv_common.ros.graph_node import GraphNode
 from auv_common.ros.lockstep_port import LockstepPort
 from auv_common.ros.node_main import run_node
 from auv_common.ros.parameters import check_against_specs, declare_from_specs, frame_ids, spec_values
@@ -101,7 +101,7 @@ def actuators_from_joint_state(model: VehicleModel, msg: JointState) -> tuple[np
 CLOCK_RESEND_NS = 100_000_000  # free-running: a wait for the loop this long (wall) re-sends /clock
 
 
-class SimulatorNode(Node):
+class SimulatorNode(GraphNode):
     def __init__(self) -> None:
         super().__init__("simulator")
         declare_from_specs(self, SIMULATOR_PARAMETERS)

@@ -22,7 +22,6 @@ import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseWithCovarianceStamped, TwistWithCovarianceStamped
 from nav_msgs.msg import Odometry
-from rclpy.node import Node
 from sensor_msgs.msg import FluidPressure, Imu, NavSatFix
 from std_srvs.srv import Trigger
 
@@ -32,6 +31,7 @@ from auv_common.lockstep import ManifestJoin, decode_manifest
 from auv_common.parameters import spec_table
 from auv_common.ros.conversions import nav_state_to_odometry, time_msg
 from auv_common.ros.diagnostics import Diagnostics
+from auv_common.ros.graph_node import GraphNode
 from auv_common.ros.lockstep_port import LockstepPort
 from auv_common.ros.node_main import run_node
 from auv_common.ros.parameters import check_against_specs, declare_from_specs, frame_ids, spec_values
@@ -59,7 +59,7 @@ _POSE_COV_TO_NED[2, 2] = -1.0
 _POSE_COV_TO_NED[3:6, 3:6] = np.diag([1.0, -1.0, -1.0])
 
 
-class EstimatorNode(Node):
+class EstimatorNode(GraphNode):
     def __init__(self) -> None:
         super().__init__("estimator")
         declare_from_specs(self, ESTIMATOR_PARAMETERS)

@@ -27,7 +27,6 @@ import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry, Path
-from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
@@ -41,6 +40,7 @@ from auv_common.nav_types import Reference
 from auv_common.parameters import spec_table
 from auv_common.ros.conversions import odometry_to_nav_state, reference_to_odometry, time_msg
 from auv_common.ros.diagnostics import Diagnostics, key_values
+from auv_common.ros.graph_node import GraphNode
 from auv_common.ros.lockstep_port import LockstepPort
 from auv_common.ros.node_main import run_node
 from auv_common.ros.parameters import check_against_specs, declare_from_specs, frame_ids
@@ -84,7 +84,7 @@ def latest_until(reports: list[tuple[int, object]], limit_ns: int) -> tuple[obje
     return due[-1][1], [due[-1], *later]
 
 
-class PlannerNode(Node):
+class PlannerNode(GraphNode):
     def __init__(self) -> None:
         super().__init__("planner")
         declare_from_specs(self, PLANNER_PARAMETERS)
