@@ -280,8 +280,13 @@ class UsageSampler:
         import threading
 
         self.run, self.checkpoint_ns = run, int(checkpoint_s * 1e9)
+        # bringup is this process, which also ran the round-trip measurements: count from here
+        self.own_cpu_before = (process_usage(os.getpid()) or (0.0, 0.0))[0]
         self.last: dict[str, tuple[float, float]] = {}
         self.at_checkpoint: dict[str, float] = {}
+        # (CPU s, sim ns) at the first and the last sample taken in flight: CPU per step without start-up
+        self.flight_first: dict[str, tuple[float, int]] = {}
+        self.flight_last: dict[str, tuple[float, int]] = {}
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._loop, daemon=True)
         self._thread.start()
@@ -292,12 +297,18 @@ class UsageSampler:
             pids = {"bringup": os.getpid(), **{n: p.pid for n, p in list(self.run.children.items())}}
             sample = {name: usage for name, pid in pids.items()
                       if (usage := process_usage(pid)) is not None and usage[1] > 0.0}  # a zombie reads 0 RSS
+            if "bringup" in sample:
+                cpu, rss = sample["bringup"]
+                sample["bringup"] = (cpu - self.own_cpu_before, rss)
             for name, (cpu, _rss) in sample.items():  # CPU: to the end; RSS: while sim time still advances,
                 self.last[name] = (cpu, self.last.get(name, (0.0, 0.0))[1])  # not while the summary reads the bag
             if self.run.sim_time_ns > flying_ns:
                 flying_ns = self.run.sim_time_ns
                 for name, (cpu, rss) in sample.items():
                     self.last[name] = (cpu, rss)
+                    if flying_ns > 0:
+                        self.flight_first.setdefault(name, (cpu, flying_ns))
+                        self.flight_last[name] = (cpu, flying_ns)
             if not self.at_checkpoint and self.run.sim_time_ns >= self.checkpoint_ns:
                 self.at_checkpoint = {name: rss for name, (_cpu, rss) in self.last.items()}
 
@@ -324,7 +335,11 @@ def bench_graph(sim_time: float, control_rate: float, rss_checkpoint: float = 30
     for name, (cpu, rss) in sampler.last.items():
         start = sampler.at_checkpoint.get(name)
         growth = f", {100.0 * (rss / start - 1.0):+.1f} % since sim {sampler.checkpoint_ns / 1e9:g} s" if start else ""
-        out[f"process {name}"] = f"CPU {cpu:.1f} s, RSS {rss:.0f} MiB{growth}"
+        per_step = ""
+        if name in sampler.flight_first and sampler.flight_last[name][1] > sampler.flight_first[name][1]:
+            (cpu0, sim0), (cpu1, sim1) = sampler.flight_first[name], sampler.flight_last[name]
+            per_step = f" ({1e3 * (cpu1 - cpu0) / ((sim1 - sim0) * 1e-9 * control_rate):.2f} ms per step in flight)"
+        out[f"process {name}"] = f"CPU {cpu:.1f} s{per_step}, RSS {rss:.0f} MiB{growth}"
     return out
 
 
