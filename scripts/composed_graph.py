@@ -3,8 +3,9 @@
 
 Still five separate nodes with their own names, parameters and topics (the same as the
 multi-process graph, so the bag holds the same messages), but every message between them stays in
-this process's DDS participant and one single-threaded executor runs all their callbacks: no
-process switch per hop. Started by bringup with `--ros-args -r __ns:=/<ns> --params-file ...`
+this process's DDS participant and one single-threaded executor (auv_common.ros.lean_executor)
+runs all their callbacks: no process switch per hop. Started by bringup with
+`--ros-args -r __ns:=/<ns> --params-file ...`
 (the params files are keyed by the nodes' full names, so each node gets its own section).
 Exit codes as a node's (auv_common.ros.node_main): 0 stopped, 1 crashed, 2 bad configuration.
 """
@@ -16,7 +17,9 @@ import traceback
 
 import rclpy
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException
+
+from auv_common.ros.lean_executor import LeanExecutor
 
 
 def node_factories() -> list:
@@ -33,7 +36,7 @@ def node_factories() -> list:
 def main(args: list[str] | None = None) -> int:
     rclpy.init(args=args if args is not None else sys.argv)
     nodes = []
-    executor = SingleThreadedExecutor()
+    executor = LeanExecutor()
     code = 0
     try:
         try:

@@ -11,6 +11,8 @@ from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValu
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
+from auv_common.ros.lean_executor import LeanExecutor
+
 
 def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> int:
     """Standard main: start, spin, stop cleanly on SIGINT/SIGTERM; a crash exits non-zero.
@@ -20,6 +22,7 @@ def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> int:
     """
     rclpy.init(args=args if args is not None else sys.argv)
     node: Node | None = None
+    executor: LeanExecutor | None = None
     code = 0
     try:
         try:
@@ -28,7 +31,9 @@ def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> int:
             # ConfigError, parameter validation, a value its descriptor refuses: one line, exit 2
             print(f"start-up failed: {exc}", file=sys.stderr)
             return 2
-        rclpy.spin(node)
+        executor = LeanExecutor()
+        executor.add_node(node)
+        executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         code = 0
     except Exception as exc:  # noqa: BLE001 - a crash must be loud and non-zero, never silent
@@ -41,6 +46,8 @@ def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> int:
             traceback.print_exc()
             code = 1
     finally:
+        if executor is not None:
+            executor.shutdown()
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
