@@ -1093,8 +1093,7 @@ class GraphRun:
 
         try:
             while running():
-                executor.spin_once(timeout_sec=0.02)
-                recorder.poll()
+                recorder.spin_once(timeout_sec=0.02)  # bringup's own node needs no spinning in flight
                 self._check_children()
                 total = recorder.total()
                 now = time.monotonic()
@@ -1122,8 +1121,7 @@ class GraphRun:
         """Take what is still in flight (final diagnostics) until the graph is quiet."""
         quiet_since, count = time.monotonic(), recorder.total()
         while time.monotonic() - quiet_since < 0.5:
-            executor.spin_once(timeout_sec=0.02)
-            recorder.poll()
+            recorder.spin_once(timeout_sec=0.02)
             if recorder.total() != count:
                 quiet_since, count = time.monotonic(), recorder.total()
 

@@ -12,7 +12,8 @@ padding, which would make equal messages differ.
 Only /clock wakes the recorder: every other topic is subscribed on a tap node no executor spins,
 and what it queued is taken when /clock moves (and at every `poll`). An executor rebuilds its wait
 set on each wake-up, so one wake-up per step instead of one per message is most of the recorder's
-cost gone; nothing is lost, since each tap keeps 2000 messages and a step brings a handful.
+cost gone; nothing is lost, since each tap keeps 2000 messages and a step brings a handful. The
+/clock subscription has a node of its own, which `spin_once` serves with a LeanExecutor.
 A message equal to one already recorded (same topic, stamp and canonical bytes: a transient-local
 re-delivery after a re-match, or an exact copy) is written once.
 For viewers the bag also gets messages derived from recorded ones (auv_common.ros.visuals): /tf
@@ -24,12 +25,12 @@ and /<ns>/mission/markers from the mission path, which is also published live.
 from __future__ import annotations
 
 import hashlib
+import heapq
 import importlib
 import struct
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import rclpy
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
@@ -39,6 +40,8 @@ from rosbags.typesys import Stores, get_typestore
 from auv_common import topics as _topics
 from auv_common.cdr_canonical import canonical_cdr, compile_plan
 from auv_common.ros import visuals
+from auv_common.ros.graph_node import GraphNode
+from auv_common.ros.lean_executor import LeanExecutor
 from auv_common.ros.qos import LATCHED_QOS, take_queued
 from auv_common.stamps import NS_PER_S
 
@@ -131,12 +134,16 @@ class BagRecorder:
         self.writer = Writer(self.bag_dir, version=9, storage_plugin=StoragePlugin.MCAP)
         self.writer.open()
         # The taps: subscriptions nobody spins (drained on /clock); same context as the node.
-        self._taps = rclpy.create_node(f"{node.get_name()}_recorder", namespace=node.get_namespace(),
-                                       context=node.context, start_parameter_services=False)
+        self._taps = GraphNode(f"{node.get_name()}_recorder", namespace=node.get_namespace(),
+                               context=node.context, start_parameter_services=False)
+        self._clock_node = GraphNode(f"{node.get_name()}_recorder_clock", namespace=node.get_namespace(),
+                                     context=node.context, start_parameter_services=False)
+        self._executor = LeanExecutor(context=node.context)
+        self._executor.add_node(self._clock_node)
         self.topics: dict[str, TopicRecord] = {}
         self.clock_ns = 0
         self.closed = False
-        self._pending: list[tuple[int, str, bytes]] = []
+        self._pending: list[tuple[int, str, bytes]] = []  # a heap: popped in (stamp, topic, bytes) order
         self._seen: dict[tuple[int, str, bytes], None] = {}
         self.duplicates = 0
 
@@ -156,7 +163,7 @@ class BagRecorder:
         first_type = next(iter(cls.get_fields_and_field_types().values()), "")
         record = TopicRecord(topic, type_name, first_type in STAMPED_FIRST_FIELDS, connection,
                              plan=compile_plan(self.typestore, type_name))
-        host = self.node if topic == "/clock" else self._taps
+        host = self._clock_node if topic == "/clock" else self._taps
         record.subscription = host.create_subscription(
             cls, topic, lambda data, r=record: self._on_message(r, data), subscription_qos(offered), raw=True
         )
@@ -179,7 +186,7 @@ class BagRecorder:
         """Hold the /tf of one stamp (every odometry's transform that came) for the bag."""
         parts = self._tf_parts.pop(t_ns)
         self._tf_written[t_ns] = None
-        self._pending.append((t_ns, visuals.TF_TOPIC, visuals.tf_message(self.typestore, parts.values())))
+        heapq.heappush(self._pending, (t_ns, visuals.TF_TOPIC, visuals.tf_message(self.typestore, parts.values())))
 
     def _derived_connection(self, topic: str, type_name: str, offered: list[Qos]) -> None:
         if topic not in self._derived:
@@ -209,7 +216,8 @@ class BagRecorder:
             self._marker_publishers[record.topic].publish(markers)
             topic = record.topic[: -len(_topics.MISSION_PATH)] + visuals.MARKERS
             wire = self.typestore.deserialize_cdr(serialize_message(markers), visuals.MARKERS_TYPE)
-            self._pending.append((t_ns, topic, bytes(self.typestore.serialize_cdr(wire, visuals.MARKERS_TYPE))))
+            canonical = bytes(self.typestore.serialize_cdr(wire, visuals.MARKERS_TYPE))
+            heapq.heappush(self._pending, (t_ns, topic, canonical))
 
     def _on_message(self, record: TopicRecord, data: bytes) -> None:
         if self.closed:
@@ -232,7 +240,7 @@ class BagRecorder:
             self.duplicates += 1
             return
         self._seen[key] = None
-        self._pending.append((t_ns, record.topic, canonical))
+        heapq.heappush(self._pending, (t_ns, record.topic, canonical))
         if record.topic in self._tf_children or record.topic in self._marker_publishers:
             self._derive(record, t_ns, decoded or self.typestore.deserialize_cdr(canonical, record.type_name))
         record.count += 1
@@ -241,6 +249,11 @@ class BagRecorder:
             self.clock_ns = t_ns
             self._drain_all()
             self._flush(self.clock_ns - REORDER_WINDOW_NS)
+
+    def spin_once(self, timeout_sec: float) -> None:
+        """Wait up to `timeout_sec` for /clock (the recorder's one wake-up), then take what the taps hold."""
+        self._executor.spin_once(timeout_sec=timeout_sec)
+        self.poll()
 
     def poll(self) -> None:
         """Take what the taps queued (the run loop calls this after each executor pass)."""
@@ -264,11 +277,12 @@ class BagRecorder:
     def _flush(self, up_to_ns: int | None = None) -> None:
         """Write held messages stamped <= up_to_ns (all if None) in deterministic order."""
         if up_to_ns is None:
-            ready, self._pending = self._pending, []
+            ready, self._pending = sorted(self._pending), []
         else:
-            ready = [m for m in self._pending if m[0] <= up_to_ns]
-            self._pending = [m for m in self._pending if m[0] > up_to_ns]
-        for t_ns, topic, data in sorted(ready):
+            ready = []
+            while self._pending and self._pending[0][0] <= up_to_ns:
+                ready.append(heapq.heappop(self._pending))
+        for t_ns, topic, data in ready:
             connection = self._derived[topic] if topic in self._derived else self.topics[topic].connection
             self.writer.write(connection, t_ns, data)
         if up_to_ns is not None:
@@ -292,9 +306,11 @@ class BagRecorder:
         self._drain_all()
         self.closed = True
         for record in self.topics.values():
-            host = self.node if record.topic == "/clock" else self._taps
+            host = self._clock_node if record.topic == "/clock" else self._taps
             host.destroy_subscription(record.subscription)
+        self._executor.shutdown()
         self._taps.destroy_node()
+        self._clock_node.destroy_node()
         for t_ns in sorted(self._tf_parts):  # stamps whose other odometry never came (a node stopped first)
             self._write_tf(t_ns)
         self._flush()
