@@ -6,8 +6,10 @@
     .venv/bin/python scripts/benchmark.py --ekf-only    # the estimator's 0.1 s step (target <= 500 us)
 
 The graph figure is also given as round trips per lockstep step: the wall time of one step divided
-by the wall time of one round trip between two rclpy processes (measured before and after the run,
-same QoS), so it says how many message hops a step costs, whatever the machine's speed.
+by the wall time of one round trip between two stock rclpy processes (Node, SingleThreadedExecutor,
+the graph's reliable QoS; measured before and after the run), so it says how many message hops a
+step costs, whatever the machine's speed. The same step is also counted in round trips of the
+graph's own endpoints (GraphNode + LeanExecutor), which are cheaper.
 
 Numbers are wall-clock measurements on this machine; they are printed, never asserted.
 """
@@ -198,7 +200,24 @@ def _bench_actuation(B, f_min, f_max, motors, demand_ok, demand_sat) -> dict[str
 PING, PONG = "/benchmark/ping", "/benchmark/pong"
 
 
-def echo_main() -> int:
+def _endpoint(name: str, lean: bool, context=None):
+    """(node, executor): stock rclpy (Node, SingleThreadedExecutor) or the graph's (GraphNode, LeanExecutor)."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+
+    from auv_common.ros.graph_node import GraphNode
+    from auv_common.ros.lean_executor import LeanExecutor
+
+    if lean:
+        node, executor = GraphNode(name, context=context, start_parameter_services=False), LeanExecutor(context=context)
+    else:
+        node = rclpy.create_node(name, context=context, start_parameter_services=False)
+        executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    return node, executor
+
+
+def echo_main(lean: bool) -> int:
     """The far end of the round-trip measurement: answer every ping with the same number."""
     import contextlib
 
@@ -209,31 +228,33 @@ def echo_main() -> int:
     from auv_common.ros.qos import LOCKSTEP_QOS
 
     rclpy.init()
-    node = rclpy.create_node("benchmark_echo", start_parameter_services=False)
+    node, executor = _endpoint("benchmark_echo", lean)
     pub = node.create_publisher(UInt64, PONG, LOCKSTEP_QOS)
     node.create_subscription(UInt64, PING, pub.publish, LOCKSTEP_QOS)
     with contextlib.suppress(KeyboardInterrupt, ExternalShutdownException):
-        rclpy.spin(node)
+        try:
+            executor.spin()
+        except Exception:  # noqa: BLE001 - SIGTERM shut the context down under the stock executor's wait
+            if rclpy.ok():
+                raise
     return 0
 
 
-def bench_round_trips(seconds: float = 3.0) -> float:
+def bench_round_trips(seconds: float = 3.0, lean: bool = False) -> float:
     """Round trips per wall second between two rclpy processes (publish, the other answers, receive),
-    with the graph's reliable QoS and executor: the unit one lockstep step is counted in."""
+    reliable QoS. Stock rclpy (Node, SingleThreadedExecutor) is the unit one lockstep step is counted
+    in; lean=True measures the graph's own endpoints (GraphNode, LeanExecutor)."""
     import subprocess
 
     import rclpy
-    from rclpy.executors import SingleThreadedExecutor
     from std_msgs.msg import UInt64
 
     from auv_common.ros.qos import LOCKSTEP_QOS
 
-    echo = subprocess.Popen([sys.executable, __file__, "--echo"], env=dict(os.environ))
+    echo = subprocess.Popen([sys.executable, __file__, "--echo-lean" if lean else "--echo"], env=dict(os.environ))
     context = rclpy.Context()
     rclpy.init(context=context)
-    node = rclpy.create_node("benchmark_ping", context=context, start_parameter_services=False)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(node)
+    node, executor = _endpoint("benchmark_ping", lean, context)
     got: list[int] = []
     node.create_subscription(UInt64, PONG, lambda m: got.append(m.data), LOCKSTEP_QOS)
     pub = node.create_publisher(UInt64, PING, LOCKSTEP_QOS)
@@ -362,9 +383,10 @@ def main() -> int:
     parser.add_argument("--rss-checkpoint", type=float, default=300.0,
                         help="sim time (s) of the first RSS reading; the last is at the end (default 300)")
     parser.add_argument("--echo", action="store_true", help=argparse.SUPPRESS)  # the round-trip far end
+    parser.add_argument("--echo-lean", action="store_true", help=argparse.SUPPRESS)
     a = parser.parse_args()
-    if a.echo:
-        return echo_main()
+    if a.echo or a.echo_lean:
+        return echo_main(lean=a.echo_lean)
     if not a.graph_only:
         print("core step costs (median of 5, microseconds):")
         for name, value in (bench_ekf() if a.ekf_only else bench_cores()).items():
@@ -376,12 +398,16 @@ def main() -> int:
             print(f"graph, {label}, {a.sim_time:g} s sim time at {a.control_rate:g} Hz, recording on:")
             graph = bench_graph(a.sim_time, a.control_rate, a.rss_checkpoint, composed=composed)
             after = bench_round_trips()
+            lean = bench_round_trips(lean=True)
             rate = (before + after) / 2.0
             for name, value in graph.items():
                 print(f"  {name:45s} {value}")
             print(f"  {'two-process round trips per s':45s} {rate:.0f} (before {before:.0f}, after {after:.0f})")
             per_step = round_trips_per_step(graph.get("real_time_factor"), a.control_rate, rate)
             print(f"  {'round trips per lockstep step':45s} {'-' if per_step is None else f'{per_step:.1f}'}")
+            print(f"  {'  same, GraphNode + LeanExecutor round trips':45s} {lean:.0f} per s")
+            lean_step = round_trips_per_step(graph.get("real_time_factor"), a.control_rate, lean)
+            print(f"  {'  lockstep step in those round trips':45s} {'-' if lean_step is None else f'{lean_step:.1f}'}")
     return 0
 
 
