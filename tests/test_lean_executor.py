@@ -135,3 +135,56 @@ def test_shutting_the_context_down_ends_spin(context) -> None:
     rclpy.shutdown(context=context)
     thread.join(timeout=DEADLINE_S)
     assert outcome and not thread.is_alive()
+
+
+ECHO = """
+import sys, rclpy
+from rclpy.executors import ExternalShutdownException
+from std_msgs.msg import UInt64
+from auv_common.ros.graph_node import GraphNode
+from auv_common.ros.lean_executor import LeanExecutor
+from auv_common.ros.qos import LOCKSTEP_QOS
+rclpy.init()
+node = GraphNode("lean_echo", start_parameter_services=False)
+pub = node.create_publisher(UInt64, "/lean_test/pong", LOCKSTEP_QOS)
+node.create_subscription(UInt64, "/lean_test/ping", pub.publish, LOCKSTEP_QOS)
+executor = LeanExecutor()
+executor.add_node(node)
+try:
+    executor.spin()
+except ExternalShutdownException:
+    sys.exit(0)
+"""
+
+
+def test_a_busy_node_stops_on_sigterm(context) -> None:
+    """An echo that has just answered pings exits 0 on SIGTERM, three times over. (The hang this
+    guards against, an echo idle in its wait after SIGTERM, depends on thread timing: this test
+    cannot force it, only catch it when it happens.)"""
+    import signal
+    import subprocess
+    import sys
+
+    node = GraphNode("lean_pinger", context=context, start_parameter_services=False)
+    executor = LeanExecutor(context=context)
+    executor.add_node(node)
+    got: list[int] = []
+    node.create_subscription(UInt64, "/lean_test/pong", lambda m: got.append(m.data), LOCKSTEP_QOS)
+    pub = node.create_publisher(UInt64, "/lean_test/ping", LOCKSTEP_QOS)
+    for _attempt in range(3):
+        echo = subprocess.Popen([sys.executable, "-c", ECHO])
+        try:
+            got.clear()
+            spin_until(executor, lambda: pub.get_subscription_count() >= 1 and node.count_publishers(
+                "/lean_test/pong") >= 1, "the echo")
+            for i in range(1, 101):
+                pub.publish(UInt64(data=i))
+                spin_until(executor, lambda i=i: i in got, f"pong {i}")
+            echo.send_signal(signal.SIGTERM)
+            assert echo.wait(timeout=DEADLINE_S) == 0
+        finally:
+            if echo.poll() is None:
+                echo.kill()
+                echo.wait()
+        spin_until(executor, lambda: pub.get_subscription_count() == 0, "the echo to leave")
+    node.destroy_node()

@@ -27,6 +27,9 @@ from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.subscription import Subscription
 from rclpy.utilities import timeout_sec_to_nsec
 
+# Longest single wait: how late a shutdown by signal can be noticed (see LeanExecutor._bounded).
+MAX_WAIT_NS = 200_000_000
+
 
 class LeanExecutor(SingleThreadedExecutor):
     """SingleThreadedExecutor with a reused wait set and direct calls (see the module docstring)."""
@@ -72,6 +75,18 @@ class LeanExecutor(SingleThreadedExecutor):
         self._wait_set = _rclpy.WaitSet(len(self._subscriptions), 2, len(self._timers), 0, len(self._services), 0,
                                         self._context.handle) if self._lean else None
 
+    @staticmethod
+    def _bounded(timeout_sec: float | None) -> int:
+        """The wait in ns, at most MAX_WAIT_NS when the caller waits forever.
+
+        rclpy's signal handling wakes the executors and shuts the contexts down from another thread;
+        a loop this fast can wake, still find the context up and wait again with nothing left to wake
+        it. Twice a benchmark echo stopped with SIGTERM stayed up, idle in this wait, until SIGKILL.
+        Bounding the wait makes the loop look at the context again within MAX_WAIT_NS.
+        """
+        nsec = timeout_sec_to_nsec(timeout_sec)
+        return MAX_WAIT_NS if nsec < 0 or nsec > MAX_WAIT_NS else nsec
+
     def _pending_tasks(self) -> bool:
         with self._tasks_lock:
             self._tasks = [entry for entry in self._tasks if not entry[0].done()]
@@ -107,7 +122,7 @@ class LeanExecutor(SingleThreadedExecutor):
             with self._guard.handle, self._sigint_gc.handle, self._context.handle:
                 wait_set.add_guard_condition(self._guard.handle)
                 wait_set.add_guard_condition(self._sigint_gc.handle)
-                wait_set.wait(timeout_sec_to_nsec(timeout_sec))
+                wait_set.wait(self._bounded(timeout_sec))
         except InvalidHandle:  # shut down meanwhile
             return
         if self._is_shutdown:
