@@ -352,11 +352,10 @@ class ThrusterNode(GraphNode):
             command = np.asarray(result.thrust if hasattr(result, "thrust") else result, dtype=float)
         delivered = self.motors.interval_mean_step(command)
         saturated = (command >= self.f_max - 1e-9) | (command <= self.f_min + 1e-9)
-        # The actuator state first: it is what the simulator waits for; the rest is only recorded.
-        self.state_pub.publish(self._joint_state(t_ns, delivered))
         self.command_pub.publish(self._joint_state(t_ns, command, position=self.curve.pwm(command)))
         self.saturation_pub.publish(self._joint_state(t_ns, saturated.astype(float)))
         self.achieved_pub.publish(wrench_to_msg(self.B @ delivered, t_ns, self.base_frame))
+        self.state_pub.publish(self._joint_state(t_ns, delivered))
         self.diagnostics.update_values(
             saturated_thrusters=int(np.count_nonzero(saturated)),
             saturated=",".join(n for n, s in zip(self.names, saturated, strict=True) if s) or "none",
@@ -389,14 +388,14 @@ class ThrusterNode(GraphNode):
         sat.header.frame_id = self.base_frame
         sat.name = list(self.names)
         sat.effort = [float(v) for v in step.saturated]
-        self.state_pub.publish(  # first: what the simulator waits for
-            self._torpedo_joint_state(t_ns, step.delivered, spec.thrust(float(step.delivered[-1]), self.surge))
-        )
         self.command_pub.publish(
             self._torpedo_joint_state(t_ns, step.command, spec.thrust(float(step.command[-1]), self.surge))
         )
         self.saturation_pub.publish(sat)
         self.achieved_pub.publish(wrench_to_msg(step.achieved, t_ns, self.base_frame))
+        self.state_pub.publish(
+            self._torpedo_joint_state(t_ns, step.delivered, spec.thrust(float(step.delivered[-1]), self.surge))
+        )
         self._report_torpedo(step)
         self.diagnostics.tick(t_ns)
 

@@ -227,6 +227,8 @@ class SimulatorNode(GraphNode):
             key, message = self._sensor_message(sample)
             self.sensor_pubs[key].publish(message)
             listed[key].append(stamp_to_ns(message.header.stamp))
+        self.truth_pub.publish(nav_state_to_odometry(self.sim.state(), t_ns, map_frame=self.map_frame,
+                                                     base_frame=self.base_frame))
         manifest = DiagnosticArray()
         manifest.header.stamp = time_msg(t_ns)
         manifest.status = [
@@ -239,9 +241,6 @@ class SimulatorNode(GraphNode):
             )
         ]
         self.step_pub.publish(manifest)
-        # After the estimator's inputs (samples, manifest): the truth is only recorded and compared.
-        self.truth_pub.publish(nav_state_to_odometry(self.sim.state(), t_ns, map_frame=self.map_frame,
-                                                     base_frame=self.base_frame))
         self.diagnostics.update_values(
             sim_time=t_ns / 1e9,
             step=self.sim.step_index,
