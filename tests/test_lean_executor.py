@@ -138,27 +138,24 @@ def test_shutting_the_context_down_ends_spin(context) -> None:
 
 
 ECHO = """
-import sys, rclpy
-from rclpy.executors import ExternalShutdownException
+import sys
 from std_msgs.msg import UInt64
 from auv_common.ros.graph_node import GraphNode
-from auv_common.ros.lean_executor import LeanExecutor
+from auv_common.ros.node_main import run_node
 from auv_common.ros.qos import LOCKSTEP_QOS
-rclpy.init()
-node = GraphNode("lean_echo", start_parameter_services=False)
-pub = node.create_publisher(UInt64, "/lean_test/pong", LOCKSTEP_QOS)
-node.create_subscription(UInt64, "/lean_test/ping", pub.publish, LOCKSTEP_QOS)
-executor = LeanExecutor()
-executor.add_node(node)
-try:
-    executor.spin()
-except ExternalShutdownException:
-    sys.exit(0)
+
+def echo():
+    node = GraphNode("lean_echo", start_parameter_services=False)
+    pub = node.create_publisher(UInt64, "/lean_test/pong", LOCKSTEP_QOS)
+    node.create_subscription(UInt64, "/lean_test/ping", pub.publish, LOCKSTEP_QOS)
+    return node
+
+sys.exit(run_node(echo, []))  # the nodes' entry point: LeanExecutor, exit 0 when stopped by a signal
 """
 
 
 def test_a_busy_node_stops_on_sigterm(context) -> None:
-    """An echo that has just answered pings exits 0 on SIGTERM, three times over. (The hang this
+    """An echo node (run_node) that has just answered pings exits 0 on SIGTERM, three times. (The hang this
     guards against, an echo idle in its wait after SIGTERM, depends on thread timing: this test
     cannot force it, only catch it when it happens.)"""
     import signal
