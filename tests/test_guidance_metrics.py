@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from auv_common.accuracy import depth_rms, position_rms
+from auv_common.accuracy import depth_rms, estimate_errors, position_rms
 from auv_guidance.metrics import cross_track_rms, straight_leg_cross_track
 from auv_guidance.track import Leg
 
@@ -52,3 +52,15 @@ def test_position_and_depth_rms() -> None:
     assert depth_rms(np.array([1.0, 2.0]), np.array([1.0, 4.0])) == pytest.approx(math.sqrt(2.0))
     with pytest.raises(ValueError):
         position_rms(est, truth[:3])
+
+
+def test_estimate_errors_of_a_run_without_estimate_are_nan_not_a_crash() -> None:
+    """A graph that crashed before the estimator published still gets its summary: no common stamp
+    gives zero samples and NaN figures (the (0, 3) arrays once broke reshape(0, -1))."""
+    truth = {100: np.array([1.0, 2.0, 3.0]), 200: np.array([1.5, 2.0, 3.0])}
+    for estimate in ({}, {300: np.array([0.0, 0.0, 0.0])}):
+        errors = estimate_errors(estimate, truth)
+        assert errors["samples"] == 0
+        assert math.isnan(errors["horizontal_rms"]) and math.isnan(errors["depth_rms"])
+    assert estimate_errors({200: np.array([1.5, 2.0, 5.0])}, truth) == {
+        "horizontal_rms": 0.0, "depth_rms": pytest.approx(2.0), "samples": 1}

@@ -45,9 +45,14 @@ def estimate_errors(estimate: Mapping[int, np.ndarray], truth: Mapping[int, np.n
             "samples": len(stamps)}
 
 
+def _rows(values: np.ndarray) -> np.ndarray:
+    """(n, k) rows of samples; (n,) becomes (n, 1). An empty (0, k) stays as it is: reshape(0, -1) is undefined."""
+    values = np.asarray(values, dtype=float)
+    return values.reshape(len(values), -1) if values.ndim != 2 else values
+
+
 def _paired(est: np.ndarray, truth: np.ndarray) -> np.ndarray:
-    e = np.asarray(est, dtype=float).reshape(len(est), -1)
-    t = np.asarray(truth, dtype=float).reshape(len(truth), -1)
+    e, t = _rows(est), _rows(truth)
     if e.shape != t.shape:
         raise ValueError(f"shapes differ: {e.shape} vs {t.shape}")
     return e - t
