@@ -435,6 +435,7 @@ class GraphRun:
         self._stopping = False
         self._exited_before_stop: dict[str, int] = {}
         self._stop_signal_used: dict[str, str] = {}
+        self._graph_connected = False  # every node joined the graph: from here a traceback exit is a crash
         self.children: dict[str, subprocess.Popen] = {}
         self.sim_time_ns = 0  # last /clock the recorder saw: progress, for the bar and for tests
         self._logs: list = []
@@ -947,12 +948,14 @@ class GraphRun:
 
         Exits caused by our stop signals are not crashes, nor is an error while shutting down; after
         a user's SIGINT/SIGTERM a node may be interrupted mid-import, which Python reports with a
-        traceback, so there the traceback code does not count either (see shutdown_errors).
+        traceback, so there the traceback code does not count either (see shutdown_errors); nor does
+        it while the graph was still starting (a node crashed at start-up, the others were stopped
+        mid-import).
         """
         user_stop = self.stop_signal is not None
         return {
             n: c for n, c in codes.items()
-            if n in self._exited_before_stop or (c == TRACEBACK_EXIT_CODE and not user_stop)
+            if n in self._exited_before_stop or (c == TRACEBACK_EXIT_CODE and not user_stop and self._graph_connected)
         }
 
     def shutdown_errors(self, codes: dict[str, int | None]) -> dict[str, int | None]:
@@ -1001,6 +1004,7 @@ class GraphRun:
         try:
             self._start_children(env)
             self._wait_for_graph(node, executor)
+            self._graph_connected = True
             map_frame = self.params_values.get("simulator", {}).get("frames.map", "map")
             recorder = BagRecorder(node, self.bag_dir, prefix_frames=self.fleet is not None, map_frame=map_frame)
             for topic, types in sorted(node.get_topic_names_and_types()):

@@ -136,6 +136,27 @@ def test_crashed_node_stops_the_run_and_the_bag_stays_readable(tmp_path):
     assert 0 < last < 200e9
 
 
+def test_node_killed_before_the_first_step_still_gets_a_summary(tmp_path):
+    """The estimator dies while the graph starts: the run ends with a summary that names it alone as
+    crashed (the others, stopped mid-start-up by bringup, are not), and nothing flew."""
+    run = GraphRun(RunOptions(name="early", sim_time=200.0, runs_dir=tmp_path, progress=False))
+    summary: dict = {}
+    thread = threading.Thread(target=lambda: summary.update(run.execute()))
+    thread.start()
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and "estimator" not in run.children:
+        thread.join(timeout=0.01)
+    run.children["estimator"].send_signal(signal.SIGKILL)
+    thread.join(timeout=120)
+    assert not thread.is_alive()
+    assert summary["ok"] is False
+    assert summary["crashed_nodes"] == {"estimator": -signal.SIGKILL}
+    assert "estimator" in (summary["error"] or "")
+    if run.bag_dir.exists():  # the recorder starts once the graph is up: a bag, if any, holds no flight
+        with Reader(run.bag_dir) as reader:
+            assert all(c.topic != "/auv/odometry/filtered" or c.msgcount == 0 for c in reader.connections)
+
+
 def _diagnostic_messages(node, sink: list[str]) -> None:
     node.create_subscription(DiagnosticArray, "/diagnostics", lambda m: sink.extend(s.message for s in m.status),
                              LOCKSTEP_QOS)
