@@ -9,7 +9,9 @@ The graph figure is also given as round trips per lockstep step: the wall time o
 by the wall time of one round trip between two stock rclpy processes (Node, SingleThreadedExecutor,
 the graph's reliable QoS; measured before and after the run), so it says how many message hops a
 step costs, whatever the machine's speed. The same step is also counted in round trips of the
-graph's own endpoints (GraphNode + LeanExecutor), which are cheaper.
+graph's own endpoints (GraphNode + LeanExecutor), which are cheaper. Under it is the floor: the
+same step made by the cores alone in one loop (simulator, estimator, executive, law, allocation),
+with no message at all, in the same round trips.
 
 Numbers are wall-clock measurements on this machine; they are printed, never asserted.
 """
@@ -102,6 +104,7 @@ def bench_cores() -> dict[str, float]:
     out.update(_bench_actuation(B, f_min, f_max, motors, demand_ok, demand_sat))
 
     out.update(bench_ekf())
+    out.update(bench_message_free_step())
     return out
 
 
@@ -194,6 +197,75 @@ def _bench_actuation(B, f_min, f_max, motors, demand_ok, demand_sat) -> dict[str
     out["fin_allocation_sdv_us"] = _per_call_us(lambda: fins.allocate(fin_demand, 1.8288), 5000)
     propeller = PropellerAllocator(sdv_propeller_spec())
     out["propeller_allocation_sdv_us"] = _per_call_us(lambda: propeller.allocate(300.0, 1.5), 5000)
+    return out
+
+
+def bench_message_free_step(steps: int = 300, warmup: int = 600) -> dict[str, float]:
+    """One lockstep step of the default run made by its cores alone, in one loop and with no message:
+    the simulator's step (10 RK4 physics steps and the sensors), the estimator over the step's
+    samples, the mission executive, the PID law, and the thruster node's allocation, motors and PWM.
+
+    Whatever a graph of these cores does about messages, its step costs at least this; in round
+    trips it is the floor under the graph figures. Mean wall time per step over `steps` steps, after
+    `warmup` steps (60 s) that initialise the filter and put the vehicle on the survey.
+    """
+    from auv_common.actuators import allocation_matrix
+    from auv_common.nav_types import NavState
+    from auv_common.vehicle import load_vehicle, vehicle_file
+    from auv_control.allocation import ConstrainedAllocator
+    from auv_control.laws import make_control_law
+    from auv_control.motor_model import MotorBank
+    from auv_control.thrust_curve import ThrustCurve
+    from auv_dynamics.simulator import SimClock, Simulator
+    from auv_estimation.ekf_config import ekf_config_from_params
+    from auv_estimation.filters import make_filter
+    from auv_guidance.executive import MissionExecutive
+    from auv_guidance.mission import load_mission, mission_file
+
+    vehicle = load_vehicle(vehicle_file("ibubble"))
+    clock = SimClock.from_rates(10.0, 100.0)
+    dt = clock.step_ns / 1e9
+    sim = Simulator(vehicle, clock, 1, NavState())
+    ekf = make_filter(ekf_config_from_params({}, vehicle))
+    executive = MissionExecutive(load_mission(mission_file("default_survey")), np.zeros(3), vehicle)
+    law = make_control_law("pid", {}, vehicle)
+    thrusters = vehicle.thrusters
+    f_min, f_max = np.array([t.min_thrust for t in thrusters]), np.array([t.max_thrust for t in thrusters])
+    allocator = ConstrainedAllocator(allocation_matrix(thrusters), f_min, f_max, priorities=[[2, 3, 4, 5], [0, 1]])
+    motors = MotorBank([t.motor_num for t in thrusters], [t.motor_den for t in thrusters], dt)
+    curve = ThrustCurve(max_thrust=f_max, min_thrust=f_min)
+    cost = dict.fromkeys(("simulator", "estimator", "planner", "controller", "thrusters"), 0.0)
+    pending = sim.initial_samples()
+
+    def step(k: int, timed: bool) -> None:
+        nonlocal pending
+        marks = [time.perf_counter()]
+        samples, pending = pending + sim.advance(), []
+        marks.append(time.perf_counter())
+        t = (k + 1) * dt
+        ekf.process(samples)
+        ekf.predict_to(t)
+        state = ekf.nav_state() if ekf.initialised else sim.state()
+        marks.append(time.perf_counter())
+        reference = executive.update(t, state).reference
+        marks.append(time.perf_counter())
+        tau = np.asarray(law.compute(state, reference, dt), dtype=float)
+        marks.append(time.perf_counter())
+        thrust = allocator.allocate(tau).thrust
+        delivered = motors.interval_mean_step(thrust)
+        curve.pwm(thrust)
+        sim.set_actuators(delivered)
+        marks.append(time.perf_counter())
+        if timed:
+            for name, start, end in zip(cost, marks[:-1], marks[1:], strict=True):
+                cost[name] += end - start
+
+    for k in range(warmup):
+        step(k, timed=False)
+    for k in range(warmup, warmup + steps):
+        step(k, timed=True)
+    out = {f"message_free_{name}_us": value / steps * 1e6 for name, value in cost.items()}
+    out["message_free_step_us"] = sum(out.values())
     return out
 
 
@@ -392,6 +464,7 @@ def main() -> int:
         for name, value in (bench_ekf() if a.ekf_only else bench_cores()).items():
             print(f"  {name:45s} {value:9.1f}")
     if not (a.cores_only or a.ekf_only):
+        floor_us = bench_message_free_step()["message_free_step_us"]
         for composed in {"multi": (False,), "composed": (True,), "both": (False, True)}[a.mode]:
             label = "composed (one process, one executor)" if composed else "multi-process"
             before = bench_round_trips()
@@ -405,6 +478,8 @@ def main() -> int:
             print(f"  {'two-process round trips per s':45s} {rate:.0f} (before {before:.0f}, after {after:.0f})")
             per_step = round_trips_per_step(graph.get("real_time_factor"), a.control_rate, rate)
             print(f"  {'round trips per lockstep step':45s} {'-' if per_step is None else f'{per_step:.1f}'}")
+            print(f"  {'  floor: the cores alone, no message':45s} {floor_us:.0f} us per step = "
+                  f"{floor_us * 1e-6 * rate:.1f} round trips")
             print(f"  {'  same, GraphNode + LeanExecutor round trips':45s} {lean:.0f} per s")
             lean_step = round_trips_per_step(graph.get("real_time_factor"), a.control_rate, lean)
             print(f"  {'  lockstep step in those round trips':45s} {'-' if lean_step is None else f'{lean_step:.1f}'}")
