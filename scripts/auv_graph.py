@@ -16,6 +16,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -349,6 +350,16 @@ def ros_environment(domain_id: int | None = None) -> dict[str, str]:
 DIE_WITH_PARENT = REPO / "scripts" / "die_with_parent.py"
 COMPOSED_GRAPH = REPO / "scripts" / "composed_graph.py"  # --composed: the five nodes in one process
 COMPOSED_LABEL = "graph"
+
+
+def _refuse_a_second_graph(nodes: list[tuple[str, str]], ours: set[tuple[str, str]]) -> None:
+    """Two nodes of one of our names on the domain: another graph runs there (a second bringup with the
+    same ROS_DOMAIN_ID). Lockstep would mix the two graphs' messages; the run stops before it starts."""
+    twice = sorted(f"{ns.rstrip('/')}/{name}" for (name, ns), count in Counter(nodes).items()
+                   if count > 1 and (name, ns) in ours)
+    if twice:
+        raise GraphError(f"{', '.join(twice)} already run on ROS_DOMAIN_ID {os.environ.get('ROS_DOMAIN_ID', '0')}: "
+                         "another graph is on this domain; stop it or give this run its own ROS_DOMAIN_ID")
 
 
 class LockstepStatus:
@@ -1058,7 +1069,9 @@ class GraphRun:
         recorded = [t for ns in self.namespaces() for t in recorded_topics(ns)]
 
         def connected() -> bool:
-            if not expected <= set(node.get_node_names_and_namespaces()):
+            nodes = node.get_node_names_and_namespaces()
+            _refuse_a_second_graph(nodes, expected | {(node.get_name(), node.get_namespace())})
+            if not expected <= set(nodes):
                 return False
             names = {t for t, _ in node.get_topic_names_and_types()}
             return all(t in names and node.count_publishers(t) >= 1 for t in recorded)

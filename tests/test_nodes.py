@@ -157,6 +157,24 @@ def test_node_killed_before_the_first_step_still_gets_a_summary(tmp_path):
             assert all(c.topic != "/auv/odometry/filtered" or c.msgcount == 0 for c in reader.connections)
 
 
+def test_second_graph_on_the_same_domain_is_refused_before_it_flies(tmp_path, ros_probe):
+    """A node already holding one of the graph's names (what another bringup on this ROS_DOMAIN_ID
+    leaves there) stops the run at start-up with an error that says so; nothing is flown or recorded."""
+    import rclpy
+
+    squatter = rclpy.create_node("simulator", namespace="/auv", context=ros_probe.context)
+    try:
+        run = GraphRun(RunOptions(name="second", sim_time=5.0, runs_dir=tmp_path, progress=False))
+        summary = run.execute()
+    finally:
+        squatter.destroy_node()
+    assert summary["ok"] is False
+    assert "/auv/simulator already run on ROS_DOMAIN_ID" in summary["error"]
+    assert "another graph" in summary["error"]
+    assert summary["crashed_nodes"] == {}
+    assert not run.bag_dir.exists()
+
+
 def _diagnostic_messages(node, sink: list[str]) -> None:
     node.create_subscription(DiagnosticArray, "/diagnostics", lambda m: sink.extend(s.message for s in m.status),
                              LOCKSTEP_QOS)
