@@ -39,12 +39,18 @@ def spin_until(executor, condition, what: str) -> None:
         executor.spin_once(timeout_sec=0.05)
 
 
-def test_subscriptions_get_every_message_in_order_through_the_lean_path(context) -> None:
-    node = GraphNode("lean_sub", context=context, start_parameter_services=False)
+def lean_listener(context, name: str, topic: str) -> tuple[GraphNode, LeanExecutor, list[int]]:
+    """A GraphNode spun by a LeanExecutor that keeps every UInt64 it hears on `topic`."""
+    node = GraphNode(name, context=context, start_parameter_services=False)
     executor = LeanExecutor(context=context)
     executor.add_node(node)
     got: list[int] = []
-    node.create_subscription(UInt64, "/lean_test/numbers", lambda m: got.append(m.data), LOCKSTEP_QOS)
+    node.create_subscription(UInt64, topic, lambda m: got.append(m.data), LOCKSTEP_QOS)
+    return node, executor, got
+
+
+def test_subscriptions_get_every_message_in_order_through_the_lean_path(context) -> None:
+    node, executor, got = lean_listener(context, "lean_sub", "/lean_test/numbers")
     pub = node.create_publisher(UInt64, "/lean_test/numbers", LOCKSTEP_QOS)
     spin_until(executor, lambda: pub.get_subscription_count() >= 1, "the match")
     for i in range(200):
@@ -162,11 +168,7 @@ def test_a_busy_node_stops_on_sigterm(context) -> None:
     import subprocess
     import sys
 
-    node = GraphNode("lean_pinger", context=context, start_parameter_services=False)
-    executor = LeanExecutor(context=context)
-    executor.add_node(node)
-    got: list[int] = []
-    node.create_subscription(UInt64, "/lean_test/pong", lambda m: got.append(m.data), LOCKSTEP_QOS)
+    node, executor, got = lean_listener(context, "lean_pinger", "/lean_test/pong")
     pub = node.create_publisher(UInt64, "/lean_test/ping", LOCKSTEP_QOS)
     for _attempt in range(3):
         echo = subprocess.Popen([sys.executable, "-c", ECHO])
