@@ -212,3 +212,11 @@ def test_live_replacement_is_flown_then_mission_control_aborts(tmp_path: Path) -
     assert s["mission_status"] == "aborted" and s["ok"] is False
     abort_at = next(t for t, m in replaced if m == "surfacing")
     assert abort_at >= 120 * S
+    # the bag holds both paths (and their markers), each stamped when it took effect
+    data = read_topics(Path(s["bag"]), ("/auv/mission/path", "/auv/mission/markers"))
+    paths = [(header_ns(m), [(p.pose.position.x, p.pose.position.y, p.pose.position.z) for p in m.poses])
+             for m in data["/auv/mission/path"]]
+    assert [t for t, _ in paths] == [0, replaced[0][0]]
+    assert paths[1][1] == [(0.0, 5.0, -2.0), (-5.0, 5.0, -2.0)]
+    assert len(paths[0][1]) > 2
+    assert [m.markers[0].header.stamp.sec for m in data["/auv/mission/markers"]] == [0, replaced[0][0] // S]

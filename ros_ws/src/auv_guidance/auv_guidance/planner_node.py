@@ -61,9 +61,10 @@ STATUS_LEVEL = {"active": DiagnosticStatus.OK, "completed": DiagnosticStatus.OK,
 TRIP_LEVEL = {"WARN": DiagnosticStatus.WARN, "ERROR": DiagnosticStatus.ERROR}
 
 
-def mission_path(mission: Mission, map_frame: str = MAP_FRAME) -> Path:
+def mission_path(mission: Mission, map_frame: str = MAP_FRAME, t_ns: int = 0) -> Path:
+    """The mission's way-points as a Path in map ENU, stamped when it takes effect (0: the start)."""
     path = Path()
-    path.header.stamp = time_msg(0)
+    path.header.stamp = time_msg(t_ns)
     path.header.frame_id = map_frame
     for wp in mission.waypoints:
         pose = PoseStamped()
@@ -214,7 +215,7 @@ class PlannerNode(GraphNode):
         if self._replacement is not None:
             self.executive.replace(self._replacement)
             self.mission, self._replacement = self._replacement, None
-            self.path_pub.publish(mission_path(self.mission, self.map_frame))
+            self.path_pub.publish(mission_path(self.mission, self.map_frame, t_ns))  # in the bag when it changed
         for name in self._due_commands(t_ns):
             self.executive.command(name)
         std = position_std_from_covariance(self._last_covariance) if self._last_covariance is not None else None
