@@ -9,8 +9,9 @@ The file (auv_dynamics/campaign.py describes it) is checked whole before any run
 key, law (the controller registry), scenario, or a perturbation bringup would refuse, or an empty
 matrix, stops with one line naming the file and the entry (exit 2). Each run is one bringup process
 (its own graph, its own run folder `<out>/runs/<run id>/` with bag, report.html and metrics.json) on
-the worker's own ROS_DOMAIN_ID (--domain-base + the worker's number; name the workers 0, 1, ... with
-`dask worker --name N` on a real cluster, so that the ids differ per host). A run that fails, stalls
+a ROS_DOMAIN_ID of its own on its host: --domain-base + the worker's number when that id is free,
+else the next free one of the 21 from the base (each run holds a lock file per id in the host's temp
+folder while it flies, so two workers or two campaigns on one host never share a domain). A run that fails, stalls
 (bringup's --stall-timeout) or outlives run_timeout is recorded with that status; the campaign goes
 on. Results go to `<out>/results/<run id>.json` as each run ends; a re-run of the same file skips the
 runs already finished (and retries the others). At the end: `<out>/campaign.csv` (one row per run:
@@ -21,7 +22,9 @@ perturbation). Exit status: 0 every run finished, 1 some did not, 2 bad campaign
 from __future__ import annotations
 
 import argparse
+import contextlib
 import csv
+import fcntl
 import json
 import os
 import shutil
@@ -31,6 +34,7 @@ import sys
 import tempfile
 import time
 import zlib
+from collections.abc import Iterator
 from pathlib import Path
 
 import yaml
@@ -121,6 +125,30 @@ def worker_number() -> int:
     return int(tail) if tail.isdigit() else zlib.crc32(text.encode()) % DOMAIN_SPAN
 
 
+@contextlib.contextmanager
+def claimed_domain(base: int, preferred: int, lock_dir: Path | None = None) -> Iterator[int]:
+    """A ROS_DOMAIN_ID in base .. base + 20 that no other run on this host holds while the block runs:
+    an exclusive flock on <temp>/auv_ros_domains/<id>.lock, the `preferred` slot first (the worker's
+    number), then the next free one; when all are held, wait for the preferred one. The lock goes with
+    the run (or with its process, if that dies)."""
+    lock_dir = lock_dir or Path(tempfile.gettempdir()) / "auv_ros_domains"
+    lock_dir.mkdir(parents=True, exist_ok=True)
+    order = [base + (preferred + k) % DOMAIN_SPAN for k in range(DOMAIN_SPAN)]
+    for blocking, candidates in ((False, order), (True, order[:1])):
+        for domain in candidates:
+            handle = open(lock_dir / f"{domain}.lock", "w")  # noqa: SIM115 - held for the block, closed below
+            try:
+                fcntl.flock(handle, fcntl.LOCK_EX | (0 if blocking else fcntl.LOCK_NB))
+            except BlockingIOError:
+                handle.close()
+                continue
+            try:
+                yield domain
+            finally:
+                handle.close()  # releases the lock
+            return
+
+
 def _status(rc: int | None, timed_out: bool, summary: dict | None) -> str:
     if timed_out:
         return "timeout"
@@ -138,10 +166,15 @@ def _status(rc: int | None, timed_out: bool, summary: dict | None) -> str:
 def execute_run(spec: dict, out: str, domain_base: int) -> dict:
     """One bringup process for one cell of the matrix; its result (also written to results/<id>.json)."""
     out_dir = Path(out)
+    shutil.rmtree(out_dir / "runs" / spec["run_id"], ignore_errors=True)  # a previous unfinished attempt
+    with claimed_domain(domain_base, worker_number()) as domain:
+        return _execute_run_on(spec, out_dir, domain)
+
+
+def _execute_run_on(spec: dict, out_dir: Path, domain: int) -> dict:
+    """execute_run on a domain this run holds."""
     run_id = spec["run_id"]
     runs = out_dir / "runs"
-    shutil.rmtree(runs / run_id, ignore_errors=True)  # a previous unfinished attempt
-    domain = domain_base + worker_number() % DOMAIN_SPAN
     cmd = [sys.executable, str(BRINGUP), "--runs-dir", str(runs), "--name", run_id, "--no-progress", "--json",
            "--scenario", spec["scenario"], "--controller", spec["law"], "--seed", str(spec["seed"]),
            "--stall-timeout", str(spec["stall_timeout"])]
@@ -293,7 +326,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, default=None, help="output folder (default runs/campaigns/<name>)")
     parser.add_argument("--scheduler", default=None, help="Dask scheduler address (default: a LocalCluster)")
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="LocalCluster workers (one per core)")
-    parser.add_argument("--domain-base", type=int, default=100, help="first ROS_DOMAIN_ID (worker n uses base + n)")
+    parser.add_argument("--domain-base", type=int, default=100,
+                        help="first ROS_DOMAIN_ID (worker n: base + n, or the next free)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     a = parser.parse_args(argv)
     if a.workers < 1:

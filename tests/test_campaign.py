@@ -123,3 +123,29 @@ def test_small_campaign_runs_every_cell_records_failures_and_skips_finished_runs
     assert [r["status"] for r in late] == ["timeout", "timeout"]
     assert all("still running after 1.5 s" in r["error"] for r in late)
     assert [r["status"] for r in rows if r["seed"] != "4"] == ["finished"] * 6
+
+
+def test_runs_on_one_host_never_share_a_domain(tmp_path):
+    """Each run holds a lock per ROS_DOMAIN_ID: a worker gets its own slot when it is free, else the
+    next free id (two workers whose names map to one slot, or two campaigns with one base)."""
+    from campaign import DOMAIN_SPAN, claimed_domain
+
+    with (claimed_domain(100, 0, tmp_path) as first, claimed_domain(100, 0, tmp_path) as second,
+          claimed_domain(100, 5, tmp_path) as own_slot):
+        assert (first, second, own_slot) == (100, 101, 105)
+        with (claimed_domain(100, DOMAIN_SPAN - 1, tmp_path) as last,
+              claimed_domain(100, DOMAIN_SPAN - 1, tmp_path) as wrapped):
+            assert (last, wrapped) == (100 + DOMAIN_SPAN - 1, 102)  # past the end: from the base on
+    with claimed_domain(100, 0, tmp_path) as again:
+        assert again == 100  # released with the block
+    held = subprocess.Popen([sys.executable, "-c", (
+        "import fcntl, sys, time\n"
+        f"f = open({str(tmp_path / '100.lock')!r}, 'w'); fcntl.flock(f, fcntl.LOCK_EX)\n"
+        "print('held', flush=True); sys.stdin.read()\n")], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    try:
+        assert held.stdout.readline().strip() == "held"
+        with claimed_domain(100, 0, tmp_path) as beside_another_process:
+            assert beside_another_process == 101
+    finally:
+        held.stdin.close()
+        held.wait(timeout=60)
