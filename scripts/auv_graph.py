@@ -358,8 +358,8 @@ def _refuse_a_second_graph(nodes: list[tuple[str, str]], ours: set[tuple[str, st
     twice = sorted(f"{ns.rstrip('/')}/{name}" for (name, ns), count in Counter(nodes).items()
                    if count > 1 and (name, ns) in ours)
     if twice:
-        raise GraphError(f"{', '.join(twice)} already run on ROS_DOMAIN_ID {os.environ.get('ROS_DOMAIN_ID', '0')}: "
-                         "another graph is on this domain; stop it or give this run its own ROS_DOMAIN_ID")
+        raise GraphError(f"another graph runs on ROS_DOMAIN_ID {os.environ.get('ROS_DOMAIN_ID', '0')} (its "
+                         f"{', '.join(twice)} is already there): stop it or give this run its own ROS_DOMAIN_ID")
 
 
 class LockstepStatus:

@@ -11,10 +11,10 @@ matrix, stops with one line naming the file and the entry (exit 2). Each run is 
 (its own graph, its own run folder `<out>/runs/<run id>/` with bag, report.html and metrics.json) on
 a ROS_DOMAIN_ID of its own on its host: --domain-base + the worker's number when that id is free,
 else the next free one of the 21 from the base (each run holds a lock file per id in the host's temp
-folder while it flies, so two workers or two campaigns on one host never share a domain). A run that fails, stalls
-(bringup's --stall-timeout) or outlives run_timeout is recorded with that status; the campaign goes
-on. Results go to `<out>/results/<run id>.json` as each run ends; a re-run of the same file skips the
-runs already finished (and retries the others). At the end: `<out>/campaign.csv` (one row per run:
+folder while it flies, so two workers or two campaigns on one host never share a domain). A run
+that fails, stalls (bringup's --stall-timeout) or outlives run_timeout is recorded with that status;
+the campaign goes on. Results go to `<out>/results/<run id>.json` as each run ends; a re-run of the
+same file skips the runs already finished (and retries the others). At the end: `<out>/campaign.csv` (one row per run:
 matrix cell, status, every metric) and `<out>/boxplots.png` (the main metrics per scenario, law and
 perturbation). Exit status: 0 every run finished, 1 some did not, 2 bad campaign file or option.
 """

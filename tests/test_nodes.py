@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 import signal
 import subprocess
 import sys
@@ -169,8 +170,8 @@ def test_second_graph_on_the_same_domain_is_refused_before_it_flies(tmp_path, ro
     finally:
         squatter.destroy_node()
     assert summary["ok"] is False
-    assert "/auv/simulator already run on ROS_DOMAIN_ID" in summary["error"]
-    assert "another graph" in summary["error"]
+    assert summary["error"].startswith(f"another graph runs on ROS_DOMAIN_ID {os.environ['ROS_DOMAIN_ID']} ")
+    assert "/auv/simulator is already there" in summary["error"]
     assert summary["crashed_nodes"] == {}
     assert not run.bag_dir.exists()
 
