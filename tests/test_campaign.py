@@ -139,7 +139,7 @@ def test_runs_on_one_host_never_share_a_domain(tmp_path):
     with claimed_domain(100, 0, tmp_path) as again:
         assert again == 100  # released with the block
     held = subprocess.Popen([sys.executable, "-c", (
-        "import fcntl, sys, time\n"
+        "import fcntl, sys\n"
         f"f = open({str(tmp_path / '100.lock')!r}, 'w'); fcntl.flock(f, fcntl.LOCK_EX)\n"
         "print('held', flush=True); sys.stdin.read()\n")], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
     try:
