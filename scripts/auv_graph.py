@@ -144,6 +144,14 @@ class RunOptions:
     fleet: str | None = None  # fleet file (auv_dynamics/fleet.py): several vehicles, one graph
     report: bool = False  # write report.html + metrics.json (auv_guidance.report) from the bag; bringup sets it
     composed: bool = False  # the five nodes in one process on one executor (scripts/composed_graph.py)
+    # How the nodes are run: 'processes' (one process each, DDS), 'composed' (one process, DDS) or
+    # 'batch' (this process, an in-process bus, no DDS: scripts/batch_graph.py). Same nodes, same bag.
+    engine: str = "processes"
+
+    def __post_init__(self) -> None:
+        if self.composed:  # --composed is --engine composed
+            self.engine = "composed"
+        self.composed = self.engine == "composed"
 
 
 DEFAULTS = {
@@ -348,8 +356,10 @@ def ros_environment(domain_id: int | None = None) -> dict[str, str]:
 # Every node is started through this: it sets PR_SET_PDEATHSIG (SIGTERM) and execs the node, so
 # even a SIGKILLed bringup leaves no node behind.
 DIE_WITH_PARENT = REPO / "scripts" / "die_with_parent.py"
+ENGINES = ("processes", "composed", "batch")
 COMPOSED_GRAPH = REPO / "scripts" / "composed_graph.py"  # --composed: the five nodes in one process
 COMPOSED_LABEL = "graph"
+BATCH_LABEL = "batch"  # the batch engine's entry in exit_codes (bringup's own process)
 
 
 def _refuse_a_second_graph(nodes: list[tuple[str, str]], ours: set[tuple[str, str]]) -> None:
@@ -455,8 +465,12 @@ class GraphRun:
         self.members: dict[str, GraphRun] = {}
         if options.fleet is not None and options.free_running:
             raise GraphError("--free-running: not available with --fleet yet (a fleet flies in lockstep)")
+        if options.engine not in ENGINES:
+            raise GraphError(f"--engine: unknown engine {options.engine!r}, known: {', '.join(ENGINES)}")
         if options.composed and (options.fleet is not None or options.free_running):
             raise GraphError("--composed: a single vehicle in lockstep only (not with --fleet or --free-running)")
+        if options.engine == "batch" and options.free_running:
+            raise GraphError("--engine batch: lockstep only (free-running follows the wall clock: use processes)")
         try:
             if options.fleet is not None:
                 self._resolve_fleet(options)
@@ -991,6 +1005,8 @@ class GraphRun:
     # ------------------------------------------------------------------ run
 
     def execute(self) -> dict:
+        if self.options.engine == "batch":
+            return self._execute_batch()
         import rclpy
         from rclpy.context import Context
         from rclpy.executors import SingleThreadedExecutor
@@ -1045,6 +1061,97 @@ class GraphRun:
             node.destroy_node()
             rclpy.try_shutdown(context=context)
         return self._summary(outcome, codes, recorder, wall_end - wall_run_start, wall_end - wall_start)
+
+    def _execute_batch(self) -> dict:
+        """The run on the batch engine: the same nodes, params files and recorder, on an in-process bus."""
+        import traceback
+
+        from batch_graph import BatchGraph, BatchStallError, NodeCrashError
+        from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
+
+        from auv_common.ros import transport
+        from auv_common.ros.recorder import BagRecorder
+
+        env = ros_environment()
+        os.environ.update({k: env[k] for k in ("ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_DOMAIN_ID", "RMW_IMPLEMENTATION")})
+        graph = BatchGraph(self.processes(), self._params_files(), self.log_dir)
+        recorder: BagRecorder | None = None
+        bringup = None
+        outcome = {"ok": False, "error": None, "interrupted": False, "stall": None, "release_wall_time": None}
+        codes: dict[str, int | None] = {BATCH_LABEL: 0}
+        wall_start = wall_run_start = time.monotonic()
+        step_ns = round(1e9 / self.options.control_rate)
+        end_ns = round(self.options.sim_time * 1e9 / step_ns) * step_ns
+        try:
+            graph.start_rclpy()
+            try:
+                graph.build()
+            except (ValueError, InvalidParameterValueException, InvalidParameterTypeException) as exc:
+                codes[BATCH_LABEL] = 2
+                raise GraphError(f"start-up failed: {exc}") from exc
+            self._graph_connected = True
+            bringup = graph.make_node("bringup")
+            map_frame = self.params_values.get("simulator", {}).get("frames.map", "map")
+            with transport.use(graph.bus):
+                recorder = BagRecorder(bringup, self.bag_dir, prefix_frames=self.fleet is not None,
+                                       map_frame=map_frame)
+                for topic, types in sorted(bringup.get_topic_names_and_types()):
+                    if bringup.count_publishers(topic) >= 1:
+                        recorder.add_topic(topic, types[0])
+            graph.release()
+            wall_run_start = time.monotonic()
+            outcome["release_wall_time"] = round(wall_run_start - wall_start, 3)
+            self._batch_loop(graph, recorder, end_ns)
+            outcome["ok"] = True
+        except KeyboardInterrupt:
+            outcome["interrupted"] = True
+            outcome["error"] = "interrupted by the user"
+        except GraphError as exc:
+            outcome["error"] = str(exc)
+        except BatchStallError as exc:
+            outcome["stall"] = graph.waits()
+            outcome["error"] = f"graph stalled at sim time {recorder.clock_ns / 1e9:.3f} s: {exc}"
+        except NodeCrashError as exc:
+            codes = {BATCH_LABEL: TRACEBACK_EXIT_CODE}
+            self._exited_before_stop = {exc.node: TRACEBACK_EXIT_CODE}
+            outcome["error"] = str(exc)
+            (self.log_dir / f"{exc.node.replace('/', '_')}.log").write_text(
+                "".join(traceback.format_exception(exc.original)))
+        finally:
+            wall_end = time.monotonic()
+            if recorder is not None:
+                recorder.close()
+            graph.shutdown(extra_nodes=(bringup,) if bringup is not None else ())
+        if self._exited_before_stop:  # a node's crash is that node's, not the engine's
+            codes = dict(self._exited_before_stop)
+        return self._summary(outcome, codes, recorder, wall_end - wall_run_start, wall_end - wall_start)
+
+    def _batch_loop(self, graph, recorder, end_ns: int) -> None:  # noqa: ANN001
+        """Deliver until every vehicle's final topic reached end_ns; progress bar and stop requests between slices."""
+        from auv_common.stamps import NS_PER_S
+
+        bar = None
+        if self.options.progress:
+            from tqdm import tqdm
+
+            bar = tqdm(total=round(self.options.sim_time), unit="sim s", desc=self.options.name, mininterval=0.5)
+        finals = [recorder.topics[_t.resolve(_FINAL, ns)] for ns in self.namespaces()]
+        shown = 0
+
+        def on_slice() -> None:
+            nonlocal shown
+            self._raise_if_stop_requested()
+            self.sim_time_ns = recorder.clock_ns
+            if bar is not None and recorder.clock_ns // NS_PER_S > shown:
+                bar.update(recorder.clock_ns // NS_PER_S - shown)
+                shown = recorder.clock_ns // NS_PER_S
+
+        try:
+            graph.run(lambda: min(final.last_ns for final in finals) >= end_ns, on_slice)
+            self.sim_time_ns = recorder.clock_ns
+        finally:
+            if bar is not None:
+                bar.close()
 
     def _spin_until(self, executor, condition, what: str, details=None) -> None:
         deadline = time.monotonic() + self.options.connect_timeout
@@ -1159,6 +1266,7 @@ class GraphRun:
             "seed": self.options.seed,
             **({} if self.fleet is not None else {"namespace": "/" + _t.check_namespace(self.options.namespace)}),
             "mode": "free_running" if self.options.free_running else "lockstep",
+            "engine": self.options.engine,
             **({"composed": True} if self.options.composed else {}),
             "exit_codes": codes,
             "error": outcome["error"],

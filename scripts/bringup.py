@@ -94,8 +94,11 @@ def parse_cli(argv: list[str] | None = None) -> tuple[RunOptions, bool]:
     parser.add_argument("--fleet", default=None, help="fleet file (name in ros_ws/src/auv_dynamics/config/fleets/ "
                         "or path): several vehicles, each in its own namespace, one simulator, one bag; not with "
                         "--scenario/--vehicle/--mission/--initial-pose/--namespace")
-    parser.add_argument("--composed", action="store_true",
-                        help="the five nodes in one process on one executor (same nodes, topics and bag)")
+    parser.add_argument("--engine", choices=("processes", "composed", "batch"), default="processes",
+                        help="how the nodes run: 'processes' (one process each over DDS, the default), 'composed' "
+                             "(one process over DDS) or 'batch' (bringup's own process on an in-process bus, no "
+                             "DDS, lockstep only: fastest). Same nodes, same bag")
+    parser.add_argument("--composed", action="store_true", help="the same as --engine composed")
     parser.add_argument("--report", action=argparse.BooleanOptionalAction, default=True,
                         help="write report.html and metrics.json into the run folder (recorded runs)")
     parser.add_argument("--json", action="store_true", help="print the full summary as JSON instead of a table")
@@ -125,6 +128,7 @@ def parse_cli(argv: list[str] | None = None) -> tuple[RunOptions, bool]:
         fleet=a.fleet,
         report=a.report,
         composed=a.composed,
+        engine="composed" if a.composed else a.engine,
     ), a.json
 
 

@@ -38,6 +38,8 @@ def take_queued(subscription) -> list:
     The executor takes one message per wake-up and rebuilds its wait set each time; a burst of
     samples (five IMU messages per control step) is far cheaper drained in one callback.
     """
+    if getattr(subscription, "in_process", False):  # a bus subscription: every message was already delivered
+        return []
     out = []
     with subscription.handle:
         while (taken := subscription.handle.take_message(subscription.msg_type, subscription.raw)) is not None:

@@ -1,0 +1,193 @@
+"""The batch engine: every node of the graph in this process on an in-process bus, no DDS.
+
+The same node classes as the multi-process graph, with the same parameters files, names and
+namespaces, are built on an `auv_common.ros.transport.InProcessBus`; the recorder subscribes on
+the bus too. Releasing the simulator queues step 0, and working through the bus's FIFO queue flies
+the run: each delivery calls a node's callback, whose outputs queue the next deliveries, until the
+simulator has answered its last step and nothing is left. Nothing waits on a wall clock, so a run
+goes at the speed of its cores and their message conversion, and since every lockstep input is
+matched by stamp, the bag is byte-identical to the multi-process graph's for the same scenario and
+seed (tests/test_batch_engine.py).
+
+Used by GraphRun (`bringup --engine batch`), by campaign workers and by tests.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import importlib
+import os
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+# module -> node class, for every node module bringup starts (auv_graph.NODES, the fleet simulator)
+NODE_CLASSES = {
+    "auv_dynamics.simulator_node": "SimulatorNode",
+    "auv_dynamics.fleet_simulator_node": "FleetSimulatorNode",
+    "auv_control.thruster_node": "ThrusterNode",
+    "auv_estimation.estimator_node": "EstimatorNode",
+    "auv_guidance.planner_node": "PlannerNode",
+    "auv_control.controller_node": "ControllerNode",
+}
+# Deliveries between two looks at the clock, the stop flag and the progress bar (about one step).
+DELIVERIES_PER_SLICE = 64
+
+
+class BatchStallError(RuntimeError):
+    """Nothing is left to deliver and no timer is due, but the run has not reached its end."""
+
+
+class NodeCrashError(RuntimeError):
+    """A node's callback raised: the batch run's crash, named by the node."""
+
+    def __init__(self, node: str, exc: BaseException) -> None:
+        super().__init__(f"node '{node}' crashed: {type(exc).__name__}: {exc}")
+        self.node = node
+        self.original = exc
+
+
+@dataclass
+class BatchNode:
+    label: str  # bringup's label ('thrusters', 'auv1/planner')
+    node: object
+
+
+def node_class(module: str) -> type:
+    return getattr(importlib.import_module(module), NODE_CLASSES[module])
+
+
+class BatchGraph:
+    """Build the graph's nodes on a bus, release the simulator, deliver until the run is done."""
+
+    def __init__(self, processes: list[tuple[str, str, str]], params_files: list[Path],
+                 log_dir: Path | None = None) -> None:
+        """processes: bringup's (label, module, namespace) per node, in start order."""
+        self.processes = processes
+        self.params_files = params_files
+        self.log_dir = log_dir
+        self.nodes: list[BatchNode] = []
+        self.bus = None
+        self.context = None
+
+    # ---------------------------------------------------------------- build
+
+    def start_rclpy(self) -> None:
+        """One rclpy context holding the params files (rcl matches them by the nodes' full names)."""
+        import rclpy
+        from rclpy.context import Context
+        from rclpy.signals import SignalHandlerOptions
+
+        if self.log_dir is not None and "ROS_LOG_DIR" not in os.environ:
+            os.environ["ROS_LOG_DIR"] = str(self.log_dir)
+        args = ["batch_graph", "--ros-args", "--disable-stdout-logs"]
+        for f in self.params_files:
+            args += ["--params-file", str(f)]
+        self.context = Context()
+        rclpy.init(context=self.context, args=args, signal_handler_options=SignalHandlerOptions.NO)
+
+    def build(self) -> None:
+        """Every node, in bringup's order, on a fresh bus (a configuration error raises ValueError)."""
+        from auv_common.ros import transport
+
+        self.bus = transport.InProcessBus()
+        self.bus.context = self.context
+        for label, module, namespace in self.processes:
+            cls = node_class(module)
+            self.bus.node_namespace = namespace
+            with transport.use(self.bus):
+                self.nodes.append(BatchNode(label, cls()))
+        self.bus.node_namespace = None
+
+    def make_node(self, name: str, namespace: str = "/"):  # noqa: ANN201 - a GraphNode
+        """A further node on the bus (bringup's own, the recorder's)."""
+        from auv_common.ros import transport
+        from auv_common.ros.graph_node import GraphNode
+
+        with transport.use(self.bus):
+            return GraphNode(name, namespace=namespace, context=self.context, use_global_arguments=False)
+
+    def node(self, label: str):  # noqa: ANN201
+        return next(n.node for n in self.nodes if n.label == label)
+
+    # ---------------------------------------------------------------- run
+
+    def release(self, simulator_label: str = "simulator") -> None:
+        """paused:=false on the simulator (as bringup's parameter client does), then its start gate."""
+        from rclpy.parameter import Parameter
+
+        sim = self.node(simulator_label)
+        result = sim.set_parameters([Parameter("paused", Parameter.Type.BOOL, False)])[0]
+        if not result.successful:
+            raise RuntimeError(f"simulator refused to start: {result.reason}")
+        self._run_timers()
+
+    def deliver(self, max_deliveries: int = DELIVERIES_PER_SLICE) -> int:
+        """Up to `max_deliveries` deliveries; a callback's exception becomes a NodeCrashError naming its node."""
+        bus = self.bus
+        n = 0
+        while n < max_deliveries and bus._queue:
+            sub = bus._queue[0][0]
+            try:
+                bus.spin_once()
+            except Exception as exc:  # noqa: BLE001 - a node's crash, reported with its name
+                raise NodeCrashError(self._label_of(sub.node), exc) from exc
+            n += 1
+        return n
+
+    def step_idle(self) -> bool:
+        """Nothing to deliver: run the due timers (the start gate, a grace); True if any delivery follows."""
+        self._run_timers()
+        return self.bus.pending() > 0
+
+    def _run_timers(self) -> None:
+        for timer in list(self.bus.timers):
+            if timer.is_canceled() or timer not in self.bus.timers:
+                continue
+            try:
+                timer.callback()
+            except Exception as exc:  # noqa: BLE001
+                raise NodeCrashError(self._label_of(timer.node), exc) from exc
+
+    def _label_of(self, node) -> str:  # noqa: ANN001
+        for n in self.nodes:
+            if n.node is node:
+                return n.label
+        return node.get_name() if node is not None else "?"
+
+    def waits(self) -> dict[str, str]:
+        """What each node waits for (its lockstep status), for a stall's message."""
+        out = {}
+        for n in self.nodes:
+            port = getattr(n.node, "port", None)
+            if port is not None:
+                unmatched = port.unmatched()
+                out[n.label] = ("unmatched: " + "; ".join(unmatched)) if unmatched else port.waiting_for()
+        return out
+
+    def run(self, done: Callable[[], bool], on_slice: Callable[[], None] = lambda: None) -> None:
+        """Deliver until `done()`, calling `on_slice` between slices (progress, stop requests).
+
+        Raises BatchStallError when nothing is left to deliver and no timer starts anything before `done`.
+        """
+        while not done():
+            if self.deliver() == 0 and not self.step_idle():
+                if done():
+                    break
+                raise BatchStallError("; ".join(f"{label} waits for {w}" for label, w in self.waits().items()))
+            on_slice()
+        while self.deliver():  # what the last step still queued (final diagnostics)
+            pass
+
+    # ---------------------------------------------------------------- stop
+
+    def shutdown(self, extra_nodes: tuple = ()) -> None:
+        import rclpy
+
+        for node in [*extra_nodes, *(n.node for n in reversed(self.nodes))]:
+            with contextlib.suppress(Exception):  # a node half-built by a failed start-up
+                node.destroy_node()
+        self.nodes = []
+        if self.context is not None:
+            rclpy.try_shutdown(context=self.context)
+            self.context = None
