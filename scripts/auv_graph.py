@@ -1078,7 +1078,8 @@ class GraphRun:
         recorder: BagRecorder | None = None
         bringup = None
         outcome = {"ok": False, "error": None, "interrupted": False, "stall": None, "release_wall_time": None}
-        codes: dict[str, int | None] = {BATCH_LABEL: 0}
+        # Every node's exit figure as in the multi-process graph: 0, or the traceback code for the one that crashed.
+        codes: dict[str, int | None] = {label: 0 for label, _m, _ns in self.processes()}
         wall_start = wall_run_start = time.monotonic()
         step_ns = round(1e9 / self.options.control_rate)
         end_ns = round(self.options.sim_time * 1e9 / step_ns) * step_ns
@@ -1087,7 +1088,7 @@ class GraphRun:
             try:
                 graph.build()
             except (ValueError, InvalidParameterValueException, InvalidParameterTypeException) as exc:
-                codes[BATCH_LABEL] = 2
+                codes = {BATCH_LABEL: 2}
                 raise GraphError(f"start-up failed: {exc}") from exc
             self._graph_connected = True
             bringup = graph.make_node("bringup")
@@ -1112,7 +1113,7 @@ class GraphRun:
             outcome["stall"] = graph.waits()
             outcome["error"] = f"graph stalled at sim time {recorder.clock_ns / 1e9:.3f} s: {exc}"
         except NodeCrashError as exc:
-            codes = {BATCH_LABEL: TRACEBACK_EXIT_CODE}
+            codes[exc.node] = TRACEBACK_EXIT_CODE
             self._exited_before_stop = {exc.node: TRACEBACK_EXIT_CODE}
             outcome["error"] = str(exc)
             (self.log_dir / f"{exc.node.replace('/', '_')}.log").write_text(
@@ -1122,8 +1123,6 @@ class GraphRun:
             if recorder is not None:
                 recorder.close()
             graph.shutdown(extra_nodes=(bringup,) if bringup is not None else ())
-        if self._exited_before_stop:  # a node's crash is that node's, not the engine's
-            codes = dict(self._exited_before_stop)
         return self._summary(outcome, codes, recorder, wall_end - wall_run_start, wall_end - wall_start)
 
     def _batch_loop(self, graph, recorder, end_ns: int) -> None:  # noqa: ANN001

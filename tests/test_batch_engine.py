@@ -86,6 +86,7 @@ def test_batch_run_names_a_crashed_node_and_keeps_the_bag(tmp_path, monkeypatch)
                                   sim_time=20.0)).execute()
     assert summary["ok"] is False
     assert summary["crashed_nodes"] == {"controller": 1}
+    assert summary["exit_codes"] == {"simulator": 0, "thrusters": 0, "estimator": 0, "planner": 0, "controller": 1}
     assert "controller" in summary["error"] and "law blew up" in summary["error"]
     assert 4.9 <= summary["sim_time"] <= 5.1
     assert "law blew up" in (tmp_path / "crash" / "logs" / "controller.log").read_text()

@@ -37,7 +37,7 @@ def _values(status) -> dict[str, str]:
 
 def test_a_dead_horizontal_thruster_reported_at_once_the_survey_completes_on_defaults(tmp_path: Path) -> None:
     options = RunOptions(name="thruster_failure", scenario="ibubble_thruster_failure", sim_time=160.0,
-                         runs_dir=tmp_path, progress=False)
+                         runs_dir=tmp_path, progress=False, engine="batch")
     s = GraphRun(options).execute()
     assert s["error"] is None, s["error"]
     assert s["mission_status"] == "completed" and s["ok"] is True
@@ -54,7 +54,7 @@ def test_a_dead_horizontal_thruster_reported_at_once_the_survey_completes_on_def
 
 def test_a_dead_horizontal_thruster_reported_late_the_survey_still_completes(tmp_path: Path) -> None:
     options = RunOptions(name="thruster_failure_late", scenario="ibubble_thruster_failure_late_report",
-                         sim_time=160.0, runs_dir=tmp_path, progress=False)
+                         sim_time=160.0, runs_dir=tmp_path, progress=False, engine="batch")
     s = GraphRun(options).execute()
     assert s["error"] is None, s["error"]
     assert s["mission_status"] == "completed" and s["ok"] is True
@@ -97,7 +97,7 @@ def _rms(x: np.ndarray) -> float:
 def test_a_dvl_outage_grows_the_estimator_error_which_recovers_after(tmp_path: Path) -> None:
     start, end = 40.0, 100.0
     s = GraphRun(RunOptions(name="dvl_outage", scenario="ibubble_dvl_outage", sim_time=160.0,
-                            runs_dir=tmp_path, progress=False)).execute()
+                            runs_dir=tmp_path, progress=False, engine="batch")).execute()
     assert s["error"] is None, s["error"]
     assert s["mission_status"] == "completed" and s["ok"] is True
 

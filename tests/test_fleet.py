@@ -96,7 +96,8 @@ def fleet_runs(tmp_path_factory) -> dict[str, dict]:
     tmp = tmp_path_factory.mktemp("fleet_runs")
     out = {}
     for name in ("a", "b"):
-        options = RunOptions(fleet=FLEET, name=name, sim_time=SIM_TIME, seed=1, runs_dir=tmp, progress=False)
+        options = RunOptions(fleet=FLEET, name=name, sim_time=SIM_TIME, seed=1, runs_dir=tmp, progress=False,
+                             engine="batch")
         out[name] = GraphRun(options).execute()
     return out
 

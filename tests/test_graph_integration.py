@@ -20,8 +20,8 @@ from auv_graph import CONTRACT_TOPICS, GraphRun, RunOptions
 SIM_TIME = 160.0
 
 
-def _run(tmp: Path, name: str, seed: int) -> dict:
-    options = RunOptions(name=name, seed=seed, sim_time=SIM_TIME, runs_dir=tmp, progress=False)
+def _run(tmp: Path, name: str, seed: int, engine: str = "batch") -> dict:
+    options = RunOptions(name=name, seed=seed, sim_time=SIM_TIME, runs_dir=tmp, progress=False, engine=engine)
     return GraphRun(options).execute()
 
 
@@ -29,8 +29,8 @@ def _run(tmp: Path, name: str, seed: int) -> dict:
 def runs(tmp_path_factory) -> dict[str, dict]:
     tmp = tmp_path_factory.mktemp("runs")
     return {
-        "a": _run(tmp, "seed1_a", 1),
-        "b": _run(tmp, "seed1_b", 1),
+        "a": _run(tmp, "seed1_a", 1, engine="processes"),  # the multi-process graph over DDS
+        "b": _run(tmp, "seed1_b", 1),  # the same seed on the batch engine: the same bag
         "c": _run(tmp, "seed2", 2),
     }
 
@@ -152,7 +152,7 @@ def test_scenario_with_a_gauss_markov_cross_current_still_meets_the_tracking_fig
     from auv_graph import scenario_defaults
 
     base = scenario_defaults("ibubble_current")
-    options = RunOptions(name="current", runs_dir=tmp_path, progress=False, scenario=base["scenario"],
+    options = RunOptions(name="current", runs_dir=tmp_path, progress=False, engine="batch", scenario=base["scenario"],
                          vehicle=base["vehicle"], mission=base["mission"], sim_time=base["sim_time"],
                          seed=base["seed"], initial_pose=base["initial_pose"])
     s = GraphRun(options).execute()

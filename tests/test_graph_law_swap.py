@@ -42,6 +42,7 @@ def _scenario(tmp: Path, schedule: list[str]) -> Path:
 
 def _run(tmp: Path, name: str) -> dict:
     options = RunOptions(scenario=str(_scenario(tmp, ["roc@40", "robust_filter@80"])), name=name, runs_dir=tmp,
+                         engine="batch",
                          progress=False, extra_parameters={"controller": dict(ROBUST_FILTER_ON_IBUBBLE)})
     return GraphRun(options).execute()
 

@@ -20,7 +20,8 @@ from auv_graph import GraphRun, RunOptions
 
 
 def test_realistic_navigation_sensors_through_the_graph(tmp_path: Path) -> None:
-    s = GraphRun(RunOptions(name="nav", scenario="ibubble_nav_sensors", runs_dir=tmp_path, progress=False)).execute()
+    s = GraphRun(RunOptions(name="nav", scenario="ibubble_nav_sensors", runs_dir=tmp_path, progress=False,
+                            engine="batch")).execute()
     assert s["error"] is None, s["error"]
     assert s["mission_status"] == "completed" and s["ok"] is True
     bag = Path(s["bag"])

@@ -31,7 +31,7 @@ STATUS = "/auv/mission/status"
 
 
 def _run(tmp: Path, name: str, **kw) -> dict:
-    return GraphRun(RunOptions(name=name, runs_dir=tmp, progress=False, **kw)).execute()
+    return GraphRun(RunOptions(name=name, runs_dir=tmp, progress=False, engine="batch", **kw)).execute()
 
 
 def _status(summary: dict) -> list:

@@ -24,7 +24,8 @@ def bag(tmp_path_factory) -> Path:
     scenario = tmp / "swap.yaml"
     scenario.write_text(yaml.safe_dump({"name": "rerun", "vehicle": "ibubble", "mission": "default_survey",
                                         "duration": 20.0, "seed": 3, "control": {"law_schedule": ["roc@10"]}}))
-    summary = GraphRun(RunOptions(scenario=str(scenario), name="rerun", runs_dir=tmp, progress=False)).execute()
+    summary = GraphRun(RunOptions(scenario=str(scenario), name="rerun", runs_dir=tmp, progress=False,
+                                  engine="batch")).execute()
     assert summary["error"] is None, summary["error"]
     return Path(summary["bag"])
 

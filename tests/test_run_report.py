@@ -36,7 +36,7 @@ RUN_FIGURES = {"run", "vehicle", "mission", "controller", "seed", "mode", "ok", 
 def run(tmp_path_factory):
     runs = tmp_path_factory.mktemp("report_runs")
     summary = GraphRun(RunOptions(name="report", sim_time=SIM_TIME, runs_dir=runs, progress=False,
-                                  report=True)).execute()
+                                  report=True, engine="batch")).execute()
     assert summary["error"] is None, summary["error"]
     return summary, runs / "report"
 

@@ -33,7 +33,7 @@ def _run(tmp: Path, name: str, *args: str, timeout: float = 900.0) -> subprocess
 @pytest.fixture(scope="module")
 def turn_run(tmp_path_factory) -> Path:
     tmp = tmp_path_factory.mktemp("sdv_runs")
-    result = _run(tmp, "sdv_turn_45", "--scenario", "sdv_turn_45")
+    result = _run(tmp, "sdv_turn_45", "--scenario", "sdv_turn_45", "--engine", "batch")
     assert result.returncode == 0, result.stderr[-3000:]
     return tmp / "sdv_turn_45"
 
