@@ -1066,11 +1066,11 @@ class GraphRun:
         """The run on the batch engine: the same nodes, params files and recorder, on an in-process bus."""
         import traceback
 
-        from batch_graph import BatchGraph, BatchStallError, NodeCrashError
         from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 
         from auv_common.ros import transport
         from auv_common.ros.recorder import BagRecorder
+        from batch_graph import BatchGraph, BatchStallError, NodeCrashError
 
         env = ros_environment()
         os.environ.update({k: env[k] for k in ("ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_DOMAIN_ID", "RMW_IMPLEMENTATION")})

@@ -45,7 +45,7 @@ sys.path.insert(0, str(REPO / "scripts"))
 BRINGUP = REPO / "scripts" / "bringup.py"
 FINISHED = "finished"
 KEY_COLUMNS = ("run_id", "scenario", "law", "perturbation", "seed", "status", "exit_code", "ok", "ros_domain_id",
-               "wall_s", "error")
+               "engine", "wall_s", "error")
 BOX_METRICS = ("cross_track_rms_straight", "along_track_rms", "depth_tracking_rms", "estimator_horizontal_rms",
                "saturation_fraction", "mean_abs_thrust")
 DOMAIN_SPAN = 21  # domain ids base .. base + 20
@@ -164,26 +164,69 @@ def _status(rc: int | None, timed_out: bool, summary: dict | None) -> str:
 
 
 def execute_run(spec: dict, out: str, domain_base: int) -> dict:
-    """One bringup process for one cell of the matrix; its result (also written to results/<id>.json)."""
+    """One cell of the matrix; its result (also written to results/<id>.json).
+
+    On the batch engine the run flies in this (worker) process, which imported everything with its
+    first run; on the DDS engines it is one bringup process.
+    """
     out_dir = Path(out)
     shutil.rmtree(out_dir / "runs" / spec["run_id"], ignore_errors=True)  # a previous unfinished attempt
     with claimed_domain(domain_base, worker_number()) as domain:
+        if spec.get("engine", "batch") == "batch":
+            return _execute_run_in_process(spec, out_dir, domain)
         return _execute_run_on(spec, out_dir, domain)
 
 
-def _execute_run_on(spec: dict, out_dir: Path, domain: int) -> dict:
-    """execute_run on a domain this run holds."""
-    run_id = spec["run_id"]
-    runs = out_dir / "runs"
-    cmd = [sys.executable, str(BRINGUP), "--runs-dir", str(runs), "--name", run_id, "--no-progress", "--json",
-           "--scenario", spec["scenario"], "--controller", spec["law"], "--seed", str(spec["seed"]),
-           "--stall-timeout", str(spec["stall_timeout"])]
+def bringup_arguments(spec: dict, runs: Path) -> list[str]:
+    """The bringup command line of a campaign run (after `bringup.py`): also how to fly it again by hand."""
+    args = ["--runs-dir", str(runs), "--name", spec["run_id"], "--no-progress",
+            "--scenario", spec["scenario"], "--controller", spec["law"], "--seed", str(spec["seed"]),
+            "--stall-timeout", str(spec["stall_timeout"]), "--engine", spec.get("engine", "batch")]
     if spec["sim_time"] is not None:
-        cmd += ["--sim-time", str(spec["sim_time"])]
+        args += ["--sim-time", str(spec["sim_time"])]
     if spec["current"] is not None:
-        cmd += ["--current", *(str(v) for v in spec["current"])]
+        args += ["--current", *(str(v) for v in spec["current"])]
     if spec["params_file"] is not None:
-        cmd += ["--params-file", spec["params_file"]]
+        args += ["--params-file", spec["params_file"]]
+    return args
+
+
+def _execute_run_in_process(spec: dict, out_dir: Path, domain: int) -> dict:
+    """execute_run on the batch engine, in this process: bringup's own options, checks and summary."""
+    import threading
+
+    from auv_graph import GraphError, GraphRun
+    from bringup import parse_cli
+
+    runs = out_dir / "runs"
+    os.environ.update({"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_DOMAIN_ID": str(domain)})
+    # rcl sets up its log files once per process: one folder per worker for every run it flies.
+    os.environ.setdefault("ROS_LOG_DIR", str(out_dir / "logs" / f"worker{worker_number()}"))
+    start = time.monotonic()
+    options, _ = parse_cli(bringup_arguments(spec, runs))
+    options.report = True
+    summary, rc, timed_out, error = None, None, False, None
+    try:
+        run = GraphRun(options)
+    except GraphError as exc:
+        rc, error = 2, " ".join(str(exc).split())
+    else:
+        watchdog = threading.Timer(spec["run_timeout"], run.request_stop, args=(signal.SIGTERM,))
+        watchdog.daemon = True
+        watchdog.start()
+        try:
+            summary = run.execute()
+        finally:
+            watchdog.cancel()
+        timed_out = run.stop_signal is not None
+        rc = 128 + run.stop_signal if timed_out else (0 if summary.get("ok") else 1)
+    return _result(spec, out_dir, domain, rc, timed_out, error, time.monotonic() - start)
+
+
+def _execute_run_on(spec: dict, out_dir: Path, domain: int) -> dict:
+    """execute_run as a bringup process, on a domain this run holds."""
+    runs = out_dir / "runs"
+    cmd = [sys.executable, str(BRINGUP), *bringup_arguments(spec, runs), "--json"]
     env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_DOMAIN_ID": str(domain)}
     start = time.monotonic()
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env, text=True,
@@ -199,20 +242,29 @@ def _execute_run_on(spec: dict, out_dir: Path, domain: int) -> dict:
         except subprocess.TimeoutExpired:
             proc.kill()
             _stdout, stderr = proc.communicate()
-    summary_path, metrics_path = runs / run_id / "summary.yaml", runs / run_id / "metrics.json"
+    last_line = (stderr.strip().splitlines() or ["no output"])[-1]
+    return _result(spec, out_dir, domain, proc.returncode, timed_out, last_line, time.monotonic() - start)
+
+
+def _result(spec: dict, out_dir: Path, domain: int, rc: int | None, timed_out: bool, error_hint: str | None,
+            wall_s: float) -> dict:
+    """The run's result row from its run folder (summary.yaml, metrics.json), written to results/<id>.json."""
+    run_id = spec["run_id"]
+    run_dir = out_dir / "runs" / run_id
+    summary_path, metrics_path = run_dir / "summary.yaml", run_dir / "metrics.json"
     summary = yaml.safe_load(summary_path.read_text()) if summary_path.is_file() else None
     metrics = json.loads(metrics_path.read_text()) if metrics_path.is_file() else {}
-    status = _status(proc.returncode, timed_out, summary)
+    status = _status(rc, timed_out, summary)
     error = None
     if status != FINISHED:
-        error = (summary or {}).get("error") or (stderr.strip().splitlines() or ["no output"])[-1]
+        error = (summary or {}).get("error") or error_hint or "no output"
         if timed_out:
             error = f"still running after {spec['run_timeout']:g} s wall; stopped"
     result = {
         "run_id": run_id, "scenario": spec["scenario_label"], "law": spec["law"], "perturbation": spec["perturbation"],
-        "seed": spec["seed"], "status": status, "exit_code": proc.returncode,
-        "ok": bool((summary or {}).get("ok", False)), "ros_domain_id": domain,
-        "wall_s": round(time.monotonic() - start, 2), "error": error,
+        "seed": spec["seed"], "status": status, "exit_code": rc,
+        "ok": bool((summary or {}).get("ok", False)), "ros_domain_id": domain, "engine": spec.get("engine", "batch"),
+        "wall_s": round(wall_s, 2), "error": error,
         **{k: v for k, v in metrics.items() if isinstance(v, int | float | str | type(None)) and k not in KEY_COLUMNS},
     }
     results = out_dir / "results"
@@ -241,7 +293,7 @@ def run_specs(campaign, out_dir: Path) -> list[dict]:
                       "law": run.law, "seed": run.seed, "perturbation": p.name,
                       "current": list(p.current) if p.current else None, "params_file": params_file,
                       "sim_time": campaign.sim_time, "stall_timeout": campaign.stall_timeout,
-                      "run_timeout": campaign.run_timeout})
+                      "run_timeout": campaign.run_timeout, "engine": campaign.engine})
     return specs
 
 

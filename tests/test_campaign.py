@@ -113,7 +113,7 @@ def test_small_campaign_runs_every_cell_records_failures_and_skips_finished_runs
     assert stamps == {r["run_id"]: os.stat(out / "runs" / r["run_id"] / "summary.yaml").st_mtime_ns for r in rows}
 
     # a matrix that grows: the new cells run, and runs that cannot finish are recorded, the others kept
-    path.write_text(GOOD.replace("seeds: [1, 2, 3]", "seeds: [1, 2, 3, 4]") + "run_timeout: 1.5\n")
+    path.write_text(GOOD.replace("seeds: [1, 2, 3]", "seeds: [1, 2, 3, 4]") + "run_timeout: 0.2\n")
     grown = _campaign(path, out)
     assert grown.returncode == 1, grown.stderr[-3000:]
     assert "6 already finished, 2 to run" in grown.stderr
@@ -121,7 +121,7 @@ def test_small_campaign_runs_every_cell_records_failures_and_skips_finished_runs
     assert len(rows) == 8
     late = [r for r in rows if r["seed"] == "4"]
     assert [r["status"] for r in late] == ["timeout", "timeout"]
-    assert all("still running after 1.5 s" in r["error"] for r in late)
+    assert all("still running after 0.2 s" in r["error"] for r in late)
     assert [r["status"] for r in rows if r["seed"] != "4"] == ["finished"] * 6
 
 

@@ -12,6 +12,8 @@
       - {name: soft_surge, params: {controller: {pid.surge.kp: 20.0}}}   # a --params-file's values
     stall_timeout: 30                    # wall s without progress: bringup stops the run as stalled
     run_timeout: 900                     # wall s: a run still going is stopped and recorded as timed out
+    engine: batch                        # how each run flies (bringup's --engine): batch (default: the
+                                         # workers fly run after run in-process), processes or composed
 
 The matrix is scenarios x laws x seeds x perturbations; `expand` lists it as RunSpec, each with a
 stable run id (its folder name). Unknown keys, empty lists, repeated entries and bad names raise
@@ -24,7 +26,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Literal
 
 from pydantic import Field, model_validator
 
@@ -56,6 +58,7 @@ class CampaignModel(Section):
     perturbations: _nonempty(PerturbationModel) = [PerturbationModel(name="nominal")]
     stall_timeout: number(gt=0.0, le=86_400.0) = 30.0
     run_timeout: number(gt=0.0, le=1e6) = 3600.0
+    engine: Literal["batch", "processes", "composed"] = "batch"
 
     @model_validator(mode="after")
     def _distinct(self) -> CampaignModel:
@@ -111,6 +114,7 @@ class Campaign:
     perturbations: tuple[Perturbation, ...]
     stall_timeout: float
     run_timeout: float
+    engine: str = "batch"
 
     def expand(self) -> list[RunSpec]:
         """Every run, scenario-major (then law, perturbation, seed): the order of the result table."""
@@ -138,5 +142,5 @@ def load_campaign(path: str | Path) -> Campaign:
         seeds=tuple(model.seeds),
         perturbations=tuple(Perturbation(p.name, tuple(p.current) if p.current else None,
                                          p.params) for p in model.perturbations),
-        stall_timeout=model.stall_timeout, run_timeout=model.run_timeout,
+        stall_timeout=model.stall_timeout, run_timeout=model.run_timeout, engine=model.engine,
     )
