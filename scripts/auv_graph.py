@@ -341,6 +341,16 @@ def scenario_command_schedule(scenario) -> list[str]:
     return command_schedule_parameter(scenario.commands)
 
 
+def process_age_s() -> float | None:
+    """Seconds since this process started (Linux /proc), for start-up figures measured from a user's view."""
+    try:
+        start_ticks = int(Path("/proc/self/stat").read_text().rsplit(")", 1)[1].split()[19])
+        uptime = float(Path("/proc/uptime").read_text().split()[0])
+    except (OSError, IndexError, ValueError):
+        return None
+    return round(uptime - start_ticks / os.sysconf("SC_CLK_TCK"), 3)
+
+
 def ros_environment(domain_id: int | None = None) -> dict[str, str]:
     """The child environment: DDS on loopback only, on our own domain."""
     env = dict(os.environ)
@@ -1045,6 +1055,7 @@ class GraphRun:
             self._unpause(node, executor)
             wall_run_start = time.monotonic()
             outcome["release_wall_time"] = round(wall_run_start - wall_start, 3)
+            outcome["release_since_process_start"] = process_age_s()
             self._run_loop(executor, recorder, end_ns, status, outcome)
             outcome["ok"] = True
         except KeyboardInterrupt:
@@ -1102,6 +1113,7 @@ class GraphRun:
             graph.release()
             wall_run_start = time.monotonic()
             outcome["release_wall_time"] = round(wall_run_start - wall_start, 3)
+            outcome["release_since_process_start"] = process_age_s()
             self._batch_loop(graph, recorder, end_ns)
             outcome["ok"] = True
         except KeyboardInterrupt:
@@ -1270,6 +1282,7 @@ class GraphRun:
             "exit_codes": codes,
             "error": outcome["error"],
             "release_wall_time": outcome["release_wall_time"],
+            "release_since_process_start": outcome.get("release_since_process_start"),
         }
         if outcome["stall"]:
             summary["stall"] = outcome["stall"]

@@ -323,7 +323,10 @@ def bench_round_trips(seconds: float = 3.0, lean: bool = False) -> float:
 
     from auv_common.ros.qos import LOCKSTEP_QOS
 
-    echo = subprocess.Popen([sys.executable, __file__, "--echo-lean" if lean else "--echo"], env=dict(os.environ))
+    # The echo dies with this process (even by SIGKILL) and is stopped by its pid, SIGKILL after a grace.
+    echo = subprocess.Popen([sys.executable, str(REPO / "scripts" / "die_with_parent.py"), str(os.getpid()),
+                             sys.executable, __file__, "--echo-lean" if lean else "--echo"],
+                            env=dict(os.environ), start_new_session=True)
     context = rclpy.Context()
     rclpy.init(context=context)
     node, executor = _endpoint("benchmark_ping", lean, context)
@@ -331,20 +334,29 @@ def bench_round_trips(seconds: float = 3.0, lean: bool = False) -> float:
     node.create_subscription(UInt64, PONG, lambda m: got.append(m.data), LOCKSTEP_QOS)
     pub = node.create_publisher(UInt64, PING, LOCKSTEP_QOS)
     try:
-        deadline = time.monotonic() + 30.0
+        deadline = time.monotonic() + 120.0  # a loaded machine starts the echo slowly
         while time.monotonic() < deadline and not got:  # until the echo is matched both ways
             pub.publish(UInt64(data=0))
             executor.spin_once(timeout_sec=0.1)
+        if not got:
+            raise RuntimeError("the round-trip echo never answered within 120 s")
         count, start = 0, time.monotonic()
         while time.monotonic() - start < seconds:
             count += 1
             pub.publish(UInt64(data=count))
+            answer_by = time.monotonic() + 60.0
             while not got or got[-1] != count:
+                if time.monotonic() > answer_by or echo.poll() is not None:
+                    raise RuntimeError(f"the round-trip echo stopped answering (ping {count})")
                 executor.spin_once(timeout_sec=1.0)
         return count / (time.monotonic() - start)
     finally:
         echo.terminate()
-        echo.wait(timeout=10)
+        try:
+            echo.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            echo.kill()
+            echo.wait()
         executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown(context=context)
@@ -410,21 +422,20 @@ class UsageSampler:
         self._thread.join(timeout=5)
 
 
-def bench_graph(sim_time: float, control_rate: float, rss_checkpoint: float = 300.0, composed: bool = False) -> dict:
+def bench_graph(sim_time: float, control_rate: float, rss_checkpoint: float = 300.0, engine: str = "processes") -> dict:
     from auv_graph import GraphRun, RunOptions
 
-    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-    os.environ.setdefault("ROS_DOMAIN_ID", str(180 + os.getpid() % 50))
     with tempfile.TemporaryDirectory() as tmp:
         options = RunOptions(name="benchmark", sim_time=sim_time, runs_dir=Path(tmp), progress=False,
-                             control_rate=control_rate, composed=composed)
+                             control_rate=control_rate, engine=engine)
         run = GraphRun(options)
         sampler = UsageSampler(run, min(rss_checkpoint, sim_time / 2.0))
         try:
             summary = run.execute()
         finally:
             sampler.stop()
-    out = {k: summary.get(k) for k in ("sim_time", "wall_time", "real_time_factor", "mission_status", "error")}
+    out = {k: summary.get(k) for k in ("sim_time", "wall_time", "real_time_factor", "mission_status", "error",
+                                       "release_wall_time")}
     for name, (cpu, rss) in sampler.last.items():
         start = sampler.at_checkpoint.get(name)
         growth = f", {100.0 * (rss / start - 1.0):+.1f} % since sim {sampler.checkpoint_ns / 1e9:g} s" if start else ""
@@ -434,6 +445,62 @@ def bench_graph(sim_time: float, control_rate: float, rss_checkpoint: float = 30
             per_step = f" ({1e3 * (cpu1 - cpu0) / ((sim1 - sim0) * 1e-9 * control_rate):.2f} ms per step in flight)"
         out[f"process {name}"] = f"CPU {cpu:.1f} s{per_step}, RSS {rss:.0f} MiB{growth}"
     return out
+
+
+def bench_batch_step(sim_time: float, control_rate: float) -> dict:
+    """The batch engine's lockstep step: wall time of the flight (release to end, recording on) per step."""
+    from auv_graph import GraphRun, RunOptions
+
+    with tempfile.TemporaryDirectory() as tmp:
+        summary = GraphRun(RunOptions(name="benchmark_batch", sim_time=sim_time, runs_dir=Path(tmp), progress=False,
+                                      control_rate=control_rate, engine="batch")).execute()
+    steps = summary["sim_time"] * control_rate
+    return {"step_us": summary["wall_time"] / steps * 1e6, "real_time_factor": summary["real_time_factor"],
+            "release_wall_time": summary["release_wall_time"], "error": summary["error"]}
+
+
+def bench_startup(engine: str, runs: int = 3) -> dict[str, float]:
+    """Bringup as a user starts it (`bringup.py`, a fresh interpreter): seconds from the process's start to
+    the simulator's release and to its exit, for a 1 s run without report (median of `runs`)."""
+    import subprocess
+
+    import yaml
+
+    release, total = [], []
+    for i in range(runs):
+        with tempfile.TemporaryDirectory() as tmp:
+            t0 = time.monotonic()
+            proc = subprocess.run([sys.executable, str(REPO / "scripts" / "bringup.py"), "--engine", engine,
+                                   "--sim-time", "1", "--no-progress", "--no-report", "--runs-dir", tmp,
+                                   "--name", f"startup{i}"], capture_output=True, text=True, env=dict(os.environ))
+            total.append(time.monotonic() - t0)
+            summary = yaml.safe_load((Path(tmp) / f"startup{i}" / "summary.yaml").read_text())
+            if proc.returncode not in (0, 1) or summary.get("error"):
+                raise RuntimeError(f"start-up run failed: {summary.get('error') or proc.stderr[-500:]}")
+            release.append(summary["release_since_process_start"])
+    return {"to_release_s": statistics.median(release), "process_s": statistics.median(total)}
+
+
+def bench_campaign(path: Path, workers: int) -> dict[str, float]:
+    """A whole campaign as a user runs it (`campaign.py`, LocalCluster of `workers`), reports included:
+    simulated seconds per wall second, in all and per worker (one per core)."""
+    import csv
+    import subprocess
+
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.monotonic()
+        proc = subprocess.run([sys.executable, str(REPO / "scripts" / "campaign.py"), str(path), "--out", tmp,
+                               "--workers", str(workers), "--no-progress"], capture_output=True, text=True,
+                              env=dict(os.environ))
+        wall = time.monotonic() - t0
+        with (Path(tmp) / "campaign.csv").open() as f:
+            rows = list(csv.DictReader(f))
+    finished = [r for r in rows if r["status"] == "finished"]
+    sim = sum(float(r["sim_time"]) for r in finished)
+    if proc.returncode != 0:
+        print(f"  campaign exit {proc.returncode}: {proc.stderr.strip().splitlines()[-1:]}")
+    return {"runs": len(rows), "finished": len(finished), "wall_s": wall, "sim_s": sim,
+            "sim_per_wall": sim / wall, "sim_per_wall_per_core": sim / wall / workers}
 
 
 def round_trips_per_step(real_time_factor: float | None, control_rate: float, round_trips_per_s: float) -> float | None:
@@ -450,39 +517,70 @@ def main() -> int:
     parser.add_argument("--sim-time", type=float, default=120.0)
     parser.add_argument("--control-rate", type=float, default=10.0)
     parser.add_argument("--graph-only", action="store_true", help="skip the core step costs")
-    parser.add_argument("--mode", choices=("multi", "composed", "both"), default="both",
-                        help="graph run(s): the five processes, bringup --composed, or both (default)")
+    parser.add_argument("--mode", choices=("multi", "composed", "both", "none"), default="both",
+                        help="DDS graph run(s): the five processes, bringup --engine composed, both (default), none")
+    parser.add_argument("--no-startup", action="store_true", help="skip the start-up times")
+    parser.add_argument("--campaign", type=Path, default=REPO / "ros_ws/src/auv_dynamics/config/campaigns"
+                        / "pid_currents.yaml",
+                        help="campaign for the throughput figure (default: the shipped 20-run pid_currents)")
+    parser.add_argument("--no-campaign", action="store_true", help="skip the campaign throughput")
+    parser.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="campaign workers (one per core)")
     parser.add_argument("--rss-checkpoint", type=float, default=300.0,
                         help="sim time (s) of the first RSS reading; the last is at the end (default 300)")
     parser.add_argument("--echo", action="store_true", help=argparse.SUPPRESS)  # the round-trip far end
     parser.add_argument("--echo-lean", action="store_true", help=argparse.SUPPRESS)
     a = parser.parse_args()
+    # Every process this benchmark starts (echo, graphs, campaign workers) stays on loopback, on our domain.
+    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    os.environ.setdefault("ROS_DOMAIN_ID", str(180 + os.getpid() % 50))
     if a.echo or a.echo_lean:
         return echo_main(lean=a.echo_lean)
     if not a.graph_only:
-        print("core step costs (median of 5, microseconds):")
+        print("core step costs (median of 5, microseconds):", flush=True)
         for name, value in (bench_ekf() if a.ekf_only else bench_cores()).items():
             print(f"  {name:45s} {value:9.1f}")
-    if not (a.cores_only or a.ekf_only):
-        floor_us = bench_message_free_step()["message_free_step_us"]
-        for composed in {"multi": (False,), "composed": (True,), "both": (False, True)}[a.mode]:
-            label = "composed (one process, one executor)" if composed else "multi-process"
-            before = bench_round_trips()
-            print(f"graph, {label}, {a.sim_time:g} s sim time at {a.control_rate:g} Hz, recording on:")
-            graph = bench_graph(a.sim_time, a.control_rate, a.rss_checkpoint, composed=composed)
-            after = bench_round_trips()
-            lean = bench_round_trips(lean=True)
-            rate = (before + after) / 2.0
-            for name, value in graph.items():
-                print(f"  {name:45s} {value}")
-            print(f"  {'two-process round trips per s':45s} {rate:.0f} (before {before:.0f}, after {after:.0f})")
-            per_step = round_trips_per_step(graph.get("real_time_factor"), a.control_rate, rate)
-            print(f"  {'round trips per lockstep step':45s} {'-' if per_step is None else f'{per_step:.1f}'}")
-            print(f"  {'  floor: the cores alone, no message':45s} {floor_us:.0f} us per step = "
-                  f"{floor_us * 1e-6 * rate:.1f} round trips")
-            print(f"  {'  same, GraphNode + LeanExecutor round trips':45s} {lean:.0f} per s")
-            lean_step = round_trips_per_step(graph.get("real_time_factor"), a.control_rate, lean)
-            print(f"  {'  lockstep step in those round trips':45s} {'-' if lean_step is None else f'{lean_step:.1f}'}")
+    if a.cores_only or a.ekf_only:
+        return 0
+    floor_us = bench_message_free_step()["message_free_step_us"]
+    print(f"floor: the cores alone, no message: {floor_us:.0f} us per step", flush=True)
+    batch = bench_batch_step(a.sim_time, a.control_rate)
+    print(f"batch engine, {a.sim_time:g} s sim time at {a.control_rate:g} Hz, recording on:")
+    print(f"  {'step cost':45s} {batch['step_us']:.0f} us = {batch['step_us'] / floor_us:.2f} x the floor "
+          f"(RTF {batch['real_time_factor']})", flush=True)
+    rate = None
+    for engine in {"multi": ("processes",), "composed": ("composed",), "both": ("processes", "composed"),
+                   "none": ()}[a.mode]:
+        label = "composed (one process, one executor)" if engine == "composed" else "multi-process"
+        before = bench_round_trips()
+        print(f"graph, {label}, {a.sim_time:g} s sim time at {a.control_rate:g} Hz, recording on:", flush=True)
+        graph = bench_graph(a.sim_time, a.control_rate, a.rss_checkpoint, engine=engine)
+        after = bench_round_trips()
+        lean = bench_round_trips(lean=True)
+        rate = (before + after) / 2.0
+        for name, value in graph.items():
+            print(f"  {name:45s} {value}")
+        print(f"  {'two-process round trips per s':45s} {rate:.0f} (before {before:.0f}, after {after:.0f})")
+        per_step = round_trips_per_step(graph.get("real_time_factor"), a.control_rate, rate)
+        print(f"  {'round trips per lockstep step':45s} {'-' if per_step is None else f'{per_step:.1f}'}")
+        print(f"  {'  floor: the cores alone, no message':45s} {floor_us:.0f} us per step = "
+              f"{floor_us * 1e-6 * rate:.1f} round trips")
+        print(f"  {'  batch engine step':45s} {batch['step_us']:.0f} us per step = "
+              f"{batch['step_us'] * 1e-6 * rate:.1f} round trips")
+        print(f"  {'  same, GraphNode + LeanExecutor round trips':45s} {lean:.0f} per s")
+        lean_step = round_trips_per_step(graph.get("real_time_factor"), a.control_rate, lean)
+        print(f"  {'  lockstep step in those round trips':45s} {'-' if lean_step is None else f'{lean_step:.1f}'}",
+              flush=True)
+    if not a.no_startup:
+        print("start-up, bringup.py from process start (median of 3, 1 s run, no report):")
+        for engine in ("processes", "batch"):
+            st = bench_startup(engine)
+            print(f"  {engine:45s} to release {st['to_release_s']:.2f} s, whole process {st['process_s']:.2f} s",
+                  flush=True)
+    if not a.no_campaign:
+        c = bench_campaign(a.campaign, a.workers)
+        print(f"campaign {a.campaign.name} on {a.workers} workers (batch engine, reports included):")
+        print(f"  {'runs finished':45s} {c['finished']} of {c['runs']}, {c['sim_s']:.0f} sim s in {c['wall_s']:.1f} s")
+        print(f"  {'throughput':45s} {c['sim_per_wall']:.1f} x real time, {c['sim_per_wall_per_core']:.1f} x per core")
     return 0
 
 

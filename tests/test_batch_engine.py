@@ -18,8 +18,9 @@ import yaml
 from auv_graph import GraphRun, RunOptions
 
 # Summary keys that describe how the run was executed, not what it computed.
-EXECUTION_KEYS = {"run", "engine", "exit_codes", "release_wall_time", "stop_signals", "pids", "config", "wall_time",
-                  "wall_time_total", "real_time_factor", "bag", "report", "shutdown_errors", "crashed_nodes"}
+EXECUTION_KEYS = {"run", "engine", "exit_codes", "release_wall_time", "release_since_process_start", "stop_signals",
+                  "pids", "config", "wall_time", "wall_time_total", "real_time_factor", "bag", "report",
+                  "shutdown_errors", "crashed_nodes"}
 ROBUST_FILTER_ON_IBUBBLE = {"robust_filter.kp.x": 0.4, "robust_filter.kp.y": 0.4, "robust_filter.kp.z": 0.4,
                             "robust_filter.level.kp": 10.0, "robust_filter.level.kd": 5.0}
 
