@@ -30,6 +30,15 @@ NODE_CLASSES = {
     "auv_guidance.planner_node": "PlannerNode",
     "auv_control.controller_node": "ControllerNode",
 }
+# module -> the node's default name (what bringup keys its parameters by, under the namespace)
+NODE_NAMES = {
+    "auv_dynamics.simulator_node": "simulator",
+    "auv_dynamics.fleet_simulator_node": "simulator",
+    "auv_control.thruster_node": "thrusters",
+    "auv_estimation.estimator_node": "estimator",
+    "auv_guidance.planner_node": "planner",
+    "auv_control.controller_node": "controller",
+}
 # Deliveries between two looks at the clock, the stop flag and the progress bar (about one step).
 DELIVERIES_PER_SLICE = 64
 
@@ -191,3 +200,64 @@ class BatchGraph:
         if self.context is not None:
             rclpy.try_shutdown(context=self.context)
             self.context = None
+
+
+# ---------------------------------------------------------------- one node on recorded inputs
+
+def recorded_messages(bag_dir: Path, topics: list[str]) -> list[tuple[str, object]]:
+    """(topic, rclpy message) of every recorded message on `topics`, in the bag's (log time) order."""
+    from rclpy.serialization import deserialize_message
+    from rosbags.rosbag2 import Reader
+
+    from auv_common.ros.recorder import message_class
+
+    with Reader(Path(bag_dir)) as reader:
+        connections = [c for c in reader.connections if c.topic in topics]
+        types = {c.topic: message_class(c.msgtype) for c in connections}
+        return [(conn.topic, deserialize_message(bytes(raw), types[conn.topic]))
+                for conn, _t, raw in reader.messages(connections=connections)]
+
+
+def replay_node(module: str, namespace: str, parameters: dict, messages: list[tuple[str, object]],
+                outputs: dict[str, type]) -> dict[str, list]:
+    """What the node of `module` publishes on `outputs` ({topic: message class}) when fed `messages`.
+
+    The node is the graph's own class, alone on a bus in its own rclpy context, with `parameters` as
+    its ROS parameters (as bringup gives them); each (topic, message) is published to it in the order
+    given and delivered before the next. So the offline re-runs (another law, other EKF parameters)
+    run exactly the code that flew, and with the recorded parameters and the messages in the order
+    the graph sent them they reproduce the recorded outputs bit for bit. Topics are absolute.
+    No timer runs: an input that was invalid when recorded is refused as it was live, but the
+    wall-clock grace that let a live step go on without it does not fire here.
+    """
+    import tempfile
+
+    import yaml
+
+    from auv_common.ros.qos import LOCKSTEP_QOS
+
+    name = NODE_NAMES[module]
+    full_name = f"{namespace.rstrip('/')}/{name}" if namespace.strip("/") else f"/{name}"
+    values = {k: v for k, v in parameters.items() if v != []}  # an empty list has no type for rcl
+    source = None
+    with tempfile.TemporaryDirectory(prefix="auv_replay_") as tmp:
+        params_file = Path(tmp) / "params.yaml"
+        params_file.write_text(yaml.safe_dump({full_name: {"ros__parameters": values}}))
+        graph = BatchGraph([(name, module, namespace)], [params_file])
+        graph.start_rclpy()
+        try:
+            graph.build()
+            source = graph.make_node("replay")
+            got: dict[str, list] = {topic: [] for topic in outputs}
+            for topic, cls in outputs.items():
+                source.create_subscription(cls, topic, got[topic].append, LOCKSTEP_QOS)
+            publishers: dict[str, object] = {}
+            for topic, msg in messages:
+                if topic not in publishers:
+                    publishers[topic] = source.create_publisher(type(msg), topic, LOCKSTEP_QOS)
+                publishers[topic].publish(msg)
+                while graph.deliver():
+                    pass
+            return got
+        finally:
+            graph.shutdown(extra_nodes=(source,) if source is not None else ())

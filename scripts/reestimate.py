@@ -1,15 +1,18 @@
 #!/usr/bin/env python3
-"""Tune the estimator on a recorded run: re-run the EKF core on a bag with other parameters.
+"""Tune the estimator on a recorded run: re-run the estimator on a bag with other parameters.
 
     .venv/bin/python scripts/reestimate.py runs/<name>/bag
     .venv/bin/python scripts/reestimate.py runs/<name>/bag --set gate_sigma=3 --set history_window=0
     .venv/bin/python scripts/reestimate.py runs/<name>/bag --set process_model=constant_velocity
     .venv/bin/python scripts/reestimate.py runs/<name>/bag --params-file my_ekf.yaml
 
-The params file is ROS-style (`estimator: ros__parameters: ekf.<key>: value`); --set takes the same
-names as the node's `ekf.*` parameters, without the prefix (auv_estimation/parameters.py). Prints the live
-estimate's error and the re-run's error against the recorded ground truth. With no changes the
-re-run reproduces the live estimate exactly (same samples, same order, same core).
+The re-run is the estimator node itself (scripts/batch_graph.py replay_node: the class that flew,
+alone on an in-process bus) with the run's own parameters (params.yaml and params/*.yaml, as bringup
+gave them), fed the recorded sensor samples and step manifests in the order the simulator sent
+them; so with no changes it reproduces the live estimate bit for bit. The params file is ROS-style
+(`estimator: ros__parameters: ekf.<key>: value`); --set takes the node's `ekf.*` parameter names
+without the prefix (auv_estimation/parameters.py), checked against its parameter table. Prints the
+live estimate's error and the re-run's error against the recorded ground truth.
 """
 
 from __future__ import annotations
@@ -20,61 +23,124 @@ from pathlib import Path
 
 import yaml
 
+from auv_common import topics
 from auv_common.accuracy import estimate_errors
+from auv_common.bag import positions_ned, read_messages
 from auv_common.config import ConfigError
-from auv_common.vehicle import load_vehicle, vehicle_file
-from auv_estimation.offline import (
-    errors_against_truth,
-    recorded_estimate_positions,
-    reestimate,
-    truth_positions,
-)
+from auv_common.lockstep import decode_manifest
+from auv_common.stamps import header_ns
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # batch_graph, beside this script
 
 
-def _ekf_params(args) -> dict:
-    params: dict = {}
-    for path in args.params_file:
+def estimator_parameters(run_dir: Path) -> tuple[str, dict]:
+    """(namespace, the estimator node's parameters) from the run's params.yaml and params/*.yaml, in order."""
+    values: dict = {}
+    namespace = None
+    for path in [run_dir / "params.yaml", *sorted((run_dir / "params").glob("*.yaml"))]:
+        if not path.is_file():
+            continue
+        for key, node in (yaml.safe_load(path.read_text()) or {}).items():
+            if key.endswith("/estimator"):
+                namespace = namespace or key.removesuffix("/estimator").strip("/")
+                values.update((node or {}).get("ros__parameters", {}))
+    if not values:
+        raise FileNotFoundError(f"{run_dir / 'params.yaml'}: no estimator parameters (not a bringup run folder?)")
+    return namespace or topics.DEFAULT_NAMESPACE, values
+
+
+def ekf_changes(params_files: list[str], sets: list[str]) -> dict:
+    """{'ekf.<key>': value} from ROS-style params files and KEY=VALUE items, checked against the node's table."""
+    from auv_common.parameters import spec_table
+    from auv_estimation.parameters import ESTIMATOR_PARAMETERS
+
+    changes: dict = {}
+    for path in params_files:
         doc = yaml.safe_load(Path(path).read_text()) or {}
-        node = doc.get("estimator", doc.get("/**", {})).get("ros__parameters", {})
-        params.update({k[len("ekf."):]: v for k, v in node.items() if k.startswith("ekf.")})
-        params.update(node.get("ekf", {}) if isinstance(node.get("ekf"), dict) else {})
-    for item in args.set:
-        key, _, value = item.partition("=")
-        params[key] = yaml.safe_load(value)
-    return params
+        node = next((v for k, v in doc.items() if str(k).endswith("estimator") or k in ("/**", "/*")), {}) or {}
+        changes.update({k: v for k, v in (node.get("ros__parameters") or {}).items() if k.startswith("ekf.")})
+    for item in sets:
+        key, sep, value = item.partition("=")
+        if not sep:
+            raise ValueError(f"--set {item!r}: expected KEY=VALUE")
+        changes[f"ekf.{key}"] = yaml.safe_load(value)
+    specs = spec_table(ESTIMATOR_PARAMETERS)
+    for name, value in changes.items():
+        if name not in specs:
+            raise ValueError(f"{name}: the estimator has no parameter '{name}'")
+        problem = specs[name].check(value)
+        if problem:
+            raise ValueError(f"{name}: {problem}")
+    return changes
+
+
+def publication_order(messages: list[tuple[str, object]], namespace: str) -> list[tuple[str, object]]:
+    """The recorded sensor samples and manifests as the simulator sent them: each step's listed samples,
+    then its manifest. (The bag holds them by stamp; a delayed fix carries an old stamp, so by-stamp order
+    would hand it to the wrong step.) Samples no manifest lists were not the simulator's: left out."""
+    step_topic = topics.resolve(topics.SIM_STEP, namespace)
+    sensor_topics = {key: topics.resolve(topics.SENSOR_TOPICS[key], namespace) for key in topics.SENSOR_KEYS}
+    samples: dict[tuple[str, int], list] = {}
+    manifests = []
+    for topic, msg in messages:
+        if topic == step_topic:
+            manifests.append(msg)
+        else:
+            samples.setdefault((topic, header_ns(msg)), []).append(msg)
+    out: list[tuple[str, object]] = []
+    for manifest in manifests:
+        try:
+            listed = decode_manifest({kv.key: kv.value for kv in manifest.status[0].values}, topics.SENSOR_KEYS)
+        except (ValueError, IndexError):
+            listed = {}
+        for key, stamps in listed.items():
+            for t in stamps:
+                out += [(sensor_topics[key], m) for m in samples.pop((sensor_topics[key], t), [])]
+        out.append((step_topic, manifest))
+    return out
+
+
+def reestimate(bag: Path, namespace: str, values: dict) -> dict[int, object]:
+    """{stamp: Odometry} the estimator node publishes with parameters `values` on the recorded inputs."""
+    from nav_msgs.msg import Odometry
+
+    from batch_graph import recorded_messages, replay_node
+
+    inputs = [topics.resolve(topics.SENSOR_TOPICS[k], namespace) for k in topics.SENSOR_KEYS]
+    inputs.append(topics.resolve(topics.SIM_STEP, namespace))
+    estimate = topics.resolve(topics.ESTIMATE, namespace)
+    messages = publication_order(recorded_messages(bag, inputs), namespace)
+    out = replay_node("auv_estimation.estimator_node", f"/{namespace}", values, messages, {estimate: Odometry})
+    return {header_ns(m): m for m in out[estimate]}
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("bag", type=Path, help="bag folder (runs/<name>/bag)")
-    parser.add_argument("--vehicle", default=None, help="vehicle name or path (default: the run's params.yaml)")
+    parser.add_argument("--vehicle", default=None, help="vehicle name or path (default: the run's)")
     parser.add_argument("--params-file", action="append", default=[], help="ROS params YAML with ekf.* keys")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="one EKF parameter")
-    parser.add_argument("--namespace", default=None, help="the graph's namespace (default: the run's params.yaml, "
-                        "else auv)")
     a = parser.parse_args(argv)
-    vehicle_name, namespace = a.vehicle, a.namespace
-    run_params = a.bag.parent / "params.yaml"
-    if run_params.is_file():
-        # bringup keys the estimator's parameters by its full name, /<namespace>/estimator
-        key, values = next((k, v) for k, v in yaml.safe_load(run_params.read_text()).items()
-                           if k.endswith("/estimator"))
-        vehicle_name = vehicle_name or values["ros__parameters"]["vehicle"]
-        namespace = namespace or key.removesuffix("/estimator").strip("/")
-    namespace = namespace or "auv"
     try:
-        vehicle = load_vehicle(vehicle_file(vehicle_name or "ibubble"))
-        estimate = reestimate(a.bag, vehicle, _ekf_params(a), namespace=namespace)
-    except (ConfigError, FileNotFoundError) as exc:
-        print(f"reestimate: {exc}", file=sys.stderr)
+        namespace, values = estimator_parameters(a.bag.parent)
+        values.update(ekf_changes(a.params_file, a.set))
+        if a.vehicle is not None:
+            from auv_common.vehicle import vehicle_file
+
+            values["vehicle"] = str(vehicle_file(a.vehicle))
+        estimate = reestimate(a.bag, namespace, values)
+    except (ConfigError, FileNotFoundError, ValueError) as exc:
+        print(f"reestimate: {' '.join(str(exc).split())}", file=sys.stderr)
         return 2
-    truth = truth_positions(a.bag, namespace)
-    live = estimate_errors(recorded_estimate_positions(a.bag, namespace), truth)
+    truth_topic, live_topic = (topics.resolve(t, namespace) for t in (topics.GROUND_TRUTH, topics.ESTIMATE))
+    recorded = read_messages(a.bag, (truth_topic, live_topic))
+    truth = positions_ned(recorded[truth_topic])
+    live = estimate_errors(positions_ned(recorded[live_topic]), truth)
+    again = estimate_errors(positions_ned(estimate.values()), truth)
     print(f"live estimate:  horizontal RMS {live['horizontal_rms']:.4f} m, depth RMS {live['depth_rms']:.4f} m "
           f"over {live['samples']} steps")
-    err = errors_against_truth(estimate, truth)
-    print(f"re-estimate:    horizontal RMS {err['horizontal_rms']:.4f} m, depth RMS {err['depth_rms']:.4f} m "
-          f"over {err['samples']} steps")
+    print(f"re-estimate:    horizontal RMS {again['horizontal_rms']:.4f} m, depth RMS {again['depth_rms']:.4f} m "
+          f"over {again['samples']} steps")
     return 0
 
 

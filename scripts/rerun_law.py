@@ -7,9 +7,11 @@
 
 The law, its parameters, the vehicle, the control rate and any law_schedule are read from the
 run's params.yaml (and params/*.yaml, in order), as bringup gave them to the controller node.
-With nothing changed the re-run reproduces the recorded wrench bit for bit (same inputs, same
-core, same step rule: auv_control.offline). `--law` replaces the law for the whole run (the
-schedule is then ignored); `--set <law>.<key>=<value>` changes one parameter.
+The re-run is the controller node itself (scripts/batch_graph.py replay_node: the class that flew,
+alone on an in-process bus, fed the recorded estimate and reference), so with nothing changed it
+reproduces the recorded wrench bit for bit. `--law` replaces the law for the whole run (the
+schedule is then ignored); `--set <name>=<value>` changes one of the controller's parameters
+(checked against its parameter table).
 """
 
 from __future__ import annotations
@@ -21,11 +23,11 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from auv_common import frames
 from auv_common.bag import read_messages
 from auv_common.config import ConfigError
 from auv_common.stamps import header_ns
-from auv_common.vehicle import load_vehicle, vehicle_file
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # batch_graph, beside this script
 
 
 def controller_parameters(run_dir: Path) -> tuple[str, dict]:
@@ -51,35 +53,42 @@ def law_params(values: dict, laws: list[str]) -> dict[str, dict]:
             for law in laws}
 
 
-def steps_from_bag(bag: Path, namespace: str):
-    """The controller's inputs per recorded wrench stamp (the last finite message of each stamp)."""
-    from auv_common.finite import non_finite_problem
-    from auv_common.ros.conversions import odometry_to_nav_state, odometry_to_reference
-    from auv_control.offline import Step
+def rerun(bag: Path, namespace: str, values: dict) -> dict[int, np.ndarray]:
+    """{stamp: wrench FLU} the controller node publishes with parameters `values` on the recorded
+    estimate and reference (batch_graph.replay_node: the node that flew, on a bus of its own)."""
+    from geometry_msgs.msg import WrenchStamped
 
-    topics = {k: f"/{namespace}/{t}" for k, t in (("odom", "odometry/filtered"), ("ref", "guidance/reference"),
-                                                  ("wrench", "control/wrench"))}
-    msgs = read_messages(bag, topics.values())
+    from batch_graph import recorded_messages, replay_node
 
-    def by_stamp(name: str) -> dict:
-        out = {}
-        for m in msgs[topics[name]]:
-            if name == "wrench" or not non_finite_problem(m):
-                out[header_ns(m)] = m
-        return out
+    inputs = [f"/{namespace}/odometry/filtered", f"/{namespace}/guidance/reference"]
+    wrench = f"/{namespace}/control/wrench"
+    out = replay_node("auv_control.controller_node", f"/{namespace}", values, recorded_messages(bag, inputs),
+                      {wrench: WrenchStamped})
+    return {header_ns(m): _wrench(m) for m in out[wrench]}
 
-    odom, ref, wrench = by_stamp("odom"), by_stamp("ref"), by_stamp("wrench")
-    steps = [Step(t, odometry_to_nav_state(odom[t]) if t in odom else None,
-                  odometry_to_reference(ref[t]) if t in ref else None) for t in sorted(wrench)]
-    recorded = {t: np.array([m.wrench.force.x, m.wrench.force.y, m.wrench.force.z,
-                             m.wrench.torque.x, m.wrench.torque.y, m.wrench.torque.z]) for t, m in wrench.items()}
-    return steps, recorded
+
+def _wrench(m) -> np.ndarray:  # noqa: ANN001 - a WrenchStamped (rclpy or rosbags)
+    return np.array([m.wrench.force.x, m.wrench.force.y, m.wrench.force.z,
+                     m.wrench.torque.x, m.wrench.torque.y, m.wrench.torque.z])
+
+
+def check_changes(changes: dict) -> None:
+    """Every --set against the controller's parameter table (name, type, range): ValueError naming it."""
+    from auv_common.parameters import spec_table
+    from auv_control.parameters import CONTROLLER_PARAMETERS
+
+    specs = spec_table(CONTROLLER_PARAMETERS)
+    for key, value in changes.items():
+        spec = specs.get(key)
+        if spec is None:
+            raise ValueError(f"--set {key}: the controller has no parameter '{key}'")
+        problem = spec.check(value)
+        if problem:
+            raise ValueError(f"--set {key}: {problem}")
 
 
 def main(argv: list[str] | None = None) -> int:
     from auv_control.laws import CONTROL_LAWS
-    from auv_control.offline import rerun_law
-    from auv_control.parameters import parse_law_schedule
 
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("bag", type=Path, help="bag folder (runs/<name>/bag)")
@@ -89,32 +98,36 @@ def main(argv: list[str] | None = None) -> int:
     a = parser.parse_args(argv)
     try:
         namespace, values = controller_parameters(a.bag.parent)
+        changes = {}
         for item in a.set:
             key, sep, value = item.partition("=")
             if not sep:
                 raise ValueError(f"--set {item!r}: expected LAW.KEY=VALUE")
-            values[key] = yaml.safe_load(value)
-        law = a.law or values.get("controller", "pid")
-        if law not in CONTROL_LAWS:
-            raise ValueError(f"--law: unknown control law {law!r}, known: {sorted(CONTROL_LAWS)}")
-        schedule = [] if a.law else parse_law_schedule(values.get("law_schedule", []))
-        vehicle = load_vehicle(vehicle_file(values.get("vehicle", "ibubble")))
-        steps, recorded = steps_from_bag(a.bag, namespace)
-        rerun = rerun_law(steps, law, law_params(values, list(CONTROL_LAWS)), vehicle,
-                          float(values.get("control_rate", 10.0)), schedule)
+            changes[key] = yaml.safe_load(value)
+        check_changes(changes)
+        values.update(changes)
+        if a.law is not None:
+            if a.law not in CONTROL_LAWS:
+                raise ValueError(f"--law: unknown control law {a.law!r}, known: {sorted(CONTROL_LAWS)}")
+            values["controller"], values["law_schedule"] = a.law, []  # the whole run on that law
+        law = values.get("controller", "pid")
+        schedule = values.get("law_schedule", [])
+        recorded = {header_ns(m): _wrench(m)
+                    for m in read_messages(a.bag, [f"/{namespace}/control/wrench"])[f"/{namespace}/control/wrench"]}
+        flu = rerun(a.bag, namespace, values)
     except (ConfigError, FileNotFoundError, ValueError) as exc:
-        print(f"rerun_law: {exc}", file=sys.stderr)
+        print(f"rerun_law: {' '.join(str(exc).split())}", file=sys.stderr)
         return 2
-    flu = {t: frames.wrench_frd_to_flu(tau) for t, tau in rerun}
-    diffs = np.array([np.abs(flu[t] - recorded[t]) for t, _ in rerun])
-    identical = sum(bool(np.array_equal(flu[t], recorded[t])) for t, _ in rerun)
-    what = law + ("" if not schedule else " + law_schedule " + ", ".join(values.get("law_schedule", [])))
-    print(f"re-ran {what} on {len(rerun)} steps: {identical} wrenches identical to the recorded ones bit for bit; "
+    stamps = sorted(t for t in flu if t in recorded)
+    diffs = np.array([np.abs(flu[t] - recorded[t]) for t in stamps])
+    identical = sum(bool(np.array_equal(flu[t], recorded[t])) for t in stamps)
+    what = law + ("" if not schedule else " + law_schedule " + ", ".join(schedule))
+    print(f"re-ran {what} on {len(stamps)} steps: {identical} wrenches identical to the recorded ones bit for bit; "
           f"largest difference per DOF (FLU) {np.round(diffs.max(axis=0), 6).tolist() if len(diffs) else []}")
     if a.csv is not None:
         with a.csv.open("w") as out:
             out.write("t," + ",".join(f"rec_{k},new_{k}" for k in ("fx", "fy", "fz", "tx", "ty", "tz")) + "\n")
-            for t, _ in rerun:
+            for t in stamps:
                 row = [v for pair in zip(recorded[t], flu[t], strict=True) for v in pair]
                 out.write(f"{t / 1e9:.9f}," + ",".join(repr(float(v)) for v in row) + "\n")
     return 0

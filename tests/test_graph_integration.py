@@ -97,19 +97,28 @@ def test_different_seed_gives_different_noise(runs):
     assert runs["c"]["mission_status"] == "completed"
 
 
-def test_recorded_bag_rerun_through_the_ekf_core_reproduces_the_live_estimate(runs):
-    from auv_common.vehicle import load_vehicle, vehicle_file
-    from auv_estimation.offline import recorded_estimate_positions, reestimate
+def test_recorded_bag_rerun_through_the_estimator_node_reproduces_the_live_estimate(runs):
+    """The estimator node, alone on a bus and fed the multi-process run's recorded inputs, publishes the
+    live estimate to the byte; with other EKF parameters the same data gives another estimate."""
+    from rclpy.serialization import serialize_message
+    from rosbags.typesys import Stores, get_typestore
+
+    from auv_common.bag import positions_ned, read_messages
+    from auv_common.cdr_canonical import canonical_cdr, compile_plan
+    from reestimate import estimator_parameters, reestimate
 
     bag = Path(runs["a"]["bag"])
-    offline = reestimate(bag, load_vehicle(vehicle_file("ibubble")))
-    live = recorded_estimate_positions(bag)
-    assert len(offline.stamps_ns) == len(live) == 1601
-    for t, state in zip(offline.stamps_ns, offline.states, strict=True):
-        assert (state.position_ned == live[t]).all(), f"offline estimate differs from the live one at t={t / 1e9} s"
-    # With other parameters the same data gives a different (but sane) estimate.
-    other = reestimate(bag, load_vehicle(vehicle_file("ibubble")), {"gate_sigma": 3.0, "use_imu_acceleration": True})
-    assert any((s.position_ned != live[t]).any() for t, s in zip(other.stamps_ns, other.states, strict=True))
+    namespace, values = estimator_parameters(bag.parent)
+    again = reestimate(bag, namespace, values)
+    live = {t: raw for t, raw in _topic_messages(bag)["/auv/odometry/filtered"]}
+    assert len(again) == len(live) == 1601
+    plan = compile_plan(get_typestore(Stores.ROS2_JAZZY), "nav_msgs/msg/Odometry")  # the recorder's canonical bytes
+    for t, msg in again.items():
+        assert canonical_cdr(plan, serialize_message(msg)) == live[t], f"re-estimate differs at t={t / 1e9} s"
+    other = reestimate(bag, namespace, {**values, "ekf.gate_sigma": 3.0, "ekf.use_imu_acceleration": True})
+    live_positions = positions_ned(read_messages(bag, ["/auv/odometry/filtered"])["/auv/odometry/filtered"])
+    other_positions = positions_ned(other.values())
+    assert any((other_positions[t] != live_positions[t]).any() for t in live_positions)
 
 
 def test_replay_publishes_the_recorded_messages_byte_for_byte(runs):

@@ -13,9 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
-from auv_common.bag import read_messages
+from auv_common.bag import positions_ned, read_messages
 from auv_common.stamps import header_ns
-from auv_estimation.offline import recorded_estimate_positions, truth_positions
 from auv_graph import GraphRun, RunOptions
 
 
@@ -25,7 +24,8 @@ def test_realistic_navigation_sensors_through_the_graph(tmp_path: Path) -> None:
     assert s["error"] is None, s["error"]
     assert s["mission_status"] == "completed" and s["ok"] is True
     bag = Path(s["bag"])
-    estimate, truth = recorded_estimate_positions(bag), truth_positions(bag)
+    recorded = read_messages(bag, ("/auv/odometry/filtered", "/auv/ground_truth/odometry"))
+    estimate, truth = (positions_ned(recorded[t]) for t in ("/auv/odometry/filtered", "/auv/ground_truth/odometry"))
     stamps = [t for t in sorted(set(estimate) & set(truth)) if t >= 5_000_000_000]
     error = np.array([estimate[t] - truth[t] for t in stamps])
     horizontal = float(np.sqrt(np.mean(error[:, 0] ** 2 + error[:, 1] ** 2)))

@@ -13,9 +13,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from rerun_law import main as rerun_main
 
 from auv_graph import GraphRun, RunOptions
+from rerun_law import main as rerun_main
 
 
 @pytest.fixture(scope="module")
