@@ -7,6 +7,7 @@ runs bit-for-bit repeatable. The quaternion is renormalised after each step (RK4
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any
 
@@ -30,8 +31,15 @@ def rk4_step(f: Callable[..., np.ndarray], x: np.ndarray, dt: float, *args: Any)
 
 
 def normalize_quaternion(x: np.ndarray) -> np.ndarray:
-    """The state with its quaternion scaled back to unit norm (in place, returned)."""
-    x[QUAT] /= np.linalg.norm(x[QUAT])
+    """The state with its quaternion scaled back to unit norm (in place, returned).
+
+    The norm is an explicit left-to-right scalar sum, not np.linalg.norm: that one is a BLAS ddot,
+    whose kernel (and so whose last bit) depends on the CPU OpenBLAS picks, and the compiled kernels
+    must be able to reproduce it. On the Haswell-class kernel it is the same bits (a sequential
+    mul-then-add loop for n < 16): changing it left every reference trajectory unchanged.
+    """
+    qw, qx, qy, qz = x[QUAT].tolist()
+    x[QUAT] /= math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
     return x
 
 
