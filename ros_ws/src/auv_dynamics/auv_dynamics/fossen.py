@@ -16,6 +16,8 @@ in the same 6x6 slot as M⁻¹, so locked rows come out as exact zeros at no cos
 
 State x (13,) = [p_ned (3), q body->NED [w, x, y, z] (4), ν = [u v w p q r] FRD (6)].
 The hot path works on Python floats: for 6x6 algebra, numpy call overhead costs more than the maths.
+That Python is the reference; compiled_fossen.py mirrors it to the bit in numba, and the `physics`
+option (or AUV_PHYSICS, physics_backend.py) picks which one runs.
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ from scipy.linalg import cho_factor, cho_solve
 from auv_common.rigid_body import rigid_body_mass_matrix
 from auv_common.rotations import euler_from_quaternion, quaternion_from_euler, rotation_matrix, skew
 from auv_common.vehicle import VehicleParams
+from auv_dynamics.physics_backend import COMPILED, kernel_vector, optional_vector, resolve_physics
 
 __all__ = [
     "FossenModel",
@@ -69,20 +72,24 @@ def constrained_inverse(M: np.ndarray, locked: Sequence[int] = ()) -> np.ndarray
 
 
 class FossenModel:
-    """Equations of motion of one vehicle; construct once, call derivative() per RK4 stage."""
+    """Equations of motion of one vehicle; construct once, call derivative() per RK4 stage.
 
-    def __init__(self, params: VehicleParams) -> None:
+    physics: "python" (the reference), "compiled" (numba, same bits) or "auto"; None reads AUV_PHYSICS.
+    """
+
+    def __init__(self, params: VehicleParams, physics: str | None = None) -> None:
         if params.model != "fossen":
             raise ValueError(f"FossenModel cannot simulate model {params.model!r}")
         self.params = params
+        self.physics = resolve_physics(physics)
         self.locked = params.locked_dofs
         self._locked_state = tuple(7 + i for i in self.locked)  # ν entries read as 0 by the dynamics
-        self._set_mass(params.rigid_body_mass_matrix, np.array(params.added_mass))
         self._d_lin = tuple(float(v) for v in params.linear_damping)
         self._d_quad = tuple(float(v) for v in params.quadratic_damping)
         self._net_weight = params.weight - params.buoyancy  # W - B, > 0 sinks
         # restoring moment = (W r_g - B r_b) × k, k = R^T e_z (direction of gravity in body axes)
         self._arm = tuple(float(v) for v in params.weight * params.r_g - params.buoyancy * params.r_b)
+        self._set_mass(params.rigid_body_mass_matrix, np.array(params.added_mass))
 
     def _set_mass(self, M_rb: np.ndarray, M_a: np.ndarray) -> None:
         self.M_rb = M_rb
@@ -92,6 +99,12 @@ class FossenModel:
         self._M_rb = _rows(self.M_rb)
         self._M_a = _rows(self.M_a)
         self._M_inv = _rows(self.M_inv)
+        if self.physics == COMPILED:
+            from auv_dynamics import compiled_fossen
+
+            self._kernels = compiled_fossen
+            self._constants = compiled_fossen.pack(self._M_rb, self._M_a, self._M_inv, self._d_lin, self._d_quad,
+                                                   self._net_weight, self._arm, self._locked_state)
 
     def with_mass_scale(self, mass: float = 1.0, inertia: float = 1.0, added_mass: float = 1.0) -> FossenModel:
         """A copy with m·mass, I_G·inertia and M_A·added_mass in M; W − B, restoring arm and damping unchanged.
@@ -158,6 +171,8 @@ class FossenModel:
         tau_env: Sequence[float] | None = None,
     ) -> np.ndarray:
         """ν̇ (6,) in FRD for generalised force τ (thrusters, FRD) and an extra wrench τ_env."""
+        if self.physics == COMPILED:
+            return self._kernels.acceleration(*self._kernel_args(x, tau, current_ned, tau_env))
         return np.array(self._evaluate(x, tau, current_ned, tau_env)[1])
 
     def derivative(
@@ -168,8 +183,28 @@ class FossenModel:
         tau_env: Sequence[float] | None = None,
     ) -> np.ndarray:
         """ẋ (13,) = [R(q) ν1, ½ q ⊗ [0, ω], ν̇]."""
+        if self.physics == COMPILED:
+            return self._kernels.derivative(*self._kernel_args(x, tau, current_ned, tau_env))
         p_dot, nu_dot, q_dot = self._evaluate(x, tau, current_ned, tau_env)
         return np.array(p_dot + q_dot + nu_dot)
+
+    def compiled_step(
+        self,
+        x: np.ndarray,
+        tau: Sequence[float],
+        dt: float,
+        current_ned: Sequence[float] | None = None,
+        tau_env: Sequence[float] | None = None,
+    ) -> np.ndarray:
+        """integrator.step_vehicle in one kernel call (physics == "compiled" only): the RK4 step, renormalised."""
+        x, tau, current, has_current, env, has_env, k = self._kernel_args(x, tau, current_ned, tau_env)
+        return self._kernels.step(x, tau, float(dt), current, has_current, env, has_env, k)
+
+    def _kernel_args(self, x, tau, current_ned, tau_env) -> tuple:
+        current, has_current = optional_vector(current_ned, 3, "current_ned")
+        env, has_env = optional_vector(tau_env, 6, "tau_env")
+        return (kernel_vector(x, 13, "state"), kernel_vector(tau, 6, "tau"), current, has_current, env, has_env,
+                self._constants)
 
     def _evaluate(self, x, tau, current_ned, tau_env):
         s = x.tolist() if isinstance(x, np.ndarray) else list(x)

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from auv_dynamics.fossen import QUAT
+from auv_dynamics.physics_backend import COMPILED
 
 if TYPE_CHECKING:
     from auv_dynamics.fossen import FossenModel
@@ -54,7 +55,10 @@ def step_vehicle(
     """Advance the 13-state by dt with τ, current and τ_env held constant (zero-order hold).
 
     tau is whatever model.derivative takes second: a wrench for FossenModel, the actuator vector
-    for a VehicleModel (models.py).
+    for a VehicleModel (models.py). A model whose physics is "compiled" (physics_backend.py) takes the
+    whole step in one numba kernel call, with the same bits as the two reference lines below.
     """
+    if getattr(model, "physics", None) == COMPILED:
+        return model.compiled_step(x, tau, dt, current_ned, tau_env)
     x_next = rk4_step(model.derivative, np.asarray(x, dtype=float), dt, tau, current_ned, tau_env)
     return normalize_quaternion(x_next)

@@ -5,6 +5,10 @@ The simulator, its node and the integrator see only `VehicleModel`; which equati
 type of the loaded parameters. u is the vector of actuator values in `actuator_names` order, each
 in the unit its kind fixes: "thruster" = delivered thrust (N), "fin" = deflection (rad),
 "propeller" = shaft speed (rpm).
+
+`physics` (physics_backend.py: "python" reference, "compiled" numba kernels, "auto"; None reads
+AUV_PHYSICS) is resolved once per model and exposed as model.physics; integrator.step_vehicle
+takes a compiled model's whole RK4 step through model.compiled_step.
 """
 
 from __future__ import annotations
@@ -55,9 +59,9 @@ class VehicleModel(Protocol):
 class ThrusterVehicleModel:
     """A Fossen vehicle driven by fixed thrusters: τ = B u, B from the thruster geometry."""
 
-    def __init__(self, params: VehicleParams) -> None:
+    def __init__(self, params: VehicleParams, physics: str | None = None) -> None:
         self.params = params
-        self.fossen = FossenModel(params)
+        self.fossen = FossenModel(params, physics)
         self.B = allocation_matrix(params.thrusters)
         self.actuator_names = tuple(t.name for t in params.thrusters)
         self.actuator_kinds = ("thruster",) * len(self.actuator_names)
@@ -86,6 +90,23 @@ class ThrusterVehicleModel:
         """ν̇ (6,) of the Fossen model under τ = B u."""
         return self.fossen.acceleration(x, self.wrench(u), current_ned, tau_env)
 
+    @property
+    def physics(self) -> str:
+        """The Fossen model's physics ("python" or "compiled")."""
+        return self.fossen.physics
+
+    def compiled_step(
+        self,
+        x: np.ndarray,
+        u: Sequence[float],
+        dt: float,
+        current_ned: Sequence[float] | None = None,
+        tau_env: Sequence[float] | None = None,
+    ) -> np.ndarray:
+        """One compiled RK4 step under τ = B u: the reference takes B u at each of its four stages, the
+        same numpy product of the same arrays, so taking it once gives the same τ."""
+        return self.fossen.compiled_step(x, self.wrench(u), dt, current_ned, tau_env)
+
     # FossenModel extras (locked DOFs, payload variation), forwarded so that callers holding a
     # VehicleModel keep them for thruster vehicles.
 
@@ -100,10 +121,10 @@ class ThrusterVehicleModel:
         return model
 
 
-def make_vehicle_model(params: VehicleParams | NpsAuv2Params) -> VehicleModel:
+def make_vehicle_model(params: VehicleParams | NpsAuv2Params, physics: str | None = None) -> VehicleModel:
     """The model that simulates these parameters (dispatch on their type, i.e. on `model:`)."""
     if isinstance(params, NpsAuv2Params):
-        return NpsAuv2Model(params)
+        return NpsAuv2Model(params, physics)
     if isinstance(params, VehicleParams):
-        return ThrusterVehicleModel(params)
+        return ThrusterVehicleModel(params, physics)
     raise TypeError(f"no vehicle model for {type(params).__name__}")

@@ -31,6 +31,9 @@ Deliberate departures from the FORTRAN (each changes nothing the thesis evaluate
 * the Euler-angle kinematics and first-order Euler integration become the simulator's quaternion
   and RK4.
 The propeller law is the thesis's forward-flight fit: for u < 0 it is not physical (η flips sign).
+
+This Python is the reference; compiled_nps_auv2.py mirrors the hot path to the bit in numba, and the
+`physics` option (or AUV_PHYSICS, physics_backend.py) picks which one runs.
 """
 
 
@@ -42,6 +45,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from auv_common.nps_auv2_params import ACTUATOR_KINDS, ACTUATOR_NAMES, MODEL, POWER, NpsAuv2Params
+from auv_dynamics.physics_backend import COMPILED, kernel_vector, optional_vector, resolve_physics
 
 
 def trapezoid_weights(x: np.ndarray) -> np.ndarray:
@@ -55,15 +59,19 @@ def trapezoid_weights(x: np.ndarray) -> np.ndarray:
 
 
 class NpsAuv2Model:
-    """Equations of motion of one NPS AUV II; construct once, call derivative() per RK4 stage."""
+    """Equations of motion of one NPS AUV II; construct once, call derivative() per RK4 stage.
+
+    physics: "python" (the reference), "compiled" (numba, same bits) or "auto"; None reads AUV_PHYSICS.
+    """
 
     actuator_names = ACTUATOR_NAMES
     actuator_kinds = ACTUATOR_KINDS
 
-    def __init__(self, params: NpsAuv2Params) -> None:
+    def __init__(self, params: NpsAuv2Params, physics: str | None = None) -> None:
         if params.model != MODEL:
             raise ValueError(f"NpsAuv2Model cannot simulate model {params.model!r}")
         self.params = params
+        self.physics = resolve_physics(physics)
         self.M = params.mass_matrix
         self.M_inv = np.linalg.inv(self.M)
         self._M_inv = tuple(tuple(float(v) for v in row) for row in self.M_inv)
@@ -108,6 +116,11 @@ class NpsAuv2Model:
         self._ct_scale = p.thrust_coefficient * p.length**2 / p.disc_area
         self._ct1_root = math.sqrt(abs(self._ct_scale) + 1.0) - 1.0
         self._limits = (*p.fin_limits, p.max_rpm)
+        if self.physics == COMPILED:
+            from auv_dynamics import compiled_nps_auv2
+
+            self._kernels = compiled_nps_auv2
+            self._constants, self._strip_table = compiled_nps_auv2.pack(self)
 
     # -- public, readable forms (tests, linearisation, documentation) --------------------------------
 
@@ -161,6 +174,8 @@ class NpsAuv2Model:
         tau_env: Sequence[float] | None = None,
     ) -> np.ndarray:
         """ν̇ (6,) in FRD for actuators u = [δr, δs, δb, n] and an extra wrench τ_env (FRD)."""
+        if self.physics == COMPILED:
+            return self._kernels.acceleration(*self._kernel_args(x, u, current_ned, tau_env))
         return np.array(self._evaluate(x, u, current_ned, tau_env)[1])
 
     def derivative(
@@ -171,8 +186,28 @@ class NpsAuv2Model:
         tau_env: Sequence[float] | None = None,
     ) -> np.ndarray:
         """ẋ (13,) = [R(q) ν1, ½ q ⊗ [0, ω], ν̇]."""
+        if self.physics == COMPILED:
+            return self._kernels.derivative(*self._kernel_args(x, u, current_ned, tau_env))
         p_dot, nu_dot, q_dot, _ = self._evaluate(x, u, current_ned, tau_env)
         return np.array(p_dot + q_dot + nu_dot)
+
+    def compiled_step(
+        self,
+        x: np.ndarray,
+        u: Sequence[float],
+        dt: float,
+        current_ned: Sequence[float] | None = None,
+        tau_env: Sequence[float] | None = None,
+    ) -> np.ndarray:
+        """integrator.step_vehicle in one kernel call (physics == "compiled" only): the RK4 step, renormalised."""
+        x, u, current, has_current, env, has_env, k, strips = self._kernel_args(x, u, current_ned, tau_env)
+        return self._kernels.step(x, u, float(dt), current, has_current, env, has_env, k, strips)
+
+    def _kernel_args(self, x, u, current_ned, tau_env) -> tuple:
+        current, has_current = optional_vector(current_ned, 3, "current_ned")
+        env, has_env = optional_vector(tau_env, 6, "tau_env")
+        return (kernel_vector(x, 13, "state"), kernel_vector(u, 4, "actuators"), current, has_current, env, has_env,
+                self._constants, self._strip_table)
 
     def _evaluate(self, x, act, current_ned, tau_env):
         s = x.tolist() if isinstance(x, np.ndarray) else list(x)

@@ -80,7 +80,8 @@ class Simulator:
     is exact whatever the control rate. Current, disturbance wrench and payload variation are
     evaluated on the physics grid (the wrench at the step midpoint). Thruster faults act on the
     physics grid too: from the first physics step starting at or after `at`, the plant gets the
-    faulted value (dead 0 N, stuck its thrust) whatever the held vector says.
+    faulted value (dead 0 N, stuck its thrust) whatever the held vector says. physics picks the
+    model's implementation (physics_backend.py; None reads AUV_PHYSICS): both give the same bits.
     """
 
     def __init__(
@@ -90,11 +91,12 @@ class Simulator:
         seed: int,
         initial: NavState,
         environment: Disturbances | None = None,
+        physics: str | None = None,
     ) -> None:
         env = environment or Disturbances()
         self.vehicle = vehicle
         self.clock = clock
-        self.base_model = make_vehicle_model(vehicle)
+        self.base_model = make_vehicle_model(vehicle, physics)
         self.model = self.base_model
         self.current = env.current or ConstantCurrent(np.zeros(3))
         self.disturbance = env.wrench
