@@ -26,3 +26,11 @@ if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
   } >"$log" 2>&1 || { tail -40 "$log"; echo "[setup] pip install failed, full log: $log" >&2; exit 1; }
   echo "$want" > "$stamp"
 fi
+
+# The physics' numba kernels (auv_dynamics/compiled_*.py): compile them once into the cache every process
+# shares (ros_env.sh exports the same NUMBA_CACHE_DIR), so a simulator's start-up loads machine code instead
+# of compiling. Inside .venv, so it works when the source tree is read-only; cheap when already warm, and
+# it recompiles what changed after a pull (numba checks each kernel file's time stamp).
+export NUMBA_CACHE_DIR="${NUMBA_CACHE_DIR:-$venv/numba_cache}"
+"$venv/bin/python" -c "from auv_dynamics.physics_backend import warm_up; warm_up()" ||
+  { echo "[setup] warming the numba cache ($NUMBA_CACHE_DIR) failed" >&2; exit 1; }

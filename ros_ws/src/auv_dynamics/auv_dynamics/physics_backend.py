@@ -66,3 +66,21 @@ def optional_vector(value: Sequence[float] | np.ndarray | None, n: int, what: st
     if value is None:
         return _ABSENT[n], False
     return kernel_vector(value, n, what), True
+
+
+def warm_up() -> tuple[str, ...]:
+    """Compile every kernel once (or load it from numba's cache, NUMBA_CACHE_DIR): scripts/setup_env.sh runs
+    this after installing, so a simulator's start-up does not pay the compilation. Returns the vehicles run."""
+    from auv_common.vehicle import load_vehicle, vehicle_file
+    from auv_dynamics.integrator import step_vehicle
+    from auv_dynamics.models import make_vehicle_model
+
+    vehicles = ("ibubble", "sdv")  # one per kernel module: the kernels' types do not depend on the vehicle
+    for name in vehicles:
+        model = make_vehicle_model(load_vehicle(vehicle_file(name)), COMPILED)
+        x = np.array([0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.5, 0.0, 0.0, 0.0, 0.0, 0.0])
+        u = np.zeros(len(model.actuator_names))
+        step_vehicle(model, x, u, 0.01, np.zeros(3), np.zeros(6))
+        model.derivative(x, u)
+        model.acceleration(x, u, np.zeros(3), np.zeros(6))
+    return vehicles
