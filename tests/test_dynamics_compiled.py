@@ -8,8 +8,10 @@ their limits and reversed, locked DOFs (JHUROV) and the absent-vs-zero current /
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import os
+import pickle
 import subprocess
 import sys
 import textwrap
@@ -148,6 +150,25 @@ def test_mass_scaled_copies_repack_the_kernel_constants(pair) -> None:
     heavy_ref, heavy_cmp = reference.with_mass_scale(1.3, 1.2, 1.1), compiled.with_mass_scale(1.3, 1.2, 1.1)
     assert _same(heavy_ref.acceleration(x, u, current, tau_env), heavy_cmp.acceleration(x, u, current, tau_env))
     assert not _same(heavy_cmp.acceleration(x, u, current, tau_env), compiled.acceleration(x, u, current, tau_env))
+
+
+def test_compiled_models_deep_copy_and_pickle(pair) -> None:
+    """A compiled model holds numba dispatchers, not a module: it copies and pickles wherever the reference does
+    (the NPS AUV II's parameters hold a mappingproxy, so neither of its models pickles)."""
+    name, reference, compiled = pair
+    x, u, current, tau_env, dt = random_case(np.random.default_rng(8), 3, len(reference.actuator_names), name == "sdv")
+    checked = 0
+    for clone_of in (copy.deepcopy, lambda model: pickle.loads(pickle.dumps(model))):
+        try:
+            clone_of(reference)
+        except TypeError:
+            continue
+        clone = clone_of(compiled)
+        assert clone.physics == "compiled"
+        expected = step_vehicle(reference, x, u, dt, current, tau_env)
+        assert _same(step_vehicle(clone, x, u, dt, current, tau_env), expected)
+        checked += 1
+    assert checked == (0 if name == "sdv" else 2)
 
 
 def test_propeller_law_calls_the_same_pow_as_python() -> None:

@@ -16,7 +16,8 @@ No rclpy, no model objects: constants come in one packed float64 array (pack()).
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -195,4 +196,13 @@ def step(x, tau, dt, current, has_current, env, has_env, k):
     return out
 
 
-KERNELS = (derivative, acceleration, step)
+
+class Kernels(NamedTuple):
+    """The entry points a model holds (numba dispatchers, unlike a module, deep-copy and pickle)."""
+
+    derivative: Callable[..., np.ndarray]
+    acceleration: Callable[..., np.ndarray]
+    step: Callable[..., np.ndarray]
+
+
+KERNELS = Kernels(derivative, acceleration, step)

@@ -18,6 +18,8 @@ from __future__ import annotations
 
 import ctypes
 import math
+from collections.abc import Callable
+from typing import NamedTuple
 
 import numpy as np
 from llvmlite import binding as llvm
@@ -262,4 +264,13 @@ def step(x, act, dt, current, has_current, env, has_env, k, strips):
     return out
 
 
-KERNELS = (derivative, acceleration, step)
+
+class Kernels(NamedTuple):
+    """The entry points a model holds (numba dispatchers, unlike a module, deep-copy and pickle)."""
+
+    derivative: Callable[..., np.ndarray]
+    acceleration: Callable[..., np.ndarray]
+    step: Callable[..., np.ndarray]
+
+
+KERNELS = Kernels(derivative, acceleration, step)

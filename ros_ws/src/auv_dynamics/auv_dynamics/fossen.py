@@ -102,7 +102,7 @@ class FossenModel:
         if self.physics == COMPILED:
             from auv_dynamics import compiled_fossen
 
-            self._kernels = compiled_fossen
+            self._kernels = compiled_fossen.KERNELS
             self._constants = compiled_fossen.pack(self._M_rb, self._M_a, self._M_inv, self._d_lin, self._d_quad,
                                                    self._net_weight, self._arm, self._locked_state)
 

@@ -119,7 +119,7 @@ class NpsAuv2Model:
         if self.physics == COMPILED:
             from auv_dynamics import compiled_nps_auv2
 
-            self._kernels = compiled_nps_auv2
+            self._kernels = compiled_nps_auv2.KERNELS
             self._constants, self._strip_table = compiled_nps_auv2.pack(self)
 
     # -- public, readable forms (tests, linearisation, documentation) --------------------------------
