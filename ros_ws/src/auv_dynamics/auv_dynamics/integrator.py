@@ -7,12 +7,14 @@ runs bit-for-bit repeatable. The quaternion is renormalised after each step (RK4
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from auv_dynamics.fossen import QUAT
+from auv_dynamics.physics_backend import COMPILED
 
 if TYPE_CHECKING:
     from auv_dynamics.fossen import FossenModel
@@ -30,8 +32,15 @@ def rk4_step(f: Callable[..., np.ndarray], x: np.ndarray, dt: float, *args: Any)
 
 
 def normalize_quaternion(x: np.ndarray) -> np.ndarray:
-    """The state with its quaternion scaled back to unit norm (in place, returned)."""
-    x[QUAT] /= np.linalg.norm(x[QUAT])
+    """The state with its quaternion scaled back to unit norm (in place, returned).
+
+    The norm is an explicit left-to-right scalar sum, not np.linalg.norm: that one is a BLAS ddot,
+    whose kernel (and so whose last bit) depends on the CPU OpenBLAS picks, and the compiled kernels
+    must be able to reproduce it. On the Haswell-class kernel it is the same bits (a sequential
+    mul-then-add loop for n < 16): changing it left every reference trajectory unchanged.
+    """
+    qw, qx, qy, qz = x[QUAT].tolist()
+    x[QUAT] /= math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
     return x
 
 
@@ -46,7 +55,10 @@ def step_vehicle(
     """Advance the 13-state by dt with τ, current and τ_env held constant (zero-order hold).
 
     tau is whatever model.derivative takes second: a wrench for FossenModel, the actuator vector
-    for a VehicleModel (models.py).
+    for a VehicleModel (models.py). A model whose physics is "compiled" (physics_backend.py) takes the
+    whole step in one numba kernel call, with the same bits as the two reference lines below.
     """
+    if getattr(model, "physics", None) == COMPILED:
+        return model.compiled_step(x, tau, dt, current_ned, tau_env)
     x_next = rk4_step(model.derivative, np.asarray(x, dtype=float), dt, tau, current_ned, tau_env)
     return normalize_quaternion(x_next)
