@@ -149,3 +149,27 @@ def test_runs_on_one_host_never_share_a_domain(tmp_path):
     finally:
         held.stdin.close()
         held.wait(timeout=60)
+
+
+def test_campaign_cells_fly_again_in_the_multi_process_graph_to_the_same_bag(tmp_path):
+    """A campaign flies on the batch engine; each cell's own command line, on the five-process DDS graph,
+    gives the same bag byte for byte (two cells: nominal and a cross current)."""
+    from campaign import bringup_arguments, load_and_check, run_specs
+
+    path = tmp_path / "campaign.yaml"
+    path.write_text(GOOD.replace("seeds: [1, 2, 3]", "seeds: [2]"))
+    out = tmp_path / "out"
+    first = _campaign(path, out)
+    assert first.returncode == 0, first.stderr[-3000:]
+    rows = _table(out / "campaign.csv")
+    assert [r["engine"] for r in rows] == ["batch", "batch"]
+    for spec in run_specs(load_and_check(path), out):
+        again = {**spec, "engine": "processes", "run_id": spec["run_id"] + "__processes"}
+        result = subprocess.run([sys.executable, str(REPO / "scripts" / "bringup.py"), *bringup_arguments(again, out),
+                                 "--no-report"], env=ros_environment(), capture_output=True, text=True, timeout=600)
+        assert result.returncode in (0, 1), result.stderr[-3000:]  # 1: a 20 s run does not complete the survey
+        assert "error: null" in (out / again["run_id"] / "summary.yaml").read_text()
+        for name in ("bag.mcap", "metadata.yaml"):
+            batch = (out / "runs" / spec["run_id"] / "bag" / name).read_bytes()
+            graph = (out / again["run_id"] / "bag" / name).read_bytes()
+            assert batch == graph, f"{spec['run_id']}: {name} differs between the campaign and the graph"
