@@ -7,6 +7,11 @@ Helpers for the node tests (each node runs as its own process, the test plays th
   (SIGINT, then SIGKILL) and returns its output;
 * `RosProbe`: a probe node with its own rclpy Context and executor, and `spin_until`;
   the `ros_probe` fixture gives one and shuts it down.
+
+Tiers (pyproject.toml): every test file sets exactly one of `unit`, `node`, `validation`, `graph`
+as a module-level `pytestmark`; collection stops naming any file that has none or several. One
+pytest run takes the tiers in that order (fastest first, so a broken core fails in seconds, not
+after the graph runs), each file's tests in file order.
 """
 
 from __future__ import annotations
@@ -29,6 +34,8 @@ os.environ.setdefault("ROS_DOMAIN_ID", str(120 + os.getpid() % 80))
 os.environ.setdefault("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
 
 NAMESPACE = "auv"  # bringup's default --namespace: the nodes' public topics are /auv/...
+
+TIERS = ("unit", "node", "validation", "graph")  # run order; markers registered in pyproject.toml
 
 
 def node_name(name: str) -> str:
@@ -96,3 +103,32 @@ def ros_probe():
     probe = RosProbe()
     yield probe
     probe.close()
+
+
+# ---------------------------------------------------------------------------------------- tiers
+
+
+def _module_tiers(item: pytest.Item) -> list[str]:
+    marks = getattr(getattr(item, "module", None), "pytestmark", [])
+    return [m.name for m in (marks if isinstance(marks, list) else [marks]) if m.name in TIERS]
+
+
+@pytest.hookimpl(tryfirst=True)  # before -k / -m deselect: every collected file is checked
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Exactly one tier per file (module-level pytestmark), tiers in TIERS order."""
+    problems: dict[str, str] = {}
+    tier_of: dict[str, str] = {}
+    for item in items:
+        module = _module_tiers(item)
+        anywhere = sorted({m.name for m in item.iter_markers() if m.name in TIERS})
+        if len(module) != 1 or anywhere != module:
+            problems.setdefault(item.nodeid.split("::")[0],
+                                f"module-level tiers {module or 'none'}, on {item.name}: {anywhere or 'none'}")
+        else:
+            tier_of[item.nodeid] = module[0]
+    if problems:
+        raise pytest.UsageError(
+            "every test file needs exactly one tier, a module-level `pytestmark = pytest.mark.<tier>` with "
+            f"<tier> one of {', '.join(TIERS)} (pyproject.toml):\n"
+            + "\n".join(f"  {path}: {problem}" for path, problem in sorted(problems.items())))
+    items.sort(key=lambda item: TIERS.index(tier_of[item.nodeid]))  # stable: file order within a tier

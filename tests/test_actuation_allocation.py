@@ -24,6 +24,8 @@ from auv_control.allocation import (
     unactuated_dofs,
 )
 
+pytestmark = pytest.mark.unit
+
 ALPHA = math.radians(30.0)
 LA, LB, LC, LX, LY = 0.150, 0.259, 0.300, 0.450, 0.350
 F_MAX, F_MIN = 36.3, -28.4

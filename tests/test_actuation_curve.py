@@ -9,6 +9,8 @@ from hypothesis import strategies as st
 
 from auv_control.thrust_curve import T200_DEADBAND, ThrustCurve
 
+pytestmark = pytest.mark.unit
+
 CURVE = ThrustCurve()
 
 

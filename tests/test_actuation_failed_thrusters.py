@@ -23,6 +23,8 @@ from auv_control.allocation import (
     unactuated_dofs,
 )
 
+pytestmark = pytest.mark.unit
+
 THRUSTERS = load_vehicle(vehicle_file("ibubble")).thrusters
 NAMES = [t.name for t in THRUSTERS]
 B = allocation_matrix(THRUSTERS)

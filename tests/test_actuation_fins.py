@@ -18,6 +18,8 @@ from hypothesis import strategies as st
 from auv_control.actuator_lag import FIN_RATE_LIMIT, FIN_TIME_CONSTANT, RateLimitedLag
 from auv_control.fins import SDV_FIN_LINKS, SDV_LENGTH, SDV_RHO, FinAllocator, FinSpec, sdv_fin_specs
 
+pytestmark = pytest.mark.unit
+
 U_DESIGN = 6.0 * 0.3048  # m/s, the listing's 6 ft/s
 LBF_PER_FT2S2 = 4.4482216152605 / 0.3048**2  # 1 lbf/(ft/s)² in N/(m/s)²
 FINS = {f.name: f for f in sdv_fin_specs()}

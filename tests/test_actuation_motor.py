@@ -15,6 +15,8 @@ from scipy.integrate import quad
 
 from auv_control.motor_model import T200_DEN, T200_NUM, DiscreteTransferFunction, MotorBank
 
+pytestmark = pytest.mark.unit
+
 POLE = 77.34
 DC = 75.55 / 77.34
 JUMP = 0.618

@@ -21,6 +21,8 @@ from auv_common.ros.conversions import time_msg
 from auv_common.ros.qos import LOCKSTEP_QOS
 from auv_common.stamps import stamp_to_ns
 
+pytestmark = pytest.mark.node
+
 REPO = Path(__file__).resolve().parent.parent
 STEP_NS = 100_000_000
 F_MAX = 36.3

@@ -17,6 +17,8 @@ from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 from test_actuation_node import STEP_NS, Probe, _start, _stop
 
+pytestmark = pytest.mark.node
+
 COS30 = math.cos(math.radians(30.0))
 INTACT = 30.0 / (4 * COS30)
 REDUCED = 30.0 / (2 * COS30)

@@ -11,6 +11,8 @@ from hypothesis import strategies as st
 
 from auv_control.propeller import PropellerAllocator, PropellerSpec, sdv_propeller_spec
 
+pytestmark = pytest.mark.unit
+
 SPEC = sdv_propeller_spec()
 ALLOCATOR = PropellerAllocator(SPEC)
 FT = 0.3048

@@ -29,6 +29,8 @@ from auv_control.torpedo_actuation import ACTUATOR_NAMES, TorpedoActuation
 from auv_dynamics.models import make_vehicle_model
 from auv_dynamics.simulator_node import actuators_from_joint_state
 
+pytestmark = pytest.mark.node
+
 PARAMS = load_vehicle(vehicle_file("sdv"))
 DT = 0.1
 U6 = 6.0 * 0.3048  # 6 ft/s

@@ -6,6 +6,8 @@ import pytest
 
 from auv_control.watchdog import Watchdog
 
+pytestmark = pytest.mark.unit
+
 NS = 1_000_000_000
 STEP = 100_000_000  # 10 Hz
 

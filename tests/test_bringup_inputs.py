@@ -14,6 +14,8 @@ from auv_common.parameters import ParamSpec, check_params_data
 from auv_dynamics.parameters import graph_parameter_specs
 from auv_graph import REPO, GraphRun, RunOptions, ros_environment
 
+pytestmark = pytest.mark.graph
+
 VEHICLE = REPO / "ros_ws/src/auv_common/config/vehicles/ibubble.yaml"
 
 

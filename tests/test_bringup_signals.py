@@ -19,6 +19,8 @@ from rosgraph_msgs.msg import Clock
 from auv_common.ros.qos import LOCKSTEP_QOS
 from auv_graph import REPO, ros_environment
 
+pytestmark = pytest.mark.graph
+
 NODES = ("simulator", "thrusters", "estimator", "planner", "controller")
 
 

@@ -21,6 +21,8 @@ from rosbags.rosbag2 import Reader
 
 from auv_graph import REPO, ros_environment
 
+pytestmark = pytest.mark.graph
+
 CAMPAIGN = REPO / "scripts" / "campaign.py"
 GOOD = """\
 name: small

@@ -24,6 +24,8 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from auv_common.cdr_canonical import canonical_cdr, compile_plan
 
+pytestmark = pytest.mark.unit
+
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 
 

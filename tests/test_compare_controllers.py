@@ -13,6 +13,8 @@ from compare_controllers import main as compare_main
 from auv_common.bag import positions_ned, read_messages
 from auv_common.vehicle import load_vehicle
 
+pytestmark = pytest.mark.graph
+
 SIM_TIME = 10.0
 
 

@@ -20,6 +20,8 @@ from auv_dynamics.fleet import FLEET_DIR, FleetModel
 from auv_dynamics.scenario import SCENARIO_DIR, ScenarioModel, load_scenario
 from auv_guidance.mission import MISSIONS_DIR, MissionModel, load_mission
 
+pytestmark = pytest.mark.unit
+
 REPO = Path(__file__).resolve().parents[1]
 SCHEMAS = REPO / "schemas"
 MODELINE = re.compile(r"\A# yaml-language-server: \$schema=(\S+)\n")

@@ -30,6 +30,8 @@ from auv_control.laws import (
     make_control_law,
 )
 
+pytestmark = pytest.mark.unit
+
 MASS = np.array([36.0, 44.4, 44.4, 1.64, 2.71, 3.16])
 D_LIN = np.array([5.0, 10.0, 10.0, 2.0, 2.0, 2.0])
 D_QUAD = np.array([181.0, 606.0, 281.0, 2.0, 4.2, 3.45])

@@ -16,6 +16,8 @@ from scipy.linalg import expm
 
 from auv_control.pid import AntiWindupPid, HysteresisDeadband
 
+pytestmark = pytest.mark.unit
+
 K3, TAU3 = 0.0546, 18.75
 
 

@@ -25,6 +25,8 @@ from auv_dynamics.environment import DisturbanceWrench, Signal, Sinusoid
 from auv_dynamics.plant_variation import ParameterVariation
 from auv_dynamics.simulator import Disturbances
 
+pytestmark = pytest.mark.validation
+
 ROV_LAWS = ("tdc", "roc", "robust_filter", "nn_backstepping")
 # Song & Arshad eq. (39): 10 N current + 5 N wave at 0.1 Hz, north, earth frame.
 SONG_DISTURBANCE = Disturbances(wrench=DisturbanceWrench("ned", force=(Signal(10.0, (Sinusoid(5.0, 0.1),)),

@@ -18,6 +18,8 @@ from auv_dynamics.environment import ConstantCurrent, CurrentModel
 from auv_dynamics.fossen import NU, POS, QUAT, FossenModel
 from auv_dynamics.integrator import step_vehicle
 
+pytestmark = pytest.mark.unit
+
 DT = 0.01
 
 

@@ -13,6 +13,8 @@ from auv_common.vehicle import load_vehicle
 from auv_dynamics.fossen import QUAT, FossenModel
 from auv_dynamics.integrator import rk4_step, step_vehicle
 
+pytestmark = pytest.mark.unit
+
 
 @pytest.fixture(scope="module")
 def model() -> FossenModel:

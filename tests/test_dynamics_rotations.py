@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -17,6 +18,8 @@ from auv_common.rotations import (
     rotation_matrix_from_euler,
     skew,
 )
+
+pytestmark = pytest.mark.unit
 
 angles = st.tuples(st.floats(-3.14, 3.14), st.floats(-1.55, 1.55), st.floats(-3.14, 3.14))
 

@@ -16,6 +16,8 @@ from auv_common.actuators import actuated_dofs, allocation_matrix, max_pure_wren
 from auv_common.config import ConfigError
 from auv_common.vehicle import VEHICLE_DIR, VehicleParams, load_vehicle, vehicle_file
 
+pytestmark = pytest.mark.unit
+
 IBUBBLE = VEHICLE_DIR / "ibubble.yaml"
 
 # Thesis constants (eq. 2.15/2.16), independent of the YAML file.

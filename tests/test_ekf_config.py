@@ -12,6 +12,8 @@ from auv_common.config import ConfigError
 from auv_estimation.ekf import Ekf
 from auv_estimation.ekf_config import DEFAULT_PROCESS_NOISE, MEASUREMENTS, EkfConfig, ekf_config_from_params
 
+pytestmark = pytest.mark.unit
+
 
 def test_empty_params_give_the_defaults():
     cfg = ekf_config_from_params({})

@@ -13,6 +13,8 @@ from auv_common.rotations import quaternion_from_euler
 from auv_common.samples import DvlSample, ImuSample, PressureSample, UsblSample
 from auv_estimation.ekf import Ekf, EkfConfig, UpdateStatus, ekf_config_from_params
 
+pytestmark = pytest.mark.unit
+
 USBL_VAR = np.full(3, 0.15**2)
 
 

@@ -14,6 +14,8 @@ from auv_estimation.depth import depth_from_pressure
 from auv_estimation.ekf import Ekf, EkfConfig, UpdateStatus
 from auv_estimation.ekf_model import derivative, jacobian
 
+pytestmark = pytest.mark.unit
+
 
 def test_first_position_initialises_exactly_and_p_block_is_r():
     ekf = Ekf()

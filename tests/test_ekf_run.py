@@ -17,6 +17,8 @@ from auv_common.rotations import quaternion_from_euler
 from auv_dynamics.sensors import SensorSuite
 from auv_estimation.ekf import Ekf, EkfConfig
 
+pytestmark = pytest.mark.unit
+
 SENSORS = {
     "imu": {"rate": 50.0, "orientation_noise": 0.005, "gyro_noise": 0.002, "accel_noise": 0.02},
     "dvl": {"rate": 5.0, "noise": 0.003},

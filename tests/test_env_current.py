@@ -15,6 +15,8 @@ from auv_dynamics.environment import (
     GaussMarkovProcess,
 )
 
+pytestmark = pytest.mark.unit
+
 DT = 0.1
 WIDE = GaussMarkovCurrentConfig(  # speed bounds 6.7 sigma away: the unbounded theory applies
     speed=GaussMarkovProcess(mean=1.0, time_constant=2.0, noise=0.15, minimum=0.0, maximum=2.0),  # std 0.15

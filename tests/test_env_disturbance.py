@@ -10,6 +10,8 @@ import pytest
 from auv_common.rotations import quaternion_from_euler, rotation_matrix
 from auv_dynamics.environment import DisturbanceWrench, Signal, Sinusoid
 
+pytestmark = pytest.mark.unit
+
 EQ39 = DisturbanceWrench("ned", (Signal(10.0, (Sinusoid(5.0, 0.1),)), Signal(), Signal()))
 
 

@@ -13,6 +13,8 @@ from auv_common.vehicle import VehicleParams, load_vehicle
 from auv_dynamics.fossen import FossenModel
 from auv_dynamics.plant_variation import ModelMismatch, ParameterVariation, apply_mismatch, scale_mass
 
+pytestmark = pytest.mark.unit
+
 
 @pytest.fixture(scope="module")
 def ibubble() -> VehicleParams:

@@ -28,6 +28,8 @@ from auv_common.bag import read_messages as read_topics
 from auv_common.stamps import header_ns
 from auv_graph import GraphRun, RunOptions
 
+pytestmark = pytest.mark.graph
+
 S = 1_000_000_000
 
 

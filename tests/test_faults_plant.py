@@ -17,6 +17,8 @@ from auv_dynamics.integrator import step_vehicle
 from auv_dynamics.sensors import SensorSuite
 from auv_dynamics.simulator import Disturbances, SimClock, Simulator
 
+pytestmark = pytest.mark.unit
+
 CLOCK = SimClock.from_rates(10.0, 100.0)
 IBUBBLE = load_vehicle(vehicle_file("ibubble"))
 NAMES = [t.name for t in IBUBBLE.thrusters]

@@ -12,6 +12,8 @@ from auv_common.vehicle import VEHICLE_DIR, load_vehicle, vehicle_file
 from auv_dynamics.faults import FaultSchedule, SensorOutage, ThrusterFault, seconds_to_ns
 from auv_dynamics.scenario import load_scenario
 
+pytestmark = pytest.mark.unit
+
 BASE = {
     "vehicle": "ibubble",
     "mission": "default_survey",

@@ -16,6 +16,8 @@ from auv_dynamics.fleet import fleet_file, load_fleet, vehicle_seed
 from auv_graph import REPO, GraphRun, RunOptions, ros_environment
 from auv_guidance.run_report import bag_namespaces
 
+pytestmark = pytest.mark.graph
+
 SIM_TIME = 160.0
 FLEET = "ibubble_jhurov"
 

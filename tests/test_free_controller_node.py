@@ -20,6 +20,8 @@ from auv_common.ros.conversions import time_msg
 from auv_common.ros.qos import LOCKSTEP_QOS
 from auv_common.stamps import stamp_to_ns
 
+pytestmark = pytest.mark.node
+
 STEP_NS = 100_000_000
 MAX_AGE_NS = 300_000_000  # the default: three control periods at 10 Hz
 

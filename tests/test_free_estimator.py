@@ -15,6 +15,8 @@ from auv_estimation.ekf import Ekf
 from auv_estimation.free_running import FreeRunningEstimator
 from auv_estimation.sensor_messages import DVL, IMU, USBL
 
+pytestmark = pytest.mark.unit
+
 MS = 1_000_000
 
 

@@ -18,6 +18,8 @@ import pytest
 
 from auv_graph import GraphRun, RunOptions
 
+pytestmark = pytest.mark.graph
+
 SIM_TIME = 130.0  # the default mission completes at ~115 s sim time in lockstep
 
 

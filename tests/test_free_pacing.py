@@ -9,6 +9,8 @@ import pytest
 
 from auv_dynamics.pacing import LoopLead, RealTimePacer, exact_factor
 
+pytestmark = pytest.mark.unit
+
 MS = 1_000_000
 S = 1_000_000_000
 

@@ -11,6 +11,8 @@ from auv_common.topics import SENSOR_KEYS
 from auv_estimation.reorder import ReorderBuffer
 from auv_estimation.sensor_messages import DVL, IMU, PRESSURE, USBL
 
+pytestmark = pytest.mark.unit
+
 MS = 1_000_000
 
 

@@ -21,6 +21,8 @@ from auv_common.ros.qos import LOCKSTEP_QOS
 from auv_common.stamps import stamp_to_ns
 from auv_common.vehicle import load_vehicle, vehicle_file
 
+pytestmark = pytest.mark.node
+
 STEP_NS = 100_000_000
 MAX_WAIT_S = 2.0  # long against any scheduling delay of the probe, so only the silence below is an outage
 

@@ -10,6 +10,8 @@ import pytest
 from auv_common.nav_types import NavState, Reference
 from auv_control.staleness import ERROR, OK, WARN, StalenessGate, non_finite
 
+pytestmark = pytest.mark.unit
+
 MS = 1_000_000
 S = 1_000_000_000
 

@@ -13,6 +13,8 @@ from rosbags.typesys import Stores, get_typestore
 
 from auv_graph import NODES, REPO, GraphRun, RunOptions, ros_environment
 
+pytestmark = pytest.mark.graph
+
 SIM_TIME = 25.0
 
 

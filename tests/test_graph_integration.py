@@ -17,6 +17,8 @@ from rosbags.rosbag2 import Reader
 
 from auv_graph import CONTRACT_TOPICS, GraphRun, RunOptions
 
+pytestmark = pytest.mark.graph
+
 SIM_TIME = 160.0
 
 

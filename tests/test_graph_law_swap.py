@@ -22,6 +22,8 @@ from auv_common.vehicle import load_vehicle
 from auv_control.laws import make_control_law
 from auv_graph import GraphError, GraphRun, RunOptions
 
+pytestmark = pytest.mark.graph
+
 SWAPS = {40.0: ("pid", "roc"), 80.0: ("roc", "robust_filter")}
 # Seed 002's gains are the JHUROV's (K_P = 0.04: 251 s settling); on the iBubble mission the position
 # stiffness is raised to 0.4 (still K_D² > 4 K_P) and roll/pitch get the cascade's levelling PD, since

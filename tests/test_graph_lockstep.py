@@ -35,6 +35,8 @@ from auv_common.ros.qos import LOCKSTEP_QOS
 from auv_common.stamps import stamp_to_ns
 from auv_graph import GraphRun, RunOptions
 
+pytestmark = pytest.mark.graph
+
 SIM_TIME = 15.0
 STEP_NS = 100_000_000
 END_NS = round(SIM_TIME * 1e9)

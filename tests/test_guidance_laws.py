@@ -25,6 +25,8 @@ from auv_guidance.heading_laws import (
 from auv_guidance.mission import Mission, Waypoint
 from auv_guidance.track import Leg
 
+pytestmark = pytest.mark.unit
+
 CURRENT_EAST = 0.15  # m/s, toward the east: across the north and south legs
 SPEED = 0.5
 DELTA = 3.0

@@ -14,6 +14,8 @@ from auv_guidance.los import LosGuidance, los_heading, predicted_cross_track
 from auv_guidance.mission import Mission, Waypoint
 from auv_guidance.track import Leg
 
+pytestmark = pytest.mark.unit
+
 
 def wp(north: float, east: float, depth: float = 2.0, speed: float = 0.5) -> Waypoint:
     return Waypoint(north=north, east=east, depth=depth, speed=speed)

@@ -11,6 +11,8 @@ from auv_common.accuracy import depth_rms, estimate_errors, position_rms
 from auv_guidance.metrics import cross_track_rms, straight_leg_cross_track
 from auv_guidance.track import Leg
 
+pytestmark = pytest.mark.unit
+
 LEGS = [
     Leg(np.zeros(3), np.array([0.0, 0.0, 2.0])),  # leg 0: the dive (vertical)
     Leg(np.array([0.0, 0.0, 2.0]), np.array([10.0, 0.0, 2.0])),  # leg 1: north

@@ -21,6 +21,8 @@ from auv_guidance import metrics
 from auv_guidance.los import GuidanceOutput, LosGuidance
 from auv_guidance.mission import Mission, load_mission, mission_file
 
+pytestmark = pytest.mark.unit
+
 DT = 0.1
 
 

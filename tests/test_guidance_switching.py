@@ -14,6 +14,8 @@ from auv_guidance.mission import SWITCHING_MODES
 from auv_guidance.switching import SWITCHING_RULES, Acceptance, CaptureLine, SlipRadius
 from auv_guidance.track import Leg
 
+pytestmark = pytest.mark.unit
+
 LEG = Leg(np.array([0.0, 0.0, 2.0]), np.array([10.0, 0.0, 2.0]))  # northbound, ends at (10, 0)
 
 

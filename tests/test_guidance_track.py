@@ -9,6 +9,8 @@ import pytest
 
 from auv_guidance.track import Leg
 
+pytestmark = pytest.mark.unit
+
 
 def test_north_leg() -> None:
     leg = Leg(np.array([0.0, 0.0, 1.0]), np.array([10.0, 0.0, 3.0]))

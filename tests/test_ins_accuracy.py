@@ -18,6 +18,8 @@ from scipy.stats import chi2
 from auv_estimation.ekf_config import ekf_config_from_params
 from auv_estimation.ins_ekf import InsEkf
 
+pytestmark = pytest.mark.validation
+
 SEEDS = range(20)
 NEES_DOF = 9  # position, velocity, attitude
 

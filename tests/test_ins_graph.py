@@ -12,11 +12,14 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from auv_common.bag import read_messages
 from auv_common.stamps import header_ns
 from auv_estimation.offline import recorded_estimate_positions, truth_positions
 from auv_graph import GraphRun, RunOptions
+
+pytestmark = pytest.mark.graph
 
 
 def test_realistic_navigation_sensors_through_the_graph(tmp_path: Path) -> None:

@@ -17,6 +17,8 @@ from nav_harness import BIASED_SENSORS, Agility, fly, survey_commands
 
 from auv_common.samples import DvlSample
 
+pytestmark = pytest.mark.validation
+
 AGILE = Agility(tau_yaw=0.6, tau_rate=0.2, max_rate=math.radians(35.0), tau_surge=0.3, max_accel=2.0)
 
 

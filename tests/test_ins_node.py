@@ -16,6 +16,8 @@ from std_srvs.srv import Trigger
 from auv_common.ros.conversions import time_msg
 from auv_common.ros.qos import LOCKSTEP_QOS
 
+pytestmark = pytest.mark.node
+
 STEP_NS = 100_000_000
 
 

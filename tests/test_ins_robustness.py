@@ -18,6 +18,8 @@ from auv_estimation.filters import make_filter
 from auv_estimation.ins_ekf import InsEkf
 from auv_estimation.parameters import ESTIMATOR_PARAMETERS
 
+pytestmark = pytest.mark.unit
+
 
 def straight(t: float, _truth) -> tuple[float, float, float]:
     return 0.5, 0.5, 2.0

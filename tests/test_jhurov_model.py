@@ -23,6 +23,8 @@ from auv_dynamics.environment import DisturbanceWrench, Signal, Sinusoid
 from auv_dynamics.fossen import NU, QUAT, FossenModel
 from auv_dynamics.integrator import step_vehicle
 
+pytestmark = pytest.mark.unit
+
 DT = 0.01
 # Table 1 (notes §1.5), independent of the YAML: M_RB + M_A, Reading A and Reading B drag, B - W_a.
 TOTAL = {"surge": 266.0, "sway": 425.0, "heave": 1603.0, "yaw": 98.0}

@@ -21,6 +21,8 @@ from auv_common.ros.graph_node import GraphNode
 from auv_common.ros.lean_executor import LeanExecutor
 from auv_common.ros.qos import LOCKSTEP_QOS
 
+pytestmark = pytest.mark.node
+
 DEADLINE_S = 60.0
 
 

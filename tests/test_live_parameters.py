@@ -14,6 +14,7 @@ import sys
 import threading
 import time
 
+import pytest
 from conftest import RosProbe, node_name, spin_until
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
@@ -21,6 +22,8 @@ from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
 
 from auv_graph import REPO, GraphRun, RunOptions, ros_environment
+
+pytestmark = pytest.mark.graph
 
 BAD_VALUES = [
     ("controller", "pid.surge.kp", -1.0, "range"),

@@ -13,6 +13,8 @@ from auv_common.lockstep import (
     step_ns_from_rate,
 )
 
+pytestmark = pytest.mark.unit
+
 STEP = 100_000_000
 IMU, DVL = "/imu", "/dvl"
 

@@ -14,6 +14,8 @@ from auv_graph import scenario_command_schedule
 from auv_guidance.mission import load_mission, mission_file, replacement_mission
 from auv_guidance.parameters import command_schedule_parameter, parse_command_schedule
 
+pytestmark = pytest.mark.unit
+
 S = 1_000_000_000
 
 

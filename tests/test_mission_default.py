@@ -5,10 +5,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 
 from auv_guidance.los import LosGuidance
 from auv_guidance.mission import load_mission, mission_file
 from auv_guidance.track import Leg
+
+pytestmark = pytest.mark.unit
 
 
 def survey_legs() -> list[Leg]:

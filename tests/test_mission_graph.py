@@ -18,6 +18,7 @@ import threading
 import time
 from pathlib import Path
 
+import pytest
 from conftest import REPO, RosProbe
 from rosbags.rosbag2 import Reader
 
@@ -25,6 +26,8 @@ from auv_common.bag import read_messages as read_topics
 from auv_common.rotations import euler_from_quaternion
 from auv_common.stamps import header_ns
 from auv_graph import GraphRun, RunOptions
+
+pytestmark = pytest.mark.graph
 
 S = 1_000_000_000
 STATUS = "/auv/mission/status"

@@ -12,6 +12,8 @@ import pytest
 from auv_common.config import ConfigError
 from auv_guidance.mission import MISSIONS_DIR, Mission, load_mission, mission_file
 
+pytestmark = pytest.mark.unit
+
 GOOD = """\
 name: test_mission
 frame: map

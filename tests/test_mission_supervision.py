@@ -18,6 +18,8 @@ from auv_guidance.executive import Health, MissionExecutive, position_std_from_c
 from auv_guidance.mission import Waypoint
 from auv_guidance.supervision import MonitorConfig, MonitorInputs, SupervisionConfig, Supervisor
 
+pytestmark = pytest.mark.unit
+
 
 @dataclasses.dataclass
 class Flight:

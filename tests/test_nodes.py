@@ -24,6 +24,8 @@ from auv_common.ros.conversions import time_msg
 from auv_common.ros.qos import LOCKSTEP_QOS
 from auv_graph import REPO, GraphRun, RunOptions, ros_environment
 
+pytestmark = pytest.mark.graph
+
 # A parameter service is discovered as soon as rclpy creates it, before the node has finished
 # construction and started spinning; on a loaded machine the first reply can take tens of seconds.
 # A deadline, not a speed figure: the wait ends as soon as the reply comes.

@@ -17,6 +17,8 @@ from rerun_law import main as rerun_main
 
 from auv_graph import GraphRun, RunOptions
 
+pytestmark = pytest.mark.graph
+
 
 @pytest.fixture(scope="module")
 def bag(tmp_path_factory) -> Path:

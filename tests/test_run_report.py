@@ -24,6 +24,8 @@ from rosbags.typesys import Stores, get_typestore
 
 from auv_graph import REPO, GraphRun, RunOptions, ros_environment
 
+pytestmark = pytest.mark.graph
+
 SIM_TIME = 40.0
 MISSION = REPO / "ros_ws/src/auv_guidance/config/missions/default_survey.yaml"
 LAYOUT = REPO / "ros_ws/src/auv_common/config/foxglove/auv_layout.json"

@@ -18,6 +18,8 @@ from auv_dynamics.scenario import SCENARIO_DIR, Scenario, load_scenario, merge_s
 from auv_dynamics.sensors import SensorSuite
 from auv_guidance.mission import load_mission, mission_file
 
+pytestmark = pytest.mark.unit
+
 SHIPPED = sorted(p.stem for p in SCENARIO_DIR.glob("*.yaml"))
 
 

@@ -13,6 +13,8 @@ from auv_dynamics.plant_variation import ParameterVariation
 from auv_dynamics.scenario import load_scenario
 from auv_dynamics.simulator import SimClock, Simulator, disturbances_from_scenario
 
+pytestmark = pytest.mark.unit
+
 DT_NS = 10_000_000  # one physics step per control step, so every physics state is seen
 
 

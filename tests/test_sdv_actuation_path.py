@@ -26,6 +26,8 @@ from auv_common.rotations import quaternion_from_euler
 from auv_control.laws import make_control_law
 from auv_control.torpedo_actuation import TorpedoActuation
 
+pytestmark = pytest.mark.unit
+
 
 @pytest.mark.parametrize("law_name", ["sdv_plain", "sdv_integral", "sdv_dec", "sdv_modified_dec"])
 def test_law_rudder_reaches_the_rudder_exactly(law_name: str) -> None:

@@ -15,6 +15,8 @@ from auv_common.vehicle import load_vehicle
 from auv_control.laws import make_control_law
 from auv_control.laws.sdv_design import DesignModel, design_gains, design_model
 
+pytestmark = pytest.mark.unit
+
 LISTING = DesignModel(a11=-0.04538, a12=-0.35119, a21=-0.002795, a22=-0.09568, b1=0.011432, b2=-0.004273)
 V17 = {"poles": [-0.35, -0.36, -0.37], "k": [0.9556, -0.1085, 1.2286, 0.0], "s": [2.9805, 0.2199, 3.4445, 0.0700]}
 V18 = {"poles": [-0.35, -0.36, -0.37, -0.05], "k": [1.2948, -0.0834, 1.6206, 0.0080, 0.0],

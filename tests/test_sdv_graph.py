@@ -21,6 +21,8 @@ from auv_graph import REPO, ros_environment
 from auv_guidance.mission import load_mission, mission_file
 from auv_guidance.track import Leg
 
+pytestmark = pytest.mark.graph
+
 L = 17.4 * 0.3048
 
 

@@ -26,6 +26,8 @@ from auv_guidance.heading_laws import GuidanceConfig, steady_los_offset
 from auv_guidance.los import LosGuidance
 from auv_guidance.mission import Mission, Waypoint
 
+pytestmark = pytest.mark.validation
+
 CURRENT_EAST = 2.0 * FT  # m/s
 LEG = 60 * L * FT  # m
 STEADY = 20 * L * FT  # the leg's last metres where the cross-track is measured

@@ -27,6 +27,8 @@ from auv_dynamics.nps_auv2 import NpsAuv2Model, trapezoid_weights
 from auv_dynamics.simulator import SimClock, Simulator
 from auv_dynamics.simulator_node import actuators_from_joint_state
 
+pytestmark = pytest.mark.unit
+
 SDV = VEHICLE_DIR / "sdv.yaml"
 # The listing's station table, inches (notes §1.6)
 STATIONS_IN = [-105.9, -99.3, -87.3, -66.3, 72.7, 83.2, 91.2, 99.2, 103.2]

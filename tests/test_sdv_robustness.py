@@ -15,6 +15,8 @@ import numpy as np
 import pytest
 from sdv_closed_loop import FT, L, cross_track_ft, fixed_leg, nonlinear_run
 
+pytestmark = pytest.mark.validation
+
 COURSE = math.pi / 4
 CURRENT = (-math.sqrt(2.0) * FT, math.sqrt(2.0) * FT, 0.0)  # 2 ft/s to the right of the track
 NOISE = (math.radians(0.1), math.radians(0.01), 0.1 * FT)

@@ -18,6 +18,8 @@ from sdv_closed_loop import DESIGN, FT, L, U, cross_track_ft, fixed_leg, linear_
 
 from auv_control.laws.sdv_design import design_gains
 
+pytestmark = pytest.mark.validation
+
 VC = 2.0 * math.cos(math.pi / 4)  # ft/s across the 45° track: 1.4142
 A_S = math.asin(VC / U)
 COURSE = math.pi / 4

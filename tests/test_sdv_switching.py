@@ -18,6 +18,8 @@ from auv_common.config import ConfigError
 from auv_guidance.los import LosGuidance
 from auv_guidance.mission import Mission, Waypoint, load_mission
 
+pytestmark = pytest.mark.validation
+
 LANE = [(10, 0), (20, 5), (30, 5)]
 START = np.array([0.0, 0.0, 10.0])
 

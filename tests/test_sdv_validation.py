@@ -22,6 +22,8 @@ from auv_dynamics.integrator import step_vehicle
 from auv_dynamics.models import ThrusterVehicleModel
 from auv_dynamics.nps_auv2 import NpsAuv2Model
 
+pytestmark = pytest.mark.validation
+
 U_DESIGN = 6.0 * FT  # m/s: the thesis's nominal speed, held by 500 rpm (η = 0.012·500/6 = 1)
 DESIGN_RPM = 500.0
 # Listing: A11 = -0.04538, A12 = -0.35119, A21 = -0.002795, A22 = -0.09568, B1 = 0.011432,

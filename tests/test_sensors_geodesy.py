@@ -7,6 +7,8 @@ import pytest
 
 from auv_common.geodesy import geodetic_to_ned, ned_to_geodetic, radii_of_curvature
 
+pytestmark = pytest.mark.unit
+
 
 @pytest.mark.parametrize("origin", [(0.0, 0.0), (48.3904, -4.4861), (-33.9, 151.2), (70.0, 179.999)])
 def test_round_trip_below_a_millimetre_over_a_kilometre(origin):

@@ -14,6 +14,8 @@ from auv_common.nav_types import NavState
 from auv_common.rotations import quaternion_from_euler, rotation_matrix, rotation_matrix_from_euler
 from auv_dynamics.sensors import SensorSuite
 
+pytestmark = pytest.mark.unit
+
 DVL_ARM, DVL_RPY, USBL_ARM = [-0.3, 0.1, 0.25], [0.0, 0.0, 45.0], [0.2, 0.0, -0.3]
 GEOMETRY = {**BIASED_SENSORS,
             "dvl": {**BIASED_SENSORS["dvl"], "lever_arm": DVL_ARM, "mounting_rpy": DVL_RPY},

@@ -15,6 +15,8 @@ from auv_common.rotations import quaternion_from_euler
 from auv_common.samples import GpsSample, ImuSample
 from auv_dynamics.sensors import SensorSuite, specific_force
 
+pytestmark = pytest.mark.unit
+
 RHO, G, DT = 1025.0, 9.81, 0.01
 SIGMA = {"orientation": 0.005, "gyro": 0.002, "accel": 0.02, "dvl": 0.003, "pressure": 50.0, "usbl": 0.15}
 # Every sensor at the physics rate so that N steps give N samples of each.

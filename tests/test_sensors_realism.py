@@ -12,6 +12,8 @@ from auv_common.nav_types import NavState
 from auv_common.samples import DvlSample, ImuSample, UsblSample
 from auv_dynamics.sensors import SensorSuite, specific_force
 
+pytestmark = pytest.mark.unit
+
 RHO, G, DT = 1025.0, 9.81, 0.01
 IMU = {"rate": 10.0, "orientation_noise": 0.0, "gyro_noise": 0.0, "accel_noise": 0.0}
 AT_REST = NavState(position_ned=np.array([0.0, 0.0, 5.0]))

@@ -9,6 +9,8 @@ from auv_common.nav_types import NavState
 from auv_common.samples import DvlSample, GpsSample, ImuSample, PressureSample, UsblSample
 from auv_dynamics.sensors import SensorSuite, fires
 
+pytestmark = pytest.mark.unit
+
 CONFIG = {
     "imu": {"rate": 50.0, "orientation_noise": 0.005, "gyro_noise": 0.002, "accel_noise": 0.02},
     "dvl": {"rate": 5.0, "noise": 0.003},

@@ -22,6 +22,8 @@ from auv_common.ros.qos import LOCKSTEP_QOS
 from auv_common.stamps import stamp_to_ns
 from auv_common.vehicle import load_vehicle, vehicle_file
 
+pytestmark = pytest.mark.node
+
 RPM_TO_RAD_S = 2.0 * math.pi / 60.0
 
 
