@@ -11,15 +11,20 @@ Helpers for the node tests (each node runs as its own process, the test plays th
 Tiers (pyproject.toml): every test file sets exactly one of `unit`, `node`, `validation`, `graph`
 as a module-level `pytestmark`; collection stops naming any file that has none or several. One
 pytest run takes the tiers in that order (fastest first, so a broken core fails in seconds, not
-after the graph runs), each file's tests in file order.
+after the graph runs), each file's tests in file order. Per-test timeouts (pytest-timeout, signal
+method): pyproject's `timeout` for unit and node tests, TIER_TIMEOUTS for the long tiers; a test's
+own `@pytest.mark.timeout` or a `--timeout` on the command line wins. See pytest_timeout_set_timer
+for why signal, and for the backstop behind it.
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -36,6 +41,9 @@ os.environ.setdefault("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
 NAMESPACE = "auv"  # bringup's default --namespace: the nodes' public topics are /auv/...
 
 TIERS = ("unit", "node", "validation", "graph")  # run order; markers registered in pyproject.toml
+TIER_TIMEOUTS = {"validation": 900.0, "graph": 1800.0}  # s per test, fixtures included; others: pyproject
+BACKSTOP_GRACE = 120.0  # s after a test's timeout: room for its teardown to stop its processes
+_STARTED_NODES: set[subprocess.Popen] = set()  # start_node's children not stopped yet (for the backstop)
 
 
 def node_name(name: str) -> str:
@@ -49,8 +57,10 @@ def start_node(module: str, name: str, *ros_args: str, namespace: str = NAMESPAC
 
     cmd = [sys.executable, "-m", module, "--ros-args", "-r", f"__node:={name}", "-r", f"__ns:=/{namespace}",
            *ros_args]
-    return subprocess.Popen(cmd, env=ros_environment(), start_new_session=True,
+    proc = subprocess.Popen(cmd, env=ros_environment(), start_new_session=True,
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    _STARTED_NODES.add(proc)
+    return proc
 
 
 def stop_node(proc: subprocess.Popen, timeout: float = 10.0) -> str:
@@ -62,6 +72,7 @@ def stop_node(proc: subprocess.Popen, timeout: float = 10.0) -> str:
         except subprocess.TimeoutExpired:
             proc.kill()
             proc.wait()
+    _STARTED_NODES.discard(proc)
     return proc.stdout.read().decode(errors="replace") if proc.stdout else ""
 
 
@@ -115,7 +126,7 @@ def _module_tiers(item: pytest.Item) -> list[str]:
 
 @pytest.hookimpl(tryfirst=True)  # before -k / -m deselect: every collected file is checked
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
-    """Exactly one tier per file (module-level pytestmark), tiers in TIERS order."""
+    """Exactly one tier per file (module-level pytestmark), tiers in TIERS order, per-tier timeouts."""
     problems: dict[str, str] = {}
     tier_of: dict[str, str] = {}
     for item in items:
@@ -132,3 +143,52 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
             f"<tier> one of {', '.join(TIERS)} (pyproject.toml):\n"
             + "\n".join(f"  {path}: {problem}" for path, problem in sorted(problems.items())))
     items.sort(key=lambda item: TIERS.index(tier_of[item.nodeid]))  # stable: file order within a tier
+    if config.getoption("timeout", None) is None:  # an explicit --timeout applies to every test
+        for item in items:
+            timeout = TIER_TIMEOUTS.get(tier_of[item.nodeid])
+            if timeout is not None and item.get_closest_marker("timeout") is None:
+                item.add_marker(pytest.mark.timeout(timeout))
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_timeout_set_timer(item: pytest.Item, settings) -> bool | None:  # noqa: ANN001 - pytest-timeout's
+    """pytest-timeout's signal method, plus a backstop thread.
+
+    Signal (SIGALRM in the main thread) makes a test that runs too long fail and the run go on: the
+    exception lands in the test's own wait (spin_until, Popen.wait, subprocess.run, thread.join), so
+    its finally blocks and fixtures stop what it started (stop_node, GraphRun.execute's finally stops
+    every child; subprocess.run kills its child). The thread method would os._exit() the whole run
+    instead, leaving start_node's children (own sessions) alive on the test domain to break the next
+    run. A signal handler only runs when the main thread returns to Python, so a call stuck in C
+    (a DDS wait without timeout) would never see it: the backstop, BACKSTOP_GRACE later, kills
+    start_node's children and does what the thread method does (captured output and every thread's
+    stack on the terminal, then exit 1). GraphRun's children die with pytest (PR_SET_PDEATHSIG).
+    """
+    if settings.method != "signal" or threading.current_thread() is not threading.main_thread():
+        return None  # pytest-timeout's own implementation
+    import pytest_timeout
+
+    def on_alarm(_signum, _frame) -> None:  # noqa: ANN001
+        __tracebackhide__ = True
+        pytest_timeout.timeout_sigalrm(item, settings)
+
+    def backstop() -> None:
+        for proc in list(_STARTED_NODES):
+            with contextlib.suppress(OSError):
+                proc.kill()
+        pytest_timeout.timeout_timer(item, settings)  # dumps, then os._exit(1)
+
+    timer = threading.Timer(settings.timeout + BACKSTOP_GRACE, backstop)
+    timer.daemon = True
+    timer.name = f"timeout backstop {item.nodeid}"
+
+    def cancel() -> None:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, signal.SIG_DFL)
+        timer.cancel()
+
+    item.cancel_timeout = cancel  # pytest-timeout's pytest_timeout_cancel_timer calls it
+    signal.signal(signal.SIGALRM, on_alarm)
+    signal.setitimer(signal.ITIMER_REAL, settings.timeout)
+    timer.start()
+    return True
