@@ -1,5 +1,10 @@
 #!/usr/bin/env bash
-# README test command: set up .venv if needed, lint, then run the whole test suite.
+# README test command: set up .venv if needed, lint, then run pytest once.
+# Arguments go to pytest as they are: with no test path among them pytest runs `tests`
+# (pyproject.toml testpaths), so `scripts/test.sh -q` runs the whole suite and
+# `scripts/test.sh tests/test_x.py -k foo` only what is named (paths from the repository root).
+# The suite runs by tier, fastest first (unit, node, validation, graph; tests/conftest.py);
+# `-m unit` (or `-m "not graph"`) selects tiers.
 set -euo pipefail
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bash "$repo/scripts/setup_env.sh"
@@ -7,4 +12,4 @@ bash "$repo/scripts/setup_env.sh"
 source "$repo/scripts/ros_env.sh"
 cd "$repo"
 .venv/bin/ruff check .
-exec .venv/bin/python -m pytest tests "$@"
+exec .venv/bin/python -m pytest "$@"
