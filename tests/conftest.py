@@ -8,6 +8,10 @@ Helpers for the node tests (each node runs as its own process, the test plays th
 * `RosProbe`: a probe node with its own rclpy Context and executor, and `spin_until`;
   the `ros_probe` fixture gives one and shuts it down.
 
+Bad input, in-process: `bringup_refusal(runs_dir, *args)` is what bringup.py says when it refuses
+its command line (bringup's own parser, then GraphRun's construction, which checks everything
+before any node starts), without a bringup process.
+
 Tiers (pyproject.toml): every test file sets exactly one of `unit`, `node`, `validation`, `graph`
 as a module-level `pytestmark`; collection stops naming any file that has none or several. One
 pytest run takes the tiers in that order (fastest first, so a broken core fails in seconds, not
@@ -20,6 +24,7 @@ for why signal, and for the backstop behind it.
 from __future__ import annotations
 
 import contextlib
+import io
 import os
 import signal
 import subprocess
@@ -114,6 +119,34 @@ def ros_probe():
     probe = RosProbe()
     yield probe
     probe.close()
+
+
+def bringup_refusal(runs_dir: Path, *args: str) -> str:
+    """The one stderr line of `bringup.py --runs-dir runs_dir --no-progress *args` refusing its input, in-process.
+
+    The command line goes through bringup's own parser (a malformed option: its one line and exit 2),
+    then through GraphRun's construction, which resolves and checks every option and file before any
+    node starts (a bad one: GraphError, printed by bringup as `bringup: <message on one line>`).
+    Fails if the input is accepted; asserts nothing was written under runs_dir (no node started).
+    """
+    import bringup
+
+    from auv_graph import GraphError, GraphRun
+
+    stderr = io.StringIO()
+    with contextlib.redirect_stderr(stderr):
+        try:
+            options, _as_json = bringup.parse_cli(["--runs-dir", str(runs_dir), "--no-progress", *args])
+        except SystemExit as exc:
+            assert exc.code == 2, f"bringup's parser exited {exc.code}: {stderr.getvalue()}"
+            line = stderr.getvalue()
+        else:
+            with pytest.raises(GraphError) as refused:
+                GraphRun(options)
+            line = f"bringup: {refused.value}\n"
+    assert line.startswith("bringup: ") and line.count("\n") == 1, line  # one line, nothing else
+    assert not Path(runs_dir).exists() or not any(Path(runs_dir).iterdir()), "a run folder was written"
+    return line.rstrip("\n")
 
 
 # ---------------------------------------------------------------------------------------- tiers

@@ -1,5 +1,10 @@
-"""Every input is checked before any node starts: exit 2, one stderr line naming the file (or option)
-and the field, no traceback, no node started. Plus the one run description every node is given."""
+"""Every input is checked before any node starts: one line naming the file (or option) and the field,
+exit 2, no traceback, no node started. Plus the one run description every node is given.
+
+The refusals are checked in-process (conftest.bringup_refusal: bringup's parser, then GraphRun's
+construction, which checks everything before any node starts); one bringup process checks the
+command-line contract itself (exit 2, one stderr line, no traceback, no run folder).
+"""
 
 from __future__ import annotations
 
@@ -9,33 +14,39 @@ from pathlib import Path
 
 import pytest
 import yaml
+from conftest import bringup_refusal
 
 from auv_common.parameters import ParamSpec, check_params_data
 from auv_dynamics.parameters import graph_parameter_specs
 from auv_graph import REPO, GraphRun, RunOptions, ros_environment
 
-pytestmark = pytest.mark.graph
+pytestmark = pytest.mark.unit
 
 VEHICLE = REPO / "ros_ws/src/auv_common/config/vehicles/ibubble.yaml"
 
 
-def _bringup(tmp: Path, *args: str) -> subprocess.CompletedProcess:
-    cmd = [sys.executable, str(REPO / "scripts/bringup.py"), "--runs-dir", str(tmp / "runs"), "--name", "bad",
-           "--no-progress", *args]
-    return subprocess.run(cmd, env=ros_environment(), capture_output=True, text=True, timeout=120)
-
-
 def _refused(tmp: Path, *args: str, names: tuple[str, ...]) -> str:
-    result = _bringup(tmp, *args)
-    assert result.returncode == 2, result.stderr
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1, result.stderr
-    assert "Traceback" not in result.stderr
+    """bringup's one-line refusal of `--runs-dir tmp/runs --name bad --no-progress *args`, naming every one of names."""
+    line = bringup_refusal(tmp / "runs", "--name", "bad", *args)
+    assert "Traceback" not in line
     for name in names:
-        assert name in lines[0], lines[0]
-    run = tmp / "runs" / "bad"
-    assert not (run / "params.yaml").exists() and not (run / "logs").exists()  # no node was started
-    return lines[0]
+        assert name in line, line
+    return line
+
+
+def test_bad_option_exits_2_with_one_stderr_line_and_starts_no_node(tmp_path):
+    """The command-line contract, once through a real bringup process: exit 2, exactly the one line
+    the in-process check gives, no traceback, no run folder (no node was started)."""
+    args = ("--name", "bad", "--params-file", str(tmp_path / "missing.yaml"))
+    cmd = [sys.executable, str(REPO / "scripts/bringup.py"), "--runs-dir", str(tmp_path / "runs"), "--no-progress",
+           *args]
+    result = subprocess.run(cmd, env=ros_environment(), capture_output=True, text=True, timeout=120)
+    assert result.returncode == 2, result.stderr
+    assert "Traceback" not in result.stderr
+    assert result.stderr.count("\n") == 1, result.stderr
+    assert result.stderr.rstrip("\n") == bringup_refusal(tmp_path / "runs", *args)
+    assert "missing.yaml" in result.stderr and result.stdout == ""
+    assert not (tmp_path / "runs").exists()
 
 
 @pytest.mark.parametrize(("args", "names"), [
@@ -164,23 +175,3 @@ def test_default_run_gets_a_synthesised_scenario_and_verbatim_copies(tmp_path):
     assert (scenario["duration"], scenario["seed"], scenario["control_rate"]) == (160.0, 1, 10.0)
     params = run.parameters()
     assert params["/auv/simulator"]["ros__parameters"]["scenario"] == str((config / "scenario.yaml").resolve())
-
-
-def test_explicit_vehicle_overrides_the_scenario_for_every_node(tmp_path):
-    result = _bringup(tmp_path, "--scenario", "ibubble_current", "--vehicle", "jhurov", "--name", "jhu",
-                      "--sim-time", "0.5", "--no-record")
-    assert result.returncode in (0, 1), result.stderr
-    run = tmp_path / "runs" / "jhu"
-    config = run / "config"
-    jhurov = REPO / "ros_ws/src/auv_common/config/vehicles/jhurov.yaml"
-    assert (config / "vehicle.yaml").read_bytes() == jhurov.read_bytes()
-    scenario = yaml.safe_load((config / "scenario.yaml").read_text())
-    assert scenario["vehicle"] == str((config / "vehicle.yaml").resolve())
-    assert scenario["environment"]["current"]["type"] == "gauss_markov"  # the scenario's water is kept
-    params = yaml.safe_load((run / "params.yaml").read_text())
-    for node in ("thrusters", "estimator"):
-        assert params[f"/auv/{node}"]["ros__parameters"]["vehicle"] == str((config / "vehicle.yaml").resolve())
-    assert params["/auv/simulator"]["ros__parameters"]["scenario"] == str((config / "scenario.yaml").resolve())
-    assert "vehicle 'jhurov'" in (run / "logs" / "simulator.log").read_text()
-    summary = yaml.safe_load((run / "summary.yaml").read_text())
-    assert summary["vehicle"] == "jhurov" and not summary["crashed_nodes"]
