@@ -3,17 +3,16 @@ fleet flown through the whole graph twice (one simulator, one /clock, one bag; i
 
 from __future__ import annotations
 
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 import yaml
+from conftest import bringup_refusal
 from rosbags.rosbag2 import Reader
 
 from auv_common.config import ConfigError
 from auv_dynamics.fleet import fleet_file, load_fleet, vehicle_seed
-from auv_graph import REPO, GraphRun, RunOptions, ros_environment
+from auv_graph import GraphRun, RunOptions
 from auv_guidance.run_report import bag_namespaces
 
 pytestmark = pytest.mark.graph
@@ -68,12 +67,6 @@ def test_vehicle_seeds_are_deterministic_and_distinct_per_namespace():
     assert all(0 <= s < 2**32 for s in seeds)
 
 
-def _bringup(tmp: Path, *args: str) -> subprocess.CompletedProcess:
-    cmd = [sys.executable, str(REPO / "scripts/bringup.py"), "--runs-dir", str(tmp / "runs"), "--name", "bad",
-           "--no-progress", *args]
-    return subprocess.run(cmd, env=ros_environment(), capture_output=True, text=True, timeout=120)
-
-
 @pytest.mark.parametrize(("text", "args", "names"), [
     ("vehicles:\n  - {namespace: auv1, scenario: default}\n  - {namespace: auv1, scenario: default}\n", (),
      ("fleet.yaml", "vehicles[1].namespace", "already used")),
@@ -83,14 +76,10 @@ def _bringup(tmp: Path, *args: str) -> subprocess.CompletedProcess:
     ("vehicles:\n  - {namespace: auv1, scenario: default}\n", ("--vehicle", "jhurov"), ("--vehicle", "--fleet")),
 ])
 def test_bringup_refuses_a_malformed_fleet_before_any_node_starts(tmp_path, text, args, names):
-    result = _bringup(tmp_path, "--fleet", str(_write(tmp_path, text)), *args)
-    assert result.returncode == 2, result.stderr
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1 and "Traceback" not in result.stderr, result.stderr
+    # in-process (bringup's parser and GraphRun's checks; one line, nothing written under runs/)
+    line = bringup_refusal(tmp_path / "runs", "--name", "bad", "--fleet", str(_write(tmp_path, text)), *args)
     for name in names:
-        assert name in lines[0], lines[0]
-    run = tmp_path / "runs" / "bad"
-    assert not (run / "params.yaml").exists() and not (run / "logs").exists()
+        assert name in line, line
 
 
 @pytest.fixture(scope="module")

@@ -3,15 +3,14 @@ on every topic, as the five-process graph for the same seed; the nodes stay five
 
 from __future__ import annotations
 
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+from conftest import bringup_refusal
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
 
-from auv_graph import NODES, REPO, GraphRun, RunOptions, ros_environment
+from auv_graph import NODES, GraphRun, RunOptions
 
 pytestmark = pytest.mark.graph
 
@@ -57,8 +56,5 @@ def test_composed_graph_records_the_multi_process_bag_byte_for_byte(tmp_path):
 
 
 def test_composed_is_refused_with_a_fleet_before_any_node_starts(tmp_path):
-    cmd = [sys.executable, str(REPO / "scripts/bringup.py"), "--runs-dir", str(tmp_path), "--name", "bad",
-           "--no-progress", "--composed", "--fleet", "ibubble_jhurov"]
-    result = subprocess.run(cmd, env=ros_environment(), capture_output=True, text=True, timeout=120)
-    assert result.returncode == 2
-    assert result.stderr.strip().splitlines()[-1].startswith("bringup: --composed:")
+    line = bringup_refusal(tmp_path, "--name", "bad", "--composed", "--fleet", "ibubble_jhurov")  # in-process
+    assert line.startswith("bringup: --composed:")

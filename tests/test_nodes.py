@@ -5,14 +5,11 @@ from __future__ import annotations
 import math
 import os
 import signal
-import subprocess
-import sys
 import threading
 import time
-from pathlib import Path
 
 import pytest
-from conftest import node_name, spin_until, start_node, stop_node
+from conftest import bringup_refusal, node_name, spin_until, start_node, stop_node
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import WrenchStamped
 from rclpy.parameter import Parameter
@@ -22,7 +19,7 @@ from sensor_msgs.msg import JointState
 
 from auv_common.ros.conversions import time_msg
 from auv_common.ros.qos import LOCKSTEP_QOS
-from auv_graph import REPO, GraphRun, RunOptions, ros_environment
+from auv_graph import REPO, GraphRun, RunOptions
 
 pytestmark = pytest.mark.graph
 
@@ -90,11 +87,6 @@ def test_thruster_node_rejects_nan_wrench_and_holds_last_good_value(ros_node):
         stop_node(proc)
 
 
-def _bringup(*args: str, runs_dir: Path) -> subprocess.CompletedProcess:
-    cmd = [sys.executable, str(REPO / "scripts/bringup.py"), "--runs-dir", str(runs_dir), "--no-progress", *args]
-    return subprocess.run(cmd, env=ros_environment(), capture_output=True, text=True, timeout=120)
-
-
 def test_malformed_mission_stops_startup_naming_file_and_field(tmp_path):
     mission = tmp_path / "bad_mission.yaml"
     mission.write_text(
@@ -102,9 +94,8 @@ def test_malformed_mission_stops_startup_naming_file_and_field(tmp_path):
         "  - {x: 0.0, y: 0.0, depth: 2.0, speed: 0.5}\n"
         "  - {x: 5.0, y: 0.0, depth: -1.0, speed: 0.5}\n"
     )
-    result = _bringup("--mission", str(mission), runs_dir=tmp_path / "runs")
-    assert result.returncode == 2
-    assert "bad_mission.yaml" in result.stderr and "waypoints[1].depth" in result.stderr
+    line = bringup_refusal(tmp_path / "runs", "--mission", str(mission))  # in-process: bringup's checks
+    assert "bad_mission.yaml" in line and "waypoints[1].depth" in line
 
 
 def test_malformed_vehicle_stops_startup_naming_file_and_field(tmp_path):
@@ -112,9 +103,8 @@ def test_malformed_vehicle_stops_startup_naming_file_and_field(tmp_path):
     vehicle = tmp_path / "heavy.yaml"
     vehicle.write_text(source.replace("mass: 24.0", "mass: -3.0", 1))
     assert "mass: -3.0" in vehicle.read_text()
-    result = _bringup("--vehicle", str(vehicle), runs_dir=tmp_path / "runs")
-    assert result.returncode == 2
-    assert "heavy.yaml" in result.stderr and "mass" in result.stderr
+    line = bringup_refusal(tmp_path / "runs", "--vehicle", str(vehicle))  # in-process: bringup's checks
+    assert "heavy.yaml" in line and "mass" in line
 
 
 def test_crashed_node_stops_the_run_and_the_bag_stays_readable(tmp_path):

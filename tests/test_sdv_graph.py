@@ -3,7 +3,7 @@
 The scenario names its law (controller: sdv_dec) and the mission Chism's leading-track switching,
 so this is the cross-track sliding-mode autopilot flying the 6-DOF SDV through simulator,
 estimator, planner, controller and fin/propeller actuation, recorded and checked from the bag.
-Bad combinations stop bringup before any node starts, with one line and exit 2.
+Bad combinations stop bringup before any node starts, with one line (checked in-process).
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from conftest import bringup_refusal
 
 from auv_common.bag import positions_ned, read_messages
 from auv_graph import REPO, ros_environment
@@ -80,13 +81,9 @@ def test_bad_sdv_combinations_stop_bringup(tmp_path: Path, args, names) -> None:
         GraphRun(RunOptions(vehicle="sdv", controller="sdv_dec", mission="default_survey", runs_dir=tmp_path,
                             name="ok", progress=False))
         return
-    result = _run(tmp_path, "bad", *args, timeout=300.0)
-    assert result.returncode == 2, result.stderr
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1 and "Traceback" not in result.stderr, result.stderr
+    line = bringup_refusal(tmp_path, "--name", "bad", *args)  # in-process: bringup's parser and checks
     for name in names:
-        assert name in lines[0], lines[0]
-    assert not (tmp_path / "bad" / "logs").exists()
+        assert name in line, line
 
 
 SDV_SCENARIOS = sorted(p.stem for p in (REPO / "ros_ws/src/auv_dynamics/config/scenarios").glob("sdv_*.yaml"))
