@@ -7,14 +7,29 @@ Helpers for the node tests (each node runs as its own process, the test plays th
   (SIGINT, then SIGKILL) and returns its output;
 * `RosProbe`: a probe node with its own rclpy Context and executor, and `spin_until`;
   the `ros_probe` fixture gives one and shuts it down.
+
+Bad input, in-process: `bringup_refusal(runs_dir, *args)` is what bringup.py says when it refuses
+its command line (bringup's own parser, then GraphRun's construction, which checks everything
+before any node starts), without a bringup process.
+
+Tiers (pyproject.toml): every test file sets exactly one of `unit`, `node`, `validation`, `graph`
+as a module-level `pytestmark`; collection stops naming any file that has none or several. One
+pytest run takes the tiers in that order (fastest first, so a broken core fails in seconds, not
+after the graph runs), each file's tests in file order. Per-test timeouts (pytest-timeout, signal
+method): pyproject's `timeout` for unit and node tests, TIER_TIMEOUTS for the long tiers; a test's
+own `@pytest.mark.timeout` or a `--timeout` on the command line wins. See pytest_timeout_set_timer
+for why signal, and for the backstop behind it.
 """
 
 from __future__ import annotations
 
+import contextlib
+import io
 import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -30,6 +45,11 @@ os.environ.setdefault("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
 
 NAMESPACE = "auv"  # bringup's default --namespace: the nodes' public topics are /auv/...
 
+TIERS = ("unit", "node", "validation", "graph")  # run order; markers registered in pyproject.toml
+TIER_TIMEOUTS = {"validation": 900.0, "graph": 1800.0}  # s per test, fixtures included; others: pyproject
+BACKSTOP_GRACE = 120.0  # s after a test's timeout: room for its teardown to stop its processes
+_STARTED_NODES: set[subprocess.Popen] = set()  # start_node's children not stopped yet (for the backstop)
+
 
 def node_name(name: str) -> str:
     """The fully qualified name of a node started by start_node ('controller' -> '/auv/controller')."""
@@ -42,8 +62,10 @@ def start_node(module: str, name: str, *ros_args: str, namespace: str = NAMESPAC
 
     cmd = [sys.executable, "-m", module, "--ros-args", "-r", f"__node:={name}", "-r", f"__ns:=/{namespace}",
            *ros_args]
-    return subprocess.Popen(cmd, env=ros_environment(), start_new_session=True,
+    proc = subprocess.Popen(cmd, env=ros_environment(), start_new_session=True,
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    _STARTED_NODES.add(proc)
+    return proc
 
 
 def stop_node(proc: subprocess.Popen, timeout: float = 10.0) -> str:
@@ -55,6 +77,7 @@ def stop_node(proc: subprocess.Popen, timeout: float = 10.0) -> str:
         except subprocess.TimeoutExpired:
             proc.kill()
             proc.wait()
+    _STARTED_NODES.discard(proc)
     return proc.stdout.read().decode(errors="replace") if proc.stdout else ""
 
 
@@ -96,3 +119,109 @@ def ros_probe():
     probe = RosProbe()
     yield probe
     probe.close()
+
+
+def bringup_refusal(runs_dir: Path, *args: str) -> str:
+    """The one stderr line of `bringup.py --runs-dir runs_dir --no-progress *args` refusing its input, in-process.
+
+    The command line goes through bringup's own parser (a malformed option: its one line and exit 2),
+    then through GraphRun's construction, which resolves and checks every option and file before any
+    node starts (a bad one: GraphError, printed by bringup as `bringup: <message on one line>`).
+    Fails if the input is accepted; asserts nothing was written under runs_dir (no node started).
+    """
+    import bringup
+
+    from auv_graph import GraphError, GraphRun
+
+    stderr = io.StringIO()
+    with contextlib.redirect_stderr(stderr):
+        try:
+            options, _as_json = bringup.parse_cli(["--runs-dir", str(runs_dir), "--no-progress", *args])
+        except SystemExit as exc:
+            assert exc.code == 2, f"bringup's parser exited {exc.code}: {stderr.getvalue()}"
+            line = stderr.getvalue()
+        else:
+            with pytest.raises(GraphError) as refused:
+                GraphRun(options)
+            line = f"bringup: {refused.value}\n"
+    assert line.startswith("bringup: ") and line.count("\n") == 1, line  # one line, nothing else
+    assert not Path(runs_dir).exists() or not any(Path(runs_dir).iterdir()), "a run folder was written"
+    return line.rstrip("\n")
+
+
+# ---------------------------------------------------------------------------------------- tiers
+
+
+def _module_tiers(item: pytest.Item) -> list[str]:
+    marks = getattr(getattr(item, "module", None), "pytestmark", [])
+    return [m.name for m in (marks if isinstance(marks, list) else [marks]) if m.name in TIERS]
+
+
+@pytest.hookimpl(tryfirst=True)  # before -k / -m deselect: every collected file is checked
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Exactly one tier per file (module-level pytestmark), tiers in TIERS order, per-tier timeouts."""
+    problems: dict[str, str] = {}
+    tier_of: dict[str, str] = {}
+    for item in items:
+        module = _module_tiers(item)
+        anywhere = sorted({m.name for m in item.iter_markers() if m.name in TIERS})
+        if len(module) != 1 or anywhere != module:
+            problems.setdefault(item.nodeid.split("::")[0],
+                                f"module-level tiers {module or 'none'}, on {item.name}: {anywhere or 'none'}")
+        else:
+            tier_of[item.nodeid] = module[0]
+    if problems:
+        raise pytest.UsageError(
+            "every test file needs exactly one tier, a module-level `pytestmark = pytest.mark.<tier>` with "
+            f"<tier> one of {', '.join(TIERS)} (pyproject.toml):\n"
+            + "\n".join(f"  {path}: {problem}" for path, problem in sorted(problems.items())))
+    items.sort(key=lambda item: TIERS.index(tier_of[item.nodeid]))  # stable: file order within a tier
+    if config.getoption("timeout", None) is None:  # an explicit --timeout applies to every test
+        for item in items:
+            timeout = TIER_TIMEOUTS.get(tier_of[item.nodeid])
+            if timeout is not None and item.get_closest_marker("timeout") is None:
+                item.add_marker(pytest.mark.timeout(timeout))
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_timeout_set_timer(item: pytest.Item, settings) -> bool | None:  # noqa: ANN001 - pytest-timeout's
+    """pytest-timeout's signal method, plus a backstop thread.
+
+    Signal (SIGALRM in the main thread) makes a test that runs too long fail and the run go on: the
+    exception lands in the test's own wait (spin_until, Popen.wait, subprocess.run, thread.join), so
+    its finally blocks and fixtures stop what it started (stop_node, GraphRun.execute's finally stops
+    every child; subprocess.run kills its child). The thread method would os._exit() the whole run
+    instead, leaving start_node's children (own sessions) alive on the test domain to break the next
+    run. A signal handler only runs when the main thread returns to Python, so a call stuck in C
+    (a DDS wait without timeout) would never see it: the backstop, BACKSTOP_GRACE later, kills
+    start_node's children and does what the thread method does (captured output and every thread's
+    stack on the terminal, then exit 1). GraphRun's children die with pytest (PR_SET_PDEATHSIG).
+    """
+    if settings.method != "signal" or threading.current_thread() is not threading.main_thread():
+        return None  # pytest-timeout's own implementation
+    import pytest_timeout
+
+    def on_alarm(_signum, _frame) -> None:  # noqa: ANN001
+        __tracebackhide__ = True
+        pytest_timeout.timeout_sigalrm(item, settings)
+
+    def backstop() -> None:
+        for proc in list(_STARTED_NODES):
+            with contextlib.suppress(OSError):
+                proc.kill()
+        pytest_timeout.timeout_timer(item, settings)  # dumps, then os._exit(1)
+
+    timer = threading.Timer(settings.timeout + BACKSTOP_GRACE, backstop)
+    timer.daemon = True
+    timer.name = f"timeout backstop {item.nodeid}"
+
+    def cancel() -> None:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, signal.SIG_DFL)
+        timer.cancel()
+
+    item.cancel_timeout = cancel  # pytest-timeout's pytest_timeout_cancel_timer calls it
+    signal.signal(signal.SIGALRM, on_alarm)
+    signal.setitimer(signal.ITIMER_REAL, settings.timeout)
+    timer.start()
+    return True

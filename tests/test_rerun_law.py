@@ -17,6 +17,8 @@ import yaml
 from auv_graph import GraphRun, RunOptions
 from rerun_law import main as rerun_main
 
+pytestmark = pytest.mark.graph
+
 
 @pytest.fixture(scope="module")
 def bag(tmp_path_factory) -> Path:
