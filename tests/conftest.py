@@ -130,7 +130,6 @@ def bringup_refusal(runs_dir: Path, *args: str) -> str:
     Fails if the input is accepted; asserts nothing was written under runs_dir (no node started).
     """
     import bringup
-
     from auv_graph import GraphError, GraphRun
 
     stderr = io.StringIO()

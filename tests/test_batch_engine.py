@@ -17,6 +17,8 @@ import yaml
 
 from auv_graph import GraphRun, RunOptions
 
+pytestmark = pytest.mark.graph
+
 # Summary keys that describe how the run was executed, not what it computed.
 EXECUTION_KEYS = {"run", "engine", "exit_codes", "release_wall_time", "release_since_process_start", "stop_signals",
                   "pids", "config", "wall_time", "wall_time_total", "real_time_factor", "bag", "report",

@@ -40,6 +40,8 @@ from auv_dynamics.nps_auv2 import NpsAuv2Model  # noqa: E402
 from auv_dynamics.plant_variation import ParameterVariation  # noqa: E402
 from auv_dynamics.simulator import Disturbances, SimClock, Simulator  # noqa: E402
 
+pytestmark = pytest.mark.unit
+
 REPO = Path(__file__).resolve().parent.parent
 VEHICLES = sorted(p.stem for p in (REPO / "ros_ws/src/auv_common/config/vehicles").glob("*.yaml"))
 CASES = 300
