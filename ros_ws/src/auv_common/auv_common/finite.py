@@ -2,6 +2,11 @@
 
 Fields are walked generically (rclpy: `get_fields_and_field_types`, rosbags: dataclass fields), so
 the live nodes and the offline re-estimation refuse exactly the same messages.
+
+Every lockstep input is checked, so the check is on every hop's path: a message class is walked
+once into a plan (the dotted paths of its float fields, read with one `attrgetter`; its float
+arrays; its sequences, checked item by item), and a message the plan finds finite costs a few
+microseconds. Only a message with a non-finite field is walked field by field, to name them.
 """
 
 from __future__ import annotations
@@ -9,6 +14,8 @@ from __future__ import annotations
 import array
 import dataclasses
 import math
+from collections.abc import Callable
+from operator import attrgetter
 
 import numpy as np
 
@@ -36,8 +43,87 @@ def _float_array(value: object) -> bool:
     return isinstance(value, array.array) and value.typecode in "fd"
 
 
+_CHECKS: dict[type, Callable[[object], bool]] = {}
+
+
+def _plan(msg: object, prefix: str, floats: list[str], arrays: list[str], sequences: list[str]) -> None:
+    """The dotted paths of the float fields, float arrays and sequences of `msg`'s class (nested messages
+    walked through; a field's kind is fixed by its class, so one instance tells it)."""
+    for name in _field_names(type(msg)):
+        value = getattr(msg, name)
+        path = f"{prefix}{name}"
+        if isinstance(value, int | float):  # an int-valued instance of a float field is checked all the same
+            floats.append(path)
+        elif isinstance(value, np.ndarray | array.array):
+            arrays.append(path)
+        elif isinstance(value, list | tuple):
+            sequences.append(path)
+        elif _field_names(type(value)):
+            _plan(value, f"{path}.", floats, arrays, sequences)
+
+
+def _check_for(msg: object) -> Callable[[object], bool]:
+    """The class's finiteness check (True: every float field finite), planned on its first message."""
+    cls = type(msg)
+    check = _CHECKS.get(cls)
+    if check is not None:
+        return check
+    floats: list[str] = []
+    arrays: list[str] = []
+    sequences: list[str] = []
+    _plan(msg, "", floats, arrays, sequences)
+    get_floats = attrgetter(*floats) if floats else None
+    one_float = len(floats) == 1
+    get_arrays = [attrgetter(p) for p in arrays]
+    get_sequences = [attrgetter(p) for p in sequences]
+    isfinite = math.isfinite
+
+    def check(m: object) -> bool:
+        if get_floats is not None:
+            values = get_floats(m)
+            if one_float:
+                if not isfinite(values):
+                    return False
+            elif not all(map(isfinite, values)):
+                return False
+        for get in get_arrays:
+            values = get(m)
+            if isinstance(values, np.ndarray):
+                if values.dtype.kind in "fc" and values.size and not np.isfinite(values).all():
+                    return False
+            elif isinstance(values, array.array):
+                if values.typecode in "fd" and not all(map(isfinite, values)):
+                    return False
+            elif not _check_any(values):
+                return False
+        for get in get_sequences:
+            for item in get(m):
+                if isinstance(item, float):
+                    if not isfinite(item):
+                        return False
+                elif _field_names(type(item)) and not _check_for(item)(item):
+                    return False
+        return True
+
+    _CHECKS[cls] = check
+    return check
+
+
+def _check_any(value: object) -> bool:
+    """A field whose kind differs from the planned one's (a hand-made message): the generic walk decides."""
+    if isinstance(value, float):
+        return math.isfinite(value)
+    if _float_array(value):
+        return bool(np.all(np.isfinite(value)))
+    if isinstance(value, list | tuple):
+        return all(_check_any(item) for item in value)
+    return not _field_names(type(value)) or not non_finite_fields(value)
+
+
 def non_finite_fields(msg: object, prefix: str = "") -> list[str]:
     """Dotted names of every float field of a message that is NaN or infinite (recursively)."""
+    if _field_names(type(msg)) and _check_for(msg)(msg):
+        return []
     bad: list[str] = []
     for name in _field_names(type(msg)):
         value = getattr(msg, name)
