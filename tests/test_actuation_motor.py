@@ -179,3 +179,26 @@ def test_bad_models_and_commands_are_refused() -> None:
     bank = MotorBank(T200_NUM, T200_DEN, 0.1, n=2)
     with pytest.raises(ValueError, match="finite"):
         bank.step([1.0, math.nan])
+
+
+def test_canonical_form_is_scipys_to_the_bit():
+    """motor_model.tf2ss (written out to keep scipy.signal out of the node's start-up) equals scipy's."""
+    from scipy.signal import tf2ss as scipy_tf2ss
+
+    from auv_common.vehicle import load_vehicle, vehicle_file
+    from auv_control.motor_model import tf2ss
+
+    cases = [(T200_NUM, T200_DEN), ((1.0,), (1.0, 2.0, 3.0)), ((2.0, 0.5, 1.0), (4.0, 1.0, 2.0, 0.25)),
+             ((1e-15, 3.0, 1.0), (2.0, 5.0, 1.0)), ((0.0, 0.0, 7.0), (3.0, 1.0, 1.0))]
+    for name in ("ibubble", "jhurov"):
+        cases += [(t.motor_num, t.motor_den) for t in load_vehicle(vehicle_file(name)).thrusters]
+    rng = np.random.default_rng(7)
+    for order in (1, 2, 3, 4):
+        for _ in range(25):
+            den = rng.uniform(-5.0, 5.0, order + 1)
+            den[0] = rng.uniform(0.1, 10.0)
+            cases.append((rng.uniform(-5.0, 5.0, rng.integers(1, order + 2)), den))
+    for num, den in cases:
+        ours, theirs = tf2ss(num, den), scipy_tf2ss(num, den)
+        for a, b in zip(ours, theirs, strict=True):
+            assert a.shape == b.shape and a.tobytes() == b.tobytes(), (num, den)

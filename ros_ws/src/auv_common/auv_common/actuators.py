@@ -9,7 +9,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-from scipy.optimize import linprog
 
 from auv_common.vehicle import Thruster
 
@@ -46,6 +45,8 @@ def max_pure_wrench(
     cost = np.zeros(n + 1)
     cost[-1] = -1.0
     bounds = [(float(lo), float(hi)) for lo, hi in zip(lower, upper, strict=True)] + [(0.0, None)]
+    from scipy.optimize import linprog  # imported here: a node that never asks pays nothing at start-up
+
     result = linprog(cost, A_eq=np.hstack([B, -d]), b_eq=np.zeros(B.shape[0]), bounds=bounds, method="highs")
     if not result.success:
         raise ValueError(f"max_pure_wrench: linear programme failed: {result.message}")

@@ -35,7 +35,6 @@ from collections import OrderedDict
 from collections.abc import Sequence
 
 import numpy as np
-from scipy.optimize import nnls
 
 __all__ = ["PrioritySolver", "lexicographic_map", "solve_and_null"]
 
@@ -144,6 +143,8 @@ class PrioritySolver:
         E = self._ldp.copy()
         E[n, :n] = self.f_min - f_u
         E[n, n:] = f_u - self.f_max
+        from scipy.optimize import nnls  # imported on first use: start-up stays light
+
         mult, _ = nnls(E, self._ldp_rhs)
         return mult[:n] > 0.0, mult[n:] > 0.0
 
@@ -198,6 +199,8 @@ class PrioritySolver:
             if Pg @ Pg <= tol * tol:
                 continue
             A = P[:, cols] * signs
+            from scipy.optimize import nnls
+
             if cols.size and nnls(A, Pg)[1] <= tol:
                 continue
             return k, Pg, A

@@ -39,7 +39,6 @@ from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import lsq_linear
 
 from auv_control.active_set import PrioritySolver, solve_and_null
 
@@ -249,6 +248,8 @@ class ConstrainedAllocator:
     # ------------------------------------------------------------------ one stage: multipliers + polish
 
     def _bvls(self, A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        from scipy.optimize import lsq_linear  # imported on first use: start-up stays light
+
         with np.errstate(divide="ignore", invalid="ignore"):  # bvls's step-length ratios hit 0/0 harmlessly
             sol = lsq_linear(
                 A, b, bounds=(self.f_min, self.f_max), method="bvls", tol=1e-15, max_iter=4 * self.n_thrusters

@@ -33,7 +33,6 @@ from dataclasses import dataclass
 from types import MappingProxyType
 
 import numpy as np
-from scipy.optimize import lsq_linear
 
 __all__ = [
     "DOF_KEYS",
@@ -248,6 +247,8 @@ class FinAllocator:
         out = np.zeros(A.shape[1])
         if live.any():
             with np.errstate(divide="ignore", invalid="ignore"):
+                from scipy.optimize import lsq_linear  # imported on first use: start-up stays light
+
                 sol = lsq_linear(A[:, live], b, bounds=(-limit[live], limit[live]), method="bvls", tol=1e-12)
             out[live] = np.clip(sol.x, -limit[live], limit[live])
         return out

@@ -29,7 +29,6 @@ from collections.abc import Sequence
 
 import numpy as np
 from scipy.linalg import block_diag, expm
-from scipy.signal import tf2ss
 
 __all__ = [
     "T200_DEN",
@@ -56,6 +55,32 @@ def _check_tf(num: Sequence[float], den: Sequence[float]) -> tuple[np.ndarray, n
     if num_a.size == 0:
         num_a = np.zeros(1)
     return num_a, den_a
+
+
+def tf2ss(num: np.ndarray, den: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Controller canonical form of a proper SISO transfer function, as scipy.signal.tf2ss forms it, to the bit.
+
+    The same operations in the same order (normalise by den[0]; numerator columns with |c| <= 1e-14 in
+    front dropped; pad to the denominator's length; D = n0, C = n[1:] - n0 den[1:], A = companion,
+    B = e1), written out because importing scipy.signal costs a thruster node ~0.25 s of its start-up
+    (tests/test_actuation_motor.py compares with scipy's on the shipped and random transfer functions).
+    """
+    num = np.atleast_1d(np.asarray(num, dtype=float))
+    den = np.trim_zeros(np.atleast_1d(np.asarray(den, dtype=float)), "f")
+    num, den = num / den[0], den / den[0]
+    lead = 0
+    while lead < num.size - 1 and abs(num[lead]) <= 1e-14:
+        lead += 1
+    num = num[lead:]
+    K = den.size
+    num = np.hstack((np.zeros(K - num.size), num))[np.newaxis, :]
+    D = np.atleast_2d(num[:, 0])
+    if K == 1:  # a static gain
+        return np.zeros((1, 1)), np.zeros((1, 1)), np.zeros((1, 1)), D.reshape(num.shape)
+    A = np.r_[-np.array([den[1:]]), np.eye(K - 2, K - 1)]
+    B = np.eye(K - 1, 1)
+    C = num[:, 1:] - np.outer(num[:, 0], den[1:])
+    return A, B, C, D.reshape((C.shape[0], B.shape[1]))
 
 
 def _realise(num: np.ndarray, den: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:

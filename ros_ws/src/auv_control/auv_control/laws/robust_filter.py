@@ -23,7 +23,6 @@ equilibrium for the current velocity and G1's output at the value that makes F t
 from __future__ import annotations
 
 import numpy as np
-from scipy.linalg import expm
 
 from auv_common.nav_types import NavState, Reference
 from auv_common.parameters import ParamSpec
@@ -42,6 +41,8 @@ def discretise(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.ndarray, np.
     n, m = A.shape[0], B.shape[1]
     aug = np.zeros((n + m, n + m))
     aug[:n, :n], aug[:n, n:] = A, B
+    from scipy.linalg import expm  # only this law needs scipy: imported here
+
     E = expm(aug * dt)
     return E[:n, :n], E[:n, n:]
 

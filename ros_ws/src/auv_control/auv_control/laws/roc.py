@@ -28,7 +28,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.linalg import solve_continuous_lyapunov
 
 from auv_common.nav_types import NavState, Reference
 from auv_common.parameters import ParamSpec
@@ -87,6 +86,8 @@ class RocLaw(ModelBasedLaw):
         self.p22 = np.zeros(6)
         for i in self.controlled:
             a_bar = np.array([[0.0, 1.0], [-self.k1[i], -self.k2[i]]])
+            from scipy.linalg import solve_continuous_lyapunov  # only this law needs scipy: imported here
+
             P = solve_continuous_lyapunov(a_bar.T, -q * np.eye(2))
             self.p21[i], self.p22[i] = P[1, 0], P[1, 1]
         K = np.hstack([np.diag(self.k1[self.controlled]), np.diag(self.k2[self.controlled])])
