@@ -1,5 +1,6 @@
 """The bag cache behind a run's summary and report (auv_common.bag): one read per bag, the same messages
-and the same metrics, to the last bit, as reading the bag afresh on every call; never a stale bag.
+and the same metrics, to the last bit, as reading the bag afresh on every call; never a stale bag. And the
+report's whole-topic conversions (report.series) give the numbers the per-message frames functions give.
 
 One 20 s batch-engine run is recorded with its report on (so the report is written through the cache,
 as bringup writes it); the uncached reference reads the bag once per call, as the reader did before.
@@ -11,14 +12,19 @@ import json
 import shutil
 from pathlib import Path
 
+import numpy as np
 import pytest
 from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
 import auv_common.bag as bag_module
+from auv_common import frames
+from auv_common.rotations import euler_from_quaternion
+from auv_common.stamps import header_ns
 from auv_graph import GraphRun, RunOptions
 from auv_guidance.mission import load_mission
 from auv_guidance.report import run_metrics, write_report
+from auv_guidance.report.series import read_series
 from auv_guidance.run_report import analyse_bag
 
 SIM_TIME = 20.0
@@ -177,3 +183,27 @@ def test_only_the_most_recent_bag_is_kept_and_a_large_bag_is_not_cached(small_ru
     assert bag_module.message_counts(b) == bag_module.message_counts(a)
     assert len(bag_module.read_messages(b, ["/auv/mission/status"])["/auv/mission/status"]) > 0
     assert len(loads) == 3 and bag_module._cached is None
+
+
+def test_series_equal_a_per_message_conversion_exactly(small_run):
+    """read_series converts whole topics at once; each number is the one the per-message frames functions give."""
+    _summary, run_dir = small_run
+    bag = run_dir / "bag"
+    series = read_series(bag)
+    raw = bag_module.read_messages(bag, ["/auv/ground_truth/odometry", "/auv/odometry/filtered",
+                                         "/auv/guidance/reference", "/auv/actuators/state"], cache=False)
+    for track, topic in ((series.truth, "/auv/ground_truth/odometry"), (series.estimate, "/auv/odometry/filtered"),
+                         (series.reference, "/auv/guidance/reference")):
+        messages = raw[topic]
+        position = [frames.enu_to_ned(np.array([m.pose.pose.position.x, m.pose.pose.position.y,
+                                                m.pose.pose.position.z])) for m in messages]
+        q = [m.pose.pose.orientation for m in messages]
+        euler = [euler_from_quaternion(frames.quat_enu_flu_to_ned_frd(np.array([o.w, o.x, o.y, o.z]))) for o in q]
+        cov = [np.asarray(m.pose.covariance, dtype=float).reshape(6, 6) for m in messages]
+        sigma = [np.sqrt(np.clip([c[1, 1], c[0, 0], c[2, 2]], 0.0, None)) for c in cov]
+        assert np.array_equal(track.t, [header_ns(m) / 1e9 for m in messages]), topic
+        assert np.array_equal(track.position, np.array(position)), topic
+        assert np.array_equal(track.euler, np.array(euler)), topic
+        assert np.array_equal(track.sigma, np.array(sigma)), topic
+    assert np.array_equal(series.delivered.effort, np.array([list(m.effort) for m in raw["/auv/actuators/state"]]))
+    assert series.delivered.effort.shape[1] == len(series.delivered.names) > 0

@@ -71,21 +71,19 @@ class RunSeries:
 
 
 def _track(messages: list) -> Track:
-    t, pos, euler, sigma = [], [], [], []
-    for m in messages:
-        p = m.pose.pose.position
-        q = m.pose.pose.orientation
-        t.append(header_ns(m) / 1e9)
-        pos.append(frames.enu_to_ned(np.array([p.x, p.y, p.z], dtype=float)))
-        q_ned = frames.quat_enu_flu_to_ned_frd(np.array([q.w, q.x, q.y, q.z], dtype=float))
-        euler.append(euler_from_quaternion(q_ned))
-        cov = np.asarray(m.pose.covariance, dtype=float).reshape(6, 6)[:3, :3]
-        # ENU (x east, y north, z up) diagonal -> N, E, D variances
-        variances = np.array([cov[1, 1], cov[0, 0], cov[2, 2]])
-        sigma.append(np.sqrt(np.clip(variances, 0.0, None)))
-    n = len(t)
-    return Track(np.array(t, dtype=float), np.array(pos, dtype=float).reshape(n, 3),
-                 np.array(euler, dtype=float).reshape(n, 3), np.array(sigma, dtype=float).reshape(n, 3))
+    n = len(messages)
+    t = np.array([header_ns(m) / 1e9 for m in messages], dtype=float)
+    poses = [m.pose for m in messages]
+    xyz = np.array([(c.pose.position.x, c.pose.position.y, c.pose.position.z) for c in poses], dtype=float)
+    # frames.enu_to_ned permutes and negates the rows of a (3, n) array as it does a 3-vector: the same numbers
+    pos = np.ascontiguousarray(frames.enu_to_ned(xyz.reshape(n, 3).T).T)
+    euler = [euler_from_quaternion(frames.quat_enu_flu_to_ned_frd(np.array(
+        [c.pose.orientation.w, c.pose.orientation.x, c.pose.orientation.y, c.pose.orientation.z], dtype=float)))
+        for c in poses]
+    cov = np.array([c.covariance for c in poses], dtype=float).reshape(n, 36)
+    # ENU (x east, y north, z up) diagonal of the 6x6 (flat 7, 0, 14) -> N, E, D variances
+    sigma = np.sqrt(np.clip(cov[:, [7, 0, 14]], 0.0, None))
+    return Track(t, pos, np.array(euler, dtype=float).reshape(n, 3), sigma)
 
 
 def _status(messages: list) -> Status:
@@ -101,7 +99,9 @@ def _status(messages: list) -> Status:
 def _joints(messages: list) -> Joints:
     names = list(messages[0].name) if messages else []
     t = np.array([header_ns(m) / 1e9 for m in messages], dtype=float)
-    effort = np.array([list(m.effort) for m in messages], dtype=float).reshape(len(messages), len(names))
+    # the decoded efforts are float64 arrays already: stacked as they are (a list of their numpy scalars is slow)
+    effort = np.array([np.asarray(m.effort, dtype=float) for m in messages], dtype=float).reshape(
+        len(messages), len(names))
     return Joints(t, names, effort)
 
 
