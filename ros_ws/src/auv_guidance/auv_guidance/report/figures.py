@@ -7,26 +7,41 @@ depth positive down, attitude NED/FRD Euler angles, wrenches base_link FLU as re
 
 from __future__ import annotations
 
+import contextlib
+import gc
 import io
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from PIL import Image
 
 from auv_guidance.report.metrics import estimator_errors, tracking
 from auv_guidance.report.series import RunSeries
 from auv_guidance.track import Leg
 
 DPI = 100
+PNG_COMPRESS_LEVEL = 3
 TRUTH, ESTIMATE, REFERENCE = "tab:blue", "tab:orange", "tab:green"
 
 
 def _png(fig: Figure) -> bytes:
-    FigureCanvasAgg(fig)
+    """Lay the figure out (tight), render it once on the Agg canvas, and encode the pixels as an RGB PNG.
+
+    Figure.savefig would lay it out again and draw it twice (tight_layout leaves a placeholder layout
+    engine behind, for which print_figure makes a dry-run draw first), then encode RGBA at zlib level 6.
+    The figure is opaque, so dropping the alpha channel keeps every pixel; level 3 encodes RGB about
+    40 % faster than that, into a slightly smaller file.
+    """
+    canvas = FigureCanvasAgg(fig)
+    fig.set_dpi(DPI)
     fig.tight_layout()
+    canvas.draw()
+    size = canvas.get_width_height(physical=True)
+    image = Image.frombuffer("RGBA", size, canvas.buffer_rgba(), "raw", "RGBA", 0, 1).convert("RGB")
     buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=DPI)
+    image.save(buffer, format="png", compress_level=PNG_COMPRESS_LEVEL, dpi=(DPI, DPI))
     return buffer.getvalue()
 
 
@@ -168,14 +183,31 @@ def thrusters(series: RunSeries) -> bytes:
     return _png(fig)
 
 
+@contextlib.contextmanager
+def _gc_paused() -> Iterator[None]:
+    """No cyclic garbage collection while the figures are drawn: matplotlib allocates ~10^5 objects per
+    figure, and the collections they trigger would traverse the whole heap again and again. The figures'
+    own reference cycles are freed by the next collection after the pause."""
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
+
+
 def all_figures(series: RunSeries, legs: Sequence[Leg]) -> list[tuple[str, str, bytes]]:
     """(file stem, title, PNG) of every figure, in report order."""
-    return [
-        ("plan_view", "Plan view: path, way-points, leg switches, true and estimated tracks", plan_view(series, legs)),
-        ("depth", "Depth vs time", depth(series)),
-        ("track_errors", "Cross-track and along-track error (ground truth vs active leg)", track_errors(series, legs)),
-        ("estimator_error", "Estimator position error with its ±3σ bound", estimator(series)),
-        ("attitude", "Attitude", attitude(series)),
-        ("wrench", "Commanded vs achieved wrench", wrench(series)),
-        ("thrusters", "Thrusters: command, delivered thrust, saturation", thrusters(series)),
-    ]
+    with _gc_paused():
+        return [
+            ("plan_view", "Plan view: path, way-points, leg switches, true and estimated tracks",
+             plan_view(series, legs)),
+            ("depth", "Depth vs time", depth(series)),
+            ("track_errors", "Cross-track and along-track error (ground truth vs active leg)",
+             track_errors(series, legs)),
+            ("estimator_error", "Estimator position error with its ±3σ bound", estimator(series)),
+            ("attitude", "Attitude", attitude(series)),
+            ("wrench", "Commanded vs achieved wrench", wrench(series)),
+            ("thrusters", "Thrusters: command, delivered thrust, saturation", thrusters(series)),
+        ]
