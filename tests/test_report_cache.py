@@ -27,6 +27,8 @@ from auv_guidance.report import run_metrics, write_report
 from auv_guidance.report.series import read_series
 from auv_guidance.run_report import analyse_bag
 
+pytestmark = pytest.mark.graph
+
 SIM_TIME = 20.0
 RUN_FIGURES = {"run", "vehicle", "mission", "controller", "seed", "mode", "ok", "error", "wall_time",
                "real_time_factor"}
