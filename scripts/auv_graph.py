@@ -23,6 +23,7 @@ from pathlib import Path
 import yaml
 
 from auv_common import topics as _t  # pure (no rclpy): the graph's topic names
+from auv_common.dds import PROFILE_VARIABLES  # pure: the DDS environment every process gets
 
 REPO = Path(__file__).resolve().parent.parent
 NODES = (
@@ -352,9 +353,10 @@ def process_age_s() -> float | None:
 
 
 def ros_environment(domain_id: int | None = None) -> dict[str, str]:
-    """The child environment: DDS on loopback only, on our own domain."""
-    env = dict(os.environ)
-    env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    """The child environment: DDS on loopback only, on our own domain, with the project's Fast DDS profile."""
+    from auv_common.dds import dds_environment
+
+    env = dds_environment()
     if domain_id is not None:
         env["ROS_DOMAIN_ID"] = str(domain_id)
     env.setdefault("ROS_DOMAIN_ID", str(101 + os.getpid() % 100))
@@ -1026,7 +1028,8 @@ class GraphRun:
         from auv_common.ros.recorder import BagRecorder
 
         env = ros_environment()
-        os.environ.update({k: env[k] for k in ("ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_DOMAIN_ID", "RMW_IMPLEMENTATION")})
+        os.environ.update({k: env[k] for k in ("ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_DOMAIN_ID", "RMW_IMPLEMENTATION",
+                                                *PROFILE_VARIABLES) if k in env})
         context = Context()
         rclpy.init(context=context, args=["bringup"], signal_handler_options=SignalHandlerOptions.NO)
         node = GraphNode("bringup", context=context, start_parameter_services=False)
@@ -1084,7 +1087,8 @@ class GraphRun:
         from batch_graph import BatchGraph, BatchStallError, NodeCrashError
 
         env = ros_environment()
-        os.environ.update({k: env[k] for k in ("ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_DOMAIN_ID", "RMW_IMPLEMENTATION")})
+        os.environ.update({k: env[k] for k in ("ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_DOMAIN_ID", "RMW_IMPLEMENTATION",
+                                                *PROFILE_VARIABLES) if k in env})
         graph = BatchGraph(self.processes(), self._params_files(), self.log_dir)
         recorder: BagRecorder | None = None
         bringup = None

@@ -531,7 +531,9 @@ def main() -> int:
     parser.add_argument("--echo-lean", action="store_true", help=argparse.SUPPRESS)
     a = parser.parse_args()
     # Every process this benchmark starts (echo, graphs, campaign workers) stays on loopback, on our domain.
-    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    from auv_common.dds import apply_dds_environment
+
+    apply_dds_environment()
     os.environ.setdefault("ROS_DOMAIN_ID", str(180 + os.getpid() % 50))
     if a.echo or a.echo_lean:
         return echo_main(lean=a.echo_lean)

@@ -133,7 +133,9 @@ def parse_cli(argv: list[str] | None = None) -> tuple[RunOptions, bool]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    from auv_common.dds import apply_dds_environment
+
+    apply_dds_environment()  # loopback only, the project's Fast DDS profile: before rclpy starts
     os.environ.setdefault("ROS_DOMAIN_ID", str(101 + os.getpid() % 100))
     current: dict[str, GraphRun | None] = {"run": None}
 

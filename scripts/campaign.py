@@ -386,7 +386,9 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(f"--workers: must be at least 1, got {a.workers}")
     if not 0 <= a.domain_base <= 232 - DOMAIN_SPAN:
         parser.error(f"--domain-base: must be in [0, {232 - DOMAIN_SPAN}], got {a.domain_base}")
-    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    from auv_common.dds import apply_dds_environment
+
+    apply_dds_environment()  # loopback only, the project's Fast DDS profile
     try:
         campaign = load_and_check(a.campaign)
     except CampaignError as exc:

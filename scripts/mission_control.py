@@ -25,6 +25,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from auv_common import topics  # noqa: E402
+from auv_common.dds import PROFILE_VARIABLES  # noqa: E402
 from auv_graph import ros_environment  # noqa: E402 - scripts/ on the path first
 
 
@@ -69,7 +70,8 @@ def main(argv: list[str] | None = None) -> int:
     import os
 
     env = ros_environment()  # loopback discovery; the caller's ROS_DOMAIN_ID (the graph's)
-    os.environ.update({k: env[k] for k in ("ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_DOMAIN_ID", "RMW_IMPLEMENTATION")})
+    os.environ.update({k: env[k] for k in ("ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_DOMAIN_ID", "RMW_IMPLEMENTATION",
+                                                *PROFILE_VARIABLES) if k in env})
     import rclpy
     from nav_msgs.msg import Path as PathMsg
     from std_srvs.srv import Trigger

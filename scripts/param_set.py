@@ -26,7 +26,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--timeout", type=float, default=10.0)
     parser.add_argument("--namespace", default="auv", help="the graph's namespace (bringup's --namespace)")
     a = parser.parse_args(argv)
-    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    from auv_common.dds import apply_dds_environment
+
+    apply_dds_environment()  # loopback only, the project's Fast DDS profile
     if "ROS_DOMAIN_ID" not in os.environ:
         print("set ROS_DOMAIN_ID to the graph's domain (bringup prints it); refusing to guess", file=sys.stderr)
         return 2

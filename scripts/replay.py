@@ -70,7 +70,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--rate", type=float, default=1.0, help="speed factor; 0 = as fast as possible")
     parser.add_argument("--wait", type=float, default=5.0, help="seconds to wait for subscribers")
     a = parser.parse_args(argv)
-    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    from auv_common.dds import apply_dds_environment
+
+    apply_dds_environment()  # loopback only, the project's Fast DDS profile
     if "ROS_DOMAIN_ID" not in os.environ:
         print("set ROS_DOMAIN_ID to the graph's domain (bringup prints it); refusing to guess", file=sys.stderr)
         return 2

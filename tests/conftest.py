@@ -40,6 +40,9 @@ REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO / "scripts"))
 
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+from auv_common.dds import apply_dds_environment  # noqa: E402 - the environment comes before anything starts ROS
+
+apply_dds_environment()
 os.environ.setdefault("ROS_DOMAIN_ID", str(120 + os.getpid() % 80))
 os.environ.setdefault("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
 
