@@ -10,6 +10,10 @@ law swaps, a paused and resumed mission, and a fleet of two vehicles on one simu
 
 from __future__ import annotations
 
+import signal
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -93,3 +97,29 @@ def test_batch_run_names_a_crashed_node_and_keeps_the_bag(tmp_path, monkeypatch)
     assert "controller" in summary["error"] and "law blew up" in summary["error"]
     assert 4.9 <= summary["sim_time"] <= 5.1
     assert "law blew up" in (tmp_path / "crash" / "logs" / "controller.log").read_text()
+
+
+@pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_a_signal_stops_a_batch_run_between_deliveries_with_a_finalised_bag(tmp_path, sig, code):
+    """bringup --engine batch stopped by SIGINT/SIGTERM: 130/143, summary names the signal, the bag is readable."""
+    from rosbags.rosbag2 import Reader
+
+    from auv_graph import REPO, ros_environment
+
+    cmd = [sys.executable, str(REPO / "scripts/bringup.py"), "--engine", "batch", "--runs-dir", str(tmp_path),
+           "--name", "stop", "--no-progress", "--no-report", "--sim-time", "100000"]
+    proc = subprocess.Popen(cmd, env=ros_environment(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    bag = tmp_path / "stop" / "bag" / "bag.mcap"
+    deadline = time.monotonic() + 120.0
+    while time.monotonic() < deadline and (not bag.is_file() or bag.stat().st_size < 200_000):
+        assert proc.poll() is None, proc.communicate()[1][-2000:]
+        time.sleep(0.1)
+    proc.send_signal(sig)
+    _out, err = proc.communicate(timeout=120)
+    assert proc.returncode == code, err[-2000:]
+    summary = yaml.safe_load((tmp_path / "stop" / "summary.yaml").read_text())
+    assert summary["signal"] == signal.Signals(sig).name and summary["error"] == f"stopped by {summary['signal']}"
+    assert 0.0 < summary["sim_time"] < 100000.0
+    with Reader(tmp_path / "stop" / "bag") as reader:
+        counts = {c.topic: c.msgcount for c in reader.connections}
+    assert counts["/clock"] >= 10 and counts["/auv/odometry/filtered"] >= 10
