@@ -148,6 +148,7 @@ class RunOptions:
     # How the nodes are run: 'processes' (one process each, DDS), 'composed' (one process, DDS) or
     # 'batch' (this process, an in-process bus, no DDS: scripts/batch_graph.py). Same nodes, same bag.
     engine: str = "processes"
+    print_events: bool = True  # each event as one line on stderr while the run flies (campaigns: off)
 
     def __post_init__(self) -> None:
         if self.composed:  # --composed is --engine composed
@@ -453,6 +454,44 @@ def report_stall(recorder, waits: dict[str, str]) -> None:
     pub.publish(msg)
 
 
+class LiveEvents:
+    """The run's events (auv_common.events) printed as they happen, one line each, above the progress bar.
+
+    Fed the graph's /diagnostics by a subscription of bringup's own; the summary and the report list the
+    same events from the bag afterwards (the same EventLog), so all three agree.
+    """
+
+    COLOURS = {"WARN": "\033[33m", "ERROR": "\033[31m", "OK": "\033[32m"}
+
+    def __init__(self, enabled: bool = True) -> None:
+        from auv_common.events import EventLog
+
+        self.enabled = enabled
+        self.log = EventLog()
+        self.bar = None  # the tqdm bar while one is shown
+        self._colour = sys.stderr.isatty()
+
+    def offer(self, msg) -> None:  # noqa: ANN001 - a DiagnosticArray
+        for event in self.log.offer(msg):
+            if self.enabled:
+                self._print(event.line(), event.level)
+
+    def _print(self, line: str, level: str) -> None:
+        if self._colour and level in self.COLOURS:
+            line = f"{self.COLOURS[level]}{line}\033[0m"
+        if self.bar is not None:
+            self.bar.write(line, file=sys.stderr)
+        else:
+            print(line, file=sys.stderr, flush=True)
+
+    def subscribe(self, node) -> None:  # noqa: ANN001 - a GraphNode (DDS or bus)
+        from diagnostic_msgs.msg import DiagnosticArray
+
+        from auv_common.ros.qos import LOCKSTEP_QOS
+
+        node.create_subscription(DiagnosticArray, _t.DIAGNOSTICS, self.offer, LOCKSTEP_QOS)
+
+
 class GraphRun:
     """One supervised run of the graph. Construction validates every input before any node starts.
 
@@ -471,6 +510,7 @@ class GraphRun:
         self._graph_connected = False  # every node joined the graph: from here a traceback exit is a crash
         self.children: dict[str, subprocess.Popen] = {}
         self.sim_time_ns = 0  # last /clock the recorder saw: progress, for the bar and for tests
+        self.live_events = LiveEvents(options.print_events)
         self._logs: list = []
         run_dir = check_run_name(options.name, options.runs_dir)
         self.fleet = None
@@ -1053,6 +1093,7 @@ class GraphRun:
             names = [name for name, _ in NODES] if self.fleet is None else [
                 "/" + label for label, _m, _ns in self.processes()]
             status = LockstepStatus(node, names, self.options.namespace)
+            self.live_events.subscribe(node)
             self._spin_until(executor, lambda: recorder.matched() and status.all_ready(executor),
                              "every lockstep link to match", status.describe)
             self._unpause(node, executor)
@@ -1107,6 +1148,7 @@ class GraphRun:
                 raise GraphError(f"start-up failed: {exc}") from exc
             self._graph_connected = True
             bringup = graph.make_node("bringup")
+            self.live_events.subscribe(bringup)
             map_frame = self.params_values.get("simulator", {}).get("frames.map", "map")
             with transport.use(graph.bus):
                 recorder = BagRecorder(bringup, self.bag_dir, prefix_frames=self.fleet is not None,
@@ -1150,6 +1192,7 @@ class GraphRun:
             from tqdm import tqdm
 
             bar = tqdm(total=round(self.options.sim_time), unit="sim s", desc=self.options.name, mininterval=0.5)
+            self.live_events.bar = bar
         finals = [recorder.topics[_t.resolve(_FINAL, ns)] for ns in self.namespaces()]
         shown = 0
 
@@ -1166,6 +1209,7 @@ class GraphRun:
             self.sim_time_ns = recorder.clock_ns
         finally:
             if bar is not None:
+                self.live_events.bar = None
                 bar.close()
 
     def _spin_until(self, executor, condition, what: str, details=None) -> None:
@@ -1221,6 +1265,7 @@ class GraphRun:
             from tqdm import tqdm
 
             bar = tqdm(total=round(self.options.sim_time), unit="sim s", desc=self.options.name, mininterval=0.5)
+            self.live_events.bar = bar
         finals = [recorder.topics[_t.resolve(_FINAL, ns)] for ns in self.namespaces()]
         last_progress = (recorder.total(), time.monotonic())
         shown = 0
@@ -1232,7 +1277,8 @@ class GraphRun:
 
         try:
             while running():
-                recorder.spin_once(timeout_sec=0.02)  # bringup's own node needs no spinning in flight
+                recorder.spin_once(timeout_sec=0.02)
+                executor.spin_once(timeout_sec=0.0)  # bringup's own node: the live events
                 self._check_children()
                 total = recorder.total()
                 now = time.monotonic()
@@ -1253,6 +1299,7 @@ class GraphRun:
             self._drain(executor, recorder)
         finally:
             if bar is not None:
+                self.live_events.bar = None
                 bar.close()
 
     @staticmethod
@@ -1267,7 +1314,7 @@ class GraphRun:
     # ------------------------------------------------------------------ report
 
     def _summary(self, outcome: dict, codes: dict, recorder, wall_run: float, wall_total: float) -> dict:
-        from auv_guidance.run_report import analyse_bag
+        from auv_guidance.run_report import analyse_bag, run_events
 
         head = {"fleet": self.options.fleet} if self.fleet is not None else {
             "scenario": self.options.scenario,
@@ -1303,6 +1350,7 @@ class GraphRun:
             report = (self._fleet_report() if self.fleet is not None
                       else analyse_bag(self.bag_dir, self.mission, namespace=self.options.namespace))
             summary.update(report)
+            summary.update(run_events(self.bag_dir))
             sim = report.get("sim_time", 0.0)
             summary["wall_time"] = round(wall_run, 3)
             summary["wall_time_total"] = round(wall_total, 3)

@@ -205,6 +205,7 @@ def _execute_run_in_process(spec: dict, out_dir: Path, domain: int) -> dict:
     start = time.monotonic()
     options, _ = parse_cli(bringup_arguments(spec, runs))
     options.report = True
+    options.print_events = False  # a worker's runs are many: their events are in each summary and report
     summary, rc, timed_out, error = None, None, False, None
     try:
         run = GraphRun(options)

@@ -143,12 +143,32 @@ def _expected_metrics(bag: Path) -> dict:
         "mean_abs_thrust": float(np.mean(np.abs(delivered))),
         "message_counts": {topic: len(messages) for topic, messages in raw.items()},
         "monitor_trips": trips,
+        "events": _expected_events(raw["/diagnostics"]),
+        "events_not_listed": 0,
     }
+
+
+def _expected_events(diagnostics: list) -> list[dict]:
+    """(t, node, level) of every event: statuses after a message's first, and each node's own level changes
+    not explained by an event of its own in the same message (auv_common/events.py's rules, recomputed)."""
+    names = {0: "OK", 1: "WARN", 2: "ERROR", 3: "STALE"}
+    levels: dict[str, int] = {}
+    out = []
+    for _t, m in diagnostics:
+        t = round(_ns(m) / 1e9, 3)
+        own, rest = m.status[0], m.status[1:]
+        before, levels[own.name] = levels.get(own.name), own.level
+        if before is not None and before != own.level and not any(st.hardware_id == own.name for st in rest):
+            out.append({"t": t, "node": own.name, "level": names[own.level]})
+        out += [{"t": t, "node": st.hardware_id, "level": names[st.level]} for st in rest]
+    return out
 
 
 def _check_metrics(metrics: dict, expected: dict) -> None:
     for key, value in expected.items():
-        if isinstance(value, float):
+        if key == "events":  # the messages' wording is events.py's; when, who and how bad are checked here
+            assert [{k: e[k] for k in ("t", "node", "level")} for e in metrics[key]] == value
+        elif isinstance(value, float):
             assert metrics[key] == pytest.approx(value, abs=1e-4), key  # the report rounds to 4 decimals
         else:
             assert metrics[key] == value, key

@@ -164,6 +164,8 @@ class FleetSimulatorNode(SimulatorNode):
             values[f"{v.namespace}.dvl_no_bottom_lock"] = v.dvl_lost
             values.update({f"{v.namespace}.{name}_dropouts": n for name, n in sorted(v.sim.sensors.dropouts.items())})
             values.update({f"{v.namespace}.{k}": x for k, x in v.sim.fault_values().items()})
+            for text in v.sim.fault_events():
+                self.diagnostics.event(DiagnosticStatus.WARN, f"{v.namespace}: {text}")
         self.diagnostics.update_values(**values)
         self.diagnostics.tick(t_ns)
         self.clock_pub.publish(Clock(clock=time_msg(t_ns)))

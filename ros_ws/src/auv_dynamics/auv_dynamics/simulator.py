@@ -115,6 +115,7 @@ class Simulator:
         self.physics_index = 0
         self.acceleration = np.zeros(6)
         self._zero_wrench = np.zeros(6)
+        self._announced_ns = -1  # fault_events: transitions up to this time were told
 
     @property
     def t_ns(self) -> int:
@@ -163,6 +164,28 @@ class Simulator:
 
     def _acceleration(self, t: float) -> np.ndarray:
         return self.model.acceleration(self.x, self.applied, self.current.velocity(t), self._environment_wrench(t))
+
+    def fault_events(self) -> list[str]:
+        """The injected faults that began or ended since the last call, up to now (t_ns), as one line each:
+        what the world did, for the run's events (the autopilot learns of it only through its sensors and
+        the thruster node's reports)."""
+        since, now = self._announced_ns, self.t_ns
+        self._announced_ns = now
+        out: list[tuple[int, str]] = []
+        for f in self.faults.thrusters:
+            if since < f.at_ns <= now:
+                held = f"stuck at {f.thrust:g} N" if f.mode == "stuck" and f.thrust is not None else (
+                    "stuck at its last thrust" if f.mode == "stuck" else "dead (0 N)")
+                told = "never reported to the autopilot" if f.reported_ns is None else (
+                    f"reported to the autopilot at {f.reported_ns / NS_PER_S:.3f} s")
+                out.append((f.at_ns, f"injected fault: thruster {f.thruster} {held} from {f.at:.3f} s; {told}"))
+        for o in self.faults.sensor_outages:
+            start, end = round(o.start * NS_PER_S), round(o.end * NS_PER_S)
+            if since < start <= now:
+                out.append((start, f"injected fault: {o.sensor} outage from {o.start:.3f} s to {o.end:.3f} s"))
+            if since < end <= now:
+                out.append((end, f"injected fault: {o.sensor} outage over at {o.end:.3f} s"))
+        return [text for _t, text in sorted(out)]
 
     def fault_values(self) -> dict[str, object]:
         """Diagnostics of the injected faults ({} without any): samples each outage suppressed so

@@ -248,6 +248,8 @@ class SimulatorNode(GraphNode):
             **{f"{name}_dropouts": n for name, n in sorted(self.sim.sensors.dropouts.items())},
             **self.sim.fault_values(),
         )
+        for text in self.sim.fault_events():
+            self.diagnostics.event(DiagnosticStatus.WARN, text)
         self.diagnostics.tick(t_ns)
         self.clock_pub.publish(Clock(clock=time_msg(t_ns)))
 

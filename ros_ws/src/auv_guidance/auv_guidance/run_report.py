@@ -13,6 +13,7 @@ import numpy as np
 from auv_common import topics
 from auv_common.accuracy import estimate_errors
 from auv_common.bag import message_counts, positions_ned, read_messages
+from auv_common.events import events_from_messages
 from auv_common.stamps import header_ns
 from auv_guidance.metrics import cross_track_rms
 from auv_guidance.mission import Mission
@@ -45,6 +46,13 @@ def monitor_trips(status_messages: list) -> list[dict]:
                               "level": values.get("level", ""), "action": values.get("action", ""),
                               "message": st.message})
     return trips
+
+
+def run_events(bag_dir: Path) -> dict:
+    """The run's events from its /diagnostics (auv_common.events): `events` (sim time order) and how many
+    more there were than a summary lists (`events_not_listed`)."""
+    log = events_from_messages(read_messages(Path(bag_dir), (topics.DIAGNOSTICS,))[topics.DIAGNOSTICS])
+    return {"events": log.summary(), "events_not_listed": log.dropped}
 
 
 def analyse_bag(bag_dir: Path, mission: Mission, settle_distance: float | None = None,

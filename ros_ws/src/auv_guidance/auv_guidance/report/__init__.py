@@ -19,7 +19,7 @@ from auv_guidance.report.figures import all_figures
 from auv_guidance.report.metrics import extra_metrics
 from auv_guidance.report.page import render
 from auv_guidance.report.series import read_series
-from auv_guidance.run_report import analyse_bag, mission_legs
+from auv_guidance.run_report import analyse_bag, mission_legs, run_events
 
 REPORT_FILE = "report.html"
 METRICS_FILE = "metrics.json"
@@ -31,6 +31,7 @@ def run_metrics(bag_dir: str | Path, mission: Mission, namespace: str = topics.D
     series = read_series(bag_dir, namespace)
     if series.truth.t.size and series.status.t.size:
         metrics.update(extra_metrics(series, legs_of(series, mission)))
+    metrics.update(run_events(Path(bag_dir)))
     return metrics
 
 
@@ -54,8 +55,9 @@ def write_report(bag_dir: str | Path, out_dir: str | Path, mission: Mission,
     legs = legs_of(series, mission)
     if series.truth.t.size and series.status.t.size:
         metrics.update(extra_metrics(series, legs))
+    metrics.update(run_events(Path(bag_dir)))
     (out / METRICS_FILE).write_text(json.dumps(metrics, indent=2, sort_keys=False) + "\n")
-    figures = all_figures(series, legs) if series.truth.t.size else []
+    figures = all_figures(series, legs, metrics["events"]) if series.truth.t.size else []
     page_title = title or f"AUV run report: {Path(bag_dir).resolve().parent.name} ({mission.name})"
     (out / REPORT_FILE).write_text(render(page_title, metrics, figures))
     return metrics

@@ -26,14 +26,28 @@ PNG_COMPRESS_LEVEL = 3
 TRUTH, ESTIMATE, REFERENCE = "tab:blue", "tab:orange", "tab:green"
 
 
-def _png(fig: Figure) -> bytes:
+EVENT_COLOURS = {"WARN": "tab:orange", "ERROR": "tab:red"}
+
+
+def _mark_events(fig: Figure, events: Sequence[dict]) -> None:
+    """A thin vertical line on every time axis at each WARN / ERROR event (the page's event table lists them)."""
+    for ax in fig.axes:
+        for event in events:
+            colour = EVENT_COLOURS.get(str(event.get("level")))
+            if colour is not None:
+                ax.axvline(float(event["t"]), color=colour, lw=0.9, alpha=0.6)
+
+
+def _png(fig: Figure, events: Sequence[dict] = ()) -> bytes:
     """Lay the figure out (tight), render it once on the Agg canvas, and encode the pixels as an RGB PNG.
+    `events` (time plots only) are marked first.
 
     Figure.savefig would lay it out again and draw it twice (tight_layout leaves a placeholder layout
     engine behind, for which print_figure makes a dry-run draw first), then encode RGBA at zlib level 6.
     The figure is opaque, so dropping the alpha channel keeps every pixel; level 3 encodes RGB about
     40 % faster than that, into a slightly smaller file.
     """
+    _mark_events(fig, events)
     canvas = FigureCanvasAgg(fig)
     fig.set_dpi(DPI)
     fig.tight_layout()
@@ -83,7 +97,7 @@ def plan_view(series: RunSeries, legs: Sequence[Leg]) -> bytes:
     return _png(fig)
 
 
-def depth(series: RunSeries) -> bytes:
+def depth(series: RunSeries, events: Sequence[dict] = ()) -> bytes:
     fig = Figure(figsize=(9, 3.5))
     ax = fig.add_subplot()
     ax.plot(series.reference.t, series.reference.position[:, 2], color=REFERENCE, lw=1.0, ls="--", label="reference")
@@ -95,10 +109,10 @@ def depth(series: RunSeries) -> bytes:
     ax.set_ylabel("depth (m)")
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best", fontsize=8)
-    return _png(fig)
+    return _png(fig, events)
 
 
-def track_errors(series: RunSeries, legs: Sequence[Leg]) -> bytes:
+def track_errors(series: RunSeries, legs: Sequence[Leg], events: Sequence[dict] = ()) -> bytes:
     err = tracking(series, legs)
     fig = Figure(figsize=(9, 5))
     for row, (values, label) in enumerate(((err.cross, "cross-track (m, + right)"),
@@ -110,10 +124,10 @@ def track_errors(series: RunSeries, legs: Sequence[Leg]) -> bytes:
         ax.set_ylabel(label, fontsize=8)
         ax.grid(True, alpha=0.3)
     ax.set_xlabel("sim time (s)")
-    return _png(fig)
+    return _png(fig, events)
 
 
-def estimator(series: RunSeries) -> bytes:
+def estimator(series: RunSeries, events: Sequence[dict] = ()) -> bytes:
     t, error, sigma = estimator_errors(series)
     fig = Figure(figsize=(9, 6.5))
     for axis, label in enumerate(("north", "east", "down")):
@@ -126,10 +140,10 @@ def estimator(series: RunSeries) -> bytes:
         if axis == 0:
             ax.legend(loc="upper right", fontsize=8)
     ax.set_xlabel("sim time (s)")
-    return _png(fig)
+    return _png(fig, events)
 
 
-def attitude(series: RunSeries) -> bytes:
+def attitude(series: RunSeries, events: Sequence[dict] = ()) -> bytes:
     fig = Figure(figsize=(9, 6.5))
     for axis, label in enumerate(("roll", "pitch", "yaw (NED)")):
         ax = fig.add_subplot(3, 1, axis + 1)
@@ -143,10 +157,10 @@ def attitude(series: RunSeries) -> bytes:
         ax.grid(True, alpha=0.3)
         ax.legend(loc="upper right", fontsize=8)
     ax.set_xlabel("sim time (s)")
-    return _png(fig)
+    return _png(fig, events)
 
 
-def wrench(series: RunSeries) -> bytes:
+def wrench(series: RunSeries, events: Sequence[dict] = ()) -> bytes:
     fig = Figure(figsize=(10, 7))
     labels = ("Fx (N)", "Fy (N)", "Fz (N)", "Mx (N m)", "My (N m)", "Mz (N m)")
     for i, label in enumerate(labels):
@@ -159,10 +173,10 @@ def wrench(series: RunSeries) -> bytes:
         if i == 0:
             ax.legend(loc="upper right", fontsize=8)
     fig.suptitle("wrench, base_link (FLU)")
-    return _png(fig)
+    return _png(fig, events)
 
 
-def thrusters(series: RunSeries) -> bytes:
+def thrusters(series: RunSeries, events: Sequence[dict] = ()) -> bytes:
     names = series.command.names or series.delivered.names
     rows = max(len(names), 1)
     fig = Figure(figsize=(9, 1.6 * rows + 0.8))
@@ -180,7 +194,7 @@ def thrusters(series: RunSeries) -> bytes:
         if i == 0:
             ax.legend(loc="upper right", fontsize=8, ncol=3)
     ax.set_xlabel("sim time (s)")
-    return _png(fig)
+    return _png(fig, events)
 
 
 @contextlib.contextmanager
@@ -197,17 +211,17 @@ def _gc_paused() -> Iterator[None]:
             gc.enable()
 
 
-def all_figures(series: RunSeries, legs: Sequence[Leg]) -> list[tuple[str, str, bytes]]:
-    """(file stem, title, PNG) of every figure, in report order."""
+def all_figures(series: RunSeries, legs: Sequence[Leg], events: Sequence[dict] = ()) -> list[tuple[str, str, bytes]]:
+    """(file stem, title, PNG) of every figure, in report order; WARN / ERROR `events` marked on the time plots."""
     with _gc_paused():
         return [
             ("plan_view", "Plan view: path, way-points, leg switches, true and estimated tracks",
              plan_view(series, legs)),
-            ("depth", "Depth vs time", depth(series)),
+            ("depth", "Depth vs time", depth(series, events)),
             ("track_errors", "Cross-track and along-track error (ground truth vs active leg)",
-             track_errors(series, legs)),
-            ("estimator_error", "Estimator position error with its ±3σ bound", estimator(series)),
-            ("attitude", "Attitude", attitude(series)),
-            ("wrench", "Commanded vs achieved wrench", wrench(series)),
-            ("thrusters", "Thrusters: command, delivered thrust, saturation", thrusters(series)),
+             track_errors(series, legs, events)),
+            ("estimator_error", "Estimator position error with its ±3σ bound", estimator(series, events)),
+            ("attitude", "Attitude", attitude(series, events)),
+            ("wrench", "Commanded vs achieved wrench", wrench(series, events)),
+            ("thrusters", "Thrusters: command, delivered thrust, saturation", thrusters(series, events)),
         ]

@@ -16,6 +16,7 @@ th { background: #f2f2f2; }
 figure { margin: 1.5em 0; }
 img { max-width: 100%; }
 .ok { color: #1a7f37; font-weight: bold; } .bad { color: #b42318; font-weight: bold; }
+tr.warn td { background: #fff6dd; } tr.error td { background: #fde7e7; }
 """
 
 
@@ -27,8 +28,21 @@ def _cell(value: object) -> str:
 
 def metrics_table(metrics: Mapping[str, object]) -> str:
     rows = "".join(f"<tr><th>{html.escape(key)}</th><td>{_cell(value)}</td></tr>"
-                   for key, value in metrics.items() if key != "message_counts")
+                   for key, value in metrics.items() if key not in ("message_counts", "events"))
     return f"<table>{rows}</table>"
+
+
+def events_table(events: Sequence[Mapping[str, object]]) -> str:
+    """The run's events (auv_common.events): sim time, level, node, what happened."""
+    if not events:
+        return "<p>No event: no fault, swap, pause, trip, timeout or refused input.</p>"
+    rows = "".join(
+        f'<tr class="{html.escape(str(e.get("level", "")).lower())}"><td>{float(e["t"]):.3f}</td>'
+        f'<td>{html.escape(str(e.get("level")))}</td><td>{html.escape(str(e.get("node")))}</td>'
+        f'<td>{html.escape(str(e.get("message")))}'
+        + (f' (x{int(e["count"])})' if int(e.get("count", 1)) > 1 else "") + "</td></tr>"
+        for e in events)
+    return f"<table><tr><th>t [s]</th><th>level</th><th>node</th><th>event</th></tr>{rows}</table>"
 
 
 def counts_table(counts: Mapping[str, int]) -> str:
@@ -37,7 +51,7 @@ def counts_table(counts: Mapping[str, int]) -> str:
 
 
 def render(title: str, metrics: Mapping[str, object], figures: Sequence[tuple[str, str, bytes]]) -> str:
-    """The page: verdict, metrics table, every figure, the bag's message counts."""
+    """The page: verdict, metrics table, the run's events, every figure, the bag's message counts."""
     status = metrics.get("mission_status")
     verdict_class = "ok" if status == "completed" else "bad"
     blocks = "".join(
@@ -52,7 +66,8 @@ def render(title: str, metrics: Mapping[str, object], figures: Sequence[tuple[st
         f"<h1>{html.escape(title)}</h1>"
         f'<p>mission: <span class="{verdict_class}">{html.escape(str(status))}</span></p>'
         f"<h2>Figures of merit</h2>{metrics_table(metrics)}"
-        f"<h2>Figures</h2>{blocks}"
+        + (f"<h2>Events</h2>{events_table(metrics['events'])}" if isinstance(metrics.get("events"), list) else "")
+        + f"<h2>Figures</h2>{blocks}"
         + (f"<h2>Bag</h2>{counts_table(counts)}" if isinstance(counts, dict) else "")
         + "</body></html>\n"
     )

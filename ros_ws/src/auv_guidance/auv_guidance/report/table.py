@@ -6,9 +6,11 @@ from collections.abc import Mapping
 
 # (label, key, unit) in print order; a key the summary does not have is left out
 ROWS = (
-    ("run", "run", ""), ("vehicle", "vehicle", ""), ("mission", "mission", ""), ("controller", "controller", ""),
+    ("run", "run", ""), ("scenario", "scenario", ""), ("engine", "engine", ""), ("mode", "mode", ""),
+    ("vehicle", "vehicle", ""), ("mission", "mission", ""), ("controller", "controller", ""),
     ("seed", "seed", ""), ("mission status", "mission_status", ""), ("completed at", "mission_completed_at", " s"),
     ("sim time", "sim_time", " s"), ("wall time", "wall_time", " s"), ("real-time factor", "real_time_factor", "x"),
+    ("real-time factor requested", "real_time_factor_requested", "x"),
     ("cross-track RMS (straight legs)", "cross_track_rms_straight", " m"),
     ("cross-track max |e|", "cross_track_max_abs", " m"), ("along-track RMS", "along_track_rms", " m"),
     ("depth tracking RMS", "depth_tracking_rms", " m"),
@@ -36,6 +38,12 @@ def summary_table(summary: Mapping[str, object]) -> str:
     for ns, vehicle in (summary.get("vehicles") or {}).items():  # fleet runs: one line per vehicle
         rows.append((f"  {ns}", f"{vehicle.get('mission_status')}, cross-track RMS "
                                 f"{_text(vehicle.get('cross_track_rms_straight'), ' m')}"))
+    events = summary.get("events")
+    if isinstance(events, list):
+        order = ("OK", "WARN", "ERROR")
+        worst = max((e.get("level") for e in events if e.get("level") in order), key=order.index, default=None)
+        total = len(events) + int(summary.get("events_not_listed") or 0)
+        rows.append(("events", f"{total}" + (f" (worst {worst}; listed in summary.yaml)" if worst else "")))
     if "ok" in summary:
         rows.append(("ok", "yes" if summary["ok"] else "NO"))
     width = max(len(label) for label, _ in rows)
