@@ -272,6 +272,21 @@ def check_run_name(name: object, runs_dir: Path) -> Path:
     return run_dir
 
 
+def open_recorder(recorder_class, node, bag_dir: Path, **options):  # noqa: ANN001, ANN201 - a BagRecorder
+    """The run's recorder; a bag that cannot be created is a named error ('recording failed: ...')."""
+    from auv_common.ros.recorder import describe_os_error
+
+    try:
+        return recorder_class(node, bag_dir, **options)
+    except OSError as exc:
+        raise GraphError(f"recording failed: {describe_os_error(exc)}") from exc
+
+
+def raise_if_recording_failed(recorder) -> None:  # noqa: ANN001
+    if recorder.failure is not None:
+        raise GraphError(f"recording failed: {recorder.failure}")
+
+
 def _number_problem(value: object, low: float, high: float, low_open: bool = True, unit: str = "") -> str | None:
     if isinstance(value, bool) or not isinstance(value, int | float):
         return f"must be a number, got {value!r}"
@@ -1046,7 +1061,8 @@ class GraphRun:
             self._wait_for_graph(node, executor)
             self._graph_connected = True
             map_frame = self.params_values.get("simulator", {}).get("frames.map", "map")
-            recorder = BagRecorder(node, self.bag_dir, prefix_frames=self.fleet is not None, map_frame=map_frame)
+            recorder = open_recorder(BagRecorder, node, self.bag_dir, prefix_frames=self.fleet is not None,
+                                     map_frame=map_frame)
             for topic, types in sorted(node.get_topic_names_and_types()):
                 if node.count_publishers(topic) >= 1:  # not a subscribed-only input (the planner's mission/replace)
                     recorder.add_topic(topic, types[0])
@@ -1109,8 +1125,8 @@ class GraphRun:
             bringup = graph.make_node("bringup")
             map_frame = self.params_values.get("simulator", {}).get("frames.map", "map")
             with transport.use(graph.bus):
-                recorder = BagRecorder(bringup, self.bag_dir, prefix_frames=self.fleet is not None,
-                                       map_frame=map_frame)
+                recorder = open_recorder(BagRecorder, bringup, self.bag_dir, prefix_frames=self.fleet is not None,
+                                         map_frame=map_frame)
                 for topic, types in sorted(bringup.get_topic_names_and_types()):
                     if bringup.count_publishers(topic) >= 1:
                         recorder.add_topic(topic, types[0])
@@ -1156,6 +1172,7 @@ class GraphRun:
         def on_slice() -> None:
             nonlocal shown
             self._raise_if_stop_requested()
+            raise_if_recording_failed(recorder)
             self.sim_time_ns = recorder.clock_ns
             if bar is not None and recorder.clock_ns // NS_PER_S > shown:
                 bar.update(recorder.clock_ns // NS_PER_S - shown)
@@ -1233,6 +1250,7 @@ class GraphRun:
         try:
             while running():
                 recorder.spin_once(timeout_sec=0.02)  # bringup's own node needs no spinning in flight
+                raise_if_recording_failed(recorder)
                 self._check_children()
                 total = recorder.total()
                 now = time.monotonic()
@@ -1299,7 +1317,11 @@ class GraphRun:
         summary["config"] = str(self.config_dir)
         crashed = self.crashed(codes)
         summary["shutdown_errors"] = self.shutdown_errors(codes)
-        if recorder is not None and recorder.total() > 0:
+        if recorder is not None and recorder.failure is not None:  # the bag is not finalised: no figures
+            summary["error"] = f"recording failed: {recorder.failure}"
+            summary["recording_failed"] = recorder.failure
+            summary["recover"] = f"scripts/recover_bag.py {self.run_dir}"
+        elif recorder is not None and recorder.total() > 0:
             report = (self._fleet_report() if self.fleet is not None
                       else analyse_bag(self.bag_dir, self.mission, namespace=self.options.namespace))
             summary.update(report)
@@ -1320,7 +1342,12 @@ class GraphRun:
             self._write_report(summary)
         if not self.options.record:
             shutil.rmtree(self.bag_dir.parent, ignore_errors=True)
-        (self.run_dir / "summary.yaml").write_text(yaml.safe_dump(summary, sort_keys=False))
+        try:
+            (self.run_dir / "summary.yaml").write_text(yaml.safe_dump(summary, sort_keys=False))
+        except OSError as exc:  # the disk the bag filled, or a read-only run folder
+            from auv_common.ros.recorder import describe_os_error
+
+            summary["summary_error"] = describe_os_error(exc)
         return summary
 
     def _write_report(self, summary: dict) -> None:

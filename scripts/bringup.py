@@ -14,7 +14,9 @@ folder (`--no-report` to skip). The terminal shows a short table; `--json` print
 
 Exit status: 0 when the mission completed, 1 when it did not, a node died or an ERROR-level mission
 monitor tripped, 2 on bad input
-(one line naming the file or option and the field), 130 after SIGINT, 143 after SIGTERM.
+(one line naming the file or option and the field), 130 after SIGINT, 143 after SIGTERM. A bag
+that cannot be written (disk full, read-only) stops the run with exit 1 and one line naming the
+cause; scripts/recover_bag.py rebuilds the bag up to the failure (or up to a SIGKILL).
 """
 
 from __future__ import annotations
@@ -165,6 +167,11 @@ def main(argv: list[str] | None = None) -> int:
         from auv_guidance.report.table import summary_table
 
         print(summary_table(summary))
+    if summary.get("recording_failed"):
+        unsaved = f"; summary not written: {summary['summary_error']}" if summary.get("summary_error") else ""
+        print(f"bringup: recording failed: {summary['recording_failed']}{unsaved}; the bag up to the failure: "
+              f"{summary['recover']}", file=sys.stderr)
+        return 1
     if run.stop_signal is not None:
         print(f"bringup: stopped by {signal.Signals(run.stop_signal).name}; summary in {run.run_dir / 'summary.yaml'}",
               file=sys.stderr)

@@ -20,6 +20,11 @@ For viewers the bag also gets messages derived from recorded ones (auv_common.ro
 (map -> base_link from the ground truth, map -> base_link_estimated from the estimate: one message
 per stamp holding both, written once both came, so its content does not depend on arrival order)
 and /<ns>/mission/markers from the mission path, which is also published live.
+The bag is written with auv_common.ros.bag_storage (unbuffered, a chunk per second of sim time,
+fsync at intervals): after a SIGKILL or a power cut `scripts/recover_bag.py` rebuilds it. A write
+that fails (disk full, read-only file system) does not raise into the executor: the recorder stops
+recording, abandons the file (recoverable up to its last complete chunk) and keeps the cause in
+`failure` ("no space left on device (bag.mcap)") for the run loop to stop the run with.
 """
 
 from __future__ import annotations
@@ -34,12 +39,12 @@ from pathlib import Path
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
-from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
 from auv_common import topics as _topics
 from auv_common.cdr_canonical import canonical_cdr, compile_plan
 from auv_common.ros import visuals
+from auv_common.ros.bag_storage import BagWriter
 from auv_common.ros.graph_node import GraphNode
 from auv_common.ros.lean_executor import LeanExecutor
 from auv_common.ros.qos import LATCHED_QOS, take_queued
@@ -62,6 +67,12 @@ def message_class(type_name: str):
     """'nav_msgs/msg/Odometry' -> the rclpy message class."""
     package, _, name = type_name.split("/")
     return getattr(importlib.import_module(f"{package}.msg"), name)
+
+
+def describe_os_error(exc: OSError) -> str:
+    """'no space left on device (bag.mcap)': the cause, lower case, and the file's name."""
+    cause = (exc.strerror or str(exc)).lower()
+    return f"{cause} ({Path(exc.filename).name})" if exc.filename else cause
 
 
 def _qos_time(duration) -> QosTime:
@@ -131,8 +142,13 @@ class BagRecorder:
         self._marker_publishers: dict[str, object] = {}
         self.bag_dir = Path(bag_dir)
         self.typestore = get_typestore(Stores.ROS2_JAZZY)
-        self.writer = Writer(self.bag_dir, version=9, storage_plugin=StoragePlugin.MCAP)
-        self.writer.open()
+        self.failure: str | None = None  # why recording stopped (a failed write), None while it works
+        self.writer = BagWriter(self.bag_dir)
+        try:
+            self.writer.open()
+        except OSError as exc:
+            self.writer.abort()
+            raise OSError(exc.errno, exc.strerror, exc.filename or str(self.bag_dir)) from exc
         # The taps: subscriptions nobody spins (drained on /clock); same context as the node.
         self._taps = GraphNode(f"{node.get_name()}_recorder", namespace=node.get_namespace(),
                                context=node.context, start_parameter_services=False)
@@ -282,9 +298,13 @@ class BagRecorder:
             ready = []
             while self._pending and self._pending[0][0] <= up_to_ns:
                 ready.append(heapq.heappop(self._pending))
-        for t_ns, topic, data in ready:
-            connection = self._derived[topic] if topic in self._derived else self.topics[topic].connection
-            self.writer.write(connection, t_ns, data)
+        if self.failure is None:
+            try:
+                for t_ns, topic, data in ready:
+                    connection = self._derived[topic] if topic in self._derived else self.topics[topic].connection
+                    self.writer.write(connection, t_ns, data)
+            except OSError as exc:
+                self._fail(exc)
         if up_to_ns is not None:
             horizon = self.clock_ns - DUPLICATE_HORIZON_NS
             if self._seen and next(iter(self._seen))[0] <= horizon - REORDER_WINDOW_NS:
@@ -292,6 +312,11 @@ class BagRecorder:
                 self._tf_written = {t: None for t in self._tf_written if t > horizon}
             for t_ns in [t for t in self._tf_parts if t <= horizon]:  # an odometry that never came
                 self._write_tf(t_ns)
+
+    def _fail(self, exc: OSError) -> None:
+        """A write failed: record nothing more, leave the file as it is (complete chunks recoverable)."""
+        self.failure = describe_os_error(exc)
+        self.writer.abort()
 
     def matched(self) -> bool:
         """Every recorded topic's subscription sees at least one publisher."""
@@ -314,4 +339,8 @@ class BagRecorder:
         for t_ns in sorted(self._tf_parts):  # stamps whose other odometry never came (a node stopped first)
             self._write_tf(t_ns)
         self._flush()
-        self.writer.close()
+        if self.failure is None:
+            try:
+                self.writer.close()
+            except OSError as exc:
+                self._fail(exc)
