@@ -1344,10 +1344,10 @@ class GraphRun:
             shutil.rmtree(self.bag_dir.parent, ignore_errors=True)
         try:
             (self.run_dir / "summary.yaml").write_text(yaml.safe_dump(summary, sort_keys=False))
-        except OSError as exc:  # the disk the bag filled, or a read-only run folder
-            from auv_common.ros.recorder import describe_os_error
-
-            summary["summary_error"] = describe_os_error(exc)
+        except OSError as exc:  # the disk the bag filled, or a read-only run folder: no torn summary left
+            with contextlib.suppress(OSError):
+                (self.run_dir / "summary.yaml").unlink(missing_ok=True)
+            summary["summary_error"] = f"{(exc.strerror or str(exc)).lower()} (summary.yaml)"
         return summary
 
     def _write_report(self, summary: dict) -> None:
