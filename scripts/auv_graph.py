@@ -269,7 +269,26 @@ def check_run_name(name: object, runs_dir: Path) -> Path:
     run_dir = (root / text).resolve()
     if run_dir.parent != root:
         raise GraphError(f"--name: {name!r} resolves to {run_dir}, outside --runs-dir {root}")
+    _check_runs_dir(root)
+    if run_dir.exists() and not run_dir.is_dir():
+        raise GraphError(f"--name: {name!r} names an existing file {run_dir}, not a run folder; pick another --name")
     return run_dir
+
+
+def _check_runs_dir(root: Path) -> None:
+    """--runs-dir is (or can be made) a folder bringup can write in; probed without leaving anything behind."""
+    existing = root
+    while not existing.exists():  # the deepest part of the path that exists: where the folders will be made
+        existing = existing.parent
+    if not existing.is_dir():
+        kind = "a file" if existing.is_file() else "a device or special file"
+        where = str(root) if existing == root else f"{root}: {existing}"
+        raise GraphError(f"--runs-dir: {where} is {kind}, not a folder")
+    try:
+        os.rmdir(tempfile.mkdtemp(prefix=".bringup_probe_", dir=existing))
+    except OSError as exc:
+        raise GraphError(f"--runs-dir: {root} is not writable: cannot create a folder in {existing} "
+                         f"({(exc.strerror or str(exc)).lower()})") from exc
 
 
 def open_recorder(recorder_class, node, bag_dir: Path, **options):  # noqa: ANN001, ANN201 - a BagRecorder

@@ -130,11 +130,16 @@ def bringup_refusal(runs_dir: Path, *args: str) -> str:
     The command line goes through bringup's own parser (a malformed option: its one line and exit 2),
     then through GraphRun's construction, which resolves and checks every option and file before any
     node starts (a bad one: GraphError, printed by bringup as `bringup: <message on one line>`).
-    Fails if the input is accepted; asserts nothing was written under runs_dir (no node started).
+    Fails if the input is accepted; asserts nothing was written under runs_dir (no node started;
+    a runs_dir that is a file, a device or a folder holding something is left as it was).
     """
     import bringup
     from auv_graph import GraphError, GraphRun
 
+    def listing() -> list[str] | None:  # what runs_dir holds (None: not a folder, or not there)
+        return sorted(p.name for p in Path(runs_dir).iterdir()) if Path(runs_dir).is_dir() else None
+
+    before = listing()
     stderr = io.StringIO()
     with contextlib.redirect_stderr(stderr):
         try:
@@ -147,7 +152,7 @@ def bringup_refusal(runs_dir: Path, *args: str) -> str:
                 GraphRun(options)
             line = f"bringup: {refused.value}\n"
     assert line.startswith("bringup: ") and line.count("\n") == 1, line  # one line, nothing else
-    assert not Path(runs_dir).exists() or not any(Path(runs_dir).iterdir()), "a run folder was written"
+    assert listing() in (before, [] if before is None else before), "a run folder was written"
     return line.rstrip("\n")
 
 

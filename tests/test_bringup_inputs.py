@@ -175,3 +175,51 @@ def test_default_run_gets_a_synthesised_scenario_and_verbatim_copies(tmp_path):
     assert (scenario["duration"], scenario["seed"], scenario["control_rate"]) == (160.0, 1, 10.0)
     params = run.parameters()
     assert params["/auv/simulator"]["ros__parameters"]["scenario"] == str((config / "scenario.yaml").resolve())
+
+
+def _read_only_folder(tmp: Path) -> Path | None:
+    """A read-only tmpfs (root can write anywhere else); None if mounting is refused."""
+    mount = tmp / "ro"
+    mount.mkdir()
+    if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=1m,ro", "tmpfs", str(mount)],
+                      capture_output=True).returncode != 0:
+        return None
+    return mount
+
+
+@pytest.mark.parametrize(("where", "names"), [
+    ("file", ("--runs-dir", "a_file", "is a file, not a folder")),
+    ("under_file", ("--runs-dir", "a_file/runs", "is a file, not a folder")),
+    ("/dev/null", ("--runs-dir", "/dev/null", "not a folder")),
+    ("/proc/1", ("--runs-dir", "/proc/1", "not writable")),
+    ("/proc/1/runs", ("--runs-dir", "/proc/1", "not writable")),
+    ("read_only", ("--runs-dir", "not writable", "read-only file system")),
+])
+def test_runs_dir_that_cannot_hold_runs_is_refused_before_start(tmp_path, where, names):
+    (tmp_path / "a_file").write_text("x")
+    mount = None
+    if where == "read_only":
+        mount = _read_only_folder(tmp_path)
+        if mount is None:
+            pytest.skip("cannot mount a read-only tmpfs (needs root)")
+    runs = {"file": tmp_path / "a_file", "under_file": tmp_path / "a_file" / "runs",
+            "read_only": mount / "runs" if mount else None}.get(where, Path(where))
+    try:
+        line = bringup_refusal(runs, "--name", "bad")
+    finally:
+        if mount is not None:
+            subprocess.run(["umount", "-l", str(mount)], check=False)
+    assert "Traceback" not in line
+    for name in names:
+        assert name in line, line
+    assert (tmp_path / "a_file").read_text() == "x"
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(["a_file"] + (["ro"] if mount else []))
+
+
+def test_run_name_naming_an_existing_file_is_refused(tmp_path):
+    runs = tmp_path / "runs"
+    runs.mkdir()
+    (runs / "taken").write_text("x")
+    line = bringup_refusal(runs, "--name", "taken")
+    assert "--name" in line and "names an existing file" in line and str(runs / "taken") in line
+    assert (runs / "taken").read_text() == "x"
