@@ -167,10 +167,10 @@ def main(argv: list[str] | None = None) -> int:
         from auv_guidance.report.table import summary_table
 
         print(summary_table(summary))
-    if summary.get("recording_failed"):
+    if (summary.get("error") or "").startswith("recording failed"):
         unsaved = f"; summary not written: {summary['summary_error']}" if summary.get("summary_error") else ""
-        print(f"bringup: recording failed: {summary['recording_failed']}{unsaved}; the bag up to the failure: "
-              f"{summary['recover']}", file=sys.stderr)
+        recover = f"; the bag up to the failure: {summary['recover']}" if summary.get("recover") else ""
+        print(f"bringup: {summary['error']}{unsaved}{recover}", file=sys.stderr)
         return 1
     if run.stop_signal is not None:
         print(f"bringup: stopped by {signal.Signals(run.stop_signal).name}; summary in {run.run_dir / 'summary.yaml'}",

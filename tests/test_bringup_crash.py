@@ -194,3 +194,26 @@ def test_read_only_mid_run_stops_the_run_writes_the_summary_and_keeps_the_bag(tm
     assert recover_bag.main([str(tmp_path / "ro")]) == 0
     recovered = _check_recovered(tmp_path / "ro", reference, at_least_ns=5_000_000_000)
     assert recovered["engine"] == "batch"  # the failed run's summary, completed with the figures
+
+
+def test_a_bag_that_cannot_be_created_stops_the_run_before_release(tmp_path, monkeypatch, capsys):
+    """The file system turns read-only between the checks and the recorder's start: exit 1, one line."""
+    import bringup
+
+    def read_only(self, path):  # noqa: ANN001, ANN202
+        raise OSError(errno.EROFS, os.strerror(errno.EROFS), str(path))
+
+    monkeypatch.setattr(bag_storage.DurableFile, "__init__", read_only)
+    handlers = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        code = bringup.main(["--runs-dir", str(tmp_path), "--name", "ro", "--no-progress", "--no-report",
+                             "--engine", "batch", "--sim-time", "5"])
+    finally:
+        for sig, handler in handlers.items():
+            signal.signal(sig, handler)
+    err = capsys.readouterr().err
+    assert code == 1, err
+    assert "bringup: recording failed: read-only file system (bag.mcap)" in err.splitlines(), err
+    assert "Traceback" not in err
+    summary = yaml.safe_load((tmp_path / "ro" / "summary.yaml").read_text())
+    assert summary["error"] == "recording failed: read-only file system (bag.mcap)" and summary["ok"] is False
