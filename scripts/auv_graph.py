@@ -270,7 +270,41 @@ def check_run_name(name: object, runs_dir: Path) -> Path:
     run_dir = (root / text).resolve()
     if run_dir.parent != root:
         raise GraphError(f"--name: {name!r} resolves to {run_dir}, outside --runs-dir {root}")
+    _check_runs_dir(root)
+    if run_dir.exists() and not run_dir.is_dir():
+        raise GraphError(f"--name: {name!r} names an existing file {run_dir}, not a run folder; pick another --name")
     return run_dir
+
+
+def _check_runs_dir(root: Path) -> None:
+    """--runs-dir is (or can be made) a folder bringup can write in; probed without leaving anything behind."""
+    existing = root
+    while not existing.exists():  # the deepest part of the path that exists: where the folders will be made
+        existing = existing.parent
+    if not existing.is_dir():
+        kind = "a file" if existing.is_file() else "a device or special file"
+        where = str(root) if existing == root else f"{root}: {existing}"
+        raise GraphError(f"--runs-dir: {where} is {kind}, not a folder")
+    try:
+        os.rmdir(tempfile.mkdtemp(prefix=".bringup_probe_", dir=existing))
+    except OSError as exc:
+        raise GraphError(f"--runs-dir: {root} is not writable: cannot create a folder in {existing} "
+                         f"({(exc.strerror or str(exc)).lower()})") from exc
+
+
+def open_recorder(recorder_class, node, bag_dir: Path, **options):  # noqa: ANN001, ANN201 - a BagRecorder
+    """The run's recorder; a bag that cannot be created is a named error ('recording failed: ...')."""
+    from auv_common.ros.recorder import describe_os_error
+
+    try:
+        return recorder_class(node, bag_dir, **options)
+    except OSError as exc:
+        raise GraphError(f"recording failed: {describe_os_error(exc)}") from exc
+
+
+def raise_if_recording_failed(recorder) -> None:  # noqa: ANN001
+    if recorder.failure is not None:
+        raise GraphError(f"recording failed: {recorder.failure}")
 
 
 def _number_problem(value: object, low: float, high: float, low_open: bool = True, unit: str = "") -> str | None:
@@ -1086,7 +1120,8 @@ class GraphRun:
             self._wait_for_graph(node, executor)
             self._graph_connected = True
             map_frame = self.params_values.get("simulator", {}).get("frames.map", "map")
-            recorder = BagRecorder(node, self.bag_dir, prefix_frames=self.fleet is not None, map_frame=map_frame)
+            recorder = open_recorder(BagRecorder, node, self.bag_dir, prefix_frames=self.fleet is not None,
+                                     map_frame=map_frame)
             for topic, types in sorted(node.get_topic_names_and_types()):
                 if node.count_publishers(topic) >= 1:  # not a subscribed-only input (the planner's mission/replace)
                     recorder.add_topic(topic, types[0])
@@ -1151,8 +1186,8 @@ class GraphRun:
             self.live_events.subscribe(bringup)
             map_frame = self.params_values.get("simulator", {}).get("frames.map", "map")
             with transport.use(graph.bus):
-                recorder = BagRecorder(bringup, self.bag_dir, prefix_frames=self.fleet is not None,
-                                       map_frame=map_frame)
+                recorder = open_recorder(BagRecorder, bringup, self.bag_dir, prefix_frames=self.fleet is not None,
+                                         map_frame=map_frame)
                 for topic, types in sorted(bringup.get_topic_names_and_types()):
                     if bringup.count_publishers(topic) >= 1:
                         recorder.add_topic(topic, types[0])
@@ -1199,6 +1234,7 @@ class GraphRun:
         def on_slice() -> None:
             nonlocal shown
             self._raise_if_stop_requested()
+            raise_if_recording_failed(recorder)
             self.sim_time_ns = recorder.clock_ns
             if bar is not None and recorder.clock_ns // NS_PER_S > shown:
                 bar.update(recorder.clock_ns // NS_PER_S - shown)
@@ -1278,6 +1314,7 @@ class GraphRun:
         try:
             while running():
                 recorder.spin_once(timeout_sec=0.02)
+                raise_if_recording_failed(recorder)
                 executor.spin_once(timeout_sec=0.0)  # bringup's own node: the live events
                 self._check_children()
                 total = recorder.total()
@@ -1346,7 +1383,11 @@ class GraphRun:
         summary["config"] = str(self.config_dir)
         crashed = self.crashed(codes)
         summary["shutdown_errors"] = self.shutdown_errors(codes)
-        if recorder is not None and recorder.total() > 0:
+        if recorder is not None and recorder.failure is not None:  # the bag is not finalised: no figures
+            summary["error"] = f"recording failed: {recorder.failure}"
+            summary["recording_failed"] = recorder.failure
+            summary["recover"] = f"scripts/recover_bag.py {self.run_dir}"
+        elif recorder is not None and recorder.total() > 0:
             report = (self._fleet_report() if self.fleet is not None
                       else analyse_bag(self.bag_dir, self.mission, namespace=self.options.namespace))
             summary.update(report)
@@ -1368,7 +1409,12 @@ class GraphRun:
             self._write_report(summary)
         if not self.options.record:
             shutil.rmtree(self.bag_dir.parent, ignore_errors=True)
-        (self.run_dir / "summary.yaml").write_text(yaml.safe_dump(summary, sort_keys=False))
+        try:
+            (self.run_dir / "summary.yaml").write_text(yaml.safe_dump(summary, sort_keys=False))
+        except OSError as exc:  # the disk the bag filled, or a read-only run folder: no torn summary left
+            with contextlib.suppress(OSError):
+                (self.run_dir / "summary.yaml").unlink(missing_ok=True)
+            summary["summary_error"] = f"{(exc.strerror or str(exc)).lower()} (summary.yaml)"
         return summary
 
     def _write_report(self, summary: dict) -> None:
