@@ -65,6 +65,33 @@ def test_set_pose_then_reset_through_the_standard_topic_and_service(ros_probe):
             assert spin_until(executor, done, timeout=60.0), f"no '{text}' event"
             return next(t for t, m in events if text in m)
 
+        def until_estimate(t_ns: int) -> None:
+            def done() -> bool:
+                if len(estimates) >= step[0]:
+                    next_step()
+                return t_ns in estimates
+
+            assert spin_until(executor, done, timeout=60.0), f"no estimate at {t_ns / 1e9:.3f} s"
+
+        until_estimate(STEP_NS)
+        # A zero quaternion with a zero covariance: refused whole on /diagnostics, the estimate untouched.
+        bad = PoseWithCovarianceStamped()
+        bad.header.frame_id = "map"
+        bad.pose.pose.position.x, bad.pose.pose.position.y, bad.pose.pose.position.z = 30.0, 40.0, -5.0
+        bad.pose.pose.orientation.w = 0.0  # (the message default is w = 1)
+        pose_pub.publish(bad)
+        t_bad = until_event("set_pose: ")
+        refusal = next(m for t, m in events if "set_pose: " in m)
+        assert refusal.startswith("set_pose: pose.pose.orientation: not a unit quaternion (|q| = 0"), refusal
+        until_estimate(t_bad + STEP_NS)
+        prior = estimates[STEP_NS]
+        for t in (t_bad, t_bad + STEP_NS):  # the command would have applied at the first of these steps
+            q = estimates[t].pose.pose.position
+            assert [q.x, q.y, q.z] == [prior.pose.pose.position.x, prior.pose.pose.position.y,
+                                       prior.pose.pose.position.z]
+            assert estimates[t].pose.covariance[0] >= prior.pose.covariance[0] > 1.0  # the prior's, growing; not 0
+        assert not any("set_pose at" in m for _t, m in events)
+
         pose = PoseWithCovarianceStamped()
         pose.header.frame_id = "map"
         pose.pose.pose.position.x, pose.pose.pose.position.y, pose.pose.pose.position.z = 3.0, 4.0, -2.0

@@ -10,7 +10,9 @@ duplicates, stale or future stamps and non-finite messages are refused and count
 Filter health goes on /diagnostics too: sensors silent past their timeout (WARN, then ERROR),
 and every lock-out re-initialisation as an event. Like robot_localization, `~/reset`
 (std_srvs/Trigger) restarts the filter and `set_pose` (geometry_msgs/PoseWithCovarianceStamped,
-map ENU / base_link FLU) imposes a pose; both take effect at the next step the node fuses (an
+map ENU / base_link FLU) imposes a pose, checked whole on arrival (set_pose_check.py: finite, the map
+frame, a unit quaternion, a positive-definite covariance, inside the graph's bounds) and refused with
+the field named on /diagnostics, never applied half; both take effect at the next step the node fuses (an
 operator's command is not part of the recorded sensor data, so re-estimating such a bag offline
 differs from the live run from that step on). Free-running mode refuses both, and reports no
 timeouts (its reorder buffer, not the filter, decides when samples are fused).
@@ -44,6 +46,7 @@ from auv_estimation.filters import make_filter
 from auv_estimation.free_running import FreeRunningEstimator, default_reorder_window_ns
 from auv_estimation.parameters import ESTIMATOR_PARAMETERS
 from auv_estimation.sensor_messages import sample_from_message
+from auv_estimation.set_pose_check import set_pose_problem
 
 # Fusion order for equal stamps is SENSOR_KEYS order, shared with the offline re-estimator.
 MESSAGE_TYPES = dict(zip(SENSOR_KEYS, (Imu, TwistWithCovarianceStamped, FluidPressure, PoseWithCovarianceStamped,
@@ -130,6 +133,7 @@ class EstimatorNode(GraphNode):
         if self.get_parameter("free_running").value:
             response.success = False
             response.message = "not supported in free-running mode (the reorder buffer holds samples)"
+            self.diagnostics.reject(RESET_SERVICE, response.message)
             return response
         self._commands.append(("reset", None))
         response.success = True
@@ -137,8 +141,15 @@ class EstimatorNode(GraphNode):
         return response
 
     def _on_set_pose(self, msg: PoseWithCovarianceStamped) -> None:
+        """Checked whole on arrival; a refused pose is a reject event (input and field named) at the next tick."""
         if self.get_parameter("free_running").value:
-            self.diagnostics.event(DiagnosticStatus.WARN, "set_pose refused: not supported in free-running mode")
+            self.diagnostics.reject(SET_POSE_TOPIC, "not supported in free-running mode")
+            return
+        p, o = msg.pose.pose.position, msg.pose.pose.orientation
+        problem = set_pose_problem(msg.header.frame_id, (p.x, p.y, p.z), (o.x, o.y, o.z, o.w),
+                                   list(msg.pose.covariance), self.map_frame)
+        if problem:
+            self.diagnostics.reject(SET_POSE_TOPIC, problem)
             return
         self._commands.append(("set_pose", msg))
 
