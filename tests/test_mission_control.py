@@ -104,3 +104,29 @@ def test_guidance_section_in_degrees_becomes_radians(tmp_path: Path) -> None:
     assert m.guidance.max_compensation == pytest.approx(math.radians(30))
     assert m.guidance.max_pitch == pytest.approx(math.radians(20))
     assert load_mission(_mission(tmp_path, "")).guidance.law == "los"
+
+
+@pytest.mark.parametrize(("state", "name", "why"), [
+    ("active", "resume", "not paused"),
+    ("paused", "pause", "nothing to pause"),
+    ("holding", "pause", "nothing to pause"),
+    ("completed", "pause", "mission completed"),
+    ("completed", "resume", "mission completed"),
+    ("surfacing", "abort", "cannot be undone or repeated"),
+    ("aborted", "resume", "cannot be undone"),
+    ("aborted", "pause", "cannot be undone"),
+    ("active", "land", "unknown command"),
+])
+def test_live_command_refused_with_the_reason(state: str, name: str, why: str) -> None:
+    from auv_guidance.executive import command_refusal
+
+    assert why in command_refusal(state, name)
+
+
+@pytest.mark.parametrize(("state", "name"), [("active", "pause"), ("paused", "resume"), ("holding", "resume"),
+                                             ("active", "abort"), ("paused", "abort"), ("completed", "abort")])
+def test_live_command_accepted(state: str, name: str) -> None:
+    from auv_guidance.executive import command_refusal, state_after
+
+    assert command_refusal(state, name) == ""
+    assert command_refusal(state_after(state, name), name) != ""  # the same command twice: the second refused

@@ -141,13 +141,17 @@ class _Graph:
 
 
 def _call(probe: RosProbe, name: str) -> str:
+    return _trigger(probe, name)[1]
+
+
+def _trigger(probe: RosProbe, name: str) -> tuple[bool, str]:
     from std_srvs.srv import Trigger
 
     client = probe.node.create_client(Trigger, f"/auv/planner/{name}")
     assert client.wait_for_service(timeout_sec=30.0)
     future = client.call_async(Trigger.Request())
     assert probe.spin_until(future.done, timeout=30.0)
-    return future.result().message
+    return future.result().success, future.result().message
 
 
 def _path(points):
@@ -173,10 +177,12 @@ def test_live_pause_resume_and_a_refused_replacement_keep_the_original_mission(t
         graph.wait_sim(20.0)
         assert probe.spin_until(lambda: pub.get_subscription_count() >= 1, timeout=30.0)
         pub.publish(_path([(0.0, 5.0, -2.0), (5.0, 5.0, 1.5)]))  # z = +1.5: a way-point above the surface
+        early = _trigger(probe, "resume")  # flying, not paused: refused, nothing queued
         graph.wait_sim(30.0)
         assert "queued" in _call(probe, "pause")
+        twice = _trigger(probe, "pause")  # the queued pause already stops it
         graph.wait_sim(45.0)
-        _call(probe, "resume")
+        assert _trigger(probe, "resume")[0]
     finally:
         probe.close()
     s = graph.result()
@@ -186,6 +192,11 @@ def test_live_pause_resume_and_a_refused_replacement_keep_the_original_mission(t
     refused = [st.message for m in data["/diagnostics"] for st in m.status
                if st.name == "planner" and "replacement refused" in st.message]
     assert len(refused) == 1 and "field 'waypoints[1].depth'" in refused[0]
+    assert early == (False, "resume refused: mission active, not paused: nothing to resume")
+    assert twice == (False, "pause refused: mission paused, not active: nothing to pause")
+    rejected = [st.message for m in data["/diagnostics"] for st in m.status if st.name == "planner: input rejected"]
+    assert rejected == ["~/resume: mission active, not paused: nothing to resume",
+                        "~/pause: mission paused, not active: nothing to pause"]
     statuses = [(header_ns(m), m.status[0]) for m in data[STATUS]]
     assert {st.hardware_id for _, st in statuses} == {"default_survey"}  # the original mission throughout
     paused = [t for t, st in statuses if st.message == "paused"]
@@ -204,6 +215,9 @@ def test_live_replacement_is_flown_then_mission_control_aborts(tmp_path: Path) -
     graph.wait_sim(120.0)  # the 2-way-point replacement completes well before
     aborted = subprocess.run([*script, "abort"], capture_output=True, text=True, timeout=120)
     assert aborted.returncode == 0, aborted.stderr
+    again = subprocess.run([*script, "resume"], capture_output=True, text=True, timeout=120)
+    assert again.returncode == 1 and "resume refused: mission " in again.stdout, again.stdout
+    assert "an abort cannot be undone" in again.stdout, again.stdout  # surfacing or, already, aborted
     s = graph.result()
     assert s["error"] is None, s["error"]
     statuses = [(header_ns(m), m.status[0]) for m in _status(s)]

@@ -56,6 +56,33 @@ class ExecutiveOutput:
     pitch: float | None = None
 
 
+STOPPED = ("paused", "holding")
+ABORTING = ("surfacing", "aborted")  # no command changes these (an abort cannot be undone)
+
+
+def command_refusal(state: str, name: str) -> str:
+    """Why the operator's `name` cannot be applied to a mission in `state`, or '' (the Trigger answer).
+
+    A completed mission holds at its last way-point: pause and resume are refused, abort still surfaces it.
+    """
+    if name not in COMMANDS:
+        return f"unknown command {name!r}, known: {list(COMMANDS)}"
+    if state in ABORTING:
+        return f"mission {state}: an abort cannot be undone or repeated"
+    if state == "completed" and name != "abort":
+        return f"mission completed: nothing to {name} (abort still surfaces the vehicle)"
+    if name == "pause" and state != FLYING:
+        return f"mission {state}, not {FLYING}: nothing to pause"
+    if name == "resume" and state not in STOPPED:
+        return f"mission {state}, not paused: nothing to resume"
+    return ""
+
+
+def state_after(state: str, name: str) -> str:
+    """The state an accepted command leaves the mission in (as MissionExecutive._apply will)."""
+    return {"pause": "paused", "resume": FLYING, "abort": "surfacing"}[name]
+
+
 class MissionExecutive:
     def __init__(self, mission: Mission, start_position_ned: np.ndarray, vehicle: object = None) -> None:
         self.mission = mission

@@ -47,7 +47,15 @@ from auv_common.ros.parameters import check_against_specs, declare_from_specs, f
 from auv_common.ros.qos import LATCHED_QOS, LOCKSTEP_QOS
 from auv_common.stamps import stamp_to_ns
 from auv_common.vehicle import load_vehicle, vehicle_file
-from auv_guidance.executive import Health, MissionExecutive, position_std_from_covariance
+from auv_guidance.executive import (
+    ABORTING,
+    FLYING,
+    Health,
+    MissionExecutive,
+    command_refusal,
+    position_std_from_covariance,
+    state_after,
+)
 from auv_guidance.los import LosGuidance
 from auv_guidance.mission import Mission, load_mission, mission_file, replacement_mission
 from auv_guidance.parameters import PLANNER_PARAMETERS, parse_command_schedule
@@ -154,8 +162,23 @@ class PlannerNode(GraphNode):
         self._answer(t_ns)
 
     # ---- mission control and health inputs (outside the lockstep join) ------------------------
+    def _expected_state(self) -> str:
+        """The mission's state once the commands already queued are applied (at the next step)."""
+        state = self.executive.state if self.executive is not None else FLYING
+        if self._replacement is not None:
+            state = FLYING
+        for name in self._live_commands:
+            state = state_after(state, name)
+        return state
+
     def _on_command(self, name: str, response: Trigger.Response) -> Trigger.Response:
-        """A live pause/resume/abort: queued, applied at the next step boundary."""
+        """A live pause/resume/abort: checked against the state it will meet, then queued for the next step
+        boundary; a refused one is answered false with the reason, and is a reject event on /diagnostics."""
+        refusal = command_refusal(self._expected_state(), name)
+        if refusal:
+            response.success, response.message = False, f"{name} refused: {refusal}"
+            self.diagnostics.reject(f"~/{name}", refusal)
+            return response
         self._live_commands.append(name)
         response.success, response.message = True, f"{name} queued for the next step"
         self.get_logger().info(f"service {name}: queued")
@@ -168,6 +191,9 @@ class PlannerNode(GraphNode):
         try:
             if frame != self.map_frame:
                 raise ConfigError(MISSION_REPLACE, "header.frame_id", f"must be '{self.map_frame}', got {frame!r}")
+            state = self._expected_state()
+            if state in ABORTING:
+                raise ConfigError(MISSION_REPLACE, "poses", f"mission {state}: a replacement cannot undo an abort")
             speed = float(self.get_parameter("replacement_speed").value)
             mission = replacement_mission(self.mission, points, speed, MISSION_REPLACE)
         except ConfigError as exc:
