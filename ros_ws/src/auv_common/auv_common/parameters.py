@@ -170,7 +170,9 @@ def spec_table(specs: Iterable[ParamSpec]) -> dict[str, ParamSpec]:
 def common_parameters() -> list[ParamSpec]:
     """What every node declares: sim time, the control rate and the lockstep set-up."""
     return [
-        ParamSpec("use_sim_time", False, "Follow /clock instead of the wall clock (rclpy declares it itself)."),
+        ParamSpec("use_sim_time", False, "Follow /clock instead of the wall clock (rclpy declares it itself). "
+                  "Read-only once the node runs: a clock switch mid-run would mix wall and sim stamps.",
+                  read_only=True),
         ParamSpec("control_rate", 10.0, "Lockstep control rate, Hz.", minimum=0.0, maximum=1000.0,
                   exclusive_minimum=True, read_only=True),
         ParamSpec("lockstep.expected_subscribers", [], "Subscribers each lockstep topic needs before the start, "

@@ -35,7 +35,13 @@ from auv_common.ros.diagnostics import Diagnostics
 from auv_common.ros.graph_node import GraphNode
 from auv_common.ros.lockstep_port import LockstepPort
 from auv_common.ros.node_main import run_node
-from auv_common.ros.parameters import check_against_specs, declare_from_specs, frame_ids, spec_values
+from auv_common.ros.parameters import (
+    check_against_specs,
+    declare_from_specs,
+    frame_ids,
+    guard_live_parameters,
+    spec_values,
+)
 from auv_common.stamps import stamp_to_ns
 from auv_common.vehicle import load_vehicle, vehicle_file
 from auv_control.laws import CONTROL_LAWS, UnknownControlLaw, initialize_law, make_control_law
@@ -64,7 +70,7 @@ class ControllerNode(GraphNode):
         self.law_schedule = parse_law_schedule(self.get_parameter("law_schedule").value)
         self.last_tau = np.zeros(6)
         self._swap_note: str | None = None
-        self.add_on_set_parameters_callback(self._validate_parameters)
+        guard_live_parameters(self, self._validate_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
 
         self.last_state = None

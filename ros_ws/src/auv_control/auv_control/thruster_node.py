@@ -70,7 +70,7 @@ from auv_common.ros.diagnostics import Diagnostics
 from auv_common.ros.graph_node import GraphNode
 from auv_common.ros.lockstep_port import LockstepPort
 from auv_common.ros.node_main import run_node
-from auv_common.ros.parameters import check_against_specs, declare_from_specs, frame_ids
+from auv_common.ros.parameters import check_against_specs, declare_from_specs, frame_ids, guard_live_parameters
 from auv_common.stamps import stamp_to_ns
 from auv_common.vehicle import load_vehicle, vehicle_file
 from auv_control.allocation import ConstrainedAllocator, PseudoInverseAllocator, ReducedAllocator, unactuated_dofs
@@ -202,7 +202,7 @@ class ThrusterNode(GraphNode):
             raise ValueError(f"parameter 'watchdog_timeout' must be a float > 0 (s), got {timeout!r}")
         self.watchdog = Watchdog(timeout)
         self.watchdog_tripped = False
-        self.add_on_set_parameters_callback(self._validate)
+        guard_live_parameters(self, self._validate)
         self.add_post_set_parameters_callback(self._apply)
         return float(timeout)
 

@@ -35,7 +35,7 @@ from auv_common.ros.diagnostics import Diagnostics, key_values
 from auv_common.ros.graph_node import GraphNode
 from auv_common.ros.lockstep_port import LockstepPort
 from auv_common.ros.node_main import run_node
-from auv_common.ros.parameters import declare_from_specs, frame_ids
+from auv_common.ros.parameters import declare_from_specs, frame_ids, guard_live_parameters
 from auv_common.samples import DvlSample
 from auv_common.stamps import stamp_to_ns
 from auv_dynamics.fleet import vehicle_seed
@@ -108,7 +108,7 @@ class FleetSimulatorNode(SimulatorNode):
         self.sim = self.fleet[0].sim  # the shared clock: every core steps on the same grid
         self.join = StepJoin(tuple(v.state_topic for v in self.fleet), clock.step_ns)
         self.port.waiting_for = self._waiting_for
-        self.add_on_set_parameters_callback(self._on_set_parameters)
+        guard_live_parameters(self, self._on_set_parameters)
         self.started = False
         self.finished = False
         self._start_timer = self.create_timer(0.05, self._try_start)
@@ -118,7 +118,7 @@ class FleetSimulatorNode(SimulatorNode):
     def _on_set_parameters(self, params):
         from auv_common.ros.parameters import check_against_specs
 
-        return check_against_specs(FLEET_SIMULATOR_SPECS, params)
+        return self._refuse_after_start(params) or check_against_specs(FLEET_SIMULATOR_SPECS, params)
 
     def _waiting_for(self) -> str:
         if not self.started or self.finished:

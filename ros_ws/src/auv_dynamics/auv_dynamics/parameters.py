@@ -17,7 +17,9 @@ SIMULATOR_PARAMETERS: tuple[ParamSpec, ...] = (
               maximum=1e4, exclusive_minimum=True, read_only=True),
     ParamSpec("duration", 0.0, "Simulated seconds to run; 0 runs until stopped.", minimum=0.0, maximum=1e6,
               read_only=True),
-    ParamSpec("paused", False, "Hold the simulation before its first step (bringup releases it)."),
+    ParamSpec("paused", False, "Hold the simulation before its first step (bringup releases it). Only a start "
+              "gate: once the simulator has started a live change is refused (the lockstep cannot be frozen "
+              "mid-run); pause the mission through the planner's ~/pause instead."),
     ParamSpec("initial_pose", [0.0, 0.0, 0.0, 0.0], "Start pose without a scenario: map ENU x, y (m), depth "
               "down (m), yaw ENU (rad).", minimum=-1e6, maximum=1e6, length=4, read_only=True),
     ParamSpec("current", [0.0, 0.0, 0.0], "Constant current without a scenario, map ENU, m/s.", minimum=-10.0,

@@ -36,7 +36,13 @@ from auv_common.ros.diagnostics import Diagnostics, key_values
 from auv_common.ros.graph_node import GraphNode
 from auv_common.ros.lockstep_port import LockstepPort
 from auv_common.ros.node_main import run_node
-from auv_common.ros.parameters import check_against_specs, declare_from_specs, frame_ids, spec_values
+from auv_common.ros.parameters import (
+    check_against_specs,
+    declare_from_specs,
+    frame_ids,
+    guard_live_parameters,
+    spec_values,
+)
 from auv_common.ros.qos import LOCKSTEP_QOS
 from auv_common.rotations import quaternion_from_euler
 from auv_common.samples import DvlSample, GpsSample, ImuSample, PressureSample, UsblSample
@@ -98,6 +104,8 @@ def actuators_from_joint_state(model: VehicleModel, msg: JointState) -> tuple[np
     return np.array(values, dtype=float), ""
 
 
+PAUSED_AFTER_START = ("'paused' is refused: the simulator has started and 'paused' only holds its start; "
+                      "pause the mission through the planner's ~/pause instead")
 CLOCK_RESEND_NS = 100_000_000  # free-running: a wait for the loop this long (wall) re-sends /clock
 
 
@@ -140,7 +148,7 @@ class SimulatorNode(GraphNode):
         self.join = StepJoin((topics.ACTUATOR_STATE,), clock.step_ns)
         self.port.subscription(JointState, topics.ACTUATOR_STATE, self._on_actuator_state)
         self.port.waiting_for = self._waiting_for
-        self.add_on_set_parameters_callback(self._on_set_parameters)
+        guard_live_parameters(self, self._on_set_parameters)
 
         self.started = False
         self.finished = False
@@ -167,7 +175,13 @@ class SimulatorNode(GraphNode):
     # ------------------------------------------------------------------ start / stop
 
     def _on_set_parameters(self, params) -> SetParametersResult:
-        return check_against_specs(SIMULATOR_SPECS, params)
+        return self._refuse_after_start(params) or check_against_specs(SIMULATOR_SPECS, params)
+
+    def _refuse_after_start(self, params) -> SetParametersResult | None:
+        """`paused` only gates the start: once released, a live change is refused with the way to pause."""
+        if getattr(self, "started", False) and any(p.name == "paused" for p in params):
+            return SetParametersResult(successful=False, reason=PAUSED_AFTER_START)
+        return None
 
     def _waiting_for(self) -> str:
         if not self.started:

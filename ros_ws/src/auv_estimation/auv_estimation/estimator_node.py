@@ -36,7 +36,13 @@ from auv_common.ros.diagnostics import Diagnostics
 from auv_common.ros.graph_node import GraphNode
 from auv_common.ros.lockstep_port import LockstepPort
 from auv_common.ros.node_main import run_node
-from auv_common.ros.parameters import check_against_specs, declare_from_specs, frame_ids, spec_values
+from auv_common.ros.parameters import (
+    check_against_specs,
+    declare_from_specs,
+    frame_ids,
+    guard_live_parameters,
+    spec_values,
+)
 from auv_common.ros.qos import SENSOR_DATA_QOS, take_queued
 from auv_common.stamps import stamp_to_ns
 from auv_common.topics import SENSOR_KEYS
@@ -66,7 +72,7 @@ class EstimatorNode(GraphNode):
     def __init__(self) -> None:
         super().__init__("estimator")
         declare_from_specs(self, ESTIMATOR_PARAMETERS)
-        self.add_on_set_parameters_callback(lambda params: check_against_specs(ESTIMATOR_SPECS, params))
+        guard_live_parameters(self, lambda params: check_against_specs(ESTIMATOR_SPECS, params))
         vehicle = load_vehicle(vehicle_file(self.get_parameter("vehicle").value))
         params = spec_values(self, ESTIMATOR_PARAMETERS, "ekf.")
         self.ekf = make_filter(ekf_config_from_params(params, vehicle, source="estimator parameters 'ekf.*'"))

@@ -43,7 +43,7 @@ from auv_common.ros.diagnostics import Diagnostics, key_values
 from auv_common.ros.graph_node import GraphNode
 from auv_common.ros.lockstep_port import LockstepPort
 from auv_common.ros.node_main import run_node
-from auv_common.ros.parameters import check_against_specs, declare_from_specs, frame_ids
+from auv_common.ros.parameters import check_against_specs, declare_from_specs, frame_ids, guard_live_parameters
 from auv_common.ros.qos import LATCHED_QOS, LOCKSTEP_QOS
 from auv_common.stamps import stamp_to_ns
 from auv_common.vehicle import load_vehicle, vehicle_file
@@ -97,7 +97,7 @@ class PlannerNode(GraphNode):
     def __init__(self) -> None:
         super().__init__("planner")
         declare_from_specs(self, PLANNER_PARAMETERS)
-        self.add_on_set_parameters_callback(lambda params: check_against_specs(PLANNER_SPECS, params))
+        guard_live_parameters(self, lambda params: check_against_specs(PLANNER_SPECS, params))
         source = mission_file(self.get_parameter("mission").value)
         self.mission = load_mission(source)
         vehicle_name = self.get_parameter("vehicle").value

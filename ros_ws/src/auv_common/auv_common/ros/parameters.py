@@ -84,6 +84,70 @@ def check_against_specs(specs_by_name, params):  # noqa: ANN001, ANN201 - Mappin
     return SetParametersResult(successful=True)
 
 
+def guard_live_parameters(node: Node, check) -> None:  # noqa: ANN001 - list[Parameter] -> SetParametersResult
+    """Install `check` as the node's on-set-parameters callback, with an audit trail on /diagnostics.
+
+    The one place every node's live parameter changes go through:
+    * a name the node does not declare is refused with its close matches (difflib over the declared names)
+      instead of rclpy's `undeclared parameter(s): []`;
+    * every refused change is a reject event (`parameter <name>: <reason>`), every accepted one an OK event
+      (`parameter <name> = <value> accepted`), both queued on the node's `diagnostics` (Diagnostics.event /
+      reject: published at the node's next lockstep tick, so same-seed bags stay identical).
+    Declarations (rclpy runs on-set callbacks for them too) are not audited: only calls of set_parameters,
+    which rclpy alone passes through the pre-set callbacks.
+    """
+    import difflib
+
+    from rclpy.exceptions import ParameterNotDeclaredException
+
+    live: list[list] = []  # the parameters of the set_parameters call under way (pre-set -> on-set -> post-set)
+
+    def diagnostics():  # noqa: ANN202 - the node's Diagnostics, once it has one
+        return getattr(node, "diagnostics", None)
+
+    def pre_set(params):  # noqa: ANN001, ANN202
+        for p in params:
+            if not node.has_parameter(p.name):
+                matches = difflib.get_close_matches(p.name, list(node._parameters), n=5, cutoff=0.6)
+                hint = f"did you mean {', '.join(matches)}?" if matches else "no declared name is close"
+                reason = f"'{p.name}' is not a parameter of {node.get_name()}; {hint}"
+                if diagnostics() is not None:
+                    diagnostics().reject(f"parameter {p.name}", reason)
+                raise ParameterNotDeclaredException(reason)
+        live.clear()
+        # rclpy's own descriptor checks (type, range, read-only) come before the on-set callback: audit
+        # their refusal here (the same check rclpy repeats next, on the same inputs), rclpy answers it
+        result = node._apply_descriptors(list(params), node._descriptors, True)
+        if not result.successful:
+            if diagnostics() is not None:
+                diagnostics().reject(f"parameter {', '.join(p.name for p in params)}", result.reason)
+            return params
+        live.append(list(params))
+        return params
+
+    def on_set(params):  # noqa: ANN001, ANN202
+        result = check(params)
+        if live and not result.successful:
+            live.clear()
+            if diagnostics() is not None:
+                diagnostics().reject(f"parameter {', '.join(p.name for p in params)}", result.reason)
+        return result
+
+    def post_set(params):  # noqa: ANN001, ANN202
+        if not live:
+            return
+        live.clear()
+        if diagnostics() is not None:
+            from diagnostic_msgs.msg import DiagnosticStatus
+
+            for p in params:
+                diagnostics().event(DiagnosticStatus.OK, f"parameter {p.name} = {p.value!r} accepted")
+
+    node.add_pre_set_parameters_callback(pre_set)
+    node.add_on_set_parameters_callback(on_set)
+    node.add_post_set_parameters_callback(post_set)
+
+
 def spec_values(node: Node, specs, prefix: str = "") -> dict[str, object]:  # noqa: ANN001 - Iterable[ParamSpec]
     """{name: value} of the declared specs that have a value (typed-unset ones are left out, so the
     core's default applies); with a prefix, only names under it, with the prefix stripped (ekf.)."""
