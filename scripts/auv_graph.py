@@ -24,6 +24,7 @@ import yaml
 
 from auv_common import topics as _t  # pure (no rclpy): the graph's topic names
 from auv_common.dds import PROFILE_VARIABLES  # pure: the DDS environment every process gets
+from auv_common.limits import MAX_CURRENT, MAX_DEPTH, MAX_EXTENT  # pure: the graph's physical bounds
 
 REPO = Path(__file__).resolve().parent.parent
 NODES = (
@@ -82,9 +83,6 @@ MAX_SIM_TIME = 1e6  # s (11.6 days of simulated time)
 MAX_CONTROL_RATE = 1000.0  # Hz
 MAX_PHYSICS_RATE = 1e4  # Hz
 MAX_SEED = 2**32 - 1  # numpy SeedSequence entropy is happy with any of these
-MAX_CURRENT = 10.0  # m/s, magnitude of a constant current
-MAX_EXTENT = 1e6  # m, start x and y
-MAX_DEPTH = 11_000.0  # m
 MAX_TIMEOUT = 86_400.0  # s, stall and connect timeouts
 MAX_NAME = 128
 # Parameters bringup sets from the run description; a --params-file may not change them, or the

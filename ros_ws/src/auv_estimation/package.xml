@@ -19,7 +19,6 @@
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>auv_common</exec_depend>
-  <exec_depend>auv_guidance</exec_depend>  <!-- the graph's bounds (mission.py MAX_EXTENT, MAX_DEPTH) for set_pose -->
 
   <test_depend>python3-pytest</test_depend>
 

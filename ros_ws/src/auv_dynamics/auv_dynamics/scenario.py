@@ -27,6 +27,7 @@ from pydantic import Discriminator, Field, PrivateAttr, Tag, ValidationInfo, fie
 
 from auv_common import frames
 from auv_common.config import ConfigError, Fields, named_file, packaged_config_dir, read_mapping
+from auv_common.limits import MAX_CURRENT, MAX_DEPTH, MAX_EXTENT
 from auv_common.nav_types import NavState
 from auv_common.nps_auv2_params import NpsAuv2Params
 from auv_common.rotations import quaternion_from_euler
@@ -52,9 +53,6 @@ SCENARIO_DIR = packaged_config_dir(__file__, "auv_dynamics", "scenarios")
 T = TypeVar("T")
 
 # Physical ranges of scenario numbers (any real AUV run fits; a value outside is a typo or a unit error).
-MAX_CURRENT = 10.0  # m/s: current speed, any component or the constant current's magnitude
-MAX_EXTENT = 1e6  # m: start x, y from the map origin
-MAX_DEPTH = 11_000.0  # m: the deepest ocean; start depth and seabed
 MAX_BODY_SPEED = 10.0  # m/s and rad/s: start body velocity entries
 MAX_WRENCH = 1e6  # N, N m: disturbance bias and amplitude
 MAX_FREQUENCY = 1e3  # Hz: disturbance sinusoids (the physics rate is at most 1e4 Hz)

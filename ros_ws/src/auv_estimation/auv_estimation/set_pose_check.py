@@ -14,7 +14,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from auv_guidance.mission import MAX_DEPTH, MAX_EXTENT
+from auv_common.limits import MAX_DEPTH, MAX_EXTENT
 
 QUATERNION_TOLERANCE = 1e-3  # | |q| - 1 | allowed: a hand-typed or float32-rounded unit quaternion
 SYMMETRY_TOLERANCE = 1e-9  # relative to the largest covariance entry

@@ -20,6 +20,7 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from auv_common.config import named_file, packaged_config_dir, read_mapping
+from auv_common.limits import MAX_DEPTH, MAX_EXTENT
 from auv_common.schema import FieldError, Number, Section, Text, magnitude, number, validate
 from auv_guidance.heading_laws import HEADING_LAWS, VERTICAL_MODES, GuidanceConfig
 from auv_guidance.supervision import ACTIONS, LEVELS, MonitorConfig, SupervisionConfig
@@ -33,8 +34,6 @@ SWITCHING_MODES = tuple(SWITCHING_RULES)  # auv_guidance/switching.py
 END_ACTIONS = ("hold",)
 MAX_SPEED = 2.0  # m/s: well above any hovering AUV's cruise; a larger value is a typo, not a plan
 DUPLICATE_TOLERANCE = 1e-6  # m
-MAX_EXTENT = 1e6  # m: way-point x, y from the map origin
-MAX_DEPTH = 11_000.0  # m: the deepest ocean
 MAX_DISTANCE = 1e3  # m: acceptance radius, depth acceptance, lookahead, slow-down distance
 MAX_TIME = 1e3  # s: leading-track monitor time
 MAX_WAYPOINTS = 10_000
