@@ -80,8 +80,11 @@ def test_a_dead_horizontal_thruster_reported_late_the_survey_still_completes(tmp
     yaw_rate = {header_ns(m): abs(math.degrees(m.twist.twist.angular.z)) for m in data["/auv/ground_truth/odometry"]}
     assert max(v for t, v in yaw_rate.items() if 35 * S < t <= 36 * S) < 5.0
     assert max(v for t, v in yaw_rate.items() if 36 * S < t <= 37 * S) > 20.0
-    sim = {header_ns(m): _values(st) for m in data["/diagnostics"] for st in m.status if st.name == "simulator"}
+    # the simulator's own status (the first of its messages; events follow it) says what the plant has
+    sim = {header_ns(m): _values(m.status[0]) for m in data["/diagnostics"] if m.status[0].name == "simulator"}
     assert sim[35 * S]["thruster_faults"] == "none" and sim[36 * S]["thruster_faults"] == "T3:dead"
+    injected = [st.message for m in data["/diagnostics"] for st in m.status[1:] if header_ns(m) == 36 * S]
+    assert any(text.startswith("injected fault: thruster T3 dead") for text in injected), injected
     node = [(header_ns(m), st) for m in data["/diagnostics"] for st in m.status if st.name == "thrusters"]
     event = [(t, st) for t, st in node if st.message.startswith("failed thrusters: T3")]
     assert event and event[0][0] == 36.5 * S
