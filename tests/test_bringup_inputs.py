@@ -96,6 +96,27 @@ def test_vehicle_outside_physical_ranges_is_refused(tmp_path, old, new, field):
     assert "must" in line
 
 
+@pytest.mark.parametrize("digits", [400, 5000])
+def test_vehicle_integer_of_thousands_of_digits_is_a_field_error(tmp_path, digits):
+    """Python refuses to read an int over 4300 digits (ValueError) and a float() of 400 (OverflowError):
+    both are a field error naming the file and the field, like any out-of-range number."""
+    path = _vehicle(tmp_path, "mass: 24.0", "mass: " + "9" * digits)
+    _refused(tmp_path, "--vehicle", str(path), names=("vehicle.yaml", "rigid_body.mass", "digits"))
+
+
+@pytest.mark.parametrize(("digits", "key"), [(5000, "pid.surge.kp"), (400, "pid.surge.kp"), (30, "pid.surge.kp")])
+def test_params_file_integer_of_thousands_of_digits_is_a_field_error(tmp_path, digits, key):
+    path = tmp_path / "params.yaml"
+    path.write_text(f"controller:\n  ros__parameters:\n    {key}: {'9' * digits}\n")
+    _refused(tmp_path, "--params-file", str(path), names=("params.yaml", key))
+
+
+def test_params_file_integer_beyond_64_bits_is_a_field_error(tmp_path):
+    path = tmp_path / "params.yaml"
+    path.write_text(f"simulator:\n  ros__parameters:\n    seed: {2**64}\n")
+    _refused(tmp_path, "--params-file", str(path), names=("params.yaml", "seed", "64-bit"))
+
+
 def test_sensor_faster_than_the_physics_rate_is_refused_before_start(tmp_path):
     text = VEHICLE.read_text()
     data = yaml.safe_load(text)

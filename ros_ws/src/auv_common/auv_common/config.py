@@ -146,8 +146,24 @@ def check_vector(value: Any, source: str, field: str, length: int | None = None)
 _YAML_FLOAT = r"^[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)$"
 
 
+class _HugeInteger:
+    """An integer literal too long for Python to read (over its 4300-digit limit): refused by parse_yaml."""
+
+    def __init__(self, text: str) -> None:
+        self.digits = len(text)
+
+    def __repr__(self) -> str:
+        return f"<an integer of {self.digits} digits>"
+
+
 class _StrictLoader(yaml.SafeLoader):
     """safe_load that refuses aliases and duplicate keys and reads 1e3 as a number (as ROS does)."""
+
+    def construct_yaml_int(self, node):  # noqa: ANN001, ANN201 - PyYAML's signature
+        try:
+            return super().construct_yaml_int(node)
+        except ValueError:  # "Exceeds the limit (4300 digits)": refused with its field by parse_yaml
+            return _HugeInteger(str(node.value))
 
     def compose_node(self, parent, index):  # noqa: ANN001, ANN201 - PyYAML's signature
         if self.check_event(yaml.AliasEvent):
@@ -169,6 +185,33 @@ class _StrictLoader(yaml.SafeLoader):
 
 _StrictLoader.add_implicit_resolver("tag:yaml.org,2002:float", re.compile(_YAML_FLOAT), list("-+0123456789."))
 _StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _StrictLoader.construct_mapping)
+_StrictLoader.add_constructor("tag:yaml.org,2002:int", _StrictLoader.construct_yaml_int)
+
+
+def integer_digits(value: int) -> int:
+    """How many decimal digits an integer has (estimated from its bits past Python's 4300-digit str limit)."""
+    bits = abs(value).bit_length()
+    return len(str(abs(value))) if bits < 14000 else int(bits * 0.30103) + 1
+
+
+def _out_of_range_number(data: Any, path: str = "") -> tuple[str, str] | None:
+    """(dotted field, problem) of the first number no field can hold: an integer too long to read or
+    beyond the float range (every numeric field is used as a double or a 64-bit ROS integer), else None."""
+    stack = [(data, path)]
+    while stack:
+        value, where = stack.pop()
+        if isinstance(value, _HugeInteger) or (
+                isinstance(value, int) and not isinstance(value, bool) and abs(value) > 1.7976931348623157e308):
+            digits = value.digits if isinstance(value, _HugeInteger) else integer_digits(value)
+            return where or "<root>", f"an integer of {digits} digits is outside the range of any number field"
+        if isinstance(value, Mapping):
+            for key, item in value.items():
+                if isinstance(key, _HugeInteger | int) and not isinstance(key, bool) and _out_of_range_number(key):
+                    return where or "<root>", f"a key {key!r} is an integer outside any range"
+                stack.append((item, f"{where}.{key}" if where else str(key)))
+        elif isinstance(value, list):
+            stack.extend((item, f"{where}[{i}]") for i, item in enumerate(value))
+    return None
 
 
 def read_text_file(path: str | Path, max_bytes: int = MAX_FILE_BYTES) -> str:
@@ -206,7 +249,7 @@ def read_text_file(path: str | Path, max_bytes: int = MAX_FILE_BYTES) -> str:
 def parse_yaml(text: str, source: str) -> Any:
     """YAML text to data with the strict loader; every failure is a one-line ConfigError(<file>)."""
     try:
-        return yaml.load(text, Loader=_StrictLoader)  # noqa: S506 - _StrictLoader is a SafeLoader
+        data = yaml.load(text, Loader=_StrictLoader)  # noqa: S506 - _StrictLoader is a SafeLoader
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
@@ -216,6 +259,10 @@ def parse_yaml(text: str, source: str) -> Any:
         raise ConfigError(source, "<file>", f"is not valid YAML: {' '.join(str(exc).split())}") from None
     except RecursionError:
         raise ConfigError(source, "<file>", "is not valid YAML: nested too deeply") from None
+    huge = _out_of_range_number(data)
+    if huge is not None:
+        raise ConfigError(source, *huge)
+    return data
 
 
 def read_mapping(path: str | Path, max_bytes: int = MAX_FILE_BYTES) -> tuple[Mapping[str, Any], str]:

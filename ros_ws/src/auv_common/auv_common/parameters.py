@@ -18,12 +18,13 @@ from __future__ import annotations
 import array
 import math
 import re
+import sys
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from auv_common.config import ConfigError, load_yaml
+from auv_common.config import ConfigError, integer_digits, load_yaml
 
 # ROS parameter types (rcl_interfaces/ParameterType names, lower case).
 SCALAR_TYPES = ("bool", "integer", "double", "string")
@@ -132,6 +133,10 @@ class ParamSpec:
             return f"must be {'an integer' if kind == 'integer' else 'a number'}, got {value!r}"
         if kind == "integer" and not isinstance(value, int):
             return f"must be an integer, got {value!r}"
+        if kind == "integer" and not -(2**63) <= value < 2**63:
+            return f"must fit a 64-bit ROS integer, got an integer of {integer_digits(value)} digits"
+        if isinstance(value, int) and abs(value) > sys.float_info.max:
+            return f"must be a number in the float range, got an integer of {integer_digits(value)} digits"
         if not math.isfinite(value):
             return f"must be finite, got {value!r}"
         low_bad = self.minimum is not None and (
