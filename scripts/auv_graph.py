@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import fcntl
 import math
 import os
 import shutil
@@ -16,6 +17,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import weakref
 from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -407,6 +409,62 @@ COMPOSED_LABEL = "graph"
 BATCH_LABEL = "batch"  # the batch engine's entry in exit_codes (bringup's own process)
 
 
+MAX_DOMAIN_ID = 232  # ROS 2's limit for a DDS domain id (its port formula); 0-101 also leaves Linux's ephemeral ports
+GRAPH_LOCKS = Path(tempfile.gettempdir()) / "auv_ros_graphs"  # <id>.lock: held by the bringup flying on domain <id>
+_held_domains: dict[int, list] = {}  # domain -> [open lock file, how many GraphRuns of this process hold it]
+
+
+def check_domain_id() -> int:
+    """The ROS_DOMAIN_ID this run will use (the environment's, else ros_environment's default), checked:
+    a whole number in 0-232, else GraphError naming ROS_DOMAIN_ID (rcl would refuse it with a traceback)."""
+    text = os.environ.get("ROS_DOMAIN_ID")
+    text = ros_environment()["ROS_DOMAIN_ID"] if text is None else text
+    if not (text.isascii() and text.isdigit() and len(text) <= 3 and int(text) <= MAX_DOMAIN_ID):
+        raise GraphError(f"ROS_DOMAIN_ID: must be a whole number in ROS 2's valid range 0-{MAX_DOMAIN_ID} "
+                         f"(0-101 also keeps clear of Linux's ephemeral ports), got {text!r}")
+    return int(text)
+
+
+def claim_domain(domain: int) -> None:
+    """Hold <temp>/auv_ros_graphs/<domain>.lock (a POSIX lock: this process's, gone with it) for this run,
+    or GraphError when another process on this host holds it: another graph flies on this domain.
+    Immediate and race-free on one host; a graph on another host is caught once the nodes meet
+    (_refuse_a_second_graph). GraphRuns of one process share the claim (release_domain)."""
+    held = _held_domains.get(domain)
+    if held is not None:
+        held[1] += 1
+        return
+    GRAPH_LOCKS.mkdir(parents=True, exist_ok=True)
+    path = GRAPH_LOCKS / f"{domain}.lock"
+    try:
+        handle = open(path, "a+")  # noqa: SIM115 - held until release_domain (or the process ends)
+    except OSError as exc:
+        raise GraphError(f"ROS_DOMAIN_ID {domain}: cannot open its lock {path}: {exc.strerror}") from None
+    try:
+        fcntl.lockf(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        handle.seek(0)
+        holder = handle.read().strip() or "?"
+        handle.close()
+        raise GraphError(f"ROS_DOMAIN_ID {domain}: another graph runs on it (bringup pid {holder} holds {path}): "
+                         "stop it or give this run its own ROS_DOMAIN_ID") from None
+    handle.seek(0)
+    handle.truncate()
+    handle.write(f"{os.getpid()}\n")
+    handle.flush()
+    _held_domains[domain] = [handle, 1]
+
+
+def release_domain(domain: int) -> None:
+    held = _held_domains.get(domain)
+    if held is None:
+        return
+    held[1] -= 1
+    if held[1] <= 0:
+        del _held_domains[domain]
+        held[0].close()  # releases the lock
+
+
 def _refuse_a_second_graph(nodes: list[tuple[str, str]], ours: set[tuple[str, str]]) -> None:
     """Two nodes of one of our names on the domain: another graph runs there (a second bringup with the
     same ROS_DOMAIN_ID). Lockstep would mix the two graphs' messages; the run stops before it starts."""
@@ -544,6 +602,8 @@ class GraphRun:
         self.sim_time_ns = 0  # last /clock the recorder saw: progress, for the bar and for tests
         self.live_events = LiveEvents(options.print_events)
         self._logs: list = []
+        self._domain_release = None
+        domain = check_domain_id()
         run_dir = check_run_name(options.name, options.runs_dir)
         self.fleet = None
         self.members: dict[str, GraphRun] = {}
@@ -565,6 +625,9 @@ class GraphRun:
         self.run_dir = run_dir
         if self.run_dir.exists() and any(self.run_dir.iterdir()):
             raise GraphError(f"run folder {self.run_dir} already exists; pick another --name")
+        if options.engine != "batch":  # the batch engine flies on an in-process bus, not on the domain
+            claim_domain(domain)
+            self._domain_release = weakref.finalize(self, release_domain, domain)
         self.run_dir.mkdir(parents=True, exist_ok=True)
         self.bag_dir = (
             self.run_dir / "bag" if self.options.record else Path(tempfile.mkdtemp(prefix="auv_bag_")) / "bag"
@@ -1148,6 +1211,8 @@ class GraphRun:
             executor.shutdown()
             node.destroy_node()
             rclpy.try_shutdown(context=context)
+            if self._domain_release is not None:
+                self._domain_release()  # the domain is free again
         return self._summary(outcome, codes, recorder, wall_end - wall_run_start, wall_end - wall_start)
 
     def _execute_batch(self) -> dict:

@@ -72,6 +72,31 @@ def test_bad_option_is_refused_before_any_node_starts(tmp_path, args, names):
     _refused(tmp_path, *args, names=names)
 
 
+@pytest.mark.parametrize("value", ["abc", "-1", "", "300", "233", " 5", "1.5", "0x10", "\u0665"])
+def test_ros_domain_id_outside_ros2s_range_is_refused_before_start(tmp_path, monkeypatch, value):
+    monkeypatch.setenv("ROS_DOMAIN_ID", value)
+    line = _refused(tmp_path, names=("ROS_DOMAIN_ID", "0-232", repr(value)))
+    assert not (tmp_path / "runs").exists()
+    assert line.count("ROS_DOMAIN_ID") == 1
+
+
+@pytest.mark.parametrize("value", ["abc", "300"])
+def test_ros_domain_id_refusal_from_a_real_bringup_exits_2(tmp_path, value):
+    """Was a 16-line RCLError (abc) or exit 1 with run folders left behind (300)."""
+    cmd = [sys.executable, str(REPO / "scripts/bringup.py"), "--runs-dir", str(tmp_path / "runs"), "--no-progress"]
+    result = subprocess.run(cmd, env={**ros_environment(), "ROS_DOMAIN_ID": value}, capture_output=True, text=True,
+                            timeout=120)
+    assert result.returncode == 2 and result.stderr.count("\n") == 1, result.stderr
+    assert "ROS_DOMAIN_ID" in result.stderr and "Traceback" not in result.stderr
+    assert not (tmp_path / "runs").exists()
+
+
+@pytest.mark.parametrize("value", ["0", "96", "232"])
+def test_ros_domain_id_in_range_is_accepted(tmp_path, monkeypatch, value):
+    monkeypatch.setenv("ROS_DOMAIN_ID", value)
+    assert GraphRun(RunOptions(name="ok", runs_dir=tmp_path, progress=False, engine="batch")).run_dir.is_dir()
+
+
 @pytest.mark.parametrize("name", ["../../x", "a/b", ".hidden", "..", ""])
 def test_run_name_must_stay_inside_the_runs_dir(tmp_path, name):
     _refused(tmp_path, "--name", name, names=("--name",))
