@@ -97,6 +97,8 @@ RUN_DESCRIPTION_PARAMETERS = {
     "law_schedule": "--scenario (control.law_schedule)",
     "command_schedule": "--scenario (commands)",
     "free_running": "--free-running", "free_running.real_time_factor": "--real-time-factor",
+    # the graph's own lockstep wiring, from the nodes bringup starts (a wrong list hangs the start)
+    "lockstep.expected_subscribers": "",
 }
 MAX_REAL_TIME_FACTOR = 100.0
 
@@ -810,10 +812,13 @@ class GraphRun:
             for node, params in values.items():
                 for name in params:
                     if name in RUN_DESCRIPTION_PARAMETERS:
+                        hint = RUN_DESCRIPTION_PARAMETERS[name]
                         raise ConfigError(str(f), f"{node}.ros__parameters.{name}", "is set by bringup from the run "
-                                          f"description; use {RUN_DESCRIPTION_PARAMETERS[name]}")
+                                          f"description; use {hint}" if hint else "is bringup's own lockstep wiring "
+                                          "(from the nodes it starts), not settable from a params file")
                 merged.setdefault(node, {}).update(params)
             self.checked_params_files.append((Path(f), values))
+            self._check_failed_thrusters(f, values.get("thrusters", {}).get("failed_thrusters"))
         law = self.options.controller
         controller = merged.get("controller", {})
         gains = {**self.scenario_law_params(),
@@ -1001,6 +1006,23 @@ class GraphRun:
         if self.fleet is not None and node == "simulator":
             return "/simulator"
         return f"/{_t.check_namespace(self.options.namespace)}/{node}"
+
+    def _check_failed_thrusters(self, source, failed: list | None) -> None:
+        """thrusters.failed_thrusters names thrusters of this vehicle (the node would refuse it at start)."""
+        from auv_common.config import ConfigError
+
+        if not failed:
+            return
+        field = "thrusters.ros__parameters.failed_thrusters"
+        thrusters = getattr(self.vehicle, "thrusters", None)
+        if thrusters is None:
+            raise ConfigError(str(source), field, f"vehicle {self.vehicle_path} has fins and a propeller, "
+                                                  "no thrusters to fail")
+        names = [t.name for t in thrusters]
+        unknown = [n for n in failed if n not in names]
+        if unknown:
+            raise ConfigError(str(source), field, f"unknown thrusters {unknown} for vehicle {self.vehicle_path}, "
+                                                  f"known: {names}")
 
     def _params_files(self) -> list[Path]:
         """params.yaml (generated), then each --params-file as checked, keyed by the nodes' full names.

@@ -177,11 +177,28 @@ def test_unreadable_files_are_refused_naming_the_file(tmp_path, option, kind):
     ("thrusters:\n  ros__parameters:\n    vehicle: sdv\n", "use --vehicle"),
     ("thrusters:\n  ros__parameters:\n    allocator: magic\n", "'thrusters.ros__parameters.allocator'"),
     ("controller:\n  ros__parameters:\n    pid.limits.force_x_min: 10.0\n", "force_x_min"),
+    ("thrusters:\n  ros__parameters:\n    failed_thrusters: [T99]\n",
+     "'thrusters.ros__parameters.failed_thrusters': unknown thrusters ['T99']"),
+    ("thrusters:\n  ros__parameters:\n    failed_thrusters: [T1, T1, nope]\n", "unknown thrusters ['nope']"),
+    ("controller:\n  ros__parameters:\n    lockstep.expected_subscribers: ['/auv/x=1']\n",
+     "'controller.ros__parameters.lockstep.expected_subscribers': is bringup's own lockstep wiring"),
+    ("/**:\n  ros__parameters:\n    lockstep:\n      expected_subscribers: ['/auv/x=1']\n",
+     "lockstep.expected_subscribers': is bringup's own lockstep wiring"),
 ])
 def test_params_file_is_checked_against_what_each_node_declares(tmp_path, text, field):
     path = tmp_path / "params.yaml"
     path.write_text(text)
     _refused(tmp_path, "--params-file", str(path), names=("params.yaml", field))
+
+
+def test_failed_thrusters_of_the_vehicle_are_accepted_and_a_fin_vehicle_has_none(tmp_path):
+    path = tmp_path / "params.yaml"
+    path.write_text("thrusters:\n  ros__parameters:\n    failed_thrusters: [T1]\n")
+    run = GraphRun(RunOptions(name="ok", runs_dir=tmp_path / "ok", progress=False, engine="batch",
+                              params_files=[path]))
+    assert run.params_values["thrusters"]["failed_thrusters"] == ["T1"]
+    _refused(tmp_path, "--vehicle", "sdv", "--params-file", str(path),
+             names=("params.yaml", "failed_thrusters", "no thrusters to fail"))
 
 
 def test_param_spec_check_types_ranges_and_choices():
