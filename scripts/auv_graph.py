@@ -691,6 +691,7 @@ class GraphRun:
         self.scenario_data = self._resolved_scenario(raw, options)
         self.scenario = self._check_scenario(scenario_path)
         self._check_law_schedule(scenario_path)
+        self._check_law_rates(options, scenario_path, from_scenario)
         self._check_sensor_rates()
         self.params_values = self._check_params_files()
 
@@ -950,6 +951,24 @@ class GraphRun:
         for node, extra in o.extra_parameters.items():
             params.setdefault(node, {}).update(extra)
         return {self.node_name(node): {"ros__parameters": values} for node, values in params.items()}
+
+    def _check_law_rates(self, options: RunOptions, scenario_path: Path | None, from_scenario: set[str]) -> None:
+        """The law (and every law of control.law_schedule) can run at the control rate (its min_control_rate)."""
+        from auv_control.laws import control_rate_problem
+        from auv_control.parameters import parse_law_schedule
+
+        rate = float(self.options.control_rate)
+        rate_from = f"{scenario_path} control_rate" if "control_rate" in from_scenario else "--control-rate"
+        law = self.options.controller
+        problem = control_rate_problem(law, rate)
+        if problem:
+            where = "--controller" if options.controller is not None else f"{scenario_path}: field 'control.law'"
+            raise GraphError(f"{where}: {problem} (raise {rate_from} or pick another law)")
+        for _t_ns, scheduled in parse_law_schedule(self.scenario.law_schedule):
+            problem = control_rate_problem(scheduled, rate)
+            if problem:
+                raise GraphError(f"{scenario_path}: field 'control.law_schedule': {problem} "
+                                 f"(raise {rate_from} or pick another law)")
 
     def _check_law_schedule(self, scenario_path: Path | None) -> None:
         """control.law_schedule names registered laws (the scenario schema checks only the form)."""

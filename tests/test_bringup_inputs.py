@@ -97,6 +97,31 @@ def test_ros_domain_id_in_range_is_accepted(tmp_path, monkeypatch, value):
     assert GraphRun(RunOptions(name="ok", runs_dir=tmp_path, progress=False, engine="batch")).run_dir.is_dir()
 
 
+SCENARIO = REPO / "ros_ws/src/auv_dynamics/config/scenarios/ibubble_current.yaml"
+
+
+@pytest.mark.parametrize(("control", "field"), [
+    ("control:\n  law: nn_backstepping\n", "field 'control.law'"),
+    ("control:\n  law_schedule: [roc@5, nn_backstepping@10]\n", "field 'control.law_schedule'"),
+])
+def test_a_law_below_its_minimum_control_rate_is_refused_before_start(tmp_path, control, field):
+    line = _refused(tmp_path, "--controller", "nn_backstepping", names=("--controller", ">= 200 Hz", "got 10 Hz",
+                                                                       "--control-rate"))
+    assert "K2" in line  # the reason
+    scenario = tmp_path / "scenario.yaml"
+    scenario.write_text(SCENARIO.read_text() + control)
+    _refused(tmp_path, "--scenario", str(scenario), names=("scenario.yaml", field, ">= 200 Hz", "control_rate"))
+
+
+def test_a_law_at_its_minimum_control_rate_is_accepted(tmp_path):
+    run = GraphRun(RunOptions(name="ok", runs_dir=tmp_path, progress=False, engine="batch",
+                              controller="nn_backstepping", control_rate=200.0, physics_rate=200.0))
+    assert run.options.controller == "nn_backstepping"
+    from auv_control.laws import CONTROL_LAWS, min_control_rate
+
+    assert {law: min_control_rate(law) for law in CONTROL_LAWS if min_control_rate(law)} == {"nn_backstepping": 200.0}
+
+
 @pytest.mark.parametrize("name", ["../../x", "a/b", ".hidden", "..", ""])
 def test_run_name_must_stay_inside_the_runs_dir(tmp_path, name):
     _refused(tmp_path, "--name", name, names=("--name",))

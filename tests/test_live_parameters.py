@@ -33,6 +33,7 @@ BAD_VALUES = [
     ("controller", "pid.surge.kp", float("nan"), "nan"),
     ("controller", "pid.surge.kp", 1.0e9, "range"),
     ("controller", "controller", "bogus", "one of"),
+    ("controller", "controller", "nn_backstepping", "needs a control rate >= 200 Hz"),
     ("controller", "control_rate", 20.0, "read-only"),
     ("thrusters", "vehicle", "jhurov", "read-only"),
     ("thrusters", "failed_thrusters", ["T9"], "T9"),

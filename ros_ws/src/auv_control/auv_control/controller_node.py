@@ -44,7 +44,13 @@ from auv_common.ros.parameters import (
 )
 from auv_common.stamps import stamp_to_ns
 from auv_common.vehicle import load_vehicle, vehicle_file
-from auv_control.laws import CONTROL_LAWS, UnknownControlLaw, initialize_law, make_control_law
+from auv_control.laws import (
+    CONTROL_LAWS,
+    UnknownControlLaw,
+    control_rate_problem,
+    initialize_law,
+    make_control_law,
+)
 from auv_control.parameters import CONTROLLER_PARAMETERS, parse_law_schedule
 from auv_control.staleness import ERROR, OK, WARN, StalenessGate, default_max_age_ns
 
@@ -110,6 +116,10 @@ class ControllerNode(GraphNode):
             return result
         changes = {p.name: p.value for p in params}
         new_name = changes.get("controller", self.law_name)
+        if "controller" in changes:
+            problem = control_rate_problem(new_name, float(self.get_parameter("control_rate").value))
+            if problem:
+                return SetParametersResult(successful=False, reason=f"parameter 'controller': {problem}")
         if "controller" in changes or any(n.startswith(f"{new_name}.") for n in changes):
             try:
                 self._pending_law = (new_name, make_control_law(new_name, self._law_params(new_name, changes),

@@ -1,5 +1,9 @@
 """Registry of swappable control laws: the controller node picks one by name.
 
+A law that needs a fast loop says so with a class attribute `min_control_rate` (Hz; absent: any
+rate) and `min_control_rate_reason`; bringup and the controller node refuse it below that rate
+(control_rate_problem).
+
 Add a law by writing a class that satisfies `ControlLaw` (name, reset, compute) with
 `default_params()` and `parameter_specs()` static methods (the second gives each parameter its
 range, see auv_common.parameters.ParamSpec), and listing it in CONTROL_LAWS. The constructor is
@@ -40,7 +44,9 @@ __all__ = [
     "default_params",
     "flatten_params",
     "initialize_law",
+    "control_rate_problem",
     "make_control_law",
+    "min_control_rate",
     "parameter_specs",
     "resolve_params",
 ]
@@ -61,6 +67,21 @@ def _law_class(name: str) -> type:
         return CONTROL_LAWS[name]
     except (KeyError, TypeError):
         raise UnknownControlLaw(f"unknown control law {name!r}, known: {sorted(CONTROL_LAWS)}") from None
+
+
+def min_control_rate(name: str) -> float:
+    """The lowest control rate (Hz) a law is stable at: its `min_control_rate`, 0 if it needs none."""
+    return float(getattr(_law_class(name), "min_control_rate", 0.0))
+
+
+def control_rate_problem(name: str, control_rate: float) -> str | None:
+    """Why law `name` cannot run at control_rate (Hz), or None when it can."""
+    need = min_control_rate(name)
+    if control_rate >= need:
+        return None
+    reason = getattr(_law_class(name), "min_control_rate_reason", "")
+    return (f"control law '{name}' needs a control rate >= {need:g} Hz{f' ({reason})' if reason else ''}, "
+            f"got {control_rate:g} Hz")
 
 
 def make_control_law(name: str, params: Mapping[str, Any] | None = None, vehicle: Any = None) -> ControlLaw:
