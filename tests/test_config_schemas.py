@@ -79,7 +79,7 @@ def test_schemas_are_closed_and_carry_the_ranges(name: str) -> None:
     assert objects and all(o.get("additionalProperties") is False for o in objects)  # unknown keys refused
     if name == "vehicle":
         mass = schema["$defs"]["RigidBodyModel"]["properties"]["mass"]
-        assert (mass["exclusiveMinimum"], mass["maximum"]) == (0.0, 1e6)
+        assert (mass["minimum"], mass["maximum"]) == (1e-3, 1e6)  # 1 g: the physical minimum
         assert schema["properties"]["thrusters"]["maxItems"] == 64
     if name == "mission":
         speed = schema["$defs"]["WaypointModel"]["properties"]["speed"]

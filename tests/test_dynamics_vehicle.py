@@ -160,6 +160,12 @@ BAD_FILES = [
     ("negative_mass", r"mass: 24.0", "mass: -3", "rigid_body.mass"),
     ("nan_mass", r"mass: 24.0", "mass: .nan", "rigid_body.mass"),
     ("text_mass", r"mass: 24.0", "mass: heavy", "rigid_body.mass"),
+    ("subnormal_mass", r"mass: 24.0", "mass: 1.0e-300", "rigid_body.mass"),  # was accepted
+    ("milligram_mass", r"mass: 24.0", "mass: 1.0e-4", "rigid_body.mass"),  # below 1 g
+    ("huge_integer_mass", r"mass: 24.0", "mass: " + "9" * 5000, "rigid_body.mass"),  # was ValueError
+    ("no_thrusters", r"thrusters:\n(?:  - .*\n)+", "thrusters: []\n", "thrusters"),  # no actuator
+    ("tiny_inertia", r"inertia: \[1.04, 1.60, 2.00\]", "inertia: [1.0e-12, 1.0e-12, 1.0e-12]", "rigid_body.inertia"),
+    ("needle_inertia", r"inertia: \[1.04, 1.60, 2.00\]", "inertia: [1.0e-8, 1.0, 1.0]", "rigid_body.inertia"),
     ("indefinite_inertia", r"inertia: \[1.04, 1.60, 2.00\]", "inertia: [1.04, -1.60, 2.00]", "rigid_body.inertia"),
     ("indefinite_full_inertia", r"inertia: \[1.04, 1.60, 2.00\]", "inertia: [[1, 2, 0], [2, 1, 0], [0, 0, 1]]",
      "rigid_body.inertia"),

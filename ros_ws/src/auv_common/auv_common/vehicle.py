@@ -41,6 +41,13 @@ _SYM_TOL = 1e-9
 # Physical ranges, wide enough for any real AUV or ROV (a 24 kg iBubble to a 1000 t submersible);
 # a value outside is a typo or a unit error and would make every state NaN from t = 0.
 MAX_MASS = 1e6  # kg
+# Physical minima: a 1 g body is far below any vehicle; 1e-300 kg would make M^-1 overflow at once.
+MIN_MASS = 1e-3  # kg
+# Smallest principal moment of inertia: a 1 g body a millimetre across (m r^2 = 1e-9 kg m^2)...
+MIN_INERTIA = 1e-9  # kg m^2
+# ...and the smallest / largest principal moment: a rod 1000 times longer than it is thick
+# (~1e-6); thinner, and the rotational dynamics are too stiff to integrate (condition number).
+MIN_INERTIA_RATIO = 1e-6
 MAX_INERTIA = 1e9  # kg m^2, any entry of the inertia tensor
 MAX_LENGTH = 1e3  # m: hull dimensions, CG/CB offsets, thruster positions
 MAX_VOLUME = 1e4  # m^3
@@ -202,9 +209,14 @@ class GeometryModel(Section):
 
 
 class RigidBodyModel(Section):
-    """Mass (kg), inertia about the CG (kg m^2: 3 principal values or a 3x3 matrix), CG r_g (m)."""
+    """Mass (kg), inertia about the CG (kg m^2: 3 principal values or a 3x3 matrix), CG r_g (m).
 
-    mass: number(gt=0.0, le=MAX_MASS)
+    Physical minima (why: below them the model is no body and M^-1 overflows or is ill-conditioned):
+    mass >= 1e-3 kg (1 g); principal moments >= 1e-9 kg m^2 (1 g, 1 mm across) and >= 1e-6 of the
+    largest (a rod 1000 times longer than thick); the rigid-body mass matrix M_RB is positive definite.
+    """
+
+    mass: number(ge=MIN_MASS, le=MAX_MASS)
     inertia: square_matrix(3, MAX_INERTIA)
     r_g: Position
 
@@ -215,6 +227,12 @@ class RigidBodyModel(Section):
         if not is_positive_definite(inertia):
             raise ValueError(f"must be positive definite, eigenvalues {np.linalg.eigvalsh(inertia)}")
         a, b, c = np.linalg.eigvalsh(inertia)
+        if a < MIN_INERTIA:
+            raise ValueError(f"smallest principal moment {a:g} kg m^2 must be >= {MIN_INERTIA:g} kg m^2 "
+                             "(a 1 g body 1 mm across)")
+        if a < MIN_INERTIA_RATIO * c:
+            raise ValueError(f"principal moments {a:g}, {c:g}: the smallest must be >= {MIN_INERTIA_RATIO:g} of the "
+                             "largest (a rod 1000 times longer than thick; thinner is too stiff to integrate)")
         if c > a + b + 1e-9 * c:  # principal moments of any real body obey the triangle inequality
             raise ValueError(f"principal moments {a:g}, {b:g}, {c:g} violate I3 <= I1 + I2 (no real body)")
         return value
@@ -323,7 +341,8 @@ class VehicleModel(Section):
     hydrostatics: HydrostaticsModel
     hydrodynamics: HydrodynamicsModel
     thruster_defaults: ThrusterDefaultsModel = ThrusterDefaultsModel()
-    thrusters: Annotated[list[ThrusterModel], Field(max_length=MAX_THRUSTERS)]
+    # at least one: a thruster vehicle without thrusters has no actuator (nothing could steer it)
+    thrusters: Annotated[list[ThrusterModel], Field(min_length=1, max_length=MAX_THRUSTERS)]
     sensors: dict[str, Any] = {}
     geodetic_origin: GeodeticOriginModel | None = None
     locked_dofs: list[Literal[DOF_NAMES]] = []
@@ -350,6 +369,9 @@ class VehicleModel(Section):
                 if getattr(thruster, key) is None and getattr(self.thruster_defaults, key) is None:
                     raise FieldError(("thrusters", i, key), "is missing (give it here or in thruster_defaults)")
         params = self.build()
+        if not is_positive_definite(params.rigid_body_mass_matrix):
+            raise FieldError(("rigid_body",), "the rigid-body mass matrix M_RB (mass, inertia, r_g) is not "
+                             "positive definite")
         if not is_positive_definite(params.mass_matrix):
             raise FieldError(("hydrodynamics", "added_mass"), "M_RB + M_A is not positive definite")
         return self
@@ -383,9 +405,10 @@ def load_vehicle(path: str | Path) -> VehicleParams | NpsAuv2Params:
     """Read and validate a vehicle file (path or packaged name); any defect raises ConfigError.
 
     Besides structure, types and finiteness, every number must lie in a physical range (module
-    constants): mass 0 < m <= 1e6 kg; inertia entries <= 1e9 kg m^2; geometry, r_g, r_b and thruster
+    constants): mass 1e-3 <= m <= 1e6 kg; principal moments >= 1e-9 kg m^2 and >= 1e-6 of the
+    largest; inertia entries <= 1e9 kg m^2; geometry, r_g, r_b and thruster
     positions <= 1e3 m; volume <= 1e4 m^3; rho <= 1e4 kg/m^3; gravity <= 100 m/s^2; added-mass and
-    damping entries <= 1e9; thrust limits <= 1e6 N; motor TF coefficients <= 1e9; <= 64 thrusters.
+    damping entries <= 1e9; thrust limits <= 1e6 N; motor TF coefficients <= 1e9; 1 to 64 thrusters.
     """
     data, source = read_mapping(vehicle_file(path))
     if validate(VehicleKind, data, source).model == "nps_auv2":
