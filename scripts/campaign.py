@@ -79,7 +79,9 @@ def _dry_run(source: str, field: str, options_kwargs: dict, params: dict | None)
             path.write_text(yaml.safe_dump(params_document(params), sort_keys=False))
             files.append(path)
         try:
-            GraphRun(RunOptions(name="check", runs_dir=Path(tmp) / "runs", params_files=files, **options_kwargs))
+            # a check, not a run: on the batch engine it holds no ROS domain (auv_graph.claim_domain)
+            GraphRun(RunOptions(name="check", runs_dir=Path(tmp) / "runs", params_files=files,
+                                **{"engine": "batch", **options_kwargs}))
         except GraphError as exc:
             problem = " ".join(str(exc).split()).replace(str(Path(tmp) / "params.yaml"), "params")
             raise CampaignError(f"{source}: field '{field}': {problem}") from None
