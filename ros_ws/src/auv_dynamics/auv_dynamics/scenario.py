@@ -167,7 +167,10 @@ def load_scenario(path: str | Path) -> Scenario:
     vehicle = model.vehicle_params
     sensors = dict(model.sensors or {})
     environment = model.environment.build()
-    # the merged sensor set must parse as the simulator will parse it; errors name the scenario
+    # the vehicle's own sensors first, so that their errors name the vehicle file; then the merged
+    # set must parse as the simulator will parse it; errors name the scenario (its overrides)
+    SensorSuite(Fields(dict(vehicle.sensors or {}), str(vehicle_file(model.vehicle)), "sensors"), 0, vehicle.rho,
+                vehicle.gravity, vehicle.geodetic_origin, environment.seabed_depth)
     SensorSuite(Fields(merge_sensors(vehicle.sensors, sensors), source, "sensors"), 0, vehicle.rho, vehicle.gravity,
                 vehicle.geodetic_origin, environment.seabed_depth)
     return Scenario(
