@@ -139,6 +139,8 @@ def _vehicle(tmp: Path, old: str, new: str) -> Path:
 @pytest.mark.parametrize(("old", "new", "field"), [
     ("mass: 24.0", "mass: 1.0e+308", "rigid_body.mass"),
     ("mass: 24.0", "mass: .nan", "rigid_body.mass"),
+    ("mass: 24.0", "mass: 1.0e-300", "rigid_body.mass"),  # was accepted: below the 1 g minimum
+    ("inertia: [1.04, 1.60, 2.00]", "inertia: [1.0e-12, 1.0e-12, 1.0e-12]", "rigid_body.inertia"),
     ("linear_damping: [", "linear_damping: [1.0e+300, ", "linear_damping"),
 ])
 def test_vehicle_outside_physical_ranges_is_refused(tmp_path, old, new, field):
@@ -165,6 +167,14 @@ def test_params_file_integer_beyond_64_bits_is_a_field_error(tmp_path):
     path = tmp_path / "params.yaml"
     path.write_text(f"simulator:\n  ros__parameters:\n    seed: {2**64}\n")
     _refused(tmp_path, "--params-file", str(path), names=("params.yaml", "seed", "64-bit"))
+
+
+def test_thruster_vehicle_without_thrusters_is_refused(tmp_path):
+    text = VEHICLE.read_text()
+    head, _sep, _rest = text.partition("\nthrusters:\n")
+    path = tmp_path / "vehicle.yaml"
+    path.write_text(head + "\nthrusters: []\n")
+    _refused(tmp_path, "--vehicle", str(path), names=("vehicle.yaml", "'thrusters'", "no actuator"))
 
 
 def test_sensor_faster_than_the_physics_rate_is_refused_before_start(tmp_path):

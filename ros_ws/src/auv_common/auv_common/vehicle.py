@@ -342,7 +342,8 @@ class VehicleModel(Section):
     hydrodynamics: HydrodynamicsModel
     thruster_defaults: ThrusterDefaultsModel = ThrusterDefaultsModel()
     # at least one: a thruster vehicle without thrusters has no actuator (nothing could steer it)
-    thrusters: Annotated[list[ThrusterModel], Field(min_length=1, max_length=MAX_THRUSTERS)]
+    thrusters: Annotated[list[ThrusterModel], Field(min_length=1, max_length=MAX_THRUSTERS,
+                                                    description="1 to 64 thrusters: a thruster vehicle needs one")]
     sensors: dict[str, Any] = {}
     geodetic_origin: GeodeticOriginModel | None = None
     locked_dofs: list[Literal[DOF_NAMES]] = []
@@ -356,6 +357,13 @@ class VehicleModel(Section):
         if len(names) == len(DOF_NAMES):
             raise ValueError("cannot lock all six DOFs")
         return names
+
+    @field_validator("thrusters", mode="before")
+    @classmethod
+    def _actuated(cls, value: Any) -> Any:
+        if isinstance(value, list) and not value:
+            raise ValueError("must list at least one thruster: a thruster vehicle without one has no actuator")
+        return value
 
     @model_validator(mode="after")
     def _consistent(self) -> VehicleModel:

@@ -72,7 +72,7 @@ class NnBacksteppingLaw(ModelBasedLaw):
     name = "nn_backstepping"
     # K2 = 120 needs a fast loop (the notes: a step of <= 5 ms); at 10 Hz the law is unstable
     min_control_rate = 200.0
-    min_control_rate_reason = "its K2 = 120 needs a step of <= 5 ms (unstable at 10 Hz)"
+    min_control_rate_reason = "its K2 = 120 needs a step of <= 5 ms; at 10 Hz it is unstable"
     _SPECS = (
         ParamSpec("r1", 0.1, "Final allowable radius ρ∞ (m) of the error space (seed 003).", minimum=1e-3,
                   maximum=100.0),
