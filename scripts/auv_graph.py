@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import fcntl
 import math
 import os
 import shutil
@@ -16,6 +17,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import weakref
 from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -95,6 +97,8 @@ RUN_DESCRIPTION_PARAMETERS = {
     "law_schedule": "--scenario (control.law_schedule)",
     "command_schedule": "--scenario (commands)",
     "free_running": "--free-running", "free_running.real_time_factor": "--real-time-factor",
+    # the graph's own lockstep wiring, from the nodes bringup starts (a wrong list hangs the start)
+    "lockstep.expected_subscribers": "",
 }
 MAX_REAL_TIME_FACTOR = 100.0
 
@@ -407,6 +411,62 @@ COMPOSED_LABEL = "graph"
 BATCH_LABEL = "batch"  # the batch engine's entry in exit_codes (bringup's own process)
 
 
+MAX_DOMAIN_ID = 232  # ROS 2's limit for a DDS domain id (its port formula); 0-101 also leaves Linux's ephemeral ports
+GRAPH_LOCKS = Path(tempfile.gettempdir()) / "auv_ros_graphs"  # <id>.lock: held by the bringup flying on domain <id>
+_held_domains: dict[int, list] = {}  # domain -> [open lock file, how many GraphRuns of this process hold it]
+
+
+def check_domain_id() -> int:
+    """The ROS_DOMAIN_ID this run will use (the environment's, else ros_environment's default), checked:
+    a whole number in 0-232, else GraphError naming ROS_DOMAIN_ID (rcl would refuse it with a traceback)."""
+    text = os.environ.get("ROS_DOMAIN_ID")
+    text = ros_environment()["ROS_DOMAIN_ID"] if text is None else text
+    if not (text.isascii() and text.isdigit() and len(text) <= 3 and int(text) <= MAX_DOMAIN_ID):
+        raise GraphError(f"ROS_DOMAIN_ID: must be a whole number in ROS 2's valid range 0-{MAX_DOMAIN_ID} "
+                         f"(0-101 also keeps clear of Linux's ephemeral ports), got {text!r}")
+    return int(text)
+
+
+def claim_domain(domain: int) -> None:
+    """Hold <temp>/auv_ros_graphs/<domain>.lock (a POSIX lock: this process's, gone with it) for this run,
+    or GraphError when another process on this host holds it: another graph flies on this domain.
+    Immediate and race-free on one host; a graph on another host is caught once the nodes meet
+    (_refuse_a_second_graph). GraphRuns of one process share the claim (release_domain)."""
+    held = _held_domains.get(domain)
+    if held is not None:
+        held[1] += 1
+        return
+    GRAPH_LOCKS.mkdir(parents=True, exist_ok=True)
+    path = GRAPH_LOCKS / f"{domain}.lock"
+    try:
+        handle = open(path, "a+")  # noqa: SIM115 - held until release_domain (or the process ends)
+    except OSError as exc:
+        raise GraphError(f"ROS_DOMAIN_ID {domain}: cannot open its lock {path}: {exc.strerror}") from None
+    try:
+        fcntl.lockf(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        handle.seek(0)
+        holder = handle.read().strip() or "?"
+        handle.close()
+        raise GraphError(f"ROS_DOMAIN_ID {domain}: another graph runs on it (bringup pid {holder} holds {path}): "
+                         "stop it or give this run its own ROS_DOMAIN_ID") from None
+    handle.seek(0)
+    handle.truncate()
+    handle.write(f"{os.getpid()}\n")
+    handle.flush()
+    _held_domains[domain] = [handle, 1]
+
+
+def release_domain(domain: int) -> None:
+    held = _held_domains.get(domain)
+    if held is None:
+        return
+    held[1] -= 1
+    if held[1] <= 0:
+        del _held_domains[domain]
+        held[0].close()  # releases the lock
+
+
 def _refuse_a_second_graph(nodes: list[tuple[str, str]], ours: set[tuple[str, str]]) -> None:
     """Two nodes of one of our names on the domain: another graph runs there (a second bringup with the
     same ROS_DOMAIN_ID). Lockstep would mix the two graphs' messages; the run stops before it starts."""
@@ -544,6 +604,8 @@ class GraphRun:
         self.sim_time_ns = 0  # last /clock the recorder saw: progress, for the bar and for tests
         self.live_events = LiveEvents(options.print_events)
         self._logs: list = []
+        self._domain_release = None
+        domain = check_domain_id()
         run_dir = check_run_name(options.name, options.runs_dir)
         self.fleet = None
         self.members: dict[str, GraphRun] = {}
@@ -565,6 +627,9 @@ class GraphRun:
         self.run_dir = run_dir
         if self.run_dir.exists() and any(self.run_dir.iterdir()):
             raise GraphError(f"run folder {self.run_dir} already exists; pick another --name")
+        if options.engine != "batch":  # the batch engine flies on an in-process bus, not on the domain
+            claim_domain(domain)
+            self._domain_release = weakref.finalize(self, release_domain, domain)
         self.run_dir.mkdir(parents=True, exist_ok=True)
         self.bag_dir = (
             self.run_dir / "bag" if self.options.record else Path(tempfile.mkdtemp(prefix="auv_bag_")) / "bag"
@@ -626,6 +691,7 @@ class GraphRun:
         self.scenario_data = self._resolved_scenario(raw, options)
         self.scenario = self._check_scenario(scenario_path)
         self._check_law_schedule(scenario_path)
+        self._check_law_rates(options, scenario_path, from_scenario)
         self._check_sensor_rates()
         self.params_values = self._check_params_files()
 
@@ -747,10 +813,13 @@ class GraphRun:
             for node, params in values.items():
                 for name in params:
                     if name in RUN_DESCRIPTION_PARAMETERS:
+                        hint = RUN_DESCRIPTION_PARAMETERS[name]
                         raise ConfigError(str(f), f"{node}.ros__parameters.{name}", "is set by bringup from the run "
-                                          f"description; use {RUN_DESCRIPTION_PARAMETERS[name]}")
+                                          f"description; use {hint}" if hint else "is bringup's own lockstep wiring "
+                                          "(from the nodes it starts), not settable from a params file")
                 merged.setdefault(node, {}).update(params)
             self.checked_params_files.append((Path(f), values))
+            self._check_failed_thrusters(f, values.get("thrusters", {}).get("failed_thrusters"))
         law = self.options.controller
         controller = merged.get("controller", {})
         gains = {**self.scenario_law_params(),
@@ -883,6 +952,24 @@ class GraphRun:
             params.setdefault(node, {}).update(extra)
         return {self.node_name(node): {"ros__parameters": values} for node, values in params.items()}
 
+    def _check_law_rates(self, options: RunOptions, scenario_path: Path | None, from_scenario: set[str]) -> None:
+        """The law (and every law of control.law_schedule) can run at the control rate (its min_control_rate)."""
+        from auv_control.laws import control_rate_problem
+        from auv_control.parameters import parse_law_schedule
+
+        rate = float(self.options.control_rate)
+        rate_from = f"{scenario_path} control_rate" if "control_rate" in from_scenario else "--control-rate"
+        law = self.options.controller
+        problem = control_rate_problem(law, rate)
+        if problem:
+            where = "--controller" if options.controller is not None else f"{scenario_path}: field 'control.law'"
+            raise GraphError(f"{where}: {problem} (raise {rate_from} or pick another law)")
+        for _t_ns, scheduled in parse_law_schedule(self.scenario.law_schedule):
+            problem = control_rate_problem(scheduled, rate)
+            if problem:
+                raise GraphError(f"{scenario_path}: field 'control.law_schedule': {problem} "
+                                 f"(raise {rate_from} or pick another law)")
+
     def _check_law_schedule(self, scenario_path: Path | None) -> None:
         """control.law_schedule names registered laws (the scenario schema checks only the form)."""
         from auv_control.parameters import parse_law_schedule
@@ -938,6 +1025,23 @@ class GraphRun:
         if self.fleet is not None and node == "simulator":
             return "/simulator"
         return f"/{_t.check_namespace(self.options.namespace)}/{node}"
+
+    def _check_failed_thrusters(self, source, failed: list | None) -> None:
+        """thrusters.failed_thrusters names thrusters of this vehicle (the node would refuse it at start)."""
+        from auv_common.config import ConfigError
+
+        if not failed:
+            return
+        field = "thrusters.ros__parameters.failed_thrusters"
+        thrusters = getattr(self.vehicle, "thrusters", None)
+        if thrusters is None:
+            raise ConfigError(str(source), field, f"vehicle {self.vehicle_path} has fins and a propeller, "
+                                                  "no thrusters to fail")
+        names = [t.name for t in thrusters]
+        unknown = [n for n in failed if n not in names]
+        if unknown:
+            raise ConfigError(str(source), field, f"unknown thrusters {unknown} for vehicle {self.vehicle_path}, "
+                                                  f"known: {names}")
 
     def _params_files(self) -> list[Path]:
         """params.yaml (generated), then each --params-file as checked, keyed by the nodes' full names.
@@ -1148,6 +1252,8 @@ class GraphRun:
             executor.shutdown()
             node.destroy_node()
             rclpy.try_shutdown(context=context)
+            if self._domain_release is not None:
+                self._domain_release()  # the domain is free again
         return self._summary(outcome, codes, recorder, wall_end - wall_run_start, wall_end - wall_start)
 
     def _execute_batch(self) -> dict:

@@ -72,6 +72,56 @@ def test_bad_option_is_refused_before_any_node_starts(tmp_path, args, names):
     _refused(tmp_path, *args, names=names)
 
 
+@pytest.mark.parametrize("value", ["abc", "-1", "", "300", "233", " 5", "1.5", "0x10", "\u0665"])
+def test_ros_domain_id_outside_ros2s_range_is_refused_before_start(tmp_path, monkeypatch, value):
+    monkeypatch.setenv("ROS_DOMAIN_ID", value)
+    line = _refused(tmp_path, names=("ROS_DOMAIN_ID", "0-232", repr(value)))
+    assert not (tmp_path / "runs").exists()
+    assert line.count("ROS_DOMAIN_ID") == 1
+
+
+@pytest.mark.parametrize("value", ["abc", "300"])
+def test_ros_domain_id_refusal_from_a_real_bringup_exits_2(tmp_path, value):
+    """Was a 16-line RCLError (abc) or exit 1 with run folders left behind (300)."""
+    cmd = [sys.executable, str(REPO / "scripts/bringup.py"), "--runs-dir", str(tmp_path / "runs"), "--no-progress"]
+    result = subprocess.run(cmd, env={**ros_environment(), "ROS_DOMAIN_ID": value}, capture_output=True, text=True,
+                            timeout=120)
+    assert result.returncode == 2 and result.stderr.count("\n") == 1, result.stderr
+    assert "ROS_DOMAIN_ID" in result.stderr and "Traceback" not in result.stderr
+    assert not (tmp_path / "runs").exists()
+
+
+@pytest.mark.parametrize("value", ["0", "96", "232"])
+def test_ros_domain_id_in_range_is_accepted(tmp_path, monkeypatch, value):
+    monkeypatch.setenv("ROS_DOMAIN_ID", value)
+    assert GraphRun(RunOptions(name="ok", runs_dir=tmp_path, progress=False, engine="batch")).run_dir.is_dir()
+
+
+SCENARIO = REPO / "ros_ws/src/auv_dynamics/config/scenarios/ibubble_current.yaml"
+
+
+@pytest.mark.parametrize(("control", "field"), [
+    ("control:\n  law: nn_backstepping\n", "field 'control.law'"),
+    ("control:\n  law_schedule: [roc@5, nn_backstepping@10]\n", "field 'control.law_schedule'"),
+])
+def test_a_law_below_its_minimum_control_rate_is_refused_before_start(tmp_path, control, field):
+    line = _refused(tmp_path, "--controller", "nn_backstepping", names=("--controller", ">= 200 Hz", "got 10 Hz",
+                                                                       "--control-rate"))
+    assert "K2" in line  # the reason
+    scenario = tmp_path / "scenario.yaml"
+    scenario.write_text(SCENARIO.read_text() + control)
+    _refused(tmp_path, "--scenario", str(scenario), names=("scenario.yaml", field, ">= 200 Hz", "control_rate"))
+
+
+def test_a_law_at_its_minimum_control_rate_is_accepted(tmp_path):
+    run = GraphRun(RunOptions(name="ok", runs_dir=tmp_path, progress=False, engine="batch",
+                              controller="nn_backstepping", control_rate=200.0, physics_rate=200.0))
+    assert run.options.controller == "nn_backstepping"
+    from auv_control.laws import CONTROL_LAWS, min_control_rate
+
+    assert {law: min_control_rate(law) for law in CONTROL_LAWS if min_control_rate(law)} == {"nn_backstepping": 200.0}
+
+
 @pytest.mark.parametrize("name", ["../../x", "a/b", ".hidden", "..", ""])
 def test_run_name_must_stay_inside_the_runs_dir(tmp_path, name):
     _refused(tmp_path, "--name", name, names=("--name",))
@@ -89,11 +139,42 @@ def _vehicle(tmp: Path, old: str, new: str) -> Path:
 @pytest.mark.parametrize(("old", "new", "field"), [
     ("mass: 24.0", "mass: 1.0e+308", "rigid_body.mass"),
     ("mass: 24.0", "mass: .nan", "rigid_body.mass"),
+    ("mass: 24.0", "mass: 1.0e-300", "rigid_body.mass"),  # was accepted: below the 1 g minimum
+    ("inertia: [1.04, 1.60, 2.00]", "inertia: [1.0e-12, 1.0e-12, 1.0e-12]", "rigid_body.inertia"),
     ("linear_damping: [", "linear_damping: [1.0e+300, ", "linear_damping"),
 ])
 def test_vehicle_outside_physical_ranges_is_refused(tmp_path, old, new, field):
     line = _refused(tmp_path, "--vehicle", str(_vehicle(tmp_path, old, new)), names=("vehicle.yaml", field))
     assert "must" in line
+
+
+@pytest.mark.parametrize("digits", [400, 5000])
+def test_vehicle_integer_of_thousands_of_digits_is_a_field_error(tmp_path, digits):
+    """Python refuses to read an int over 4300 digits (ValueError) and a float() of 400 (OverflowError):
+    both are a field error naming the file and the field, like any out-of-range number."""
+    path = _vehicle(tmp_path, "mass: 24.0", "mass: " + "9" * digits)
+    _refused(tmp_path, "--vehicle", str(path), names=("vehicle.yaml", "rigid_body.mass", "digits"))
+
+
+@pytest.mark.parametrize(("digits", "key"), [(5000, "pid.surge.kp"), (400, "pid.surge.kp"), (30, "pid.surge.kp")])
+def test_params_file_integer_of_thousands_of_digits_is_a_field_error(tmp_path, digits, key):
+    path = tmp_path / "params.yaml"
+    path.write_text(f"controller:\n  ros__parameters:\n    {key}: {'9' * digits}\n")
+    _refused(tmp_path, "--params-file", str(path), names=("params.yaml", key))
+
+
+def test_params_file_integer_beyond_64_bits_is_a_field_error(tmp_path):
+    path = tmp_path / "params.yaml"
+    path.write_text(f"simulator:\n  ros__parameters:\n    seed: {2**64}\n")
+    _refused(tmp_path, "--params-file", str(path), names=("params.yaml", "seed", "64-bit"))
+
+
+def test_thruster_vehicle_without_thrusters_is_refused(tmp_path):
+    text = VEHICLE.read_text()
+    head, _sep, _rest = text.partition("\nthrusters:\n")
+    path = tmp_path / "vehicle.yaml"
+    path.write_text(head + "\nthrusters: []\n")
+    _refused(tmp_path, "--vehicle", str(path), names=("vehicle.yaml", "'thrusters'", "no actuator"))
 
 
 def test_sensor_faster_than_the_physics_rate_is_refused_before_start(tmp_path):
@@ -131,11 +212,28 @@ def test_unreadable_files_are_refused_naming_the_file(tmp_path, option, kind):
     ("thrusters:\n  ros__parameters:\n    vehicle: sdv\n", "use --vehicle"),
     ("thrusters:\n  ros__parameters:\n    allocator: magic\n", "'thrusters.ros__parameters.allocator'"),
     ("controller:\n  ros__parameters:\n    pid.limits.force_x_min: 10.0\n", "force_x_min"),
+    ("thrusters:\n  ros__parameters:\n    failed_thrusters: [T99]\n",
+     "'thrusters.ros__parameters.failed_thrusters': unknown thrusters ['T99']"),
+    ("thrusters:\n  ros__parameters:\n    failed_thrusters: [T1, T1, nope]\n", "unknown thrusters ['nope']"),
+    ("controller:\n  ros__parameters:\n    lockstep.expected_subscribers: ['/auv/x=1']\n",
+     "'controller.ros__parameters.lockstep.expected_subscribers': is bringup's own lockstep wiring"),
+    ("/**:\n  ros__parameters:\n    lockstep:\n      expected_subscribers: ['/auv/x=1']\n",
+     "lockstep.expected_subscribers': is bringup's own lockstep wiring"),
 ])
 def test_params_file_is_checked_against_what_each_node_declares(tmp_path, text, field):
     path = tmp_path / "params.yaml"
     path.write_text(text)
     _refused(tmp_path, "--params-file", str(path), names=("params.yaml", field))
+
+
+def test_failed_thrusters_of_the_vehicle_are_accepted_and_a_fin_vehicle_has_none(tmp_path):
+    path = tmp_path / "params.yaml"
+    path.write_text("thrusters:\n  ros__parameters:\n    failed_thrusters: [T1]\n")
+    run = GraphRun(RunOptions(name="ok", runs_dir=tmp_path / "ok", progress=False, engine="batch",
+                              params_files=[path]))
+    assert run.params_values["thrusters"]["failed_thrusters"] == ["T1"]
+    _refused(tmp_path, "--vehicle", "sdv", "--params-file", str(path),
+             names=("params.yaml", "failed_thrusters", "no thrusters to fail"))
 
 
 def test_param_spec_check_types_ranges_and_choices():
