@@ -204,6 +204,25 @@ class BatchGraph:
 
 # ---------------------------------------------------------------- one node on recorded inputs
 
+def run_node_parameters(run_dir: Path, node: str) -> tuple[str, dict]:
+    """(namespace, parameters) bringup gave node `node` ('controller') of a run: its params.yaml, then
+    params/*.yaml in order, as rcl applied them. FileNotFoundError when the folder has none."""
+    import yaml
+
+    values: dict = {}
+    namespace = None
+    for path in [run_dir / "params.yaml", *sorted((run_dir / "params").glob("*.yaml"))]:
+        if not path.is_file():
+            continue
+        for key, entry in (yaml.safe_load(path.read_text()) or {}).items():
+            if str(key).endswith(f"/{node}"):
+                namespace = namespace or str(key).removesuffix(f"/{node}").strip("/")
+                values.update((entry or {}).get("ros__parameters", {}))
+    if not values:
+        raise FileNotFoundError(f"{run_dir / 'params.yaml'}: no {node} parameters (not a bringup run folder?)")
+    return namespace or "auv", values
+
+
 def recorded_messages(bag_dir: Path, topics: list[str]) -> list[tuple[str, object]]:
     """(topic, rclpy message) of every recorded message on `topics`, in the bag's (log time) order."""
     from rclpy.serialization import deserialize_message

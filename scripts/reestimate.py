@@ -34,19 +34,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))  # batch_graph, beside 
 
 
 def estimator_parameters(run_dir: Path) -> tuple[str, dict]:
-    """(namespace, the estimator node's parameters) from the run's params.yaml and params/*.yaml, in order."""
-    values: dict = {}
-    namespace = None
-    for path in [run_dir / "params.yaml", *sorted((run_dir / "params").glob("*.yaml"))]:
-        if not path.is_file():
-            continue
-        for key, node in (yaml.safe_load(path.read_text()) or {}).items():
-            if key.endswith("/estimator"):
-                namespace = namespace or key.removesuffix("/estimator").strip("/")
-                values.update((node or {}).get("ros__parameters", {}))
-    if not values:
-        raise FileNotFoundError(f"{run_dir / 'params.yaml'}: no estimator parameters (not a bringup run folder?)")
-    return namespace or topics.DEFAULT_NAMESPACE, values
+    """(namespace, the estimator node's parameters) as bringup gave them (batch_graph.run_node_parameters)."""
+    from batch_graph import run_node_parameters
+
+    return run_node_parameters(run_dir, "estimator")
 
 
 def ekf_changes(params_files: list[str], sets: list[str]) -> dict:

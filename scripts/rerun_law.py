@@ -31,20 +31,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))  # batch_graph, beside 
 
 
 def controller_parameters(run_dir: Path) -> tuple[str, dict]:
-    """(namespace, the controller node's parameters) from params.yaml and params/*.yaml, in order."""
-    files = [run_dir / "params.yaml", *sorted((run_dir / "params").glob("*.yaml"))]
-    values: dict = {}
-    namespace = None
-    for path in files:
-        if not path.is_file():
-            continue
-        for key, node in (yaml.safe_load(path.read_text()) or {}).items():
-            if key.endswith("/controller"):
-                namespace = namespace or key.removesuffix("/controller").strip("/")
-                values.update((node or {}).get("ros__parameters", {}))
-    if not values:
-        raise FileNotFoundError(f"{run_dir / 'params.yaml'}: no controller parameters (not a bringup run folder?)")
-    return namespace or "auv", values
+    """(namespace, the controller node's parameters) as bringup gave them (batch_graph.run_node_parameters)."""
+    from batch_graph import run_node_parameters
+
+    return run_node_parameters(run_dir, "controller")
 
 
 def law_params(values: dict, laws: list[str]) -> dict[str, dict]:

@@ -15,12 +15,10 @@ fresh lists and dicts; the decoded messages themselves are shared and must be tr
 
 from __future__ import annotations
 
-import contextlib
 import functools
-import gc
 import os
 import threading
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -29,6 +27,7 @@ from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
 
 from auv_common import frames
+from auv_common.gc_pause import gc_paused
 from auv_common.stamps import header_ns
 
 CACHE_LIMIT_BYTES = 256 * 1024 * 1024  # bag files above this total size are read per call, never cached
@@ -57,21 +56,6 @@ def _signature(bag: Path) -> tuple[tuple, int]:
     return (str(path), files), sum(f[1] for f in files)
 
 
-@contextlib.contextmanager
-def _gc_paused() -> Iterator[None]:
-    """No cyclic garbage collection while a bag is read or decoded.
-
-    Those allocate ~10^5 acyclic objects that live on (raw records, message dataclasses): each
-    allocation burst would trigger collections that traverse the whole heap again, a fifth of a
-    report's time. Reference counting still frees everything; cycles wait for the next collection.
-    """
-    enabled = gc.isenabled()
-    gc.disable()
-    try:
-        yield
-    finally:
-        if enabled:
-            gc.enable()
 
 
 @functools.cache
@@ -88,7 +72,7 @@ def _counts(reader: Reader) -> dict[str, int]:
 def _load(bag: Path, key: tuple) -> _CachedBag:
     """One open, one pass: the counts and the raw messages of every topic."""
     raw: dict[str, list[tuple[str, bytes]]] = {}
-    with _gc_paused(), Reader(bag) as reader:
+    with gc_paused(), Reader(bag) as reader:
         counts = _counts(reader)
         for conn, _t, data in reader.messages():
             raw.setdefault(conn.topic, []).append((conn.msgtype, data))
@@ -120,7 +104,7 @@ def clear_cache() -> None:
 def _decode(entry: _CachedBag, topic: str) -> list:
     if topic not in entry.decoded:
         typestore = _typestore()
-        with _gc_paused():
+        with gc_paused():
             entry.decoded[topic] = [typestore.deserialize_cdr(data, msgtype)
                                     for msgtype, data in entry.raw.get(topic, [])]
         entry.raw.pop(topic, None)  # decoded once: the CDR is no longer needed
@@ -130,7 +114,7 @@ def _decode(entry: _CachedBag, topic: str) -> list:
 def _read_uncached(bag: Path, wanted: tuple[str, ...]) -> dict[str, list]:
     typestore = _typestore()
     out: dict[str, list] = {t: [] for t in wanted}
-    with _gc_paused(), Reader(bag) as reader:
+    with gc_paused(), Reader(bag) as reader:
         connections = [c for c in reader.connections if c.topic in wanted]
         for conn, _t, raw in reader.messages(connections=connections):
             out[conn.topic].append(typestore.deserialize_cdr(raw, conn.msgtype))

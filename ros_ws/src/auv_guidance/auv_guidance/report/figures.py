@@ -7,16 +7,15 @@ depth positive down, attitude NED/FRD Euler angles, wrenches base_link FLU as re
 
 from __future__ import annotations
 
-import contextlib
-import gc
 import io
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from PIL import Image
 
+from auv_common.gc_pause import gc_paused
 from auv_guidance.report.metrics import estimator_errors, tracking
 from auv_guidance.report.series import RunSeries
 from auv_guidance.track import Leg
@@ -197,23 +196,11 @@ def thrusters(series: RunSeries, events: Sequence[dict] = ()) -> bytes:
     return _png(fig, events)
 
 
-@contextlib.contextmanager
-def _gc_paused() -> Iterator[None]:
-    """No cyclic garbage collection while the figures are drawn: matplotlib allocates ~10^5 objects per
-    figure, and the collections they trigger would traverse the whole heap again and again. The figures'
-    own reference cycles are freed by the next collection after the pause."""
-    enabled = gc.isenabled()
-    gc.disable()
-    try:
-        yield
-    finally:
-        if enabled:
-            gc.enable()
 
 
 def all_figures(series: RunSeries, legs: Sequence[Leg], events: Sequence[dict] = ()) -> list[tuple[str, str, bytes]]:
     """(file stem, title, PNG) of every figure, in report order; WARN / ERROR `events` marked on the time plots."""
-    with _gc_paused():
+    with gc_paused():
         return [
             ("plan_view", "Plan view: path, way-points, leg switches, true and estimated tracks",
              plan_view(series, legs)),
