@@ -427,7 +427,7 @@ def bench_graph(sim_time: float, control_rate: float, rss_checkpoint: float = 30
 
     with tempfile.TemporaryDirectory() as tmp:
         options = RunOptions(name="benchmark", sim_time=sim_time, runs_dir=Path(tmp), progress=False,
-                             control_rate=control_rate, engine=engine)
+                             control_rate=control_rate, engine=engine, print_events=False)
         run = GraphRun(options)
         sampler = UsageSampler(run, min(rss_checkpoint, sim_time / 2.0))
         try:
@@ -453,7 +453,7 @@ def bench_batch_step(sim_time: float, control_rate: float) -> dict:
 
     with tempfile.TemporaryDirectory() as tmp:
         summary = GraphRun(RunOptions(name="benchmark_batch", sim_time=sim_time, runs_dir=Path(tmp), progress=False,
-                                      control_rate=control_rate, engine="batch")).execute()
+                                      control_rate=control_rate, engine="batch", print_events=False)).execute()
     steps = summary["sim_time"] * control_rate
     return {"step_us": summary["wall_time"] / steps * 1e6, "real_time_factor": summary["real_time_factor"],
             "release_wall_time": summary["release_wall_time"], "error": summary["error"]}
