@@ -581,7 +581,16 @@ class LiveEvents:
 
         from auv_common.ros.qos import LOCKSTEP_QOS
 
-        node.create_subscription(DiagnosticArray, _t.DIAGNOSTICS, self.offer, LOCKSTEP_QOS)
+        self._subscription = node.create_subscription(DiagnosticArray, _t.DIAGNOSTICS, self.offer, LOCKSTEP_QOS)
+
+    def poll(self) -> None:
+        """Take what DDS queued since the last look, without an executor pass (as the recorder's taps do):
+        in flight bringup's node is not spun. On the bus every message was delivered already."""
+        from auv_common.ros.qos import take_queued
+
+        if getattr(self, "_subscription", None) is not None:
+            for msg in take_queued(self._subscription):
+                self.offer(msg)
 
 
 class GraphRun:
@@ -1419,7 +1428,7 @@ class GraphRun:
             while running():
                 recorder.spin_once(timeout_sec=0.02)
                 raise_if_recording_failed(recorder)
-                executor.spin_once(timeout_sec=0.0)  # bringup's own node: the live events
+                self.live_events.poll()
                 self._check_children()
                 total = recorder.total()
                 now = time.monotonic()
