@@ -21,23 +21,15 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-# module -> node class, for every node module bringup starts (auv_graph.NODES, the fleet simulator)
-NODE_CLASSES = {
-    "auv_dynamics.simulator_node": "SimulatorNode",
-    "auv_dynamics.fleet_simulator_node": "FleetSimulatorNode",
-    "auv_control.thruster_node": "ThrusterNode",
-    "auv_estimation.estimator_node": "EstimatorNode",
-    "auv_guidance.planner_node": "PlannerNode",
-    "auv_control.controller_node": "ControllerNode",
-}
-# module -> the node's default name (what bringup keys its parameters by, under the namespace)
-NODE_NAMES = {
-    "auv_dynamics.simulator_node": "simulator",
-    "auv_dynamics.fleet_simulator_node": "simulator",
-    "auv_control.thruster_node": "thrusters",
-    "auv_estimation.estimator_node": "estimator",
-    "auv_guidance.planner_node": "planner",
-    "auv_control.controller_node": "controller",
+# module -> (the node's default name, which bringup keys its parameters by; its class), for every node
+# module bringup starts (auv_graph.NODES and the fleet simulator)
+NODE_MODULES = {
+    "auv_dynamics.simulator_node": ("simulator", "SimulatorNode"),
+    "auv_dynamics.fleet_simulator_node": ("simulator", "FleetSimulatorNode"),
+    "auv_control.thruster_node": ("thrusters", "ThrusterNode"),
+    "auv_estimation.estimator_node": ("estimator", "EstimatorNode"),
+    "auv_guidance.planner_node": ("planner", "PlannerNode"),
+    "auv_control.controller_node": ("controller", "ControllerNode"),
 }
 # Deliveries between two looks at the clock, the stop flag and the progress bar (about one step).
 DELIVERIES_PER_SLICE = 64
@@ -63,7 +55,7 @@ class BatchNode:
 
 
 def node_class(module: str) -> type:
-    return getattr(importlib.import_module(module), NODE_CLASSES[module])
+    return getattr(importlib.import_module(module), NODE_MODULES[module][1])
 
 
 class BatchGraph:
@@ -133,15 +125,12 @@ class BatchGraph:
 
     def deliver(self, max_deliveries: int = DELIVERIES_PER_SLICE) -> int:
         """Up to `max_deliveries` deliveries; a callback's exception becomes a NodeCrashError naming its node."""
-        bus = self.bus
         n = 0
-        while n < max_deliveries and bus._queue:
-            sub = bus._queue[0][0]
-            try:
-                bus.spin_once()
-            except Exception as exc:  # noqa: BLE001 - a node's crash, reported with its name
-                raise NodeCrashError(self._label_of(sub.node), exc) from exc
-            n += 1
+        try:
+            while n < max_deliveries and self.bus.spin_once():
+                n += 1
+        except Exception as exc:  # noqa: BLE001 - a node's crash, reported with its name
+            raise NodeCrashError(self._label_of(self.bus.running_node), exc) from exc
         return n
 
     def step_idle(self) -> bool:
@@ -150,13 +139,10 @@ class BatchGraph:
         return self.bus.pending() > 0
 
     def _run_timers(self) -> None:
-        for timer in list(self.bus.timers):
-            if timer.is_canceled() or timer not in self.bus.timers:
-                continue
-            try:
-                timer.callback()
-            except Exception as exc:  # noqa: BLE001
-                raise NodeCrashError(self._label_of(timer.node), exc) from exc
+        try:
+            self.bus.run_due_timers()
+        except Exception as exc:  # noqa: BLE001
+            raise NodeCrashError(self._label_of(self.bus.running_node), exc) from exc
 
     def _label_of(self, node) -> str:  # noqa: ANN001
         for n in self.nodes:
@@ -255,7 +241,7 @@ def replay_node(module: str, namespace: str, parameters: dict, messages: list[tu
 
     from auv_common.ros.qos import LOCKSTEP_QOS
 
-    name = NODE_NAMES[module]
+    name = NODE_MODULES[module][0]
     full_name = f"{namespace.rstrip('/')}/{name}" if namespace.strip("/") else f"/{name}"
     values = {k: v for k, v in parameters.items() if v != []}  # an empty list has no type for rcl
     source = None

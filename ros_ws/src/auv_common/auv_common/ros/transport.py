@@ -7,7 +7,7 @@ built on when it is constructed:
   composed one (five nodes in one process, still over DDS).
 * an `InProcessBus` chosen with `use(bus)`: publishers, subscriptions, services and timers are
   plain Python objects of the bus, and a publish appends a delivery to one FIFO queue that
-  `bus.spin()` works through on the caller's thread. No message is serialised except for raw
+  `bus.spin_once()` works through on the caller's thread. No message is serialised except for raw
   subscribers (the recorder), no DDS entity exists for a topic, and nothing waits on a wall clock.
 
 The node code is the same in every case: it converts messages, holds parameters and calls its
@@ -196,6 +196,7 @@ class InProcessBus:
         self.timers: list[BusTimer] = []
         self._queue: deque[tuple[BusSubscription, object, dict]] = deque()
         self.delivered = 0
+        self.running_node = None  # the node whose callback runs now (who crashed, when one raises)
         self.node_namespace: str | None = None  # the namespace nodes constructed now get (None: rcl's)
         self.context = None  # the rclpy Context nodes built on the bus join (None: rclpy's default)
 
@@ -299,6 +300,7 @@ class InProcessBus:
         if not self._queue:
             return False
         sub, msg, cache = self._queue.popleft()
+        self.running_node = sub.node
         if sub.raw:
             data = cache.get("cdr")
             if data is None:
@@ -306,22 +308,19 @@ class InProcessBus:
             sub.callback(data)
         else:
             sub.callback(msg)
+        self.running_node = None
         self.delivered += 1
         return True
 
-    def spin(self, max_deliveries: int | None = None) -> int:
-        """Deliver until the queue is empty (or `max_deliveries`); returns how many were delivered."""
-        n = 0
-        while (max_deliveries is None or n < max_deliveries) and self.spin_once():
-            n += 1
-        return n
-
     def run_due_timers(self) -> int:
-        """With nothing left to deliver, every waiting party's timers are due: run each live one once."""
+        """With nothing left to deliver, every waiting party's timers are due: run each live one once
+        (the lockstep start gate, an invalid input's grace)."""
         fired = 0
         for timer in list(self.timers):
             if not timer.is_canceled() and timer in self.timers:
+                self.running_node = timer.node
                 timer.callback()
+                self.running_node = None
                 fired += 1
         return fired
 
