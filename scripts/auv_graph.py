@@ -107,6 +107,10 @@ class GraphError(RuntimeError):
     """The run cannot start (bad input) or had to stop (crash, stall)."""
 
 
+class SecondGraphError(GraphError):
+    """Another graph holds this ROS domain: the run stops before it flies and keeps no bag."""
+
+
 class Interrupted(KeyboardInterrupt):  # noqa: N818 - it is a KeyboardInterrupt, so every handler of Ctrl-C sees it
     """The run was asked to stop by a signal (SIGINT or SIGTERM)."""
 
@@ -473,7 +477,7 @@ def _refuse_a_second_graph(nodes: list[tuple[str, str]], ours: set[tuple[str, st
     twice = sorted(f"{ns.rstrip('/')}/{name}" for (name, ns), count in Counter(nodes).items()
                    if count > 1 and (name, ns) in ours)
     if twice:
-        raise GraphError(f"another graph runs on ROS_DOMAIN_ID {os.environ.get('ROS_DOMAIN_ID', '0')} (its "
+        raise SecondGraphError(f"another graph runs on ROS_DOMAIN_ID {os.environ.get('ROS_DOMAIN_ID', '0')} (its "
                          f"{', '.join(twice)} is already there): stop it or give this run its own ROS_DOMAIN_ID")
 
 
@@ -1240,7 +1244,9 @@ class GraphRun:
                 "/" + label for label, _m, _ns in self.processes()]
             status = LockstepStatus(node, names, self.options.namespace)
             self.live_events.subscribe(node)
-            self._spin_until(executor, lambda: recorder.matched() and status.all_ready(executor),
+            # Another graph's node may be discovered only now (a busy machine): still refused before release.
+            self._spin_until(executor, lambda: (self._graph_alone(node) and recorder.matched()
+                                                and status.all_ready(executor)),
                              "every lockstep link to match", status.describe)
             self._unpause(node, executor)
             wall_run_start = time.monotonic()
@@ -1253,11 +1259,14 @@ class GraphRun:
             outcome["error"] = "interrupted by the user"
         except GraphError as exc:
             outcome["error"] = str(exc)
+            outcome["second_graph"] = isinstance(exc, SecondGraphError)
         finally:
             wall_end = time.monotonic()
             codes = self._stop_children()
             if recorder is not None:
                 recorder.close()
+                if outcome.get("second_graph"):
+                    shutil.rmtree(self.bag_dir, ignore_errors=True)  # opened before the refusal, holds no flight
             executor.shutdown()
             node.destroy_node()
             rclpy.try_shutdown(context=context)
@@ -1378,6 +1387,13 @@ class GraphRun:
         if dead:
             name, code = dead
             raise GraphError(f"node '{name}' exited with code {code}:\n{self.log_tail(name)}")
+
+    def _graph_alone(self, node) -> bool:  # noqa: ANN001 - bringup's GraphNode
+        """True, or SecondGraphError when a node of one of our names is on the domain twice."""
+        expected = {(label.rpartition("/")[2], namespace) for label, _m, namespace in self.processes()}
+        _refuse_a_second_graph(node.get_node_names_and_namespaces(),
+                               expected | {(node.get_name(), node.get_namespace())})
+        return True
 
     def _wait_for_graph(self, node, executor) -> None:
         expected = {(label.rpartition("/")[2], namespace) for label, _m, namespace in self.processes()}
