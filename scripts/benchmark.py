@@ -29,7 +29,6 @@ from pathlib import Path
 import numpy as np
 
 REPO = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(REPO / "scripts"))
 
 
 def _per_call_us(fn, calls: int, repeats: int = 5, clock=time.perf_counter) -> float:
@@ -324,7 +323,7 @@ def bench_round_trips(seconds: float = 3.0, lean: bool = False) -> float:
     from auv_common.ros.qos import LOCKSTEP_QOS
 
     # The echo dies with this process (even by SIGKILL) and is stopped by its pid, SIGKILL after a grace.
-    echo = subprocess.Popen([sys.executable, str(REPO / "scripts" / "die_with_parent.py"), str(os.getpid()),
+    echo = subprocess.Popen([sys.executable, "-m", "auv_bringup.die_with_parent", str(os.getpid()),
                              sys.executable, __file__, "--echo-lean" if lean else "--echo"],
                             env=dict(os.environ), start_new_session=True)
     context = rclpy.Context()
@@ -423,7 +422,7 @@ class UsageSampler:
 
 
 def bench_graph(sim_time: float, control_rate: float, rss_checkpoint: float = 300.0, engine: str = "processes") -> dict:
-    from auv_graph import GraphRun, RunOptions
+    from auv_bringup.graph import GraphRun, RunOptions
 
     with tempfile.TemporaryDirectory() as tmp:
         options = RunOptions(name="benchmark", sim_time=sim_time, runs_dir=Path(tmp), progress=False,
@@ -449,7 +448,7 @@ def bench_graph(sim_time: float, control_rate: float, rss_checkpoint: float = 30
 
 def bench_batch_step(sim_time: float, control_rate: float) -> dict:
     """The batch engine's lockstep step: wall time of the flight (release to end, recording on) per step."""
-    from auv_graph import GraphRun, RunOptions
+    from auv_bringup.graph import GraphRun, RunOptions
 
     with tempfile.TemporaryDirectory() as tmp:
         summary = GraphRun(RunOptions(name="benchmark_batch", sim_time=sim_time, runs_dir=Path(tmp), progress=False,
@@ -470,7 +469,7 @@ def bench_startup(engine: str, runs: int = 3) -> dict[str, float]:
     for i in range(runs):
         with tempfile.TemporaryDirectory() as tmp:
             t0 = time.monotonic()
-            proc = subprocess.run([sys.executable, str(REPO / "scripts" / "bringup.py"), "--engine", engine,
+            proc = subprocess.run([sys.executable, "-m", "auv_bringup.bringup", "--engine", engine,
                                    "--sim-time", "1", "--no-progress", "--no-report", "--runs-dir", tmp,
                                    "--name", f"startup{i}"], capture_output=True, text=True, env=dict(os.environ))
             total.append(time.monotonic() - t0)
@@ -489,7 +488,7 @@ def bench_campaign(path: Path, workers: int) -> dict[str, float]:
 
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.monotonic()
-        proc = subprocess.run([sys.executable, str(REPO / "scripts" / "campaign.py"), str(path), "--out", tmp,
+        proc = subprocess.run([sys.executable, "-m", "auv_bringup.campaign", str(path), "--out", tmp,
                                "--workers", str(workers), "--no-progress"], capture_output=True, text=True,
                               env=dict(os.environ))
         wall = time.monotonic() - t0
@@ -520,7 +519,7 @@ def main() -> int:
     parser.add_argument("--mode", choices=("multi", "composed", "both", "none"), default="both",
                         help="DDS graph run(s): the five processes, bringup --engine composed, both (default), none")
     parser.add_argument("--no-startup", action="store_true", help="skip the start-up times")
-    parser.add_argument("--campaign", type=Path, default=REPO / "ros_ws/src/auv_dynamics/config/campaigns"
+    parser.add_argument("--campaign", type=Path, default=REPO / "ros_ws/src/auv_bringup/config/campaigns"
                         / "pid_currents.yaml",
                         help="campaign for the throughput figure (default: the shipped 20-run pid_currents)")
     parser.add_argument("--no-campaign", action="store_true", help="skip the campaign throughput")

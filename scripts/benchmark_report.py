@@ -58,10 +58,10 @@ class _Bench:
     """The report's modules, instrumented; repeat() times one summary + report."""
 
     def __init__(self, run_dir: Path) -> None:
+        import auv_bringup.report as report_module
+        import auv_bringup.report.series as series
+        import auv_bringup.run_report as run_report
         import auv_common.bag as bag_module
-        import auv_guidance.report as report_module
-        import auv_guidance.report.series as series
-        import auv_guidance.run_report as run_report
         from auv_guidance.mission import load_mission
 
         self.bag = run_dir / "bag"

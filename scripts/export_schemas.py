@@ -18,11 +18,11 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from auv_bringup.campaign_file import CampaignModel
+from auv_bringup.fleet import FleetModel
 from auv_common.nps_auv2_params import NpsAuv2Model
 from auv_common.schema import json_schema
 from auv_common.vehicle import VehicleModel
-from auv_dynamics.campaign import CampaignModel
-from auv_dynamics.fleet import FleetModel
 from auv_dynamics.scenario import ScenarioModel
 from auv_guidance.mission import MissionModel
 

@@ -15,12 +15,12 @@ fi
 stamp="$venv/.auv_install_stamp"
 want="$(cat "$repo/requirements.txt" "$repo"/ros_ws/src/*/setup.py "$repo"/ros_ws/src/*/package.xml | sha256sum | cut -d' ' -f1)"
 if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
-  echo "[setup] installing pinned dependencies and the five ament_python packages"
+  echo "[setup] installing pinned dependencies and the six ament_python packages"
   log="$venv/pip-install.log"
   {
     "$venv/bin/python" -m pip install --upgrade pip &&
     "$venv/bin/python" -m pip install -r "$repo/requirements.txt" &&
-    for pkg in auv_common auv_dynamics auv_control auv_estimation auv_guidance; do
+    for pkg in auv_common auv_dynamics auv_control auv_estimation auv_guidance auv_bringup; do
       "$venv/bin/python" -m pip install --no-deps -e "$repo/ros_ws/src/$pkg" || exit 1
     done
   } >"$log" 2>&1 || { tail -40 "$log"; echo "[setup] pip install failed, full log: $log" >&2; exit 1; }

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# README test command: set up .venv if needed, lint, then run pytest once.
+# README test command: set up .venv if needed, lint, check the import contracts, then run pytest once.
 # Arguments go to pytest as they are: with no test path among them pytest runs `tests`
 # (pyproject.toml testpaths), so `scripts/test.sh -q` runs the whole suite and
 # `scripts/test.sh tests/test_x.py -k foo` only what is named (paths from the repository root).
@@ -12,4 +12,6 @@ bash "$repo/scripts/setup_env.sh"
 source "$repo/scripts/ros_env.sh"
 cd "$repo"
 .venv/bin/ruff check .
+# import contracts (.importlinter): quiet when kept, the whole report when one is broken
+contracts="$(.venv/bin/lint-imports --no-cache 2>&1)" || { echo "$contracts"; exit 1; }
 exec .venv/bin/python -m pytest "$@"

@@ -37,7 +37,17 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(REPO / "scripts"))
+
+
+def load_script(name: str):
+    """A repository script (scripts/<name>.py) as a module: the scripts are not a package and not on sys.path."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(name, REPO / "scripts" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    return module
 
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 from auv_common.dds import apply_dds_environment  # noqa: E402 - the environment comes before anything starts ROS
@@ -61,7 +71,7 @@ def node_name(name: str) -> str:
 
 def start_node(module: str, name: str, *ros_args: str, namespace: str = NAMESPACE) -> subprocess.Popen:
     """`python -m module` as node `name` in the namespace, output captured; stop it with stop_node."""
-    from auv_graph import ros_environment
+    from auv_bringup.graph import ros_environment
 
     cmd = [sys.executable, "-m", module, "--ros-args", "-r", f"__node:={name}", "-r", f"__ns:=/{namespace}",
            *ros_args]
@@ -133,8 +143,8 @@ def bringup_refusal(runs_dir: Path, *args: str) -> str:
     Fails if the input is accepted; asserts nothing was written under runs_dir (no node started;
     a runs_dir that is a file, a device or a folder holding something is left as it was).
     """
-    import bringup
-    from auv_graph import GraphError, GraphRun
+    import auv_bringup.bringup as bringup
+    from auv_bringup.graph import GraphError, GraphRun
 
     def listing() -> list[str] | None:  # what runs_dir holds (None: not a folder, or not there)
         return sorted(p.name for p in Path(runs_dir).iterdir()) if Path(runs_dir).is_dir() else None

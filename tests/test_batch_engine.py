@@ -19,7 +19,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from auv_graph import GraphRun, RunOptions
+from auv_bringup.graph import GraphRun, RunOptions
 
 pytestmark = pytest.mark.graph
 
@@ -104,9 +104,9 @@ def test_a_signal_stops_a_batch_run_between_deliveries_with_a_finalised_bag(tmp_
     """bringup --engine batch stopped by SIGINT/SIGTERM: 130/143, summary names the signal, the bag is readable."""
     from rosbags.rosbag2 import Reader
 
-    from auv_graph import REPO, ros_environment
+    from auv_bringup.graph import ros_environment
 
-    cmd = [sys.executable, str(REPO / "scripts/bringup.py"), "--engine", "batch", "--runs-dir", str(tmp_path),
+    cmd = [sys.executable, "-m", "auv_bringup.bringup", "--engine", "batch", "--runs-dir", str(tmp_path),
            "--name", "stop", "--no-progress", "--no-report", "--sim-time", "100000"]
     proc = subprocess.Popen(cmd, env=ros_environment(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     bag = tmp_path / "stop" / "bag" / "bag.mcap"

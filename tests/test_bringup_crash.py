@@ -1,6 +1,6 @@
 """A run that cannot finish its bag still leaves one: SIGKILL, disk full, read-only.
 
-* SIGKILL of bringup mid-run (processes and batch engines): scripts/recover_bag.py rebuilds a
+* SIGKILL of bringup mid-run (processes and batch engines): python -m auv_bringup.recover_bag rebuilds a
   finalised bag with every topic, every message up to the last complete chunk, equal to the same
   seed's bag from a run that finished, readable by rosbags and the mcap seeking reader;
 * a full disk (a 2 MiB tmpfs) stops the run: exit 1, one line naming the cause and the file, no
@@ -21,14 +21,14 @@ import time
 from pathlib import Path
 
 import pytest
-import recover_bag
 import yaml
 from mcap.reader import make_reader
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
 
+import auv_bringup.recover_bag as recover_bag
+from auv_bringup.graph import GraphRun, RunOptions, ros_environment
 from auv_common.ros import bag_storage
-from auv_graph import REPO, GraphRun, RunOptions, ros_environment
 
 pytestmark = pytest.mark.graph
 
@@ -62,7 +62,7 @@ def _read(bag: Path) -> list[tuple[str, int, bytes]]:
 
 
 def _bringup(runs: Path, name: str, *args: str) -> subprocess.Popen:
-    cmd = [sys.executable, str(REPO / "scripts/bringup.py"), "--runs-dir", str(runs), "--name", name,
+    cmd = [sys.executable, "-m", "auv_bringup.bringup", "--runs-dir", str(runs), "--name", name,
            "--no-progress", "--no-report", *args]
     return subprocess.Popen(cmd, env=ros_environment(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
@@ -72,7 +72,7 @@ def _chunks(mcap: Path) -> int:
 
 
 def _recover(run_dir: Path) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, str(REPO / "scripts/recover_bag.py"), str(run_dir)],
+    return subprocess.run([sys.executable, "-m", "auv_bringup.recover_bag", str(run_dir)],
                           env=ros_environment(), capture_output=True, text=True, timeout=120)
 
 
@@ -152,7 +152,7 @@ def test_disk_full_stops_the_run_with_one_line_and_leaves_the_bag_recoverable(tm
     failure = [line for line in err.splitlines() if "recording failed" in line]
     assert len(failure) == 1, err
     assert failure[0].startswith("bringup: recording failed: no space left on device (bag.mcap)"), err
-    assert "recover_bag.py" in failure[0]
+    assert "auv bag recover" in failure[0]
     summary = small_disk / "full" / "summary.yaml"  # written if it fitted, never left torn
     assert not summary.exists() or yaml.safe_load(summary.read_text())["recording_failed"].startswith("no space")
     assert summary.exists() or "summary not written: no space left on device (summary.yaml)" in failure[0]
@@ -166,8 +166,7 @@ def test_disk_full_stops_the_run_with_one_line_and_leaves_the_bag_recoverable(tm
 def test_read_only_mid_run_stops_the_run_writes_the_summary_and_keeps_the_bag(tmp_path, reference, monkeypatch,
                                                                               capsys):
     """The OSError a remount read-only gives, injected into the bag's writes once it holds ~8 s."""
-    import bringup
-
+    import auv_bringup.bringup as bringup
     write = bag_storage.DurableFile.write
 
     def read_only(self, data):  # noqa: ANN001, ANN202
@@ -198,8 +197,7 @@ def test_read_only_mid_run_stops_the_run_writes_the_summary_and_keeps_the_bag(tm
 
 def test_a_bag_that_cannot_be_created_stops_the_run_before_release(tmp_path, monkeypatch, capsys):
     """The file system turns read-only between the checks and the recorder's start: exit 1, one line."""
-    import bringup
-
+    import auv_bringup.bringup as bringup
     def read_only(self, path):  # noqa: ANN001, ANN202
         raise OSError(errno.EROFS, os.strerror(errno.EROFS), str(path))
 

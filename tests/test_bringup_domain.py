@@ -11,18 +11,18 @@ import time
 
 import pytest
 
-from auv_graph import GRAPH_LOCKS, REPO, ros_environment
+from auv_bringup.graph import GRAPH_LOCKS, ros_environment
 
 pytestmark = pytest.mark.graph
 
-BRINGUP = str(REPO / "scripts/bringup.py")
+BRINGUP = ("-m", "auv_bringup.bringup")
 
 
 def test_second_bringup_on_a_busy_domain_exits_2_before_starting_anything(tmp_path):
     env = ros_environment()
     domain = env["ROS_DOMAIN_ID"]
     runs = tmp_path / "runs"
-    first = subprocess.Popen([sys.executable, BRINGUP, "--runs-dir", str(runs), "--name", "first", "--no-progress",
+    first = subprocess.Popen([sys.executable, *BRINGUP, "--runs-dir", str(runs), "--name", "first", "--no-progress",
                               "--sim-time", "3000", "--engine", "processes"], env=env,
                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     try:
@@ -30,7 +30,7 @@ def test_second_bringup_on_a_busy_domain_exits_2_before_starting_anything(tmp_pa
         assert line.startswith("bringup: run 'first'"), line
         assert (GRAPH_LOCKS / f"{domain}.lock").read_text().strip() == str(first.pid)
         started = time.monotonic()
-        second = subprocess.run([sys.executable, BRINGUP, "--runs-dir", str(runs), "--name", "second",
+        second = subprocess.run([sys.executable, *BRINGUP, "--runs-dir", str(runs), "--name", "second",
                                  "--no-progress", "--sim-time", "5"], env=env, capture_output=True, text=True,
                                 timeout=120)
         assert second.returncode == 2, second.stderr

@@ -14,11 +14,11 @@ from pathlib import Path
 
 import pytest
 import yaml
-from conftest import bringup_refusal
+from conftest import REPO, bringup_refusal
 
+from auv_bringup.graph import GraphRun, RunOptions, ros_environment
+from auv_bringup.parameters import graph_parameter_specs
 from auv_common.parameters import ParamSpec, check_params_data
-from auv_dynamics.parameters import graph_parameter_specs
-from auv_graph import REPO, GraphRun, RunOptions, ros_environment
 
 pytestmark = pytest.mark.unit
 
@@ -38,7 +38,7 @@ def test_bad_option_exits_2_with_one_stderr_line_and_starts_no_node(tmp_path):
     """The command-line contract, once through a real bringup process: exit 2, exactly the one line
     the in-process check gives, no traceback, no run folder (no node was started)."""
     args = ("--name", "bad", "--params-file", str(tmp_path / "missing.yaml"))
-    cmd = [sys.executable, str(REPO / "scripts/bringup.py"), "--runs-dir", str(tmp_path / "runs"), "--no-progress",
+    cmd = [sys.executable, "-m", "auv_bringup.bringup", "--runs-dir", str(tmp_path / "runs"), "--no-progress",
            *args]
     result = subprocess.run(cmd, env=ros_environment(), capture_output=True, text=True, timeout=120)
     assert result.returncode == 2, result.stderr
@@ -83,7 +83,7 @@ def test_ros_domain_id_outside_ros2s_range_is_refused_before_start(tmp_path, mon
 @pytest.mark.parametrize("value", ["abc", "300"])
 def test_ros_domain_id_refusal_from_a_real_bringup_exits_2(tmp_path, value):
     """Was a 16-line RCLError (abc) or exit 1 with run folders left behind (300)."""
-    cmd = [sys.executable, str(REPO / "scripts/bringup.py"), "--runs-dir", str(tmp_path / "runs"), "--no-progress"]
+    cmd = [sys.executable, "-m", "auv_bringup.bringup", "--runs-dir", str(tmp_path / "runs"), "--no-progress"]
     result = subprocess.run(cmd, env={**ros_environment(), "ROS_DOMAIN_ID": value}, capture_output=True, text=True,
                             timeout=120)
     assert result.returncode == 2 and result.stderr.count("\n") == 1, result.stderr

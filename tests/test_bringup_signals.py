@@ -16,8 +16,8 @@ import yaml
 from rosbags.rosbag2 import Reader
 from rosgraph_msgs.msg import Clock
 
+from auv_bringup.graph import ros_environment
 from auv_common.ros.qos import LOCKSTEP_QOS
-from auv_graph import REPO, ros_environment
 
 pytestmark = pytest.mark.graph
 
@@ -47,7 +47,7 @@ def _wait(condition, timeout: float, step: float = 0.1) -> bool:
 
 
 def _start_bringup(tmp: Path, name: str, *args: str) -> subprocess.Popen:
-    cmd = [sys.executable, str(REPO / "scripts/bringup.py"), "--runs-dir", str(tmp), "--name", name,
+    cmd = [sys.executable, "-m", "auv_bringup.bringup", "--runs-dir", str(tmp), "--name", name,
            "--no-progress", "--sim-time", "600", *args]
     return subprocess.Popen(cmd, env=ros_environment(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 

@@ -11,14 +11,15 @@ from pathlib import Path
 
 import pytest
 import yaml
+from conftest import REPO
 
-from auv_graph import REPO, ros_environment
+from auv_bringup.graph import ros_environment
 
 pytestmark = pytest.mark.graph
 
 
 def _bringup(tmp: Path, *args: str) -> subprocess.CompletedProcess:
-    cmd = [sys.executable, str(REPO / "scripts/bringup.py"), "--runs-dir", str(tmp / "runs"), "--name", "bad",
+    cmd = [sys.executable, "-m", "auv_bringup.bringup", "--runs-dir", str(tmp / "runs"), "--name", "bad",
            "--no-progress", *args]
     return subprocess.run(cmd, env=ros_environment(), capture_output=True, text=True, timeout=120)
 

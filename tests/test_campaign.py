@@ -1,4 +1,4 @@
-"""Campaigns (scripts/campaign.py): a malformed file is refused before any run, naming the entry; a small
+"""Campaigns (python -m auv_bringup.campaign): a malformed file is refused before any run, naming the entry; a small
 campaign runs on a Dask LocalCluster, records a failed run as failed and goes on, and a re-run skips
 what finished.
 
@@ -19,11 +19,11 @@ from pathlib import Path
 import pytest
 from rosbags.rosbag2 import Reader
 
-from auv_graph import REPO, ros_environment
+from auv_bringup.graph import ros_environment
 
 pytestmark = pytest.mark.graph
 
-CAMPAIGN = REPO / "scripts" / "campaign.py"
+CAMPAIGN = ("-m", "auv_bringup.campaign")
 GOOD = """\
 name: small
 sim_time: 20
@@ -37,7 +37,7 @@ perturbations:
 
 
 def _campaign(path: Path, out: Path, *extra: str, timeout: float = 900) -> subprocess.CompletedProcess:
-    cmd = [sys.executable, str(CAMPAIGN), str(path), "--out", str(out), "--workers", "2", "--domain-base", "100",
+    cmd = [sys.executable, *CAMPAIGN, str(path), "--out", str(out), "--workers", "2", "--domain-base", "100",
            "--no-progress", *extra]
     return subprocess.run(cmd, env=ros_environment(), capture_output=True, text=True, timeout=timeout)
 
@@ -130,7 +130,7 @@ def test_small_campaign_runs_every_cell_records_failures_and_skips_finished_runs
 def test_runs_on_one_host_never_share_a_domain(tmp_path):
     """Each run holds a lock per ROS_DOMAIN_ID: a worker gets its own slot when it is free, else the
     next free id (two workers whose names map to one slot, or two campaigns with one base)."""
-    from campaign import DOMAIN_SPAN, claimed_domain
+    from auv_bringup.campaign import DOMAIN_SPAN, claimed_domain
 
     with (claimed_domain(100, 0, tmp_path) as first, claimed_domain(100, 0, tmp_path) as second,
           claimed_domain(100, 5, tmp_path) as own_slot):
@@ -156,7 +156,7 @@ def test_runs_on_one_host_never_share_a_domain(tmp_path):
 def test_campaign_cells_fly_again_in_the_multi_process_graph_to_the_same_bag(tmp_path):
     """A campaign flies on the batch engine; each cell's own command line, on the five-process DDS graph,
     gives the same bag byte for byte (two cells: nominal and a cross current)."""
-    from campaign import bringup_arguments, load_and_check, run_specs
+    from auv_bringup.campaign import bringup_arguments, load_and_check, run_specs
 
     path = tmp_path / "campaign.yaml"
     path.write_text(GOOD.replace("seeds: [1, 2, 3]", "seeds: [2]"))
@@ -167,7 +167,7 @@ def test_campaign_cells_fly_again_in_the_multi_process_graph_to_the_same_bag(tmp
     assert [r["engine"] for r in rows] == ["batch", "batch"]
     for spec in run_specs(load_and_check(path), out):
         again = {**spec, "engine": "processes", "run_id": spec["run_id"] + "__processes"}
-        result = subprocess.run([sys.executable, str(REPO / "scripts" / "bringup.py"), *bringup_arguments(again, out),
+        result = subprocess.run([sys.executable, "-m", "auv_bringup.bringup", *bringup_arguments(again, out),
                                  "--no-report"], env=ros_environment(), capture_output=True, text=True, timeout=600)
         assert result.returncode in (0, 1), result.stderr[-3000:]  # 1: a 20 s run does not complete the survey
         assert "error: null" in (out / again["run_id"] / "summary.yaml").read_text()

@@ -1,4 +1,4 @@
-"""scripts/compare_controllers.py on a tiny comparison: 2 laws, 1 seed, 10 s of the default scenario."""
+"""python -m auv_bringup.compare on a tiny comparison: 2 laws, 1 seed, 10 s of the default scenario."""
 
 from __future__ import annotations
 
@@ -7,9 +7,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from compare_controllers import METRICS
-from compare_controllers import main as compare_main
 
+from auv_bringup.compare import METRICS
+from auv_bringup.compare import main as compare_main
 from auv_common.bag import positions_ned, read_messages
 from auv_common.vehicle import load_vehicle
 

@@ -8,19 +8,20 @@ import json
 import re
 from pathlib import Path
 
-import export_schemas
 import pytest
 import yaml
+from conftest import load_script
 
+from auv_bringup.fleet import FLEET_DIR, FleetModel
 from auv_common.config import ConfigError, read_mapping
 from auv_common.nps_auv2_params import NpsAuv2Model
 from auv_common.schema import render_loc
 from auv_common.vehicle import VEHICLE_DIR, VehicleModel, load_vehicle
-from auv_dynamics.fleet import FLEET_DIR, FleetModel
 from auv_dynamics.scenario import SCENARIO_DIR, ScenarioModel, load_scenario
 from auv_guidance.mission import MISSIONS_DIR, MissionModel, load_mission
 
 pytestmark = pytest.mark.unit
+export_schemas = load_script("export_schemas")
 
 REPO = Path(__file__).resolve().parents[1]
 SCHEMAS = REPO / "schemas"

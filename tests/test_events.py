@@ -12,9 +12,9 @@ import pytest
 import yaml
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 
+from auv_bringup.graph import ros_environment
 from auv_common import events
 from auv_common.ros.conversions import time_msg
-from auv_graph import REPO, ros_environment
 
 pytestmark = pytest.mark.graph
 
@@ -64,7 +64,7 @@ def test_fault_report_outage_timeout_and_law_swap_reach_terminal_summary_metrics
                    "sensor_outages": [{"sensor": "dvl", "start": 30.0, "end": 45.0}]},
         "control": {"law_schedule": ["roc@25"]},
     }))
-    result = subprocess.run([sys.executable, str(REPO / "scripts" / "bringup.py"), "--engine", "batch", "--scenario",
+    result = subprocess.run([sys.executable, "-m", "auv_bringup.bringup", "--engine", "batch", "--scenario",
                              str(scenario), "--runs-dir", str(tmp_path), "--name", "eventful", "--no-progress"],
                             env=ros_environment(), capture_output=True, text=True, timeout=600)
     assert result.returncode in (0, 1), result.stderr[-3000:]

@@ -24,9 +24,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from auv_bringup.graph import GraphRun, RunOptions
 from auv_common.bag import read_messages as read_topics
 from auv_common.stamps import header_ns
-from auv_graph import GraphRun, RunOptions
 
 pytestmark = pytest.mark.graph
 

@@ -10,10 +10,10 @@ import yaml
 from conftest import bringup_refusal
 from rosbags.rosbag2 import Reader
 
+from auv_bringup.fleet import fleet_file, load_fleet, vehicle_seed
+from auv_bringup.graph import GraphRun, RunOptions
+from auv_bringup.run_report import bag_namespaces
 from auv_common.config import ConfigError
-from auv_dynamics.fleet import fleet_file, load_fleet, vehicle_seed
-from auv_graph import GraphRun, RunOptions
-from auv_guidance.run_report import bag_namespaces
 
 pytestmark = pytest.mark.graph
 

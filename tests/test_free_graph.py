@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pytest
 
-from auv_graph import GraphRun, RunOptions
+from auv_bringup.graph import GraphRun, RunOptions
 
 pytestmark = pytest.mark.graph
 

@@ -10,7 +10,7 @@ from conftest import bringup_refusal
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
 
-from auv_graph import NODES, GraphRun, RunOptions
+from auv_bringup.graph import NODES, GraphRun, RunOptions
 
 pytestmark = pytest.mark.graph
 

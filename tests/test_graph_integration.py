@@ -15,7 +15,7 @@ from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from rosbags.rosbag2 import Reader
 
-from auv_graph import CONTRACT_TOPICS, GraphRun, RunOptions
+from auv_bringup.graph import CONTRACT_TOPICS, GraphRun, RunOptions
 
 pytestmark = pytest.mark.graph
 
@@ -105,9 +105,9 @@ def test_recorded_bag_rerun_through_the_estimator_node_reproduces_the_live_estim
     from rclpy.serialization import serialize_message
     from rosbags.typesys import Stores, get_typestore
 
+    from auv_bringup.reestimate import estimator_parameters, reestimate
     from auv_common.bag import positions_ned, read_messages
     from auv_common.cdr_canonical import canonical_cdr, compile_plan
-    from reestimate import estimator_parameters, reestimate
 
     bag = Path(runs["a"]["bag"])
     namespace, values = estimator_parameters(bag.parent)
@@ -131,8 +131,8 @@ def test_replay_publishes_the_recorded_messages_byte_for_byte(runs):
     import rclpy
     from geometry_msgs.msg import PoseWithCovarianceStamped
 
+    from auv_bringup.graph import ros_environment
     from auv_common.ros.qos import LOCKSTEP_QOS
-    from auv_graph import REPO, ros_environment
 
     bag = Path(runs["a"]["bag"])
     recorded = [raw for _t, raw in _topic_messages(bag)["/auv/usbl/pose"]]
@@ -143,7 +143,7 @@ def test_replay_publishes_the_recorded_messages_byte_for_byte(runs):
     executor.add_node(node)
     received: list[bytes] = []
     node.create_subscription(PoseWithCovarianceStamped, "/auv/usbl/pose", received.append, LOCKSTEP_QOS, raw=True)
-    cmd = [sys.executable, str(REPO / "scripts/replay.py"), str(bag), "--topics", "/auv/usbl/pose", "--rate", "0"]
+    cmd = [sys.executable, "-m", "auv_bringup.replay", str(bag), "--topics", "/auv/usbl/pose", "--rate", "0"]
     proc = subprocess.Popen(cmd, env=ros_environment(), stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
     try:
         deadline = time.monotonic() + 60
@@ -160,7 +160,7 @@ def test_replay_publishes_the_recorded_messages_byte_for_byte(runs):
 
 
 def test_scenario_with_a_gauss_markov_cross_current_still_meets_the_tracking_figures(tmp_path):
-    from auv_graph import scenario_defaults
+    from auv_bringup.graph import scenario_defaults
 
     base = scenario_defaults("ibubble_current")
     options = RunOptions(name="current", runs_dir=tmp_path, progress=False, engine="batch", scenario=base["scenario"],

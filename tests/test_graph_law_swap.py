@@ -16,11 +16,11 @@ import pytest
 import yaml
 from rosbags.rosbag2 import Reader
 
+from auv_bringup.graph import GraphError, GraphRun, RunOptions
 from auv_common.bag import read_messages
 from auv_common.stamps import header_ns
 from auv_common.vehicle import load_vehicle
 from auv_control.laws import make_control_law
-from auv_graph import GraphError, GraphRun, RunOptions
 
 pytestmark = pytest.mark.graph
 

@@ -30,10 +30,10 @@ from rosbags.typesys import Stores, get_typestore
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import FluidPressure, Imu, JointState
 
+from auv_bringup.graph import GraphRun, RunOptions
 from auv_common.ros.conversions import time_msg
 from auv_common.ros.qos import LOCKSTEP_QOS
 from auv_common.stamps import stamp_to_ns
-from auv_graph import GraphRun, RunOptions
 
 pytestmark = pytest.mark.graph
 

@@ -18,8 +18,7 @@ from pathlib import Path
 
 import pytest
 import yaml
-
-from auv_graph import REPO
+from conftest import REPO
 
 pytestmark = pytest.mark.unit
 
@@ -28,8 +27,8 @@ SHIPPED = {
     "vehicle_rov": REPO / "ros_ws/src/auv_common/config/vehicles/jhurov.yaml",
     "mission": REPO / "ros_ws/src/auv_guidance/config/missions/square_small.yaml",
     "scenario": REPO / "ros_ws/src/auv_dynamics/config/scenarios/ibubble_thruster_failure.yaml",
-    "fleet": REPO / "ros_ws/src/auv_dynamics/config/fleets/ibubble_jhurov.yaml",
-    "campaign": REPO / "ros_ws/src/auv_dynamics/config/campaigns/pid_currents.yaml",
+    "fleet": REPO / "ros_ws/src/auv_bringup/config/fleets/ibubble_jhurov.yaml",
+    "campaign": REPO / "ros_ws/src/auv_bringup/config/campaigns/pid_currents.yaml",
 }
 OPTION = {"vehicle": "--vehicle", "vehicle_rov": "--vehicle", "mission": "--mission", "scenario": "--scenario",
           "fleet": "--fleet", "params": "--params-file"}
@@ -169,8 +168,8 @@ DOMAIN_CASES = ["abc", "-1", "", "300", "233", "1.5", " 7"]
 
 def _probe(runs: Path, args: tuple[str, ...], env: dict | None = None) -> tuple[str, str]:
     """('refused', its one line) | ('accepted', '') | ('traceback', the exception): bringup in-process."""
-    import bringup
-    from auv_graph import GraphError, GraphRun
+    import auv_bringup.bringup as bringup
+    from auv_bringup.graph import GraphError, GraphRun
 
     stderr = io.StringIO()
     saved = {k: os.environ.get(k) for k in (env or {})}
@@ -196,7 +195,7 @@ def _probe(runs: Path, args: tuple[str, ...], env: dict | None = None) -> tuple[
 
 
 def _probe_campaign(path: Path) -> tuple[str, str]:
-    from campaign import CampaignError, load_and_check
+    from auv_bringup.campaign import CampaignError, load_and_check
 
     try:
         load_and_check(path)

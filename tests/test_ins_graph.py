@@ -14,9 +14,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from auv_bringup.graph import GraphRun, RunOptions
 from auv_common.bag import positions_ned, read_messages
 from auv_common.stamps import header_ns
-from auv_graph import GraphRun, RunOptions
 
 pytestmark = pytest.mark.graph
 

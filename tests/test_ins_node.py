@@ -120,10 +120,10 @@ def test_the_estimator_is_given_the_sensors_the_scenario_flies(tmp_path):
     hands the estimator a vehicle file with those merged in, so its geometry matches the simulator's."""
     import numpy as np
 
+    from auv_bringup.graph import GraphRun, RunOptions
     from auv_common.sensor_geometry import sensor_geometry
     from auv_common.vehicle import load_vehicle
     from auv_estimation.ekf_config import ekf_config_from_params
-    from auv_graph import GraphRun, RunOptions
 
     run = GraphRun(RunOptions(name="nav", scenario="ibubble_nav_sensors", runs_dir=tmp_path, progress=False))
     params = run.parameters()

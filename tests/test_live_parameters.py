@@ -24,7 +24,7 @@ from rclpy.parameter_client import AsyncParameterClient
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
 
-from auv_graph import REPO, GraphRun, RunOptions, ros_environment
+from auv_bringup.graph import GraphRun, RunOptions, ros_environment
 
 pytestmark = pytest.mark.graph
 
@@ -75,18 +75,18 @@ def test_bad_live_values_are_refused_with_a_reason_and_the_graph_flies_on(tmp_pa
         for target, name, value, _expect in BAD_VALUES:
             answers[(target, name, repr(value))] = _set(node, executor, target, name, value)
         good = _set(node, executor, "controller", "pid.surge.kp", 5.0)
-        # The user's path: scripts/param_set.py, refused with the node's reason, exit status 1.
-        cli = subprocess.run([sys.executable, str(REPO / "scripts/param_set.py"), "controller", "pid.surge.kp", "-1.0"],
+        # The user's path: python -m auv_bringup.param_set, refused with the node's reason, exit status 1.
+        cli = subprocess.run([sys.executable, "-m", "auv_bringup.param_set", "controller", "pid.surge.kp", "-1.0"],
                              env={**ros_environment(), "ROS_DOMAIN_ID": os.environ["ROS_DOMAIN_ID"]},
                              capture_output=True, text=True, timeout=60)
         # An integer for a double parameter is sent as a float; an exponent without a dot is a float (YAML 1.2).
-        integer = subprocess.run([sys.executable, str(REPO / "scripts/param_set.py"), "controller", "pid.surge.kp",
+        integer = subprocess.run([sys.executable, "-m", "auv_bringup.param_set", "controller", "pid.surge.kp",
                                   "5"], env={**ros_environment(), "ROS_DOMAIN_ID": os.environ["ROS_DOMAIN_ID"]},
                                  capture_output=True, text=True, timeout=60)
-        exponent = subprocess.run([sys.executable, str(REPO / "scripts/param_set.py"), "controller", "pid.surge.kp",
+        exponent = subprocess.run([sys.executable, "-m", "auv_bringup.param_set", "controller", "pid.surge.kp",
                                    "1e9"], env={**ros_environment(), "ROS_DOMAIN_ID": os.environ["ROS_DOMAIN_ID"]},
                                   capture_output=True, text=True, timeout=60)
-        typo = subprocess.run([sys.executable, str(REPO / "scripts/param_set.py"), "controller", "pid.surge.kpp", "5"],
+        typo = subprocess.run([sys.executable, "-m", "auv_bringup.param_set", "controller", "pid.surge.kpp", "5"],
                               env={**ros_environment(), "ROS_DOMAIN_ID": os.environ["ROS_DOMAIN_ID"]},
                               capture_output=True, text=True, timeout=60)
         flying_at = run.sim_time_ns

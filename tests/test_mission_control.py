@@ -8,9 +8,9 @@ from pathlib import Path
 
 import pytest
 
+from auv_bringup.graph import scenario_command_schedule
 from auv_common.config import ConfigError
 from auv_dynamics.scenario import load_scenario
-from auv_graph import scenario_command_schedule
 from auv_guidance.mission import load_mission, mission_file, replacement_mission
 from auv_guidance.parameters import command_schedule_parameter, parse_command_schedule
 

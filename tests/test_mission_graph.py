@@ -6,7 +6,7 @@
 * the default scenario trips nothing (and the DVL outage only WARNs, so its run still passes);
 * ibubble_pause_resume (commands in the scenario): two same-seed lockstep runs give identical bags;
 * live: a malformed replacement is refused with its reason and the original mission completes after
-  a pause / resume by service; a valid replacement is flown, then scripts/mission_control.py aborts.
+  a pause / resume by service; a valid replacement is flown, then python -m auv_bringup.mission_control aborts.
 """
 
 from __future__ import annotations
@@ -19,13 +19,13 @@ import time
 from pathlib import Path
 
 import pytest
-from conftest import REPO, RosProbe
+from conftest import RosProbe
 from rosbags.rosbag2 import Reader
 
+from auv_bringup.graph import GraphRun, RunOptions
 from auv_common.bag import read_messages as read_topics
 from auv_common.rotations import euler_from_quaternion
 from auv_common.stamps import header_ns
-from auv_graph import GraphRun, RunOptions
 
 pytestmark = pytest.mark.graph
 
@@ -208,7 +208,7 @@ def test_live_pause_resume_and_a_refused_replacement_keep_the_original_mission(t
 def test_live_replacement_is_flown_then_mission_control_aborts(tmp_path: Path) -> None:
     graph = _Graph(tmp_path, "live_replace")
     graph.wait_sim(20.0)
-    script = [sys.executable, str(REPO / "scripts" / "mission_control.py")]
+    script = [sys.executable, "-m", "auv_bringup.mission_control"]
     done = subprocess.run([*script, "replace", "--point", "0", "5", "2", "--point", "-5", "5", "2"],
                           capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr

@@ -9,7 +9,7 @@ import threading
 import time
 
 import pytest
-from conftest import bringup_refusal, node_name, spin_until, start_node, stop_node
+from conftest import REPO, bringup_refusal, node_name, spin_until, start_node, stop_node
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import WrenchStamped
 from rclpy.parameter import Parameter
@@ -17,9 +17,9 @@ from rclpy.parameter_client import AsyncParameterClient
 from rosbags.rosbag2 import Reader
 from sensor_msgs.msg import JointState
 
+from auv_bringup.graph import GraphRun, RunOptions
 from auv_common.ros.conversions import time_msg
 from auv_common.ros.qos import LOCKSTEP_QOS
-from auv_graph import REPO, GraphRun, RunOptions
 
 pytestmark = pytest.mark.graph
 

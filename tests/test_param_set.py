@@ -1,12 +1,13 @@
-"""scripts/param_set.py's parsing: YAML 1.2 / JSON numbers, integers for doubles, close matches for a typo."""
+"""auv_bringup.param_set's parsing: YAML 1.2 / JSON numbers, integers for doubles, close matches for a typo."""
 
 from __future__ import annotations
 
 import math
 
 import pytest
-from param_set import convert_for_type, parse_value, unknown_name_reason
 from rcl_interfaces.msg import ParameterType
+
+from auv_bringup.param_set import convert_for_type, parse_value, unknown_name_reason
 
 pytestmark = pytest.mark.unit
 

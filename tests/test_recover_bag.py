@@ -1,4 +1,4 @@
-"""scripts/recover_bag.py rebuilds a finalised bag from what a killed recorder left, and the recorder's
+"""python -m auv_bringup.recover_bag rebuilds a finalised bag from what a killed recorder left, and the recorder's
 writer (auv_common.ros.bag_storage) leaves something to rebuild: complete chunks on disk, one per second.
 
 Bags here are written with the recorder's own writer, no graph; the recorder killed mid-run is in
@@ -11,12 +11,12 @@ import errno
 from pathlib import Path
 
 import pytest
-import recover_bag
 import yaml
 from mcap.reader import make_reader
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
 
+import auv_bringup.recover_bag as recover_bag
 from auv_common.ros import bag_storage
 from auv_common.ros.bag_storage import BagWriter
 from auv_common.ros.recorder import TF_QOS, describe_os_error

@@ -18,14 +18,14 @@ from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
 import auv_common.bag as bag_module
+from auv_bringup.graph import GraphRun, RunOptions
+from auv_bringup.report import run_metrics, write_report
+from auv_bringup.report.series import read_series
+from auv_bringup.run_report import analyse_bag
 from auv_common import frames
 from auv_common.rotations import euler_from_quaternion
 from auv_common.stamps import header_ns
-from auv_graph import GraphRun, RunOptions
 from auv_guidance.mission import load_mission
-from auv_guidance.report import run_metrics, write_report
-from auv_guidance.report.series import read_series
-from auv_guidance.run_report import analyse_bag
 
 pytestmark = pytest.mark.graph
 

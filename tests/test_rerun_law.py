@@ -1,4 +1,4 @@
-"""scripts/rerun_law.py: a law's core re-run open-loop on a bag reproduces the recorded wrench bit for bit.
+"""python -m auv_bringup.rerun_law: a law's core re-run open-loop on a bag reproduces the recorded wrench bit for bit.
 
 One short recorded graph run (20 s: pid, then roc from 10 s by the scenario's law_schedule) serves
 every check: the law and parameters that flew give the recorded wrench exactly (the swap
@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 import yaml
 
-from auv_graph import GraphRun, RunOptions
-from rerun_law import main as rerun_main
+from auv_bringup.graph import GraphRun, RunOptions
+from auv_bringup.rerun_law import main as rerun_main
 
 pytestmark = pytest.mark.graph
 

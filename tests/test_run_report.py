@@ -19,10 +19,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from conftest import REPO
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
 
-from auv_graph import REPO, GraphRun, RunOptions, ros_environment
+from auv_bringup.graph import GraphRun, RunOptions, ros_environment
 
 pytestmark = pytest.mark.graph
 
@@ -271,7 +272,7 @@ def test_foxglove_layout_shows_topics_and_frames_the_bag_has(run):
 def test_report_script_rewrites_the_same_metrics_from_the_bag_alone(run, tmp_path):
     _summary, run_dir = run
     out = tmp_path / "again"
-    result = subprocess.run([sys.executable, str(REPO / "scripts/report.py"), str(run_dir / "bag"), "--out", str(out),
+    result = subprocess.run([sys.executable, "-m", "auv_bringup.report_cli", str(run_dir / "bag"), "--out", str(out),
                              "--json"], env=ros_environment(), capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stderr
     printed = json.loads(result.stdout)
@@ -280,7 +281,7 @@ def test_report_script_rewrites_the_same_metrics_from_the_bag_alone(run, tmp_pat
     _check_metrics(written, _expected_metrics(run_dir / "bag"))
     assert len(_png_images((out / "report.html").read_text())) == len(FIGURES)
 
-    table = subprocess.run([sys.executable, str(REPO / "scripts/report.py"), str(run_dir / "bag"), "--out",
+    table = subprocess.run([sys.executable, "-m", "auv_bringup.report_cli", str(run_dir / "bag"), "--out",
                             str(tmp_path / "table")], env=ros_environment(), capture_output=True, text=True,
                            timeout=120)
     assert table.returncode == 0, table.stderr
@@ -289,14 +290,14 @@ def test_report_script_rewrites_the_same_metrics_from_the_bag_alone(run, tmp_pat
 
 
 def test_report_script_refuses_a_folder_that_is_no_bag(tmp_path):
-    result = subprocess.run([sys.executable, str(REPO / "scripts/report.py"), str(tmp_path)], env=ros_environment(),
+    result = subprocess.run([sys.executable, "-m", "auv_bringup.report_cli", str(tmp_path)], env=ros_environment(),
                             capture_output=True, text=True, timeout=60)
     assert result.returncode == 2
     assert result.stderr.count("\n") == 1 and str(tmp_path) in result.stderr
 
 
 def test_summary_table_is_short_and_readable():
-    from auv_guidance.report.table import summary_table
+    from auv_bringup.report.table import summary_table
 
     summary = {"run": "r1", "mission_status": "completed", "sim_time": 160.0, "cross_track_rms_straight": 0.0412,
                "error": None, "crashed_nodes": {}, "ok": True, "message_counts": {"/clock": 3}, "exit_codes": {}}

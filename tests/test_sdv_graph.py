@@ -15,10 +15,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from conftest import bringup_refusal
+from conftest import REPO, bringup_refusal
 
+from auv_bringup.graph import ros_environment
 from auv_common.bag import positions_ned, read_messages
-from auv_graph import REPO, ros_environment
 from auv_guidance.mission import load_mission, mission_file
 from auv_guidance.track import Leg
 
@@ -76,7 +76,7 @@ def test_sdv_scenario_completes_through_the_graph(turn_run: Path) -> None:
 ])
 def test_bad_sdv_combinations_stop_bringup(tmp_path: Path, args, names) -> None:
     if not names:  # a fin vehicle on a thruster mission with the SDV law is fine to start; only check it loads
-        from auv_graph import GraphRun, RunOptions
+        from auv_bringup.graph import GraphRun, RunOptions
 
         GraphRun(RunOptions(vehicle="sdv", controller="sdv_dec", mission="default_survey", runs_dir=tmp_path,
                             name="ok", progress=False))
@@ -91,7 +91,7 @@ SDV_SCENARIOS = sorted(p.stem for p in (REPO / "ros_ws/src/auv_dynamics/config/s
 
 def test_every_shipped_sdv_scenario_passes_bringup_checks(tmp_path: Path) -> None:
     """Law, vehicle, mission mode and monitor parameters agree for each shipped scenario (no node starts)."""
-    from auv_graph import GraphRun, RunOptions
+    from auv_bringup.graph import GraphRun, RunOptions
 
     assert len(SDV_SCENARIOS) == 12
     for name in SDV_SCENARIOS:

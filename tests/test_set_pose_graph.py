@@ -15,10 +15,10 @@ from conftest import RosProbe
 from geometry_msgs.msg import PoseWithCovarianceStamped
 from nav_msgs.msg import Odometry
 
+from auv_bringup.graph import GraphRun, RunOptions
 from auv_common.bag import positions_ned, read_messages
 from auv_common.ros.qos import LOCKSTEP_QOS
 from auv_common.stamps import header_ns
-from auv_graph import GraphRun, RunOptions
 
 pytestmark = pytest.mark.graph
 

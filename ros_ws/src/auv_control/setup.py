@@ -35,5 +35,9 @@ setup(
             "thruster_node = auv_control.thruster_node:main",
             "controller_node = auv_control.controller_node:main",
         ],
+        # found by name from guidance's leading-track rule (auv_common.plugins), which imports no control code
+        "auv.steering_predictors": [
+            "cross_track = auv_control.laws.steering_predictor:CrossTrackPredictor",
+        ],
     },
 )

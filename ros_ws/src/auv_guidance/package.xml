@@ -20,7 +20,6 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-pydantic</exec_depend>
   <exec_depend>auv_common</exec_depend>
-  <exec_depend>auv_control</exec_depend>  <!-- pure steering core for the leading_track monitor -->
 
   <test_depend>python3-pytest</test_depend>
 

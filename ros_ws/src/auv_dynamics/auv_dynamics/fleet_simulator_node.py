@@ -3,7 +3,7 @@
 The node lives outside any vehicle namespace (bringup starts it as `/simulator`). Its read-only
 parameter `vehicles` lists the namespaces and `scenarios` the resolved scenario of each (same
 order). Each vehicle has its own `Simulator` core (its own plant, environment and sensor noise
-streams, seeded from `auv_dynamics.fleet.vehicle_seed(seed, namespace)`), and its own topics
+streams, seeded from `auv_common.seeds.vehicle_seed(seed, namespace)`), and its own topics
 under its namespace as absolute names: `/<ns>/imu/data`, ..., `/<ns>/ground_truth/odometry`,
 `/<ns>/sim/step`, subscribed `/<ns>/actuators/state`.
 
@@ -37,8 +37,8 @@ from auv_common.ros.lockstep_port import LockstepPort
 from auv_common.ros.node_main import run_node
 from auv_common.ros.parameters import declare_from_specs, frame_ids, guard_live_parameters
 from auv_common.samples import DvlSample
+from auv_common.seeds import vehicle_seed
 from auv_common.stamps import stamp_to_ns
-from auv_dynamics.fleet import vehicle_seed
 from auv_dynamics.parameters import SIMULATOR_PARAMETERS
 from auv_dynamics.scenario import load_scenario, scenario_file
 from auv_dynamics.simulator import SimClock, Simulator, disturbances_from_scenario

@@ -3,7 +3,7 @@ specs of the whole graph for bringup's params-file check."""
 
 from __future__ import annotations
 
-from auv_common.parameters import ParamSpec, common_parameters, frame_parameters, free_running_parameters, spec_table
+from auv_common.parameters import ParamSpec, common_parameters, frame_parameters, free_running_parameters
 
 SIMULATOR_PARAMETERS: tuple[ParamSpec, ...] = (
     ParamSpec("vehicle", "ibubble", "Vehicle description: packaged name or YAML path.", read_only=True),
@@ -34,18 +34,3 @@ SIMULATOR_PARAMETERS: tuple[ParamSpec, ...] = (
               "state or reference before running on without it (0: never wait, pure wall-clock pacing).",
               minimum=0.0, maximum=60.0, read_only=True),
 )
-
-
-def graph_parameter_specs() -> dict[str, dict[str, ParamSpec]]:
-    """{node name: {parameter: spec}} of the five nodes (imports the other packages' tables)."""
-    from auv_control.parameters import CONTROLLER_PARAMETERS, THRUSTER_PARAMETERS
-    from auv_estimation.parameters import ESTIMATOR_PARAMETERS
-    from auv_guidance.parameters import PLANNER_PARAMETERS
-
-    return {
-        "simulator": spec_table(SIMULATOR_PARAMETERS),
-        "thrusters": spec_table(THRUSTER_PARAMETERS),
-        "estimator": spec_table(ESTIMATOR_PARAMETERS),
-        "planner": spec_table(PLANNER_PARAMETERS),
-        "controller": spec_table(CONTROLLER_PARAMETERS),
-    }

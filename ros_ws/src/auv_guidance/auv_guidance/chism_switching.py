@@ -13,15 +13,11 @@
       DROLD = DR99            every step
   DROLD is not reset at a switch (the listing does not); only the first step of the run seeds it.
 
-The monitor needs the same law the controller flies: `LeadingTrackMonitor` designs the law of the
-mission's `monitor_law` / `monitor_params` (which must be the controller's) for the vehicle file,
-with the pure steering core of auv_control.laws.sdv_steering (shared with the controller; guidance
-importing a pure control core is the price of evaluating "the next leg's full law"). Its current
-estimate, for the observer laws, is Chism's observer run in the planner on the active leg (reset on
-each leg as the thesis does) with the sway MEASURED rather than estimated: the listing's observer
-needs the rudder the vehicle holds, which the planner does not know, and a copy fed with the
-copy's own rudder is an open-loop unstable mirror (measured: from identical inputs it drifted to
-2.4 ft/s of phantom current within 30 s of a lane change). Only v̂_c enters DR99 beyond the gains.
+The monitor needs the same law the controller flies: `LeadingTrackMonitor` asks the installed
+steering predictor (auv_common.plugins, entry-point group `auv.steering_predictors`, provided by
+auv_control as `cross_track`) for the law of the mission's `monitor_law` / `monitor_params` (which must
+be the controller's), designed for the vehicle file. Guidance finds it by name and imports no control
+code; the predictor owns the current estimate of the observer laws.
 
 Turns over 90°: Chism's method "cannot handle" them; here the monitored rudder of such a turn
 stays saturated towards the new course through the last half (DR99 keeps its sign), so the rule
@@ -31,20 +27,19 @@ turns the vehicle onto the next leg from there (tests/test_sdv_switching.py meas
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 
 from auv_common.nav_types import NavState, Reference
-from auv_control.laws.sdv_law import SDV_LAWS, leg_measurement, steering_from_params
-from auv_control.laws.sdv_steering import CurrentObserver, SteeringCore, sliding_command
+from auv_common.plugins import STEERING_PREDICTORS, SteeringPredictor, load_plugin
 from auv_guidance.track import Leg
 
-__all__ = ["DEFAULT_PERIOD", "LeadingTrackMonitor", "monitored_rudder", "target_distance_reached"]
+__all__ = ["DEFAULT_PERIOD", "PREDICTOR", "LeadingTrackMonitor", "target_distance_reached"]
 
 DEFAULT_PERIOD = 0.1  # s: the mirror's first step, before two updates give the period
+PREDICTOR = "cross_track"  # the steering predictor the rule evaluates (auv_control registers it)
 
 
 def target_distance_reached(leg: Leg, p: np.ndarray, distance: float) -> bool:
@@ -56,36 +51,11 @@ def _leg_reference(leg: Leg, p: np.ndarray) -> Reference:
     return Reference(position_ned=leg.closest_point(p), yaw=leg.course, course=leg.course)
 
 
-def monitored_rudder(core: SteeringCore, state: NavState, active: Leg, nxt: Leg,
-                     observer: CurrentObserver | None = None) -> float:
-    """DR99: the next leg's law with the active gains, current estimate rotated onto the next leg."""
-    here, _ = leg_measurement(state, _leg_reference(active, state.position_ned))
-    there, _ = leg_measurement(state, _leg_reference(nxt, state.position_ned))
-    st = core.settings
-    v, ratio = there.v, None
-    beta = there.course
-    if observer is not None:
-        north, east = observer.global_current(here)
-        ratio = (east * math.cos(beta) - north * math.sin(beta)) / max(there.u, 0.1)
-    elif st.variant == "compensation":
-        north, east = st.known_current_ned
-        ratio = (east * math.cos(beta) - north * math.sin(beta)) / max(there.u, 0.1)
-    x = [there.heading_error, v, there.r, there.y] + ([0.0] if core.gains.integral else [])
-    delta, _ = sliding_command(core.gains, np.array(x), st.k_n, st.phi, core.xi, ratio)
-    return max(-st.rudder_limit, min(st.rudder_limit, delta))
-
-
 class LeadingTrackMonitor:
     """Appendix B's monitor (module docstring); `decide` once per guidance update, then `follow`."""
 
     def __init__(self, law: str, params: Mapping[str, Any], vehicle: Any) -> None:
-        if law not in SDV_LAWS:
-            raise ValueError(f"monitor_law: '{law}' is not a cross-track steering law, known: {sorted(SDV_LAWS)}")
-        cls = SDV_LAWS[law]
-        resolved = cls(params, vehicle).params  # the law's own checks (names, ranges, vehicle kind)
-        self.core = steering_from_params(vehicle, cls.variant, resolved, law)
-        self.observer = (CurrentObserver(self.core.model, self.core.settings.observer_poles, measured_sway=True)
-                         if self.core.observer is not None else None)
+        self.predictor: SteeringPredictor = load_plugin(STEERING_PREDICTORS, PREDICTOR)(law, params, vehicle)
         self._leg: int | None = None
         self.dr_old: float | None = None
         self.last_monitored = 0.0
@@ -93,7 +63,8 @@ class LeadingTrackMonitor:
 
     def decide(self, state: NavState, active: Leg, nxt: Leg) -> str | None:
         """'leading_track' when the monitored rudder changed sign in the last half of the leg."""
-        dr99 = monitored_rudder(self.core, state, active, nxt, self.observer)
+        p = state.position_ned
+        dr99 = self.predictor.rudder(state, _leg_reference(active, p), _leg_reference(nxt, p))
         self.last_monitored = dr99
         if self.dr_old is None:
             self.dr_old = dr99
@@ -111,10 +82,6 @@ class LeadingTrackMonitor:
         """Step the current observer on the active leg (a new leg re-initialises it, 5.25–5.28)."""
         dt = DEFAULT_PERIOD if self._t is None else max(t - self._t, 0.0)
         self._t = t
-        if self.observer is None:
-            return
-        meas, _ = leg_measurement(state, _leg_reference(active, state.position_ned))
-        if leg_index != self._leg:
-            self.observer.start_leg(meas)
-            self._leg = leg_index
-        self.observer.step(meas, 0.0, dt)
+        new_leg = leg_index != self._leg
+        self._leg = leg_index
+        self.predictor.follow(state, _leg_reference(active, state.position_ned), new_leg, dt)

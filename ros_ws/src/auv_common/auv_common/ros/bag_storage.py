@@ -13,7 +13,7 @@ through Python's buffered I/O: a SIGKILLed bringup left a bag with no complete c
 * fsync after a chunk when FSYNC_INTERVAL_S wall seconds passed since the last one, and at close
   (the bag folder and its parent once, when the file is created): a power cut loses at most that.
 
-`scripts/recover_bag.py` rebuilds a finalised bag from what a killed run left. An OSError while
+`python -m auv_bringup.recover_bag` rebuilds a finalised bag from what a killed run left. An OSError while
 writing names the file (`exc.filename`), so the recorder can say which file failed.
 """
 

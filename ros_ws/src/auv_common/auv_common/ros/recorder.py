@@ -21,7 +21,7 @@ For viewers the bag also gets messages derived from recorded ones (auv_common.ro
 per stamp holding both, written once both came, so its content does not depend on arrival order)
 and /<ns>/mission/markers from the mission path, which is also published live.
 The bag is written with auv_common.ros.bag_storage (unbuffered, a chunk per second of sim time,
-fsync at intervals): after a SIGKILL or a power cut `scripts/recover_bag.py` rebuilds it. A write
+fsync at intervals): after a SIGKILL or a power cut `python -m auv_bringup.recover_bag` rebuilds it. A write
 that fails (disk full, read-only file system) does not raise into the executor: the recorder stops
 recording, abandons the file (recoverable up to its last complete chunk) and keeps the cause in
 `failure` ("no space left on device (bag.mcap)") for the run loop to stop the run with.

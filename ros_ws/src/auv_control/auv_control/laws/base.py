@@ -47,6 +47,7 @@ class ControlLaw(Protocol):
     """A swappable controller: state + reference -> body wrench FRD [X, Y, Z, K, M, N]."""
 
     name: str
+    summary: str  # one line for `auv list laws` and the README's table
 
     def reset(self) -> None:
         """Forget integrators and filters (on start, after a pause, on a law switch)."""

@@ -159,6 +159,7 @@ class CascadePidLaw:
     """
 
     name = "pid"
+    summary = "Cascade PID on surge, sway, heave and yaw (any thruster vehicle)."
 
     def __init__(self, params: Mapping[str, Any] | None = None, vehicle: Any = None, dt: float = 0.1) -> None:
         # Model-free (gains and limits are its parameters), but it needs thrusters in every DOF it drives.

@@ -70,6 +70,7 @@ class NnBacksteppingLaw(ModelBasedLaw):
     """Seed 003's 3-D tracking law (see the module docstring)."""
 
     name = "nn_backstepping"
+    summary = "Neural-network backstepping 3-D tracking (Xu et al. 2020); needs >= 200 Hz control."
     # K2 = 120 needs a fast loop (the notes: a step of <= 5 ms); at 10 Hz the law is unstable
     min_control_rate = 200.0
     min_control_rate_reason = "its K2 = 120 needs a step of <= 5 ms; at 10 Hz it is unstable"

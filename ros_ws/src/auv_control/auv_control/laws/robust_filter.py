@@ -51,6 +51,7 @@ class RobustFilterLaw(ModelBasedLaw):
     """Seed 002's two-loop controller (see the module docstring)."""
 
     name = "robust_filter"
+    summary = "Two-loop robust filter controller for station keeping (Song & Arshad 2016)."
     _SPECS = (
         *[ParamSpec(f"kp.{n}", v, f"K_P of {n}, 1/s² (seed 002: 0.04 position, 0.4 yaw).", minimum=0.0,
                     maximum=MAX_GAIN) for n, v in zip(NAMES, (0.04, 0.04, 0.04, 0.4), strict=True)],

@@ -62,6 +62,7 @@ class RocLaw(ModelBasedLaw):
     """Seed 001's ROC on the vehicle's nominal Fossen model (see the module docstring)."""
 
     name = "roc"
+    summary = "Robust outer-loop control on the nominal Fossen model (Roy et al. 2013)."
     _SPECS = (
         *outer_loop_specs(),
         ParamSpec("beta", 0.425, "Bound β on ‖b b̂⁻¹ − I‖ (assumption A2), < 1.", minimum=0.0, maximum=0.99),

@@ -81,6 +81,7 @@ class SdvHeadingLaw(SdvLaw):
     """Heading sliding-mode rudder + the SDV's planes and rpm loops (module docstring)."""
 
     name = "sdv_heading"
+    summary = "SDV heading sliding mode flying the planner's LOS / ILOS / ALOS heading."
     variant = "heading"
 
     @classmethod

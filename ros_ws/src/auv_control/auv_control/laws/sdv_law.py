@@ -265,7 +265,18 @@ class SdvLaw:
 def sdv_law_class(variant: str) -> type[SdvLaw]:
     """The registered class of one variant: name 'sdv_<variant>'."""
     return type(f"Sdv_{variant}_Law", (SdvLaw,), {"name": f"sdv_{variant}", "variant": variant,
-                                                  "__doc__": f"Chism's {variant} steering law (sdv_law)."})
+                                                  "__doc__": f"Chism's {variant} steering law (sdv_law).",
+                                                  "summary": SDV_SUMMARIES[variant]})
+
+
+SDV_SUMMARIES = {  # one line each, for `auv list laws`
+    "plain": "SDV cross-track sliding mode, plain (Chism 1990).",
+    "integral": "SDV cross-track sliding mode with an integral state (Chism 1990).",
+    "modified_integral": "SDV cross-track sliding mode, modified integral (Chism 1990).",
+    "compensation": "SDV cross-track sliding mode with a known current fed forward (Chism 1990).",
+    "dec": "SDV sliding mode with a current observer, DEC (Chism 1990).",
+    "modified_dec": "SDV sliding mode with a current observer, modified DEC (Chism 1990).",
+}
 
 
 SDV_LAWS: dict[str, type[SdvLaw]] = {

@@ -36,6 +36,7 @@ class TdcLaw(ModelBasedLaw):
     """Seed 001's TDC (see the module docstring)."""
 
     name = "tdc"
+    summary = "Time-delay control: model-free, the last step estimates the dynamics (Roy et al. 2013)."
     _SPECS = (
         *outer_loop_specs(),
         ParamSpec("time_delay", 0.05, "TDC delay t_d, s (rounded to whole control periods, at least one).",

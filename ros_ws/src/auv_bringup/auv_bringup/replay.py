@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
 """Replay a recorded bag onto live ROS 2 topics (there is no `ros2 bag play` in the pip wheels).
 
-    .venv/bin/python scripts/replay.py runs/<name>/bag                       # real time
-    .venv/bin/python scripts/replay.py runs/<name>/bag --rate 5              # five times faster
-    .venv/bin/python scripts/replay.py runs/<name>/bag --rate 0 --topics /auv/imu/data /clock
+    python -m auv_bringup.replay runs/<name>/bag                       # real time
+    python -m auv_bringup.replay runs/<name>/bag --rate 5              # five times faster
+    python -m auv_bringup.replay runs/<name>/bag --rate 0 --topics /auv/imu/data /clock
 
 Messages go out byte for byte as recorded, with each topic's recorded QoS, paced by their
 log time (sim time) divided by --rate (0: as fast as possible). /clock is replayed like any
@@ -18,9 +18,6 @@ import os
 import sys
 import time
 from pathlib import Path
-
-REPO = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(REPO / "scripts"))
 
 
 def replay(bag: Path, topics: list[str] | None, rate: float, wait: float, node=None) -> dict[str, int]:

@@ -1,12 +1,12 @@
 #!/usr/bin/env python3
 """Tune the estimator on a recorded run: re-run the estimator on a bag with other parameters.
 
-    .venv/bin/python scripts/reestimate.py runs/<name>/bag
-    .venv/bin/python scripts/reestimate.py runs/<name>/bag --set gate_sigma=3 --set history_window=0
-    .venv/bin/python scripts/reestimate.py runs/<name>/bag --set process_model=constant_velocity
-    .venv/bin/python scripts/reestimate.py runs/<name>/bag --params-file my_ekf.yaml
+    python -m auv_bringup.reestimate runs/<name>/bag
+    python -m auv_bringup.reestimate runs/<name>/bag --set gate_sigma=3 --set history_window=0
+    python -m auv_bringup.reestimate runs/<name>/bag --set process_model=constant_velocity
+    python -m auv_bringup.reestimate runs/<name>/bag --params-file my_ekf.yaml
 
-The re-run is the estimator node itself (scripts/batch_graph.py replay_node: the class that flew,
+The re-run is the estimator node itself (python -m auv_bringup.batch replay_node: the class that flew,
 alone on an in-process bus) with the run's own parameters (params.yaml and params/*.yaml, as bringup
 gave them), fed the recorded sensor samples and step manifests in the order the simulator sent
 them; so with no changes it reproduces the live estimate bit for bit. The params file is ROS-style
@@ -30,12 +30,10 @@ from auv_common.config import ConfigError
 from auv_common.lockstep import decode_manifest
 from auv_common.stamps import header_ns
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))  # batch_graph, beside this script
-
 
 def estimator_parameters(run_dir: Path) -> tuple[str, dict]:
-    """(namespace, the estimator node's parameters) as bringup gave them (batch_graph.run_node_parameters)."""
-    from batch_graph import run_node_parameters
+    """(namespace, the estimator node's parameters) as bringup gave them (auv_bringup.batch.run_node_parameters)."""
+    from auv_bringup.batch import run_node_parameters
 
     return run_node_parameters(run_dir, "estimator")
 
@@ -95,7 +93,7 @@ def reestimate(bag: Path, namespace: str, values: dict) -> dict[int, object]:
     """{stamp: Odometry} the estimator node publishes with parameters `values` on the recorded inputs."""
     from nav_msgs.msg import Odometry
 
-    from batch_graph import recorded_messages, replay_node
+    from auv_bringup.batch import recorded_messages, replay_node
 
     inputs = [topics.resolve(topics.SENSOR_TOPICS[k], namespace) for k in topics.SENSOR_KEYS]
     inputs.append(topics.resolve(topics.SIM_STEP, namespace))

@@ -16,7 +16,7 @@ Exit status: 0 when the mission completed, 1 when it did not, a node died or an 
 monitor tripped, 2 on bad input
 (one line naming the file or option and the field), 130 after SIGINT, 143 after SIGTERM. A bag
 that cannot be written (disk full, read-only) stops the run with exit 1 and one line naming the
-cause; scripts/recover_bag.py rebuilds the bag up to the failure (or up to a SIGKILL).
+cause; python -m auv_bringup.recover_bag rebuilds the bag up to the failure (or up to a SIGKILL).
 """
 
 from __future__ import annotations
@@ -29,10 +29,7 @@ import sys
 import time
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(REPO / "scripts"))
-
-from auv_graph import STOP_SIGNALS, GraphError, GraphRun, Interrupted, RunOptions  # noqa: E402
+from auv_bringup.graph import STOP_SIGNALS, GraphError, GraphRun, Interrupted, RunOptions, default_runs_dir
 
 
 class _Parser(argparse.ArgumentParser):
@@ -75,7 +72,7 @@ def parse_cli(argv: list[str] | None = None) -> tuple[RunOptions, bool]:
     parser.add_argument("--sim-time", type=_number, default=None, help="simulated seconds to run (default 160)")
     parser.add_argument("--seed", type=_integer, default=None, help="noise seed; same seed, same bag (default 1)")
     parser.add_argument("--name", default=None, help="run name: output in runs/<name>/ (default: timestamped)")
-    parser.add_argument("--runs-dir", default=str(REPO / "runs"), help="where run folders go")
+    parser.add_argument("--runs-dir", default=None, help="where run folders go (default: $AUV_RUNS_DIR, else ./runs)")
     parser.add_argument("--record", action=argparse.BooleanOptionalAction, default=True, help="record a bag")
     parser.add_argument("--params-file", action="append", default=[], help="extra ROS params YAML (repeatable)")
     parser.add_argument("--control-rate", type=_number, default=None, help="lockstep control rate, Hz (default 10)")
@@ -93,7 +90,7 @@ def parse_cli(argv: list[str] | None = None) -> tuple[RunOptions, bool]:
                              "and arrivals (not byte-reproducible; lockstep is the default)")
     parser.add_argument("--real-time-factor", type=_number, default=None,
                         help="free-running only: sim seconds per wall second (default 1.0 = real time)")
-    parser.add_argument("--fleet", default=None, help="fleet file (name in ros_ws/src/auv_dynamics/config/fleets/ "
+    parser.add_argument("--fleet", default=None, help="fleet file (name in ros_ws/src/auv_bringup/config/fleets/ "
                         "or path): several vehicles, each in its own namespace, one simulator, one bag; not with "
                         "--scenario/--vehicle/--mission/--initial-pose/--namespace")
     parser.add_argument("--engine", choices=("processes", "composed", "batch"), default="processes",
@@ -115,7 +112,7 @@ def parse_cli(argv: list[str] | None = None) -> tuple[RunOptions, bool]:
         sim_time=a.sim_time,
         seed=a.seed,
         name=a.name if a.name is not None else time.strftime("run_%Y%m%d_%H%M%S"),
-        runs_dir=Path(a.runs_dir),
+        runs_dir=Path(a.runs_dir) if a.runs_dir else default_runs_dir(),
         record=a.record,
         params_files=[Path(p) for p in a.params_file],
         control_rate=a.control_rate,
@@ -164,7 +161,7 @@ def main(argv: list[str] | None = None) -> int:
     if as_json:
         print(json.dumps(summary, indent=2))
     else:
-        from auv_guidance.report.table import summary_table
+        from auv_bringup.report.table import summary_table
 
         print(summary_table(summary))
     if (summary.get("error") or "").startswith("recording failed"):

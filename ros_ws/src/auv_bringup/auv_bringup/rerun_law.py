@@ -1,13 +1,13 @@
 #!/usr/bin/env python3
 """Re-run a control law open-loop on a recorded run: same estimate and reference, another law or gains.
 
-    .venv/bin/python scripts/rerun_law.py runs/<name>/bag                      # the law that flew
-    .venv/bin/python scripts/rerun_law.py runs/<name>/bag --law roc --set roc.beta=0.2
-    .venv/bin/python scripts/rerun_law.py runs/<name>/bag --csv wrench.csv
+    python -m auv_bringup.rerun_law runs/<name>/bag                      # the law that flew
+    python -m auv_bringup.rerun_law runs/<name>/bag --law roc --set roc.beta=0.2
+    python -m auv_bringup.rerun_law runs/<name>/bag --csv wrench.csv
 
 The law, its parameters, the vehicle, the control rate and any law_schedule are read from the
 run's params.yaml (and params/*.yaml, in order), as bringup gave them to the controller node.
-The re-run is the controller node itself (scripts/batch_graph.py replay_node: the class that flew,
+The re-run is the controller node itself (python -m auv_bringup.batch replay_node: the class that flew,
 alone on an in-process bus, fed the recorded estimate and reference), so with nothing changed it
 reproduces the recorded wrench bit for bit. `--law` replaces the law for the whole run (the
 schedule is then ignored); `--set <name>=<value>` changes one of the controller's parameters
@@ -27,12 +27,10 @@ from auv_common.bag import read_messages
 from auv_common.config import ConfigError
 from auv_common.stamps import header_ns
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))  # batch_graph, beside this script
-
 
 def controller_parameters(run_dir: Path) -> tuple[str, dict]:
-    """(namespace, the controller node's parameters) as bringup gave them (batch_graph.run_node_parameters)."""
-    from batch_graph import run_node_parameters
+    """(namespace, the controller node's parameters) as bringup gave them (auv_bringup.batch.run_node_parameters)."""
+    from auv_bringup.batch import run_node_parameters
 
     return run_node_parameters(run_dir, "controller")
 
@@ -45,10 +43,10 @@ def law_params(values: dict, laws: list[str]) -> dict[str, dict]:
 
 def rerun(bag: Path, namespace: str, values: dict) -> dict[int, np.ndarray]:
     """{stamp: wrench FLU} the controller node publishes with parameters `values` on the recorded
-    estimate and reference (batch_graph.replay_node: the node that flew, on a bus of its own)."""
+    estimate and reference (auv_bringup.batch.replay_node: the node that flew, on a bus of its own)."""
     from geometry_msgs.msg import WrenchStamped
 
-    from batch_graph import recorded_messages, replay_node
+    from auv_bringup.batch import recorded_messages, replay_node
 
     inputs = [f"/{namespace}/odometry/filtered", f"/{namespace}/guidance/reference"]
     wrench = f"/{namespace}/control/wrench"

@@ -28,7 +28,6 @@ from auv_common import topics as _t  # pure (no rclpy): the graph's topic names
 from auv_common.dds import PROFILE_VARIABLES  # pure: the DDS environment every process gets
 from auv_common.limits import MAX_CURRENT, MAX_DEPTH, MAX_EXTENT  # pure: the graph's physical bounds
 
-REPO = Path(__file__).resolve().parent.parent
 NODES = (
     ("simulator", "auv_dynamics.simulator_node"),
     ("thrusters", "auv_control.thruster_node"),
@@ -37,6 +36,12 @@ NODES = (
     ("controller", "auv_control.controller_node"),
 )
 DEFAULT_NAMESPACE = _t.DEFAULT_NAMESPACE
+RUNS_DIR_VARIABLE = "AUV_RUNS_DIR"
+
+
+def default_runs_dir() -> Path:
+    """Where run folders go unless told: $AUV_RUNS_DIR, else ./runs (the installed package has no repo to sit in)."""
+    return Path(os.environ.get(RUNS_DIR_VARIABLE) or Path.cwd() / "runs")
 # The contract topics and who consumes each lockstep topic, as relative names (auv_common.topics);
 # resolved under the run's --namespace by contract_topics() / lockstep_consumers().
 _CONTRACT = (_t.CLOCK, _t.GROUND_TRUTH, _t.IMU, _t.DVL, _t.PRESSURE, _t.USBL, _t.GPS, _t.ESTIMATE, _t.MISSION_PATH,
@@ -134,7 +139,7 @@ class RunOptions:
     sim_time: float | None = None
     seed: int | None = None
     name: str = "run"
-    runs_dir: Path = REPO / "runs"
+    runs_dir: Path = field(default_factory=default_runs_dir)
     record: bool = True
     params_files: list[Path] = field(default_factory=list)
     control_rate: float | None = None
@@ -148,11 +153,11 @@ class RunOptions:
     namespace: str = DEFAULT_NAMESPACE
     free_running: bool = False  # README "Free-running mode": timers instead of the lockstep, not reproducible
     real_time_factor: float = 1.0  # free-running only: sim seconds per wall second
-    fleet: str | None = None  # fleet file (auv_dynamics/fleet.py): several vehicles, one graph
-    report: bool = False  # write report.html + metrics.json (auv_guidance.report) from the bag; bringup sets it
-    composed: bool = False  # the five nodes in one process on one executor (scripts/composed_graph.py)
+    fleet: str | None = None  # fleet file (auv_bringup/fleet.py): several vehicles, one graph
+    report: bool = False  # write report.html + metrics.json (auv_bringup.report) from the bag; bringup sets it
+    composed: bool = False  # the five nodes in one process on one executor (auv_bringup.composed)
     # How the nodes are run: 'processes' (one process each, DDS), 'composed' (one process, DDS) or
-    # 'batch' (this process, an in-process bus, no DDS: scripts/batch_graph.py). Same nodes, same bag.
+    # 'batch' (this process, an in-process bus, no DDS: auv_bringup.batch). Same nodes, same bag.
     engine: str = "processes"
     print_events: bool = True  # each event as one line on stderr while the run flies (campaigns: off)
 
@@ -408,9 +413,9 @@ def ros_environment(domain_id: int | None = None) -> dict[str, str]:
 
 # Every node is started through this: it sets PR_SET_PDEATHSIG (SIGTERM) and execs the node, so
 # even a SIGKILLed bringup leaves no node behind.
-DIE_WITH_PARENT = REPO / "scripts" / "die_with_parent.py"
+DIE_WITH_PARENT = Path(__file__).resolve().with_name("die_with_parent.py")
 ENGINES = ("processes", "composed", "batch")
-COMPOSED_GRAPH = REPO / "scripts" / "composed_graph.py"  # --composed: the five nodes in one process
+COMPOSED_GRAPH = "auv_bringup.composed"  # --composed: the five nodes in one process (a module run with -m)
 COMPOSED_LABEL = "graph"
 BATCH_LABEL = "batch"  # the batch engine's entry in exit_codes (bringup's own process)
 
@@ -667,7 +672,7 @@ class GraphRun:
         if options.controller is not None and options.controller not in CONTROL_LAWS:
             raise GraphError(f"--controller: unknown control law '{options.controller}', known: {sorted(CONTROL_LAWS)}")
         raw: dict = {}
-        base = REPO
+        base = Path.cwd()
         scenario_path = None
         if options.scenario:
             scenario_path = scenario_file(options.scenario).resolve()
@@ -714,7 +719,7 @@ class GraphRun:
         Seed, sim time and rates are global (explicit, else the defaults) and written over every member's
         scenario; the simulator derives each vehicle's noise seed from (seed, namespace).
         """
-        from auv_dynamics.fleet import load_fleet
+        from auv_bringup.fleet import load_fleet
 
         for flag, value in (("--scenario", options.scenario), ("--vehicle", options.vehicle),
                             ("--mission", options.mission), ("--initial-pose", options.initial_pose)):
@@ -812,10 +817,10 @@ class GraphRun:
         bringup sets from the run description are refused (the nodes must agree with each other). The
         merged law gains and EKF settings are then built by their cores, which check the combinations.
         """
+        from auv_bringup.parameters import graph_parameter_specs
         from auv_common.config import ConfigError
         from auv_common.parameters import load_params_file
         from auv_control.laws import make_control_law
-        from auv_dynamics.parameters import graph_parameter_specs
         from auv_estimation.ekf_config import ekf_config_from_params
 
         specs = graph_parameter_specs()
@@ -1109,14 +1114,14 @@ class GraphRun:
     def _start_composed(self, env: dict[str, str], files: list[Path]) -> None:
         """One child holding the five nodes (their default names, the run's namespace, the same params)."""
         namespace = "/" + _t.check_namespace(self.options.namespace)
-        cmd = [sys.executable, str(DIE_WITH_PARENT), str(os.getpid()), sys.executable, str(COMPOSED_GRAPH),
+        cmd = [sys.executable, str(DIE_WITH_PARENT), str(os.getpid()), sys.executable, "-m", COMPOSED_GRAPH,
                "--ros-args", "-r", f"__ns:={namespace}"]
         for f in files:
             cmd += ["--params-file", str(f)]
         log = open(self.log_dir / f"{COMPOSED_LABEL}.log", "w")  # noqa: SIM115 - closed in _stop_children
         self._logs.append(log)
         self.children[COMPOSED_LABEL] = subprocess.Popen(
-            cmd, stdout=log, stderr=subprocess.STDOUT, env=env, start_new_session=True, cwd=str(REPO))
+            cmd, stdout=log, stderr=subprocess.STDOUT, env=env, start_new_session=True)
         self._write_pids()
 
     def _start_children(self, env: dict[str, str]) -> None:
@@ -1134,7 +1139,7 @@ class GraphRun:
             log = open(self.log_dir / f"{name}.log", "w")  # noqa: SIM115 - closed in _stop_children
             self._logs.append(log)
             self.children[name] = subprocess.Popen(
-                cmd, stdout=log, stderr=subprocess.STDOUT, env=env, start_new_session=True, cwd=str(REPO)
+                cmd, stdout=log, stderr=subprocess.STDOUT, env=env, start_new_session=True
             )
         self._write_pids()
 
@@ -1280,9 +1285,9 @@ class GraphRun:
 
         from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 
+        from auv_bringup.batch import BatchGraph, BatchStallError, NodeCrashError
         from auv_common.ros import transport
         from auv_common.ros.recorder import BagRecorder
-        from batch_graph import BatchGraph, BatchStallError, NodeCrashError
 
         env = ros_environment()
         os.environ.update({k: env[k] for k in ("ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_DOMAIN_ID", "RMW_IMPLEMENTATION",
@@ -1480,7 +1485,7 @@ class GraphRun:
     # ------------------------------------------------------------------ report
 
     def _summary(self, outcome: dict, codes: dict, recorder, wall_run: float, wall_total: float) -> dict:
-        from auv_guidance.run_report import analyse_bag, run_events
+        from auv_bringup.run_report import analyse_bag, run_events
 
         head = {"fleet": self.options.fleet} if self.fleet is not None else {
             "scenario": self.options.scenario,
@@ -1515,7 +1520,7 @@ class GraphRun:
         if recorder is not None and recorder.failure is not None:  # the bag is not finalised: no figures
             summary["error"] = f"recording failed: {recorder.failure}"
             summary["recording_failed"] = recorder.failure
-            summary["recover"] = f"scripts/recover_bag.py {self.run_dir}"
+            summary["recover"] = f"auv bag recover {self.run_dir}"
         elif recorder is not None and recorder.total() > 0:
             report = (self._fleet_report() if self.fleet is not None
                       else analyse_bag(self.bag_dir, self.mission, namespace=self.options.namespace))
@@ -1549,7 +1554,7 @@ class GraphRun:
     def _write_report(self, summary: dict) -> None:
         """report.html + metrics.json in the run folder (a fleet: reports/<ns>/ per vehicle); the summary
         gains `report` (the page's path). A report that cannot be drawn is noted, never fails the run."""
-        from auv_guidance.report import REPORT_FILE, write_report
+        from auv_bringup.report import REPORT_FILE, write_report
 
         run_figures = {k: summary.get(k) for k in ("run", "vehicle", "mission", "controller", "seed", "mode", "ok",
                                                      "error", "wall_time", "real_time_factor") if k in summary}
@@ -1572,7 +1577,7 @@ class GraphRun:
 
     def _fleet_report(self) -> dict:
         """Per-vehicle figures (`vehicles: {ns: {...}}`); mission_status 'completed' only if every vehicle completed."""
-        from auv_guidance.run_report import analyse_bag
+        from auv_bringup.run_report import analyse_bag
 
         vehicles: dict[str, dict] = {}
         counts: dict = {}

@@ -1,7 +1,7 @@
 # yaml-language-server: $schema=../../../../../schemas/campaign.schema.json
 # The cascade PID on the default survey and in the Gauss-Markov current scenario, five seeds, as is and
 # with a constant 0.2 m/s cross current in place of the scenario's (as --current): 2 x 1 x 5 x 2 = 20 runs.
-#   .venv/bin/python scripts/campaign.py ros_ws/src/auv_dynamics/config/campaigns/pid_currents.yaml
+#   python -m auv_bringup.campaign ros_ws/src/auv_bringup/config/campaigns/pid_currents.yaml
 name: pid_currents
 sim_time: 160
 scenarios: [default, ibubble_current]

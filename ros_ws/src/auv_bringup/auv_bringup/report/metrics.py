@@ -14,8 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from auv_bringup.report.series import RunSeries, Track
 from auv_common.accuracy import rms
-from auv_guidance.report.series import RunSeries, Track
 from auv_guidance.track import Leg
 
 ACTIVE = "active"

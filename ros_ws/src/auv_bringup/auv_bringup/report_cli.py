@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
 """Write the run report of any recorded bag: report.html (self-contained, opens offline) and metrics.json.
 
-    .venv/bin/python scripts/report.py runs/<name>/bag                 # into runs/<name>/
-    .venv/bin/python scripts/report.py BAG --mission M.yaml --out DIR  # a bag without its run folder
-    .venv/bin/python scripts/report.py BAG --json                      # metrics as JSON on stdout
+    python -m auv_bringup.report_cli runs/<name>/bag                 # into runs/<name>/
+    python -m auv_bringup.report_cli BAG --mission M.yaml --out DIR  # a bag without its run folder
+    python -m auv_bringup.report_cli BAG --json                      # metrics as JSON on stdout
 
 The mission defaults to the run folder's config/mission.yaml (config/<namespace>/ for a fleet run).
 Exit status: 0 written, 2 bad input (one line naming the bag, mission or option).
@@ -37,11 +37,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--json", action="store_true", help="print the metrics as JSON instead of a table")
     a = parser.parse_args(argv)
 
+    from auv_bringup.report import REPORT_FILE, write_report
+    from auv_bringup.report.table import summary_table
+    from auv_bringup.run_report import bag_namespaces
     from auv_common.config import ConfigError
     from auv_guidance.mission import load_mission
-    from auv_guidance.report import REPORT_FILE, write_report
-    from auv_guidance.report.table import summary_table
-    from auv_guidance.run_report import bag_namespaces
 
     if not (a.bag / "metadata.yaml").is_file():
         parser.error(f"{a.bag}: not a rosbag2 folder (no metadata.yaml)")

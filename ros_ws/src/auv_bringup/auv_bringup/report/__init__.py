@@ -3,7 +3,7 @@
     write_report(bag_dir, out_dir, mission)  ->  the metrics written to out_dir/metrics.json
 
 Modules, one job each: series (bag -> arrays), metrics (the report's own figures), figures
-(arrays -> PNG), page (HTML). The summary figures come from auv_guidance.run_report.analyse_bag,
+(arrays -> PNG), page (HTML). The summary figures come from auv_bringup.run_report.analyse_bag,
 so the report, bringup's summary and the campaigns quote the same numbers.
 """
 
@@ -13,13 +13,13 @@ import json
 from collections.abc import Mapping
 from pathlib import Path
 
+from auv_bringup.report.figures import all_figures
+from auv_bringup.report.metrics import extra_metrics
+from auv_bringup.report.page import render
+from auv_bringup.report.series import read_series
+from auv_bringup.run_report import analyse_bag, mission_legs, run_events
 from auv_common import topics
 from auv_guidance.mission import Mission
-from auv_guidance.report.figures import all_figures
-from auv_guidance.report.metrics import extra_metrics
-from auv_guidance.report.page import render
-from auv_guidance.report.series import read_series
-from auv_guidance.run_report import analyse_bag, mission_legs, run_events
 
 REPORT_FILE = "report.html"
 METRICS_FILE = "metrics.json"

@@ -18,7 +18,7 @@
 The matrix is scenarios x laws x seeds x perturbations; `expand` lists it as RunSpec, each with a
 stable run id (its folder name). Unknown keys, empty lists, repeated entries and bad names raise
 ConfigError naming the file and the field; the law registry and the scenario files are checked by
-the caller (scripts/campaign.py), which has the rest of the graph at hand.
+the caller (python -m auv_bringup.campaign), which has the rest of the graph at hand.
 """
 
 from __future__ import annotations
@@ -30,8 +30,10 @@ from typing import Annotated, Literal
 
 from pydantic import Field, model_validator
 
-from auv_common.config import ConfigError, read_mapping
+from auv_common.config import ConfigError, named_file, packaged_config_dir, read_mapping
 from auv_common.schema import FieldError, Section, Text, magnitude, number, validate, vector
+
+CAMPAIGN_DIR = packaged_config_dir(__file__, "auv_bringup", "campaigns")
 
 MAX_RUNS = 100_000
 MAX_SEED = 2**32 - 1
@@ -129,9 +131,14 @@ def _scenario_reference(text: str, base: Path) -> str:
     return text
 
 
-def load_campaign(path: str | Path) -> Campaign:
-    """Read and validate a campaign file; ConfigError naming the file and the field otherwise."""
-    data, source = read_mapping(path)
+def campaign_file(name_or_path: str | Path) -> Path:
+    """A packaged campaign by name (config/campaigns/<name>.yaml) or a path, the rule every description follows."""
+    return named_file(name_or_path, CAMPAIGN_DIR, "campaign")
+
+
+def load_campaign(name_or_path: str | Path) -> Campaign:
+    """Read and validate a campaign file (name or path); ConfigError naming the file and the field otherwise."""
+    data, source = read_mapping(campaign_file(name_or_path))
     model = validate(CampaignModel, data, source)
     base = Path(source).resolve().parent
     scenarios = tuple(_scenario_reference(s, base) for s in model.scenarios)

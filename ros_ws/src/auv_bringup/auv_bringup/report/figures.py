@@ -15,9 +15,9 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from PIL import Image
 
+from auv_bringup.report.metrics import estimator_errors, tracking
+from auv_bringup.report.series import RunSeries
 from auv_common.gc_pause import gc_paused
-from auv_guidance.report.metrics import estimator_errors, tracking
-from auv_guidance.report.series import RunSeries
 from auv_guidance.track import Leg
 
 DPI = 100

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Rebuild the bag of a run that did not finish (bringup SIGKILLed, a power cut, a full disk).
 
-    scripts/recover_bag.py RUN_DIR
+    python -m auv_bringup.recover_bag RUN_DIR
 
 What the killed recorder left in RUN_DIR/bag/bag.mcap (no metadata.yaml, no summary section, maybe
 a torn last record) is read as a stream of complete records: every schema, channel and message up
@@ -9,7 +9,7 @@ to the last complete chunk (its CRC checked when it has one); a torn or corrupt 
 From those a finalised bag is written with the recorder's own writer (bag.mcap + metadata.yaml,
 readable by rosbags, the mcap seeking reader and Foxglove); the file as the run left it is kept as
 bag/bag.mcap.torn. summary.yaml gets the run's figures from the recovered bag
-(auv_guidance.run_report.analyse_bag), `recovered: true` and `error: "recovered after ..."`
+(auv_bringup.run_report.analyse_bag), `recovered: true` and `error: "recovered after ..."`
 (the summary a failed run wrote is kept and completed; fleet runs get the message counts only).
 
 Exit status: 0 recovered (or the bag was finalised already), 1 nothing recoverable (not one
@@ -26,9 +26,6 @@ import sys
 import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
-
-REPO = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(REPO / "scripts"))
 
 MAGIC = b"\x89MCAP0\r\n"
 OP_FOOTER, OP_SCHEMA, OP_CHANNEL, OP_MESSAGE, OP_CHUNK, OP_DATA_END = 0x02, 0x03, 0x04, 0x05, 0x06, 0x0F
@@ -204,7 +201,7 @@ def write_bag(rec: Recovered, bag_dir: Path) -> None:
 def _summary(run_dir: Path, bag_dir: Path, rec: Recovered, cause: str) -> dict:
     import yaml
 
-    from auv_guidance.run_report import analyse_bag, bag_namespaces
+    from auv_bringup.run_report import analyse_bag, bag_namespaces
 
     path = run_dir / "summary.yaml"
     summary: dict = {}

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 # module -> (the node's default name, which bringup keys its parameters by; its class), for every node
-# module bringup starts (auv_graph.NODES and the fleet simulator)
+# module bringup starts (auv_bringup.graph.NODES and the fleet simulator)
 NODE_MODULES = {
     "auv_dynamics.simulator_node": ("simulator", "SimulatorNode"),
     "auv_dynamics.fleet_simulator_node": ("simulator", "FleetSimulatorNode"),
@@ -81,7 +81,7 @@ class BatchGraph:
 
         if self.log_dir is not None and "ROS_LOG_DIR" not in os.environ:
             os.environ["ROS_LOG_DIR"] = str(self.log_dir)
-        args = ["batch_graph", "--ros-args", "--disable-stdout-logs"]
+        args = ["auv_bringup.batch", "--ros-args", "--disable-stdout-logs"]
         for f in self.params_files:
             args += ["--params-file", str(f)]
         self.context = Context()

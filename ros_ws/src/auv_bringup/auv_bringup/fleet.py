@@ -20,7 +20,6 @@ The simulator derives each vehicle's noise seed from (seed, namespace) with `veh
 
 from __future__ import annotations
 
-import hashlib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -29,10 +28,10 @@ from pydantic import model_validator
 from auv_common import topics
 from auv_common.config import ConfigError, named_file, packaged_config_dir, read_mapping
 from auv_common.schema import FieldError, Section, Text, number, validate, vector
+from auv_common.seeds import vehicle_seed
 
-FLEET_DIR = packaged_config_dir(__file__, "auv_dynamics", "fleets")
+FLEET_DIR = packaged_config_dir(__file__, "auv_bringup", "fleets")
 MAX_VEHICLES = 16
-SEED_MODULUS = 2**32
 
 
 @dataclass(frozen=True)
@@ -127,15 +126,6 @@ def load_fleet(name_or_path: str | Path) -> Fleet:
         for e in model.vehicles
     )
     return Fleet(name=model.name or Path(source).stem, source=source, vehicles=entries)
-
-
-def vehicle_seed(seed: int, namespace: str) -> int:
-    """The noise seed of one vehicle of a fleet, derived deterministically from (seed, namespace).
-
-    Distinct namespaces get independent streams; the same (seed, namespace) always the same seed.
-    """
-    digest = hashlib.sha256(f"{int(seed)}/{topics.check_namespace(namespace)}".encode()).digest()
-    return int.from_bytes(digest[:8], "big") % SEED_MODULUS
 
 
 __all__ = ["ConfigError", "Fleet", "FleetEntry", "fleet_file", "load_fleet", "vehicle_seed"]

@@ -2,7 +2,7 @@
 """Set a parameter on a running node (there is no `ros2 param` CLI in the pip wheels).
 
 Example, swapping the control law of a running graph (use the ROS_DOMAIN_ID bringup printed):
-    ROS_DOMAIN_ID=142 .venv/bin/python scripts/param_set.py controller controller pid
+    ROS_DOMAIN_ID=142 python -m auv_bringup.param_set controller controller pid
 A bare node name is looked up in the graph's namespace (--namespace, default auv: /auv/controller);
 a name with a leading '/' is taken as the node's full name.
 The value is parsed as YAML, with YAML 1.2 / JSON numbers (1.5, 1e3, 1.0e9 -> double, 3 -> integer,

@@ -1,11 +1,11 @@
 #!/usr/bin/env python3
 """Fly several control laws on the same scenario and seeds through the graph; tabulate and plot.
 
-    .venv/bin/python scripts/compare_controllers.py --scenario default --laws pid,tdc,roc --seeds 3
-    .venv/bin/python scripts/compare_controllers.py --scenario song2016_station_keeping \
+    python -m auv_bringup.compare --scenario default --laws pid,tdc,roc --seeds 3
+    python -m auv_bringup.compare --scenario song2016_station_keeping \
         --laws pid,robust_filter --seeds 1 --sim-time 300 --out runs/compare_song
 
-Each (law, seed) is one lockstep run of the whole graph (scripts/auv_graph.py GraphRun, recorded
+Each (law, seed) is one lockstep run of the whole graph (python -m auv_bringup.graph GraphRun, recorded
 under <out>/runs/<law>_seed<N>). From each bag, against the ground truth and the guidance
 reference at every control step:
   rms_position_error   RMS of ‖p_true − p_ref‖ (m)
@@ -30,7 +30,6 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-REPO = Path(__file__).resolve().parent.parent
 METRICS = {
     "rms_position_error": ("RMS position error", "m"),
     "rms_heading_error": ("RMS heading error", "rad"),
@@ -143,9 +142,8 @@ def _law_parameters(items: list[str]) -> dict:
 
 
 def main(argv: list[str] | None = None) -> int:
-    sys.path.insert(0, str(REPO / "scripts"))
+    from auv_bringup.graph import GraphError, GraphRun, RunOptions
     from auv_control.laws import CONTROL_LAWS
-    from auv_graph import GraphError, GraphRun, RunOptions
 
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--scenario", required=True, help="scenario name or path")
@@ -155,7 +153,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--sim-time", type=float, default=None, help="override the scenario's duration (s)")
     parser.add_argument("--settle-band", type=float, default=0.3, help="settling band on the position error (m)")
     parser.add_argument("--set", action="append", default=[], metavar="LAW.KEY=VALUE", help="a law parameter")
-    parser.add_argument("--out", type=Path, default=REPO / "runs" / "compare", help="output folder")
+    parser.add_argument("--out", type=Path, default=None, help="output folder")
     a = parser.parse_args(argv)
     laws = [name.strip() for name in a.laws.split(",") if name.strip()]
     try:
@@ -169,6 +167,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"compare_controllers: {exc}", file=sys.stderr)
         return 2
     seeds = list(range(a.first_seed, a.first_seed + a.seeds))
+    if a.out is None:
+        from auv_bringup.graph import default_runs_dir
+        a.out = default_runs_dir() / "compare"
     a.out.mkdir(parents=True, exist_ok=True)
     rows = []
     for law in laws:

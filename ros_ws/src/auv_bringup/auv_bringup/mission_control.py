@@ -1,11 +1,11 @@
 #!/usr/bin/env python3
 """Mission control of a running graph: pause, resume, abort, or replace the planner's mission.
 
-    scripts/mission_control.py pause                       # hold station where the vehicle is
-    scripts/mission_control.py resume
-    scripts/mission_control.py abort                       # surface at the mission's surface_rate
-    scripts/mission_control.py replace --point 0 5 2 --point 5 5 2     # map ENU x, y (m), depth (m)
-    scripts/mission_control.py replace --mission square_small          # a mission file's way-points
+    python -m auv_bringup.mission_control pause                       # hold station where the vehicle is
+    python -m auv_bringup.mission_control resume
+    python -m auv_bringup.mission_control abort                       # surface at the mission's surface_rate
+    python -m auv_bringup.mission_control replace --point 0 5 2 --point 5 5 2     # map ENU x, y (m), depth (m)
+    python -m auv_bringup.mission_control replace --mission square_small          # a mission file's way-points
 
 pause/resume/abort call the planner's std_srvs/Trigger services (/<ns>/planner/<command>); replace
 publishes a nav_msgs/Path on /<ns>/mission/replace (map frame, z = −depth; the planner flies it at
@@ -20,13 +20,10 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-
-from auv_common import topics  # noqa: E402
-from auv_common.dds import PROFILE_VARIABLES  # noqa: E402
-from auv_graph import ros_environment  # noqa: E402 - scripts/ on the path first
+from auv_bringup.graph import ros_environment
+from auv_common import topics
+from auv_common.dds import PROFILE_VARIABLES
 
 
 def parse(argv: list[str] | None) -> argparse.Namespace:

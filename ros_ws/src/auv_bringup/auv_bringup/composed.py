@@ -23,7 +23,7 @@ from auv_common.ros.lean_executor import LeanExecutor
 
 
 def node_factories() -> list:
-    """The node classes in bringup's start order (auv_graph.NODES)."""
+    """The node classes in bringup's start order (auv_bringup.graph.NODES)."""
     from auv_control.controller_node import ControllerNode
     from auv_control.thruster_node import ThrusterNode
     from auv_dynamics.simulator_node import SimulatorNode

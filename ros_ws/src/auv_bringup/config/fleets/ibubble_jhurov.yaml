@@ -3,7 +3,7 @@
 # survey in /auv1 (x 0..20 m, y 0..12 m), the JHUROV an 8 m square at 2 m depth of its own in
 # /auv2 (x -28..-20 m, y 0..8 m): they start 20 m apart and never come closer.
 # Seed, sim time and rates are bringup's global options; each vehicle's noise seed is derived
-# from (seed, namespace). Loader: auv_dynamics/fleet.py.
+# from (seed, namespace). Loader: auv_bringup/fleet.py.
 name: ibubble_jhurov
 description: iBubble on the default survey and JHUROV on a square of its own, 20 m apart.
 vehicles:

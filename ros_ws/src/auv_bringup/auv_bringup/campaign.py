@@ -1,11 +1,11 @@
 #!/usr/bin/env python3
 """Run a Monte-Carlo campaign: scenarios x control laws x seeds x perturbations, on Dask distributed.
 
-    .venv/bin/python scripts/campaign.py campaign.yaml                    # LocalCluster, one worker per core
-    .venv/bin/python scripts/campaign.py campaign.yaml --workers 4
-    .venv/bin/python scripts/campaign.py campaign.yaml --scheduler tcp://10.0.0.5:8786   # a real cluster
+    python -m auv_bringup.campaign campaign.yaml                    # LocalCluster, one worker per core
+    python -m auv_bringup.campaign campaign.yaml --workers 4
+    python -m auv_bringup.campaign campaign.yaml --scheduler tcp://10.0.0.5:8786   # a real cluster
 
-The file (auv_dynamics/campaign.py describes it) is checked whole before any run starts: an unknown
+The file (auv_bringup/campaign_file.py describes it) is checked whole before any run starts: an unknown
 key, law (the controller registry), scenario, or a perturbation bringup would refuse, or an empty
 matrix, stops with one line naming the file and the entry (exit 2). Each run is one bringup process
 (its own graph, its own run folder `<out>/runs/<run id>/` with bag, report.html and metrics.json) on
@@ -39,10 +39,7 @@ from pathlib import Path
 
 import yaml
 
-REPO = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(REPO / "scripts"))
-
-BRINGUP = REPO / "scripts" / "bringup.py"
+BRINGUP = ("-m", "auv_bringup.bringup")  # run with this interpreter, so the run sees the same installed packages
 FINISHED = "finished"
 KEY_COLUMNS = ("run_id", "scenario", "law", "perturbation", "seed", "status", "exit_code", "ok", "ros_domain_id",
                "engine", "wall_s", "error")
@@ -70,7 +67,7 @@ def params_document(values: dict) -> dict:
 
 def _dry_run(source: str, field: str, options_kwargs: dict, params: dict | None) -> None:
     """Resolve one run exactly as bringup would (files, options, params) without starting it."""
-    from auv_graph import GraphError, GraphRun, RunOptions
+    from auv_bringup.graph import GraphError, GraphRun, RunOptions
 
     with tempfile.TemporaryDirectory(prefix="auv_campaign_check_") as tmp:
         files = []
@@ -79,7 +76,7 @@ def _dry_run(source: str, field: str, options_kwargs: dict, params: dict | None)
             path.write_text(yaml.safe_dump(params_document(params), sort_keys=False))
             files.append(path)
         try:
-            # a check, not a run: on the batch engine it holds no ROS domain (auv_graph.claim_domain)
+            # a check, not a run: on the batch engine it holds no ROS domain (auv_bringup.graph.claim_domain)
             GraphRun(RunOptions(name="check", runs_dir=Path(tmp) / "runs", params_files=files,
                                 **{"engine": "batch", **options_kwargs}))
         except GraphError as exc:
@@ -87,11 +84,11 @@ def _dry_run(source: str, field: str, options_kwargs: dict, params: dict | None)
             raise CampaignError(f"{source}: field '{field}': {problem}") from None
 
 
-def load_and_check(path: Path):
+def load_and_check(path: str | Path):
     """The campaign, every entry checked; CampaignError naming the file and entry otherwise."""
+    from auv_bringup.campaign_file import load_campaign
     from auv_common.config import ConfigError
     from auv_control.laws import CONTROL_LAWS
-    from auv_dynamics.campaign import load_campaign
 
     try:
         campaign = load_campaign(path)
@@ -180,7 +177,7 @@ def execute_run(spec: dict, out: str, domain_base: int) -> dict:
 
 
 def bringup_arguments(spec: dict, runs: Path) -> list[str]:
-    """The bringup command line of a campaign run (after `bringup.py`): also how to fly it again by hand."""
+    """The bringup command line of a campaign run (after `auv run`): also how to fly it again by hand."""
     args = ["--runs-dir", str(runs), "--name", spec["run_id"], "--no-progress",
             "--scenario", spec["scenario"], "--controller", spec["law"], "--seed", str(spec["seed"]),
             "--stall-timeout", str(spec["stall_timeout"]), "--engine", spec.get("engine", "batch")]
@@ -197,8 +194,8 @@ def _execute_run_in_process(spec: dict, out_dir: Path, domain: int) -> dict:
     """execute_run on the batch engine, in this process: bringup's own options, checks and summary."""
     import threading
 
-    from auv_graph import GraphError, GraphRun
-    from bringup import parse_cli
+    from auv_bringup.bringup import parse_cli
+    from auv_bringup.graph import GraphError, GraphRun
 
     runs = out_dir / "runs"
     os.environ.update({"ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_DOMAIN_ID": str(domain)})
@@ -229,11 +226,11 @@ def _execute_run_in_process(spec: dict, out_dir: Path, domain: int) -> dict:
 def _execute_run_on(spec: dict, out_dir: Path, domain: int) -> dict:
     """execute_run as a bringup process, on a domain this run holds."""
     runs = out_dir / "runs"
-    cmd = [sys.executable, str(BRINGUP), *bringup_arguments(spec, runs), "--json"]
+    cmd = [sys.executable, *BRINGUP, *bringup_arguments(spec, runs), "--json"]
     env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_DOMAIN_ID": str(domain)}
     start = time.monotonic()
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env, text=True,
-                            start_new_session=True, cwd=str(REPO))
+                            start_new_session=True)
     timed_out = False
     try:
         _stdout, stderr = proc.communicate(timeout=spec["run_timeout"])
@@ -377,7 +374,7 @@ def write_boxplots(results: list[dict], path: Path) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     parser = _Parser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("campaign", type=Path, help="campaign YAML")
+    parser.add_argument("campaign", help="campaign name (auv list campaigns) or YAML path")
     parser.add_argument("--out", type=Path, default=None, help="output folder (default runs/campaigns/<name>)")
     parser.add_argument("--scheduler", default=None, help="Dask scheduler address (default: a LocalCluster)")
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="LocalCluster workers (one per core)")
@@ -397,7 +394,9 @@ def main(argv: list[str] | None = None) -> int:
     except CampaignError as exc:
         print(f"campaign: {exc}", file=sys.stderr)
         return 2
-    out_dir = (a.out or REPO / "runs" / "campaigns" / campaign.name).resolve()
+    from auv_bringup.graph import default_runs_dir
+
+    out_dir = (a.out or default_runs_dir() / "campaigns" / campaign.name).resolve()
     out_dir.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(campaign.source, out_dir / "campaign.yaml")
     specs = run_specs(campaign, out_dir)

@@ -1,0 +1,59 @@
+"""The cross-track sliding-mode law as a predictor for the leading-track rule (auv_common.plugins). Pure.
+
+Registered in setup.py under `auv.steering_predictors` as `cross_track`, so guidance finds it by name.
+DR99 (Chism, Appendix B): the next leg's full law with the active law's gains, surface, k_n and φ, the
+vehicle's sway and the current estimate rotated onto the next leg. The estimate, for the observer laws,
+is Chism's observer run on the active leg with the sway MEASURED: the listing's observer needs the
+rudder the vehicle holds, which the planner does not know, and a copy fed with the copy's own rudder is
+an open-loop unstable mirror (measured: from identical inputs it drifted to 2.4 ft/s of phantom current
+within 30 s of a lane change).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from auv_common.nav_types import NavState, Reference
+from auv_control.laws.sdv_law import SDV_LAWS, leg_measurement, steering_from_params
+from auv_control.laws.sdv_steering import CurrentObserver, sliding_command
+
+
+class CrossTrackPredictor:
+    """SteeringPredictor of the sdv_* cross-track laws, designed for the vehicle as the controller designs them."""
+
+    def __init__(self, law: str, params: Mapping[str, Any], vehicle: Any) -> None:
+        if law not in SDV_LAWS:
+            raise ValueError(f"monitor_law: '{law}' is not a cross-track steering law, known: {sorted(SDV_LAWS)}")
+        cls = SDV_LAWS[law]
+        resolved = cls(params, vehicle).params  # the law's own checks (names, ranges, vehicle kind)
+        self.core = steering_from_params(vehicle, cls.variant, resolved, law)
+        self.observer = (CurrentObserver(self.core.model, self.core.settings.observer_poles, measured_sway=True)
+                         if self.core.observer is not None else None)
+
+    def rudder(self, state: NavState, active: Reference, upcoming: Reference) -> float:
+        here, _ = leg_measurement(state, active)
+        there, _ = leg_measurement(state, upcoming)
+        st = self.core.settings
+        ratio = None
+        beta = there.course
+        if self.observer is not None:
+            north, east = self.observer.global_current(here)
+            ratio = (east * math.cos(beta) - north * math.sin(beta)) / max(there.u, 0.1)
+        elif st.variant == "compensation":
+            north, east = st.known_current_ned
+            ratio = (east * math.cos(beta) - north * math.sin(beta)) / max(there.u, 0.1)
+        x = [there.heading_error, there.v, there.r, there.y] + ([0.0] if self.core.gains.integral else [])
+        delta, _ = sliding_command(self.core.gains, np.array(x), st.k_n, st.phi, self.core.xi, ratio)
+        return max(-st.rudder_limit, min(st.rudder_limit, delta))
+
+    def follow(self, state: NavState, active: Reference, new_leg: bool, dt: float) -> None:
+        if self.observer is None:
+            return
+        meas, _ = leg_measurement(state, active)
+        if new_leg:
+            self.observer.start_leg(meas)  # a new leg re-initialises it (5.25-5.28)
+        self.observer.step(meas, 0.0, dt)
