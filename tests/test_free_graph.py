@@ -1,4 +1,4 @@
-"""The whole graph in free-running mode (README "Free-running mode"): the default mission completes
+"""The whole graph in free-running mode (docs/lockstep.md, "Free-running mode"): the default mission completes
 within the lockstep's bounds at real time and at four times real time, on a loaded machine too.
 
 Free-running runs are not reproducible, so only the mission's figures are asserted, never the speed.

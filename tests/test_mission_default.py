@@ -1,4 +1,4 @@
-"""The shipped default mission is the small survey the README promises."""
+"""The shipped default mission is the small survey docs/vehicles-scenarios.md describes."""
 
 from __future__ import annotations
 
