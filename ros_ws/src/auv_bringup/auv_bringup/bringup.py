@@ -29,6 +29,7 @@ import sys
 import time
 from pathlib import Path
 
+from auv_bringup.foxglove.address import DEFAULT_ADDRESS, REMOTE_FLAG, AddressError, parse_address
 from auv_bringup.graph import STOP_SIGNALS, GraphError, GraphRun, Interrupted, RunOptions, default_runs_dir
 
 
@@ -101,7 +102,20 @@ def parse_cli(argv: list[str] | None = None) -> tuple[RunOptions, bool]:
     parser.add_argument("--report", action=argparse.BooleanOptionalAction, default=True,
                         help="write report.html and metrics.json into the run folder (recorded runs)")
     parser.add_argument("--json", action="store_true", help="print the full summary as JSON instead of a table")
+    parser.add_argument("--foxglove", nargs="?", const=DEFAULT_ADDRESS, default=None, metavar="HOST:PORT",
+                        help=f"serve the run to Foxglove (WebSocket, no ROS install needed): every recorded topic, "
+                             f"/tf, markers, sim time, parameters and mission services (default {DEFAULT_ADDRESS}; "
+                             f"port 0: any free port; see docs/foxglove.md)")
+    parser.add_argument(REMOTE_FLAG, action="store_true",
+                        help="allow a --foxglove address that is not loopback (the server has no authentication)")
     a = parser.parse_args(argv)
+    if a.foxglove is not None:
+        try:
+            parse_address(a.foxglove, a.foxglove_remote)
+        except AddressError as exc:
+            parser.error(f"--foxglove: {exc}")
+    elif a.foxglove_remote:
+        parser.error(f"{REMOTE_FLAG}: only with --foxglove")
     if a.real_time_factor is not None and not a.free_running:
         parser.error("--real-time-factor: only with --free-running (lockstep runs as fast as it can)")
     return RunOptions(
@@ -128,6 +142,8 @@ def parse_cli(argv: list[str] | None = None) -> tuple[RunOptions, bool]:
         report=a.report,
         composed=a.composed,
         engine="composed" if a.composed else a.engine,
+        foxglove=a.foxglove,
+        foxglove_remote=a.foxglove_remote,
     ), a.json
 
 

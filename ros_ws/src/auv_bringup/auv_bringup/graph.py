@@ -160,6 +160,9 @@ class RunOptions:
     # 'batch' (this process, an in-process bus, no DDS: auv_bringup.batch). Same nodes, same bag.
     engine: str = "processes"
     print_events: bool = True  # each event as one line on stderr while the run flies (campaigns: off)
+    # HOST:PORT of a Foxglove WebSocket server showing and steering the run (auv_bringup.foxglove); None: none
+    foxglove: str | None = None
+    foxglove_remote: bool = False  # a --foxglove address that is not loopback is allowed
 
     def __post_init__(self) -> None:
         if self.composed:  # --composed is --engine composed
@@ -602,6 +605,15 @@ class LiveEvents:
                 self.offer(msg)
 
 
+def start_foxglove(options: RunOptions, processes: list, namespaces: list[str]):  # noqa: ANN201
+    """The run's Foxglove server (auv_bringup.foxglove.live.LiveSession) with --foxglove, else None."""
+    if options.foxglove is None:
+        return None
+    from auv_bringup.foxglove.live import start
+
+    return start(options, processes, namespaces)
+
+
 class GraphRun:
     """One supervised run of the graph. Construction validates every input before any node starts.
 
@@ -609,6 +621,8 @@ class GraphRun:
     checks every option, file and params file, and writes runs/<name>/config/: verbatim copies of
     the vehicle and mission files and the resolved scenario.yaml that every node is given.
     """
+
+    live = None  # the Foxglove server while the run executes (--foxglove), else None
 
     def __init__(self, options: RunOptions) -> None:
         from auv_common.config import ConfigError
@@ -1236,15 +1250,20 @@ class GraphRun:
             1e9 / self.options.control_rate
         )
         try:
+            self.live = start_foxglove(self.options, self.processes(), self.namespaces())
             self._start_children(env)
             self._wait_for_graph(node, executor)
             self._graph_connected = True
             map_frame = self.params_values.get("simulator", {}).get("frames.map", "map")
             recorder = open_recorder(BagRecorder, node, self.bag_dir, prefix_frames=self.fleet is not None,
                                      map_frame=map_frame)
+            if self.live is not None:
+                self.live.attach_recorder(recorder)
             for topic, types in sorted(node.get_topic_names_and_types()):
                 if node.count_publishers(topic) >= 1:  # not a subscribed-only input (the planner's mission/replace)
                     recorder.add_topic(topic, types[0])
+            if self.live is not None:  # after the topics are chosen: its publishers are not the graph's
+                self.live.attach_dds(context)
             names = [name for name, _ in NODES] if self.fleet is None else [
                 "/" + label for label, _m, _ns in self.processes()]
             status = LockstepStatus(node, names, self.options.namespace)
@@ -1272,6 +1291,8 @@ class GraphRun:
                 recorder.close()
                 if outcome.get("second_graph"):
                     shutil.rmtree(self.bag_dir, ignore_errors=True)  # opened before the refusal, holds no flight
+            if self.live is not None:
+                self.live.close()
             executor.shutdown()
             node.destroy_node()
             rclpy.try_shutdown(context=context)
@@ -1302,6 +1323,7 @@ class GraphRun:
         step_ns = round(1e9 / self.options.control_rate)
         end_ns = round(self.options.sim_time * 1e9 / step_ns) * step_ns
         try:
+            self.live = start_foxglove(self.options, self.processes(), self.namespaces())
             graph.start_rclpy()
             try:
                 graph.build()
@@ -1315,9 +1337,13 @@ class GraphRun:
             with transport.use(graph.bus):
                 recorder = open_recorder(BagRecorder, bringup, self.bag_dir, prefix_frames=self.fleet is not None,
                                          map_frame=map_frame)
+                if self.live is not None:
+                    self.live.attach_recorder(recorder)
                 for topic, types in sorted(bringup.get_topic_names_and_types()):
                     if bringup.count_publishers(topic) >= 1:
                         recorder.add_topic(topic, types[0])
+            if self.live is not None:
+                self.live.attach_bus(graph)
             graph.release()
             wall_run_start = time.monotonic()
             outcome["release_wall_time"] = round(wall_run_start - wall_start, 3)
@@ -1342,6 +1368,8 @@ class GraphRun:
             wall_end = time.monotonic()
             if recorder is not None:
                 recorder.close()
+            if self.live is not None:
+                self.live.close()
             graph.shutdown(extra_nodes=(bringup,) if bringup is not None else ())
         return self._summary(outcome, codes, recorder, wall_end - wall_run_start, wall_end - wall_start)
 
@@ -1362,6 +1390,8 @@ class GraphRun:
             nonlocal shown
             self._raise_if_stop_requested()
             raise_if_recording_failed(recorder)
+            if self.live is not None:
+                self.live.poll()  # a Foxglove client's requests, on the bus's one thread
             self.sim_time_ns = recorder.clock_ns
             if bar is not None and recorder.clock_ns // NS_PER_S > shown:
                 bar.update(recorder.clock_ns // NS_PER_S - shown)

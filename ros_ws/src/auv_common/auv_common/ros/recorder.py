@@ -25,6 +25,9 @@ fsync at intervals): after a SIGKILL or a power cut `python -m auv_bringup.recov
 that fails (disk full, read-only file system) does not raise into the executor: the recorder stops
 recording, abandons the file (recoverable up to its last complete chunk) and keeps the cause in
 `failure` ("no space left on device (bag.mcap)") for the run loop to stop the run with.
+A `tap` (set before the first add_topic) sees every connection as it is added and every message as it
+is held for the bag, with the bag's own canonical bytes and log time: a live viewer served from it
+(auv_bringup.foxglove) shows exactly what the bag will hold, and nothing it does reaches the bag.
 """
 
 from __future__ import annotations
@@ -35,6 +38,7 @@ import importlib
 import struct
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Protocol
 
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -113,6 +117,16 @@ def cdr_stamp_ns(data: bytes) -> int:
     return sec * NS_PER_S + nanosec
 
 
+class RecorderTap(Protocol):
+    """What a live viewer of the recording implements (auv_bringup.foxglove); called on the recorder's thread."""
+
+    def connection(self, connection) -> None:  # noqa: ANN001 - a rosbags Connection (topic, msgtype, msgdef)
+        """A topic the bag records (or derives), with its schema as the bag stores it."""
+
+    def message(self, topic: str, t_ns: int, data: bytes) -> None:
+        """A message held for the bag: its log time and canonical CDR bytes."""
+
+
 @dataclass
 class TopicRecord:
     topic: str
@@ -162,6 +176,13 @@ class BagRecorder:
         self._pending: list[tuple[int, str, bytes]] = []  # a heap: popped in (stamp, topic, bytes) order
         self._seen: dict[tuple[int, str, bytes], None] = {}
         self.duplicates = 0
+        self.tap: RecorderTap | None = None
+
+    def _hold(self, t_ns: int, topic: str, data: bytes) -> None:
+        """A message for the bag (written at the next flush past its stamp), shown to the tap at once."""
+        heapq.heappush(self._pending, (t_ns, topic, data))
+        if self.tap is not None:
+            self.tap.message(topic, t_ns, data)
 
     def add_topic(self, topic: str, type_name: str) -> None:
         if topic in self.topics or topic in EXCLUDED_TOPICS:
@@ -175,6 +196,8 @@ class BagRecorder:
             serialization_format="cdr",
             offered_qos_profiles=[to_bag_qos(p) for p in offered],
         )
+        if self.tap is not None:
+            self.tap.connection(connection)
         cls = message_class(type_name)
         first_type = next(iter(cls.get_fields_and_field_types().values()), "")
         record = TopicRecord(topic, type_name, first_type in STAMPED_FIRST_FIELDS, connection,
@@ -202,12 +225,14 @@ class BagRecorder:
         """Hold the /tf of one stamp (every odometry's transform that came) for the bag."""
         parts = self._tf_parts.pop(t_ns)
         self._tf_written[t_ns] = None
-        heapq.heappush(self._pending, (t_ns, visuals.TF_TOPIC, visuals.tf_message(self.typestore, parts.values())))
+        self._hold(t_ns, visuals.TF_TOPIC, visuals.tf_message(self.typestore, parts.values()))
 
     def _derived_connection(self, topic: str, type_name: str, offered: list[Qos]) -> None:
         if topic not in self._derived:
             self._derived[topic] = self.writer.add_connection(
                 topic, type_name, typestore=self.typestore, serialization_format="cdr", offered_qos_profiles=offered)
+            if self.tap is not None:
+                self.tap.connection(self._derived[topic])
 
     def _derive(self, record: TopicRecord, t_ns: int, decoded) -> None:
         """Held (like recorded messages) for the bag: the /tf or markers this recorded message gives."""
@@ -233,7 +258,7 @@ class BagRecorder:
             topic = record.topic[: -len(_topics.MISSION_PATH)] + visuals.MARKERS
             wire = self.typestore.deserialize_cdr(serialize_message(markers), visuals.MARKERS_TYPE)
             canonical = bytes(self.typestore.serialize_cdr(wire, visuals.MARKERS_TYPE))
-            heapq.heappush(self._pending, (t_ns, topic, canonical))
+            self._hold(t_ns, topic, canonical)
 
     def _on_message(self, record: TopicRecord, data: bytes) -> None:
         if self.closed:
@@ -256,7 +281,7 @@ class BagRecorder:
             self.duplicates += 1
             return
         self._seen[key] = None
-        heapq.heappush(self._pending, (t_ns, record.topic, canonical))
+        self._hold(t_ns, record.topic, canonical)
         if record.topic in self._tf_children or record.topic in self._marker_publishers:
             self._derive(record, t_ns, decoded or self.typestore.deserialize_cdr(canonical, record.type_name))
         record.count += 1
