@@ -9,6 +9,8 @@ Messages go out byte for byte as recorded, with each topic's recorded QoS, paced
 log time (sim time) divided by --rate (0: as fast as possible). /clock is replayed like any
 other topic, so nodes started with use_sim_time follow the bag's time. Before the first
 message the script waits (up to --wait s) until every replayed topic has a subscriber.
+With --foxglove [HOST:PORT] the bag goes to Foxglove clients instead (auv_bringup.foxglove.replay: the
+same channels, bytes and sim time as a live `auv run --foxglove`; no ROS_DOMAIN_ID needed).
 """
 
 from __future__ import annotations
@@ -18,6 +20,8 @@ import os
 import sys
 import time
 from pathlib import Path
+
+from auv_bringup.foxglove.address import DEFAULT_ADDRESS, REMOTE_FLAG
 
 
 def replay(bag: Path, topics: list[str] | None, rate: float, wait: float, node=None) -> dict[str, int]:
@@ -60,13 +64,38 @@ def replay(bag: Path, topics: list[str] | None, rate: float, wait: float, node=N
     return sent
 
 
+def _serve_foxglove(a: argparse.Namespace) -> int:
+    from auv_bringup.foxglove.address import AddressError
+    from auv_bringup.foxglove.replay import serve_bag
+    from auv_bringup.foxglove.server import ServerError
+
+    if not (a.bag / "metadata.yaml").is_file():
+        print(f"replay: {a.bag} is not a rosbag2 folder (no metadata.yaml)", file=sys.stderr)
+        return 2
+    try:
+        sent = serve_bag(a.bag, a.topics, a.rate, a.wait, a.foxglove, a.foxglove_remote)
+    except (AddressError, ServerError) as exc:
+        print(f"replay: --foxglove: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130
+    for topic, count in sorted(sent.items()):
+        print(f"{topic:40s} {count}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("bag", type=Path, help="bag folder (runs/<name>/bag)")
     parser.add_argument("--topics", nargs="+", default=None, help="only these topics (default: all)")
     parser.add_argument("--rate", type=float, default=1.0, help="speed factor; 0 = as fast as possible")
     parser.add_argument("--wait", type=float, default=5.0, help="seconds to wait for subscribers")
+    parser.add_argument("--foxglove", nargs="?", const=DEFAULT_ADDRESS, default=None, metavar="HOST:PORT",
+                        help=f"serve the bag to Foxglove (WebSocket) instead of DDS (default {DEFAULT_ADDRESS})")
+    parser.add_argument(REMOTE_FLAG, action="store_true", help="allow a --foxglove address that is not loopback")
     a = parser.parse_args(argv)
+    if a.foxglove is not None:
+        return _serve_foxglove(a)
     from auv_common.dds import apply_dds_environment
 
     apply_dds_environment()  # loopback only, the project's Fast DDS profile

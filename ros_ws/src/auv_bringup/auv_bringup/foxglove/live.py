@@ -31,6 +31,11 @@ def graph_services(namespaces: list[str]) -> list[str]:
         f"/{ns}/{ESTIMATOR_RESET}" for ns in namespaces]
 
 
+def latched_topics(namespaces: list[str]) -> list[str]:
+    """Published once and kept for late joiners: the mission path and the markers drawn from it."""
+    return [f"/{ns}/{topic}" for ns in namespaces for topic in ("mission/path", "mission/markers")]
+
+
 def graph_inputs(namespaces: list[str]) -> dict[str, str]:
     out = {}
     for ns in namespaces:
@@ -69,7 +74,8 @@ class LiveSession:
         self._namespaces = namespaces
         self.server = FoxgloveServer(host, port, name=f"auv run {name}",
                                      access=_Unavailable("the graph is still starting"),
-                                     services=graph_services(namespaces), inputs=graph_inputs(namespaces))
+                                     services=graph_services(namespaces), inputs=graph_inputs(namespaces),
+                                     latched=latched_topics(namespaces))
         self.access = None
         if announce:
             print(f"bringup: foxglove: serving the run on {self.server.url} (Foxglove: Open connection > "

@@ -100,10 +100,13 @@ class FoxgloveServer:
     """The server; also the recorder's tap (auv_common.ros.recorder.RecorderTap)."""
 
     def __init__(self, host: str, port: int, name: str, access=None, services: Iterable[str] = (),  # noqa: ANN001
-                 inputs: dict[str, str] | None = None) -> None:
+                 inputs: dict[str, str] | None = None, latched: Iterable[str] = ()) -> None:
         """access: a GraphAccess (None: data only, as for a bag); services: Trigger services offered;
-        inputs: topic -> message type a client may publish on."""
+        inputs: topic -> message type a client may publish on; latched: topics published once (the
+        mission path): a client subscribing later gets the last message, as a transient-local reader would."""
         self.name = name
+        self.latched = set(latched)
+        self._last: dict[str, tuple[int, bytes]] = {}  # latched topic -> its last (log time, bytes)
         self.access = access
         self.inputs = dict(inputs or {})
         self.services = {i + 1: s for i, s in enumerate(services)} if access is not None else {}
@@ -251,6 +254,9 @@ class FoxgloveServer:
             return
         client.subscriptions[sub] = channel_id
         self._targets[channel_id] = (*self._targets.get(channel_id, ()), (client, sub))
+        last = self._last.get(self.channels[channel_id]["topic"])
+        if last is not None:
+            client.push(struct.pack("<BIQ", 1, sub, last[0]) + last[1])
 
     def _unsubscribe(self, client: _Client, sub: int) -> None:
         channel_id = client.subscriptions.pop(sub, None)
@@ -274,16 +280,29 @@ class FoxgloveServer:
     def message(self, topic: str, t_ns: int, data: bytes) -> None:
         """One message as the bag holds it (log time = sim time); /clock also moves the server's time.
         Called on the run's thread: with no subscriber it is two dictionary look-ups."""
+        if topic in self.latched:
+            self._last[topic] = (t_ns, data)
         targets = self._targets.get(self._channel_ids.get(topic, 0))
         if targets:
             for client, sub in targets:
                 client.push(struct.pack("<BIQ", 1, sub, t_ns) + data)
-        if topic == "/clock" and t_ns > self.time_ns:
+        if topic == "/clock":
+            self.broadcast_time(t_ns)
+
+    def broadcast_time(self, t_ns: int) -> None:
+        """The server's time (sim time) moves to t_ns, if later."""
+        if t_ns > self.time_ns:
             self.time_ns = t_ns
             if self._clients:
                 frame = struct.pack("<BQ", 2, t_ns)
                 for client in list(self._clients):
                     client.push(frame)
+
+    def drain(self, timeout: float) -> None:
+        """Wait (up to `timeout` wall seconds) until every client was sent what is queued for it."""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline and any(c.frames or c.control for c in list(self._clients)):
+            time.sleep(0.02)
 
     def subscribers(self, topic: str) -> int:
         return len(self._targets.get(self._channel_ids.get(topic, 0), ()))
