@@ -25,7 +25,7 @@ class FoxgloveClient:
         deadline = time.monotonic() + connect_timeout
         while True:  # the server may not listen yet (the run is starting)
             try:
-                self.ws = connect(url, subprotocols=[SUBPROTOCOL], max_size=None, open_timeout=10)
+                self.ws = connect(url, subprotocols=[SUBPROTOCOL], max_size=None, open_timeout=10, legacy=True)
                 break
             except (OSError, TimeoutError):
                 if time.monotonic() > deadline:

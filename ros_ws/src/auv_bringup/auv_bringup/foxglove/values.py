@@ -42,7 +42,8 @@ def to_json(name: str, value) -> dict:  # noqa: ANN001 - rcl_interfaces/Paramete
     if value.type == DOUBLE_ARRAY:
         return {"name": name, "value": [float(v) for v in native], "type": "float64_array"}
     if value.type == BYTE_ARRAY:
-        return {"name": name, "value": base64.b64encode(bytes(native)).decode(), "type": "byte_array"}
+        data = b"".join(native) if all(isinstance(b, bytes) for b in native) else bytes(native)  # rclpy: [b'\x01']
+        return {"name": name, "value": base64.b64encode(data).decode(), "type": "byte_array"}
     if value.type in (BOOL_ARRAY, INTEGER_ARRAY, STRING_ARRAY):
         native = list(native)
     return {"name": name, "value": native}
