@@ -7,8 +7,9 @@
 
 Runs are interleaved (plain, served, plain, served, ...) so that a change in the machine's load hits
 both alike; the figure is the median flight wall time (release to end, the summary's wall_time) of
-each, and their ratio. On a shared machine one pair can differ by more than the effect, so the
-server's own cost is also measured where it is paid: the recorder's tap calls `message` once per
+each, and their ratio; with it the CPU time the run used (bringup's process and its node processes:
+less sensitive to other load than wall time). On a shared machine one pair can still differ by more
+than the effect, so the server's own cost is also measured where it is paid: the recorder's tap calls `message` once per
 recorded message; its cost per call with no subscriber, times the run's message count, over the
 plain run's wall time, is the overhead independent of the machine's load.
 Numbers are printed, never asserted.
@@ -17,6 +18,7 @@ Numbers are printed, never asserted.
 from __future__ import annotations
 
 import argparse
+import resource
 import statistics
 import sys
 import tempfile
@@ -27,6 +29,12 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parent.parent
 
 
+def _cpu_s() -> float:
+    """CPU seconds used so far by this process and its reaped children (the node processes)."""
+    own, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
+
+
 def _fly(runs: Path, name: str, engine: str, sim_time: float, foxglove: bool, client: bool) -> dict:
     from auv_bringup.graph import GraphRun, RunOptions
 
@@ -34,7 +42,10 @@ def _fly(runs: Path, name: str, engine: str, sim_time: float, foxglove: bool, cl
                               print_events=False, foxglove="127.0.0.1:0" if foxglove else None))
     if client:
         threading.Thread(target=_watch_odometry, args=(run,), daemon=True).start()
-    return run.execute()
+    cpu = _cpu_s()
+    summary = run.execute()
+    summary["cpu_time"] = _cpu_s() - cpu
+    return summary
 
 
 def _watch_odometry(run) -> None:  # noqa: ANN001
@@ -79,6 +90,7 @@ def main() -> int:
     a = parser.parse_args()
     kinds = [("plain", False, False), ("served", True, False)] + ([("client", True, True)] if a.client else [])
     walls: dict[str, list[float]] = {k: [] for k, _f, _c in kinds}
+    cpus: dict[str, list[float]] = {k: [] for k, _f, _c in kinds}
     messages = 0
     with tempfile.TemporaryDirectory(prefix="bench_foxglove_") as tmp:
         for i in range(a.repeats):
@@ -88,14 +100,17 @@ def main() -> int:
                     print(f"{kind} run {i}: {summary['error']}", file=sys.stderr)
                     return 1
                 walls[kind].append(summary["wall_time"])
+                cpus[kind].append(summary["cpu_time"])
                 messages = sum(summary["message_counts"].values())
                 print(f"  {a.engine:9s} {kind:6s} run {i}: {summary['wall_time']:7.2f} s wall "
-                      f"({summary['real_time_factor']} x real time)", flush=True)
+                      f"({summary['real_time_factor']} x real time), {summary['cpu_time']:7.2f} s CPU", flush=True)
     plain = statistics.median(walls["plain"])
+    plain_cpu = statistics.median(cpus["plain"])
     print(f"\n{a.engine} engine, {a.sim_time:g} s sim, {a.repeats} interleaved pairs, {messages} messages a run")
     for kind, _f, _c in kinds:
-        median = statistics.median(walls[kind])
-        print(f"  {kind:6s} median flight wall time {median:7.2f} s  ({(median / plain - 1) * 100:+.1f} % vs plain)")
+        median, cpu = statistics.median(walls[kind]), statistics.median(cpus[kind])
+        print(f"  {kind:6s} median flight wall time {median:7.2f} s ({(median / plain - 1) * 100:+.1f} % vs plain), "
+              f"median CPU time {cpu:7.2f} s ({(cpu / plain_cpu - 1) * 100:+.1f} %)")
     per_call = tap_cost_us()
     print(f"  tap cost with no client: {per_call:.2f} us a message x {messages} = {per_call * messages / 1e6:.3f} s "
           f"= {per_call * messages / 1e6 / plain * 100:.2f} % of the plain run's wall time")

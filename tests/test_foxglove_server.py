@@ -119,3 +119,12 @@ def test_parameter_values_keep_their_ros_type_through_json():
     assert values.to_json("/auv/x.d", ParameterValue()) == {"name": "/auv/x.d"}  # not set
     assert values.split_name("/auv/controller.pid.surge.kp") == ("/auv/controller", "pid.surge.kp")
     assert values.split_name("controller.kp") is None and values.split_name("/auv/controller") is None
+
+
+def test_bag_play_refuses_a_remote_foxglove_address_in_one_line(tmp_path, capsys):
+    from auv_bringup import replay
+
+    (tmp_path / "metadata.yaml").write_text("")
+    assert replay.main([str(tmp_path), "--foxglove", "0.0.0.0:8765"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("replay: --foxglove: 0.0.0.0 is not a loopback address")

@@ -253,3 +253,5 @@ class BusAccess:
                 break
             if future.set_running_or_notify_cancel():
                 future.set_exception(AccessError("the run has ended"))
+        with contextlib.suppress(Exception):  # the bus goes with the run
+            self.node.destroy_node()
