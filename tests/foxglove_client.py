@@ -46,6 +46,7 @@ class FoxgloveClient:
         self._next_id = 1
         self._reader = threading.Thread(target=self._read, daemon=True)
         self._reader.start()
+        self.wait(lambda: self.server_info is not None, timeout=60, what="serverInfo")  # the server speaks first
 
     # ---------------------------------------------------------------- reading
 
