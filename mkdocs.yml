@@ -30,6 +30,7 @@ nav:
   - Fleets: fleets.md
   - Campaigns and comparisons: campaigns.md
   - Reports and Foxglove: reports.md
+  - Foxglove live: foxglove.md
   - Tools: tools.md
   - Performance: performance.md
   - File formats: file-formats.md
