@@ -53,6 +53,7 @@ class PerturbationModel(Section):
 
 class CampaignModel(Section):
     name: Text
+    description: str | None = None  # one line for `auv list campaigns`
     sim_time: number(gt=0.0, le=1e6) | None = None
     scenarios: _nonempty(Text)
     laws: _nonempty(Text)

@@ -273,6 +273,7 @@ class NpsAuv2Model(Section):
 
     model: Literal["nps_auv2"]
     name: Text
+    description: str | None = None  # one line for `auv list vehicles`
     units: Literal[tuple(UNITS)]
     body: BodyModel
     hydrodynamics: HydrodynamicsModel

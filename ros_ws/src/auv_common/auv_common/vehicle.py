@@ -336,6 +336,7 @@ class VehicleModel(Section):
 
     model: Literal["fossen"]
     name: Text
+    description: str | None = None  # one line for `auv list vehicles`
     geometry: GeometryModel
     rigid_body: RigidBodyModel
     hydrostatics: HydrostaticsModel

@@ -201,6 +201,7 @@ class MissionModel(Section):
     """The mission file (config/missions/<name>.yaml); see Mission for the meaning of each field."""
 
     name: Text | None = None
+    description: str | None = None  # one line for `auv list missions`
     frame: Literal[FRAMES] = "map"
     acceptance_radius: number(gt=0.0, le=MAX_DISTANCE)
     lookahead: number(gt=0.0, le=MAX_DISTANCE)
@@ -241,7 +242,7 @@ class MissionModel(Section):
             waypoints=tuple(Waypoint(north=w.y, east=w.x, depth=w.depth, speed=w.speed) for w in self.waypoints),
             guidance=self.guidance.build(),
             supervision=self.supervision.build(),
-            **self.model_dump(exclude={"name", "frame", "waypoints", "guidance", "supervision"}),
+            **self.model_dump(exclude={"name", "description", "frame", "waypoints", "guidance", "supervision"}),
         )
 
 

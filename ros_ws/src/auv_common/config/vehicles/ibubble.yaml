@@ -14,6 +14,7 @@
 # keys, NaNs, negative damping, non-SPD matrices are start-up errors).
 
 name: ibubble
+description: "iBubble \"Beluga\" hovering AUV (Notilo+, Mehdi 2017), the simulator's default vehicle."
 model: fossen            # Fossen 6-DOF: M ν̇ + C(ν)ν + D(ν)ν + g(η) = τ (the only model so far)
 
 geometry:                # Table 2.1, outer envelope; documentation and drag/added-mass estimates only

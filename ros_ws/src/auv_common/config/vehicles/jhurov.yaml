@@ -26,6 +26,7 @@
 # m and M_A for yaw, rho, the centre of buoyancy, the thrusters and the sensors.
 
 name: jhurov
+description: JHUROV open-frame 4-DOF box ROV with Song & Arshad 2016 Table 1 (reading A of its drag columns).
 model: fossen
 locked_dofs: [roll, pitch]   # paper §II: roll/pitch passively stable, dropped from the model
 

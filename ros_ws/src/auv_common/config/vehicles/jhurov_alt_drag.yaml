@@ -9,6 +9,7 @@
 # the two files differ ONLY in the name and the two damping vectors, which a test enforces.
 
 name: jhurov_alt_drag
+description: JHUROV with reading B of Song & Arshad 2016 Table 1's drag columns, the one behind the paper's helix claim.
 model: fossen
 locked_dofs: [roll, pitch]   # paper §II: roll/pitch passively stable, dropped from the model
 

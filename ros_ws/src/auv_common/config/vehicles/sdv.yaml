@@ -17,6 +17,7 @@
 # The vehicle is neutrally buoyant (W = B) and bottom-heavy (CG 0.2 ft below CB).
 
 name: sdv
+description: "Swimmer Delivery Vehicle Mk 9 (NPS AUV II coefficients, Chism 1990): a finned single-screw AUV."
 model: nps_auv2          # auv_dynamics.nps_auv2.NpsAuv2Model (Chism's listing), not the Fossen model
 units: imperial
 

@@ -10,6 +10,7 @@
 # then four 90-degree turns (right, right, left, left) over five 10-12 m legs, 56 m at 0.5 m/s,
 # gliding from 2 m to 2.5 m on the southbound leg. About 140 s in the kinematic test model.
 name: default_survey_depth_limit
+description: "The default survey with a 2.3 m depth limit its southbound glide breaks: the depth monitor aborts the run."
 frame: map
 acceptance_radius: 0.75   # m, horizontal capture circle (also the final hold's arrival radius)
 depth_acceptance: 0.3     # m, vertical tolerance at the dive and the final way-point

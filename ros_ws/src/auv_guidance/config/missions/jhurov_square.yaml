@@ -5,6 +5,7 @@
 # the surface, facing north; leg 0 is a dive in place. Positions map/ENU (x = east, y = north),
 # metres; depth positive down; counter-clockwise seen from above (N, W, S, E).
 name: jhurov_square
+description: An 8 m square at 2 m depth for the JHUROV of the fleet, 20 m west of the default survey.
 frame: map
 acceptance_radius: 0.75   # m
 depth_acceptance: 0.3     # m

@@ -3,6 +3,7 @@
 # Way-points in map ENU metres: x = east = Y·L, y = north = X·L (L = 17.4 ft = 5.3035 m). Speed 6 ft/s;
 # the SDV laws hold their design speed on every leg (auv_control/laws/sdv_law.py). Fly it with an sdv_* law.
 name: sdv_turn_45
+description: Chism 1990's 45 deg course change for the SDV after 10 vehicle lengths, with leading-track monitoring.
 frame: map
 acceptance_radius: 1.0    # m: small, Chism has no capture circle
 depth_acceptance: 0.5

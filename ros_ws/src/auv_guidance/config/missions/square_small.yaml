@@ -2,6 +2,7 @@
 # Quick-test mission: a 6 m square at 2 m depth, clockwise seen from above (N, E, S, W),
 # starting with a dive in place at (0, 0). Positions map/ENU (x = east, y = north) in metres.
 name: square_small
+description: "Quick-test mission: a 6 m clockwise square at 2 m depth after a dive in place at the origin."
 frame: map
 acceptance_radius: 0.5
 depth_acceptance: 0.3

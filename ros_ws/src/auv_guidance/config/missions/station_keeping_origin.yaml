@@ -5,6 +5,7 @@
 # west of it, so the initial error is the paper's e(0) = [10 m N, 10 m E, 10 m down].
 # speed 0.2 m/s: the paper's observed maximum ("approximately 0.2 m/s", notes §4).
 name: station_keeping_origin
+description: Station keeping at the map origin, 10 m deep (Song & Arshad 2016, set-point moved to the origin).
 frame: map
 acceptance_radius: 0.5    # m
 depth_acceptance: 0.3     # m
