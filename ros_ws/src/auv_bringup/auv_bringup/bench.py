@@ -1,9 +1,11 @@
 #!/usr/bin/env python3
 """Print the speed figures of the project: core step costs and the graph's real-time factor.
 
-    .venv/bin/python scripts/benchmark.py              # cores + 120 s graph runs (multi-process, composed)
-    .venv/bin/python scripts/benchmark.py --cores-only
-    .venv/bin/python scripts/benchmark.py --ekf-only    # the estimator's 0.1 s step (target <= 500 us)
+    auv bench               # cores + 120 s graph runs (multi-process, composed), start-up, a campaign
+    auv bench --cores-only
+    auv bench --ekf-only    # the estimator's 0.1 s step (target <= 500 us)
+
+(also `python -m auv_bringup.bench` and `.venv/bin/python scripts/benchmark.py`, the same program).
 
 The graph figure is also given as round trips per lockstep step: the wall time of one step divided
 by the wall time of one round trip between two stock rclpy processes (Node, SingleThreadedExecutor,
@@ -13,7 +15,8 @@ graph's own endpoints (GraphNode + LeanExecutor), which are cheaper. Under it is
 same step made by the cores alone in one loop (simulator, estimator, executive, law, allocation),
 with no message at all, in the same round trips.
 
-Numbers are wall-clock measurements on this machine; they are printed, never asserted.
+Numbers are wall-clock measurements on this machine; they are printed, never asserted. A progress
+bar on stderr (a terminal only) names the stage being measured.
 """
 
 from __future__ import annotations
@@ -27,8 +30,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-
-REPO = Path(__file__).resolve().parent.parent
 
 
 def _per_call_us(fn, calls: int, repeats: int = 5, clock=time.perf_counter) -> float:
@@ -324,7 +325,7 @@ def bench_round_trips(seconds: float = 3.0, lean: bool = False) -> float:
 
     # The echo dies with this process (even by SIGKILL) and is stopped by its pid, SIGKILL after a grace.
     echo = subprocess.Popen([sys.executable, "-m", "auv_bringup.die_with_parent", str(os.getpid()),
-                             sys.executable, __file__, "--echo-lean" if lean else "--echo"],
+                             sys.executable, "-m", "auv_bringup.bench", "--echo-lean" if lean else "--echo"],
                             env=dict(os.environ), start_new_session=True)
     context = rclpy.Context()
     rclpy.init(context=context)
@@ -509,7 +510,33 @@ def round_trips_per_step(real_time_factor: float | None, control_rate: float, ro
     return round_trips_per_s / (real_time_factor * control_rate)
 
 
-def main() -> int:
+class Stages:
+    """The benchmark's progress: a bar on stderr over the stages (shown on a terminal only), figures on stdout."""
+
+    def __init__(self, names: list[str], show: bool | None = None) -> None:
+        from tqdm import tqdm
+
+        self.bar = tqdm(total=len(names), desc="bench", unit="stage", file=sys.stderr, leave=False,
+                        disable=None if show is None else not show, bar_format="{desc}: {n}/{total} {bar} {elapsed}")
+        self.names = names
+
+    def start(self, name: str) -> None:
+        self.bar.set_description_str(f"bench: {name}")
+
+    def done(self) -> None:
+        self.bar.update(1)
+
+    def say(self, line: str) -> None:
+        self.bar.write(line, file=sys.stdout)
+        sys.stdout.flush()
+
+    def close(self) -> None:
+        self.bar.close()
+
+
+def main(argv: list[str] | None = None) -> int:
+    from auv_bringup.campaign_file import CAMPAIGN_DIR
+
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--cores-only", action="store_true")
     parser.add_argument("--ekf-only", action="store_true", help="only the estimator's step cost")
@@ -519,8 +546,7 @@ def main() -> int:
     parser.add_argument("--mode", choices=("multi", "composed", "both", "none"), default="both",
                         help="DDS graph run(s): the five processes, bringup --engine composed, both (default), none")
     parser.add_argument("--no-startup", action="store_true", help="skip the start-up times")
-    parser.add_argument("--campaign", type=Path, default=REPO / "ros_ws/src/auv_bringup/config/campaigns"
-                        / "pid_currents.yaml",
+    parser.add_argument("--campaign", type=Path, default=CAMPAIGN_DIR / "pid_currents.yaml",
                         help="campaign for the throughput figure (default: the shipped 20-run pid_currents)")
     parser.add_argument("--no-campaign", action="store_true", help="skip the campaign throughput")
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="campaign workers (one per core)")
@@ -528,7 +554,8 @@ def main() -> int:
                         help="sim time (s) of the first RSS reading; the last is at the end (default 300)")
     parser.add_argument("--echo", action="store_true", help=argparse.SUPPRESS)  # the round-trip far end
     parser.add_argument("--echo-lean", action="store_true", help=argparse.SUPPRESS)
-    a = parser.parse_args()
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    a = parser.parse_args(argv)
     # Every process this benchmark starts (echo, graphs, campaign workers) stays on loopback, on our domain.
     from auv_common.dds import apply_dds_environment
 
@@ -536,53 +563,78 @@ def main() -> int:
     os.environ.setdefault("ROS_DOMAIN_ID", str(180 + os.getpid() % 50))
     if a.echo or a.echo_lean:
         return echo_main(lean=a.echo_lean)
+    engines = {"multi": ("processes",), "composed": ("composed",), "both": ("processes", "composed"),
+               "none": ()}[a.mode]
+    plan = [] if a.graph_only else ["core step costs"]
+    if not (a.cores_only or a.ekf_only):
+        plan += ["message-free floor", "batch engine", *(f"graph ({e})" for e in engines)]
+        plan += [] if a.no_startup else ["start-up"]
+        plan += [] if a.no_campaign else ["campaign"]
+    stages = Stages(plan, show=False if a.no_progress else None)
+    try:
+        _measure(a, engines, stages)
+    finally:
+        stages.close()
+    return 0
+
+
+def _measure(a: argparse.Namespace, engines: tuple[str, ...], stages: Stages) -> None:
+    """Every stage of the plan, its figures printed as soon as they are measured."""
+    say = stages.say
     if not a.graph_only:
-        print("core step costs (median of 5, microseconds):", flush=True)
+        stages.start("core step costs")
+        say("core step costs (median of 5, microseconds):")
         for name, value in (bench_ekf() if a.ekf_only else bench_cores()).items():
-            print(f"  {name:45s} {value:9.1f}")
+            say(f"  {name:45s} {value:9.1f}")
+        stages.done()
     if a.cores_only or a.ekf_only:
-        return 0
+        return
+    stages.start("message-free floor")
     floor_us = bench_message_free_step()["message_free_step_us"]
-    print(f"floor: the cores alone, no message: {floor_us:.0f} us per step", flush=True)
+    say(f"floor: the cores alone, no message: {floor_us:.0f} us per step")
+    stages.done()
+    stages.start("batch engine")
     batch = bench_batch_step(a.sim_time, a.control_rate)
-    print(f"batch engine, {a.sim_time:g} s sim time at {a.control_rate:g} Hz, recording on:")
-    print(f"  {'step cost':45s} {batch['step_us']:.0f} us = {batch['step_us'] / floor_us:.2f} x the floor "
-          f"(RTF {batch['real_time_factor']})", flush=True)
-    rate = None
-    for engine in {"multi": ("processes",), "composed": ("composed",), "both": ("processes", "composed"),
-                   "none": ()}[a.mode]:
+    say(f"batch engine, {a.sim_time:g} s sim time at {a.control_rate:g} Hz, recording on:")
+    say(f"  {'step cost':45s} {batch['step_us']:.0f} us = {batch['step_us'] / floor_us:.2f} x the floor "
+        f"(RTF {batch['real_time_factor']})")
+    stages.done()
+    for engine in engines:
+        stages.start(f"graph ({engine})")
         label = "composed (one process, one executor)" if engine == "composed" else "multi-process"
         before = bench_round_trips()
-        print(f"graph, {label}, {a.sim_time:g} s sim time at {a.control_rate:g} Hz, recording on:", flush=True)
+        say(f"graph, {label}, {a.sim_time:g} s sim time at {a.control_rate:g} Hz, recording on:")
         graph = bench_graph(a.sim_time, a.control_rate, a.rss_checkpoint, engine=engine)
         after = bench_round_trips()
         lean = bench_round_trips(lean=True)
         rate = (before + after) / 2.0
         for name, value in graph.items():
-            print(f"  {name:45s} {value}")
-        print(f"  {'two-process round trips per s':45s} {rate:.0f} (before {before:.0f}, after {after:.0f})")
+            say(f"  {name:45s} {value}")
+        say(f"  {'two-process round trips per s':45s} {rate:.0f} (before {before:.0f}, after {after:.0f})")
         per_step = round_trips_per_step(graph.get("real_time_factor"), a.control_rate, rate)
-        print(f"  {'round trips per lockstep step':45s} {'-' if per_step is None else f'{per_step:.1f}'}")
-        print(f"  {'  floor: the cores alone, no message':45s} {floor_us:.0f} us per step = "
-              f"{floor_us * 1e-6 * rate:.1f} round trips")
-        print(f"  {'  batch engine step':45s} {batch['step_us']:.0f} us per step = "
-              f"{batch['step_us'] * 1e-6 * rate:.1f} round trips")
-        print(f"  {'  same, GraphNode + LeanExecutor round trips':45s} {lean:.0f} per s")
+        say(f"  {'round trips per lockstep step':45s} {'-' if per_step is None else f'{per_step:.1f}'}")
+        say(f"  {'  floor: the cores alone, no message':45s} {floor_us:.0f} us per step = "
+            f"{floor_us * 1e-6 * rate:.1f} round trips")
+        say(f"  {'  batch engine step':45s} {batch['step_us']:.0f} us per step = "
+            f"{batch['step_us'] * 1e-6 * rate:.1f} round trips")
+        say(f"  {'  same, GraphNode + LeanExecutor round trips':45s} {lean:.0f} per s")
         lean_step = round_trips_per_step(graph.get("real_time_factor"), a.control_rate, lean)
-        print(f"  {'  lockstep step in those round trips':45s} {'-' if lean_step is None else f'{lean_step:.1f}'}",
-              flush=True)
+        say(f"  {'  lockstep step in those round trips':45s} {'-' if lean_step is None else f'{lean_step:.1f}'}")
+        stages.done()
     if not a.no_startup:
-        print("start-up, bringup.py from process start (median of 3, 1 s run, no report):")
+        stages.start("start-up")
+        say("start-up, bringup.py from process start (median of 3, 1 s run, no report):")
         for engine in ("processes", "batch"):
             st = bench_startup(engine)
-            print(f"  {engine:45s} to release {st['to_release_s']:.2f} s, whole process {st['process_s']:.2f} s",
-                  flush=True)
+            say(f"  {engine:45s} to release {st['to_release_s']:.2f} s, whole process {st['process_s']:.2f} s")
+        stages.done()
     if not a.no_campaign:
+        stages.start("campaign")
         c = bench_campaign(a.campaign, a.workers)
-        print(f"campaign {a.campaign.name} on {a.workers} workers (batch engine, reports included):")
-        print(f"  {'runs finished':45s} {c['finished']} of {c['runs']}, {c['sim_s']:.0f} sim s in {c['wall_s']:.1f} s")
-        print(f"  {'throughput':45s} {c['sim_per_wall']:.1f} x real time, {c['sim_per_wall_per_core']:.1f} x per core")
-    return 0
+        say(f"campaign {a.campaign.name} on {a.workers} workers (batch engine, reports included):")
+        say(f"  {'runs finished':45s} {c['finished']} of {c['runs']}, {c['sim_s']:.0f} sim s in {c['wall_s']:.1f} s")
+        say(f"  {'throughput':45s} {c['sim_per_wall']:.1f} x real time, {c['sim_per_wall_per_core']:.1f} x per core")
+        stages.done()
 
 
 if __name__ == "__main__":

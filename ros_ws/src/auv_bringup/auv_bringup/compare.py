@@ -154,6 +154,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--settle-band", type=float, default=0.3, help="settling band on the position error (m)")
     parser.add_argument("--set", action="append", default=[], metavar="LAW.KEY=VALUE", help="a law parameter")
     parser.add_argument("--out", type=Path, default=None, help="output folder")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     a = parser.parse_args(argv)
     laws = [name.strip() for name in a.laws.split(",") if name.strip()]
     try:
@@ -172,8 +173,13 @@ def main(argv: list[str] | None = None) -> int:
         a.out = default_runs_dir() / "compare"
     a.out.mkdir(parents=True, exist_ok=True)
     rows = []
+    from tqdm import tqdm
+
+    bar = tqdm(total=len(laws) * len(seeds), unit="run", desc="compare", file=sys.stderr, leave=False,
+               disable=None if not a.no_progress else True)
     for law in laws:
         for seed in seeds:
+            bar.set_description_str(f"compare: {law} seed {seed}")
             options = RunOptions(scenario=a.scenario, controller=law, seed=seed, sim_time=a.sim_time,
                                  name=f"{law}_seed{seed}", runs_dir=a.out / "runs", progress=False,
                                  extra_parameters=extra)
@@ -189,7 +195,9 @@ def main(argv: list[str] | None = None) -> int:
             metrics = run_metrics(Path(summary["bag"]), run.options.namespace, a.settle_band,
                                   1.0 / float(run.options.control_rate))
             rows.append({"law": law, "seed": seed, "mission_status": summary.get("mission_status"), **metrics})
-            print(f"{law} seed {seed}: " + ", ".join(f"{k} {v:.4g}" for k, v in metrics.items()))
+            bar.write(f"{law} seed {seed}: " + ", ".join(f"{k} {v:.4g}" for k, v in metrics.items()), file=sys.stdout)
+            bar.update(1)
+    bar.close()
     with (a.out / "comparison.csv").open("w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=["law", "seed", "mission_status", *METRICS])
         writer.writeheader()

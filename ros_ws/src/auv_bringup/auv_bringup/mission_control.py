@@ -40,17 +40,19 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
     return args
 
 
-def replacement_path(args: argparse.Namespace):
+def mission_points(name_or_path: str) -> list[tuple[float, float, float]]:
+    """The way-points (map ENU x, y, depth) of a mission file, name or path; ConfigError if it is bad."""
+    from auv_guidance.mission import load_mission, mission_file
+
+    mission = load_mission(mission_file(name_or_path))
+    return [(w.east, w.north, w.depth) for w in mission.waypoints]
+
+
+def replacement_path(points: list[tuple[float, float, float]]):
+    """nav_msgs/Path in map ENU (z = -depth) of way-points (x, y, depth)."""
     from geometry_msgs.msg import PoseStamped
     from nav_msgs.msg import Path as PathMsg
 
-    if args.mission:
-        from auv_guidance.mission import load_mission, mission_file
-
-        mission = load_mission(mission_file(args.mission))
-        points = [(w.east, w.north, w.depth) for w in mission.waypoints]
-    else:
-        points = [tuple(p) for p in args.point]
     msg = PathMsg()
     msg.header.frame_id = "map"
     for x, y, depth in points:
@@ -62,51 +64,66 @@ def replacement_path(args: argparse.Namespace):
     return msg
 
 
+def send(node, executor, command: str, namespace: str, points: list | None, timeout: float) -> tuple[int, str]:  # noqa: ANN001
+    """Do `command` on the planner of /<namespace> through `node`: (exit status, the line to print).
+
+    0 with the planner's answer (replace: published), 1 when no planner answers or it refuses."""
+    from nav_msgs.msg import Path as PathMsg
+    from std_srvs.srv import Trigger
+
+    ns = topics.check_namespace(namespace)
+    deadline = time.monotonic() + timeout
+    if command == "replace":
+        pub = node.create_publisher(PathMsg, f"/{ns}/mission/replace", 10)
+        while pub.get_subscription_count() < 1 and time.monotonic() < deadline:
+            time.sleep(0.05)  # DDS discovery runs in its own threads
+        if pub.get_subscription_count() < 1:
+            return 1, f"no planner subscribes to /{ns}/mission/replace"
+        pub.publish(replacement_path(points))
+        time.sleep(0.5)  # let DDS deliver before the participant goes away
+        return 0, (f"replacement of {len(points)} way-points published on /{ns}/mission/replace "
+                   "(the planner says on /diagnostics whether it takes it: auv diag)")
+    client = node.create_client(Trigger, f"/{ns}/planner/{command}")
+    if not client.wait_for_service(timeout_sec=timeout):
+        return 1, f"no /{ns}/planner/{command} service"
+    future = client.call_async(Trigger.Request())
+    executor.spin_until_future_complete(future, timeout_sec=max(0.1, deadline - time.monotonic()))
+    if not future.done():
+        return 1, f"/{ns}/planner/{command}: no answer"
+    result = future.result()
+    return (0 if result.success else 1), result.message
+
+
 def main(argv: list[str] | None = None) -> int:
     args = parse(argv)
     import os
 
+    points = [tuple(p) for p in args.point] if args.point else None
+    if args.mission:
+        from auv_common.config import ConfigError
+
+        try:
+            points = mission_points(args.mission)
+        except (ConfigError, FileNotFoundError) as exc:
+            print(f"mission_control: --mission: {' '.join(str(exc).split())}", file=sys.stderr)
+            return 2
     env = ros_environment()  # loopback discovery; the caller's ROS_DOMAIN_ID (the graph's)
     os.environ.update({k: env[k] for k in ("ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_DOMAIN_ID", "RMW_IMPLEMENTATION",
                                                 *PROFILE_VARIABLES) if k in env})
     import rclpy
-    from nav_msgs.msg import Path as PathMsg
-    from std_srvs.srv import Trigger
+    from rclpy.executors import SingleThreadedExecutor
 
-    ns = topics.check_namespace(args.namespace)
     context = rclpy.Context()
     rclpy.init(context=context)
     node = rclpy.create_node("mission_control", context=context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
     try:
-        deadline = time.monotonic() + args.timeout
-        if args.command == "replace":
-            pub = node.create_publisher(PathMsg, f"/{ns}/mission/replace", 10)
-            while pub.get_subscription_count() < 1 and time.monotonic() < deadline:
-                time.sleep(0.05)  # DDS discovery runs in its own threads
-            if pub.get_subscription_count() < 1:
-                print(f"no planner subscribes to /{ns}/mission/replace", file=sys.stderr)
-                return 1
-            pub.publish(replacement_path(args))
-            time.sleep(0.5)  # let DDS deliver before the participant goes away
-            print(f"replacement published on /{ns}/mission/replace (see /diagnostics for acceptance)")
-            return 0
-        client = node.create_client(Trigger, f"/{ns}/planner/{args.command}")
-        if not client.wait_for_service(timeout_sec=args.timeout):
-            print(f"no /{ns}/planner/{args.command} service", file=sys.stderr)
-            return 1
-        from rclpy.executors import SingleThreadedExecutor
-
-        executor = SingleThreadedExecutor(context=context)
-        executor.add_node(node)
-        future = client.call_async(Trigger.Request())
-        executor.spin_until_future_complete(future, timeout_sec=max(0.1, deadline - time.monotonic()))
-        if not future.done():
-            print(f"/{ns}/planner/{args.command}: no answer", file=sys.stderr)
-            return 1
-        result = future.result()
-        print(result.message)
-        return 0 if result.success else 1
+        code, line = send(node, executor, args.command, args.namespace, points, args.timeout)
+        print(line, file=sys.stdout if code == 0 else sys.stderr)
+        return code
     finally:
+        executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown(context=context)
 

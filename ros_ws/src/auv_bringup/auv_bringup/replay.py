@@ -8,7 +8,9 @@
 Messages go out byte for byte as recorded, with each topic's recorded QoS, paced by their
 log time (sim time) divided by --rate (0: as fast as possible). /clock is replayed like any
 other topic, so nodes started with use_sim_time follow the bag's time. Before the first
-message the script waits (up to --wait s) until every replayed topic has a subscriber.
+message the script waits (up to --wait s) until every replayed topic has a subscriber, and names
+on stderr each topic nobody listens to (it is published all the same). A progress bar (stderr, a
+terminal only) counts the messages sent.
 """
 
 from __future__ import annotations
@@ -20,10 +22,12 @@ import time
 from pathlib import Path
 
 
-def replay(bag: Path, topics: list[str] | None, rate: float, wait: float, node=None) -> dict[str, int]:
+def replay(bag: Path, topics: list[str] | None, rate: float, wait: float, node=None,
+           progress: bool = False) -> dict[str, int]:
     """Publish the bag; returns the number of messages sent per topic."""
     from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
     from rosbags.rosbag2 import Reader
+    from tqdm import tqdm
 
     from auv_common.ros.recorder import message_class
 
@@ -47,6 +51,11 @@ def replay(bag: Path, topics: list[str] | None, rate: float, wait: float, node=N
         while time.monotonic() < deadline and not all(p.get_subscription_count() > 0 for p in publishers.values()):
             time.sleep(0.05)
         time.sleep(0.5 if wait > 0 else 0.0)  # let endpoint matching settle
+        unheard = sorted({c.topic for c in connections if publishers[c.id].get_subscription_count() == 0})
+        if wait > 0 and unheard:
+            print(f"replay: no subscriber on {', '.join(unheard)} (published all the same)", file=sys.stderr)
+        bar = tqdm(total=sum(c.msgcount for c in connections), unit="msg", desc="replay", file=sys.stderr,
+                   disable=None if progress else True, leave=False)
         start_wall, start_log = time.monotonic(), None
         for conn, t_ns, raw in reader.messages(connections=connections):
             if start_log is None:
@@ -57,6 +66,8 @@ def replay(bag: Path, topics: list[str] | None, rate: float, wait: float, node=N
                     time.sleep(delay)
             publishers[conn.id].publish(bytes(raw))
             sent[conn.topic] += 1
+            bar.update(1)
+        bar.close()
     return sent
 
 
@@ -66,6 +77,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--topics", nargs="+", default=None, help="only these topics (default: all)")
     parser.add_argument("--rate", type=float, default=1.0, help="speed factor; 0 = as fast as possible")
     parser.add_argument("--wait", type=float, default=5.0, help="seconds to wait for subscribers")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     a = parser.parse_args(argv)
     from auv_common.dds import apply_dds_environment
 
@@ -81,7 +93,7 @@ def main(argv: list[str] | None = None) -> int:
     rclpy.init()
     node = rclpy.create_node("bag_replay", start_parameter_services=False)
     try:
-        sent = replay(a.bag, a.topics, a.rate, a.wait, node)
+        sent = replay(a.bag, a.topics, a.rate, a.wait, node, progress=not a.no_progress)
     except KeyboardInterrupt:
         return 130
     finally:

@@ -31,7 +31,8 @@ def default_mission(bag: Path, namespace: str, fleet: bool) -> Path:
 def main(argv: list[str] | None = None) -> int:
     parser = _Parser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("bag", type=Path, help="bag folder (runs/<name>/bag)")
-    parser.add_argument("--mission", type=Path, default=None, help="mission YAML (default: the run's config/)")
+    parser.add_argument("--mission", default=None,
+                        help="mission name (auv list missions) or YAML path (default: the run's config/)")
     parser.add_argument("--namespace", default=None, help="vehicle namespace (default: the bag's only one)")
     parser.add_argument("--out", type=Path, default=None, help="output folder (default: the bag's parent)")
     parser.add_argument("--json", action="store_true", help="print the metrics as JSON instead of a table")
@@ -41,7 +42,7 @@ def main(argv: list[str] | None = None) -> int:
     from auv_bringup.report.table import summary_table
     from auv_bringup.run_report import bag_namespaces
     from auv_common.config import ConfigError
-    from auv_guidance.mission import load_mission
+    from auv_guidance.mission import load_mission, mission_file
 
     if not (a.bag / "metadata.yaml").is_file():
         parser.error(f"{a.bag}: not a rosbag2 folder (no metadata.yaml)")
@@ -51,8 +52,9 @@ def main(argv: list[str] | None = None) -> int:
     namespace = a.namespace.strip("/") if a.namespace else namespaces[0]
     if namespace not in namespaces:
         parser.error(f"--namespace: '{namespace}' not in the bag (it holds {namespaces})")
-    mission_path = a.mission or default_mission(a.bag, namespace, fleet=len(namespaces) > 1)
     try:
+        mission_path = mission_file(a.mission) if a.mission else default_mission(a.bag, namespace,
+                                                                                 fleet=len(namespaces) > 1)
         mission = load_mission(mission_path)
     except (ConfigError, FileNotFoundError) as exc:
         parser.error(f"--mission: {' '.join(str(exc).split())}")
