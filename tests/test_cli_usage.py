@@ -214,3 +214,13 @@ def test_mission_states_are_events_only_when_they_change() -> None:
     assert lines == ["[    0.000 s] OK    mission: state active", "[    5.000 s] OK    mission: state active -> paused",
                      "[    8.000 s] OK    mission: state paused -> active",
                      "[    9.000 s] OK    mission: state active -> completed"]
+
+
+def test_diag_colours_by_level_only_when_asked() -> None:
+    from auv_bringup.cli.diag import styled
+    from auv_common.events import Event
+
+    warn, ok = Event(30.0, "thrusters", "WARN", "failed thrusters: T3"), Event(1.0, "controller", "OK", "law")
+    assert styled(warn, colour=False) == "[   30.000 s] WARN  thrusters: failed thrusters: T3"
+    assert styled(warn, colour=True) == "\033[33m[   30.000 s] WARN  thrusters: failed thrusters: T3\033[0m"
+    assert styled(ok, colour=True).startswith("\033[32m") and styled(ok, colour=False) == ok.line()

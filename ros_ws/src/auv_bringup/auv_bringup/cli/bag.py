@@ -40,7 +40,8 @@ def bag_info(folder: Path) -> dict:
     info = {"bag": str(folder), "files": [p.name for p in files], "size_bytes": sum(p.stat().st_size for p in files),
             "messages": count, "duration_s": duration,
             "sim_time_start_s": start / 1e9 if count else None, "sim_time_end_s": end / 1e9 if count else None,
-            "topics": {name: {**t, "rate_hz": t["count"] / duration if duration > 0 else None}
+            "topics": {name: {**t, "rate_hz": (t["count"] - 1) / duration if duration > 0 and t["count"] > 1
+                                      else None}
                        for name, t in sorted(topics.items())}}
     summary = folder.parent / "summary.yaml"
     if summary.is_file():
