@@ -119,6 +119,16 @@ def test_law_swap_and_refused_replacement(flight) -> None:
     assert replace.returncode == 0 and "published on /auv/mission/replace" in replace.stdout, replace.stderr
 
 
+def test_pause_and_resume_by_service(flight) -> None:
+    paused = auv("mission", "pause")
+    assert (paused.returncode, paused.stdout) == (0, "pause queued for the next step\n"), paused.stderr
+    again = auv("mission", "pause")  # the planner answers for the state the queued pause leads to
+    assert again.returncode == 1 and again.stderr == "auv mission pause: pause refused: mission paused, not active: " \
+                                                     "nothing to pause\n", again.stderr
+    resumed = auv("mission", "resume")
+    assert resumed.returncode == 0, resumed.stderr
+
+
 def test_topic_hz_in_sim_time_and_echo_once(flight) -> None:
     """The IMU at the vehicle file's 50 Hz, the estimate at the scenario's 10 Hz control rate, by stamps."""
     imu = subprocess.Popen([AUV, "topic", "hz", "imu/data", "--duration", "4", "--json"], stdout=subprocess.PIPE,
@@ -153,6 +163,8 @@ def test_diag_shows_the_fault_the_law_swap_and_the_refused_replacement(flight) -
     swap = [line for line in lines if "controller: control law changed from 'pid' to 'roc'" in line]
     refused = [line for line in lines if "ERROR planner: mission replacement refused" in line]
     assert fault and fault[0].startswith("[   30.000 s]"), lines
+    states = [line.split("mission: ")[1] for line in lines if " mission: state " in line]
+    assert states[:3] == ["state active", "state active -> paused", "state paused -> active"], lines
     assert len(swap) == 1 and len(refused) == 1 and "waypoints[1].depth" in refused[0], lines
     assert not any("\033[" in line for line in lines)  # not a terminal: no colour
     assert len(lines) == len(set(lines)), "a repeat is not an event"

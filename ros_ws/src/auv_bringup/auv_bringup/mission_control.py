@@ -64,10 +64,10 @@ def replacement_path(points: list[tuple[float, float, float]]):
     return msg
 
 
-def send(node, executor, command: str, namespace: str, points: list | None, timeout: float) -> tuple[int, str]:  # noqa: ANN001
-    """Do `command` on the planner of /<namespace> through `node`: (exit status, the line to print).
-
-    0 with the planner's answer (replace: published), 1 when no planner answers or it refuses."""
+def send(node, executor, command: str, namespace: str, points: list | None,  # noqa: ANN001 - rclpy node, executor
+         timeout: float) -> tuple[int, str, bool]:
+    """Do `command` on the planner of /<namespace> through `node`: (exit status, the line to print, whether
+    the line is the planner's answer). 0 done (replace: published), 1 no planner answered or it refused."""
     from nav_msgs.msg import Path as PathMsg
     from std_srvs.srv import Trigger
 
@@ -78,20 +78,20 @@ def send(node, executor, command: str, namespace: str, points: list | None, time
         while pub.get_subscription_count() < 1 and time.monotonic() < deadline:
             time.sleep(0.05)  # DDS discovery runs in its own threads
         if pub.get_subscription_count() < 1:
-            return 1, f"no planner subscribes to /{ns}/mission/replace"
+            return 1, f"no planner subscribes to /{ns}/mission/replace", False
         pub.publish(replacement_path(points))
         time.sleep(0.5)  # let DDS deliver before the participant goes away
         return 0, (f"replacement of {len(points)} way-points published on /{ns}/mission/replace "
-                   "(the planner says on /diagnostics whether it takes it: auv diag)")
+                   "(the planner says on /diagnostics whether it takes it: auv diag)"), True
     client = node.create_client(Trigger, f"/{ns}/planner/{command}")
     if not client.wait_for_service(timeout_sec=timeout):
-        return 1, f"no /{ns}/planner/{command} service"
+        return 1, f"no /{ns}/planner/{command} service", False
     future = client.call_async(Trigger.Request())
     executor.spin_until_future_complete(future, timeout_sec=max(0.1, deadline - time.monotonic()))
     if not future.done():
-        return 1, f"/{ns}/planner/{command}: no answer"
+        return 1, f"/{ns}/planner/{command}: no answer", False
     result = future.result()
-    return (0 if result.success else 1), result.message
+    return (0 if result.success else 1), result.message, True
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -119,8 +119,8 @@ def main(argv: list[str] | None = None) -> int:
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
     try:
-        code, line = send(node, executor, args.command, args.namespace, points, args.timeout)
-        print(line, file=sys.stdout if code == 0 else sys.stderr)
+        code, line, answered = send(node, executor, args.command, args.namespace, points, args.timeout)
+        print(line, file=sys.stdout if answered else sys.stderr)  # the planner's answer, even a refusal
         return code
     finally:
         executor.shutdown()

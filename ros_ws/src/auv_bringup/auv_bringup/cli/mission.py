@@ -21,7 +21,7 @@ def _send(command: str, namespace: str, timeout: float, points: list | None = No
     from auv_bringup.mission_control import send
 
     with LiveGraph("mission") as graph:
-        code, line = send(graph.node, graph.executor, command, namespace, points, timeout)
+        code, line, _answered = send(graph.node, graph.executor, command, namespace, points, timeout)
     if code != 0:
         raise Failure(line)
     click.echo(line)
