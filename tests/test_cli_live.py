@@ -151,6 +151,21 @@ def test_topic_hz_in_sim_time_and_echo_once(flight) -> None:
     assert rates["odom"]["rate_hz"] == pytest.approx(10.0, rel=0.03)
 
 
+def test_topic_list_and_echo_n_as_json(flight) -> None:
+    listed = subprocess.Popen([AUV, "topic", "list", "--namespace", "auv", "-t"], stdout=subprocess.PIPE, text=True,
+                              env=_env())
+    echoed = auv("topic", "echo", "/diagnostics", "-n", "2", "--json")
+    assert echoed.returncode == 0, echoed.stderr
+    messages = [json.loads(line) for line in echoed.stdout.splitlines()]
+    assert len(messages) == 2 and all(m["status"] and {"level", "name", "message"} <= set(m["status"][0])
+                                      for m in messages)
+    out, _ = listed.communicate(timeout=180)
+    assert listed.returncode == 0
+    lines = out.splitlines()
+    assert "/auv/imu/data [sensor_msgs/msg/Imu]" in lines and "/auv/odometry/filtered [nav_msgs/msg/Odometry]" in lines
+    assert all(line.startswith("/auv/") for line in lines)  # /clock and /diagnostics are not in the namespace
+
+
 def test_diag_shows_the_fault_the_law_swap_and_the_refused_replacement(flight) -> None:
     diag_out: Path = flight["diag_out"]
     assert wait_for_line(diag_out, "failed thrusters: T3", 600.0, alive=flight["run"]), diag_out.read_text()

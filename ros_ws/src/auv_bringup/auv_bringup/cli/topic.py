@@ -10,6 +10,7 @@ runs as fast as it can, so wall rates say how fast the machine is, not what the 
 from __future__ import annotations
 
 import bisect
+import contextlib
 import difflib
 import json
 import math
@@ -99,7 +100,9 @@ def list_topics(namespace: str | None, show_types: bool, as_json: bool) -> None:
 @timeout_option()
 @json_option
 def echo(name: str, namespace: str, once: bool, count: int | None, timeout: float, as_json: bool) -> None:
-    """Print TOPIC's messages as they arrive (YAML, '---' between them; --json: one JSON object a line)."""
+    """Print TOPIC's messages as they arrive (YAML, '---' after each; --json: one JSON object a line).
+
+    Until Ctrl-C (exit 0), or --once / -n N messages."""
     from auv_bringup.cli.live import LiveGraph
     from auv_common.ros.recorder import message_class
 
@@ -111,16 +114,17 @@ def echo(name: str, namespace: str, once: bool, count: int | None, timeout: floa
         graph.node.create_subscription(message_class(msg_type), full, lambda m: received.append(m),
                                        _subscription_qos(graph, full, keep_latched=True))
         printed = 0
-        while wanted is None or printed < wanted:
-            if not received:
-                graph.executor.spin_once(timeout_sec=0.1)
-                continue
-            plain = message_to_plain(received.popleft())
-            if as_json:
-                click.echo(json.dumps(plain, default=str))
-            else:
-                click.echo(format_yaml(plain) + "\n---")
-            printed += 1
+        with contextlib.suppress(KeyboardInterrupt):  # Ctrl-C ends a follow: not an error
+            while wanted is None or printed < wanted:
+                if not received:
+                    graph.executor.spin_once(timeout_sec=0.1)
+                    continue
+                plain = message_to_plain(received.popleft())
+                if as_json:
+                    click.echo(json.dumps(plain, default=str))
+                else:
+                    click.echo(format_yaml(plain) + "\n---")
+                printed += 1
 
 
 @topic.command("hz")
@@ -160,13 +164,14 @@ def hz(name: str, namespace: str, window: int, duration: float | None, wall_time
         end = None if duration is None else time.monotonic() + duration
         next_print = time.monotonic() + 1.0
         last: dict | None = None
-        while end is None or time.monotonic() < end:
-            graph.executor.spin_once(timeout_sec=0.05)
-            if time.monotonic() >= next_print:
-                next_print += 1.0
-                last = meter.report()
-                if last is not None and not as_json:
-                    click.echo(format_rate(last, "wall time" if wall_time else meter.source))
+        with contextlib.suppress(KeyboardInterrupt):  # Ctrl-C ends the measurement: not an error
+            while end is None or time.monotonic() < end:
+                graph.executor.spin_once(timeout_sec=0.05)
+                if time.monotonic() >= next_print:
+                    next_print += 1.0
+                    last = meter.report()
+                    if last is not None and not as_json:
+                        click.echo(format_rate(last, "wall time" if wall_time else meter.source))
         last = meter.report()
     if last is None:
         raise Failure(f"fewer than two messages on {full} in {duration:g} s" if duration else f"no rate on {full}")
