@@ -38,6 +38,11 @@ def replay(bag: Path, topics: list[str] | None, rate: float, wait: float, node=N
     sent: dict[str, int] = {}
     with Reader(bag) as reader:
         connections = [c for c in reader.connections if topics is None or c.topic in topics]
+        connections, missing = _publishable(connections)
+        if missing:  # e.g. /tf: recorded with its tf2_msgs schema for Foxglove; no rclpy type in the wheels
+            print(f"replay: not replayed (no Python message type installed): {', '.join(missing)}", file=sys.stderr)
+        if not connections:
+            return {}  # rosbags reads every connection when given none
         publishers = {}
         for conn in connections:
             offered = list(getattr(conn.ext, "offered_qos_profiles", []) or [])
@@ -73,6 +78,21 @@ def replay(bag: Path, topics: list[str] | None, rate: float, wait: float, node=N
             bar.update(1)
         bar.close()
     return sent
+
+
+def _publishable(connections: list) -> tuple[list, list[str]]:
+    """The connections whose message type rclpy can import, and 'topic (type)' for the others."""
+    from auv_common.ros.recorder import message_class
+
+    kept, missing = [], []
+    for conn in connections:
+        try:
+            message_class(conn.msgtype)
+        except (ImportError, AttributeError):
+            missing.append(f"{conn.topic} ({conn.msgtype})")
+            continue
+        kept.append(conn)
+    return kept, missing
 
 
 def _serve_foxglove(a: argparse.Namespace) -> int:
