@@ -1561,7 +1561,8 @@ class GraphRun:
         try:
             if self.fleet is None:
                 metrics = write_report(self.bag_dir, self.run_dir, self.mission, namespace=self.options.namespace,
-                                       run_figures=run_figures, title=f"AUV run report: {self.options.name}")
+                                       run_figures=run_figures, title=f"AUV run report: {self.options.name}",
+                                       vehicle=self.vehicle)
                 for key, value in metrics.items():  # the report's own figures join the summary
                     summary.setdefault(key, value)
                 summary["report"] = str(self.run_dir / REPORT_FILE)
@@ -1570,7 +1571,7 @@ class GraphRun:
                 write_report(self.bag_dir, self.run_dir / "reports" / ns, member.mission, namespace=ns,
                              run_figures={**run_figures, "vehicle": member.vehicle.name,
                                           "mission": member.mission.name},
-                             title=f"AUV run report: {self.options.name}, {ns}")
+                             title=f"AUV run report: {self.options.name}, {ns}", vehicle=member.vehicle)
             summary["report"] = str(self.run_dir / "reports")
         except Exception as exc:  # noqa: BLE001 - a figure problem must not lose the run's summary
             summary["report_error"] = f"{type(exc).__name__}: {exc}"

@@ -2,10 +2,11 @@
 """Write the run report of any recorded bag: report.html (self-contained, opens offline) and metrics.json.
 
     python -m auv_bringup.report_cli runs/<name>/bag                 # into runs/<name>/
-    python -m auv_bringup.report_cli BAG --mission M.yaml --out DIR  # a bag without its run folder
+    python -m auv_bringup.report_cli BAG --mission M.yaml --vehicle V.yaml --out DIR  # a bag without its run folder
     python -m auv_bringup.report_cli BAG --json                      # metrics as JSON on stdout
 
-The mission defaults to the run folder's config/mission.yaml (config/<namespace>/ for a fleet run).
+The mission and the vehicle default to the run folder's config/mission.yaml and config/vehicle.yaml
+(config/<namespace>/ for a fleet run); the vehicle's kind of actuators picks the actuation figures.
 Exit status: 0 written, 2 bad input (one line naming the bag, mission or option).
 """
 
@@ -23,15 +24,12 @@ class _Parser(argparse.ArgumentParser):
         raise SystemExit(2)
 
 
-def default_mission(bag: Path, namespace: str, fleet: bool) -> Path:
-    config = bag.resolve().parent / "config"
-    return config / namespace / "mission.yaml" if fleet else config / "mission.yaml"
-
-
 def main(argv: list[str] | None = None) -> int:
     parser = _Parser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("bag", type=Path, help="bag folder (runs/<name>/bag)")
     parser.add_argument("--mission", type=Path, default=None, help="mission YAML (default: the run's config/)")
+    parser.add_argument("--vehicle", type=Path, default=None,
+                        help="vehicle YAML: what moves it picks the actuation figures (default: the run's config/)")
     parser.add_argument("--namespace", default=None, help="vehicle namespace (default: the bag's only one)")
     parser.add_argument("--out", type=Path, default=None, help="output folder (default: the bag's parent)")
     parser.add_argument("--json", action="store_true", help="print the metrics as JSON instead of a table")
@@ -39,8 +37,9 @@ def main(argv: list[str] | None = None) -> int:
 
     from auv_bringup.report import REPORT_FILE, write_report
     from auv_bringup.report.table import summary_table
-    from auv_bringup.run_report import bag_namespaces
+    from auv_bringup.run_report import bag_namespaces, run_config_file
     from auv_common.config import ConfigError
+    from auv_common.vehicle import load_vehicle
     from auv_guidance.mission import load_mission
 
     if not (a.bag / "metadata.yaml").is_file():
@@ -51,13 +50,17 @@ def main(argv: list[str] | None = None) -> int:
     namespace = a.namespace.strip("/") if a.namespace else namespaces[0]
     if namespace not in namespaces:
         parser.error(f"--namespace: '{namespace}' not in the bag (it holds {namespaces})")
-    mission_path = a.mission or default_mission(a.bag, namespace, fleet=len(namespaces) > 1)
+    fleet = len(namespaces) > 1
     try:
-        mission = load_mission(mission_path)
+        mission = load_mission(a.mission or run_config_file(a.bag, namespace, "mission.yaml", fleet))
     except (ConfigError, FileNotFoundError) as exc:
         parser.error(f"--mission: {' '.join(str(exc).split())}")
+    try:
+        vehicle = load_vehicle(a.vehicle or run_config_file(a.bag, namespace, "vehicle.yaml", fleet))
+    except (ConfigError, FileNotFoundError) as exc:
+        parser.error(f"--vehicle: {' '.join(str(exc).split())}")
     out = a.out or a.bag.resolve().parent
-    metrics = write_report(a.bag, out, mission, namespace=namespace)
+    metrics = write_report(a.bag, out, mission, namespace=namespace, vehicle=vehicle)
     if a.json:
         print(json.dumps(metrics, indent=2))
     else:

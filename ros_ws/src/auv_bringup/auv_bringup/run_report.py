@@ -35,6 +35,13 @@ def bag_namespaces(bag_dir: Path) -> list[str]:
     return sorted(t[1:-len(suffix)] for t in recorded if t.endswith(suffix) and len(t) > len(suffix))
 
 
+def run_config_file(bag_dir: Path, namespace: str, name: str, fleet: bool) -> Path:
+    """A file the run folder around a bag keeps of its run (config/mission.yaml, config/vehicle.yaml;
+    config/<namespace>/ for a fleet run)."""
+    config = Path(bag_dir).resolve().parent / "config"
+    return config / namespace / name if fleet else config / name
+
+
 def monitor_trips(status_messages: list) -> list[dict]:
     """The supervision trips a run's mission/status messages carry (entries after the mission's own)."""
     trips = []

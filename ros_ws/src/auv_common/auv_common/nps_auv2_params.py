@@ -18,6 +18,7 @@ from typing import Annotated, Any, Literal
 import numpy as np
 from pydantic import Field, create_model, model_validator
 
+from auv_common.actuation import FIN, PROPELLER, Actuator
 from auv_common.rigid_body import is_positive_definite, rigid_body_mass_matrix
 from auv_common.schema import FieldError, GeodeticOriginModel, Number, Section, Text, number, validate, vector
 
@@ -77,7 +78,7 @@ ADDED_MASS = (
     (5, 3, "Npdot"), (5, 5, "Nrdot"),
 )
 ACTUATOR_NAMES = ("rudder", "stern_planes", "bow_planes", "propeller")
-ACTUATOR_KINDS = ("fin", "fin", "fin", "propeller")
+ACTUATOR_KINDS = (FIN, FIN, FIN, PROPELLER)
 
 
 def _frozen(value: Any, shape: tuple[int, ...] | None = None) -> np.ndarray:
@@ -141,6 +142,13 @@ class NpsAuv2Params:
             raise ValueError(f"missing coefficients {missing}")
         object.__setattr__(self, "coefficients", MappingProxyType({k: float(self.coefficients[k]) for k in POWER}))
         object.__setattr__(self, "fin_limits", tuple(float(v) for v in self.fin_limits))
+
+    @property
+    def actuators(self) -> tuple[Actuator, ...]:
+        """What moves the vehicle: rudder, stern and bow planes (±limit rad) and the propeller (±max_rpm)."""
+        limits = (*self.fin_limits, self.max_rpm)
+        return tuple(Actuator(name, kind, -limit, limit)
+                     for name, kind, limit in zip(ACTUATOR_NAMES, ACTUATOR_KINDS, limits, strict=True))
 
     @property
     def mass(self) -> float:

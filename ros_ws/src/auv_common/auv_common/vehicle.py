@@ -16,6 +16,7 @@ from typing import Annotated, Any, Literal
 import numpy as np
 from pydantic import AfterValidator, BaseModel, ConfigDict, Discriminator, Field, Tag, field_validator, model_validator
 
+from auv_common.actuation import THRUSTER, Actuator
 from auv_common.config import named_file, packaged_config_dir, read_mapping
 from auv_common.nps_auv2_params import NpsAuv2Params, load_nps_auv2
 from auv_common.rigid_body import is_positive_definite, rigid_body_mass_matrix
@@ -130,6 +131,11 @@ class VehicleParams:
         ):
             object.__setattr__(self, key, _frozen(getattr(self, key), shape))
         object.__setattr__(self, "thrusters", tuple(self.thrusters))
+
+    @property
+    def actuators(self) -> tuple[Actuator, ...]:
+        """What moves the vehicle: every thruster, travel [min_thrust, max_thrust] N (auv_common.actuation)."""
+        return tuple(Actuator(t.name, THRUSTER, t.min_thrust, t.max_thrust) for t in self.thrusters)
 
     @property
     def weight(self) -> float:

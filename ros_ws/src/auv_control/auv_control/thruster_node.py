@@ -59,6 +59,7 @@ from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 
 from auv_common import topics
+from auv_common.actuation import RAD_S_PER_RPM
 from auv_common.actuators import allocation_matrix
 from auv_common.finite import non_finite_problem
 from auv_common.freshness import ForwardStamps
@@ -88,7 +89,6 @@ TOPIC_SATURATION = topics.ACTUATOR_SATURATION
 TOPIC_STATE = topics.ACTUATOR_STATE
 TOPIC_ACHIEVED = topics.WRENCH_ACHIEVED
 TOPIC_ODOM = topics.ESTIMATE
-RAD_S_PER_RPM = 2.0 * math.pi / 60.0
 TORPEDO_UNACTUATED = [1, 2, 3]  # sway, heave, roll: the fin allocator weights pitch and yaw only
 
 

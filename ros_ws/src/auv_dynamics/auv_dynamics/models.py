@@ -25,8 +25,6 @@ from auv_common.vehicle import VehicleParams
 from auv_dynamics.fossen import FossenModel
 from auv_dynamics.nps_auv2 import NpsAuv2Model
 
-ACTUATOR_KINDS = ("thruster", "fin", "propeller")
-
 
 @runtime_checkable
 class VehicleModel(Protocol):
@@ -64,7 +62,7 @@ class ThrusterVehicleModel:
         self.fossen = FossenModel(params, physics)
         self.B = allocation_matrix(params.thrusters)
         self.actuator_names = tuple(t.name for t in params.thrusters)
-        self.actuator_kinds = ("thruster",) * len(self.actuator_names)
+        self.actuator_kinds = tuple(a.kind for a in params.actuators)
 
     def wrench(self, u: Sequence[float]) -> np.ndarray:
         """τ = B u (6,), FRD: the generalised force of thrusts u (N)."""

@@ -26,6 +26,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import FluidPressure, Imu, JointState, NavSatFix, NavSatStatus
 
 from auv_common import frames, topics
+from auv_common.actuation import JOINT_FIELD, wire_value
 from auv_common.finite import non_finite_fields
 from auv_common.freshness import ForwardStamps
 from auv_common.lockstep import MANIFEST_STATUS, StepJoin, encode_manifest
@@ -58,8 +59,6 @@ from auv_dynamics.simulator import Disturbances, SimClock, Simulator, disturbanc
 NOT_MEASURED = -1.0  # REP/sensor_msgs convention: a covariance of -1 marks an absent quantity
 # Which JointState array carries each actuator kind's value: thrust (N) is an effort, a fin
 # deflection (rad) a position, a propeller's shaft speed a velocity (rad/s by ROS convention).
-JOINT_FIELD = {"thruster": "effort", "fin": "position", "propeller": "velocity"}
-RPM_PER_RAD_S = 60.0 / (2.0 * math.pi)
 SIMULATOR_SPECS = spec_table(SIMULATOR_PARAMETERS)
 
 
@@ -98,7 +97,7 @@ def actuators_from_joint_state(model: VehicleModel, msg: JointState) -> tuple[np
             missing.append(f"{name}.{field}")
             continue
         value = float(array[index[name]])
-        values.append(value * RPM_PER_RAD_S if kind == "propeller" else value)
+        values.append(wire_value(kind, value))
     if missing:
         return None, f"missing actuators {missing}"
     return np.array(values, dtype=float), ""

@@ -8,6 +8,7 @@ depth positive down, attitude NED/FRD Euler angles, wrenches base_link FLU as re
 from __future__ import annotations
 
 import io
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -17,6 +18,7 @@ from PIL import Image
 
 from auv_bringup.report.metrics import estimator_errors, tracking
 from auv_bringup.report.series import RunSeries
+from auv_common.actuation import FIN, PROPELLER, THRUSTER, Actuator, of_kind
 from auv_common.gc_pause import gc_paused
 from auv_guidance.track import Leg
 
@@ -175,18 +177,19 @@ def wrench(series: RunSeries, events: Sequence[dict] = ()) -> bytes:
     return _png(fig, events)
 
 
-def thrusters(series: RunSeries, events: Sequence[dict] = ()) -> bytes:
-    names = series.command.names or series.delivered.names
+def thrusters(series: RunSeries, events: Sequence[dict] = (), names: Sequence[str] | None = None) -> bytes:
+    """Command, delivered thrust and saturation of each thruster (`names`: the description's thrusters)."""
+    names = list(names) if names is not None else (series.command.names or series.delivered.names)
     rows = max(len(names), 1)
     fig = Figure(figsize=(9, 1.6 * rows + 0.8))
     for i, name in enumerate(names):
         ax = fig.add_subplot(rows, 1, i + 1)
-        if series.saturation.effort.size:
-            saturated = series.saturation.effort[:, i] > 0.5
-            ax.fill_between(series.saturation.t, 0.0, 1.0, where=saturated, color="tab:red", alpha=0.2,
+        flags = series.saturation.values(name, THRUSTER)
+        if flags.size:
+            ax.fill_between(series.saturation.t, 0.0, 1.0, where=flags > 0.5, color="tab:red", alpha=0.2,
                             transform=ax.get_xaxis_transform(), step="mid", label="saturated")
-        ax.plot(series.command.t, series.command.effort[:, i], color="tab:purple", lw=1.0, label="command")
-        ax.plot(series.delivered.t, series.delivered.effort[:, i], color="tab:cyan", lw=1.0, ls="--",
+        ax.plot(series.command.t, series.command.values(name, THRUSTER), color="tab:purple", lw=1.0, label="command")
+        ax.plot(series.delivered.t, series.delivered.values(name, THRUSTER), color="tab:cyan", lw=1.0, ls="--",
                 label="delivered")
         ax.set_ylabel(f"{name} (N)", fontsize=8)
         ax.grid(True, alpha=0.3)
@@ -196,10 +199,48 @@ def thrusters(series: RunSeries, events: Sequence[dict] = ()) -> bytes:
     return _png(fig, events)
 
 
+def fins_and_propellers(series: RunSeries, actuators: Sequence[Actuator], events: Sequence[dict] = ()) -> bytes:
+    """Each fin's commanded and delivered deflection (deg) against its stops, each propeller's shaft speed (rpm)."""
+    shown = [a for a in actuators if a.kind in (FIN, PROPELLER)]
+    fig = Figure(figsize=(9, 1.8 * max(len(shown), 1) + 0.8))
+    for i, actuator in enumerate(shown):
+        ax = fig.add_subplot(len(shown), 1, i + 1)
+        scale, unit = (math.degrees(1.0), "deg") if actuator.kind == FIN else (1.0, "rpm")
+        for stop in (actuator.low, actuator.high):
+            ax.axhline(stop * scale, color="tab:red", lw=0.8, ls=":")
+        ax.plot(series.command.t, series.command.values(actuator.name, actuator.kind) * scale, color="tab:purple",
+                lw=1.0, label="command")
+        ax.plot(series.delivered.t, series.delivered.values(actuator.name, actuator.kind) * scale, color="tab:cyan",
+                lw=1.0, ls="--", label="delivered")
+        ax.set_ylabel(f"{actuator.name.replace('_', ' ')} ({unit})", fontsize=8)
+        ax.grid(True, alpha=0.3)
+        if i == 0:
+            ax.legend(loc="upper right", fontsize=8, ncol=2)
+    ax.set_xlabel("sim time (s)")
+    fig.suptitle("fins and propeller (dotted: the stops)")
+    return _png(fig, events)
 
 
-def all_figures(series: RunSeries, legs: Sequence[Leg], events: Sequence[dict] = ()) -> list[tuple[str, str, bytes]]:
-    """(file stem, title, PNG) of every figure, in report order; WARN / ERROR `events` marked on the time plots."""
+def actuation_figures(series: RunSeries, actuators: Sequence[Actuator],
+                      events: Sequence[dict]) -> list[tuple[str, str, bytes]]:
+    """The figures of each kind of actuator the vehicle has: wrench and thrusters for thrusters, deflections
+    and shaft speeds for fins and propellers."""
+    out = []
+    thruster_names = [a.name for a in of_kind(actuators, THRUSTER)]
+    if thruster_names:
+        out += [("wrench", "Commanded vs achieved wrench", wrench(series, events)),
+                ("thrusters", "Thrusters: command, delivered thrust, saturation",
+                 thrusters(series, events, thruster_names))]
+    if of_kind(actuators, FIN) or of_kind(actuators, PROPELLER):
+        out.append(("fins_propeller", "Fins and propeller: deflection against the stops, shaft speed",
+                    fins_and_propellers(series, actuators, events)))
+    return out
+
+
+def all_figures(series: RunSeries, legs: Sequence[Leg], events: Sequence[dict] = (),
+                actuators: Sequence[Actuator] = ()) -> list[tuple[str, str, bytes]]:
+    """(file stem, title, PNG) of every figure, in report order; WARN / ERROR `events` marked on the time plots.
+    The actuation figures are those of the kinds of `actuators` (the vehicle description's)."""
     with gc_paused():
         return [
             ("plan_view", "Plan view: path, way-points, leg switches, true and estimated tracks",
@@ -209,6 +250,5 @@ def all_figures(series: RunSeries, legs: Sequence[Leg], events: Sequence[dict] =
              track_errors(series, legs, events)),
             ("estimator_error", "Estimator position error with its ±3σ bound", estimator(series, events)),
             ("attitude", "Attitude", attitude(series, events)),
-            ("wrench", "Commanded vs achieved wrench", wrench(series, events)),
-            ("thrusters", "Thrusters: command, delivered thrust, saturation", thrusters(series, events)),
+            *actuation_figures(series, actuators, events),
         ]

@@ -1,4 +1,4 @@
-"""The report's figures of merit beyond analyse_bag's: tracking, estimator consistency, actuation effort.
+"""The report's figures of merit beyond analyse_bag's: tracking and estimator consistency (actuation: actuation.py).
 
 Tracking errors are measured on the ground truth against the leg the planner had active at that
 stamp (as analyse_bag does), so guidance and estimation errors are not confused: cross-track is the
@@ -19,7 +19,6 @@ from auv_common.accuracy import rms
 from auv_guidance.track import Leg
 
 ACTIVE = "active"
-SATURATED = 0.5  # a saturation flag (0/1 effort) counts above this
 
 
 @dataclass
@@ -64,13 +63,8 @@ def estimator_errors(series: RunSeries) -> tuple[np.ndarray, np.ndarray, np.ndar
             series.estimate.sigma[est])
 
 
-def _paired_rows(a_t: np.ndarray, b_t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    index = {round(float(t) * 1e9): j for j, t in enumerate(b_t)}
-    pairs = [(i, index[round(float(t) * 1e9)]) for i, t in enumerate(a_t) if round(float(t) * 1e9) in index]
-    return np.array([i for i, _ in pairs], dtype=int), np.array([j for _, j in pairs], dtype=int)
-
-
-def _figure(value: float, digits: int = 4) -> float | None:
+def figure(value: float, digits: int = 4) -> float | None:
+    """A figure of merit as written: rounded to `digits` decimals, None where it is not finite."""
     return round(float(value), digits) if math.isfinite(value) else None
 
 
@@ -79,23 +73,12 @@ def extra_metrics(series: RunSeries, legs: Sequence[Leg]) -> dict:
     track = tracking(series, legs)
     straight = track.leg >= 1  # leg 0 runs from wherever the vehicle was at mission start (dive, approach)
     out: dict = {
-        "cross_track_max_abs": _figure(np.max(np.abs(track.cross[straight]))) if straight.any() else None,
-        "along_track_rms": _figure(rms(track.along[straight])) if straight.any() else None,
-        "depth_tracking_rms": _figure(rms(track.depth)) if track.t.size else None,
+        "cross_track_max_abs": figure(np.max(np.abs(track.cross[straight]))) if straight.any() else None,
+        "along_track_rms": figure(rms(track.along[straight])) if straight.any() else None,
+        "depth_tracking_rms": figure(rms(track.depth)) if track.t.size else None,
     }
     _t, error, sigma = estimator_errors(series)
     bounded = np.all(sigma > 0.0, axis=1)
     inside = np.all(np.abs(error[bounded]) <= 3.0 * sigma[bounded], axis=1)
-    out["estimator_within_3sigma"] = _figure(np.mean(inside)) if inside.size else None
-    flags = series.saturation.effort
-    out["saturation_fraction"] = _figure(np.mean(np.any(flags > SATURATED, axis=1))) if flags.size else None
-    cmd, ach = _paired_rows(series.wrench.t, series.wrench_achieved.t)
-    if cmd.size:
-        diff = series.wrench.values[cmd] - series.wrench_achieved.values[ach]
-        out["wrench_force_error_rms"] = _figure(rms(np.linalg.norm(diff[:, :3], axis=1)))
-        out["wrench_torque_error_rms"] = _figure(rms(np.linalg.norm(diff[:, 3:], axis=1)))
-    else:
-        out["wrench_force_error_rms"] = out["wrench_torque_error_rms"] = None
-    delivered = series.delivered.effort
-    out["mean_abs_thrust"] = _figure(np.mean(np.abs(delivered))) if delivered.size else None
+    out["estimator_within_3sigma"] = figure(np.mean(inside)) if inside.size else None
     return out

@@ -8,6 +8,8 @@ import html
 import json
 from collections.abc import Mapping, Sequence
 
+from auv_bringup.report.labels import label, value_text
+
 STYLE = """
 body { font-family: sans-serif; margin: 2em auto; max-width: 1000px; color: #222; }
 table { border-collapse: collapse; margin-bottom: 1.5em; }
@@ -26,10 +28,17 @@ def _cell(value: object) -> str:
     return html.escape("—" if value is None else str(value))
 
 
+def _metric_row(key: str, value: object) -> str:
+    """figure (its label, or the key) | value with its unit, shares in % | the metrics.json key."""
+    named = label(key)
+    shown = _cell(value) if named is None or isinstance(value, dict | list) else html.escape(value_text(key, value))
+    return (f"<tr><th>{html.escape(named.text if named else key)}</th><td>{shown}</td>"
+            f"<td><code>{html.escape(key)}</code></td></tr>")
+
+
 def metrics_table(metrics: Mapping[str, object]) -> str:
-    rows = "".join(f"<tr><th>{html.escape(key)}</th><td>{_cell(value)}</td></tr>"
-                   for key, value in metrics.items() if key not in ("message_counts", "events"))
-    return f"<table>{rows}</table>"
+    rows = "".join(_metric_row(key, value) for key, value in metrics.items() if key not in ("message_counts", "events"))
+    return f"<table><tr><th>figure</th><th>value</th><th>metrics.json key</th></tr>{rows}</table>"
 
 
 def events_table(events: Sequence[Mapping[str, object]]) -> str:

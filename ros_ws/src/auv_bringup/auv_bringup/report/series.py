@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from auv_common import frames, topics
+from auv_common import actuation, frames, topics
 from auv_common.bag import read_messages
 from auv_common.rotations import euler_from_quaternion
 from auv_common.stamps import header_ns
@@ -39,11 +39,23 @@ class Status:
 
 @dataclass
 class Joints:
-    """One JointState topic: names and effort per stamp (thrust N, or 0/1 for saturation)."""
+    """One JointState topic: names and, per stamp, its three arrays as sent (auv_common.actuation.JOINT_FIELD
+    says which one carries an actuator of each kind: thrust N in effort, fin angle rad in position, shaft
+    speed rad/s in velocity; a saturation topic carries 0/1 flags in effort). An array a message left empty
+    is zeros."""
 
     t: np.ndarray
     names: list[str]
     effort: np.ndarray
+    position: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    velocity: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+
+    def values(self, name: str, kind: str) -> np.ndarray:
+        """The series of one actuator in its description's unit (N, rad, rpm), or an empty array if not sent."""
+        if name not in self.names:
+            return np.zeros(0)
+        column = getattr(self, actuation.JOINT_FIELD[kind])[:, self.names.index(name)]
+        return actuation.wire_value(kind, column)
 
 
 @dataclass
@@ -100,9 +112,13 @@ def _joints(messages: list) -> Joints:
     names = list(messages[0].name) if messages else []
     t = np.array([header_ns(m) / 1e9 for m in messages], dtype=float)
     # the decoded efforts are float64 arrays already: stacked as they are (a list of their numpy scalars is slow)
-    effort = np.array([np.asarray(m.effort, dtype=float) for m in messages], dtype=float).reshape(
-        len(messages), len(names))
-    return Joints(t, names, effort)
+    shape = (len(messages), len(names))
+
+    def stacked(key: str) -> np.ndarray:
+        rows = [np.asarray(getattr(m, key), dtype=float) for m in messages]
+        return np.array([r if r.size else np.zeros(len(names)) for r in rows], dtype=float).reshape(shape)
+
+    return Joints(t, names, stacked("effort"), stacked("position"), stacked("velocity"))
 
 
 def _wrenches(messages: list) -> Wrenches:

@@ -4,40 +4,29 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
-# (label, key, unit) in print order; a key the summary does not have is left out
-ROWS = (
-    ("run", "run", ""), ("scenario", "scenario", ""), ("engine", "engine", ""), ("mode", "mode", ""),
-    ("vehicle", "vehicle", ""), ("mission", "mission", ""), ("controller", "controller", ""),
-    ("seed", "seed", ""), ("mission status", "mission_status", ""), ("completed at", "mission_completed_at", " s"),
-    ("sim time", "sim_time", " s"), ("wall time", "wall_time", " s"), ("real-time factor", "real_time_factor", "x"),
-    ("real-time factor requested", "real_time_factor_requested", "x"),
-    ("cross-track RMS (straight legs)", "cross_track_rms_straight", " m"),
-    ("cross-track max |e|", "cross_track_max_abs", " m"), ("along-track RMS", "along_track_rms", " m"),
-    ("depth tracking RMS", "depth_tracking_rms", " m"),
-    ("estimator horizontal RMS", "estimator_horizontal_rms", " m"),
-    ("estimator depth RMS", "estimator_depth_rms", " m"), ("estimator within 3 sigma", "estimator_within_3sigma", ""),
-    ("steps with a saturated thruster", "saturation_fraction", ""),
-    ("wrench force error RMS", "wrench_force_error_rms", " N"),
-    ("wrench torque error RMS", "wrench_torque_error_rms", " N m"), ("mean |thrust|", "mean_abs_thrust", " N"),
-    ("error", "error", ""), ("crashed nodes", "crashed_nodes", ""), ("report", "report", ""),
-)
+from auv_bringup.report.labels import ACTUATION_KEYS, actuator_figure, label, value_text
+
+# keys in print order, before and after the actuation figures; a key the summary does not have is left out
+HEAD = ("run", "scenario", "engine", "mode", "vehicle", "mission", "controller", "seed", "mission_status",
+        "mission_completed_at", "sim_time", "wall_time", "real_time_factor", "real_time_factor_requested",
+        "cross_track_rms_straight", "cross_track_max_abs", "along_track_rms", "depth_tracking_rms",
+        "estimator_horizontal_rms", "estimator_depth_rms", "estimator_within_3sigma")
+TAIL = ("error", "crashed_nodes", "report")
 
 
-def _text(value: object, unit: str) -> str:
-    if value is None:
-        return "-"
-    if isinstance(value, float):
-        return f"{value:.4g}{unit}"
-    return f"{value}{unit}"
+def _keys(summary: Mapping[str, object]) -> list[str]:
+    """HEAD, then the thruster figures, then every per-actuator figure in the summary's order, then TAIL."""
+    actuators = [key for key in summary if actuator_figure(key) is not None]
+    return [key for key in (*HEAD, *ACTUATION_KEYS, *actuators, *TAIL) if key in summary]
 
 
 def summary_table(summary: Mapping[str, object]) -> str:
     """Label / value lines for the figures the summary has (empty errors and crash lists left out)."""
-    rows = [(label, _text(summary[key], unit)) for label, key, unit in ROWS
-            if key in summary and not (key in ("error", "crashed_nodes") and not summary[key])]
+    rows = [(label(key).text, value_text(key, summary[key])) for key in _keys(summary)
+            if not (key in ("error", "crashed_nodes") and not summary[key])]
     for ns, vehicle in (summary.get("vehicles") or {}).items():  # fleet runs: one line per vehicle
         rows.append((f"  {ns}", f"{vehicle.get('mission_status')}, cross-track RMS "
-                                f"{_text(vehicle.get('cross_track_rms_straight'), ' m')}"))
+                                f"{value_text('cross_track_rms_straight', vehicle.get('cross_track_rms_straight'))}"))
     events = summary.get("events")
     if isinstance(events, list):
         order = ("OK", "WARN", "ERROR")
@@ -46,5 +35,5 @@ def summary_table(summary: Mapping[str, object]) -> str:
         rows.append(("events", f"{total}" + (f" (worst {worst}; listed in summary.yaml)" if worst else "")))
     if "ok" in summary:
         rows.append(("ok", "yes" if summary["ok"] else "NO"))
-    width = max(len(label) for label, _ in rows)
-    return "\n".join(f"{label:<{width}}  {value}" for label, value in rows)
+    width = max(len(text) for text, _ in rows)
+    return "\n".join(f"{text:<{width}}  {value}" for text, value in rows)
