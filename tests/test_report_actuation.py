@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from bag_figures import rms, stamp_ns, thruster_figures
 from conftest import REPO
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
@@ -65,15 +66,6 @@ def _raw(bag: Path, wanted: tuple[str, ...]) -> dict[str, list]:
     return out
 
 
-def _ns(msg) -> int:
-    return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
-
-
-def _rms(values) -> float:
-    values = np.asarray(values, dtype=float)
-    return float(np.sqrt(np.mean(values**2)))
-
-
 def _crossings(values: np.ndarray, band: float) -> int:
     """Sign changes of the signal outside ±band (samples inside it dropped), counted on the kept sides."""
     sides = np.sign(values[np.abs(values) >= band])
@@ -86,39 +78,25 @@ def _expected_sdv(bag: Path) -> dict:
     raw = _raw(bag, ("/auv/actuators/state", "/auv/actuators/command"))
     limits = {k: v["limit"] for k, v in yaml.safe_load(SDV_FILE.read_text())["actuators"].items()}
     state, command = raw["/auv/actuators/state"], raw["/auv/actuators/command"]
-    minutes = (_ns(state[-1]) - _ns(state[0])) / 60e9
+    minutes = (stamp_ns(state[-1]) - stamp_ns(state[0])) / 60e9
     out = {}
     for fin in FINS:
         angle = np.array([m.position[list(m.name).index(fin)] for m in state])
         asked = np.array([m.position[list(m.name).index(fin)] for m in command])
-        out[f"{fin}_deflection_rms_deg"] = math.degrees(_rms(angle))
+        out[f"{fin}_deflection_rms_deg"] = math.degrees(rms(angle))
         out[f"{fin}_reversals_per_min"] = _crossings(angle, 0.01 * limits[fin]) / minutes
         out[f"{fin}_at_stops_fraction"] = float(np.mean(np.abs(asked) >= limits[fin] * (1 - 1e-9)))
     rpm = np.array([m.velocity[list(m.name).index("propeller")] * 60.0 / (2.0 * math.pi) for m in state])
     out["propeller_rpm_mean"] = float(np.mean(rpm))
-    out["propeller_rpm_rms"] = _rms(rpm)
+    out["propeller_rpm_rms"] = rms(rpm)
     return out
 
 
 def _expected_thrusters(bag: Path) -> dict:
-    raw = _raw(bag, ("/auv/actuators/state", "/auv/actuators/saturation", "/auv/control/wrench",
-                     "/auv/control/wrench_achieved"))
-    wrench = {_ns(m): m.wrench for m in raw["/auv/control/wrench"]}
-    force, torque = [], []
-    for m in raw["/auv/control/wrench_achieved"]:
-        c = wrench.get(_ns(m))
-        if c is not None:
-            force.append(math.dist((c.force.x, c.force.y, c.force.z), (m.wrench.force.x, m.wrench.force.y,
-                                                                       m.wrench.force.z)))
-            torque.append(math.dist((c.torque.x, c.torque.y, c.torque.z), (m.wrench.torque.x, m.wrench.torque.y,
-                                                                           m.wrench.torque.z)))
-    return {
-        "saturation_fraction": float(np.mean([any(v > 0.5 for v in m.effort)
-                                              for m in raw["/auv/actuators/saturation"]])),
-        "wrench_force_error_rms": _rms(force),
-        "wrench_torque_error_rms": _rms(torque),
-        "mean_abs_thrust": float(np.mean(np.abs([m.effort for m in raw["/auv/actuators/state"]]))),
-    }
+    topics = ("/auv/actuators/saturation", "/auv/actuators/state", "/auv/control/wrench",
+              "/auv/control/wrench_achieved")
+    raw = _raw(bag, topics)
+    return thruster_figures(*(raw[t] for t in topics))
 
 
 def _per_actuator(metrics: dict) -> set[str]:

@@ -10,7 +10,6 @@ from __future__ import annotations
 import base64
 import io
 import json
-import math
 import re
 import subprocess
 import sys
@@ -19,6 +18,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from bag_figures import thruster_figures
 from conftest import REPO
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
@@ -107,17 +107,8 @@ def _expected_metrics(bag: Path) -> dict:
         sigma = np.sqrt(np.array(m.pose.covariance)[[0, 7, 14]])
         if np.all(sigma > 0):
             inside.append(bool(np.all(np.abs(e) <= 3 * sigma)))
-    wrench = {_ns(m): m.wrench for _t, m in raw["/auv/control/wrench"]}
-    force, torque = [], []
-    for _t, m in raw["/auv/control/wrench_achieved"]:
-        c = wrench.get(_ns(m))
-        if c is not None:
-            force.append(math.dist((c.force.x, c.force.y, c.force.z), (m.wrench.force.x, m.wrench.force.y,
-                                                                       m.wrench.force.z)))
-            torque.append(math.dist((c.torque.x, c.torque.y, c.torque.z), (m.wrench.torque.x, m.wrench.torque.y,
-                                                                           m.wrench.torque.z)))
-    delivered = np.array([m.effort for _t, m in raw["/auv/actuators/state"]])
-    saturated = [any(v > 0.5 for v in m.effort) for _t, m in raw["/auv/actuators/saturation"]]
+    thrusters = thruster_figures(*([m for _t, m in raw[f"/auv/{topic}"]] for topic in (
+        "actuators/saturation", "actuators/state", "control/wrench", "control/wrench_achieved")))
     completed = [t for t, state, _leg in status if state == "completed"]
     trips = []  # supervision trips: the status entries named "monitor <name>" after the mission's own
     for _t, m in raw["/auv/mission/status"]:
@@ -138,10 +129,7 @@ def _expected_metrics(bag: Path) -> dict:
         "along_track_rms": _rms(along_all),
         "depth_tracking_rms": _rms(depth_all),
         "estimator_within_3sigma": float(np.mean(inside)),
-        "saturation_fraction": float(np.mean(saturated)),
-        "wrench_force_error_rms": _rms(force),
-        "wrench_torque_error_rms": _rms(torque),
-        "mean_abs_thrust": float(np.mean(np.abs(delivered))),
+        **thrusters,
         "message_counts": {topic: len(messages) for topic, messages in raw.items()},
         "monitor_trips": trips,
         "events": _expected_events(raw["/diagnostics"]),
