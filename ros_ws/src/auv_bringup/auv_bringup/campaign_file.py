@@ -30,7 +30,7 @@ from typing import Annotated, Literal
 
 from pydantic import Field, model_validator
 
-from auv_common.config import ConfigError, named_file, packaged_config_dir, read_mapping
+from auv_common.config import ConfigError, file_reference, named_file, packaged_config_dir, read_mapping
 from auv_common.schema import FieldError, Section, Text, magnitude, number, validate, vector
 
 CAMPAIGN_DIR = packaged_config_dir(__file__, "auv_bringup", "campaigns")
@@ -124,13 +124,6 @@ class Campaign:
                 for seed in self.seeds]
 
 
-def _scenario_reference(text: str, base: Path) -> str:
-    if "/" in text or text.endswith((".yaml", ".yml")):
-        path = Path(text).expanduser()
-        return str(path if path.is_absolute() else (base / path).resolve())
-    return text
-
-
 def campaign_file(name_or_path: str | Path) -> Path:
     """A packaged campaign by name (config/campaigns/<name>.yaml) or a path, the rule every description follows."""
     return named_file(name_or_path, CAMPAIGN_DIR, "campaign")
@@ -141,7 +134,7 @@ def load_campaign(name_or_path: str | Path) -> Campaign:
     data, source = read_mapping(campaign_file(name_or_path))
     model = validate(CampaignModel, data, source)
     base = Path(source).resolve().parent
-    scenarios = tuple(_scenario_reference(s, base) for s in model.scenarios)
+    scenarios = tuple(file_reference(s, base) for s in model.scenarios)
     if len(set(scenarios)) != len(scenarios):
         raise ConfigError(source, "scenarios", "two entries name the same scenario file")
     return Campaign(

@@ -26,8 +26,9 @@ from pathlib import Path
 from pydantic import model_validator
 
 from auv_common import topics
-from auv_common.config import ConfigError, named_file, packaged_config_dir, read_mapping
-from auv_common.schema import FieldError, Section, Text, number, validate, vector
+from auv_common.config import ConfigError, file_reference, named_file, packaged_config_dir, read_mapping
+from auv_common.limits import Coordinate, depth_problem
+from auv_common.schema import FieldError, Section, Text, validate, vector
 from auv_common.seeds import vehicle_seed
 
 FLEET_DIR = packaged_config_dir(__file__, "auv_bringup", "fleets")
@@ -63,7 +64,7 @@ class FleetEntryModel(Section):
     scenario: Text | None = None
     vehicle: Text | None = None
     mission: Text | None = None
-    initial_pose: vector(number(ge=-1e6, le=1e6), length=4) | None = None  # x, y, depth, yaw (map ENU)
+    initial_pose: vector(Coordinate, length=4) | None = None  # x, y, depth, yaw (map ENU)
 
     @model_validator(mode="after")
     def _what_it_flies(self) -> FleetEntryModel:
@@ -71,8 +72,8 @@ class FleetEntryModel(Section):
             topics.check_namespace(self.namespace)
         except ValueError as exc:
             raise FieldError(("namespace",), str(exc)) from None
-        if self.initial_pose is not None and not 0.0 <= self.initial_pose[2] <= 11_000.0:
-            raise FieldError(("initial_pose",), f"depth must be in [0, 11000] m, got {self.initial_pose[2]:g}")
+        if self.initial_pose is not None and depth_problem(self.initial_pose[2]):
+            raise FieldError(("initial_pose",), depth_problem(self.initial_pose[2]))
         if self.scenario is None:
             for key in ("vehicle", "mission"):
                 if getattr(self, key) is None:
@@ -106,14 +107,6 @@ def fleet_file(name_or_path: str | Path) -> Path:
     return named_file(name_or_path, FLEET_DIR, "fleet")
 
 
-def _reference(text: str | None, base: Path) -> str | None:
-    """A packaged name as is, a path made absolute against the fleet file's folder."""
-    if text is None or not ("/" in text or text.endswith((".yaml", ".yml"))):
-        return text
-    path = Path(text).expanduser()
-    return str(path if path.is_absolute() else base / path)
-
-
 def load_fleet(name_or_path: str | Path) -> Fleet:
     """Read and validate a fleet file; any defect raises ConfigError naming the file and the field."""
     data, source = read_mapping(fleet_file(name_or_path))
@@ -121,7 +114,7 @@ def load_fleet(name_or_path: str | Path) -> Fleet:
     base = Path(source).resolve().parent
     entries = tuple(
         FleetEntry(topics.check_namespace(e.namespace),
-                   *(_reference(v, base) for v in (e.scenario, e.vehicle, e.mission)),
+                   *(file_reference(v, base) for v in (e.scenario, e.vehicle, e.mission)),
                    None if e.initial_pose is None else tuple(float(x) for x in e.initial_pose))
         for e in model.vehicles
     )

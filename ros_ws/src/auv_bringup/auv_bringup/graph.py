@@ -26,7 +26,7 @@ import yaml
 
 from auv_common import topics as _t  # pure (no rclpy): the graph's topic names
 from auv_common.dds import PROFILE_VARIABLES  # pure: the DDS environment every process gets
-from auv_common.limits import MAX_CURRENT, MAX_DEPTH, MAX_EXTENT  # pure: the graph's physical bounds
+from auv_common.limits import MAX_DEPTH, MAX_EXTENT, current_problem, physics_substeps  # pure: the graph's bounds
 
 NODES = (
     ("simulator", "auv_dynamics.simulator_node"),
@@ -207,15 +207,12 @@ def scenario_defaults(name_or_path: str) -> dict:
 
 def _scenario_reference(raw: dict, key: str, base: Path, scenario_path: Path | None) -> str:
     """A scenario's vehicle/mission: a packaged name as is, a path made absolute against the scenario's folder."""
-    from auv_common.config import ConfigError
+    from auv_common.config import ConfigError, file_reference
 
     text = raw.get(key)
     if not isinstance(text, str) or not text:
         raise ConfigError(str(scenario_path), key, f"must be a non-empty string, got {text!r}")
-    if "/" in text or text.endswith((".yaml", ".yml")):
-        path = Path(text).expanduser()
-        return str(path if path.is_absolute() else base / path)
-    return text
+    return file_reference(text, base)
 
 
 def _scenario_controller(explicit: str | None, raw: dict, scenario_path: Path | None, laws) -> str:
@@ -351,10 +348,10 @@ def check_options(o: RunOptions, from_scenario: set[str] | None = None) -> None:
     problem = _number_problem(o.real_time_factor, 0.0, MAX_REAL_TIME_FACTOR)
     if problem:
         raise fail("real_time_factor", problem)
-    substeps = round(o.physics_rate / o.control_rate)
-    if substeps < 1 or abs(substeps * o.control_rate - o.physics_rate) > 1e-6 * o.physics_rate:
-        raise fail("physics_rate", f"{o.physics_rate:g} Hz is not a whole multiple of --control-rate "
-                                   f"{o.control_rate:g} Hz")
+    try:
+        physics_substeps(o.control_rate, o.physics_rate)
+    except ValueError as exc:
+        raise fail("physics_rate", str(exc).replace("the control rate", "--control-rate")) from None
     if isinstance(o.seed, bool) or not isinstance(o.seed, int) or not 0 <= o.seed <= MAX_SEED:
         raise fail("seed", f"must be an integer in [0, {MAX_SEED}], got {o.seed!r}")
     pose = list(o.initial_pose)
@@ -366,12 +363,8 @@ def check_options(o: RunOptions, from_scenario: set[str] | None = None) -> None:
         problem = _number_problem(value, low, high, low_open=False)
         if problem:
             raise fail("initial_pose", f"{label} {problem}")
-    if o.current is not None:
-        current = list(o.current)
-        if len(current) != 3 or any(_number_problem(v, -MAX_CURRENT, MAX_CURRENT, low_open=False) for v in current):
-            raise fail("current", f"needs VX VY VZ, finite, each within +-{MAX_CURRENT:g} m/s, got {current}")
-        if math.hypot(*current) > MAX_CURRENT:
-            raise fail("current", f"speed {math.hypot(*current):g} m/s exceeds {MAX_CURRENT:g} m/s")
+    if o.current is not None and current_problem(list(o.current)):
+        raise fail("current", current_problem(list(o.current)))
 
 
 def monitor_failures(summary: dict) -> list[str]:

@@ -298,6 +298,19 @@ def packaged_config_dir(module_file: str, package: str, kind: str) -> Path:
         return source
 
 
+def is_path_reference(text: str) -> bool:
+    """Whether a description's name is a path (a '/' or a .yaml suffix) rather than a packaged name."""
+    return "/" in text or text.endswith((".yaml", ".yml"))
+
+
+def file_reference(text: str | None, base: Path) -> str | None:
+    """How a file names another (a scenario its vehicle and mission, a fleet or campaign its scenarios): a
+    packaged name stays a name, a path is made absolute (and normal) against `base`, the naming file's folder."""
+    if text is None or not is_path_reference(text):
+        return text
+    return str((Path(base) / Path(text).expanduser()).resolve())
+
+
 def named_file(name_or_path: str | Path, directory: Path, kind: str) -> Path:
     """The one name-or-path resolver of every description (vehicle, mission, scenario).
 
@@ -306,7 +319,7 @@ def named_file(name_or_path: str | Path, directory: Path, kind: str) -> Path:
     ConfigError that lists the packaged ones.
     """
     text = str(name_or_path)
-    if isinstance(name_or_path, Path) or "/" in text or text.endswith((".yaml", ".yml")):
+    if isinstance(name_or_path, Path) or is_path_reference(text):
         return Path(text).expanduser()
     path = directory / f"{text}.yaml"
     if not path.is_file():

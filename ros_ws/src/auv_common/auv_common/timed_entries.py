@@ -11,6 +11,18 @@ from collections.abc import Callable, Iterable
 
 from auv_common.stamps import ns_from_text, ns_to_text
 
+SECONDS_PATTERN = r"[0-9]+(\.[0-9]+)?([eE][-+]?[0-9]+)?"  # the decimal seconds of an entry (>= 0)
+
+
+def timed_entry_pattern(name_pattern: str) -> str:
+    """The full-match pattern of one 'name@seconds' entry whose name matches `name_pattern` (a ParamSpec
+    pattern, a schema's): the one spelling of the entry's syntax."""
+    return f"{name_pattern}@{SECONDS_PATTERN}"
+
+
+# a scheduled law swap 'law@seconds': the scenario's control.law_schedule and the controller's law_schedule
+LAW_SCHEDULE_PATTERN = timed_entry_pattern(r"[a-z_0-9]+")
+
 
 def parse_timed_entries(entries: Iterable[str], parameter: str, name_ok: Callable[[str], bool],
                         expected: str) -> list[tuple[int, str]]:

@@ -6,10 +6,16 @@ import re
 from collections.abc import Iterable
 
 from auv_common.parameters import ParamSpec, common_parameters, frame_parameters, free_running_parameters
-from auv_common.timed_entries import parse_timed_entries, timed_entries_parameter
+from auv_common.timed_entries import (
+    LAW_SCHEDULE_PATTERN,
+    parse_timed_entries,
+    timed_entries_parameter,
+    timed_entry_pattern,
+)
 from auv_control.laws import CONTROL_LAWS, parameter_specs
 
-FAILURE_REPORT_PATTERN = r"[A-Za-z0-9_]+@[0-9]+(\.[0-9]+)?([eE][-+]?[0-9]+)?"
+THRUSTER_NAME_PATTERN = r"[A-Za-z0-9_]+"
+FAILURE_REPORT_PATTERN = timed_entry_pattern(THRUSTER_NAME_PATTERN)
 ALLOCATORS = ("pseudo_inverse", "constrained")  # the thruster node's choices (same list as thruster_node.py)
 
 THRUSTER_PARAMETERS: tuple[ParamSpec, ...] = (
@@ -35,7 +41,7 @@ THRUSTER_PARAMETERS: tuple[ParamSpec, ...] = (
 
 def parse_failure_reports(entries: Iterable[str]) -> list[tuple[int, str]]:
     """['T3@30.5', ...] -> [(sim time ns, thruster)] in time order (then name); ValueError naming a bad entry."""
-    return parse_timed_entries(entries, "failure_reports", lambda name: re.fullmatch(r"[A-Za-z0-9_]+", name)
+    return parse_timed_entries(entries, "failure_reports", lambda name: re.fullmatch(THRUSTER_NAME_PATTERN, name)
                                is not None, "'name@seconds'")
 
 
@@ -44,7 +50,6 @@ def failure_reports_parameter(reports: Iterable[tuple[int, str]]) -> list[str]:
     return timed_entries_parameter(reports)
 
 
-LAW_SCHEDULE_PATTERN = r"[a-z_0-9]+@[0-9]+(\.[0-9]+)?([eE][-+]?[0-9]+)?"
 
 
 def parse_law_schedule(entries: Iterable[str]) -> list[tuple[int, str]]:

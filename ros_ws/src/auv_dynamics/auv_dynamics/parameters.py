@@ -3,6 +3,7 @@ specs of the whole graph for bringup's params-file check."""
 
 from __future__ import annotations
 
+from auv_common.limits import MAX_CURRENT, MAX_EXTENT
 from auv_common.parameters import ParamSpec, common_parameters, frame_parameters, free_running_parameters
 
 SIMULATOR_PARAMETERS: tuple[ParamSpec, ...] = (
@@ -21,9 +22,9 @@ SIMULATOR_PARAMETERS: tuple[ParamSpec, ...] = (
               "gate: once the simulator has started a live change is refused (the lockstep cannot be frozen "
               "mid-run); pause the mission through the planner's ~/pause instead."),
     ParamSpec("initial_pose", [0.0, 0.0, 0.0, 0.0], "Start pose without a scenario: map ENU x, y (m), depth "
-              "down (m), yaw ENU (rad).", minimum=-1e6, maximum=1e6, length=4, read_only=True),
-    ParamSpec("current", [0.0, 0.0, 0.0], "Constant current without a scenario, map ENU, m/s.", minimum=-10.0,
-              maximum=10.0, length=3, read_only=True),
+              "down (m), yaw ENU (rad).", minimum=-MAX_EXTENT, maximum=MAX_EXTENT, length=4, read_only=True),
+    ParamSpec("current", [0.0, 0.0, 0.0], "Constant current without a scenario, map ENU, m/s.",
+              minimum=-MAX_CURRENT, maximum=MAX_CURRENT, length=3, read_only=True),
     *free_running_parameters(),
     ParamSpec("free_running.real_time_factor", 1.0, "Free-running: sim seconds per wall second the simulator "
               "steps at (1.0 = real time).", minimum=0.0, maximum=100.0, exclusive_minimum=True, read_only=True),

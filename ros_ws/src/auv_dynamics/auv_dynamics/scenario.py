@@ -26,13 +26,22 @@ import numpy as np
 from pydantic import Discriminator, Field, PrivateAttr, Tag, ValidationInfo, field_validator, model_validator
 
 from auv_common import frames
-from auv_common.config import ConfigError, Fields, named_file, packaged_config_dir, read_mapping
-from auv_common.limits import MAX_CURRENT, MAX_DEPTH, MAX_EXTENT
+from auv_common.config import (
+    ConfigError,
+    Fields,
+    file_reference,
+    is_path_reference,
+    named_file,
+    packaged_config_dir,
+    read_mapping,
+)
+from auv_common.limits import MAX_CURRENT, MAX_DEPTH, Coordinate, Depth, current_problem, physics_substeps
 from auv_common.nav_types import NavState
 from auv_common.nps_auv2_params import NpsAuv2Params
 from auv_common.rotations import quaternion_from_euler
 from auv_common.schema import FieldError, Number, Section, Text, magnitude, number, validate, vector
 from auv_common.stamps import ns_from_seconds
+from auv_common.timed_entries import LAW_SCHEDULE_PATTERN
 from auv_common.vehicle import VehicleParams, load_vehicle, vehicle_file
 from auv_dynamics.environment import (
     ConstantCurrent,
@@ -208,9 +217,9 @@ def _built(loc: tuple[str | int, ...], build: Callable[[], T]) -> T:
 class InitialStateModel(Section):
     """Start pose in map ENU and body velocity in base_link FLU (see InitialState)."""
 
-    x: magnitude(MAX_EXTENT) = 0.0
-    y: magnitude(MAX_EXTENT) = 0.0
-    depth: number(ge=0.0, le=MAX_DEPTH) = 0.0
+    x: Coordinate = 0.0
+    y: Coordinate = 0.0
+    depth: Depth = 0.0
     yaw: magnitude(2.0 * math.pi) = 0.0
     body_velocity: vector(magnitude(MAX_BODY_SPEED), 6) = [0.0] * 6
 
@@ -260,9 +269,9 @@ class ConstantCurrentModel(Section):
 
     @model_validator(mode="after")
     def _speed(self) -> ConstantCurrentModel:
-        speed = float(np.linalg.norm(self.velocity))
-        if not speed <= MAX_CURRENT:
-            raise FieldError(("velocity",), f"speed must be <= {MAX_CURRENT:g} m/s, got {speed:g}")
+        problem = current_problem(self.velocity)
+        if problem:
+            raise FieldError(("velocity",), problem)
         return self
 
     def build(self) -> ConstantCurrent:
@@ -408,7 +417,6 @@ class EnvironmentModel(Section):
         )
 
 
-LAW_ENTRY = r"[a-z_0-9]+@[0-9]+(\.[0-9]+)?([eE][-+]?[0-9]+)?"
 
 
 class ControlModel(Section):
@@ -423,7 +431,7 @@ class ControlModel(Section):
     """
 
     law: Text | None = None
-    law_schedule: list[Annotated[str, Field(pattern=f"^{LAW_ENTRY}$")]] = []
+    law_schedule: list[Annotated[str, Field(pattern=f"^{LAW_SCHEDULE_PATTERN}$")]] = []
     parameters: dict[Annotated[str, Field(pattern=r"^[a-z_0-9]+\.[A-Za-z_0-9.]+$")], Number] = {}
 class MissionCommandModel(Section):
     """A mission command at a sim time (s): the planner applies it at the first step stamped >= at."""
@@ -456,13 +464,10 @@ class ScenarioModel(Section):
     @classmethod
     def _reference(cls, text: str | None, info: ValidationInfo) -> str | None:
         """A packaged name stays a name; a path is made absolute against the scenario's directory."""
-        if text is None or not ("/" in text or text.endswith((".yaml", ".yml"))):
-            return text
-        path = Path(text).expanduser()
-        path = path if path.is_absolute() else (info.context or {}).get("base", Path.cwd()) / path
-        if not path.is_file():
-            raise FieldError((), f"no such file {path}")
-        return str(path)
+        reference = file_reference(text, (info.context or {}).get("base", Path.cwd()))
+        if reference is not None and is_path_reference(reference) and not Path(reference).is_file():
+            raise FieldError((), f"no such file {reference}")
+        return reference
 
     @model_validator(mode="after")
     def _consistent(self) -> ScenarioModel:
@@ -471,10 +476,10 @@ class ScenarioModel(Section):
         except ConfigError as exc:
             raise FieldError(("vehicle",), f"{self.vehicle!r} does not load: {exc}") from None
         self._vehicle = params
-        substeps = round(self.physics_rate / self.control_rate)  # the simulator's SimClock.from_rates rule
-        if substeps < 1 or abs(substeps * self.control_rate - self.physics_rate) > 1e-6 * self.physics_rate:
-            raise FieldError(("physics_rate",), f"{self.physics_rate:g} Hz is no whole multiple of control_rate "
-                             f"{self.control_rate:g}")
+        try:
+            physics_substeps(self.control_rate, self.physics_rate)  # the simulator's SimClock.from_rates rule
+        except ValueError as exc:
+            raise FieldError(("physics_rate",), str(exc)) from None
         env = self.environment
         for key in ("mismatch", "parameter_variation"):  # both act on Fossen mass/damping coefficients
             if getattr(env, key) is not None and not isinstance(params, VehicleParams):

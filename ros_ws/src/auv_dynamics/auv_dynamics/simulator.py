@@ -10,6 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from auv_common.limits import physics_substeps
 from auv_common.nav_types import NavState
 from auv_common.nps_auv2_params import NpsAuv2Params
 from auv_common.stamps import NS_PER_S
@@ -45,11 +46,10 @@ class SimClock:
     @classmethod
     def from_rates(cls, control_rate: float, physics_rate: float) -> SimClock:
         step_ns = round(NS_PER_S / control_rate)
-        substeps = round(physics_rate / control_rate)
-        if substeps < 1 or abs(substeps * control_rate - physics_rate) > 1e-6 * physics_rate:
-            raise ValueError(
-                f"physics_rate {physics_rate:g} Hz must be a whole multiple of control_rate {control_rate:g} Hz"
-            )
+        try:
+            substeps = physics_substeps(control_rate, physics_rate)
+        except ValueError as exc:
+            raise ValueError(f"physics_rate {exc}") from None
         return cls(step_ns=step_ns, substeps=substeps)
 
 

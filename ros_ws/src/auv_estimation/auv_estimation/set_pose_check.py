@@ -14,7 +14,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from auv_common.limits import MAX_DEPTH, MAX_EXTENT
+from auv_common.limits import depth_problem, extent_problem
 
 QUATERNION_TOLERANCE = 1e-3  # | |q| - 1 | allowed: a hand-typed or float32-rounded unit quaternion
 SYMMETRY_TOLERANCE = 1e-9  # relative to the largest covariance entry
@@ -35,11 +35,10 @@ def set_pose_problem(frame_id: str, position: Sequence[float], quaternion_xyzw: 
                 f"must be 1 within {QUATERNION_TOLERANCE:g})")
     x, y, z = (float(v) for v in position)
     for axis, v in (("x", x), ("y", y)):
-        if abs(v) > MAX_EXTENT:
-            return f"pose.pose.position.{axis}: {v:g} m is outside +-{MAX_EXTENT:g} m of the map origin"
-    depth = -z
-    if not 0.0 <= depth <= MAX_DEPTH:
-        return f"pose.pose.position.z: depth {depth:g} m (-z) must be in [0, {MAX_DEPTH:g}] m"
+        if extent_problem(v):
+            return f"pose.pose.position.{axis}: {extent_problem(v)}"
+    if depth_problem(-z):
+        return f"pose.pose.position.z: {depth_problem(-z)} (depth = -z)"
     if len(covariance) != 36:
         return f"pose.covariance: {len(covariance)} entries, must be 36 (6x6 row-major)"
     cov = np.asarray(covariance, dtype=float).reshape(6, 6)

@@ -20,8 +20,8 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from auv_common.config import named_file, packaged_config_dir, read_mapping
-from auv_common.limits import MAX_DEPTH, MAX_EXTENT
-from auv_common.schema import FieldError, Number, Section, Text, magnitude, number, validate
+from auv_common.limits import MAX_DEPTH, Coordinate, Depth
+from auv_common.schema import FieldError, Number, Section, Text, number, validate
 from auv_guidance.heading_laws import HEADING_LAWS, VERTICAL_MODES, GuidanceConfig
 from auv_guidance.supervision import ACTIONS, LEVELS, MonitorConfig, SupervisionConfig
 from auv_guidance.switching import SWITCHING_RULES
@@ -97,9 +97,9 @@ def mission_file(name_or_path: str | Path) -> Path:
 class WaypointModel(Section):
     """One way-point in map ENU: x east, y north (m), depth positive down (m), speed to it (m/s)."""
 
-    x: magnitude(MAX_EXTENT)
-    y: magnitude(MAX_EXTENT)
-    depth: number(ge=0.0, le=MAX_DEPTH)  # negative = above the surface
+    x: Coordinate
+    y: Coordinate
+    depth: Depth  # negative = above the surface
     speed: number(gt=0.0, le=MAX_SPEED)
 
 
@@ -151,7 +151,7 @@ class ProgressMonitorModel(MonitorModel):
 
 
 class DepthMonitorModel(MonitorModel):
-    min_depth: number(ge=0.0, le=MAX_DEPTH) | None = None
+    min_depth: Depth | None = None
     max_depth: number(gt=0.0, le=MAX_DEPTH) | None = None
 
     @model_validator(mode="after")
@@ -184,7 +184,7 @@ class SupervisionModel(Section):
     """`supervision:` the monitors (each optional) and the ascent of the "surface" action."""
 
     surface_rate: number(gt=0.0, le=5.0) = 0.2  # m/s
-    surface_depth: number(ge=0.0, le=MAX_DEPTH) = 0.3  # m
+    surface_depth: Depth = 0.3  # m
     cross_track: CrossTrackMonitorModel | None = None
     progress: ProgressMonitorModel | None = None
     depth: DepthMonitorModel | None = None

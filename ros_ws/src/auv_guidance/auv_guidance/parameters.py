@@ -5,10 +5,10 @@ from __future__ import annotations
 from collections.abc import Iterable
 
 from auv_common.parameters import ParamSpec, common_parameters, frame_parameters, free_running_parameters
-from auv_common.timed_entries import parse_timed_entries, timed_entries_parameter
+from auv_common.timed_entries import parse_timed_entries, timed_entries_parameter, timed_entry_pattern
 
 COMMAND_NAMES = ("pause", "resume", "abort")  # the same as executive.COMMANDS
-COMMAND_PATTERN = r"(pause|resume|abort)@[0-9]+(\.[0-9]+)?([eE][-+]?[0-9]+)?"
+COMMAND_PATTERN = timed_entry_pattern("(" + "|".join(COMMAND_NAMES) + ")")
 
 PLANNER_PARAMETERS: tuple[ParamSpec, ...] = (
     ParamSpec("mission", "default_survey", "Mission file: packaged name or YAML path.", read_only=True),
