@@ -20,6 +20,7 @@ from typing import Any
 
 from auv_bringup.campaign_file import CampaignModel
 from auv_bringup.fleet import FleetModel
+from auv_bringup.generated_files import write_or_check
 from auv_common.nps_auv2_params import NpsAuv2Model
 from auv_common.schema import json_schema
 from auv_common.vehicle import VehicleModel
@@ -50,20 +51,8 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--check", action="store_true", help="compare with schemas/ instead of writing")
     args = parser.parse_args(argv)
-    stale = []
-    for name, text in schemas().items():
-        path = SCHEMA_DIR / name
-        if args.check:
-            if not path.is_file() or path.read_text(encoding="utf-8") != text:
-                stale.append(name)
-            continue
-        SCHEMA_DIR.mkdir(exist_ok=True)
-        path.write_text(text, encoding="utf-8")
-        print(f"wrote {path}")
-    if stale:
-        print(f"stale schemas (run scripts/export_schemas.py): {stale}", file=sys.stderr)
-        return 1
-    return 0
+    files = {SCHEMA_DIR / name: text for name, text in schemas().items()}
+    return write_or_check(files, args.check, SCHEMA_DIR.parent, "scripts/export_schemas.py")
 
 
 if __name__ == "__main__":

@@ -8,9 +8,10 @@ PACKAGE = "auv_control"
 
 
 def config_files() -> list[tuple[str, list[str]]]:
-    """Every YAML under config/ (vehicles, missions, params), installed under share/<pkg>/."""
+    """Every YAML under config/ (vehicles, missions, ...) and params/ (the nodes' commented parameter files,
+    scripts/export_params.py), installed under share/<pkg>/."""
     groups: dict[str, list[str]] = {}
-    for path in sorted(Path("config").rglob("*.yaml")):
+    for path in sorted([*Path("config").rglob("*.yaml"), *Path("params").glob("*.yaml")]):
         groups.setdefault(str(Path("share") / PACKAGE / path.parent), []).append(str(path))
     return sorted(groups.items())
 

@@ -56,6 +56,8 @@ class ParamSpec:
     entry of a numeric array (inclusive; `exclusive_minimum` makes the lower bound strict);
     choices bound a string (or every entry of a string array); pattern is a full-match regular
     expression for strings; length fixes an array's length. read_only: cannot change live.
+    unit: the value's unit where the description does not state it plainly (scripts/export_params.py
+    shows it in the generated params files and docs/parameters.md).
     """
 
     name: str
@@ -69,6 +71,7 @@ class ParamSpec:
     exclusive_minimum: bool = False
     length: int | None = None
     pattern: str | None = None
+    unit: str | None = None
 
     def __post_init__(self) -> None:
         if self.ros_type not in ROS_TYPES:
