@@ -34,3 +34,4 @@ nav:
   - Tools: tools.md
   - Performance: performance.md
   - File formats: file-formats.md
+  - Parameters: parameters.md
