@@ -2,9 +2,11 @@
 
 * Several short graphs in a row with every core busy: each reaches its end time, and runs of
   the same seed give the same bag, message for message. Nothing here measures speed.
-* Extra, duplicate and NaN messages published by a foreign node on every lockstep input during a
+* Extra, duplicate and NaN messages published by another node on every lockstep input during a
   run: the bag holds exactly the clean run's messages plus the injected ones, and /diagnostics
-  differs only by the rejection counts and events.
+  differs only by the rejection counts and events. The injector is one the graph trusts
+  (`trusted_nodes`): a foreign node's messages never reach the stamp rules at all
+  (tests/test_publisher_allow_list.py), which are the second line behind the allow-list.
 """
 
 from __future__ import annotations
@@ -56,10 +58,11 @@ INPUTS = {
 }
 
 
-def _run(tmp: Path, name: str, seed: int) -> dict:
+def _run(tmp: Path, name: str, seed: int, trusted_nodes: tuple[str, ...] = ()) -> dict:
     options = RunOptions(name=name, seed=seed, sim_time=SIM_TIME, runs_dir=tmp, progress=False,
                          extra_parameters={n: {"lockstep.invalid_grace": 5.0} for n in
-                                           ("simulator", "thrusters", "estimator", "planner", "controller")})
+                                           ("simulator", "thrusters", "estimator", "planner", "controller")},
+                         trusted_nodes=trusted_nodes)
     return GraphRun(options).execute()
 
 
@@ -100,9 +103,9 @@ def test_loaded_short_graphs_reach_their_end_and_same_seed_bags_are_identical(tm
 
 
 class Injector:
-    """A foreign node: for every step it sees on /clock, on every lockstep input, a NaN message with
-    the awaited stamp, a valid-looking one off the step grid and a stale one (both marked
-    `frame_id: injected`), and an exact copy of the last genuine message."""
+    """A node the graph trusts (not one of its own): for every step it sees on /clock, on every
+    lockstep input, a NaN message with the awaited stamp, a valid-looking one off the step grid
+    and a stale one (both marked `frame_id: injected`), and an exact copy of the last genuine message."""
 
     def __init__(self) -> None:
         self.context = rclpy.Context()
@@ -208,7 +211,7 @@ def test_injected_extra_duplicate_and_nan_messages_change_nothing_but_rejection_
     clean = _bag(_run(tmp_path, "clean", 1))
     injector = Injector()
     try:
-        summary = _run(tmp_path, "injected", 1)
+        summary = _run(tmp_path, "injected", 1, trusted_nodes=("/injector",))
     finally:
         injector.close()
     assert summary["error"] is None, summary["error"]

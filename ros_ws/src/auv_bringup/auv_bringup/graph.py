@@ -104,6 +104,7 @@ RUN_DESCRIPTION_PARAMETERS = {
     "free_running": "--free-running", "free_running.real_time_factor": "--real-time-factor",
     # the graph's own lockstep wiring, from the nodes bringup starts (a wrong list hangs the start)
     "lockstep.expected_subscribers": "",
+    "lockstep.graph_nodes": "",
 }
 MAX_REAL_TIME_FACTOR = 100.0
 
@@ -160,6 +161,9 @@ class RunOptions:
     # 'batch' (this process, an in-process bus, no DDS: auv_bringup.batch). Same nodes, same bag.
     engine: str = "processes"
     print_events: bool = True  # each event as one line on stderr while the run flies (campaigns: off)
+    # Full names of further nodes whose publishers count as the graph's own (a test that injects
+    # messages on purpose); every other node's messages on the lockstep topics are ignored.
+    trusted_nodes: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         if self.composed:  # --composed is --engine composed
@@ -906,6 +910,12 @@ class GraphRun:
             counts.setdefault(topic, 1)
         return [f"{topic}={n}" for topic, n in sorted(counts.items())]
 
+    def graph_node_names(self) -> list[str]:
+        """Full names of the graph's nodes (bringup's own too): lockstep inputs come only from their publishers."""
+        from auv_bringup.allow_list import graph_node_names
+
+        return sorted(set(graph_node_names(self.processes())) | set(self.options.trusted_nodes))
+
     def _fleet_expected_subscribers(self) -> list[str]:
         """Every vehicle's `topic=count` entries together (each node checks only its own endpoints)."""
         return sorted({entry for m in self.members.values() for entry in m.expected_subscribers()})
@@ -919,6 +929,7 @@ class GraphRun:
             "scenarios": [str(m.scenario_path.resolve()) for m in self.members.values()],
             "seed": o.seed, "control_rate": float(o.control_rate), "physics_rate": float(o.physics_rate),
             "duration": float(o.sim_time), "paused": True, "lockstep.expected_subscribers": list(expected),
+            "lockstep.graph_nodes": self.graph_node_names(),
             **o.extra_parameters.get("simulator", {}),
         }
         params = {"/simulator": {"ros__parameters": simulator}}
@@ -926,6 +937,7 @@ class GraphRun:
             for name, values in member.parameters().items():
                 if name != member.node_name("simulator"):
                     values["ros__parameters"]["lockstep.expected_subscribers"] = list(expected)
+                    values["ros__parameters"]["lockstep.graph_nodes"] = self.graph_node_names()
                     params[name] = values
         return params
 
@@ -964,6 +976,7 @@ class GraphRun:
             params["planner"]["command_schedule"] = commands
         for values in params.values():
             values["lockstep.expected_subscribers"] = list(expected)
+            values["lockstep.graph_nodes"] = self.graph_node_names()
         if o.free_running:
             self._free_running_parameters(params)
         for node, extra in o.extra_parameters.items():
@@ -1218,7 +1231,9 @@ class GraphRun:
         from rclpy.executors import SingleThreadedExecutor
         from rclpy.signals import SignalHandlerOptions
 
+        from auv_bringup.allow_list import ForeignReporter
         from auv_common.ros.graph_node import GraphNode
+        from auv_common.ros.publisher_filter import PublisherFilter
         from auv_common.ros.recorder import BagRecorder
 
         env = ros_environment()
@@ -1240,8 +1255,10 @@ class GraphRun:
             self._wait_for_graph(node, executor)
             self._graph_connected = True
             map_frame = self.params_values.get("simulator", {}).get("frames.map", "map")
+            reporter = ForeignReporter(node, lambda: recorder.clock_ns if recorder is not None else 0)
+            node.publisher_filter = PublisherFilter(node, self.graph_node_names(), on_foreign=reporter)
             recorder = open_recorder(BagRecorder, node, self.bag_dir, prefix_frames=self.fleet is not None,
-                                     map_frame=map_frame)
+                                     map_frame=map_frame, publisher_filter=node.publisher_filter)
             for topic, types in sorted(node.get_topic_names_and_types()):
                 if node.count_publishers(topic) >= 1:  # not a subscribed-only input (the planner's mission/replace)
                     recorder.add_topic(topic, types[0])
@@ -1285,6 +1302,7 @@ class GraphRun:
 
         from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 
+        from auv_bringup.allow_list import ForeignReporter
         from auv_bringup.batch import BatchGraph, BatchStallError, NodeCrashError
         from auv_common.ros import transport
         from auv_common.ros.recorder import BagRecorder
@@ -1310,6 +1328,8 @@ class GraphRun:
                 raise GraphError(f"start-up failed: {exc}") from exc
             self._graph_connected = True
             bringup = graph.make_node("bringup")
+            graph.bus.graph_nodes = frozenset(self.graph_node_names())
+            graph.bus.on_foreign = ForeignReporter(bringup, lambda: recorder.clock_ns if recorder is not None else 0)
             self.live_events.subscribe(bringup)
             map_frame = self.params_values.get("simulator", {}).get("frames.map", "map")
             with transport.use(graph.bus):

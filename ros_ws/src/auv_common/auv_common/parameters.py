@@ -182,6 +182,9 @@ def common_parameters() -> list[ParamSpec]:
                   exclusive_minimum=True, read_only=True),
         ParamSpec("lockstep.expected_subscribers", [], "Subscribers each lockstep topic needs before the start, "
                   "entries 'topic=count'.", type="string_array", pattern=r"/[A-Za-z0-9_/]+=[0-9]+", read_only=True),
+        ParamSpec("lockstep.graph_nodes", [], "Full names of the graph's nodes: lockstep inputs are taken only "
+                  "from their publishers (empty: from any publisher).", type="string_array",
+                  pattern=r"/[A-Za-z0-9_/]+", read_only=True),
         ParamSpec("lockstep.invalid_grace", 1.0, "Seconds an invalid lockstep input is tolerated before the node "
                   "reports a stall.", minimum=0.0, maximum=60.0, exclusive_minimum=True),
     ]

@@ -13,6 +13,10 @@ subscriptions answers ~45 % more round trips per second without them). The graph
 warnings: every lockstep node reports through `~/lockstep_status` which of its endpoints are not
 matched, and bringup waits for that before it releases the simulator. A caller that passes its own
 `event_callbacks` still gets exactly those.
+
+Publishers: a subscription on the lockstep QoS (or one created with `guarded=True`) takes only the
+graph's publishers' messages once the node has a `publisher_filter` (set by its LockstepPort from
+`lockstep.graph_nodes`; auv_common.ros.publisher_filter). On the bus the bus applies the same rule.
 """
 
 from __future__ import annotations
@@ -20,7 +24,8 @@ from __future__ import annotations
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.node import Node
 
-from auv_common.ros import transport
+from auv_common.ros import publisher_filter, transport
+from auv_common.ros.qos import LOCKSTEP_QOS
 
 
 class GraphNode(Node):
@@ -37,6 +42,7 @@ class GraphNode(Node):
                 kwargs.setdefault("namespace", self._bus.node_namespace)
             if self._bus.context is not None:
                 kwargs.setdefault("context", self._bus.context)
+        self.publisher_filter: publisher_filter.PublisherFilter | None = None  # None: takes from anyone
         super().__init__(node_name, **kwargs)
 
     @property
@@ -52,14 +58,20 @@ class GraphNode(Node):
         return super().create_publisher(msg_type, topic, qos_profile, event_callbacks=event_callbacks, **kwargs)
 
     def create_subscription(self, msg_type, topic, callback, qos_profile, *, event_callbacks=None, raw=False,  # noqa: ANN001, ANN201
-                            **kwargs):  # noqa: ANN003
+                            guarded: bool | None = None, **kwargs):  # noqa: ANN003
+        """guarded: take only the graph's publishers' messages (default: when the QoS is the lockstep QoS)."""
+        if guarded is None:
+            guarded = _profile(qos_profile) == LOCKSTEP_QOS
         if self._bus is not None:
             return self._bus.subscription(self, msg_type, self.resolve_topic_name(topic), callback,
-                                          _profile(qos_profile), raw=raw)
+                                          _profile(qos_profile), raw=raw, guarded=guarded)
         if event_callbacks is None:
             event_callbacks = SubscriptionEventCallbacks(use_default_callbacks=False)
-        return super().create_subscription(msg_type, topic, callback, qos_profile, event_callbacks=event_callbacks,
-                                           raw=raw, **kwargs)
+        sub = super().create_subscription(msg_type, topic, callback, qos_profile, event_callbacks=event_callbacks,
+                                          raw=raw, **kwargs)
+        if guarded:
+            publisher_filter.guard(sub, self)
+        return sub
 
     def create_service(self, srv_type, srv_name, callback, **kwargs):  # noqa: ANN001, ANN003, ANN201
         if self._bus is not None:

@@ -13,8 +13,9 @@ This executor keeps one rcl wait set, rebuilds its entity lists only when a node
 timers, subscriptions, services). It only takes what it can run exactly as rclpy does: a node
 with guard conditions, clients or waitables (QoS event handlers, actions), a coroutine callback,
 or a pending task is served by the stock implementation instead, so it is never wrong, only
-sometimes not faster. A node's own entities must be destroyed by its callbacks (the spinning
-thread) or after spinning; only shutdown() may come from another thread.
+sometimes not faster. Both passes take through auv_common.ros.publisher_filter (a guarded
+subscription takes only the graph's publishers' messages). A node's own entities must be destroyed
+by its callbacks (the spinning thread) or after spinning; only shutdown() may come from another thread.
 """
 
 from __future__ import annotations
@@ -22,10 +23,12 @@ from __future__ import annotations
 import inspect
 
 from rclpy.exceptions import InvalidHandle
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor, await_or_execute
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.subscription import Subscription
 from rclpy.utilities import timeout_sec_to_nsec
+
+from auv_common.ros.publisher_filter import take_message
 
 # Longest single wait: how late a shutdown by signal can be noticed (see LeanExecutor._bounded).
 MAX_WAIT_NS = 200_000_000
@@ -157,7 +160,7 @@ class LeanExecutor(SingleThreadedExecutor):
     def _call_subscription(sub) -> None:  # noqa: ANN001
         try:
             with sub.handle:
-                taken = sub.handle.take_message(sub.msg_type, sub.raw)
+                taken = take_message(sub)
         except InvalidHandle:
             return
         if taken is None:  # an earlier callback drained it (auv_common.ros.qos.take_queued)
@@ -166,6 +169,21 @@ class LeanExecutor(SingleThreadedExecutor):
             sub.callback(taken[0])
         else:
             sub.callback(*taken)
+
+    def _take_subscription(self, sub):  # noqa: ANN001, ANN202 - the stock pass's take, through the same filter
+        try:
+            with sub.handle:
+                taken = take_message(sub)
+        except InvalidHandle:
+            return None
+        if taken is None:
+            return None
+        args = (taken[0],) if sub._callback_type is Subscription.CallbackType.MessageOnly else taken
+
+        async def _execute() -> None:
+            await await_or_execute(sub.callback, *args)
+
+        return _execute
 
     @staticmethod
     def _call_service(srv) -> None:  # noqa: ANN001

@@ -12,6 +12,7 @@ from std_srvs.srv import Trigger
 
 from auv_common import topics
 from auv_common.ros.diagnostics import Diagnostics
+from auv_common.ros.publisher_filter import PublisherFilter
 from auv_common.ros.qos import LOCKSTEP_QOS
 from auv_common.stamps import NS_PER_S
 
@@ -39,6 +40,9 @@ class LockstepPort:
       its publisher and each lockstep publisher has matched the subscribers the graph expects
       (`lockstep.expected_subscribers`, set by bringup). Each node judges its own endpoints,
       from its own side of each DDS match.
+    * Publishers: with `lockstep.graph_nodes` (set by bringup) a lockstep subscription is ready
+      only once its publishers are named and one is the graph's; they are judged then, and the
+      node takes only the graph's publishers' messages (auv_common.ros.publisher_filter).
     * Stalls: the same service says which step the node waits for and what is missing, so a stall
       names the node, the topic and the stamp.
     * Grace: an input that arrived only invalid for the awaited step (a NaN) is waited for during
@@ -50,7 +54,7 @@ class LockstepPort:
         self._node = node
         self._diagnostics = diagnostics
         for name, default in (("control_rate", 10.0), ("lockstep.expected_subscribers", [""]),
-                              ("lockstep.invalid_grace", 1.0)):
+                              ("lockstep.invalid_grace", 1.0), ("lockstep.graph_nodes", [""])):
             if not node.has_parameter(name):
                 node.declare_parameter(name, default)
         rate = float(node.get_parameter("control_rate").value)
@@ -62,6 +66,10 @@ class LockstepPort:
         self.grace_s = float(node.get_parameter("lockstep.invalid_grace").value)
         if not (math.isfinite(self.grace_s) and self.grace_s > 0.0):
             raise ValueError(f"parameter 'lockstep.invalid_grace' must be > 0 s, got {self.grace_s!r}")
+        graph_nodes = [n for n in node.get_parameter("lockstep.graph_nodes").value if n]
+        if graph_nodes and getattr(node, "bus", None) is None:  # on the bus, the bus applies the allow-list
+            node.publisher_filter = PublisherFilter(node, graph_nodes)
+        self._filter: PublisherFilter | None = getattr(node, "publisher_filter", None)
         self._resolved: dict[str, str] = {}
         self.publishers: dict[str, object] = {}  # by resolved topic name (what expected_subscribers lists)
         self.subscriptions: dict[str, object] = {}
@@ -141,6 +149,10 @@ class LockstepPort:
         for topic, sub in sorted(self.subscriptions.items()):
             if sub.get_publisher_count() < 1:
                 out.append(f"subscription {topic}: no publisher matched")
+            elif self._filter is not None and getattr(sub, "_publisher_guard", None) is not None:
+                problem = self._filter.settle(topic)  # its publishers judged now: the allow-list at release
+                if problem:
+                    out.append(f"subscription {topic}: {problem}")
         for topic, pub in sorted(self.publishers.items()):
             need = self.expected_subscribers.get(topic, 0)
             have = pub.get_subscription_count()

@@ -36,12 +36,15 @@ def take_queued(subscription) -> list:
     """Every message already queued on a subscription, taken without another executor pass.
 
     The executor takes one message per wake-up and rebuilds its wait set each time; a burst of
-    samples (five IMU messages per control step) is far cheaper drained in one callback.
+    samples (five IMU messages per control step) is far cheaper drained in one callback. A guarded
+    subscription takes only the graph's publishers' messages (auv_common.ros.publisher_filter).
     """
     if getattr(subscription, "in_process", False):  # a bus subscription: every message was already delivered
         return []
+    from auv_common.ros.publisher_filter import take_message
+
     out = []
     with subscription.handle:
-        while (taken := subscription.handle.take_message(subscription.msg_type, subscription.raw)) is not None:
+        while (taken := take_message(subscription)) is not None:
             out.append(taken[0])
     return out

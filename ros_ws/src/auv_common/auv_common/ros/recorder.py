@@ -128,9 +128,12 @@ class TopicRecord:
 class BagRecorder:
     """Owns one bag; topics are added once their publishers (and QoS) are known."""
 
-    def __init__(self, node: Node, bag_dir: Path, prefix_frames: bool = False, map_frame: str = "map") -> None:
+    def __init__(self, node: Node, bag_dir: Path, prefix_frames: bool = False, map_frame: str = "map",
+                 publisher_filter=None) -> None:  # noqa: ANN001 - a PublisherFilter
         """prefix_frames: several vehicles in one bag; their /tf child frames become '<ns>/base_link'.
-        map_frame: the graph's map frame id; /tf comes only from odometry stamped in it."""
+        map_frame: the graph's map frame id; /tf comes only from odometry stamped in it.
+        publisher_filter: record only the graph's publishers' messages (auv_common.ros.publisher_filter;
+        on the bus, the bus's `graph_nodes` do it)."""
         self.node = node
         self.map_frame = map_frame
         self.prefix_frames = prefix_frames
@@ -154,6 +157,8 @@ class BagRecorder:
                                context=node.context, start_parameter_services=False)
         self._clock_node = GraphNode(f"{node.get_name()}_recorder_clock", namespace=node.get_namespace(),
                                      context=node.context, start_parameter_services=False)
+        self.publisher_filter = publisher_filter
+        self._taps.publisher_filter = self._clock_node.publisher_filter = publisher_filter
         self._executor = LeanExecutor(context=node.context)
         self._executor.add_node(self._clock_node)
         self.topics: dict[str, TopicRecord] = {}
@@ -167,6 +172,11 @@ class BagRecorder:
         if topic in self.topics or topic in EXCLUDED_TOPICS:
             return
         infos = self.node.get_publishers_info_by_topic(topic)
+        if self.publisher_filter is not None:
+            infos = self.publisher_filter.offered(infos)
+        elif getattr(self.node, "bus", None) is not None and self.node.bus.graph_nodes is not None:
+            infos = [i for i, p in zip(infos, self.node.bus.topics[topic].publishers, strict=True)
+                     if self.node.bus.genuine(p)]
         offered = [info.qos_profile for info in infos]
         connection = self.writer.add_connection(
             topic,
@@ -181,8 +191,8 @@ class BagRecorder:
                              plan=compile_plan(self.typestore, type_name))
         host = self._clock_node if topic == "/clock" else self._taps
         record.subscription = host.create_subscription(
-            cls, topic, lambda data, r=record: self._on_message(r, data), subscription_qos(offered), raw=True
-        )
+            cls, topic, lambda data, r=record: self._on_message(r, data), subscription_qos(offered), raw=True,
+            guarded=True)
         self.topics[topic] = record
         self._add_derived(topic)
 

@@ -20,7 +20,10 @@ What the bus keeps of DDS semantics, because the graph relies on it:
   the last `depth` messages of each transient-local publisher (the latched mission path);
 * matched counts (`get_subscription_count`, `get_publisher_count`) for the lockstep readiness check;
 * the QoS that discovery reports for a publisher (what a bag's `offered_qos_profiles` holds):
-  DDS reports the policies but not the history, and infinite durations as 2^63 - 1 ns.
+  DDS reports the policies but not the history, and infinite durations as 2^63 - 1 ns;
+* publisher allow-lists: with `graph_nodes` set, a guarded subscription (a lockstep input, the
+  recorder's taps) gets only the graph's publishers' messages, by the rule DDS nodes apply with
+  publisher GIDs (auv_common.ros.publisher_filter); a foreign publisher is reported once.
 """
 
 from __future__ import annotations
@@ -132,7 +135,7 @@ class BusSubscription:
     in_process = True
 
     def __init__(self, bus: InProcessBus, node, topic: _Topic, msg_type: type, callback: Callable,  # noqa: ANN001
-                 qos: QoSProfile, raw: bool) -> None:
+                 qos: QoSProfile, raw: bool, guarded: bool = False) -> None:
         self._bus = bus
         self.node = node
         self.topic = topic
@@ -141,6 +144,7 @@ class BusSubscription:
         self.callback = callback
         self.qos_profile = qos
         self.raw = raw
+        self.guarded = guarded  # takes only the graph's publishers' messages (InProcessBus.graph_nodes)
 
     def get_publisher_count(self) -> int:
         return len(self.topic.publishers)
@@ -199,6 +203,13 @@ class InProcessBus:
         self.running_node = None  # the node whose callback runs now (who crashed, when one raises)
         self.node_namespace: str | None = None  # the namespace nodes constructed now get (None: rcl's)
         self.context = None  # the rclpy Context nodes built on the bus join (None: rclpy's default)
+        # Full names of the graph's nodes: guarded subscriptions take only their publishers' messages
+        # (None: from every publisher, as when one node is replayed on its recorded inputs).
+        self.graph_nodes: frozenset[str] | None = None
+        self.on_foreign: Callable | None = None  # called once per foreign publisher (a ForeignPublisher)
+        self.foreign: list = []
+        self.ignored = 0
+        self._verdicts: dict[BusPublisher, bool] = {}
 
     # ---------------------------------------------------------------- endpoints
 
@@ -217,12 +228,14 @@ class InProcessBus:
         return pub
 
     def subscription(self, node, msg_type: type, name: str, callback: Callable, qos: QoSProfile,  # noqa: ANN001
-                     raw: bool = False) -> BusSubscription:
+                     raw: bool = False, guarded: bool = False) -> BusSubscription:
         topic = self._topic(name, msg_type)
-        sub = BusSubscription(self, node, topic, msg_type, callback, qos, raw)
+        sub = BusSubscription(self, node, topic, msg_type, callback, qos, raw, guarded)
         topic.subscriptions.append(sub)
         if qos.durability == DurabilityPolicy.TRANSIENT_LOCAL:  # a late joiner gets the kept history
             for pub in topic.publishers:
+                if guarded and not self.genuine(pub):
+                    continue
                 for msg in pub.history or ():
                     self._queue.append((sub, msg, {}))
         return sub
@@ -286,10 +299,40 @@ class InProcessBus:
 
     # ---------------------------------------------------------------- delivery
 
+    def genuine(self, pub: BusPublisher) -> bool:
+        """The graph's publisher (auv_common.ros.publisher_filter's rule): its node is one of `graph_nodes`
+        and the only node of that name on the bus; always True while `graph_nodes` is None. Judged once;
+        a foreign publisher is reported once through `on_foreign`."""
+        if self.graph_nodes is None:
+            return True
+        verdict = self._verdicts.get(pub)
+        if verdict is None:
+            from auv_common.ros.publisher_filter import ForeignPublisher, full_name
+
+            name = pub.node.get_fully_qualified_name()
+            same = {id(e.node) for t in self.topics.values() for e in (*t.publishers, *t.subscriptions)
+                    if e.node.get_fully_qualified_name() == name}
+            verdict = self._verdicts[pub] = name in self.graph_nodes and len(same) == 1
+            if not verdict:
+                foreign = ForeignPublisher(pub.topic_name, full_name(pub.node.get_name(), pub.node.get_namespace()),
+                                           f"in-process {id(pub):x}")
+                self.foreign.append(foreign)
+                if self.on_foreign is not None:
+                    self.on_foreign(foreign)
+        return verdict
+
     def deliver(self, pub: BusPublisher, msg: object) -> None:
-        """Queue `msg` for every subscription of the topic (the CDR bytes made once, if anyone wants them)."""
+        """Queue `msg` for every subscription of the topic (the CDR bytes made once, if anyone wants them);
+        a guarded subscription gets only the graph's publishers' messages."""
         cache: dict = {}
+        genuine = None
         for sub in pub.topic.subscriptions:
+            if sub.guarded:
+                if genuine is None:
+                    genuine = self.genuine(pub)
+                if not genuine:
+                    self.ignored += 1
+                    continue
             self._queue.append((sub, msg, cache))
 
     def pending(self) -> int:
