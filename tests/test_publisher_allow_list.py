@@ -106,8 +106,8 @@ def test_the_gid_taken_with_each_message_is_its_publishers_endpoint_gid(probe_pu
     assert len(infos) == 2 and all(len(g) == gid_take.RMW_GID_STORAGE_SIZE for g in infos)
     taken = _take_all(sub, gid_take.take_with_gid, 40)
     assert len(taken) == 40
-    for data, gid, info in taken:
-        text = gid_take.decode(sub, data).data
+    for msg, gid, info in taken:
+        text = msg.data
         assert infos[gid] == text.split()[0], f"{text!r} came with the GID of {infos.get(gid)}"
         assert info["publication_sequence_number"] == int(text.split()[1]) + 1  # per publisher, from 1
     assert {infos[g] for _d, g, _i in taken} == {"alpha", "beta"}

@@ -1,13 +1,15 @@
 """Taking one message from a DDS subscription together with the GID of the publisher that sent it.
 
 rclpy (Jazzy, 7.1) hands a subscription's message info without the writer's GID (only timestamps and
-sequence numbers), but rcl has it: `rcl_take_serialized_message` fills an `rmw_message_info_t` whose
-`publisher_gid` is the writer's GID, the same 16 bytes `get_publishers_info_by_topic` gives as a
-publisher's `endpoint_gid` (rmw_fastrtps: the writer's GUID). This module calls it through ctypes on
-the rcl the rclpy extension already loaded (the subscription's `handle.pointer` is its
-`rcl_subscription_t *`), into one serialized-message buffer per thread that rmw grows as needed.
-The payload is the CDR bytes rclpy's own raw take would give; a typed subscription deserializes
-them with rclpy's serializer, so the message is the one `take_message` would have returned.
+sequence numbers), but rcl has it: `rcl_take` and `rcl_take_serialized_message` fill an
+`rmw_message_info_t` whose `publisher_gid` is the writer's GID, the same 16 bytes
+`get_publishers_info_by_topic` gives as a publisher's `endpoint_gid` (rmw_fastrtps: the writer's
+GUID). This module calls them through ctypes on the rcl the rclpy extension already loaded (the
+subscription's `handle.pointer` is its `rcl_subscription_t *`), exactly as rclpy's own take does:
+* typed: the message type's own C functions (the capsules rosidl gives its class: create,
+  convert to Python, destroy) around `rcl_take`, so the message is the one `take_message` gives;
+* raw: `rcl_take_serialized_message` into one buffer per thread that rmw grows as needed, the CDR
+  bytes rclpy's raw take gives.
 
 Struct layouts are Jazzy's (rmw/types.h, RMW_GID_STORAGE_SIZE 16); tests/test_publisher_allow_list.py
 checks the GIDs taken here against the endpoint info of two known publishers.
@@ -20,7 +22,7 @@ import sys
 import threading
 from pathlib import Path
 
-from rclpy.serialization import deserialize_message
+from rclpy.type_support import check_for_type_support
 
 RMW_GID_STORAGE_SIZE = 16
 RCL_RET_OK = 0
@@ -52,6 +54,10 @@ class SerializedMessage(ctypes.Structure):  # rcutils_uint8_array_t
                 ("buffer_capacity", ctypes.c_size_t), ("allocator", RcutilsAllocator)]
 
 
+class ErrorString(ctypes.Structure):  # rcutils_error_string_t
+    _fields_ = [("text", ctypes.c_char * 1024)]
+
+
 def _library(name: str) -> ctypes.CDLL:
     """The copy rclpy's extension loaded (dlopen by soname finds it), else the venv's own."""
     try:
@@ -68,6 +74,9 @@ def _bind() -> tuple:
     take.argtypes = [ctypes.c_void_p, ctypes.POINTER(SerializedMessage), ctypes.POINTER(RmwMessageInfo),
                      ctypes.c_void_p]
     take.restype = ctypes.c_int32
+    take_typed = rcl.rcl_take
+    take_typed.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.POINTER(RmwMessageInfo), ctypes.c_void_p]
+    take_typed.restype = ctypes.c_int32
     allocator = rcutils.rcutils_get_default_allocator
     allocator.argtypes = []
     allocator.restype = RcutilsAllocator
@@ -75,9 +84,9 @@ def _bind() -> tuple:
     init.argtypes = [ctypes.POINTER(SerializedMessage), ctypes.c_size_t, ctypes.POINTER(RcutilsAllocator)]
     init.restype = ctypes.c_int32
     error = rcutils.rcutils_get_error_string
-    error.restype = ctypes.c_char * 1024
+    error.argtypes, error.restype = [], ErrorString
     reset = rcutils.rcutils_reset_error
-    return take, allocator, init, error, reset
+    return take, allocator, init, error, reset, take_typed
 
 
 _lock = threading.Lock()
@@ -98,7 +107,7 @@ def _buffers() -> tuple[SerializedMessage, RmwMessageInfo]:
     """This thread's serialized-message buffer and message info (kept for the thread's life)."""
     buffers = getattr(_local, "buffers", None)
     if buffers is None:
-        _take, allocator, init, _error, _reset = _functions()
+        _take, allocator, init, _error, _reset, _take_typed = _functions()
         message, alloc = SerializedMessage(), allocator()
         if init(ctypes.byref(message), INITIAL_CAPACITY, ctypes.byref(alloc)) != RCL_RET_OK:
             raise MemoryError("rcutils_uint8_array_init failed")
@@ -106,32 +115,75 @@ def _buffers() -> tuple[SerializedMessage, RmwMessageInfo]:
     return buffers
 
 
-def take_with_gid(subscription) -> tuple[bytes, bytes, dict] | None:  # noqa: ANN001 - an rclpy Subscription
-    """(CDR bytes, publisher GID, message info as rclpy gives it) of the oldest queued message, or None
-    when nothing is queued.
+# The C functions of a message type, from the capsules rosidl puts on its class.
+_CREATE = ctypes.CFUNCTYPE(ctypes.c_void_p)
+_DESTROY = ctypes.CFUNCTYPE(None, ctypes.c_void_p)
+_TO_PY = ctypes.PYFUNCTYPE(ctypes.c_void_p, ctypes.c_void_p)  # Python C API: called with the GIL held
+_capsule = ctypes.pythonapi.PyCapsule_GetPointer
+_capsule.argtypes, _capsule.restype = [ctypes.py_object, ctypes.c_char_p], ctypes.c_void_p
+_decref = ctypes.pythonapi.Py_DecRef
+_decref.argtypes, _decref.restype = [ctypes.c_void_p], None
+_types: dict[type, tuple] = {}
 
-    The caller holds the subscription's handle (`with subscription.handle:`), as rclpy's take does.
-    """
-    take, _allocator, _init, error, reset = _functions()
+
+def _message_functions(msg_type: type) -> tuple:
+    functions = _types.get(msg_type)
+    if functions is None:
+        check_for_type_support(msg_type)
+        meta = type(msg_type)
+        functions = _types[msg_type] = (_CREATE(_capsule(meta._CREATE_ROS_MESSAGE, None)),
+                                        _TO_PY(_capsule(meta._CONVERT_TO_PY, None)),
+                                        _DESTROY(_capsule(meta._DESTROY_ROS_MESSAGE, None)))
+    return functions
+
+
+def _raise(ret: int, what: str) -> None:
+    _take, _allocator, _init, error, reset, _take_typed = _functions()
+    text = error().text.decode(errors="replace")
+    reset()
+    raise RuntimeError(f"{what} failed ({ret}): {text}")
+
+
+def _message_info(info: RmwMessageInfo) -> dict:
+    return {"source_timestamp": info.source_timestamp, "received_timestamp": info.received_timestamp,
+            "publication_sequence_number": info.publication_sequence_number,
+            "reception_sequence_number": info.reception_sequence_number}
+
+
+def take_with_gid(subscription) -> tuple[object, bytes, dict] | None:  # noqa: ANN001 - an rclpy Subscription
+    """(message, publisher GID, message info) of the oldest queued message, or None when nothing is
+    queued: the message and info as `handle.take_message(msg_type, raw)` gives them (CDR bytes for a
+    raw subscription). The caller holds the subscription's handle (`with subscription.handle:`)."""
+    take, _allocator, _init, _error, reset, take_typed = _functions()
     message, info = _buffers()
-    ret = take(subscription.handle.pointer, ctypes.byref(message), ctypes.byref(info), None)
+    if subscription.raw:
+        ret = take(subscription.handle.pointer, ctypes.byref(message), ctypes.byref(info), None)
+        if ret == RCL_RET_OK:
+            return (ctypes.string_at(message.buffer, message.buffer_length), bytes(info.publisher_gid.data),
+                    _message_info(info))
+        what = "rcl_take_serialized_message"
+    else:
+        create, to_py, destroy = _message_functions(subscription.msg_type)
+        ros_message = create()
+        if not ros_message:
+            raise MemoryError(f"could not create a {subscription.msg_type.__name__} message")
+        try:
+            ret = take_typed(subscription.handle.pointer, ros_message, ctypes.byref(info), None)
+            if ret == RCL_RET_OK:
+                pointer = to_py(ros_message)
+                if not pointer:
+                    raise RuntimeError(f"could not convert a taken {subscription.msg_type.__name__} to Python")
+                taken = ctypes.cast(pointer, ctypes.py_object).value  # a reference of our own ...
+                _decref(pointer)  # ... so the one convert_to_py returned is given back
+                return taken, bytes(info.publisher_gid.data), _message_info(info)
+        finally:
+            destroy(ros_message)
+        what = "rcl_take"
     if ret == RCL_RET_SUBSCRIPTION_TAKE_FAILED:
         reset()
         return None
-    if ret != RCL_RET_OK:
-        text = error().value.decode(errors="replace")
-        reset()
-        raise RuntimeError(f"rcl_take_serialized_message failed ({ret}): {text}")
-    data = ctypes.string_at(message.buffer, message.buffer_length)
-    return data, bytes(info.publisher_gid.data), {
-        "source_timestamp": info.source_timestamp, "received_timestamp": info.received_timestamp,
-        "publication_sequence_number": info.publication_sequence_number,
-        "reception_sequence_number": info.reception_sequence_number}
-
-
-def decode(subscription, data: bytes) -> object:  # noqa: ANN001
-    """What rclpy's take gives for these CDR bytes: the bytes themselves for a raw subscription."""
-    return data if subscription.raw else deserialize_message(data, subscription.msg_type)
+    _raise(ret, what)
+    return None
 
 
 def gid_text(gid: bytes | list[int]) -> str:

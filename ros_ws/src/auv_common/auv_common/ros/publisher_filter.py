@@ -100,7 +100,8 @@ class PublisherFilter:
         if not any(verdicts.values()):
             return "no publisher of the graph matched"
         for gid, verdict in verdicts.items():
-            self._verdicts.setdefault(gid, verdict)  # a foreign one is reported at its first message
+            if verdict:  # a foreign one is judged (and reported) at its first message
+                self._verdicts.setdefault(gid, True)
         return ""
 
     def offered(self, infos: list) -> list:
@@ -146,23 +147,26 @@ def take_message(subscription) -> tuple | None:  # noqa: ANN001 - an rclpy Subsc
         if verdict is None:
             i += 1
             continue
-        data, _gid, info = deferred.pop(i)
+        message, _gid, info = deferred.pop(i)
         if verdict:
-            return gid_take.decode(subscription, data), info
+            return message, info
         flt.ignored += 1
+    verdicts = flt._verdicts
     while (taken := gid_take.take_with_gid(subscription)) is not None:
-        data, gid, info = taken
-        # a publisher with messages waiting keeps its order: its newer ones wait behind them
-        verdict = None if any(d[1] == gid for d in deferred) else flt.judge(topic, gid)
+        message, gid, info = taken
+        verdict = verdicts.get(gid)
+        if verdict is None:
+            # a publisher with messages waiting keeps its order: its newer ones wait behind them
+            verdict = None if any(d[1] == gid for d in deferred) else flt.judge(topic, gid)
         if verdict is None:
             if len(deferred) >= DEFERRED_LIMIT:
                 flt.ignored += 1
                 flt._node.get_logger().warning(f"{topic}: more than {DEFERRED_LIMIT} messages of unnamed "
                                                "publishers waiting; the oldest is dropped", throttle_duration_sec=5.0)
                 deferred.pop(0)
-            deferred.append((data, gid, info))
+            deferred.append((message, gid, info))
             continue
         if verdict:
-            return gid_take.decode(subscription, data), info
+            return message, info
         flt.ignored += 1
     return None
