@@ -3,7 +3,9 @@
 * The GID take (auv_common.ros.gid_take) names each message's publisher with the GID the endpoint
   info gives for it: two publishers in another process, each message matched to its own.
 * A filter that knows only one of them takes that one's messages, ignores the other's and reports
-  it once; the in-process bus applies the same rule to its own publishers.
+  it once; release needs a publisher of the graph, and a graph node's name seen twice on the
+  domain (an impostor) makes neither the graph's. The in-process bus applies the same rule to its
+  own publishers.
 * A forger on the domain publishes valid messages with the awaited stamp before the genuine ones
   (a wrench for the thrusters and an actuator state for the simulator: step 0's latched before
   release, then one of each for every step as its /clock comes, a hop ahead of the genuine ones):
@@ -14,6 +16,9 @@
 
 from __future__ import annotations
 
+import contextlib
+import os
+import signal
 import subprocess
 import sys
 import textwrap
@@ -47,15 +52,16 @@ SIM_TIME = 10.0
 WRENCH = "/auv/control/wrench"
 ACTUATOR_STATE = "/auv/actuators/state"
 FORGED_FORCE = 40.0  # N surge: a genuine hover/survey wrench of the first steps is far from it
-# Two publisher nodes in a process of their own; each publishes its own name, 20 times.
+# Two publisher nodes in a process of their own (argv: topic, two node names); each publishes its own
+# name, 20 times. Each test has names of its own: a killed process's nodes stay in the graph a while.
 PUBLISHERS = textwrap.dedent("""
-    import time, rclpy
+    import sys, time, rclpy
     from rclpy.node import Node
     from std_msgs.msg import String
     from auv_common.ros.qos import LOCKSTEP_QOS
-    rclpy.init()
-    nodes = [Node(name) for name in ("alpha", "beta")]
-    pubs = [n.create_publisher(String, "/allow_list_probe", LOCKSTEP_QOS) for n in nodes]
+    rclpy.init(args=[])
+    nodes = [Node(name) for name in sys.argv[2:]]
+    pubs = [n.create_publisher(String, sys.argv[1], LOCKSTEP_QOS) for n in nodes]
     for i in range(20):
         for n, p in zip(nodes, pubs):
             p.publish(String(data=f"{n.get_name()} {i}"))
@@ -70,19 +76,33 @@ def _wait(condition, what: str, timeout: float = 60.0) -> None:
         time.sleep(0.05)
 
 
-@pytest.fixture
-def probe_publishers():
-    proc = subprocess.Popen([sys.executable, "-c", PUBLISHERS])
+def _unique(name: str) -> str:
+    """A node name no earlier run on this domain used (a killed process's nodes stay in the graph a while)."""
+    return f"{name}_{os.getpid()}"
+
+
+@contextlib.contextmanager
+def _probe(topic: str, names: tuple[str, str], processes: int = 1):
+    procs = [subprocess.Popen([sys.executable, "-c", PUBLISHERS, topic, *map(_unique, names)])
+             for _ in range(processes)]
     context = rclpy.Context()
     rclpy.init(context=context)
     node = GraphNode("allow_list_probe", context=context, start_parameter_services=False)
     try:
         yield node
     finally:
-        proc.kill()
-        proc.wait()
+        for proc in procs:  # SIGINT: rclpy leaves the domain cleanly, so its nodes go at once
+            proc.send_signal(signal.SIGINT)
+        for proc in procs:
+            try:
+                proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait()
         node.destroy_node()
         rclpy.try_shutdown(context=context)
+
+
 
 
 def _take_all(sub, take, expected: int) -> list:
@@ -98,11 +118,15 @@ def _take_all(sub, take, expected: int) -> list:
     return got
 
 
-def test_the_gid_taken_with_each_message_is_its_publishers_endpoint_gid(probe_publishers) -> None:
-    node = probe_publishers
-    sub = node.create_subscription(String, "/allow_list_probe", lambda _m: None, LOCKSTEP_QOS)
-    _wait(lambda: len(node.get_publishers_info_by_topic("/allow_list_probe")) == 2, "both publishers")
-    infos = {bytes(i.endpoint_gid): i.node_name for i in node.get_publishers_info_by_topic("/allow_list_probe")}
+def test_the_gid_taken_with_each_message_is_its_publishers_endpoint_gid() -> None:
+    with _probe("/allow_list_gid", ("alpha", "beta")) as node:
+        _check_gids(node, "/allow_list_gid")
+
+
+def _check_gids(node, topic: str) -> None:  # noqa: ANN001
+    sub = node.create_subscription(String, topic, lambda _m: None, LOCKSTEP_QOS)
+    _wait(lambda: len(node.get_publishers_info_by_topic(topic)) == 2, "both publishers")
+    infos = {bytes(i.endpoint_gid): i.node_name for i in node.get_publishers_info_by_topic(topic)}
     assert len(infos) == 2 and all(len(g) == gid_take.RMW_GID_STORAGE_SIZE for g in infos)
     taken = _take_all(sub, gid_take.take_with_gid, 40)
     assert len(taken) == 40
@@ -110,13 +134,17 @@ def test_the_gid_taken_with_each_message_is_its_publishers_endpoint_gid(probe_pu
         text = msg.data
         assert infos[gid] == text.split()[0], f"{text!r} came with the GID of {infos.get(gid)}"
         assert info["publication_sequence_number"] == int(text.split()[1]) + 1  # per publisher, from 1
-    assert {infos[g] for _d, g, _i in taken} == {"alpha", "beta"}
+    assert {infos[g] for _d, g, _i in taken} == {_unique("alpha"), _unique("beta")}
 
 
-def test_a_filter_takes_only_the_graphs_publisher_and_reports_the_other_once(probe_publishers) -> None:
-    node = probe_publishers
+def test_a_filter_takes_only_the_graphs_publisher_and_reports_the_other_once() -> None:
+    with _probe("/allow_list_probe", ("gamma", "delta")) as node:
+        _check_filter(node)
+
+
+def _check_filter(node) -> None:  # noqa: ANN001
     reported = []
-    node.publisher_filter = PublisherFilter(node, ["/alpha"], on_foreign=reported.append)
+    node.publisher_filter = PublisherFilter(node, ["/" + _unique("gamma")], on_foreign=reported.append)
     sub = node.create_subscription(String, "/allow_list_probe", lambda _m: None, LOCKSTEP_QOS)
     _wait(lambda: len(node.get_publishers_info_by_topic("/allow_list_probe")) == 2, "both publishers")
     taken = _take_all(sub, take_message, 20)
@@ -124,16 +152,40 @@ def test_a_filter_takes_only_the_graphs_publisher_and_reports_the_other_once(pro
     with sub.handle:
         while (more := take_message(sub)) is not None:
             taken.append(more)
-    assert [m.data for m, _info in taken] == [f"alpha {i}" for i in range(20)]
+    assert [m.data for m, _info in taken] == [f"{_unique('gamma')} {i}" for i in range(20)]
     assert node.publisher_filter.ignored == 20
-    assert len(reported) == 1 and reported[0].node == "/beta" and reported[0].topic == "/allow_list_probe"
-    beta = next(i for i in node.get_publishers_info_by_topic("/allow_list_probe") if i.node_name == "beta")
-    assert reported[0].gid == gid_take.gid_text(beta.endpoint_gid)
+    assert len(reported) == 1 and reported[0].node == "/" + _unique("delta")
+    assert reported[0].topic == "/allow_list_probe"
+    delta = next(i for i in node.get_publishers_info_by_topic("/allow_list_probe") if i.node_name == _unique("delta"))
+    assert reported[0].gid == gid_take.gid_text(delta.endpoint_gid)
     # not guarded (not the lockstep QoS): an external input takes from anyone
     external = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
                           durability=DurabilityPolicy.TRANSIENT_LOCAL)
     open_sub = node.create_subscription(String, "/allow_list_probe", lambda _m: None, external)
     assert len(_take_all(open_sub, take_message, 40)) == 40
+
+
+def test_release_needs_a_publisher_of_the_graph_and_a_graph_name_seen_twice_is_nobodys() -> None:
+    topic = "/allow_list_twice"
+    with _probe(topic, ("epsilon", "zeta"), processes=2) as node:  # two processes, each with both nodes
+        _wait(lambda: len(node.get_publishers_info_by_topic(topic)) == 4, "four publishers")
+        epsilon, zeta = _unique("epsilon"), _unique("zeta")
+        _wait(lambda: sorted(n for n, _ns in node.get_node_names_and_namespaces() if n in (epsilon, zeta))
+              == [epsilon, epsilon, zeta, zeta], "both processes' nodes named")
+        impostors = PublisherFilter(node, ["/" + epsilon])
+        assert impostors.settle(topic) == "no publisher of the graph named yet"
+        gids = [bytes(i.endpoint_gid) for i in node.get_publishers_info_by_topic(topic)]
+        assert [impostors.judge(topic, g) for g in gids] == [False] * 4
+        assert sorted(f.node for f in impostors.foreign) == ["/" + epsilon] * 2 + ["/" + zeta] * 2
+    topic = "/allow_list_once"
+    with _probe(topic, ("eta", "theta")) as node:
+        _wait(lambda: len(node.get_publishers_info_by_topic(topic)) == 2, "both publishers")
+        _wait(lambda: {(_unique("eta"), "/"), (_unique("theta"), "/")} <= set(node.get_node_names_and_namespaces()),
+              "both named")
+        assert PublisherFilter(node, ["/" + _unique("iota")]).settle(topic) == "no publisher of the graph named yet"
+        ours = PublisherFilter(node, ["/" + _unique("eta")])
+        assert ours.settle(topic) == ""
+        assert not ours.foreign  # judged at release without a report: theta is reported at its first message
 
 
 def test_the_bus_delivers_guarded_subscriptions_only_the_graphs_publishers() -> None:

@@ -41,7 +41,7 @@ class LockstepPort:
       (`lockstep.expected_subscribers`, set by bringup). Each node judges its own endpoints,
       from its own side of each DDS match.
     * Publishers: with `lockstep.graph_nodes` (set by bringup) a lockstep subscription is ready
-      only once its publishers are named and one is the graph's; they are judged then, and the
+      only once one of its publishers is named as the graph's; they are judged then, and the
       node takes only the graph's publishers' messages (auv_common.ros.publisher_filter).
     * Stalls: the same service says which step the node waits for and what is missing, so a stall
       names the node, the topic and the stamp.

@@ -9,9 +9,9 @@ on the domain once (a second node of a graph name is another graph, refused by b
 release; after release it can only be an impostor). Each publisher is judged once, by its GID, and
 the judgement is kept:
 
-* at release: each node's readiness (`LockstepPort.unmatched`) waits until every publisher of its
-  lockstep subscriptions is named in its endpoint info and one of them is the graph's, and judges
-  them then, so in flight a genuine message needs no graph query;
+* at release: each node's readiness (`LockstepPort.unmatched`) waits until one publisher of each
+  of its lockstep subscriptions is named in its endpoint info as the graph's, and judges the named
+  ones then, so in flight a genuine message needs no graph query;
 * a publisher first seen later is judged at its first message; while its node is not named yet
   (discovery lags), its messages wait (in order, at most DEFERRED_LIMIT) and are judged again at the
   subscription's next take.
@@ -93,12 +93,11 @@ class PublisherFilter:
     def settle(self, topic: str) -> str:
         """Judge every publisher of `topic` now (at release); '' or what is missing for that."""
         infos = self._node.get_publishers_info_by_topic(topic)
-        if any(i.node_name == UNKNOWN_NODE for i in infos):
-            return "a publisher's node is not named yet"
         census = self._census()
-        verdicts = {bytes(i.endpoint_gid): self.genuine(i.node_name, i.node_namespace, census) for i in infos}
-        if not any(verdicts.values()):
-            return "no publisher of the graph matched"
+        verdicts = {bytes(i.endpoint_gid): self.genuine(i.node_name, i.node_namespace, census) for i in infos
+                    if i.node_name != UNKNOWN_NODE}
+        if not any(verdicts.values()):  # (one not named yet is judged at its first message)
+            return "no publisher of the graph named yet"
         for gid, verdict in verdicts.items():
             if verdict:  # a foreign one is judged (and reported) at its first message
                 self._verdicts.setdefault(gid, True)
