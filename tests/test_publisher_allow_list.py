@@ -333,3 +333,56 @@ def test_the_same_forger_trusted_by_the_graph_changes_the_flight(tmp_path) -> No
                        == FORGED_FORCE]
     assert forged_wrenches, "the trusted forger's wrench was not recorded"
     assert theirs["/auv/ground_truth/odometry"] != ours["/auv/ground_truth/odometry"]
+
+
+class _Info:
+    def __init__(self, gid: bytes, name: str) -> None:
+        self.endpoint_gid, self.node_name, self.node_namespace = list(gid), name, "/"
+
+
+class _Graph:
+    """The graph queries a PublisherFilter makes, answered from a list (a node whose name comes late)."""
+
+    def __init__(self) -> None:
+        self.infos: list[_Info] = []
+        self.queries = 0
+
+    def get_publishers_info_by_topic(self, _topic: str) -> list[_Info]:
+        self.queries += 1
+        return list(self.infos)
+
+    def get_node_names_and_namespaces(self) -> list[tuple[str, str]]:
+        return [(i.node_name, "/") for i in self.infos]
+
+    def get_logger(self):  # noqa: ANN201
+        return rclpy.logging.get_logger("allow_list_test")
+
+
+def test_a_publisher_not_named_yet_waits_in_order_and_a_foreign_one_is_dropped(monkeypatch) -> None:
+    graph = _Graph()
+    a, g, f = b"a" * 16, b"g" * 16, b"f" * 16
+    graph.infos = [_Info(a, "_NODE_NAME_UNKNOWN_"), _Info(g, "ours"), _Info(f, "forger")]
+    reported = []
+    graph.publisher_filter = PublisherFilter(graph, ["/ours", "/late"], on_foreign=reported.append)
+    queue = [("A1", a), ("G1", g), ("A2", a), ("F1", f), ("F2", f)]
+    monkeypatch.setattr(gid_take, "take_with_gid",
+                        lambda _sub: (lambda m: (m[0], m[1], {}))(queue.pop(0)) if queue else None)
+
+    class Sub:
+        topic_name, raw, msg_type = "/t", True, String
+        _publisher_guard, _deferred = graph, []
+
+    def take() -> str | None:
+        taken = take_message(Sub)
+        return None if taken is None else taken[0]
+
+    assert take() == "G1"  # A1 waits for its node's name
+    assert take() is None  # A2 waits behind A1; F1 and F2 dropped, the forger reported once
+    assert [r.node for r in reported] == ["/forger"] and graph.publisher_filter.ignored == 2
+    assert [m for m, _g, _i in Sub._deferred] == ["A1", "A2"]
+    graph.infos[0] = _Info(a, "late")  # the late node is named now: its messages come, in order
+    assert [take(), take(), take()] == ["A1", "A2", None]
+    before = graph.queries
+    queue.extend([("G2", g), ("A3", a)])
+    assert [take(), take(), take()] == ["G2", "A3", None]
+    assert graph.queries == before  # judged publishers need no graph query

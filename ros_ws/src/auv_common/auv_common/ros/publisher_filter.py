@@ -141,9 +141,12 @@ def take_message(subscription) -> tuple | None:  # noqa: ANN001 - an rclpy Subsc
     topic = subscription.topic_name
     deferred = subscription._deferred
     i = 0
+    unnamed: set[bytes] = set()  # asked once per take
     while i < len(deferred):  # waiting messages whose publisher is named now, oldest first
-        verdict = flt.judge(topic, deferred[i][1])
+        gid = deferred[i][1]
+        verdict = None if gid in unnamed else flt.judge(topic, gid)
         if verdict is None:
+            unnamed.add(gid)
             i += 1
             continue
         message, _gid, info = deferred.pop(i)
