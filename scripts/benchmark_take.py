@@ -60,6 +60,7 @@ def main() -> int:
         return None if taken is None else (taken[0], taken[2])
 
     takes = {"rclpy": rclpy_take, "gid": gid_only, "filtered": publisher_filter.take_message}
+    empty: dict[str, list[float]] = {name: [] for name in takes}
     print(f"per-message take, us (median of {args.rounds} rounds of {args.batch} queued messages)")
     print(f"{'message':<18}" + "".join(f"{name:>10}" for name in takes) + f"{'filtered/rclpy':>16}")
     for label, cls, msg, raw in cases:
@@ -85,11 +86,19 @@ def main() -> int:
                 elapsed = time.perf_counter() - t0
                 if r > 0:  # round 0 warms up (and judges the publisher once)
                     samples[name].append(elapsed / max(got, 1) * 1e6)
+        with sub.handle:  # a take that finds nothing: the recorder looks at every tap on each /clock
+            for name, take in takes.items():
+                t0 = time.perf_counter()
+                for _ in range(2000):
+                    take(sub)
+                empty[name].append((time.perf_counter() - t0) / 2000 * 1e6)
         medians = {name: statistics.median(v) for name, v in samples.items()}
         print(f"{label:<18}" + "".join(f"{medians[n]:>10.1f}" for n in takes)
               + f"{medians['filtered'] / medians['rclpy']:>16.2f}")
         source.destroy_publisher(pub)
         sink.destroy_subscription(sub)
+    print(f"{'empty take':<18}" + "".join(f"{statistics.median(empty[n]):>10.1f}" for n in takes)
+          + f"{statistics.median(empty['filtered']) / statistics.median(empty['rclpy']):>16.2f}")
     source.destroy_node()
     sink.destroy_node()
     rclpy.try_shutdown()

@@ -168,7 +168,8 @@ def _check_filter(node) -> None:  # noqa: ANN001
 def test_release_needs_a_publisher_of_the_graph_and_a_graph_name_seen_twice_is_nobodys() -> None:
     topic = "/allow_list_twice"
     with _probe(topic, ("epsilon", "zeta"), processes=2) as node:  # two processes, each with both nodes
-        _wait(lambda: len(node.get_publishers_info_by_topic(topic)) == 4, "four publishers")
+        _wait(lambda: len([i for i in node.get_publishers_info_by_topic(topic)
+                           if i.node_name != "_NODE_NAME_UNKNOWN_"]) == 4, "four publishers, named")
         epsilon, zeta = _unique("epsilon"), _unique("zeta")
         _wait(lambda: sorted(n for n, _ns in node.get_node_names_and_namespaces() if n in (epsilon, zeta))
               == [epsilon, epsilon, zeta, zeta], "both processes' nodes named")
@@ -179,7 +180,8 @@ def test_release_needs_a_publisher_of_the_graph_and_a_graph_name_seen_twice_is_n
         assert sorted(f.node for f in impostors.foreign) == ["/" + epsilon] * 2 + ["/" + zeta] * 2
     topic = "/allow_list_once"
     with _probe(topic, ("eta", "theta")) as node:
-        _wait(lambda: len(node.get_publishers_info_by_topic(topic)) == 2, "both publishers")
+        _wait(lambda: len([i for i in node.get_publishers_info_by_topic(topic)
+                           if i.node_name != "_NODE_NAME_UNKNOWN_"]) == 2, "both publishers, named")
         _wait(lambda: {(_unique("eta"), "/"), (_unique("theta"), "/")} <= set(node.get_node_names_and_namespaces()),
               "both named")
         assert PublisherFilter(node, ["/" + _unique("iota")]).settle(topic) == "no publisher of the graph named yet"
@@ -366,11 +368,11 @@ def test_a_publisher_not_named_yet_waits_in_order_and_a_foreign_one_is_dropped(m
     graph.publisher_filter = PublisherFilter(graph, ["/ours", "/late"], on_foreign=reported.append)
     queue = [("A1", a), ("G1", g), ("A2", a), ("F1", f), ("F2", f)]
     monkeypatch.setattr(gid_take, "take_with_gid",
-                        lambda _sub: (lambda m: (m[0], m[1], {}))(queue.pop(0)) if queue else None)
+                        lambda _sub, _pointer=None: (lambda m: (m[0], m[1], {}))(queue.pop(0)) if queue else None)
 
     class Sub:
         topic_name, raw, msg_type = "/t", True, String
-        _publisher_guard, _deferred = graph, []
+        _publisher_guard, _deferred, _guard_topic, _guard_pointer = graph, [], "/t", 0
 
     def take() -> str | None:
         taken = take_message(Sub)

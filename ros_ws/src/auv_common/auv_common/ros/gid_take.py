@@ -58,25 +58,23 @@ class ErrorString(ctypes.Structure):  # rcutils_error_string_t
     _fields_ = [("text", ctypes.c_char * 1024)]
 
 
-def _library(name: str) -> ctypes.CDLL:
+def _library(name: str, kind: type = ctypes.CDLL) -> ctypes.CDLL:
     """The copy rclpy's extension loaded (dlopen by soname finds it), else the venv's own."""
     try:
-        return ctypes.CDLL(name)
+        return kind(name)
     except OSError:
-        return ctypes.CDLL(str(Path(sys.prefix) / "lib" / name))
+        return kind(str(Path(sys.prefix) / "lib" / name))
 
 
 def _bind() -> tuple:
     from rclpy.impl.implementation_singleton import rclpy_implementation  # noqa: F401 - loads rcl
 
-    rcl, rcutils = _library("librcl.so"), _library("librcutils.so")
-    take = rcl.rcl_take_serialized_message
-    take.argtypes = [ctypes.c_void_p, ctypes.POINTER(SerializedMessage), ctypes.POINTER(RmwMessageInfo),
-                     ctypes.c_void_p]
-    take.restype = ctypes.c_int32
-    take_typed = rcl.rcl_take
-    take_typed.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.POINTER(RmwMessageInfo), ctypes.c_void_p]
-    take_typed.restype = ctypes.c_int32
+    rcutils = _library("librcutils.so")
+    # The takes keep the GIL (a take never blocks) and have no argtypes: every argument is passed as a
+    # ready ctypes object (c_void_p, byref), which halves the cost of a call that finds nothing.
+    rcl = _library("librcl.so", ctypes.PyDLL)
+    take, take_typed = rcl.rcl_take_serialized_message, rcl.rcl_take
+    take.restype = take_typed.restype = ctypes.c_int32
     allocator = rcutils.rcutils_get_default_allocator
     allocator.argtypes = []
     allocator.restype = RcutilsAllocator
@@ -103,15 +101,17 @@ def _functions() -> tuple:
     return _bound
 
 
-def _buffers() -> tuple[SerializedMessage, RmwMessageInfo]:
-    """This thread's serialized-message buffer and message info (kept for the thread's life)."""
+def _buffers() -> tuple:
+    """This thread's serialized-message buffer and message info, and references to them (kept for the
+    thread's life)."""
     buffers = getattr(_local, "buffers", None)
     if buffers is None:
         _take, allocator, init, _error, _reset, _take_typed = _functions()
         message, alloc = SerializedMessage(), allocator()
         if init(ctypes.byref(message), INITIAL_CAPACITY, ctypes.byref(alloc)) != RCL_RET_OK:
             raise MemoryError("rcutils_uint8_array_init failed")
-        buffers = _local.buffers = (message, RmwMessageInfo())
+        info = RmwMessageInfo()
+        buffers = _local.buffers = (message, info, ctypes.byref(message), ctypes.byref(info))
     return buffers
 
 
@@ -150,14 +150,22 @@ def _message_info(info: RmwMessageInfo) -> dict:
             "reception_sequence_number": info.reception_sequence_number}
 
 
-def take_with_gid(subscription) -> tuple[object, bytes, dict] | None:  # noqa: ANN001 - an rclpy Subscription
+def handle_pointer(subscription) -> ctypes.c_void_p:  # noqa: ANN001
+    """The subscription's `rcl_subscription_t *` as the takes want it (valid while the handle lives)."""
+    return ctypes.c_void_p(subscription.handle.pointer)
+
+
+def take_with_gid(subscription, pointer: ctypes.c_void_p | None = None) -> tuple[object, bytes, dict] | None:  # noqa: ANN001
     """(message, publisher GID, message info) of the oldest queued message, or None when nothing is
     queued: the message and info as `handle.take_message(msg_type, raw)` gives them (CDR bytes for a
-    raw subscription). The caller holds the subscription's handle (`with subscription.handle:`)."""
-    take, _allocator, _init, _error, reset, take_typed = _functions()
-    message, info = _buffers()
+    raw subscription). The caller holds the subscription's handle (`with subscription.handle:`);
+    `pointer` is its `handle_pointer` if the caller keeps it."""
+    take, _allocator, _init, _error, _reset, take_typed = _bound or _functions()
+    message, info, message_ref, info_ref = getattr(_local, "buffers", None) or _buffers()
+    if pointer is None:
+        pointer = handle_pointer(subscription)
     if subscription.raw:
-        ret = take(subscription.handle.pointer, ctypes.byref(message), ctypes.byref(info), None)
+        ret = take(pointer, message_ref, info_ref, None)
         if ret == RCL_RET_OK:
             return (ctypes.string_at(message.buffer, message.buffer_length), bytes(info.publisher_gid.data),
                     _message_info(info))
@@ -168,7 +176,7 @@ def take_with_gid(subscription) -> tuple[object, bytes, dict] | None:  # noqa: A
         if not ros_message:
             raise MemoryError(f"could not create a {subscription.msg_type.__name__} message")
         try:
-            ret = take_typed(subscription.handle.pointer, ros_message, ctypes.byref(info), None)
+            ret = take_typed(pointer, ctypes.c_void_p(ros_message), info_ref, None)
             if ret == RCL_RET_OK:
                 pointer = to_py(ros_message)
                 if not pointer:
@@ -179,8 +187,7 @@ def take_with_gid(subscription) -> tuple[object, bytes, dict] | None:  # noqa: A
         finally:
             destroy(ros_message)
         what = "rcl_take"
-    if ret == RCL_RET_SUBSCRIPTION_TAKE_FAILED:
-        reset()
+    if ret == RCL_RET_SUBSCRIPTION_TAKE_FAILED:  # nothing queued (rcl sets no error for it)
         return None
     _raise(ret, what)
     return None

@@ -122,6 +122,8 @@ def guard(subscription, node) -> None:  # noqa: ANN001 - an rclpy Subscription, 
     """Mark a DDS subscription as taking only from the graph's publishers (once `node` has a filter)."""
     subscription._publisher_guard = node
     subscription._deferred = []
+    subscription._guard_topic = subscription.topic_name  # kept: each is a call into rclpy's C++
+    subscription._guard_pointer = gid_take.handle_pointer(subscription)  # the rcl_subscription_t *, for its life
 
 
 def filter_of(subscription) -> PublisherFilter | None:  # noqa: ANN001
@@ -138,7 +140,7 @@ def take_message(subscription) -> tuple | None:  # noqa: ANN001 - an rclpy Subsc
     flt = filter_of(subscription)
     if flt is None:
         return subscription.handle.take_message(subscription.msg_type, subscription.raw)
-    topic = subscription.topic_name
+    topic = subscription._guard_topic
     deferred = subscription._deferred
     i = 0
     unnamed: set[bytes] = set()  # asked once per take
@@ -154,7 +156,8 @@ def take_message(subscription) -> tuple | None:  # noqa: ANN001 - an rclpy Subsc
             return message, info
         flt.ignored += 1
     verdicts = flt._verdicts
-    while (taken := gid_take.take_with_gid(subscription)) is not None:
+    pointer = subscription._guard_pointer
+    while (taken := gid_take.take_with_gid(subscription, pointer)) is not None:
         message, gid, info = taken
         verdict = verdicts.get(gid)
         if verdict is None:
