@@ -28,6 +28,12 @@
     # accepts: matches /[A-Za-z0-9_/]+=[0-9]+; read-only: yes
     # lockstep.expected_subscribers: []  # bringup's own lockstep wiring
 
+    # Full names of the graph's nodes: lockstep inputs are taken only from their publishers (empty: from any
+    # publisher).
+    # type: string_array; unit: -; default: []
+    # accepts: matches /[A-Za-z0-9_/]+; read-only: yes
+    # lockstep.graph_nodes: []  # bringup's own lockstep wiring
+
     # Seconds an invalid lockstep input is tolerated before the node reports a stall.
     # type: double; unit: s; default: 1.0
     # accepts: (0, 60]; read-only: no (may change live)
