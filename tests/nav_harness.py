@@ -65,6 +65,15 @@ class NavRun:
     true_accel_bias: np.ndarray
     surge: np.ndarray  # true u
     filter: object
+    true_current: np.ndarray | None = None  # NED, per step (with a current)
+    current: np.ndarray | None = None  # estimated [c_N, c_E], nan without current states
+    nees_current: np.ndarray | None = None  # [δc_N, δc_E] alone (2 dof)
+    nees_full: np.ndarray | None = None  # position, velocity, attitude and current (11 dof)
+
+    @property
+    def current_error(self) -> np.ndarray:
+        """|estimated − true horizontal current| per step (m/s)."""
+        return np.hypot(*(self.current - self.true_current[:, :2]).T)
 
     @property
     def horizontal_error(self) -> np.ndarray:
@@ -100,19 +109,24 @@ def survey_commands() -> Commands:
 def fly(commands: Commands, duration: float, seed: int, sensors: dict | None = None, params: dict | None = None,
         agility: Agility = Agility(), filter_sensors: dict | None = None, yaw0: float = 0.0,
         depth0: float = 0.0, drop: Callable[[object], bool] | None = None,
-        on_step: Callable[[float, object, NavState], None] | None = None) -> NavRun:
+        on_step: Callable[[float, object, NavState], None] | None = None,
+        current: Callable[[float], np.ndarray] | None = None, seabed_depth: float | None = None) -> NavRun:
     """Fly `duration` s; the filter is configured from `params` over the vehicle file with `filter_sensors`
     (default: the simulated `sensors`), so a test can give the filter other geometry than the truth;
     `drop(sample)` True withholds a sample from the filter (an outage); `on_step(t, filter, truth)` runs
-    after each control step (to poke the filter or read its health)."""
+    after each control step (to poke the filter or read its health). `current(t)`: the water's velocity
+    (NED) the vehicle flies in: it drifts with it (its surge and heave are through the water), and the
+    water track sees the velocity relative to it."""
     sensors = sensors or BIASED_SENSORS
     vehicle = vehicle_with(sensors)
-    suite = SensorSuite(sensors, seed, vehicle.rho, vehicle.gravity, vehicle.geodetic_origin)
+    suite = SensorSuite(sensors, seed, vehicle.rho, vehicle.gravity, vehicle.geodetic_origin, seabed_depth=seabed_depth)
     ekf = make_filter(ekf_config_from_params(params or {}, vehicle_with(filter_sensors or sensors)))
     n_pos = np.array([0.0, 0.0, depth0])
     psi, u, r, w = yaw0, 0.0, 0.0, 0.0
     cmd = (yaw0, 0.0, depth0)
-    rows: dict[str, list] = {k: [] for k in ("t", "truth", "est", "sig", "nees", "bg", "ba", "tbg", "tba", "u")}
+    rows: dict[str, list] = {k: [] for k in ("t", "truth", "est", "sig", "nees", "bg", "ba", "tbg", "tba", "u",
+                                             "tc", "c", "nees_c", "nees_full")}
+    c_now = np.zeros(3) if current is None else np.asarray(current(0.0), dtype=float)
     steps = int(round(duration / DT))
     accel = np.zeros(3)
     for n in range(steps + 1):
@@ -124,12 +138,18 @@ def fly(commands: Commands, duration: float, seed: int, sensors: dict | None = N
             dr = (r_d - r) / agility.tau_rate
             um, rm, wm = u + 0.5 * du * DT, r + 0.5 * dr * DT, w + 0.5 * dw * DT
             psim = psi + 0.5 * (r + rm) * 0.5 * DT
-            n_pos = n_pos + DT * np.array([um * math.cos(psim), um * math.sin(psim), wm])
+            c_mid = c_now if current is None else np.asarray(current(t - 0.5 * DT), dtype=float)
+            n_pos = n_pos + DT * (np.array([um * math.cos(psim), um * math.sin(psim), wm]) + c_mid)
             psi = wrap_angle(psi + rm * DT)
             u, r, w = u + du * DT, r + dr * DT, w + dw * DT
+            c_now = c_now if current is None else np.asarray(current(t), dtype=float)
             accel = np.array([du, 0.0, dw])
-        truth = NavState(n_pos.copy(), quaternion_from_euler(0.0, 0.0, psi), np.array([u, 0.0, w, 0.0, 0.0, r]))
-        batch = suite.sample(n, DT, truth, accel)
+        drift = _body_current(psi, c_now)  # R^T c: the current seen in body axes
+        if current is not None and n > 0:  # d/dt (R^T c) = -omega x R^T c for a current steady over the step
+            accel = accel - np.cross([0.0, 0.0, r], drift)
+        truth = NavState(n_pos.copy(), quaternion_from_euler(0.0, 0.0, psi),
+                         np.array([u + drift[0], drift[1], w + drift[2], 0.0, 0.0, r]))
+        batch = suite.sample(n, DT, truth, accel, c_now)
         if drop is not None:
             batch = [smp for smp in batch if not drop(smp)]
         if n == 0:
@@ -145,9 +165,35 @@ def fly(commands: Commands, duration: float, seed: int, sensors: dict | None = N
             on_step(t, ekf, truth)
         cmd = commands(t, truth)
         _record(rows, t, truth, ekf, suite)
+        _record_current(rows, truth, ekf, c_now)
     return NavRun(np.array(rows["t"]), np.array(rows["truth"]), np.array(rows["est"]), np.array(rows["sig"]),
                   np.array(rows["nees"]), np.array(rows["bg"]), np.array(rows["ba"]), np.array(rows["tbg"]),
-                  np.array(rows["tba"]), np.array(rows["u"]), ekf)
+                  np.array(rows["tba"]), np.array(rows["u"]), ekf, np.array(rows["tc"]), np.array(rows["c"]),
+                  np.array(rows["nees_c"]), np.array(rows["nees_full"]))
+
+
+def _body_current(psi: float, c: np.ndarray) -> np.ndarray:
+    """R(ψ)^T c for a level vehicle."""
+    cs, sn = math.cos(psi), math.sin(psi)
+    return np.array([cs * c[0] + sn * c[1], -sn * c[0] + cs * c[1], c[2]])
+
+
+def _record_current(rows: dict, truth: NavState, ekf, c_true: np.ndarray) -> None:
+    rows["tc"].append(c_true.copy())
+    c_hat = getattr(ekf, "current_ned", lambda: None)()
+    if c_hat is None or not ekf.initialised:
+        rows["c"].append(np.full(2, math.nan))
+        rows["nees_c"].append(math.nan)
+        rows["nees_full"].append(math.nan)
+        return
+    P = ekf.covariance()
+    ec = c_true[:2] - c_hat[:2]
+    rows["c"].append(c_hat[:2].copy())
+    rows["nees_c"].append(float(ec @ np.linalg.solve(P[15:17, 15:17], ec)))
+    e9 = _errors(ekf, truth)
+    e = np.concatenate([e9, ec])
+    idx = np.r_[0:9, 15:17]
+    rows["nees_full"].append(float(e @ np.linalg.solve(P[np.ix_(idx, idx)], e)))
 
 
 def _record(rows: dict, t: float, truth: NavState, ekf, suite: SensorSuite) -> None:
@@ -175,6 +221,12 @@ def _record(rows: dict, t: float, truth: NavState, ekf, suite: SensorSuite) -> N
 
 def _nees(ekf, truth: NavState, P: np.ndarray) -> float:
     """NEES of [δp, δv (NED), δθ (body)] with the truth against the filter's 9 x 9 covariance block."""
+    e = _errors(ekf, truth)
+    return float(e @ np.linalg.solve(P[0:9, 0:9], e))
+
+
+def _errors(ekf, truth: NavState) -> np.ndarray:
+    """[δp, δv (NED), δθ (body)]: truth minus estimate."""
     from auv_common.rotations import rotation_matrix
 
     x = ekf.nominal()
@@ -182,6 +234,4 @@ def _nees(ekf, truth: NavState, P: np.ndarray) -> float:
     dq = quat_multiply(np.array([q_hat[0], -q_hat[1], -q_hat[2], -q_hat[3]]), truth.quaternion)
     dtheta = 2.0 * np.sign(dq[0] or 1.0) * dq[1:]
     v_true = rotation_matrix(truth.quaternion) @ truth.velocity_body[:3]
-    e = np.concatenate([truth.position_ned - x[0:3], v_true - x[3:6], dtheta])
-    S = P[0:9, 0:9]
-    return float(e @ np.linalg.solve(S, e))
+    return np.concatenate([truth.position_ned - x[0:3], v_true - x[3:6], dtheta])

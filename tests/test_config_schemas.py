@@ -90,7 +90,7 @@ def test_schemas_are_closed_and_carry_the_ranges(name: str) -> None:
         depth = schema["$defs"]["InitialStateModel"]["properties"]["depth"]
         assert (depth["minimum"], depth["maximum"]) == (0.0, 11_000.0)
         assert schema["$defs"]["SensorOutageModel"]["properties"]["sensor"]["enum"] == [
-            "imu", "dvl", "pressure", "usbl", "gps"]
+            "imu", "dvl", "dvl_water", "pressure", "usbl", "gps"]
     if name == "nps_auv2_vehicle":
         assert schema["$defs"]["XCoefficients"]["properties"]["Xudot"]["maximum"] == 0.0  # positive added mass
 

@@ -10,7 +10,7 @@ import pytest
 
 from auv_common.config import ConfigError
 from auv_estimation.ekf import Ekf
-from auv_estimation.ekf_config import DEFAULT_PROCESS_NOISE, MEASUREMENTS, EkfConfig, ekf_config_from_params
+from auv_estimation.ekf_config import DEFAULT_PROCESS_NOISE, INS_MEASUREMENTS, EkfConfig, ekf_config_from_params
 
 pytestmark = pytest.mark.unit
 
@@ -19,7 +19,7 @@ def test_empty_params_give_the_defaults():
     cfg = ekf_config_from_params({})
     ref = EkfConfig()
     assert np.array_equal(cfg.process_noise, DEFAULT_PROCESS_NOISE)
-    assert cfg.gate_sigma == dict.fromkeys(MEASUREMENTS, 5.0)
+    assert cfg.gate_sigma == dict.fromkeys(INS_MEASUREMENTS, 5.0)
     assert (cfg.water_density, cfg.gravity, cfg.atmospheric_pressure) == (1025.0, 9.81, 101325.0)
     assert (cfg.datum_latitude, cfg.datum_longitude) == (ref.datum_latitude, ref.datum_longitude)
 

@@ -61,6 +61,7 @@ _CONSUMERS = {
     _t.ACTUATOR_SATURATION: ("planner",),  # supervision's saturation monitor
 }
 _TORPEDO_CONSUMERS = {_t.ESTIMATE: ("planner", "controller", "thrusters")}
+_OPTIONAL_TOPICS = (*(_t.SENSOR_TOPICS[k] for k in _t.OPTIONAL_SENSOR_KEYS), _t.CURRENT)
 
 
 def contract_topics(namespace: str = DEFAULT_NAMESPACE) -> tuple[str, ...]:
@@ -68,14 +69,24 @@ def contract_topics(namespace: str = DEFAULT_NAMESPACE) -> tuple[str, ...]:
     return tuple(_t.resolve(topic, namespace) for topic in _CONTRACT)
 
 
-def recorded_topics(namespace: str = DEFAULT_NAMESPACE) -> tuple[str, ...]:
-    """Every topic of the graph the bag records from the first step, resolved under the namespace."""
-    return tuple(_t.resolve(topic, namespace) for topic in _RECORDED)
+def recorded_topics(namespace: str = DEFAULT_NAMESPACE, optional: tuple[str, ...] = ()) -> tuple[str, ...]:
+    """Every topic of the graph the bag records from the first step, resolved under the namespace.
+
+    optional: the vehicle's optional topics (topics.optional_topics: a water-track DVL, the current).
+    """
+    return tuple(_t.resolve(topic, namespace) for topic in (*_RECORDED, *optional))
 
 
-def lockstep_consumers(namespace: str = DEFAULT_NAMESPACE, torpedo: bool = False) -> dict[str, tuple[str, ...]]:
-    """Resolved lockstep topic -> the nodes that consume it (torpedo vehicles: the thrusters read the estimate)."""
+def lockstep_consumers(namespace: str = DEFAULT_NAMESPACE, torpedo: bool = False,
+                       optional: tuple[str, ...] = ()) -> dict[str, tuple[str, ...]]:
+    """Resolved lockstep topic -> the nodes that consume it (torpedo vehicles: the thrusters read the estimate).
+
+    A vehicle's optional sensor topics and the current appear only when it has them (`optional`).
+    """
     table = {**_CONSUMERS, **(_TORPEDO_CONSUMERS if torpedo else {})}
+    table = {t: nodes for t, nodes in table.items() if t not in _OPTIONAL_TOPICS or t in optional}
+    if _t.CURRENT in optional:
+        table[_t.CURRENT] = ("planner",)
     return {_t.resolve(topic, namespace): nodes for topic, nodes in table.items()}
 
 
@@ -104,6 +115,7 @@ RUN_DESCRIPTION_PARAMETERS = {
     "free_running": "--free-running", "free_running.real_time_factor": "--real-time-factor",
     # the graph's own lockstep wiring, from the nodes bringup starts (a wrong list hangs the start)
     "lockstep.expected_subscribers": "",
+    "current_input": "the estimator's ekf.estimate_current (with a vehicle whose DVL has a water track)",
 }
 MAX_REAL_TIME_FACTOR = 100.0
 
@@ -750,6 +762,10 @@ class GraphRun:
         """The vehicles' namespaces: the run's one, or the fleet's in file order."""
         return list(self.members) if self.fleet is not None else [_t.check_namespace(self.options.namespace)]
 
+    def _members_by_namespace(self) -> list[tuple[str, GraphRun]]:
+        """(namespace, the GraphRun describing that vehicle): the fleet's members, or this run alone."""
+        return list(self.members.items()) if self.fleet is not None else [(self.namespaces()[0], self)]
+
     def _resolved_scenario(self, raw: dict, explicit: RunOptions) -> dict:
         """The scenario mapping every node is given: the file's, with the resolved options written over it."""
         o = self.options
@@ -900,11 +916,27 @@ class GraphRun:
         """`topic=count` for every lockstep topic: its consumer nodes plus the recorder."""
         from auv_common.nps_auv2_params import NpsAuv2Params
 
-        consumers = lockstep_consumers(self.options.namespace, torpedo=isinstance(self.vehicle, NpsAuv2Params))
+        optional = self.optional_topics()
+        consumers = lockstep_consumers(self.options.namespace, torpedo=isinstance(self.vehicle, NpsAuv2Params),
+                                       optional=optional)
         counts = {topic: len(nodes) + 1 for topic, nodes in consumers.items()}
-        for topic in recorded_topics(self.options.namespace):
+        for topic in recorded_topics(self.options.namespace, optional):
             counts.setdefault(topic, 1)
         return [f"{topic}={n}" for topic, n in sorted(counts.items())]
+
+    def estimates_current(self) -> bool:
+        """The estimator will estimate (and publish) the current: flown water track, ekf.estimate_current not off."""
+        from auv_estimation.ekf_config import estimates_current
+
+        ekf = {k.removeprefix("ekf."): v for k, v in {**getattr(self, "params_values", {}).get("estimator", {}),
+                                                        **self.options.extra_parameters.get("estimator", {})}.items()
+               if k.startswith("ekf.")}
+        return estimates_current(ekf, self.scenario.vehicle_params().sensors)
+
+    def optional_topics(self) -> tuple[str, ...]:
+        """This vehicle's optional topics (relative): its water-track DVL's and, if estimated, the current."""
+        topics = _t.optional_topics(self.scenario.vehicle_params().sensors)
+        return tuple(t for t in topics if t != _t.CURRENT or self.estimates_current())
 
     def _fleet_expected_subscribers(self) -> list[str]:
         """Every vehicle's `topic=count` entries together (each node checks only its own endpoints)."""
@@ -955,6 +987,8 @@ class GraphRun:
             "planner": {"mission": mission, "vehicle": vehicle, **sim_time},
             "controller": {"controller": o.controller, "vehicle": vehicle, **sim_time},
         }
+        if self.estimates_current():  # absent otherwise: the planner's default (False), the params as before
+            params["planner"]["current_input"] = True
         reports = failure_reports_parameter(self.scenario.faults.reports())
         if reports:  # an empty list in a params file has no type for rcl; the default is already []
             params["thrusters"]["failure_reports"] = reports
@@ -1402,7 +1436,8 @@ class GraphRun:
 
     def _wait_for_graph(self, node, executor) -> None:
         expected = {(label.rpartition("/")[2], namespace) for label, _m, namespace in self.processes()}
-        recorded = [t for ns in self.namespaces() for t in recorded_topics(ns)]
+        recorded = [t for ns, member in self._members_by_namespace()
+                    for t in recorded_topics(ns, member.optional_topics())]
 
         def connected() -> bool:
             nodes = node.get_node_names_and_namespaces()

@@ -20,11 +20,14 @@ class NavState:
 
     position_ned: [N, E, D] in m. quaternion: body FRD -> NED, [w, x, y, z].
     velocity_body: [u, v, w, p, q, r] in FRD (m/s, rad/s).
+    current_ned: the water current over ground [N, E, D] (m/s) where the estimator estimates it (a
+    water-track DVL), else None: guidance feeds it forward (crab angle), control may too.
     """
 
     position_ned: np.ndarray = _zeros(3)
     quaternion: np.ndarray = field(default_factory=lambda: np.array([1.0, 0.0, 0.0, 0.0]))
     velocity_body: np.ndarray = _zeros(6)
+    current_ned: np.ndarray | None = None
 
 
 @dataclass

@@ -19,7 +19,17 @@ import numpy as np
 from pydantic import Field, create_model, model_validator
 
 from auv_common.rigid_body import is_positive_definite, rigid_body_mass_matrix
-from auv_common.schema import FieldError, GeodeticOriginModel, Number, Section, Text, number, validate, vector
+from auv_common.schema import (
+    SENSORS_DESCRIPTION,
+    FieldError,
+    GeodeticOriginModel,
+    Number,
+    Section,
+    Text,
+    number,
+    validate,
+    vector,
+)
 
 MODEL = "nps_auv2"
 
@@ -279,7 +289,7 @@ class NpsAuv2Model(Section):
     cross_flow: CrossFlowModel
     propulsion: PropulsionModel
     actuators: ActuatorsModel
-    sensors: dict[str, Any]
+    sensors: Annotated[dict[str, Any], Field(description=SENSORS_DESCRIPTION)]
     geodetic_origin: GeodeticOriginModel
 
     @model_validator(mode="after")

@@ -44,6 +44,20 @@ class DvlSample:
 
 
 @dataclass(frozen=True, eq=False, slots=True)
+class WaterTrackSample:
+    """Water-track velocity: the DVL head's velocity relative to the water, in the DVL's axes (m/s).
+
+    Bottom-track minus water-track is the current (seen through the attitude): what makes it observable.
+    valid False: the ping found no usable water layer (too close to the seabed, or lost); velocity NaN.
+    """
+
+    t: float
+    velocity: np.ndarray
+    var: np.ndarray | float
+    valid: bool = True
+
+
+@dataclass(frozen=True, eq=False, slots=True)
 class PressureSample:
     """Absolute pressure in Pa (atmospheric + rho g depth), variance in Pa^2."""
 
@@ -73,4 +87,4 @@ class GpsSample:
     var_vertical: float = 0.0
 
 
-Sample = ImuSample | DvlSample | PressureSample | UsblSample | GpsSample
+Sample = ImuSample | DvlSample | WaterTrackSample | PressureSample | UsblSample | GpsSample

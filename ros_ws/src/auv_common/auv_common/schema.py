@@ -203,3 +203,11 @@ def json_schema(model: type[BaseModel], title: str) -> dict[str, Any]:
     """The model's JSON Schema (draft 2020-12) with a title and $schema, as shipped in schemas/."""
     schema = model.model_json_schema()
     return {"$schema": "https://json-schema.org/draft/2020-12/schema", **schema, "title": title}
+
+
+# The `sensors:` block is read (and checked, field by field) by the simulator's sensor models.
+SENSORS_DESCRIPTION = (
+    "Sensor suite, checked by auv_dynamics.sensors: imu, dvl (bottom track), dvl_water (the DVL's water track: "
+    "velocity through the water, its own rate/noise/min_altitude/max_altitude/dropout; enables the estimator's "
+    "current states), pressure, usbl, gps; each {rate (Hz), noise, ...}."
+)

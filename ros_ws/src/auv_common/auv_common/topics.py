@@ -18,11 +18,13 @@ DIAGNOSTICS = "/diagnostics"
 GROUND_TRUTH = "ground_truth/odometry"
 IMU = "imu/data"
 DVL = "dvl/twist"
+DVL_WATER = "dvl/water_track"  # water-track velocity (through the water), only from a DVL that has it
 PRESSURE = "pressure"
 USBL = "usbl/pose"
 GPS = "gps/fix"
 SIM_STEP = "sim/step"
 ESTIMATE = "odometry/filtered"
+CURRENT = "current"  # the estimator's water current (map ENU), only while the filter estimates it
 ESTIMATOR_SET_POSE = "set_pose"  # operator input of the estimator (robot_localization's name)
 # Topics a node subscribes to that only an operator publishes: bringup records them only if published.
 OPERATOR_INPUTS = (ESTIMATOR_SET_POSE,)
@@ -36,8 +38,25 @@ ACTUATOR_SATURATION = "actuators/saturation"
 ACTUATOR_STATE = "actuators/state"
 
 # Sensor key (the step manifest's key, the fault schema's sensor name) -> topic, in fusion order.
-SENSOR_TOPICS: dict[str, str] = {"imu": IMU, "dvl": DVL, "pressure": PRESSURE, "usbl": USBL, "gps": GPS}
+SENSOR_TOPICS: dict[str, str] = {"imu": IMU, "dvl": DVL, "dvl_water": DVL_WATER, "pressure": PRESSURE, "usbl": USBL,
+                                  "gps": GPS}
 SENSOR_KEYS: tuple[str, ...] = tuple(SENSOR_TOPICS)
+# Sensors on the wire (a publisher, a manifest entry) only for a vehicle that configures them, so the
+# bag of a vehicle without one is the bag it was before the sensor existed.
+OPTIONAL_SENSOR_KEYS: tuple[str, ...] = ("dvl_water",)
+
+
+def flown_sensor_keys(configured: object) -> tuple[str, ...]:
+    """The sensor keys a vehicle puts on the wire: every base key, plus the optional ones it configures."""
+    names = set(configured) if isinstance(configured, dict | list | tuple | set | frozenset) else set()
+    return tuple(k for k in SENSOR_KEYS if k not in OPTIONAL_SENSOR_KEYS or k in names)
+
+
+def optional_topics(configured: object) -> tuple[str, ...]:
+    """The relative topics a vehicle with these sensors adds to the graph: its optional sensors' topics,
+    and the estimator's current, which water-track makes observable."""
+    keys = [k for k in flown_sensor_keys(configured) if k in OPTIONAL_SENSOR_KEYS]
+    return (*(SENSOR_TOPICS[k] for k in keys), *((CURRENT,) if "dvl_water" in keys else ()))
 
 LOCKSTEP_STATUS_SERVICE = "~/lockstep_status"
 

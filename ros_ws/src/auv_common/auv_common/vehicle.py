@@ -20,6 +20,7 @@ from auv_common.config import named_file, packaged_config_dir, read_mapping
 from auv_common.nps_auv2_params import NpsAuv2Params, load_nps_auv2
 from auv_common.rigid_body import is_positive_definite, rigid_body_mass_matrix
 from auv_common.schema import (
+    SENSORS_DESCRIPTION,
     FieldError,
     GeodeticOriginModel,
     Number,
@@ -344,7 +345,7 @@ class VehicleModel(Section):
     # at least one: a thruster vehicle without thrusters has no actuator (nothing could steer it)
     thrusters: Annotated[list[ThrusterModel], Field(min_length=1, max_length=MAX_THRUSTERS,
                                                     description="1 to 64 thrusters: a thruster vehicle needs one")]
-    sensors: dict[str, Any] = {}
+    sensors: Annotated[dict[str, Any], Field(description=SENSORS_DESCRIPTION)] = {}
     geodetic_origin: GeodeticOriginModel | None = None
     locked_dofs: list[Literal[DOF_NAMES]] = []
 

@@ -14,7 +14,7 @@ to `at` (the last physics step before it; at t = 0 the first command) — whatev
 commanded. `reported_after` (s, >= 0) is when the autopilot's thruster node is told
 (at + reported_after); without it the autopilot is never told.
 
-Sensor outages: during [start, end) the sensor (imu, dvl, pressure, usbl, gps; one configured on
+Sensor outages: during [start, end) the sensor (imu, dvl, dvl_water, pressure, usbl, gps; one configured on
 the vehicle after the scenario's overrides) publishes nothing: a sample measured or due for
 delivery in the window is dropped. Its noise is still drawn, so outside the window the samples
 are bit-identical to a run without the outage. Windows of one sensor must not overlap.
@@ -36,7 +36,7 @@ from auv_common.schema import FieldError, Number, Section, Text, number, validat
 from auv_common.stamps import NS_PER_S
 
 THRUSTER_MODES = ("dead", "stuck")
-SENSORS = ("imu", "dvl", "pressure", "usbl", "gps")
+SENSORS = ("imu", "dvl", "dvl_water", "pressure", "usbl", "gps")
 
 
 def seconds_to_ns(t: float) -> int:

@@ -22,10 +22,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from geometry_msgs.msg import PoseWithCovarianceStamped, TwistWithCovarianceStamped
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import FluidPressure, Imu, JointState, NavSatFix
+from sensor_msgs.msg import JointState
 
 from auv_common import topics
 from auv_common.lockstep import MANIFEST_STATUS, StepJoin, encode_manifest
@@ -36,13 +35,12 @@ from auv_common.ros.graph_node import GraphNode
 from auv_common.ros.lockstep_port import LockstepPort
 from auv_common.ros.node_main import run_node
 from auv_common.ros.parameters import declare_from_specs, frame_ids, guard_live_parameters
-from auv_common.samples import DvlSample
 from auv_common.seeds import vehicle_seed
 from auv_common.stamps import stamp_to_ns
 from auv_dynamics.parameters import SIMULATOR_PARAMETERS
 from auv_dynamics.scenario import load_scenario, scenario_file
 from auv_dynamics.simulator import SimClock, Simulator, disturbances_from_scenario
-from auv_dynamics.simulator_node import SimulatorNode, actuators_from_joint_state
+from auv_dynamics.simulator_node import SimulatorNode, actuators_from_joint_state, sensor_publishers, unpublished_reason
 
 FLEET_SIMULATOR_PARAMETERS: tuple[ParamSpec, ...] = (
     *SIMULATOR_PARAMETERS,
@@ -52,8 +50,6 @@ FLEET_SIMULATOR_PARAMETERS: tuple[ParamSpec, ...] = (
               type="string_array", read_only=True),
 )
 FLEET_SIMULATOR_SPECS = spec_table(FLEET_SIMULATOR_PARAMETERS)
-_SENSOR_TYPES = {"imu": Imu, "dvl": TwistWithCovarianceStamped, "pressure": FluidPressure,
-                 "usbl": PoseWithCovarianceStamped, "gps": NavSatFix}
 
 
 @dataclass
@@ -67,6 +63,7 @@ class _Vehicle:
     step_pub: object = None
     sensor_pubs: dict = field(default_factory=dict)
     dvl_lost: int = 0
+    unpublished: dict = field(default_factory=lambda: {"dvl_no_bottom_lock": 0})
 
 
 class FleetSimulatorNode(SimulatorNode):
@@ -99,8 +96,9 @@ class FleetSimulatorNode(SimulatorNode):
             v = _Vehicle(ns, sim, topics.resolve(topics.ACTUATOR_STATE, ns))
             v.truth_pub = self.port.publisher(Odometry, topics.resolve(topics.GROUND_TRUTH, ns))
             v.step_pub = self.port.publisher(DiagnosticArray, topics.resolve(topics.SIM_STEP, ns))
-            v.sensor_pubs = {key: self.port.publisher(_SENSOR_TYPES[key], topics.resolve(topic, ns))
-                             for key, topic in topics.SENSOR_TOPICS.items()}
+            v.sensor_pubs = sensor_publishers(self.port, sim.sensors.rates, ns)
+            if "dvl_water" in v.sensor_pubs:
+                v.unpublished["dvl_water_invalid"] = 0
             self.port.subscription(JointState, v.state_topic, lambda msg, v=v: self._on_vehicle_state(v, msg))
             self.fleet.append(v)
             self.get_logger().info(f"/{ns}: vehicle '{sim.vehicle.name}' "
@@ -161,7 +159,7 @@ class FleetSimulatorNode(SimulatorNode):
         values: dict[str, object] = {"sim_time": t_ns / 1e9, "step": self.sim.step_index}
         for v, vehicle_samples in zip(self.fleet, samples, strict=True):
             self._publish_vehicle(v, vehicle_samples, t_ns)
-            values[f"{v.namespace}.dvl_no_bottom_lock"] = v.dvl_lost
+            values.update({f"{v.namespace}.{name}": n for name, n in v.unpublished.items()})
             values.update({f"{v.namespace}.{name}_dropouts": n for name, n in sorted(v.sim.sensors.dropouts.items())})
             values.update({f"{v.namespace}.{k}": x for k, x in v.sim.fault_values().items()})
             for text in v.sim.fault_events():
@@ -171,10 +169,12 @@ class FleetSimulatorNode(SimulatorNode):
         self.clock_pub.publish(Clock(clock=time_msg(t_ns)))
 
     def _publish_vehicle(self, v: _Vehicle, samples: list, t_ns: int) -> None:
-        listed: dict[str, list[int]] = {key: [] for key in topics.SENSOR_KEYS}
+        listed: dict[str, list[int]] = {key: [] for key in v.sensor_pubs}
         for sample in samples:
-            if isinstance(sample, DvlSample) and not sample.bottom_lock:
-                v.dvl_lost += 1
+            reason = unpublished_reason(sample)
+            if reason is not None:
+                v.unpublished[reason] += 1
+                v.dvl_lost = v.unpublished["dvl_no_bottom_lock"]
                 continue
             key, message = self._sensor_message(sample)
             v.sensor_pubs[key].publish(message)

@@ -17,6 +17,13 @@ Realism, all off by default (a vehicle file without these keys behaves exactly a
     DvlSample with bottom_lock=False and NaN velocity (the node must not publish it as a twist;
     it reports the loss on /diagnostics). Noise is drawn on every ping, so the noise of ping k
     never depends on the lock history.
+  * DVL water track (`dvl_water`, its own section: only a vehicle that has it gets it): the same head
+    measures its velocity relative to the water, C^T (nu1 - R^T v_c + omega x r) with the current v_c
+    at the vehicle, with its own rate, noise and stream (seed, "dvl_water"), so the bottom-track
+    samples are bit-identical with or without it. It needs water under the head: with a seabed it is
+    valid only for altitudes within [min_altitude, max_altitude] (the reference layer clear of the
+    bottom), and each ping is lost with probability `dropout` (stream (seed, "dvl_water.dropout")).
+    An invalid ping returns a WaterTrackSample with valid=False and NaN velocity. Geometry: the DVL's.
   * Acoustic fixes (USBL): a fix measured at ping time t is delivered `delay` s later, stamped
     t; each ping is lost with probability `dropout` (stream (seed, "usbl.dropout")). sample()
     returns what is DELIVERED on the step, each sample stamped with its measurement time.
@@ -41,7 +48,7 @@ from auv_common.frames import quat_multiply
 from auv_common.geodesy import ned_to_geodetic
 from auv_common.nav_types import NavState
 from auv_common.rotations import rotation_matrix
-from auv_common.samples import DvlSample, GpsSample, ImuSample, PressureSample, Sample, UsblSample
+from auv_common.samples import DvlSample, GpsSample, ImuSample, PressureSample, Sample, UsblSample, WaterTrackSample
 from auv_common.sensor_geometry import GEOMETRY_FIELDS, SensorGeometry, sensor_geometry
 from auv_common.vehicle import DEFAULT_GEODETIC_ORIGIN
 from auv_dynamics.faults import FaultSchedule
@@ -63,6 +70,7 @@ _SCHEMA: dict[str, tuple[tuple[str, ...], dict[str, float]]] = {
         },
     ),
     "dvl": (("rate", "noise"), {"min_altitude": 0.0, "max_altitude": math.inf}),
+    "dvl_water": (("rate", "noise"), {"min_altitude": 0.0, "max_altitude": math.inf, "dropout": 0.0}),
     "pressure": (("rate", "noise"), {"atmospheric": 101325.0}),
     "usbl": (("rate", "noise"), {"delay": 0.0, "dropout": 0.0}),
     "gps": (("rate", "noise"), {"max_depth": 0.15}),
@@ -210,11 +218,17 @@ class SensorSuite:
                         raise section.error(key, str(exc).split(": ", 1)[-1]) from None
                 params = _parse_sensor(section, required, optional, GEOMETRY_FIELDS if geometry else ())
                 self.sensors[name] = _Sensor(name, params, self.seed, geometry)
-        dvl = self.sensors.get("dvl")
-        if dvl is not None and not dvl.params["min_altitude"] < dvl.params["max_altitude"]:
-            raise fields.section("dvl").error("min_altitude", f"must be < max_altitude {dvl.params['max_altitude']:g}")
+        for name in ("dvl", "dvl_water"):
+            sensor = self.sensors.get(name)
+            if sensor is not None and not sensor.params["min_altitude"] < sensor.params["max_altitude"]:
+                raise fields.section(name).error("min_altitude",
+                                                 f"must be < max_altitude {sensor.params['max_altitude']:g}")
+        if "dvl_water" in self.sensors:  # the same transducer head as the bottom track
+            self.sensors["dvl_water"].geometry = sensor_geometry(fields.data, "dvl")
         self._bias = _ImuBias(self.sensors["imu"].params, self.seed) if "imu" in self.sensors else None
         self._dropout_rng = sensor_rng(self.seed, "usbl.dropout")
+        self._water_dropout_rng = sensor_rng(self.seed, "dvl_water.dropout")
+        self._current = np.zeros(3)  # NED current at the vehicle on the step being sampled
         self.dropouts: dict[str, int] = {name: 0 for name in self.sensors if "dropout" in self.sensors[name].params}
         self.outages = outages if outages is not None else FaultSchedule()
         unknown = sorted({o.sensor for o in self.outages.sensor_outages} - set(self.sensors))
@@ -236,18 +250,24 @@ class SensorSuite:
         """Configured sensors and their rates in Hz."""
         return {name: s.rate for name, s in self.sensors.items()}
 
-    def sample(self, step: int, step_dt: float, state: NavState, accel_body: np.ndarray) -> list[Sample]:
+    def sample(self, step: int, step_dt: float, state: NavState, accel_body: np.ndarray,
+               current_ned: np.ndarray | None = None) -> list[Sample]:
         """Samples DELIVERED on physics step `step` (time step * step_dt), in fixed sensor order.
 
         Each is stamped with its measurement time: a delayed acoustic fix comes out `delay` s after
         its ping, stamped with the ping time, on the first step with (step − ping step)·step_dt >= delay.
         accel_body is d(nu1)/dt in FRD, the kinematic body acceleration the simulator integrates.
         A sensor fires at most once per step, so every rate must be <= 1 / step_dt.
+        current_ned: the water's velocity at the vehicle (NED, m/s; None = still water), for the water track.
         """
         if step_dt != self._checked_dt:
             self._check_rates(step_dt)
         t = step * step_dt
         self._step = step
+        if current_ned is not None:
+            self._current = np.asarray(current_ned, dtype=float)
+        elif self._current.any():
+            self._current = np.zeros(3)
         out: list[Sample] = []
         silent = {name for name in self.outage_suppressed if self.outages.in_outage(name, round(t * 1e9))}
         for sensor in self.sensors.values():
@@ -296,6 +316,25 @@ class SensorSuite:
         if not self.bottom_lock(float(state.position_ned[2])):
             return DvlSample(t, np.full(3, math.nan), np.full(3, sigma * sigma), bottom_lock=False)
         return DvlSample(t, v, np.full(3, sigma * sigma))
+
+    def _dvl_water(self, s: _Sensor, t: float, state: NavState, accel_body: np.ndarray) -> WaterTrackSample | None:
+        """Through-water velocity of the head; noise drawn on every ping, then range and dropout decide."""
+        sigma = s.params["noise"]
+        nu = np.asarray(state.velocity_body, float)
+        relative = nu[0:3] - rotation_matrix(state.quaternion).T @ self._current  # nu1 - R^T v_c, FRD
+        v = s.geometry.rotation.T @ (relative + np.cross(nu[3:6], s.geometry.lever_arm))
+        v = v + sigma * s.rng.standard_normal(3)
+        if s.params["dropout"] > 0.0 and self._water_dropout_rng.random() < s.params["dropout"]:
+            self.dropouts["dvl_water"] += 1
+            return None
+        if not self._altitude_in(s, float(state.position_ned[2])):
+            return WaterTrackSample(t, np.full(3, math.nan), np.full(3, sigma * sigma), valid=False)
+        return WaterTrackSample(t, v, np.full(3, sigma * sigma))
+
+    def _altitude_in(self, s: _Sensor, depth: float) -> bool:
+        if self.seabed_depth is None:
+            return True
+        return s.params["min_altitude"] <= self.seabed_depth - depth <= s.params["max_altitude"]
 
     def bottom_lock(self, depth: float) -> bool:
         """True if the DVL finds the bottom from this depth: altitude within [min_altitude, max_altitude]."""

@@ -139,7 +139,8 @@ class Simulator:
         """Sensor samples due at t = 0 (before the first step)."""
         self.applied = self.thruster_faults.apply(0, self.actuators)
         self.acceleration = self._acceleration(0.0)
-        return self.sensors.sample(0, self.clock.physics_dt, self.state(), self.acceleration[:3])
+        return self.sensors.sample(0, self.clock.physics_dt, self.state(), self.acceleration[:3],
+                                   self.current.velocity(0.0))
 
     def advance(self) -> list:
         """Integrate one control step; return the sensor samples delivered inside it, in time order."""
@@ -154,7 +155,8 @@ class Simulator:
             self.x = step_vehicle(self.model, self.x, self.applied, dt, self.current.velocity(t), tau_env)
             self.physics_index += 1
             self.acceleration = self._acceleration(self.t_ns / NS_PER_S)
-            samples.extend(self.sensors.sample(self.physics_index, dt, self.state(), self.acceleration[:3]))
+            samples.extend(self.sensors.sample(self.physics_index, dt, self.state(), self.acceleration[:3],
+                                               self.current.velocity(self.t_ns / NS_PER_S)))
         return samples
 
     def _environment_wrench(self, t: float) -> np.ndarray:

@@ -45,7 +45,7 @@ from auv_common.ros.parameters import (
 )
 from auv_common.ros.qos import LOCKSTEP_QOS
 from auv_common.rotations import quaternion_from_euler
-from auv_common.samples import DvlSample, GpsSample, ImuSample, PressureSample, UsblSample
+from auv_common.samples import DvlSample, GpsSample, ImuSample, PressureSample, UsblSample, WaterTrackSample
 from auv_common.stamps import stamp_to_ns
 from auv_common.vehicle import load_vehicle, vehicle_file
 from auv_dynamics.environment import ConstantCurrent
@@ -61,6 +61,24 @@ NOT_MEASURED = -1.0  # REP/sensor_msgs convention: a covariance of -1 marks an a
 JOINT_FIELD = {"thruster": "effort", "fin": "position", "propeller": "velocity"}
 RPM_PER_RAD_S = 60.0 / (2.0 * math.pi)
 SIMULATOR_SPECS = spec_table(SIMULATOR_PARAMETERS)
+SENSOR_TYPES = {"imu": Imu, "dvl": TwistWithCovarianceStamped, "dvl_water": TwistWithCovarianceStamped,
+                "pressure": FluidPressure, "usbl": PoseWithCovarianceStamped, "gps": NavSatFix}
+
+
+def unpublished_reason(sample: object) -> str | None:
+    """The diagnostics counter of a sample a real driver would not publish (no velocity), else None."""
+    if isinstance(sample, DvlSample) and not sample.bottom_lock:
+        return "dvl_no_bottom_lock"
+    if isinstance(sample, WaterTrackSample) and not sample.valid:
+        return "dvl_water_invalid"
+    return None
+
+
+def sensor_publishers(port: LockstepPort, configured: object, namespace: str | None = None) -> dict:
+    """Sensor key -> publisher for every key the vehicle puts on the wire (topics.flown_sensor_keys)."""
+    return {key: port.publisher(SENSOR_TYPES[key], topics.SENSOR_TOPICS[key] if namespace is None
+                                else topics.resolve(topics.SENSOR_TOPICS[key], namespace))
+            for key in topics.flown_sensor_keys(configured)}
 
 
 def _diag9(var: np.ndarray) -> list[float]:
@@ -142,9 +160,7 @@ class SimulatorNode(GraphNode):
         self.clock_pub = self.port.publisher(Clock, topics.CLOCK)
         self.truth_pub = self.port.publisher(Odometry, topics.GROUND_TRUTH)
         self.step_pub = self.port.publisher(DiagnosticArray, topics.SIM_STEP)
-        types = {"imu": Imu, "dvl": TwistWithCovarianceStamped, "pressure": FluidPressure,
-                 "usbl": PoseWithCovarianceStamped, "gps": NavSatFix}
-        self.sensor_pubs = {key: self.port.publisher(types[key], topic) for key, topic in topics.SENSOR_TOPICS.items()}
+        self.sensor_pubs = sensor_publishers(self.port, self.sim.sensors.rates)
         self.join = StepJoin((topics.ACTUATOR_STATE,), clock.step_ns)
         self.port.subscription(JointState, topics.ACTUATOR_STATE, self._on_actuator_state)
         self.port.waiting_for = self._waiting_for
@@ -153,6 +169,8 @@ class SimulatorNode(GraphNode):
         self.started = False
         self.finished = False
         self.dvl_lost = 0
+        self.unpublished = {"dvl_no_bottom_lock": 0, **({"dvl_water_invalid": 0} if "dvl_water" in self.sensor_pubs
+                                                       else {})}
         self.free_running = bool(self.get_parameter("free_running").value)
         if self.free_running:
             self._init_free_running()
@@ -233,10 +251,12 @@ class SimulatorNode(GraphNode):
 
     def _publish_step(self, samples: list) -> None:
         t_ns = self.sim.t_ns
-        listed: dict[str, list[int]] = {key: [] for key in topics.SENSOR_KEYS}
+        listed: dict[str, list[int]] = {key: [] for key in self.sensor_pubs}
         for sample in samples:
-            if isinstance(sample, DvlSample) and not sample.bottom_lock:
-                self.dvl_lost += 1  # no bottom lock: a real DVL reports no velocity
+            reason = unpublished_reason(sample)
+            if reason is not None:  # no bottom lock / no water layer: a real DVL reports no velocity
+                self.unpublished[reason] += 1
+                self.dvl_lost = self.unpublished["dvl_no_bottom_lock"]
                 continue
             key, message = self._sensor_message(sample)
             self.sensor_pubs[key].publish(message)
@@ -258,7 +278,7 @@ class SimulatorNode(GraphNode):
         self.diagnostics.update_values(
             sim_time=t_ns / 1e9,
             step=self.sim.step_index,
-            dvl_no_bottom_lock=self.dvl_lost,
+            **self.unpublished,
             **{f"{name}_dropouts": n for name, n in sorted(self.sim.sensors.dropouts.items())},
             **self.sim.fault_values(),
         )
@@ -389,6 +409,12 @@ class SimulatorNode(GraphNode):
             _set_vec(m.twist.twist.linear, frames.frd_to_flu(s.velocity))
             m.twist.covariance = _diag36(np.full(3, s.var), np.full(3, NOT_MEASURED))
             return "dvl", m
+        if isinstance(s, WaterTrackSample):
+            m = TwistWithCovarianceStamped()
+            m.header.stamp, m.header.frame_id = stamp, self.base_frame
+            _set_vec(m.twist.twist.linear, frames.frd_to_flu(s.velocity))
+            m.twist.covariance = _diag36(np.full(3, s.var), np.full(3, NOT_MEASURED))
+            return "dvl_water", m
         if isinstance(s, PressureSample):
             m = FluidPressure()
             m.header.stamp, m.header.frame_id = stamp, self.base_frame

@@ -20,6 +20,9 @@ from auv_common.vehicle import DEFAULT_GEODETIC_ORIGIN, VehicleParams
 
 # Measurement names, used for gates and for the per-sensor counters.
 MEASUREMENTS = ("attitude", "rates", "dvl", "depth", "position", "gps")
+# The inertial filter's measurements: the above plus the DVL's water track (only with current states).
+WATER_TRACK = "water_track"
+INS_MEASUREMENTS = (*MEASUREMENTS, WATER_TRACK)
 
 # Q is a rate (variance per second, as in robot_localization), in state order
 # [N, E, D, roll, pitch, yaw, u, v, w, p, q, r]. Position and attitude follow exactly from the
@@ -74,6 +77,16 @@ INS_SETTINGS: tuple[Setting, ...] = (
     Setting("timeout_error_factor", 5.0, 1.0, 1e3, "A sensor silent for this many times its timeout is an ERROR "
             "(after its timeout: WARN)."),
     Setting("gps_max_depth", 0.5, 0.0, 1e3, "GPS fixes are used only while the estimated depth is below this, m."),
+    # Water current (states only with a water-track DVL): c_N, c_E, a random walk, or a first-order
+    # Gauss-Markov process dc = -c/T dt + walk dW when the time constant T > 0.
+    Setting("current_walk", 0.005, 0.0, 1.0, "Horizontal water-current random walk, m/s/sqrt(s) (the "
+            "ibubble_current scenario's Gauss-Markov current moves by about 0.004)."),
+    Setting("current_time_constant", 0.0, 0.0, 1e6, "Correlation time of the current states, s "
+            "(0: a pure random walk)."),
+    Setting("initial_current_sigma", 1.0, 0.0, 10.0, "Current sigma before the first water-track sample, m/s.",
+            True),
+    Setting("current_vertical_sigma", 0.005, 0.0, 1.0, "Vertical water velocity the filter does not estimate, "
+            "m/s: added to the water-track noise along the NED down axis."),
 )
 DEFAULT_TIMEOUTS = {"imu": 0.5, "dvl": 2.0, "pressure": 1.0, "usbl": 5.0}
 
@@ -93,13 +106,15 @@ class EkfConfig:
     ins: the INS_SETTINGS values; lockout: consecutive rejections before a re-initialisation, per
         measurement; timeouts: WARN after this silence, per sensor (s, 0 = none).
     dvl_geometry, usbl_geometry: lever arm and mounting of the DVL and the USBL transponder.
+    current_states: estimate the horizontal water current (inertial filter), observed by the DVL's
+        water track against its bottom track; on by default for a vehicle whose DVL has a water track.
     process_noise, initial_covariance, initial_state: the constant-velocity filter's 12-state tuning.
     """
 
     process_noise: np.ndarray = field(default_factory=lambda: np.array(DEFAULT_PROCESS_NOISE))
     initial_covariance: np.ndarray = field(default_factory=lambda: np.array(DEFAULT_INITIAL_COVARIANCE))
     initial_state: np.ndarray = field(default_factory=lambda: np.zeros(12))
-    gate_sigma: dict[str, float] = field(default_factory=lambda: dict.fromkeys(MEASUREMENTS, DEFAULT_GATE_SIGMA))
+    gate_sigma: dict[str, float] = field(default_factory=lambda: dict.fromkeys(INS_MEASUREMENTS, DEFAULT_GATE_SIGMA))
     max_predict_step: float = 0.05
     use_imu_acceleration: bool = False
     water_density: float = 1025.0
@@ -110,10 +125,11 @@ class EkfConfig:
     min_variance: float = 1e-9
     process_model: str = "ins"
     ins: dict[str, float] = field(default_factory=lambda: {st.name: st.default for st in INS_SETTINGS})
-    lockout: dict[str, int] = field(default_factory=lambda: dict.fromkeys(MEASUREMENTS, 10))
+    lockout: dict[str, int] = field(default_factory=lambda: dict.fromkeys(INS_MEASUREMENTS, 10))
     timeouts: dict[str, float] = field(default_factory=lambda: dict(DEFAULT_TIMEOUTS))
     dvl_geometry: SensorGeometry = field(default_factory=SensorGeometry)
     usbl_geometry: SensorGeometry = field(default_factory=SensorGeometry)
+    current_states: bool = False
 
     def __post_init__(self) -> None:
         for name in ("process_noise", "initial_covariance", "initial_state"):
@@ -123,6 +139,9 @@ class EkfConfig:
             object.__setattr__(self, name, value)
         if np.any(self.process_noise < 0.0) or np.any(self.initial_covariance < 0.0):
             raise ValueError("EkfConfig process_noise and initial_covariance must be >= 0")
+        # a mapping of the six MEASUREMENTS alone (written before the water track): its gate and lock-out default
+        object.__setattr__(self, "gate_sigma", {WATER_TRACK: DEFAULT_GATE_SIGMA, **self.gate_sigma})
+        object.__setattr__(self, "lockout", {WATER_TRACK: 10, **self.lockout})
         missing = set(MEASUREMENTS) - set(self.gate_sigma)
         if missing or any(not g > 0.0 for g in self.gate_sigma.values()):
             raise ValueError(f"EkfConfig.gate_sigma needs a positive gate for each of {MEASUREMENTS}")
@@ -133,7 +152,7 @@ _KEYS = (
     "initial_covariance",
     "initial_state",
     "gate_sigma",
-    *(f"gate_sigma_{m}" for m in MEASUREMENTS),
+    *(f"gate_sigma_{m}" for m in INS_MEASUREMENTS),
     "max_predict_step",
     "use_imu_acceleration",
     "water_density",
@@ -144,11 +163,12 @@ _KEYS = (
     "min_variance",
     "process_model",
     *(st.name for st in INS_SETTINGS),
-    *(f"lockout_rejections_{m}" for m in MEASUREMENTS),
+    *(f"lockout_rejections_{m}" for m in INS_MEASUREMENTS),
     *(f"timeout_{k}" for k in TIMEOUT_SENSORS),
     "dvl_lever_arm",
     "dvl_mounting_rpy",
     "usbl_lever_arm",
+    "estimate_current",
 )
 
 
@@ -157,6 +177,8 @@ def ekf_config_from_params(
 ) -> EkfConfig:
     """EkfConfig from a flat mapping; missing keys take the defaults.
 
+    estimate_current (bool) turns the current states off for a vehicle with a water track (no water
+    track: always off, there is nothing to observe them).
     Keys: process_noise (12 rates), initial_covariance (12), initial_state (12), gate_sigma
     (all gates) and gate_sigma_<attitude|rates|dvl|depth|position|gps> (one gate), plus the
     scalar fields of EkfConfig. A flat layout maps one-to-one onto ROS 2 parameters.
@@ -179,13 +201,13 @@ def ekf_config_from_params(
             if value < 0.0:
                 raise f.error(f"{name}[{i}]", f"must be >= 0, got {value:g}")
     common = f.number("gate_sigma", DEFAULT_GATE_SIGMA, positive=True)
-    gates = {m: f.number(f"gate_sigma_{m}", common, positive=True) for m in MEASUREMENTS}
+    gates = {m: f.number(f"gate_sigma_{m}", common, positive=True) for m in INS_MEASUREMENTS}
     ins = {st.name: f.number(st.name, d.ins[st.name], minimum=st.minimum, maximum=st.maximum,
                              positive=st.exclusive_minimum) for st in INS_SETTINGS}
     if ins["lockout_rejections"] != int(ins["lockout_rejections"]):
         raise f.error("lockout_rejections", f"must be a whole number, got {ins['lockout_rejections']:g}")
     lockout = {}
-    for m in MEASUREMENTS:
+    for m in INS_MEASUREMENTS:
         n = f.number(f"lockout_rejections_{m}", ins["lockout_rejections"], minimum=1.0, maximum=1e6)
         if n != int(n):
             raise f.error(f"lockout_rejections_{m}", f"must be a whole number, got {n:g}")
@@ -212,7 +234,19 @@ def ekf_config_from_params(
         timeouts=timeouts,
         dvl_geometry=dvl,
         usbl_geometry=usbl,
+        current_states=f.boolean("estimate_current", d.current_states) and d.current_states,
     )
+
+
+def has_water_track(sensors: object) -> bool:
+    """True if a vehicle's `sensors` mapping has a DVL water track (`dvl_water`)."""
+    return isinstance(sensors, Mapping) and isinstance(sensors.get("dvl_water"), Mapping)
+
+
+def estimates_current(params: Mapping[str, Any], sensors: object) -> bool:
+    """Whether the estimator (ekf.* params without the prefix, the flown sensors) publishes a current:
+    what bringup tells the planner, so that the two agree on the lockstep input."""
+    return has_water_track(sensors) and params.get("estimate_current", True) is not False
 
 
 def _geometry(f: Fields, sensor: str, default: SensorGeometry, with_rotation: bool) -> SensorGeometry:
@@ -259,4 +293,5 @@ def _vehicle_defaults(vehicle: VehicleParams) -> EkfConfig:
         atmospheric_pressure=atmospheric,
         datum_latitude=float(vehicle.geodetic_origin[0]),
         datum_longitude=float(vehicle.geodetic_origin[1]),
+        current_states=has_water_track(sensors),
     )

@@ -1,9 +1,12 @@
-"""Estimator node: fuses IMU, DVL, pressure, USBL and GPS with the EKF core, in lockstep.
+"""Estimator node: fuses IMU, DVL (bottom and water track), pressure, USBL and GPS with the EKF core, in lockstep.
 
 Sensor messages of one simulator step may arrive in any order across topics; the node waits
 for the step manifest and for every sample it lists (matched by sensor key and stamp, never by
 arrival order), then fuses them sorted by stamp and publishes `odometry/filtered` stamped
-with the step time. Same inputs, same output, always. Samples the manifest does not list,
+with the step time. Same inputs, same output, always. A filter with current states (a vehicle whose
+DVL has a water track) also publishes `current` (geometry_msgs/TwistWithCovarianceStamped, the water's
+velocity over ground in map ENU) for every step, stamped as the odometry: guidance joins it by stamp.
+Samples the manifest does not list,
 duplicates, stale or future stamps and non-finite messages are refused and counted on
 /diagnostics; none of them can shift a later step.
 
@@ -31,7 +34,7 @@ from auv_common import frames, topics
 from auv_common.finite import non_finite_fields, non_finite_problem
 from auv_common.lockstep import ManifestJoin, decode_manifest
 from auv_common.parameters import spec_table
-from auv_common.ros.conversions import nav_state_to_odometry, time_msg
+from auv_common.ros.conversions import current_to_msg, nav_state_to_odometry, time_msg
 from auv_common.ros.diagnostics import Diagnostics
 from auv_common.ros.graph_node import GraphNode
 from auv_common.ros.lockstep_port import LockstepPort
@@ -45,7 +48,7 @@ from auv_common.ros.parameters import (
 )
 from auv_common.ros.qos import SENSOR_DATA_QOS, take_queued
 from auv_common.stamps import stamp_to_ns
-from auv_common.topics import SENSOR_KEYS
+from auv_common.topics import SENSOR_KEYS, flown_sensor_keys
 from auv_common.vehicle import load_vehicle, vehicle_file
 from auv_estimation.ekf_config import ekf_config_from_params
 from auv_estimation.filters import make_filter
@@ -55,8 +58,8 @@ from auv_estimation.sensor_messages import sample_from_message
 from auv_estimation.set_pose_check import set_pose_problem
 
 # Fusion order for equal stamps is SENSOR_KEYS order, shared with the offline re-estimator.
-MESSAGE_TYPES = dict(zip(SENSOR_KEYS, (Imu, TwistWithCovarianceStamped, FluidPressure, PoseWithCovarianceStamped,
-                                       NavSatFix), strict=True))
+MESSAGE_TYPES = dict(zip(SENSOR_KEYS, (Imu, TwistWithCovarianceStamped, TwistWithCovarianceStamped, FluidPressure,
+                                       PoseWithCovarianceStamped, NavSatFix), strict=True))
 ESTIMATOR_SPECS = spec_table(ESTIMATOR_PARAMETERS)
 SET_POSE_TOPIC = topics.ESTIMATOR_SET_POSE  # robot_localization's name, in the node's namespace
 RESET_SERVICE = "~/reset"
@@ -82,13 +85,19 @@ class EstimatorNode(GraphNode):
         self.create_subscription(PoseWithCovarianceStamped, SET_POSE_TOPIC, self._on_set_pose, 10)
         self.port = LockstepPort(self, self.diagnostics)
         self.map_frame, self.base_frame = frame_ids(self)
+        self.sensor_types = {k: MESSAGE_TYPES[k] for k in flown_sensor_keys(getattr(vehicle, "sensors", {}))}
+        self.current_pub = None
+        if getattr(self.ekf, "has_current", False):
+            self.current_pub = self.port.publisher(TwistWithCovarianceStamped, topics.CURRENT)
+            self._vertical_var = float(self.ekf.config.ins["current_vertical_sigma"]) ** 2
+            self.last_current = None
         if self.get_parameter("free_running").value:
             self._init_free_running(vehicle)
             return
         self.join = ManifestJoin(SENSOR_KEYS, self.port.step_ns)
         self.subscriptions_by_sensor = {
             key: self.port.subscription(msg_type, topics.SENSOR_TOPICS[key], lambda m, k=key: self._on_sensor(k, m))
-            for key, msg_type in MESSAGE_TYPES.items()
+            for key, msg_type in self.sensor_types.items()
         }
         self.port.subscription(DiagnosticArray, topics.SIM_STEP, self._on_manifest)
         self.odom_pub = self.port.publisher(Odometry, topics.ESTIMATE)
@@ -213,7 +222,20 @@ class EstimatorNode(GraphNode):
         if not non_finite_fields(odom):  # only a filter that diverged before its first estimate sends nothing
             self.last_odometry = odom
             self.odom_pub.publish(odom)
+        if self.current_pub is not None:
+            self._publish_current(self.ekf.current_ned(), self.ekf.current_covariance_ned(), t_ns)
         self.diagnostics.tick(t_ns)
+
+    def _publish_current(self, current_ned: np.ndarray, cov_ned: np.ndarray, t_ns: int) -> None:
+        """The current of this step; a non-finite one is withheld as the odometry is (the last valid, restamped)."""
+        msg = current_to_msg(current_ned, cov_ned, t_ns, self._vertical_var, map_frame=self.map_frame)
+        if non_finite_fields(msg):
+            if self.last_current is None:
+                return
+            msg = self.last_current
+            msg.header.stamp = time_msg(t_ns)
+        self.last_current = msg
+        self.current_pub.publish(msg)
 
 
     # ------------------------------------------------------------------ free-running
@@ -233,7 +255,7 @@ class EstimatorNode(GraphNode):
         self.subscriptions_by_sensor = {
             key: self.port.sensor_subscription(msg_type, topics.SENSOR_TOPICS[key],
                                                lambda m, k=key: self._on_sensor_free(k, m), SENSOR_DATA_QOS)
-            for key, msg_type in MESSAGE_TYPES.items()
+            for key, msg_type in self.sensor_types.items()
         }
         self.odom_pub = self.port.publisher(Odometry, topics.ESTIMATE)
         self.port.waiting_for = lambda: "nothing (free-running: estimate on a timer)"
@@ -270,6 +292,8 @@ class EstimatorNode(GraphNode):
             self.diagnostics.set_status(DiagnosticStatus.WARN, "not initialised: no position fix yet", **extra)
         self.last_odometry = odom
         self.odom_pub.publish(odom)
+        if self.current_pub is not None and estimate.state.current_ned is not None:
+            self._publish_current(estimate.state.current_ned, estimate.current_covariance_ned, now_ns)
         self.diagnostics.tick(now_ns)
 
 

@@ -65,6 +65,7 @@ class Estimate:
     initialised: bool
     fused_until_ns: int | None  # the real filter's time: the newest instant its fused data covers
     forecast_s: float  # stamp - fused_until: how far the published state is a prediction
+    current_covariance_ned: np.ndarray | None = None  # 2 x 2 over [c_N, c_E] when the filter estimates the current
 
 
 class FreeRunningEstimator:
@@ -134,6 +135,7 @@ class FreeRunningEstimator:
             initialised=f.initialised,
             fused_until_ns=fused_until,
             forecast_s=0.0 if fused_until is None else (now_ns - fused_until) / NS_PER_S,
+            current_covariance_ned=getattr(f, "current_covariance_ned", lambda: None)(),
         )
 
 

@@ -29,6 +29,16 @@ itself (the filter, not a sensor that agrees with itself for seconds, is then wr
 `events` for /diagnostics); `health(t)` reports sensors silent past their timeout. Meanwhile the
 covariance grows by the process model alone, which is the honest growth.
 
+Water current (config.current_states, on for a vehicle whose DVL has a water track): two more error
+states δc_N, δc_E (nominal c_N, c_E), the horizontal current over ground, as in ArduPilot's 24-state
+EKF's wind N, E (seed 004 notes §3.1), a random walk (or first-order Gauss–Markov with
+current_time_constant > 0). The bottom track sees the velocity over ground, the water track the
+velocity through the water: their difference is the current, so only the water track carries it.
+    water track  z = Cᵀ (Rᵀ (v − c) + ω × r),  c = [c_N, c_E, 0]
+    H = [0, Cᵀ Rᵀ, Cᵀ [Rᵀ (v − c)]×, Cᵀ [r]×, 0, −Cᵀ Rᵀ[:, 0:2]]
+The vertical water velocity is not a state: its spread (current_vertical_sigma) is added to the
+water-track noise along NED down. Without current states the filter is the 15-state one, bit for bit.
+
 Late measurements (USBL fixes arrive after their ping): every fused event is kept for
 `history_window` seconds with the filter state before it. A measurement stamped before the filter
 time rolls the filter back to that stamp, fuses there and re-applies the later events: exactly
@@ -51,20 +61,26 @@ import numpy as np
 from auv_common.geodesy import geodetic_to_ned
 from auv_common.nav_types import NavState
 from auv_common.rotations import euler_from_quaternion
-from auv_common.samples import DvlSample, GpsSample, ImuSample, PressureSample, UsblSample
+from auv_common.samples import DvlSample, GpsSample, ImuSample, PressureSample, UsblSample, WaterTrackSample
 from auv_estimation.depth import depth_from_pressure, depth_variance
 from auv_estimation.ekf import UpdateStatus
-from auv_estimation.ekf_config import MEASUREMENTS, EkfConfig
+from auv_estimation.ekf_config import INS_MEASUREMENTS, WATER_TRACK, EkfConfig
 
-N_ERR = 15
+N_ERR = 15  # without current states; with them 17 (InsEkf.n_err)
+N_CURRENT = 2
 EP, EV, ETH, EBG, EBA = slice(0, 3), slice(3, 6), slice(6, 9), slice(9, 12), slice(12, 15)
-# nominal x (16 Python floats): p 0:3, v (NED) 3:6, q [w x y z] 6:10, b_g 10:13, b_a 13:16.
+EC = slice(15, 17)  # current error states c_N, c_E (only with config.current_states)
+# nominal x (16 Python floats, 18 with the current): p 0:3, v (NED) 3:6, q [w x y z] 6:10, b_g 10:13,
+# b_a 13:16, c_N, c_E 16:18.
 # IMU input u (Python floats): ω_m 0:3, f_m 3:6, gyro var 6, accel var 7, sample interval 8, present 9, stamp 10.
 _POSE = np.r_[0:3, 6:9]
 _TWIST = np.r_[3:9]
-# flat indices in F of the blocks refreshed each predict: [δv, δθ] (9), [δv, δb_a] (9), [δθ, δθ] (9)
-_F_BLOCKS = np.array([r * N_ERR + c for r0, c0 in ((3, 6), (3, 12), (6, 6))
-                      for r in range(r0, r0 + 3) for c in range(c0, c0 + 3)])
+
+
+def _f_blocks(n: int) -> np.ndarray:
+    """Flat indices in F (n x n) of the blocks refreshed each predict: [δv, δθ], [δv, δb_a], [δθ, δθ] (9 each)."""
+    return np.array([r * n + c for r0, c0 in ((3, 6), (3, 12), (6, 6))
+                     for r in range(r0, r0 + 3) for c in range(c0, c0 + 3)])
 
 
 @dataclass
@@ -178,25 +194,34 @@ class InsEkf:
         c = self.config
         s = c.ins
         self._g = float(c.gravity)
-        self._gates2 = {m: c.gate_sigma[m] ** 2 for m in MEASUREMENTS}
+        self._gates2 = {m: c.gate_sigma[m] ** 2 for m in INS_MEASUREMENTS}
         self._lockout = dict(c.lockout)
         self._window = float(s["history_window"])
         self._gps_max_depth = float(s["gps_max_depth"])
         self._timeout_error = float(s["timeout_error_factor"])
         self._min_var = float(c.min_variance)
-        self._q_rates = np.zeros(N_ERR)  # random-walk variance rates (per s), error-state order
+        self.has_current = bool(c.current_states)
+        self.n_err = n = N_ERR + (N_CURRENT if self.has_current else 0)
+        self._f_blocks = _f_blocks(n)
+        self._current_tau = float(s["current_time_constant"])
+        self._current_vertical_var = float(s["current_vertical_sigma"]) ** 2
+        self._current_qd: tuple[float, float, float] | None = None  # (h, φ, discrete variance) of the last h
+        self._q_rates = np.zeros(n)  # random-walk variance rates (per s), error-state order
         self._q_rates[EP] = s["ins_position_noise"] ** 2
         self._q_rates[EV] = s["ins_velocity_noise"] ** 2
         self._q_rates[ETH] = s["ins_attitude_noise"] ** 2
         self._q_rates[EBG] = s["gyro_bias_walk"] ** 2
         self._q_rates[EBA] = s["accel_bias_walk"] ** 2
-        self._qd = np.zeros(N_ERR)
-        self._p0 = np.zeros(N_ERR)
+        self._qd = np.zeros(n)
+        self._p0 = np.zeros(n)
         self._p0[EP] = s["initial_position_sigma"] ** 2
         self._p0[EV] = s["initial_velocity_sigma"] ** 2
         self._p0[ETH] = s["initial_attitude_sigma"] ** 2
         self._p0[EBG] = s["initial_gyro_bias_sigma"] ** 2
         self._p0[EBA] = s["initial_accel_bias_sigma"] ** 2
+        if self.has_current:
+            self._q_rates[EC] = s["current_walk"] ** 2
+            self._p0[EC] = s["initial_current_sigma"] ** 2
         dvl, usbl = c.dvl_geometry, c.usbl_geometry
         self._dvl_r = np.array(dvl.lever_arm, dtype=float)
         self._dvl_ct = np.array(dvl.rotation, dtype=float).T  # body -> DVL axes
@@ -204,21 +229,21 @@ class InsEkf:
         self._dvl_rxx = self._dvl_ct @ self._dvl_rx @ self._dvl_rx.T @ self._dvl_ct.T
         self._usbl_r = np.array(usbl.lever_arm, dtype=float)
         self._usbl_rx = _skew(self._usbl_r)
-        self._F = np.eye(N_ERR)
+        self._F = np.eye(n)
         self._F_flat = self._F.reshape(-1)
         self._F_h = 0.0
-        self.counters = {m: InsCounters() for m in MEASUREMENTS}
+        self.counters = {m: InsCounters() for m in INS_MEASUREMENTS}
         self.events: list[str] = []
         self.reset()
 
     def reset(self) -> None:
         """Back to the start: nothing known, history and streaks cleared (counters kept)."""
-        self._x = [0.0] * 16
+        self._x = [0.0] * (self.n_err + 1)
         self._x[6] = 1.0
         self._P = np.diag(self._p0)
         self._u = [0.0] * 11
         self._known = [False] * 5  # N, E, D, attitude, velocity
-        self._streak = [0] * len(MEASUREMENTS)
+        self._streak = [0] * len(INS_MEASUREMENTS)
         self._t: float | None = None
         self._history: deque[tuple] = deque()
         self._history_t: deque[float] = deque()
@@ -252,11 +277,13 @@ class InsEkf:
         return {m: c.rejected for m, c in self.counters.items()}
 
     def statistics(self) -> dict[str, int]:
-        """Flat counters for diagnostics: '<measurement>_<fate>' (the unused 'rates' left out)."""
-        return {f"{m}_{k}": v for m, c in self.counters.items() if m != "rates" for k, v in vars(c).items()}
+        """Flat counters for diagnostics: '<measurement>_<fate>' (the unused 'rates' left out, and the water
+        track without current states)."""
+        return {f"{m}_{k}": v for m, c in self.counters.items()
+                if m != "rates" and (m != WATER_TRACK or self.has_current) for k, v in vars(c).items()}
 
     def nominal(self) -> np.ndarray:
-        """[p (3), v NED (3), q (4), b_g (3), b_a (3)]."""
+        """[p (3), v NED (3), q (4), b_g (3), b_a (3)] (+ [c_N, c_E] with current states)."""
         return np.array(self._x)
 
     def biases(self) -> tuple[np.ndarray, np.ndarray]:
@@ -264,8 +291,16 @@ class InsEkf:
         return np.array(self._x[10:13]), np.array(self._x[13:16])
 
     def covariance(self) -> np.ndarray:
-        """Copy of the 15 x 15 error covariance [δp, δv, δθ (body), δb_g, δb_a]."""
+        """Copy of the 15 x 15 error covariance [δp, δv, δθ (body), δb_g, δb_a] (17 x 17 with [δc_N, δc_E])."""
         return self._P.copy()
+
+    def current_ned(self) -> np.ndarray | None:
+        """Estimated water current [c_N, c_E, 0] (m/s, NED; the vertical is not a state), None without the states."""
+        return np.array([self._x[16], self._x[17], 0.0]) if self.has_current else None
+
+    def current_covariance_ned(self) -> np.ndarray | None:
+        """2 x 2 covariance of [c_N, c_E], None without the states."""
+        return self._P[EC, EC].copy() if self.has_current else None
 
     def _omega(self) -> list[float]:
         u, x = self._u, self._x
@@ -281,7 +316,8 @@ class InsEkf:
 
     def nav_state(self) -> NavState:
         return NavState(position_ned=np.array(self._x[0:3]), quaternion=np.array(self._x[6:10]),
-                        velocity_body=np.concatenate([self._body_velocity(), self._omega()]))
+                        velocity_body=np.concatenate([self._body_velocity(), self._omega()]),
+                        current_ned=self.current_ned())
 
     def pose_covariance_ned(self) -> np.ndarray:
         """6 x 6 over [N, E, D] and the attitude error as a body rotation vector."""
@@ -355,6 +391,15 @@ class InsEkf:
     def _fuse_predict(self, t: float, _sample: None) -> None:
         self._predict_to(t)
 
+    def _current_step(self, h: float) -> tuple[float, float, float]:
+        """(h, φ, variance) of the current over h: random walk σ² h, or Gauss–Markov σ² T (1 − φ²)/2."""
+        q = float(self._q_rates[15])
+        tau = self._current_tau
+        if tau <= 0.0:
+            return h, 1.0, q * h
+        phi = math.exp(-h / tau)
+        return h, phi, q * 0.5 * tau * (1.0 - phi * phi)
+
     def _propagate(self, h: float, wx: float, wy: float, wz: float, fx: float, fy: float, fz: float,
                    gyro_var: float, accel_var: float) -> None:
         """Strapdown step of h s with the input held (rates, specific force: raw IMU), and P <- F P Fᵀ + Q."""
@@ -386,10 +431,16 @@ class InsEkf:
             F[0, 3] = F[1, 4] = F[2, 5] = h
             F[6, 9] = F[7, 10] = F[8, 11] = -h
             self._F_h = h
+            if self.has_current:
+                self._current_qd = self._current_step(h)
+                F[15, 15] = F[16, 16] = self._current_qd[1]
+        if self.has_current and self._current_tau > 0.0:
+            x[16] *= self._current_qd[1]
+            x[17] *= self._current_qd[1]
         d00, d01, d02, d10, d11, d12, d20, d21, d22 = _rot9(*dq)
         m = -h
         # rows of -h R [f]x are -h (R_i x f); then -h R; then R(dq)ᵀ (exact attitude-error transition)
-        self._F_flat[_F_BLOCKS] = (
+        self._F_flat[self._f_blocks] = (
             m * (r01 * fz - r02 * fy), m * (r02 * fx - r00 * fz), m * (r00 * fy - r01 * fx),
             m * (r11 * fz - r12 * fy), m * (r12 * fx - r10 * fz), m * (r10 * fy - r11 * fx),
             m * (r21 * fz - r22 * fy), m * (r22 * fx - r20 * fz), m * (r20 * fy - r21 * fx),
@@ -403,7 +454,9 @@ class InsEkf:
             interval = self._u[8]
             qd[3:6] += accel_var * h * interval
             qd[6:9] += gyro_var * h * interval
-        P.reshape(-1)[::N_ERR + 1] += qd
+        if self.has_current:
+            qd[15] = qd[16] = self._current_qd[2]
+        P.reshape(-1)[::self.n_err + 1] += qd
         P += P.T
         P *= 0.5
         self._P = P
@@ -478,6 +531,9 @@ class InsEkf:
     def update_dvl(self, sample: DvlSample):
         return self.fuse(sample)
 
+    def update_water_track(self, sample: WaterTrackSample):
+        return self.fuse(sample)
+
     def update_pressure(self, sample: PressureSample):
         return self.fuse(sample)
 
@@ -549,13 +605,43 @@ class InsEkf:
         vb = R.T @ np.array(self._x[3:6])
         ct = self._dvl_ct
         y = np.array(z) - ct @ (vb + np.cross(self._omega(), self._dvl_r))
-        H = np.zeros((3, N_ERR))
+        H = np.zeros((3, self.n_err))
         H[:, EV] = ct @ R.T
         H[:, ETH] = ct @ _skew(vb)
         H[:, EBG] = ct @ self._dvl_rx
         PHt = self._P @ H.T
         S = H @ PHt + Rm
         return self._correct("dvl", PHt, S.tolist(), y.tolist(), self._init_velocity, (z, Rm))
+
+    def _fuse_water_track(self, t: float, s: WaterTrackSample) -> UpdateStatus:
+        """The through-water velocity: with the bottom track's velocity, it observes the current."""
+        z, var = _floats(s.velocity, 3), _variances(s.var, 3)
+        if z is None or var is None or not getattr(s, "valid", True):
+            return self._invalid(WATER_TRACK)
+        self._seen("dvl_water", t)
+        if not self.has_current:
+            self._count(WATER_TRACK, "ignored")
+            return UpdateStatus.REJECTED
+        self._predict_to(t)
+        if not (self._known[3] and self._known[4]):  # the current is the difference with a known velocity
+            self._count(WATER_TRACK, "ignored")
+            return UpdateStatus.REJECTED
+        R = _rot(self._x[6:10])
+        ct = self._dvl_ct
+        ctrt = ct @ R.T
+        Rm = (np.diag([max(v, self._min_var) for v in var]) + self._dvl_rxx * self._u[6]
+              + self._current_vertical_var * np.outer(ctrt[:, 2], ctrt[:, 2]))
+        x = self._x
+        relative = R.T @ np.array([x[3] - x[16], x[4] - x[17], x[5]])  # Rᵀ (v − c), FRD
+        y = np.array(z) - ct @ (relative + np.cross(self._omega(), self._dvl_r))
+        H = np.zeros((3, self.n_err))
+        H[:, EV] = ctrt
+        H[:, ETH] = ct @ _skew(relative)
+        H[:, EBG] = ct @ self._dvl_rx
+        H[:, EC] = -ctrt[:, 0:2]
+        PHt = self._P @ H.T
+        S = H @ PHt + Rm
+        return self._correct(WATER_TRACK, PHt, S.tolist(), y.tolist(), self._init_current, (z, Rm))
 
     def _fuse_pressure(self, t: float, s: PressureSample) -> UpdateStatus:
         c = self.config
@@ -602,7 +688,7 @@ class InsEkf:
                 self._correct("position", PHt, [[float(PHt[2, 0]) + Rm[2, 2]]], [p[2] - self._x[2]], None, None,
                               count=False)
             return status
-        H = np.zeros((3, N_ERR))
+        H = np.zeros((3, self.n_err))
         H[:, EP] = np.eye(3)
         H[:, ETH] = -R @ self._usbl_rx
         PHt = self._P @ H.T
@@ -681,7 +767,7 @@ class InsEkf:
         for i in range(6):
             x[i] += dx[i]
         x[6:10] = _unit(_qmul(x[6:10], _qexp(dx[6], dx[7], dx[8])))
-        for i in range(9, 15):
+        for i in range(9, self.n_err):
             x[i + 1] += dx[i]
 
     # ----------------------------------------------------------------- (re-)initialisation
@@ -709,6 +795,16 @@ class InsEkf:
         self._known[4] = True
         return self._done(name)
 
+    def _init_current(self, z: list[float], Rm: np.ndarray, name: str | None) -> UpdateStatus:
+        """c = v − R (C z − ω × r) (horizontal), from the velocity over ground and the water track."""
+        R = _rot(self._x[6:10])
+        RC = R @ self._dvl_ct.T
+        through_water = R @ (self._dvl_ct.T @ np.array(z) - np.cross(self._omega(), self._dvl_r))
+        self._x[16] = self._x[3] - float(through_water[0])
+        self._x[17] = self._x[4] - float(through_water[1])
+        self._set_block(EC, (RC @ Rm @ RC.T)[0:2, 0:2] + self._P[3:5, 3:5])
+        return self._done(name)
+
     def _init_depth(self, depth: float, var: float, name: str | None) -> UpdateStatus:
         self._x[2] = depth
         self._set_block(slice(2, 3), np.array(((var,),)))
@@ -727,9 +823,11 @@ class InsEkf:
         return self._init_position(p, Rm, name, horizontal_only=True)
 
 
-_KINDS = {ImuSample: "imu", DvlSample: "dvl", PressureSample: "pressure", UsblSample: "usbl", GpsSample: "gps"}
-_FUSE = {"imu": InsEkf._fuse_imu, "dvl": InsEkf._fuse_dvl, "pressure": InsEkf._fuse_pressure,
+_KINDS = {ImuSample: "imu", DvlSample: "dvl", WaterTrackSample: "dvl_water", PressureSample: "pressure",
+          UsblSample: "usbl", GpsSample: "gps"}
+_FUSE = {"imu": InsEkf._fuse_imu, "dvl": InsEkf._fuse_dvl, "dvl_water": InsEkf._fuse_water_track,
+         "pressure": InsEkf._fuse_pressure,
          "usbl": InsEkf._fuse_usbl, "gps": InsEkf._fuse_gps, "predict": InsEkf._fuse_predict}
-_MEASUREMENT_OF = {"imu": "attitude", "dvl": "dvl", "pressure": "depth", "usbl": "position", "gps": "gps",
-                   **{m: m for m in MEASUREMENTS}}
-_INDEX = {m: i for i, m in enumerate(MEASUREMENTS)}
+_MEASUREMENT_OF = {"imu": "attitude", "dvl": "dvl", "dvl_water": WATER_TRACK, "pressure": "depth",
+                   "usbl": "position", "gps": "gps", **{m: m for m in INS_MEASUREMENTS}}
+_INDEX = {m: i for i, m in enumerate(INS_MEASUREMENTS)}

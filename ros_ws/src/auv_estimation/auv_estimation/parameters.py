@@ -13,8 +13,8 @@ from auv_estimation.ekf_config import (
     DEFAULT_INITIAL_COVARIANCE,
     DEFAULT_PROCESS_NOISE,
     DEFAULT_TIMEOUTS,
+    INS_MEASUREMENTS,
     INS_SETTINGS,
-    MEASUREMENTS,
     PROCESS_MODELS,
     TIMEOUT_SENSORS,
 )
@@ -36,7 +36,7 @@ ESTIMATOR_PARAMETERS: tuple[ParamSpec, ...] = (
       for st in INS_SETTINGS),
     *(ParamSpec(f"ekf.lockout_rejections_{m}", None, f"Lock-out count of the {m} measurement (unset: "
                 "ekf.lockout_rejections).", type="double", minimum=1.0, maximum=1e6, read_only=True)
-      for m in MEASUREMENTS),
+      for m in INS_MEASUREMENTS),
     *(ParamSpec(f"ekf.timeout_{k}", DEFAULT_TIMEOUTS[k], f"Silence of the {k} after which /diagnostics says "
                 "WARN (ERROR after ekf.timeout_error_factor times it), s; 0: no timeout.", minimum=0.0,
                 maximum=1e4, read_only=True)
@@ -47,6 +47,9 @@ ESTIMATOR_PARAMETERS: tuple[ParamSpec, ...] = (
               "vehicle file's).", type="double_array", minimum=-360.0, maximum=360.0, length=3, read_only=True),
     ParamSpec("ekf.usbl_lever_arm", None, "USBL transponder position, FRD, m (unset: the vehicle file's).",
               type="double_array", minimum=-100.0, maximum=100.0, length=3, read_only=True),
+    ParamSpec("ekf.estimate_current", True, "Estimate the horizontal water current (and publish `current`) when "
+              "the vehicle's DVL has a water track (sensors.dvl_water); without one there is nothing to observe it.",
+              read_only=True),
     ParamSpec("ekf.process_noise", list(DEFAULT_PROCESS_NOISE), "constant_velocity model: process noise rates "
               "Q, state order [N E D roll pitch yaw u v w p q r], per second.", minimum=0.0, maximum=1e6, length=12,
               read_only=True),
@@ -59,7 +62,7 @@ ESTIMATOR_PARAMETERS: tuple[ParamSpec, ...] = (
               maximum=1e3, exclusive_minimum=True, read_only=True),
     *(ParamSpec(f"ekf.gate_sigma_{m}", None, f"Gate of the {m} measurement, sigmas (unset: ekf.gate_sigma).",
                 type="double", minimum=0.0, maximum=1e3, exclusive_minimum=True, read_only=True)
-      for m in MEASUREMENTS),
+      for m in INS_MEASUREMENTS),
     ParamSpec("ekf.max_predict_step", 0.05, "constant_velocity model: longest prediction sub-step, s.",
               minimum=0.0, maximum=1.0,
               exclusive_minimum=True, read_only=True),

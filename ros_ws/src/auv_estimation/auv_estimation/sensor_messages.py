@@ -10,12 +10,12 @@ from __future__ import annotations
 import numpy as np
 
 from auv_common import frames
-from auv_common.samples import DvlSample, GpsSample, ImuSample, PressureSample, UsblSample
+from auv_common.samples import DvlSample, GpsSample, ImuSample, PressureSample, UsblSample, WaterTrackSample
 from auv_common.stamps import header_ns
 from auv_common.topics import SENSOR_KEYS
 
 # Sensor keys (auv_common.topics.SENSOR_KEYS order = fusion order for equal stamps).
-IMU, DVL, PRESSURE, USBL, GPS = SENSOR_KEYS
+IMU, DVL, DVL_WATER, PRESSURE, USBL, GPS = SENSOR_KEYS
 
 
 def stamp_seconds(msg) -> float:
@@ -50,6 +50,9 @@ def sample_from_message(sensor: str, msg) -> object:
     if sensor == DVL:
         return DvlSample(t=t, velocity=frames.flu_to_frd(_vec(msg.twist.twist.linear)),
                                  var=float(_diag3(msg.twist.covariance).max()))
+    if sensor == DVL_WATER:
+        return WaterTrackSample(t=t, velocity=frames.flu_to_frd(_vec(msg.twist.twist.linear)),
+                                var=float(_diag3(msg.twist.covariance).max()))
     if sensor == PRESSURE:
         return PressureSample(t=t, pressure_pa=float(msg.fluid_pressure), var=float(msg.variance))
     if sensor == USBL:

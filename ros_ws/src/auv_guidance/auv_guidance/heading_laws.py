@@ -11,6 +11,13 @@ Plain LOS in a beam current c (water speed U) settles where the LOS angle equals
 e_ss = Δ·tan(asin(c/U)), a steady offset. ILOS and ALOS integrate that offset into a heading
 compensation (κ·y_i/Δ inside the atan, or the crab estimate β̂) so e → 0.
 
+Current feed-forward (ILOS and ALOS, when the estimator estimates the current: NavState.current_ned):
+the crab angle that cancels the estimated beam current c⊥ (its component to the right of the course)
+at the water speed U is β_c = asin(c⊥/U); the laws steer ψ_d = χ − β_c − (their own correction), so
+the integrator (ILOS y_i, ALOS β̂) only learns what the estimate misses (sideslip, estimation error)
+instead of the whole crab angle, and a leg starts already crabbed instead of being pushed off first.
+|β_c| is bounded by max_compensation too. Plain LOS stays the textbook law, without feed-forward.
+
 Anti-windup (both integrating laws): the compensation is projected onto |angle| ≤ max_compensation
 (ALOS3D's M_θ; for ILOS the bound is on atan(κ·y_i/Δ)), integration stops while |e| is outside
 `corridor` (DUNE's ILOS resets outside its corridor; freezing keeps a good estimate through a
@@ -80,30 +87,41 @@ class HeadingLaw:
         self.config = config
         self.y_int = 0.0  # ILOS integral state (m·rad-ish: κ·y_i is a length)
         self.beta_hat = 0.0  # ALOS crab-angle estimate (rad)
+        self.feed_forward = 0.0  # crab angle of the estimated current at the last step (rad)
+
+    @property
+    def uses_feed_forward(self) -> bool:
+        return self.config.law in ("ilos", "alos")
 
     def reset(self) -> None:
         self.y_int = 0.0
         self.beta_hat = 0.0
+        self.feed_forward = 0.0
 
     def compensation_angle(self, delta: float) -> float:
         """The heading offset the law adds against the current (rad, + = turned left of the LOS angle)."""
         if self.config.law == "alos":
-            return self.beta_hat
+            return self.feed_forward + self.beta_hat
         if self.config.law == "ilos":
-            return math.atan(self.config.integral_gain * self.y_int / delta)
+            return self.feed_forward + math.atan(self.config.integral_gain * self.y_int / delta)
         return 0.0
 
     def correction(self, e: float, delta: float) -> float:
         """The angle subtracted from the leg course, without advancing the state."""
         law = self.config.law
         if law == "ilos":
-            return math.atan((e + self.config.integral_gain * self.y_int) / delta)
+            return self.feed_forward + math.atan((e + self.config.integral_gain * self.y_int) / delta)
         if law == "alos":
-            return self.beta_hat + math.atan(e / delta)
+            return self.feed_forward + self.beta_hat + math.atan(e / delta)
         return math.atan(e / delta)
 
-    def heading(self, course: float, e: float, delta: float, dt: float) -> float:
-        """ψ_d for cross-track e with lookahead Δ, then one Euler step of the integrator over dt."""
+    def heading(self, course: float, e: float, delta: float, dt: float, crab: float | None = None) -> float:
+        """ψ_d for cross-track e with lookahead Δ, then one Euler step of the integrator over dt.
+
+        crab: the feed-forward crab angle of the estimated current (crab_angle), None = no estimate (0);
+        ignored by plain LOS.
+        """
+        self.feed_forward = float(crab) if crab is not None and self.uses_feed_forward else 0.0
         psi_d = wrap_angle(course - self.correction(e, delta))
         if dt > 0.0 and abs(e) <= self.config.corridor:
             self._integrate(e, delta, dt)
@@ -120,6 +138,18 @@ class HeadingLaw:
         elif c.law == "alos":
             self.beta_hat += dt * c.adaptation_gain * delta * e / math.sqrt(delta * delta + e * e)
             self.beta_hat = float(np.clip(self.beta_hat, -bound, bound))
+
+
+def crab_angle(course: float, current_ned: np.ndarray, water_speed: float, bound: float) -> float:
+    """β_c = asin(c⊥/U), c⊥ = −c_N sin χ + c_E cos χ the current to the right of the course (rad, + = steer left).
+
+    |β_c| ≤ bound; 0 when the vehicle is not moving through the water (U ≤ 0: no heading can help).
+    """
+    if not water_speed > 0.0:
+        return 0.0
+    across = -float(current_ned[0]) * math.sin(course) + float(current_ned[1]) * math.cos(course)
+    limit = math.sin(min(bound, 0.5 * math.pi))
+    return math.asin(float(np.clip(across / water_speed, -limit, limit)))
 
 
 def steady_los_offset(delta: float, current_across: float, speed: float) -> float:

@@ -20,6 +20,8 @@ it (yaw = bearing to it, slowed surge, zero while facing away) instead of follow
 
 Heading law: mission.guidance.law (heading_laws.py: los, ilos, alos), with the lookahead scaled by
 the leg's speed when guidance.lookahead_time > 0; the law's integrator is reset at every switch.
+ILOS and ALOS feed the estimated current's crab angle forward when the state carries one
+(NavState.current_ned), at the water speed the leg asks for (its speed times the slow-down factor).
 
 Switching, checked every update (the first rule that holds names the switch_reason): the
 mission's switching rule from switching.py (acceptance: "passed" past the capture line, then
@@ -69,7 +71,7 @@ import numpy as np
 from auv_common.frames import wrap_angle
 from auv_common.nav_types import NavState, Reference
 from auv_common.rotations import euler_from_quaternion, rotation_matrix
-from auv_guidance.heading_laws import HeadingLaw, lookahead, pitch_reference
+from auv_guidance.heading_laws import HeadingLaw, crab_angle, lookahead, pitch_reference
 from auv_guidance.mission import Mission
 from auv_guidance.switching import make_rule
 from auv_guidance.track import Leg
@@ -121,6 +123,7 @@ class _Kinematics:
     yaw: float
     velocity_ned: np.ndarray = field(default_factory=lambda: np.zeros(3))
     yaw_rate: float = 0.0
+    current_ned: np.ndarray | None = None  # the estimator's water current, when it estimates one
 
 
 class LosGuidance:
@@ -283,8 +286,12 @@ class LosGuidance:
             return self._homing_reference(leg.end, kin, speed, self._last_yaw_ref)
         delta = lookahead(self.mission.guidance, self.mission.lookahead, speed)
         self._delta = delta
-        yaw = self._law.heading(leg.course, leg.cross_track(p), delta, self._dt)
-        surge = speed * self._slow_factor(i, p) * max(0.0, math.cos(wrap_angle(yaw - kin.yaw)))
+        slow = self._slow_factor(i, p)
+        crab = None
+        if kin.current_ned is not None and self._law.uses_feed_forward:
+            crab = crab_angle(leg.course, kin.current_ned, speed * slow, self.mission.guidance.max_compensation)
+        yaw = self._law.heading(leg.course, leg.cross_track(p), delta, self._dt, crab)
+        surge = speed * slow * max(0.0, math.cos(wrap_angle(yaw - kin.yaw)))
         return Reference(position_ned=leg.closest_point(p), yaw=yaw, velocity_body=np.array([surge, 0.0, 0.0]),
                          course=leg.course)
 
@@ -354,7 +361,11 @@ def _kinematics(state: NavState) -> _Kinematics:
     nu = np.asarray(state.velocity_body, dtype=float)
     _, _, yaw = euler_from_quaternion(q)
     velocity_ned = rotation_matrix(q) @ nu[:3]
-    return _Kinematics(np.asarray(state.position_ned, dtype=float).copy(), yaw, velocity_ned, float(nu[5]))
+    current = getattr(state, "current_ned", None)
+    current = None if current is None else np.asarray(current, dtype=float)
+    if current is not None and not np.all(np.isfinite(current)):
+        current = None
+    return _Kinematics(np.asarray(state.position_ned, dtype=float).copy(), yaw, velocity_ned, float(nu[5]), current)
 
 
 def _horizontal_distance(a: np.ndarray, b: np.ndarray) -> float:

@@ -21,6 +21,9 @@ PLANNER_PARAMETERS: tuple[ParamSpec, ...] = (
               "abort; e.g. pause@40): applied at the first step stamped >= seconds, so a lockstep run with them "
               "stays reproducible. Bringup sets it from the scenario's `commands`.",
               type="string_array", pattern=COMMAND_PATTERN, read_only=True),
+    ParamSpec("current_input", False, "Join the estimator's water current (`current`, stamped as the estimate) "
+              "each step and feed it forward in the heading law: bringup sets it when the estimator estimates the "
+              "current (a water-track DVL).", read_only=True),
     ParamSpec("replacement_speed", 0.5, "Speed (m/s) of every way-point of a mission replaced through "
               "mission/replace (nav_msgs/Path carries no speed).", minimum=0.0, maximum=2.0, exclusive_minimum=True),
 )

@@ -1,6 +1,8 @@
 """Planner node: flies the mission file with LOS guidance and leading-track leg switching.
 
-Driven by `odometry/filtered` (relative names, auv_common.topics): each step t_k yields exactly
+Driven by `odometry/filtered` (relative names, auv_common.topics), and with `current_input` also by the
+estimator's `current` of the same stamp (joined as a second lockstep input; it fills NavState.current_ned,
+which the heading law feeds forward): each step t_k yields exactly
 one guidance reference and one mission status stamped t_k, whatever the planner's state, which
 keeps the graph in lockstep.
 Estimates with another stamp (stale, duplicate, injected) are refused and counted on
@@ -25,7 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from geometry_msgs.msg import PoseStamped
+from geometry_msgs.msg import PoseStamped, TwistWithCovarianceStamped
 from nav_msgs.msg import Odometry, Path
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
@@ -113,7 +115,9 @@ class PlannerNode(GraphNode):
         self._last_covariance: np.ndarray | None = None
         self.diagnostics = Diagnostics(self)
         self.port = LockstepPort(self, self.diagnostics)
-        self.join = StepJoin(("estimate",), self.port.step_ns)
+        self.current_input = bool(self.get_parameter("current_input").value)
+        self.last_current: TwistWithCovarianceStamped | None = None
+        self.join = StepJoin(("estimate", "current") if self.current_input else ("estimate",), self.port.step_ns)
         self.map_frame, self.base_frame = frame_ids(self)
         self.path_pub = self.create_publisher(Path, topics.MISSION_PATH, LATCHED_QOS)
         self.ref_pub = self.port.publisher(Odometry, topics.REFERENCE)
@@ -121,8 +125,12 @@ class PlannerNode(GraphNode):
         if self.get_parameter("free_running").value:
             self.estimates_in = ForwardStamps("estimate")
             self.port.subscription(Odometry, topics.ESTIMATE, self._on_odometry_free)
+            if self.current_input:
+                self.port.subscription(TwistWithCovarianceStamped, topics.CURRENT, self._on_current_free)
         else:
             self.port.subscription(Odometry, topics.ESTIMATE, self._on_odometry)
+            if self.current_input:
+                self.port.subscription(TwistWithCovarianceStamped, topics.CURRENT, self._on_current)
         self.port.waiting_for = lambda: (f"{self.port.resolve(topics.ESTIMATE)} stamped "
                                          f"{self.join.expected_ns / 1e9:.3f} s")
         for name in ("pause", "resume", "abort"):
@@ -139,11 +147,24 @@ class PlannerNode(GraphNode):
         self.port.offer(topics.ESTIMATE, stamp, msg, lambda: self.join.offer("estimate", stamp, msg, problem))
         self.port.settle(self.join, self._step)
 
+    def _on_current(self, msg: TwistWithCovarianceStamped) -> None:
+        problem = non_finite_problem(msg)
+        stamp = stamp_to_ns(msg.header.stamp)
+        self.port.offer(topics.CURRENT, stamp, msg, lambda: self.join.offer("current", stamp, msg, problem))
+        self.port.settle(self.join, self._step)
+
+    def _on_current_free(self, msg: TwistWithCovarianceStamped) -> None:
+        """Free-running: the newest valid current is used with the next estimate."""
+        if not non_finite_problem(msg):
+            self.last_current = msg
+
     def _step(self) -> None:
         """Answer the awaited step: guidance on the step's estimate, else on the last valid one."""
         t_ns, inputs = self.join.take()
+        if inputs.get("current") is not None:
+            self.last_current = inputs["current"]
         if inputs["estimate"] is not None:
-            self.last_state = odometry_to_nav_state(inputs["estimate"])
+            self.last_state = odometry_to_nav_state(inputs["estimate"], self.last_current)
             self._last_covariance = np.array(inputs["estimate"].pose.covariance)
         if self.last_state is None:
             self._publish_waiting(t_ns)
@@ -157,7 +178,7 @@ class PlannerNode(GraphNode):
         if reason:
             self.port.refuse(topics.ESTIMATE, reason)
             return
-        self.last_state = odometry_to_nav_state(msg)
+        self.last_state = odometry_to_nav_state(msg, self.last_current)
         self._last_covariance = np.array(msg.pose.covariance)
         self._answer(t_ns)
 

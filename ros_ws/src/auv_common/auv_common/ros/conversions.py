@@ -1,4 +1,4 @@
-"""Messages <-> cores: sim-time stamps, odometry, references and wrenches.
+"""Messages <-> cores: sim-time stamps, odometry, references, wrenches and the water current.
 
 All frame changes go through `auv_common.frames`, so ENU/FLU appears on the wire and NED/FRD in
 the cores, nowhere mixed. Frame ids are arguments (the nodes' `frames.*` parameters), defaulting
@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 from builtin_interfaces.msg import Time
-from geometry_msgs.msg import WrenchStamped
+from geometry_msgs.msg import TwistWithCovarianceStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 
 from auv_common import frames
@@ -78,8 +78,8 @@ def nav_state_to_odometry(
     return msg
 
 
-def odometry_to_nav_state(msg: Odometry) -> NavState:
-    """Inverse of nav_state_to_odometry (covariances dropped)."""
+def odometry_to_nav_state(msg: Odometry, current: TwistWithCovarianceStamped | None = None) -> NavState:
+    """Inverse of nav_state_to_odometry (covariances dropped); `current` (current_to_msg) fills current_ned."""
     pos = msg.pose.pose.position
     lin = msg.twist.twist.linear
     ang = msg.twist.twist.angular
@@ -89,7 +89,34 @@ def odometry_to_nav_state(msg: Odometry) -> NavState:
         velocity_body=np.concatenate(
             [frames.flu_to_frd(np.array([lin.x, lin.y, lin.z])), frames.flu_to_frd(np.array([ang.x, ang.y, ang.z]))]
         ),
+        current_ned=None if current is None else current_from_msg(current),
     )
+
+
+def current_to_msg(current_ned: np.ndarray, cov_ned: np.ndarray, t_ns: int, vertical_var: float,
+                   map_frame: str = MAP_FRAME) -> TwistWithCovarianceStamped:
+    """The water current as a twist of the water in `map` (ENU linear velocity; angular not measured, -1).
+
+    cov_ned: 2 x 2 covariance of [c_N, c_E]; the vertical, not estimated, gets vertical_var.
+    """
+    msg = TwistWithCovarianceStamped()
+    msg.header.stamp = time_msg(t_ns)
+    msg.header.frame_id = map_frame
+    e, n, u = frames.ned_to_enu(np.asarray(current_ned, dtype=float))
+    msg.twist.twist.linear.x, msg.twist.twist.linear.y, msg.twist.twist.linear.z = float(e), float(n), float(u)
+    cov = np.zeros((6, 6))
+    c = np.asarray(cov_ned, dtype=float)
+    cov[0, 0], cov[1, 1], cov[0, 1], cov[1, 0] = c[1, 1], c[0, 0], c[0, 1], c[1, 0]  # (E, N) from (N, E)
+    cov[2, 2] = vertical_var
+    cov[3, 3] = cov[4, 4] = cov[5, 5] = -1.0
+    msg.twist.covariance = [float(v) for v in cov.reshape(-1)]
+    return msg
+
+
+def current_from_msg(msg: TwistWithCovarianceStamped) -> np.ndarray:
+    """Inverse of current_to_msg: [c_N, c_E, c_D] in m/s."""
+    lin = msg.twist.twist.linear
+    return frames.enu_to_ned(np.array([lin.x, lin.y, lin.z], dtype=float))
 
 
 def reference_to_odometry(ref: Reference, t_ns: int, map_frame: str = MAP_FRAME,

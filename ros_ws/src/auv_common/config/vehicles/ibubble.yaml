@@ -110,6 +110,10 @@ thrusters:
 sensors:
   imu: {rate: 50.0, orientation_noise: 0.005, gyro_noise: 0.002, accel_noise: 0.02}
   dvl: {rate: 5.0, noise: 0.003}
+  # Water track of the same head: velocity through the water, referenced to a layer about 1-2 m below
+  # it, so it needs 2 m of water under the head; noisier than the bottom track (a water echo, not the
+  # seabed's), 2 % of pings lost. Bottom track minus water track is the current the estimator learns.
+  dvl_water: {rate: 5.0, noise: 0.01, min_altitude: 2.0, dropout: 0.02}
   pressure: {rate: 10.0, noise: 50.0, atmospheric: 101325.0}
   usbl: {rate: 1.0, noise: 0.15}
   gps: {rate: 1.0, noise: 1.5, max_depth: 0.15}
