@@ -15,6 +15,7 @@ cross-track on the steady part of the beam legs (their last 20 L) below 0.05 m.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -43,12 +44,18 @@ def long_legs(law: str, lookahead: float) -> Mission:
                    guidance=GuidanceConfig(law=law, **GAINS[law]))
 
 
-def fly(law: str, lookahead: float = 2 * L * FT):
-    """Fly the mission; returns the run, the guidance and the compensation angle the law had at each step."""
+def fly(law: str, lookahead: float = 2 * L * FT, known_current: bool = False):
+    """Fly the mission; returns the run, the guidance and the compensation angle the law had at each step.
+
+    known_current: the state carries the true current (NavState.current_ned, as the estimator's with a
+    water-track DVL), which ILOS and ALOS feed forward."""
     guidance = LosGuidance(long_legs(law, lookahead), START, SDV)
     compensation: list[float] = []
+    current = np.array([0.0, CURRENT_EAST, 0.0])
 
     def guide(t: float, state: NavState) -> tuple[Reference, int]:
+        if known_current:
+            state = dataclasses.replace(state, current_ned=current)
         out = guidance.update(t, state)
         compensation.append(out.status.compensation)
         return out.reference, guidance.leg_index
@@ -102,6 +109,42 @@ def test_integral_and_adaptive_los_remove_the_offset(runs: dict, law: str) -> No
         assert learned == pytest.approx(side * crab, rel=0.01)
     los_run, los_guidance, _ = runs["los"]
     assert np.max(np.abs(e)) < 0.05 * abs(np.mean(steady_cross_track(los_run, los_guidance, 2)))
+
+
+def leg_track(run, guidance, leg: int) -> tuple[np.ndarray, np.ndarray]:
+    """(along-track, cross-track) in m over a leg, first pass only (until 10 m short of its end)."""
+    g = guidance.legs[leg]
+    pts = run.position[run.leg == leg]
+    along = np.array([g.along_track(p) for p in pts])
+    mask = np.maximum.accumulate(along) <= g.length - 10.0
+    return along[mask], np.array([g.cross_track(p) for p in pts[mask]])
+
+
+def settled_along(along: np.ndarray, e: np.ndarray, limit: float) -> float:
+    """Along-track distance after which |e| stays within limit (m)."""
+    out = np.nonzero(np.abs(e) > limit)[0]
+    return float(along[out[-1] + 1]) if len(out) else float(along[0])
+
+
+@pytest.mark.parametrize("law", ["ilos", "alos"])
+def test_a_known_current_fed_forward_holds_the_beam_legs_from_their_start(runs: dict, law: str) -> None:
+    """The crab angle asin(V_c/U) fed forward (the state's current_ned, here the true one): the first leg
+    is never pushed off, and after the 180° of turns onto the south leg the track is regained sooner,
+    since the integrator (frozen outside its 5 m corridor) no longer has to learn the crab first."""
+    run, guidance, compensation = fly(law, known_current=True)
+    learned_run, learned_guidance, _ = runs[law]
+    crab = math.asin(CURRENT_EAST / (U * FT))
+    (_, fed0), (_, learned0) = leg_track(run, guidance, 0), leg_track(learned_run, learned_guidance, 0)
+    fed2 = settled_along(*leg_track(run, guidance, 2), 1.0) / (L * FT)
+    learned2 = settled_along(*leg_track(learned_run, learned_guidance, 2), 1.0) / (L * FT)
+    print(f"{law}: first leg max |e| fed forward {np.max(np.abs(fed0)):.3f} m, learned "
+          f"{np.max(np.abs(learned0)):.3f} m; south leg within 1 m from {fed2:.1f} L (learned {learned2:.1f} L)")
+    # the heading loop still needs seconds to turn onto the crab heading while the current pushes
+    assert np.max(np.abs(fed0)) < 0.5 * np.max(np.abs(learned0))
+    assert fed2 < 0.8 * learned2
+    for leg, side in BEAM_LEGS.items():
+        assert np.max(np.abs(steady_cross_track(run, guidance, leg))) < 0.05
+        assert compensation[run.leg == leg][-1] == pytest.approx(side * crab, rel=0.01)
 
 
 def heading_step_run(yaw0: float, yaw_ref: float, current=(0.0, 0.0, 0.0), duration: float = 80.0):
