@@ -141,7 +141,9 @@ def bench_ekf() -> dict[str, float]:
     vehicle = load_vehicle(vehicle_file("ibubble"))
     delayed = {**vehicle.sensors, "usbl": {**vehicle.sensors["usbl"], "delay": 1.0}}
     out = {}
+    bottom_only = {k: v for k, v in vehicle.sensors.items() if k != "dvl_water"}
     for label, sensors, params in (("ins", vehicle.sensors, {}),
+                                   ("ins_no_water_track", bottom_only, {"estimate_current": False}),
                                    ("ins_usbl_delay_1s", delayed, {}),
                                    ("constant_velocity", vehicle.sensors, {"process_model": "constant_velocity"})):
         batches = _ekf_batches(vehicle, sensors, 600 + 5 * 300)

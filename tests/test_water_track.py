@@ -241,3 +241,16 @@ def test_feed_forward_removes_the_steady_offset_plain_los_keeps(law):
     no_integrator = GuidanceConfig(law=law, integral_gain=0.0, adaptation_gain=0.0)
     assert abs(fly(no_integrator, with_estimate=True)) <= 1e-6  # the feed-forward alone holds the track
     assert fly(no_integrator, with_estimate=False) == pytest.approx(plain, rel=1e-3)
+
+
+def test_the_constant_velocity_filter_passes_over_water_track_samples():
+    from auv_estimation.ekf_config import estimates_current
+    from auv_estimation.filters import make_filter
+
+    sensors = {**BASE, "dvl_water": WATER}
+    ekf = make_filter(EkfConfig(process_model="constant_velocity"))
+    samples = _samples(sensors, steps=50)
+    assert any(isinstance(s, WaterTrackSample) for s in samples)
+    ekf.process(samples)  # no current states: the water track is refused, never an error
+    assert estimates_current({}, sensors) and not estimates_current({"process_model": "constant_velocity"}, sensors)
+    assert not estimates_current({"estimate_current": False}, sensors) and not estimates_current({}, BASE)

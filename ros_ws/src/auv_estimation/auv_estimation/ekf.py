@@ -27,7 +27,7 @@ from auv_common.frames import wrap_angle
 from auv_common.geodesy import geodetic_to_ned
 from auv_common.nav_types import NavState
 from auv_common.rotations import euler_from_quaternion, quaternion_from_euler
-from auv_common.samples import DvlSample, GpsSample, ImuSample, PressureSample, UsblSample
+from auv_common.samples import DvlSample, GpsSample, ImuSample, PressureSample, UsblSample, WaterTrackSample
 from auv_estimation.depth import depth_from_pressure, depth_variance
 from auv_estimation.ekf_config import MEASUREMENTS, EkfConfig, ekf_config_from_params
 from auv_estimation.ekf_model import ANG, ATT, LIN, N_STATES, POS, euler_rate_matrix, jacobian, rk4_step
@@ -261,6 +261,8 @@ class Ekf:
                 results.append(self.update_usbl(s))
             elif isinstance(s, GpsSample):
                 results.append(self.update_gps(s.t, s.latitude, s.longitude, s.var_horizontal))
+            elif isinstance(s, WaterTrackSample):  # no current states in this filter: nothing to observe
+                results.append(UpdateStatus.REJECTED)
             else:
                 raise TypeError(f"no update for samples of type {type(s).__name__}")
         return results

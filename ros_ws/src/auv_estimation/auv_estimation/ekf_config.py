@@ -245,8 +245,10 @@ def has_water_track(sensors: object) -> bool:
 
 def estimates_current(params: Mapping[str, Any], sensors: object) -> bool:
     """Whether the estimator (ekf.* params without the prefix, the flown sensors) publishes a current:
-    what bringup tells the planner, so that the two agree on the lockstep input."""
-    return has_water_track(sensors) and params.get("estimate_current", True) is not False
+    what bringup tells the planner, so that the two agree on the lockstep input (ekf_config_from_params's
+    current_states for the inertial filter)."""
+    return (has_water_track(sensors) and params.get("estimate_current", True) is not False
+            and params.get("process_model", "ins") == "ins")  # the constant-velocity filter has no current
 
 
 def _geometry(f: Fields, sensor: str, default: SensorGeometry, with_rotation: bool) -> SensorGeometry:
