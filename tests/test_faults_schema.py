@@ -50,7 +50,8 @@ def test_shipped_fault_scenarios() -> None:
     horizontal = {t.name for t in load_vehicle(vehicle_file("ibubble")).thrusters if t.direction[2] == 0.0}
     assert "T3" in horizontal
     outage = load_scenario("ibubble_dvl_outage").faults
-    assert outage.sensor_outages == (SensorOutage("dvl", 40.0, 100.0),) and not outage.thrusters
+    assert outage.sensor_outages == (SensorOutage("dvl", 40.0, 100.0), SensorOutage("dvl_water", 40.0, 100.0))
+    assert not outage.thrusters
     assert not load_scenario("default").faults and load_scenario("default").faults == FaultSchedule()
 
 
