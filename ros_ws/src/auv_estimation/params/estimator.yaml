@@ -127,6 +127,28 @@
     # accepts: [0, 1000]; read-only: yes
     ekf.gps_max_depth: 0.5
 
+    # Horizontal water-current random walk, m/s/sqrt(s) (the ibubble_current scenario's Gauss-Markov current
+    # moves by about 0.004).
+    # type: double; unit: m/s/sqrt(s); default: 0.005
+    # accepts: [0, 1]; read-only: yes
+    ekf.current_walk: 0.005
+
+    # Correlation time of the current states, s (0: a pure random walk).
+    # type: double; unit: s; default: 0.0
+    # accepts: [0, 1e+06]; read-only: yes
+    ekf.current_time_constant: 0.0
+
+    # Current sigma before the first water-track sample, m/s.
+    # type: double; unit: m/s; default: 1.0
+    # accepts: (0, 10]; read-only: yes
+    ekf.initial_current_sigma: 1.0
+
+    # Vertical water velocity the filter does not estimate, m/s: added to the water-track noise along the NED
+    # down axis.
+    # type: double; unit: -; default: 0.005
+    # accepts: [0, 1]; read-only: yes
+    ekf.current_vertical_sigma: 0.005
+
     # Lock-out count of the attitude measurement (unset: ekf.lockout_rejections).
     # type: double; unit: -; default: unset (declared without a value)
     # accepts: [1, 1e+06]; read-only: yes
@@ -156,6 +178,11 @@
     # type: double; unit: -; default: unset (declared without a value)
     # accepts: [1, 1e+06]; read-only: yes
     # ekf.lockout_rejections_gps:  # unset by default; give a value to set it
+
+    # Lock-out count of the water_track measurement (unset: ekf.lockout_rejections).
+    # type: double; unit: -; default: unset (declared without a value)
+    # accepts: [1, 1e+06]; read-only: yes
+    # ekf.lockout_rejections_water_track:  # unset by default; give a value to set it
 
     # Silence of the imu after which /diagnostics says WARN (ERROR after ekf.timeout_error_factor times it),
     # s; 0: no timeout.
@@ -195,6 +222,12 @@
     # type: double_array; unit: m; default: unset (declared without a value)
     # accepts: [-100, 100]; 3 entries; read-only: yes
     # ekf.usbl_lever_arm:  # unset by default; give a value to set it
+
+    # Estimate the horizontal water current (and publish `current`) when the vehicle's DVL has a water track
+    # (sensors.dvl_water); without one there is nothing to observe it.
+    # type: bool; unit: -; default: true
+    # accepts: any bool; read-only: yes
+    ekf.estimate_current: true
 
     # constant_velocity model: process noise rates Q, state order [N E D roll pitch yaw u v w p q r], per
     # second.
@@ -246,6 +279,11 @@
     # type: double; unit: sigmas; default: unset (declared without a value)
     # accepts: (0, 1000]; read-only: yes
     # ekf.gate_sigma_gps:  # unset by default; give a value to set it
+
+    # Gate of the water_track measurement, sigmas (unset: ekf.gate_sigma).
+    # type: double; unit: sigmas; default: unset (declared without a value)
+    # accepts: (0, 1000]; read-only: yes
+    # ekf.gate_sigma_water_track:  # unset by default; give a value to set it
 
     # constant_velocity model: longest prediction sub-step, s.
     # type: double; unit: s; default: 0.05

@@ -68,6 +68,12 @@
     # accepts: matches (pause|resume|abort)@[0-9]+(\.[0-9]+)?([eE][-+]?[0-9]+)?; read-only: yes
     # command_schedule: []  # set by bringup: --scenario (commands)
 
+    # Join the estimator's water current (`current`, stamped as the estimate) each step and feed it forward in
+    # the heading law: bringup sets it when the estimator estimates the current (a water-track DVL).
+    # type: bool; unit: -; default: false
+    # accepts: any bool; read-only: yes
+    # current_input: false  # set by bringup: the estimator's ekf.estimate_current (with a vehicle whose DVL has a water track)
+
     # Speed (m/s) of every way-point of a mission replaced through mission/replace (nav_msgs/Path carries no
     # speed).
     # type: double; unit: m/s; default: 0.5
