@@ -56,6 +56,7 @@ def mission() -> None:
 _pass_through(auv, "run", "bringup", "Fly a scenario through the graph and record it (the main job).", "auv run")
 _pass_through(auv, "compare", "compare", "Fly several control laws over seeds and tabulate them.", "auv compare")
 _pass_through(auv, "campaign", "campaign", "Run a Monte-Carlo campaign file (Dask).", "auv campaign")
+_pass_through(auv, "reproduce", "reproduce", "Fly the seeds' published results through the graph.", "auv reproduce")
 _pass_through(bag, "play", "replay", "Publish a bag's messages on the graph's topics, with /clock.", "auv bag play")
 _pass_through(bag, "report", "report_cli", "Score a bag: metrics, figures and report.html.", "auv bag report")
 _pass_through(bag, "reestimate", "reestimate", "Re-run the estimator on a bag's sensor streams.",

@@ -1,0 +1,15 @@
+# yaml-language-server: $schema=../../../../../schemas/mission.schema.json
+# A 5 m square at 2 m, started at depth (nn_backstepping commands no heave: no dive leg).
+name: repro_ibubble_square_2m
+frame: map
+acceptance_radius: 0.75
+depth_acceptance: 0.3
+lookahead: 3.0
+switching: acceptance
+slow_down_distance: 2.0
+end_action: hold
+waypoints:
+  - {x: 0.0000, y: 5.0000, depth: 2, speed: 0.5}
+  - {x: 5.0000, y: 5.0000, depth: 2, speed: 0.5}
+  - {x: 5.0000, y: 0.0000, depth: 2, speed: 0.5}
+  - {x: 0.0000, y: 0.0000, depth: 2, speed: 0.5}
