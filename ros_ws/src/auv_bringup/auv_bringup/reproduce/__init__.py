@@ -96,6 +96,14 @@ def _command(run, seed: int, engine: str) -> str:  # noqa: ANN001 - a Run
             + (f" --sim-time {run.sim_time:g}" if run.sim_time else "") + f" --seed {seed} --engine {engine}")
 
 
+def _steps(run) -> float:  # noqa: ANN001 - a Run
+    """Lockstep steps a run flies (its cost), from its scenario's duration and control rate."""
+    from auv_dynamics.scenario import load_scenario
+
+    scenario = load_scenario(run.scenario)
+    return (run.sim_time or scenario.duration) * scenario.control_rate
+
+
 def _fly_all(tasks: list, a: argparse.Namespace, runs_dir: Path, fly_bag) -> dict:  # noqa: ANN001
     """Every (case, run, seed) flown, in order or `--jobs` at a time (spawned processes): result per key."""
     from tqdm import tqdm
@@ -120,6 +128,7 @@ def _fly_all(tasks: list, a: argparse.Namespace, runs_dir: Path, fly_bag) -> dic
         import multiprocessing
         from concurrent.futures import ProcessPoolExecutor, as_completed
 
+        tasks.sort(key=lambda task: -_steps(task[1]))  # longest first: the pool's tail is short
         with ProcessPoolExecutor(a.jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
             futures = {pool.submit(fly_bag, case.id, run, seed, a.engine, runs_dir): (case.id, run.key, seed)
                        for case, run, seed in tasks}

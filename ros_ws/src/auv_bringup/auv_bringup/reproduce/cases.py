@@ -235,15 +235,20 @@ def f8(flights: dict[str, Flight]):
     t = f.t - f.t[0]
     ideal = (1.0 + 2.0 * t) * np.exp(-2.0 * t)
     plot.paper.append(("e0 (1 + 2t) e^-2t", list(t), list(ideal)))
+    ok = np.isfinite(f.estimate[:, 0])
     for i, axis in enumerate(("north", "east", "depth")):
         e = f.position[:, i] - target[i]
         dev = fig.critically_damped_deviation(t, e, e[0])
         plot.series.append((axis, list(t), list(e / e[0])))
+        start_error = float(f.estimate[ok][0, i] - f.position[ok][0, i])
+        on_estimate = fig.critically_damped_deviation(t[ok], f.estimate[ok, i] - target[i],
+                                                      float(f.estimate[ok][0, i] - target[i]))
+        why = (f"ROC drives the EKF estimate, not the truth, to the set-point: the estimate starts "
+               f"{start_error:+.3f} m off the truth ({100 * abs(start_error / e[0]):.0f} % of e0; first USBL fix) "
+               f"and wanders with the fixes; on the estimate's own error the deviation is {100 * on_estimate:.1f} %")
         measures.append(Measure(f"{axis}: max |e − e0(1+2t)e^-2t| / e0", 100.0 * dev,
                                 "0 (ë + 4ė + 4e = 0, notes §6.2; core ≤ 0.33 %)", "< 2 % of e0", below(2.0),
-                                f"{100 * dev:.2f} %",
-                                why="" if dev < 0.02 else "the graph adds the motor lag and the EKF estimate "
-                                                          "between ROC and the plant; the core test has neither"))
+                                f"{100 * dev:.2f} %", why=why))
     return measures, [plot]
 
 
