@@ -122,7 +122,10 @@ def _fly_all(tasks: list, a: argparse.Namespace, runs_dir: Path, fly_bag) -> dic
         if a.jobs == 1:
             for case, run, seed in tasks:
                 bar.set_postfix_str(f"{case.id} {run.key} seed {seed}")
-                results[(case.id, run.key, seed)] = fly_bag(case.id, run, seed, a.engine, runs_dir)
+                try:
+                    results[(case.id, run.key, seed)] = fly_bag(case.id, run, seed, a.engine, runs_dir)
+                except Exception as exc:  # noqa: BLE001 - a run that breaks is that case's FAIL row, not the end
+                    results[(case.id, run.key, seed)] = (runs_dir, f"crashed: {type(exc).__name__}: {exc}", "")
                 bar.update(1)
             return results
         import multiprocessing
@@ -134,7 +137,10 @@ def _fly_all(tasks: list, a: argparse.Namespace, runs_dir: Path, fly_bag) -> dic
                        for case, run, seed in tasks}
             for future in as_completed(futures):
                 key = futures[future]
-                results[key] = future.result()
+                try:
+                    results[key] = future.result()
+                except Exception as exc:  # noqa: BLE001 - as above, from the worker process
+                    results[key] = (runs_dir, f"crashed: {type(exc).__name__}: {exc}", "")
                 bar.set_postfix_str(f"{key[0]} {key[1]} seed {key[2]} done")
                 bar.update(1)
     return results

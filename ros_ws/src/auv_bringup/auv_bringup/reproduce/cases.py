@@ -74,15 +74,28 @@ def _plan_plot(title: str, flights: dict[str, Flight], labels: dict[str, str]) -
 
 # ---------------------------------------------------------------------------- Chism (seed 000)
 
-def _sway_cause(f: Flight, window: float = 50.0) -> str:
-    """Why the cross-track laws' steady states move in a current: the v they are given is over ground."""
+def _sway_cause(f: Flight, window: float = 50.0, k_n: float | None = None) -> str:
+    """Why the cross-track laws' steady states move in a current: the v they are given is over ground.
+
+    With k_n (the plain law), eq. 3.12 redone with that v in the law gives the offset it implies:
+    δ_s = 0 = k1ψ_s + k2 v + k_n σ_s/φ, σ_s = s1ψ_s + s2 v + s4 y_s, ψ_s = −A_s."""
     late = f.t >= f.t[-1] - window
     c_body_y = -np.sin(f.yaw[late]) * f.current_ned[0] + np.cos(f.yaw[late]) * f.current_ned[1]
     law_v = float(np.nanmean(f.estimate_velocity[late, 1])) / FT
     water_v = float(np.mean(f.velocity[late, 1] - c_body_y)) / FT
-    return (f"the law's sway v is the EKF's velocity over ground (bottom-track DVL): {law_v:.2f} ft/s on the steady "
-            f"leg, where the thesis's (and the 6-DOF core's) v through the water is {water_v:.2f} ft/s; k2·v then "
-            "biases the rudder and the sliding surface")
+    text = (f"the law's sway v is the EKF's velocity over ground (bottom-track DVL): {law_v:.2f} ft/s on the steady "
+            f"leg, where the thesis's (and the 6-DOF core's) v through the water is {water_v:.2f} ft/s")
+    if k_n is None:
+        return text + "; k2·v then biases the rudder and the sliding surface"
+    from auv_common.vehicle import load_vehicle
+    from auv_control.laws.sdv_design import design_gains, design_model
+
+    g = design_gains(design_model(load_vehicle("sdv")), 6.0, [-0.35, -0.36, -0.37])
+    k1, k2, s1, s2, s4 = g.k[0], g.k[1], g.s[0], g.s[1], g.s[3]
+    y_s = (-(-k1 * A_S + k2 * law_v) * 0.5 / k_n + s1 * A_S - s2 * law_v) / s4 / 17.4
+    return text + (f"; eq. 3.12 redone with that v in the law gives y_s = {y_s:.3f} L (the linear model with "
+                   "the over-ground v moves the offset the same way, further than measured: the main cause, not "
+                   "yet the whole account)")
 
 
 def _steady_y(f: Flight, window: float = 50.0) -> float:
@@ -97,7 +110,7 @@ def f2(flights: dict[str, Flight]):
     measures = [
         Measure("plain k_n = 2: steady offset y_s", y, "0.6291 L (eq. 3.12; 6-DOF core 0.6291 L)", "±5 %",
                 within(0.6291, rel=0.05), f"{y:.4f} L",
-                why=_sway_cause(flights["kn2"])),
+                why=_sway_cause(flights["kn2"], k_n=2.0)),
         Measure("plain k_n = 0.2 < k_crit: drift rate", abs(late), "0.1675 ft/s (eq. 5.4, linear drift)", "±5 %",
                 within(0.1675, rel=0.05), f"{abs(late):.4f} ft/s (window before {abs(earlier):.4f})",
                 why=_sway_cause(flights["kn02"])),
