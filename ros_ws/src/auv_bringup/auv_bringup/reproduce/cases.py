@@ -181,6 +181,34 @@ def f5(flights: dict[str, Flight]):
                                  {"d05": "d = 0.5 L", "d2": "d = 2 L", "d7": "d = 7 L"})]
 
 
+def _monitor_replay(f: Flight, topic: str) -> float:
+    """Appendix B's monitor replayed on the bag's `topic` states along leg 0: where it would switch (L to go)."""
+    from auv_common.bag import read_messages
+    from auv_common.ros.conversions import odometry_to_nav_state
+    from auv_common.stamps import header_ns
+    from auv_common.vehicle import load_vehicle
+    from auv_guidance.chism_switching import LeadingTrackMonitor
+
+    monitor = LeadingTrackMonitor(f.mission.monitor_law, f.mission.monitor_params, load_vehicle("sdv"))
+    for m in sorted(read_messages(f.run_dir / "bag", [topic])[topic], key=header_ns):
+        state = odometry_to_nav_state(m)
+        if monitor.decide(state, f.legs[0], f.legs[1]) is not None:
+            return f.legs[0].to_go(state.position_ned) / L
+        monitor.follow(header_ns(m) / 1e9, state, f.legs[0], 0)
+    return math.nan
+
+
+def _limit_cycle(f: Flight, leg: int) -> str:
+    """The straight-leg rudder limit cycle the graph's fin servo makes (reversals through ±1°, yaw swing)."""
+    t, d = _rudder(f)
+    on = _on_leg(f, leg)
+    if not np.any(on):
+        return ""
+    t0, t1 = f.t[on][0], f.t[on][-1]
+    inside = (t >= t0) & (t <= t1)
+    return f"{fig.reversals(d[inside], F7_BAND)} rudder reversals through ±1° in {t1 - t0:.0f} s on leg {leg}"
+
+
 TURN_MODEL = {"t5": (5, 2.62, "2 L"), "t45": (45, 2.93, "2-3 L"), "t90": (90, 4.14, "4 L")}
 
 
@@ -195,12 +223,21 @@ def f6(flights: dict[str, Flight]):
         why = ""
         if reason != "leading_track":
             why = f"the switch was '{reason}', not the monitor's"
+        elif abs(d - model) > 0.1 * model:
+            truth = _monitor_replay(f, "/auv/ground_truth/odometry")
+            why = (f"Appendix B's monitor replayed on the bag's ground truth switches at {truth:.2f} L too (on the "
+                   f"estimate {_monitor_replay(f, '/auv/odometry/filtered'):.2f} L): not the EKF's noise; the fin "
+                   f"servo makes the φ = 0.5 rudder limit-cycle on the straight ({_limit_cycle(f, 0)}), and the "
+                   f"small turn's monitored rudder, near zero, changes sign with it soon after monitoring opens at "
+                   f"half the leg ({0.5 * f.legs[0].length / L:.1f} L)")
         measures.append(Measure(f"{angle}° turn: leading-track switch distance", d,
                                 f"{model:.2f} L (6-DOF core; thesis best fixed d {best})", "±10 %",
                                 within(model, rel=0.10), f"{d:.2f} L ({reason or 'no switch'})", why=why))
         over = _new_leg_overshoot(f, 1) / L
         measures.append(Measure(f"{angle}° turn: overshoot", over, "no overshoot (Figs. 29/31/33)", "< 0.01 L",
-                                below(0.01), f"{over:.3f} L"))
+                                below(0.01), f"{over:.3f} L",
+                                why=f"the straight-leg limit cycle of the servo-lagged φ = 0.5 rudder carries on "
+                                    f"on the new leg ({_limit_cycle(f, 1)})"))
     turns = {k: f"{TURN_MODEL[k][0]}°" for k in TURN_MODEL if k in flights}
     if turns:
         plots.append(_plan_plot("F6 leading-track turns", flights, turns))
@@ -208,7 +245,8 @@ def f6(flights: dict[str, Flight]):
         f = flights["lane"]
         worst = max(_new_leg_overshoot(f, j) for j in range(1, len(f.legs))) / L
         measures.append(Measure("lane change in 2 ft/s current: overshoot", worst, "no overshoot (Figs. 35-37)",
-                                "< 0.01 L", below(0.01), f"{worst:.4f} L"))
+                                "< 0.01 L", below(0.01), f"{worst:.4f} L",
+                                why=f"the servo-lagged φ = 0.5 rudder limit-cycles on the legs ({_limit_cycle(f, 2)})"))
         plots.append(_plan_plot("F6 lane change, 2 ft/s current", flights, {"lane": "leading track"}))
     return measures, plots
 
