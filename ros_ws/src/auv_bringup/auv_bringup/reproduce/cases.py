@@ -246,7 +246,8 @@ def f6(flights: dict[str, Flight]):
         worst = max(_new_leg_overshoot(f, j) for j in range(1, len(f.legs))) / L
         measures.append(Measure("lane change in 2 ft/s current: overshoot", worst, "no overshoot (Figs. 35-37)",
                                 "< 0.01 L", below(0.01), f"{worst:.4f} L",
-                                why=f"the servo-lagged φ = 0.5 rudder limit-cycles on the legs ({_limit_cycle(f, 2)})"))
+                                why=f"{_sway_cause(f)}; and the servo-lagged φ = 0.5 rudder limit-cycles on the legs "
+                                    f"({_limit_cycle(f, 2)})"))
         plots.append(_plan_plot("F6 lane change, 2 ft/s current", flights, {"lane": "leading track"}))
     return measures, plots
 
@@ -381,11 +382,28 @@ def f11(flights: dict[str, Flight]):
     return a + b, [plot_a, plot_b]
 
 
+def _surge_demand(f: Flight) -> str:
+    """The law's surge demand against what the thrusters delivered, on the leg (from the two wrench topics)."""
+    from auv_common.bag import read_messages
+    from auv_common.stamps import header_ns
+
+    topics = ("/auv/control/wrench", "/auv/control/wrench_achieved")
+    data = read_messages(f.run_dir / "bag", topics)
+    active = {round(t * 1e9) for t, s in zip(f.t, f.state, strict=True) if s == "active"}
+    demand, achieved = ([m.wrench.force.x for m in data[t] if header_ns(m) in active] for t in topics)
+    return (f"the law's surge demand averages {np.mean(demand):.0f} N on the leg against {np.mean(achieved):.0f} N "
+            "delivered: the NN's point-ahead error z1 = Rᵀ(η1 − η1d) + [ρ, 0, 0] is built for Xu's moving spiral "
+            "point, and the graph's reference is the closest point of the leg, so adaptation stays frozen "
+            "(saturated) and the error does not reach r1")
+
+
 def f13(flights: dict[str, Flight]):
     f = flights["nn"]
     t, e = _tracking_error(f)
-    sat_t = f.t[f.saturated] - f.t[0]
+    active = np.array([s == "active" for s in f.state])
+    sat_t = f.t[f.saturated & active] - f.t[0]
     last = float(sat_t[-1]) if sat_t.size else 0.0
+    share = float(np.mean(f.saturated[active])) if np.any(active) else math.nan
     late = t - f.t[0] > 15.0
     level = float(np.median(e[late])) if np.any(late) else math.nan
     done = f.completed_at()
@@ -396,10 +414,10 @@ def f13(flights: dict[str, Flight]):
                 above(0.5), f"at {done:.1f} s" if done is not None else "not completed"),
         Measure("position error after 15 s (median)", level, "ρ∞ = r1 = 0.1 m (core: 0.100 m)", "±0.01 m",
                 within(0.1, abs_=0.01), f"{level:.3f} m",
-                why="" if abs(level - 0.1) <= 0.01 else "the graph's reference is the closest point of a straight "
-                "leg, not Xu's moving spiral point: the along-track error is zero by construction"),
-        Measure("last saturated step", last, "saturation only in the initial transient (§5)", "< 10 s", below(10.0),
-                f"{last:.1f} s"),
+                why="" if abs(level - 0.1) <= 0.01 else _surge_demand(f)),
+        Measure("last saturated step on the leg", last, "saturation only in the initial transient (§5)", "< 10 s",
+                below(10.0), f"{last:.1f} s ({100 * share:.0f} % of the leg's steps)",
+                why=_surge_demand(f)),
     ], [plot]
 
 
