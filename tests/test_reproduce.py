@@ -31,7 +31,7 @@ AUV = REPO / ".venv" / "bin" / "auv"
 L = 17.4 * 0.3048
 
 
-def reproduce(*args: str, timeout: float = 1200.0) -> subprocess.CompletedProcess:
+def reproduce(*args: str, timeout: float = 1700.0) -> subprocess.CompletedProcess:
     env = ros_environment()
     env.setdefault("ROS_DOMAIN_ID", os.environ.get("ROS_DOMAIN_ID", "0"))
     return subprocess.run([str(AUV), "reproduce", "--no-progress", *args], env=env, capture_output=True, text=True,

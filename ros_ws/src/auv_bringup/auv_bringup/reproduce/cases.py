@@ -144,7 +144,8 @@ def f4(flights: dict[str, Flight]):
     measures = [
         Measure("DEC k_n = 2: |y| settled", end, "y → 0 (Fig. 20, ≈ Fig. 17)", "< 0.005 L", below(0.005),
                 f"{end:.4f} L", why=_sway_cause(flights["dec"])),
-        Measure("DEC k_n = 2: overshoot", over, "no overshoot (Fig. 17/20)", "< 0.01 L", below(0.01), f"{over:.3f} L"),
+        Measure("DEC k_n = 2: overshoot", over, "no overshoot (Fig. 17/20)", "< 0.01 L", below(0.01), f"{over:.3f} L",
+                why=_sway_cause(flights["dec"]) + " and the observer, which takes that v for the vehicle's own"),
         Measure("modified DEC ξ = 0.5, k_n = 0.2: steady y_s", y, "0.627 L (Fig. 25; notes §4.7 [D])", "±5 %",
                 within(0.627, rel=0.05), f"{y:.4f} L", why=_sway_cause(flights["mdec"])),
     ]
