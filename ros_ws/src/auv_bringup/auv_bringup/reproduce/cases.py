@@ -351,8 +351,10 @@ def _f11_measures(f: Flight, label: str, why: str, with_yaw: bool) -> tuple[list
         e0 = target[i] - f.position[0, i]
         settle = fig.settling_time(t, f.position[:, i], target[i], 0.01 * abs(e0))
         plot.series.append((axis, list(t), list((target[i] - f.position[:, i]) / e0)))
+        left = abs(target[i] - f.position[-1, i])
+        shown = f"{settle:.1f} s" if math.isfinite(settle) else f"not within 1 % by {t[-1]:.0f} s ({left:.3f} m off)"
         measures.append(Measure(f"{label}: {axis} 1 % settling", settle, f"{paper} s (notes §5; core 251.0)",
-                                "±5 %", within(paper, rel=0.05), f"{settle:.1f} s", "s",
+                                "±5 %", within(paper, rel=0.05), shown, "s",
                                 why="" if abs(settle - paper) <= 0.05 * paper else why))
     plot.vlines.append(("paper 251 s", 251.0))
     if with_yaw:
