@@ -268,8 +268,10 @@ def f7(flights: dict[str, Flight]):
     measures = [
         Measure("φ = 0.5: rudder reversals through ±1° in 100 s", c,
                 "chatters: “cannot be accepted” (Fig. 46)", "> 200 (2 swings/s)", above(200), f"{c}",
-                why="" if c > 200 else "the graph's noise is its sensors through the EKF, far smaller on ψ, r "
-                                        "and y than Chism's σ (0.1°, 0.01°/s, 0.1 ft) on raw inputs"),
+                why="" if c > 200 else "about one swing a second: the servo-lagged φ = 0.5 rudder's limit cycle "
+                                        "(as on F6's straights), not noise chatter; the graph's noise is its own "
+                                        "sensors through the EKF, not Chism's σ (0.1°, 0.01°/s, 0.1 ft) on the law's "
+                                        "inputs, so the count measures another thing"),
         Measure("φ = 5: reversals", counts["phi5"], "chatter “significantly reduced” (Fig. 47)",
                 "< 25 % of φ = 0.5's", lambda v: v < 0.25 * c, f"{counts['phi5']}"),
         Measure("T_r = 0.5 s: reversals", counts["tr05"], "“good noise attenuation” (Fig. 49)",
@@ -494,9 +496,24 @@ def guidance(flights: dict[str, Flight]):
             plot.series.append((f"{key.upper()} leg {leg}", list(along / L), list(e)))
         if key == "los":
             value = float(np.mean([np.mean(np.abs(s)) for s in steady]))
+            mask = _on_leg(f, 0)
+            late = mask.copy()
+            late[mask] = np.array([f.legs[0].to_go(q) <= 20 * L for q in f.position[mask]])
+            yaw, (cn, ce) = f.yaw[late], f.current_ned[:2]
+            water = f.velocity[late, :2] - np.column_stack([np.cos(yaw) * cn + np.sin(yaw) * ce,
+                                                            -np.sin(yaw) * cn + np.cos(yaw) * ce])
+            u_water = float(np.mean(np.hypot(water[:, 0], water[:, 1])))
+            own = fig.kinematic_los_offset(2 * L, 2 * FT, u_water) if u_water > 2 * FT else math.nan
+            heading_offset = math.degrees(float(np.mean(np.angle(np.exp(1j * (f.yaw[late] - f.reference[late, 3]))))))
+            shifted = 2 * L * math.tan(math.asin(2 * FT / u_water) + math.radians(abs(heading_offset)))
             measures.append(Measure("LOS: steady stand-off on the beam leg (last 20 L)", value,
                                     f"Δ tan(asin(V_c/U)) = {predicted:.3f} m (kinematic; 6-DOF core 3.750 m)",
-                                    "±5 %", within(predicted, rel=0.05), f"{value:.3f} m"))
+                                    "±5 %", within(predicted, rel=0.05), f"{value:.3f} m",
+                                    why=f"{_sway_cause(f)}, here in sdv_heading's [ψ − ψ_d, v, r] state: the heading "
+                                        f"settles {heading_offset:+.2f}° off ψ_d, so the LOS angle must make up the "
+                                        f"crab angle plus that offset: Δ tan(asin(V_c/U) + offset) = {shifted:.3f} m "
+                                        f"(through the water {u_water / FT:.2f} ft/s, for which the plain stand-off is "
+                                        f"{own:.3f} m)"))
         else:
             value = float(max(np.max(np.abs(s)) for s in steady))
             measures.append(Measure(f"{key.upper()}: max |cross-track| on the beam leg (last 20 L)", value,
