@@ -321,7 +321,10 @@ def f9(flights: dict[str, Flight]):
         plot.series.append((key.upper(), list(t), list(e)))
     ratio = rms["roc"] / rms["tdc"]
     return [Measure("RMS position error ROC / TDC", ratio, "ROC better than TDC (Figs. 5-8, qualitative)", "< 1",
-                    below(1.0), f"{ratio:.3f} (ROC {rms['roc']:.4f} m, TDC {rms['tdc']:.4f} m)")], [plot]
+                    below(1.0), f"{ratio:.3f} (ROC {rms['roc']:.4f} m, TDC {rms['tdc']:.4f} m)",
+                    why="not verified: both errors are ~15x the core test's (0.0064/0.0078 m), so what separates the "
+                        "laws there (the model error) is likely below what both share here (way-point legs without "
+                        "the lawn mower's feed-forward, corners, the EKF estimate)")], [plot]
 
 
 def f10(flights: dict[str, Flight]):
