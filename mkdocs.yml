@@ -32,6 +32,7 @@ nav:
   - Reports and Foxglove: reports.md
   - Foxglove live: foxglove.md
   - Tools: tools.md
+  - Seeds through the graph: reproduce.md
   - Performance: performance.md
   - File formats: file-formats.md
   - Parameters: parameters.md

@@ -43,9 +43,13 @@ def render() -> str:
         raise SystemExit(f"readme_table: no README section for catalog kinds {sorted(missing)}")
     lines = [BEGIN]
     for kind, heading, usage in SECTIONS:
-        entries = catalog.entries(kind)
+        entries = catalog.entries(kind, reproduction=False)
+        cases = len(catalog.entries(kind)) - len(entries)
         lines += ["", f"**{heading}** ({len(entries)}; {usage})", "", "| name | what it is |", "|---|---|"]
         lines += [f"| `{e.name}` | {_cell(e.description)} |" for e in entries]
+        if cases:
+            lines += [f"| `{catalog.REPRODUCTION_PREFIX}*` ({cases}) | one seed result each, flown by `auv reproduce` "
+                      f"(`auv list {kind}` names them) |"]
     lines += ["", END]
     return "\n".join(lines)
 

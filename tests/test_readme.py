@@ -35,13 +35,18 @@ def test_readme_table_is_the_generated_one():
 
 def test_generated_table_lists_every_shipped_entry_once():
     block = _table_script().render()
+    summarised = 0
     for kind in catalog.KINDS:
-        entries = catalog.entries(kind)
+        entries = catalog.entries(kind, reproduction=False)
         assert entries, f"catalog kind {kind} is empty"
         for entry in entries:
             assert block.count(f"| `{entry.name}` |") >= 1, f"{kind} {entry.name} missing from the table"
+        cases = len(catalog.entries(kind)) - len(entries)
+        if cases:  # the reproduction scenarios/missions: one row with their count
+            summarised += 1
+            assert f"| `{catalog.REPRODUCTION_PREFIX}*` ({cases}) |" in block, f"{kind}: no row for the {cases} cases"
     rows = [line for line in block.splitlines() if line.startswith("| `")]
-    assert len(rows) == sum(len(catalog.entries(kind)) for kind in catalog.KINDS)
+    assert len(rows) == sum(len(catalog.entries(kind, reproduction=False)) for kind in catalog.KINDS) + summarised
 
 
 def test_check_mode_flags_a_stale_block(tmp_path, monkeypatch):

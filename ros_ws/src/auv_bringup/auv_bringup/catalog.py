@@ -11,6 +11,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 KINDS = ("scenarios", "vehicles", "missions", "fleets", "laws", "campaigns")
+# Scenarios and missions that exist to fly one seed result each (auv_bringup.reproduce): listed by
+# `auv list`, summarised as one row in the README.
+REPRODUCTION_PREFIX = "repro_"
 
 
 @dataclass(frozen=True)
@@ -84,10 +87,17 @@ _FOLDERS: dict[str, Callable[[], Path]] = {"scenarios": _scenario_dir, "vehicles
                                            "campaigns": _campaign_dir}
 
 
-def entries(kind: str) -> list[Entry]:
-    """The shipped entries of one kind, sorted by name; ValueError for an unknown kind."""
+def entries(kind: str, reproduction: bool = True) -> list[Entry]:
+    """The shipped entries of one kind, sorted by name (without the repro_* ones unless `reproduction`);
+    ValueError for an unknown kind."""
     if kind == "laws":
         return _laws()
     if kind not in _FOLDERS:
         raise ValueError(f"unknown kind '{kind}', known: {', '.join(KINDS)}")
-    return _file_entries(_FOLDERS[kind]())
+    found = _file_entries(_FOLDERS[kind]())
+    return found if reproduction else [e for e in found if not is_reproduction(e)]
+
+
+def is_reproduction(entry: Entry) -> bool:
+    """A scenario or mission that flies one seed result for `auv reproduce`."""
+    return entry.name.startswith(REPRODUCTION_PREFIX)

@@ -65,6 +65,7 @@ _pass_through(auv, "compare", "compare", "Fly several control laws over seeds an
 _pass_through(auv, "campaign", "campaign", "Run a Monte-Carlo campaign file (Dask).", "auv campaign")
 _pass_through(auv, "bench", "bench", "Print the speed figures: step costs, real-time factors.",
               "auv bench")
+_pass_through(auv, "reproduce", "reproduce", "Fly the seeds' published results through the graph.", "auv reproduce")
 _pass_through(bag, "play", "replay", "Publish a bag's messages on the graph's topics, with /clock.", "auv bag play")
 _pass_through(bag, "report", "report_cli", "Score a bag: metrics, figures and report.html.", "auv bag report")
 _pass_through(bag, "reestimate", "reestimate", "Re-run the estimator on a bag's sensor streams.",
