@@ -2,6 +2,7 @@
 # Mehdi 2017 (seed 004) 2.2: a 1 m depth step from the surface at the start position (a station leg:
 # the reference is the way-point's depth itself).
 name: repro_ibubble_depth_step
+description: "iBubble 1 m depth step from the surface, held at the start position (Mehdi 2017, F16)."
 frame: map
 acceptance_radius: 0.5
 depth_acceptance: 0.02

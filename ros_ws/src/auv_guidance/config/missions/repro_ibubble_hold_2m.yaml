@@ -2,6 +2,7 @@
 # One way-point held at 2 m depth at the map origin: a start inside the capture circle makes
 # leg 0 a station leg, so the reference is the way-point itself (a step), not a leg to follow.
 name: repro_ibubble_hold_2m
+description: "iBubble holds one way-point at 2 m depth at the map origin, a step reference."
 frame: map
 acceptance_radius: 1.0
 depth_acceptance: 0.05

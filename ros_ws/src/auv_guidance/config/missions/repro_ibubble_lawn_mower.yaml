@@ -2,6 +2,7 @@
 # Roy et al. 5.1's lawn mower (a = 2, b = 15) at half size as way-points: legs of 15 m along
 # north, 6.28 m apart (2 pi a x 0.5), 2 m deep, 0.5 m/s (the iBubble tops out at 0.82 m/s).
 name: repro_ibubble_lawn_mower
+description: "iBubble flies Roy et al.'s lawn mower at half size, 2 m deep at 0.5 m/s."
 frame: map
 acceptance_radius: 0.75
 depth_acceptance: 0.3

@@ -1,6 +1,7 @@
 # yaml-language-server: $schema=../../../../../schemas/mission.schema.json
 # One 15 m leg north at 2 m, started at depth (nn_backstepping commands no heave: no dive leg).
 name: repro_ibubble_line_2m
+description: "iBubble flies one 15 m leg north at 2 m depth, started at depth (F13)."
 frame: map
 acceptance_radius: 0.75
 depth_acceptance: 0.3

@@ -2,6 +2,7 @@
 # Heading-law stand-off (README 'Guidance laws'): ALOS on a 60 L leg north across the current
 # (east), then 20 L east; Delta = 2 L.
 name: repro_sdv_beam_alos
+description: "SDV with ALOS on a 60 L leg north across an east current, then 20 L east."
 frame: map
 acceptance_radius: 3.0
 depth_acceptance: 0.5

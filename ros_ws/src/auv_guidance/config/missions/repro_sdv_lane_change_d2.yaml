@@ -1,6 +1,7 @@
 # yaml-language-server: $schema=../../../../../schemas/mission.schema.json
 # Chism Figs. 6-8 (F5): the lane change (10,0),(20,5),(30,5) L with a fixed target distance d = 2 L.
 name: repro_sdv_lane_change_d2
+description: "SDV lane change with a fixed target distance d = 2 L (Chism 1990, F5)."
 frame: map
 acceptance_radius: 1.0
 depth_acceptance: 0.5
