@@ -6,7 +6,9 @@
 * `nonlinear_run`: the full 6-DOF NPS AUV II model (auv_dynamics.nps_auv2, RK4) flown by a
   registered SDV law through its wrench, turned back into fins and rpm by the same
   `TorpedoActuation` inversion the actuation node runs (commanded values applied, no servo lag:
-  the thesis's baseline). The law sees the vehicle's velocity through the water, as the thesis's
+  the thesis's baseline; the DEC laws' observer is then fed the command, steering.servo_model 0).
+  The guidance is told the rudder held over the previous step, as the planner reads it off
+  actuators/state in the graph. The law sees the vehicle's velocity through the water, as the thesis's
   u, v, r are (notes §1.5); guidance is the planner's pure core (LosGuidance) on a mission.
 
 Both return per-step histories so the tests compute their figures from the simulation.
@@ -29,6 +31,8 @@ from auv_control.laws.sdv_steering import INTEGRAL_VARIANTS, LegMeasurement, Ste
 from auv_control.torpedo_actuation import TorpedoActuation
 from auv_dynamics.integrator import step_vehicle
 from auv_dynamics.nps_auv2 import NpsAuv2Model
+
+OBSERVER_LAWS = ("sdv_dec", "sdv_modified_dec")
 
 L = 17.4  # ft, the SDV's length: the thesis's positions are in ship lengths
 U = 6.0  # ft/s
@@ -88,7 +92,7 @@ def initial_state(yaw: float = 0.0, depth: float = DEPTH, speed: float = U * FT)
 def fixed_leg(course: float, through=(0.0, 0.0, DEPTH)):
     """A guidance stand-in: one infinite leg through `through` with NED course `course`."""
 
-    def guide(_t: float, _state: NavState) -> tuple[Reference, int]:
+    def guide(_t: float, _state: NavState, _rudder: float | None = None) -> tuple[Reference, int]:
         return Reference(position_ned=np.asarray(through, float), yaw=course,
                          velocity_body=np.array([U * FT, 0.0, 0.0]), course=course), 0
 
@@ -98,8 +102,8 @@ def fixed_leg(course: float, through=(0.0, 0.0, DEPTH)):
 def mission_guidance(guidance):
     """Adapt the planner's LosGuidance core to the runner."""
 
-    def guide(t: float, state: NavState) -> tuple[Reference, int]:
-        out = guidance.update(t, state)
+    def guide(t: float, state: NavState, rudder: float | None = None) -> tuple[Reference, int]:
+        out = guidance.update(t, state, rudder)
         return out.reference, guidance.leg_index
 
     return guide
@@ -111,6 +115,8 @@ def nonlinear_run(law_name: str, params: dict, guide, duration: float, dt: float
     """Fly `law_name` on the 6-DOF SDV. noise: (σψ rad, σr rad/s, σy m) on the law's inputs (Ch. VII);
     nav_every: position (hence y) refreshed every n steps, held in between (Figs. 55–62); servo: apply
     the actuation's lagged, rate-limited fin and shaft outputs (as the graph does) instead of the commands."""
+    if not servo and law_name in OBSERVER_LAWS:  # no fin servo in the plant: none in the observer's model
+        params = {"steering.servo_model": 0.0, **params}
     law = make_control_law(law_name, params, SDV)
     actuation = TorpedoActuation.from_params(SDV, dt)
     current = np.asarray(current_ned, dtype=float)
@@ -120,6 +126,7 @@ def nonlinear_run(law_name: str, params: dict, guide, duration: float, dt: float
     hist = np.zeros((n, 9))
     nav_position = x[:3].copy()
     completed = False
+    rudder_flown = None  # the last step's rudder held: what the planner reads off actuators/state
     for i in range(n):
         t = i * dt
         q = x[3:7]
@@ -134,7 +141,7 @@ def nonlinear_run(law_name: str, params: dict, guide, duration: float, dt: float
             nu[5] += rng.normal(0.0, noise[1])
             position[:2] += rng.normal(0.0, noise[2], 2)  # σ on each axis, so σ on the cross-track
         state = NavState(position_ned=position, quaternion=quat, velocity_body=nu)
-        ref, leg = guide(t, state)
+        ref, leg = guide(t, state, rudder_flown)
         if guidance is not None and guidance.completed:
             completed = True
             hist = hist[:i]
@@ -145,6 +152,7 @@ def nonlinear_run(law_name: str, params: dict, guide, duration: float, dt: float
         act = np.array([command[0], command[1], command[2], rpm])
         if servo:
             act = actuation.step(tau, float(nu[0])).delivered
+        rudder_flown = float(act[0])
         x = step_vehicle(MODEL, x, act, dt, current)
         hist[i] = (t, *x[:3], euler_from_quaternion(x[3:7])[2], command[0], law.last["rudder"],
                    law.last["current_estimate"], leg)

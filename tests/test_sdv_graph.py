@@ -93,7 +93,7 @@ def test_every_shipped_sdv_scenario_passes_bringup_checks(tmp_path: Path) -> Non
     """Law, vehicle, mission mode and monitor parameters agree for each shipped scenario (no node starts)."""
     from auv_bringup.graph import GraphRun, RunOptions
 
-    assert len(SDV_SCENARIOS) == 12
+    assert len(SDV_SCENARIOS) == 13  # 12 of Chism's cases + the F7 chatter shown on purpose
     for name in SDV_SCENARIOS:
         run = GraphRun(RunOptions(scenario=name, runs_dir=tmp_path, name=name, progress=False))
         assert run.options.controller == "sdv_dec" and run.options.vehicle == "sdv"

@@ -23,8 +23,13 @@ class SteeringPredictor(Protocol):
         """The clamped rudder (rad) the law would command on `upcoming`, with what it knows on `active`."""
         ...
 
-    def follow(self, state: NavState, active: Reference, new_leg: bool, dt: float) -> None:
-        """Advance whatever the law estimates along the way (a current observer) on the active leg."""
+    def follow(self, state: NavState, active: Reference, new_leg: bool, dt: float,
+               rudder: float | None = None) -> None:
+        """Advance whatever the law estimates along the way (a current observer) on the active leg.
+
+        rudder: the rudder (rad) the vehicle held over the step that ended at the previous call (the
+        actuation's command, one step old in lockstep); None when the caller does not know it.
+        """
         ...
 
 

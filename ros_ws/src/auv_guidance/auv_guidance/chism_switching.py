@@ -17,7 +17,8 @@ The monitor needs the same law the controller flies: `LeadingTrackMonitor` asks 
 steering predictor (auv_common.plugins, entry-point group `auv.steering_predictors`, provided by
 auv_control as `cross_track`) for the law of the mission's `monitor_law` / `monitor_params` (which must
 be the controller's), designed for the vehicle file. Guidance finds it by name and imports no control
-code; the predictor owns the current estimate of the observer laws.
+code; the predictor owns the current estimate of the observer laws, stepped with the rudder the
+vehicle flew when the caller passes it (the planner reads it off actuators/command).
 
 Turns over 90°: Chism's method "cannot handle" them; here the monitored rudder of such a turn
 stays saturated towards the new course through the last half (DR99 keeps its sign), so the rule
@@ -78,10 +79,14 @@ class LeadingTrackMonitor:
             return None
         return "leading_track" if product <= 0.0 else None
 
-    def follow(self, t: float, state: NavState, active: Leg, leg_index: int) -> None:
-        """Step the current observer on the active leg (a new leg re-initialises it, 5.25–5.28)."""
+    def follow(self, t: float, state: NavState, active: Leg, leg_index: int, rudder: float | None = None) -> None:
+        """Step the current observer on the active leg (a new leg re-initialises it, 5.25–5.28).
+
+        rudder: the rudder held over the last step (the actuation's command), when known: the
+        observer is then the controller's own (steering_predictor.py); None: the measured-sway fallback.
+        """
         dt = DEFAULT_PERIOD if self._t is None else max(t - self._t, 0.0)
         self._t = t
         new_leg = leg_index != self._leg
         self._leg = leg_index
-        self.predictor.follow(state, _leg_reference(active, state.position_ned), new_leg, dt)
+        self.predictor.follow(state, _leg_reference(active, state.position_ned), new_leg, dt, rudder)

@@ -44,6 +44,7 @@ class Health:
 
     sensor_counts: dict[str, int] | None = None
     saturated: bool | None = None
+    rudder: float | None = None  # rad: the rudder held over the last step (leading-track monitor's observer)
 
 
 @dataclass
@@ -128,7 +129,7 @@ class MissionExecutive:
         trips: list[Trip] = []
         out: GuidanceOutput | None = None
         if self.state == FLYING:
-            out = self.guidance.update(t, state)
+            out = self.guidance.update(t, state, health.rudder)
             if out.status.state == "completed":
                 self.state = "completed"
             else:
@@ -139,7 +140,7 @@ class MissionExecutive:
                 for trip in trips:
                     events.extend(self._act(t, trip, p, yaw))
         elif self.state == "completed":
-            out = self.guidance.update(t, state)
+            out = self.guidance.update(t, state, health.rudder)
         else:
             self.supervisor.suspend()
         if out is not None and self.state in (FLYING, "completed"):

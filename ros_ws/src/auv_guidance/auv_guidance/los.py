@@ -10,7 +10,9 @@ glide, so a 2 m descent over a 10 m approach never asks the depth loop for a ste
 velocity_body = [u, 0, 0] with u = leg speed · max(0, cos(ψ_d − ψ)), so a hovering vehicle
 turns in place when the heading error exceeds 90°, and u ramps down (to ≥ 20 %) within
 `slow_down_distance` of a way-point where it must stop (the last one, or one followed by a
-vertical leg), so the hold does not overshoot. Feed-forward w and yaw_rate are 0.
+vertical leg), so the hold does not overshoot. A fin-and-propeller vehicle (an nps_auv2
+description), which cannot turn in place or hover, is sent the leg speed itself on a leg (its
+laws hold it: sdv_law.py). Feed-forward w and yaw_rate are 0.
 
 Vertical ("station") legs, horizontally no longer than the acceptance radius (typically the
 first dive from the surface): hold the way-point's horizontal position, go to its depth, face the
@@ -68,6 +70,7 @@ import numpy as np
 
 from auv_common.frames import wrap_angle
 from auv_common.nav_types import NavState, Reference
+from auv_common.nps_auv2_params import NpsAuv2Params
 from auv_common.rotations import euler_from_quaternion, rotation_matrix
 from auv_guidance.heading_laws import HeadingLaw, lookahead, pitch_reference
 from auv_guidance.mission import Mission
@@ -148,6 +151,8 @@ class LosGuidance:
         self._hold_yaw: float | None = None
         self._last_yaw_ref: float | None = None
         self._rule = make_rule(mission)
+        # A fin-and-propeller vehicle cannot turn in place: on a leg it is sent the leg's speed.
+        self._turns_in_place = not isinstance(vehicle, NpsAuv2Params)
         self._law = HeadingLaw(mission.guidance)
         self._last_t: float | None = None
         self._dt = 0.0
@@ -155,8 +160,12 @@ class LosGuidance:
         self._rule.start_leg(self.legs[0], points[0])
 
     # ---- public -------------------------------------------------------------------------------
-    def update(self, t: float, state: NavState) -> GuidanceOutput:
-        """One guidance step: maybe switch leg, then the reference and status for this state."""
+    def update(self, t: float, state: NavState, rudder: float | None = None) -> GuidanceOutput:
+        """One guidance step: maybe switch leg, then the reference and status for this state.
+
+        rudder: the rudder (rad) the vehicle held over the last step, when known (the actuation's
+        command); the leading-track monitor's current observer needs it (chism_switching.py).
+        """
         kin = _kinematics(state)
         if self._last_yaw_ref is None:
             self._last_yaw_ref = kin.yaw
@@ -167,7 +176,7 @@ class LosGuidance:
         self._last_t = t
         reference = self._hold_reference() if self.completed else self._reference(kin)
         if self.monitor is not None and not self.completed:
-            self.monitor.follow(t, state, self.legs[self.leg_index], self.leg_index)
+            self.monitor.follow(t, state, self.legs[self.leg_index], self.leg_index, rudder)
         self._last_yaw_ref = reference.yaw
         pitch = None
         if self.mission.guidance.vertical == "pitch":
@@ -284,7 +293,10 @@ class LosGuidance:
         delta = lookahead(self.mission.guidance, self.mission.lookahead, speed)
         self._delta = delta
         yaw = self._law.heading(leg.course, leg.cross_track(p), delta, self._dt)
-        surge = speed * self._slow_factor(i, p) * max(0.0, math.cos(wrap_angle(yaw - kin.yaw)))
+        if self._turns_in_place:
+            surge = speed * self._slow_factor(i, p) * max(0.0, math.cos(wrap_angle(yaw - kin.yaw)))
+        else:
+            surge = speed
         return Reference(position_ned=leg.closest_point(p), yaw=yaw, velocity_body=np.array([surge, 0.0, 0.0]),
                          course=leg.course)
 

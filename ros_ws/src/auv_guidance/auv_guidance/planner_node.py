@@ -15,10 +15,13 @@ mission file and a bad one refused with its reason on /diagnostics (the current 
 The `command_schedule` parameter ('pause@40') applies commands at sim times: the reproducible way.
 Supervision reads the estimate (cross-track, progress, depth, position covariance), the
 estimator's /diagnostics (accepted-measurement counters, for sensor timeouts) and
-actuators/saturation. Those two arrive outside the lockstep join, so a step t_k uses only reports
-stamped ≤ t_k − one step: they were published a whole graph round-trip before the estimate of t_k,
-so the same reports are used in every run. Trips go on mission/status (one status entry per trip
-after the mission's) and /diagnostics.
+actuators/saturation; Chism's leading-track monitor reads the rudder flown off actuators/state
+(a fin vehicle's JointState, `position[0]`: the fin servo's mean angle over the step, rad), the input
+its current observer needs, as the controller's observer models it (sdv_steering servo_model).
+Those arrive outside the lockstep join, so a step t_k uses only reports stamped ≤ t_k − one step:
+they were published a whole graph round-trip before the estimate of t_k, so the same reports are
+used in every run (the rudder of t_k − one step is the one held over the step that ends at t_k).
+Trips go on mission/status (one status entry per trip after the mission's) and /diagnostics.
 """
 
 from __future__ import annotations
@@ -109,6 +112,7 @@ class PlannerNode(GraphNode):
         self._replacement: Mission | None = None
         self._estimator_reports: list[tuple[int, dict[str, int]]] = []  # (stamp, counters), stamp order
         self._saturation: list[tuple[int, bool]] = []
+        self._rudder: list[tuple[int, float]] = []  # (stamp, rudder rad) off actuators/state, fin vehicles
         self.last_state = None
         self._last_covariance: np.ndarray | None = None
         self.diagnostics = Diagnostics(self)
@@ -130,6 +134,8 @@ class PlannerNode(GraphNode):
         self.create_subscription(Path, MISSION_REPLACE, self._on_replace, 10)
         self.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, self._on_diagnostics, LOCKSTEP_QOS)
         self.create_subscription(JointState, topics.ACTUATOR_SATURATION, self._on_saturation, LOCKSTEP_QOS)
+        if self.mission.switching == "leading_track":
+            self.create_subscription(JointState, topics.ACTUATOR_STATE, self._on_actuator_state, LOCKSTEP_QOS)
         self.path_pub.publish(mission_path(self.mission, self.map_frame))
         self.get_logger().info(f"mission '{self.mission.name}' from {source}: {len(self.mission.waypoints)} way-points")
 
@@ -220,12 +226,18 @@ class PlannerNode(GraphNode):
     def _on_saturation(self, msg: JointState) -> None:
         self._saturation.append((stamp_to_ns(msg.header.stamp), any(e >= 0.5 for e in msg.effort)))
 
+    def _on_actuator_state(self, msg: JointState) -> None:
+        """A fin vehicle's actuator state names the rudder first; thruster vehicles' are ignored."""
+        if msg.name and msg.name[0] == "rudder" and msg.position and np.isfinite(msg.position[0]):
+            self._rudder.append((stamp_to_ns(msg.header.stamp), float(msg.position[0])))
+
     def _health(self, t_ns: int) -> Health:
         """The latest reports stamped ≤ t_ns − one step (see the module doc); older ones are dropped."""
         limit = t_ns - self.port.step_ns
         counts, self._estimator_reports = latest_until(self._estimator_reports, limit)
         saturated, self._saturation = latest_until(self._saturation, limit)
-        return Health(sensor_counts=counts, saturated=saturated)
+        rudder, self._rudder = latest_until(self._rudder, limit)
+        return Health(sensor_counts=counts, saturated=saturated, rudder=rudder)
 
     def _due_commands(self, t_ns: int) -> list[str]:
         due = [name for when, name in self.schedule if when <= t_ns]

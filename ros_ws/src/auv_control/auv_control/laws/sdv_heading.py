@@ -37,7 +37,7 @@ from auv_common.nps_auv2_params import FT
 from auv_common.rotations import euler_from_quaternion
 from auv_control.laws.base import InvalidControlParamsError
 from auv_control.laws.sdv_design import DesignModel, SlidingGains, check_design_speed, design_model, sliding_gains
-from auv_control.laws.sdv_law import SdvLaw, loop_params, require_fin_vehicle
+from auv_control.laws.sdv_law import SdvLaw, loop_params, require_fin_vehicle, velocity_through_water
 from auv_control.laws.sdv_steering import sliding_command
 
 __all__ = ["HeadingSteering", "SdvHeadingLaw", "heading_gains"]
@@ -100,5 +100,5 @@ class SdvHeadingLaw(SdvLaw):
 
     def rudder(self, state: NavState, ref: Reference, dt: float) -> float:
         _, _, yaw = euler_from_quaternion(state.quaternion)
-        nu = state.velocity_body
+        nu = velocity_through_water(state)
         return self.steering.step(float(yaw) - float(ref.yaw), float(nu[1]) / FT, float(nu[5]))

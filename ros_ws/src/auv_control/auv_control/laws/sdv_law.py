@@ -16,16 +16,29 @@ the reference position (positive right, ft), x = along-track position on that li
 course (station, homing, hold) the law steers to the reference yaw with y = 0. A changed leg
 (course or line) resets integrator and observer (notes §6.4).
 
+Velocities are through the water (`velocity_through_water`): Chism's u, v, r are the vehicle's
+relative to the water (notes §1.5), the estimator's are over ground. The difference is the water
+current the state carries: a NavState with a `current` attribute (world NED, m/s) has it subtracted;
+today's NavState carries none, so the current is zero and over ground = through the water (exact in
+still water; in a current the DEC observer's v̂_c absorbs the difference, as Chism's does).
+
 Depth and pitch through the stern planes (bow planes follow as δb = −δs in the actuation): a
-cascade θ_d = clamp(k_z (z − z_d), ±θ_max), δs = −sgn(M_δ)(k_θ (θ − θ_d) + k_q q). The signs
-come from the vehicle: M_δ = M_δs − M_δb (the planes' pitch moment per rad of δs) and
-ż = −u sin θ, so a vehicle too deep is pitched nose-up. The thesis's own depth loop has
-OCR-damaged signs (notes §1.10), hence this derived one; tests/test_sdv_depth.py checks it.
+cascade θ_d = clamp(k_z (z − z_d) + θ_ff, ±θ_max), δs = −sgn(M_δ)(k_θ (θ − θ_d) + k_q q). The
+signs come from the vehicle: M_δ = M_δs − M_δb (the planes' pitch moment per rad of δs) and
+ż = −u sin θ, so a vehicle too deep is pitched nose-up. θ_ff = −asin(ż_d/u) is the glide's own
+pitch: on a leg whose depth changes the reference depth (the leg's, at the closest point) moves at
+ż_d, and the P loop alone (ż ≈ −u θ, type 1) trails it by tan γ / k_z, ≈ 0.6–0.8 m on the survey's
+glides; with the feed-forward the loop needs no error to glide. ż_d is the reference depth
+differenced over the step on the same leg (course unchanged, |ż_d| < u), low-passed with
+depth.glide_time; a leg change, a reference without a leg or a reset zeroes it. A depth step (a
+dive to a level leg) has ż_d = 0: the P cascade, which does not overshoot it. The thesis's own depth loop has OCR-damaged signs (notes §1.10), hence this derived
+one; tests/test_sdv_depth.py checks it.
 Speed through rpm: the listing's rpm = u/a − K_u sat((u − u_d)/w) (a = rpm-to-speed constant,
-K_u = 1153.9 rpm, w = 1 ft/s), clamped to ±max_rpm. u_d = design speed whenever the reference
-follows a leg or asks to move (surge feed-forward > 0), else 0 (the final hold): the gains are
-designed for that speed, as the thesis holds u = 6 ft/s; the planner's heading-dependent surge
-feed-forward, made for vehicles that turn in place, would stop a torpedo in a sharp turn.
+K_u = 1153.9 rpm, w = 1 ft/s), clamped to ±max_rpm. u_d = the leg's speed when the reference follows
+a leg (the planner sends a fin vehicle its leg speed as the surge feed-forward, los.py), the design
+speed when it asks to move without a leg (homing: the planner's heading-dependent surge, made for
+vehicles that turn in place, would stop a torpedo in a sharp turn), else 0 (the final hold). The
+steering gains stay those designed at `design.speed` (Chism Fig. 43: 3–12 ft/s need no scheduling).
 
 Output: the wrench the fin/propeller actuation inverts exactly (`torpedo_actuation`): N = c_N
 u|u| δr, M = (c_Ms − c_Mb) u|u| δs, X = the propeller model's net force at rpm, with u the same
@@ -45,7 +58,7 @@ from auv_common.frames import wrap_angle
 from auv_common.nav_types import NavState, Reference
 from auv_common.nps_auv2_params import FT, NpsAuv2Params
 from auv_common.parameters import ParamSpec
-from auv_common.rotations import euler_from_quaternion
+from auv_common.rotations import euler_from_quaternion, rotation_matrix
 from auv_control.laws.base import InvalidControlParamsError, resolve_params
 from auv_control.laws.sdv_design import design_gains, design_model
 from auv_control.laws.sdv_steering import (
@@ -60,7 +73,8 @@ from auv_control.laws.sdv_steering import (
 )
 from auv_control.torpedo_actuation import FIN_MIN_SPEED, fin_specs_from_params, propeller_spec_from_params
 
-__all__ = ["LOOP_PARAMS", "SDV_LAWS", "SdvLaw", "require_fin_vehicle", "sdv_law_class", "steering_from_params"]
+__all__ = ["LOOP_PARAMS", "SDV_LAWS", "SdvLaw", "current_of", "require_fin_vehicle", "sdv_law_class",
+           "steering_from_params", "velocity_through_water"]
 
 _COMMON: dict[str, tuple[float, str, float, float]] = {
     # key: (default, description, minimum, maximum)
@@ -73,6 +87,9 @@ _COMMON: dict[str, tuple[float, str, float, float]] = {
     "steering.rudder_lag": (0.0, "Software rudder lag T_r (s) of T_r δ' + δ = δ_c; 0 = none (thesis 0.5 s).",
                             0.0, 60.0),
     "depth.k_z": (0.1, "Depth error to pitch set-point, rad/m.", 0.0, 10.0),
+    "depth.glide_time": (1.0, "Glide feed-forward θ_ff = −asin(ż_d/u): time constant (s) of the filter on the "
+                         "reference's depth rate ż_d; 0 = off (the P loop, which lags tan γ / k_z on a glide).",
+                         0.0, 60.0),
     "depth.max_pitch": (0.3, "Pitch set-point limit, rad.", 0.0, 1.2),
     "pitch.k_theta": (1.0, "Pitch error to stern-plane angle, rad/rad.", 0.0, 100.0),
     "pitch.k_q": (2.0, "Pitch rate to stern-plane angle, rad per rad/s.", 0.0, 100.0),
@@ -85,13 +102,16 @@ _OBSERVER = {
     "observer.pole1": (-1.0, "Current observer pole s1, 1/s (thesis -1.0).", -100.0, 0.0),
     "observer.pole2": (-1.1, "Current observer pole s2, 1/s (thesis -1.1).", -100.0, 0.0),
     "observer.pole3": (-1.2, "Current observer pole s3, 1/s (thesis -1.2).", -100.0, 0.0),
+    "steering.servo_model": (1.0, "1: the current observer is fed the rudder the fin servo delivers (the "
+                             "actuation's lag, 0.5 s and 0.5 rad/s); 0: the command (the thesis's servo-less "
+                             "plant).", 0.0, 1.0),
 }
 _CURRENT = {
     "current.north": (0.0, "Known current toward north, m/s (compensation law's 'perfect knowledge').", -10.0, 10.0),
     "current.east": (0.0, "Known current toward east, m/s.", -10.0, 10.0),
 }
-LOOP_PARAMS = ("design.speed", "steering.k_n", "steering.phi", "depth.k_z", "depth.max_pitch", "pitch.k_theta",
-               "pitch.k_q", "speed.gain_rpm", "speed.boundary")
+LOOP_PARAMS = ("design.speed", "steering.k_n", "steering.phi", "depth.k_z", "depth.glide_time", "depth.max_pitch",
+               "pitch.k_theta", "pitch.k_q", "speed.gain_rpm", "speed.boundary")
 """Keys of _COMMON that a law with another rudder law reuses: speed, switching gain, planes and rpm loops."""
 _EXCLUSIVE_ZERO = ("design.speed", "steering.k_n", "steering.phi", "speed.boundary", "steering.xi")
 
@@ -140,15 +160,39 @@ def steering_from_params(vehicle: Any, variant: str, p: Mapping[str, float], law
     settings = SteeringSettings(
         variant=variant, k_n=p["steering.k_n"], phi=p["steering.phi"], xi=p.get("steering.xi", 0.0),
         rudder_limit=vehicle.fin_limits[0], rudder_lag=p["steering.rudder_lag"], observer_poles=observer,
-        known_current_ned=current,
+        known_current_ned=current, servo_model=p.get("steering.servo_model", 0.0) >= 0.5,
     )
     return SteeringCore(model, gains, settings)
+
+
+def current_of(state: NavState) -> np.ndarray:
+    """The water current (world NED, m/s, 3 entries) the state carries; zero when it carries none.
+
+    The interface for the estimator's current estimate: a `current` attribute of the state (2 or 3
+    entries, NED). Today's NavState has no such field, so this is zero (module docstring).
+    """
+    value = getattr(state, "current", None)
+    if value is None:
+        return np.zeros(3)
+    c = np.asarray(value, dtype=float).reshape(-1)[:3]
+    out = np.zeros(3)
+    out[: c.size] = c
+    return out if np.all(np.isfinite(out)) else np.zeros(3)
+
+
+def velocity_through_water(state: NavState) -> np.ndarray:
+    """[u, v, w, p, q, r] relative to the water: the body velocity over ground minus the current in body axes."""
+    nu = np.array(state.velocity_body, dtype=float).reshape(6)
+    current = current_of(state)
+    if np.any(current):
+        nu[:3] -= rotation_matrix(np.asarray(state.quaternion, dtype=float)).T @ current
+    return nu
 
 
 def leg_measurement(state: NavState, ref: Reference) -> tuple[LegMeasurement, tuple[float, float] | None]:
     """The state w.r.t. the reference's leg (thesis units) and a key naming the leg (None: no leg)."""
     _, _, yaw = euler_from_quaternion(state.quaternion)
-    nu = state.velocity_body
+    nu = velocity_through_water(state)
     p = np.asarray(state.position_ned, dtype=float)
     if ref.course is None:
         course, y, x, key = float(ref.yaw), 0.0, 0.0, None
@@ -194,6 +238,8 @@ class SdvLaw:
             raise ValueError(f"control law '{self.name}': the vehicle's rudder or planes make no moment")
         self.plane_sign = math.copysign(1.0, self.c_m)
         self.min_speed = max(f.min_speed for f in fins)
+        self.glide_rate = 0.0  # filtered ż_d, m/s
+        self._last_depth_ref: tuple[float, float] | None = None  # (course, z_d) of the last step
         self.last: dict[str, float] = {}
 
     @classmethod
@@ -217,34 +263,55 @@ class SdvLaw:
 
     def reset(self) -> None:
         self.steering.reset()
+        self.glide_rate = 0.0
+        self._last_depth_ref = None
 
     def rudder(self, state: NavState, ref: Reference, dt: float) -> float:
         meas, key = leg_measurement(state, ref)
         return self.steering.step(meas, dt, key)
 
-    def stern_planes(self, state: NavState, ref: Reference) -> float:
+    def stern_planes(self, state: NavState, ref: Reference, dt: float = 0.0) -> float:
         p = self.params
         _, pitch, _ = euler_from_quaternion(state.quaternion)
         depth_error = float(state.position_ned[2] - ref.position_ned[2])
         limit = p["depth.max_pitch"]
-        pitch_sp = max(-limit, min(limit, p["depth.k_z"] * depth_error))
+        feed_forward = self._glide_pitch(state, ref, dt)
+        pitch_sp = max(-limit, min(limit, p["depth.k_z"] * depth_error + feed_forward))
         q = float(state.velocity_body[4])
         delta = -self.plane_sign * (p["pitch.k_theta"] * (pitch - pitch_sp) + p["pitch.k_q"] * q)
         limit_s = self.vehicle.fin_limits[1]
         return max(-limit_s, min(limit_s, delta))
 
+    def _glide_pitch(self, state: NavState, ref: Reference, dt: float) -> float:
+        """θ_ff = −asin(ż_d/u) of the reference's depth rate on the current leg (module docstring)."""
+        tau = self.params["depth.glide_time"]
+        z_d = float(ref.position_ned[2])
+        u = max(abs(float(velocity_through_water(state)[0])), self.min_speed, 1e-3)
+        last, self._last_depth_ref = self._last_depth_ref, (None if ref.course is None else float(ref.course), z_d)
+        if tau <= 0.0 or ref.course is None or last is None or last[0] != float(ref.course) or dt <= 0.0:
+            self.glide_rate = 0.0
+            return 0.0
+        rate = (z_d - last[1]) / dt
+        if abs(rate) >= u:  # not a glide the vehicle can fly: a jump of the reference
+            rate = self.glide_rate
+        self.glide_rate += min(1.0, dt / tau) * (rate - self.glide_rate)
+        return -math.asin(max(-1.0, min(1.0, self.glide_rate / u)))
+
     def rpm(self, state: NavState, ref: Reference) -> float:
         p = self.params
-        u = float(state.velocity_body[0])
-        moving = ref.course is not None or ref.velocity_body[0] > 0.0
-        u_d = p["design.speed"] if moving else 0.0
+        u = float(velocity_through_water(state)[0])
+        leg_speed = float(ref.velocity_body[0])
+        if ref.course is not None and leg_speed > 0.0:
+            u_d = leg_speed  # the leg's speed (the planner's surge for a fin vehicle on a leg)
+        else:
+            u_d = p["design.speed"] if ref.course is not None or leg_speed > 0.0 else 0.0
         rpm = u / self.propeller.advance - p["speed.gain_rpm"] * sat((u - u_d) / p["speed.boundary"])
         return max(-self.propeller.max_rpm, min(self.propeller.max_rpm, rpm))
 
     def compute(self, state: NavState, ref: Reference, dt: float) -> np.ndarray:
-        u = float(state.velocity_body[0])
+        u = float(state.velocity_body[0])  # the surge the actuation node inverts the wrench with
         rudder = self.rudder(state, ref, dt)
-        planes = self.stern_planes(state, ref)
+        planes = self.stern_planes(state, ref, dt)
         rpm = self.rpm(state, ref)
         if abs(u) < self.min_speed:
             rudder = planes = 0.0  # no fin authority: the actuation holds the fins at 0 rad too

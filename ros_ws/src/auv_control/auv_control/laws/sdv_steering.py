@@ -29,6 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from auv_common.frames import wrap_angle
+from auv_control.actuator_lag import FIN_RATE_LIMIT, FIN_TIME_CONSTANT, RateLimitedLag
 from auv_control.laws.sdv_design import DesignModel, SlidingGains
 
 __all__ = [
@@ -99,7 +100,7 @@ class CurrentObserver:
         self.current_ned = np.zeros(2)  # global (north, east) estimate, ft/s
         self.started = False
         # measured_sway: v̂ = the measured v (no z1, no rudder input): the v_c channel alone. The
-        # planner's leading-track monitor uses it, as it does not know the rudder the vehicle has.
+        # planner's leading-track monitor falls back to it when it does not know the rudder flown.
         self.measured_sway = measured_sway
 
     def _gain(self, u: float) -> float:
@@ -153,6 +154,8 @@ class CurrentObserver:
             dz1 = 0.0
         self.current_ned = np.array(self.global_current(meas))
         self.z = self.z + dt * np.array([dz1, dz2, dz3])
+        if self.measured_sway:  # z1 kept on the measured sway, so a later step with the rudder starts from it
+            self.z[0] = meas.v - self._gain(u) * r
 
 
 @dataclass(frozen=True)
@@ -167,6 +170,7 @@ class SteeringSettings:
     rudder_lag: float = 0.0           # T_r, s (0: none)
     observer_poles: tuple[float, float, float] = (-1.0, -1.1, -1.2)
     known_current_ned: tuple[float, float] = (0.0, 0.0)
+    servo_model: bool = False  # feed the observer the fin servo's output (actuator_lag), not the command
 
     def __post_init__(self) -> None:
         if self.variant not in VARIANTS:
@@ -182,7 +186,15 @@ class SteeringSettings:
 
 
 class SteeringCore:
-    """One of the six laws with its integrator, observer, clamp and lag; call `step` once per period."""
+    """One of the six laws with its integrator, observer, clamp and lag; call `step` once per period.
+
+    servo_model: the observer's rudder input is the listing's δ, the rudder the vehicle HOLDS. Behind a
+    fin servo (the graph's actuation: T = 0.5 s, 0.5 rad/s, actuator_lag) that is not the command; fed
+    the command, the observer's v̂ runs ahead of the hull's sway and the DEC law limit-cycles between the
+    rudder stops (measured on the 6-DOF model with the servo: rudder std 0.37 rad on a straight leg,
+    0.004 without it). With servo_model the observer is fed the servo's interval-mean output, modelled
+    exactly as the actuation models it, so it sees the rudder delivered (the actuators/state value).
+    """
 
     def __init__(self, model: DesignModel, gains: SlidingGains, settings: SteeringSettings) -> None:
         integral = settings.variant in INTEGRAL_VARIANTS
@@ -198,11 +210,22 @@ class SteeringCore:
     def reset(self) -> None:
         self.y_integral = 0.0
         self.rudder = 0.0       # the last command sent (after clamp and lag), rad
+        self.rudder_flown = 0.0  # the rudder the observer was fed: the servo's output with servo_model
+        self._servo: RateLimitedLag | None = None  # at rest, as the actuation's fin servo starts
         self.leg_key: tuple[float, float] | None = None
         self.sigma = 0.0
         self.vc_hat = 0.0
         if self.observer is not None:
             self.observer = CurrentObserver(self.model, self.settings.observer_poles)
+
+    def _servo_output(self, command: float, dt: float) -> float:
+        """The fin servo's mean angle over the next dt for this command (the actuation's RateLimitedLag)."""
+        if self._servo is None or abs(self._servo.dt - dt) > 1e-12:
+            held = None if self._servo is None else (self._servo.y.copy(), self._servo.command.copy())
+            self._servo = RateLimitedLag(dt, FIN_TIME_CONSTANT, FIN_RATE_LIMIT, self.settings.rudder_limit)
+            if held is not None:
+                self._servo.y, self._servo.command = held
+        return float(self._servo.interval_mean_step(command)[0])
 
     def new_leg(self, meas: LegMeasurement) -> None:
         """Integrator to zero, observer re-initialised from the global current estimate (§6.4)."""
@@ -236,8 +259,9 @@ class SteeringCore:
         wanted, self.sigma, self.vc_hat = self.command(meas)
         lag = self.settings.rudder_lag
         self.rudder = wanted if lag <= 0.0 else self.rudder + min(1.0, dt / lag) * (wanted - self.rudder)
+        self.rudder_flown = self._servo_output(self.rudder, dt) if self.settings.servo_model else self.rudder
         if self.observer is not None:
-            self.observer.step(meas, self.rudder, dt)
+            self.observer.step(meas, self.rudder_flown, dt)
         if self.gains.integral:
             self.y_integral += dt * meas.y
         return self.rudder

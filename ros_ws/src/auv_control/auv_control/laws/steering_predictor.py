@@ -2,11 +2,16 @@
 
 Registered in setup.py under `auv.steering_predictors` as `cross_track`, so guidance finds it by name.
 DR99 (Chism, Appendix B): the next leg's full law with the active law's gains, surface, k_n and φ, the
-vehicle's sway and the current estimate rotated onto the next leg. The estimate, for the observer laws,
-is Chism's observer run on the active leg with the sway MEASURED: the listing's observer needs the
-rudder the vehicle holds, which the planner does not know, and a copy fed with the copy's own rudder is
-an open-loop unstable mirror (measured: from identical inputs it drifted to 2.4 ft/s of phantom current
-within 30 s of a lane change).
+vehicle's sway and the current estimate rotated onto the next leg. Velocities are the vehicle's through
+the water, as the law's (sdv_law.velocity_through_water).
+
+The current estimate, for the observer laws, is Chism's observer run on the active leg. The listing's
+observer needs the rudder the vehicle holds: when the caller gives it (`follow(..., rudder=δ)`, the
+planner reads it off the actuation's command topic, one step old in lockstep), the monitor's observer is
+the controller's own, stepped with the same measurements and the same rudder one step later, so its
+v̂ and v̂_c are the controller's (a copy fed with its OWN rudder would be an open-loop unstable mirror:
+measured, from identical inputs it drifted to 2.4 ft/s of phantom current within 30 s of a lane change).
+Without the rudder it falls back to the sway MEASURED (the v_c channel alone).
 """
 
 from __future__ import annotations
@@ -19,7 +24,7 @@ import numpy as np
 
 from auv_common.nav_types import NavState, Reference
 from auv_control.laws.sdv_law import SDV_LAWS, leg_measurement, steering_from_params
-from auv_control.laws.sdv_steering import CurrentObserver, sliding_command
+from auv_control.laws.sdv_steering import CurrentObserver, LegMeasurement, sliding_command
 
 
 class CrossTrackPredictor:
@@ -33,6 +38,7 @@ class CrossTrackPredictor:
         self.core = steering_from_params(vehicle, cls.variant, resolved, law)
         self.observer = (CurrentObserver(self.core.model, self.core.settings.observer_poles, measured_sway=True)
                          if self.core.observer is not None else None)
+        self._pending: tuple[LegMeasurement, float] | None = None  # the last step's measurement, awaiting δ
 
     def rudder(self, state: NavState, active: Reference, upcoming: Reference) -> float:
         here, _ = leg_measurement(state, active)
@@ -40,20 +46,32 @@ class CrossTrackPredictor:
         st = self.core.settings
         ratio = None
         beta = there.course
+        v = there.v
         if self.observer is not None:
             north, east = self.observer.global_current(here)
             ratio = (east * math.cos(beta) - north * math.sin(beta)) / max(there.u, 0.1)
+            v = self.observer.estimates(here)[0]  # v̂: the observer's (the measured one without the rudder)
         elif st.variant == "compensation":
             north, east = st.known_current_ned
             ratio = (east * math.cos(beta) - north * math.sin(beta)) / max(there.u, 0.1)
-        x = [there.heading_error, there.v, there.r, there.y] + ([0.0] if self.core.gains.integral else [])
+        x = [there.heading_error, v, there.r, there.y] + ([0.0] if self.core.gains.integral else [])
         delta, _ = sliding_command(self.core.gains, np.array(x), st.k_n, st.phi, self.core.xi, ratio)
         return max(-st.rudder_limit, min(st.rudder_limit, delta))
 
-    def follow(self, state: NavState, active: Reference, new_leg: bool, dt: float) -> None:
+    def follow(self, state: NavState, active: Reference, new_leg: bool, dt: float,
+               rudder: float | None = None) -> None:
+        """Step the observer over the last step with the rudder held then, then start a new leg if any.
+
+        The controller steps its observer at t_k with (measurement_k, δ_k); δ_k reaches the planner at
+        t_k+1, so the step of t_k is taken here, from the measurement kept at t_k.
+        """
         if self.observer is None:
             return
         meas, _ = leg_measurement(state, active)
+        if self._pending is not None:
+            previous, previous_dt = self._pending
+            self.observer.measured_sway = rudder is None
+            self.observer.step(previous, 0.0 if rudder is None else float(rudder), previous_dt)
         if new_leg:
             self.observer.start_leg(meas)  # a new leg re-initialises it (5.25-5.28)
-        self.observer.step(meas, 0.0, dt)
+        self._pending = (meas, dt)

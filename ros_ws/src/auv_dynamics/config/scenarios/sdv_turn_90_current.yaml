@@ -7,8 +7,10 @@ vehicle: sdv
 mission: sdv_turn_90
 control:
   law: sdv_dec
-  # The thesis's nominal law (defaults). parameters: {'sdv_dec.<key>': value} would set the law's
-  # parameters (e.g. sdv_dec.steering.phi: 5.0); a leading_track mission's monitor_params must then match.
+  parameters: {sdv_dec.steering.rudder_lag: 0.5}
+  # The thesis's remedy for noisy navigation (Chism Ch. VII, Fig. 52): phi = 0.5 with the software rudder
+  # lag T_r = 0.5 s. The nominal law (no lag) chatters on noise: sdv_f7_chatter_current shows it. A
+  # leading_track mission's monitor_params must match these (bringup refuses a mismatch).
 initial_state: {x: 0.0, y: 0.0, depth: 10.0, yaw: 1.5707963267948966,
                 body_velocity: [1.8288, 0.0, 0.0, 0.0, 0.0, 0.0]}
 environment:

@@ -10,8 +10,9 @@ lookahead: 10.0          # m, LOS Delta (unused by the SDV laws)
 switching: leading_track
 monitor_law: sdv_dec        # the law the monitor evaluates for the next leg: the controller's
 # its parameters: the controller's (the scenario's control.parameters over the law's defaults);
-# bringup refuses a mismatch. Defaults: poles -0.35/-0.36/-0.37 at 6 ft/s, k_n 2, phi 0.5.
-monitor_params: {}
+# bringup refuses a mismatch. Defaults: poles -0.35/-0.36/-0.37 at 6 ft/s, k_n 2, phi 0.5; the
+# scenarios fly the thesis's noise remedy, the software rudder lag T_r = 0.5 s.
+monitor_params: {steering.rudder_lag: 0.5}
 end_action: hold
 waypoints:
   - {x: 0.0, y: 79.5528, depth: 10, speed: 1.8288}   # (15, 0.0) L
