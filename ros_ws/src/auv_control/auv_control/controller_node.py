@@ -51,7 +51,7 @@ from auv_control.laws import (
     initialize_law,
     make_control_law,
 )
-from auv_control.parameters import CONTROLLER_PARAMETERS, parse_law_schedule
+from auv_control.parameters import CONTROLLER_PARAMETERS, controller_parameters, parse_law_schedule
 from auv_control.staleness import ERROR, OK, WARN, StalenessGate, default_max_age_ns
 
 TOPIC_ODOM = topics.ESTIMATE
@@ -62,13 +62,15 @@ CONTROLLER_SPECS = spec_table(CONTROLLER_PARAMETERS)
 class ControllerNode(GraphNode):
     def __init__(self) -> None:
         super().__init__("controller")
-        declare_from_specs(self, CONTROLLER_PARAMETERS)
+        # The vehicle first: the laws' parameters are declared with that vehicle's tuned defaults.
+        declare_from_specs(self, [CONTROLLER_SPECS["vehicle"]])
+        self.vehicle = load_vehicle(vehicle_file(self.get_parameter("vehicle").value))
+        declare_from_specs(self, controller_parameters(self.vehicle))
         name = self.get_parameter("controller").value
         if name not in CONTROL_LAWS:
             known = sorted(CONTROL_LAWS)
             raise UnknownControlLaw(f"parameter 'controller': unknown control law '{name}', known: {known}")
         self.law_name = name
-        self.vehicle = load_vehicle(vehicle_file(self.get_parameter("vehicle").value))
         self.law = make_control_law(name, self._law_params(name), self.vehicle)
         self._pending_law: tuple[str, object] | None = None
         self._next_step_law: tuple[str, object, str] | None = None  # lockstep: swap on the next step

@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import dataclasses
 import re
 from collections.abc import Iterable
 
 from auv_common.parameters import ParamSpec, common_parameters, frame_parameters, free_running_parameters
 from auv_common.timed_entries import parse_timed_entries, timed_entries_parameter
-from auv_control.laws import CONTROL_LAWS, parameter_specs
+from auv_control.laws import CONTROL_LAWS, parameter_specs, vehicle_default_params
 
 FAILURE_REPORT_PATTERN = r"[A-Za-z0-9_]+@[0-9]+(\.[0-9]+)?([eE][-+]?[0-9]+)?"
 ALLOCATORS = ("pseudo_inverse", "constrained")  # the thruster node's choices (same list as thruster_node.py)
@@ -58,9 +59,17 @@ def law_schedule_parameter(schedule: Iterable[tuple[int, str]]) -> list[str]:
     return timed_entries_parameter(schedule)
 
 
-def controller_parameters() -> tuple[ParamSpec, ...]:
-    """The controller's own parameters plus `<law>.<key>` of every registered law, with ranges."""
+def controller_parameters(vehicle: object = None) -> tuple[ParamSpec, ...]:
+    """The controller's own parameters plus `<law>.<key>` of every registered law, with ranges.
+
+    vehicle: the loaded description; each law parameter then defaults to that vehicle's tuned value
+    (the law's VEHICLE_DEFAULTS row; laws/base.py). None: the documented defaults.
+    """
     laws = [spec for law in CONTROL_LAWS for spec in parameter_specs(law)]
+    if vehicle is not None:
+        tuned = {f"{law}.{k}": v for law in CONTROL_LAWS for k, v in vehicle_default_params(law, vehicle).items()}
+        laws = [dataclasses.replace(spec, default=float(tuned[spec.name])) if spec.name in tuned
+                and tuned[spec.name] != spec.default else spec for spec in laws]
     return (
         ParamSpec("vehicle", "ibubble", "Vehicle description given to the control law: packaged name or YAML path.",
                   read_only=True),

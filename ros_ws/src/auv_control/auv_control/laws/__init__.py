@@ -26,6 +26,7 @@ from auv_control.laws.base import (
     flatten_params,
     initialize_law,
     resolve_params,
+    vehicle_defaults,
 )
 from auv_control.laws.cascade_pid import CascadePidLaw
 from auv_control.laws.nn_backstepping import NnBacksteppingLaw
@@ -49,6 +50,7 @@ __all__ = [
     "min_control_rate",
     "parameter_specs",
     "resolve_params",
+    "vehicle_default_params",
 ]
 
 CONTROL_LAWS: dict[str, type] = {
@@ -95,6 +97,12 @@ def make_control_law(name: str, params: Mapping[str, Any] | None = None, vehicle
 def default_params(name: str) -> dict[str, float]:
     """Flat default parameters of a law (what the node declares as `<name>.<key>`)."""
     return _law_class(name).default_params()
+
+
+def vehicle_default_params(name: str, vehicle: Any) -> dict[str, float]:
+    """Flat defaults of a law for `vehicle`: the documented ones overlaid by its VEHICLE_DEFAULTS row."""
+    table = getattr(_law_class(name), "VEHICLE_DEFAULTS", {})
+    return default_params(name) | vehicle_defaults(table, vehicle)
 
 
 def parameter_specs(name: str) -> list[ParamSpec]:

@@ -11,6 +11,11 @@ wrench equals `last_wrench`. `initialize_law` calls it, or `reset` for a law wit
 
 Parameters are flat, dotted names (`surge.kp`, `limits.force_x_max`) because that is what
 rclpy hands over for a nested YAML block; nested dicts are flattened here too.
+
+Per-vehicle defaults: a law tuned per vehicle has a class attribute VEHICLE_DEFAULTS, a table
+{vehicle name: {parameter: value}} (data in the law's module). Its parameters are then the
+documented defaults (ParamSpec, unchanged), overlaid by the vehicle's row, overlaid by what is given;
+the controller node declares `<law>.<key>` with those vehicle defaults (laws.vehicle_default_params).
 """
 
 from __future__ import annotations
@@ -31,6 +36,7 @@ __all__ = [
     "flatten_params",
     "initialize_law",
     "resolve_params",
+    "vehicle_defaults",
 ]
 
 
@@ -67,6 +73,12 @@ def initialize_law(law: ControlLaw, state: NavState, ref: Reference, last_wrench
         return False
     initialize(state, ref, np.asarray(last_wrench, dtype=float))
     return True
+
+
+def vehicle_defaults(table: Mapping[str, Mapping[str, float]], vehicle: Any) -> dict[str, float]:
+    """The row of a law's per-vehicle table (VEHICLE_DEFAULTS) for `vehicle` (by its description's
+    `name`); {} for a vehicle without a row (the law's documented defaults apply)."""
+    return dict(table.get(str(getattr(vehicle, "name", "")), {}))
 
 
 def flatten_params(params: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:

@@ -28,7 +28,7 @@ from auv_common.frames import wrap_angle
 from auv_common.nav_types import NavState, Reference
 from auv_common.parameters import ParamSpec
 from auv_common.rotations import euler_from_quaternion
-from auv_control.laws.base import resolve_params
+from auv_control.laws.base import resolve_params, vehicle_defaults
 from auv_control.pid import AntiWindupPid, HysteresisDeadband
 
 __all__ = ["CascadePidLaw"]
@@ -160,13 +160,14 @@ class CascadePidLaw:
 
     name = "pid"
     summary = "Cascade PID on surge, sway, heave and yaw (any thruster vehicle)."
+    VEHICLE_DEFAULTS: dict[str, dict[str, float]] = {}  # filled below the class (PID_VEHICLE_DEFAULTS)
 
     def __init__(self, params: Mapping[str, Any] | None = None, vehicle: Any = None, dt: float = 0.1) -> None:
         # Model-free (gains and limits are its parameters), but it needs thrusters in every DOF it drives.
         if getattr(vehicle, "model", None) == "nps_auv2":
             raise ValueError("control law 'pid' needs a thruster vehicle; a fin-and-propeller vehicle "
                              f"('{vehicle.name}') has no sway/heave authority: use an sdv_* law")
-        p = resolve_params(self.name, _DEFAULTS, params)
+        p = resolve_params(self.name, _DEFAULTS | vehicle_defaults(self.VEHICLE_DEFAULTS, vehicle), params)
         self._check(p)
         self.params = p
         self.lo = np.array([p[f"limits.{k}_min"] for k in _LIMIT_KEYS])
@@ -309,3 +310,26 @@ class CascadePidLaw:
         tau[3] = -self.params["roll.kp"] * roll - self.params["roll.kd"] * p
         tau[4] = -self.params["pitch.kp"] * pitch - self.params["pitch.kd"] * q
         return np.clip(tau, self.lo, self.hi)
+
+
+# Per-vehicle defaults (laws/base.py VEHICLE_DEFAULTS; data, one row per vehicle file name). _DEFAULTS are
+# the iBubble's, so its row is empty. The JHUROV's row applies the same recipe to jhurov.yaml:
+# M = M_RB + M_A = diag(266, 425, 1603, -, -, 98) (kg, kg·m²), no linear drag, quadratic drag
+# [1173, 2121, 1767, 187]; inner PI kp = 2ζωM, ki = ω²M with ω = 1.5 rad/s (yaw 1.8), ζ = 1; drag
+# feed-forward from the file; limits from its thrusters (4 × 100 N at 45°: ±283 N in x or y and
+# ±283 N·m in yaw; 2 × 100 N vertical); roll and pitch are locked DOFs there (no levelling demand).
+PID_VEHICLE_DEFAULTS: dict[str, dict[str, float]] = {
+    "ibubble": {},
+    "jhurov": {
+        "surge.kp": 800.0, "surge.ki": 600.0, "surge.drag_linear": 0.0, "surge.drag_quadratic": 1173.0,
+        "sway.kp": 1275.0, "sway.ki": 956.0, "sway.drag_linear": 0.0, "sway.drag_quadratic": 2121.0,
+        "depth.kp": 4800.0, "depth.ki": 3600.0, "depth.drag_linear": 0.0, "depth.drag_quadratic": 1767.0,
+        "yaw.kp": 353.0, "yaw.ki": 318.0, "yaw.drag_linear": 0.0, "yaw.drag_quadratic": 187.0,
+        "roll.kp": 0.0, "roll.kd": 0.0, "pitch.kp": 0.0, "pitch.kd": 0.0,
+        "limits.force_x_min": -250.0, "limits.force_x_max": 250.0,
+        "limits.force_y_min": -250.0, "limits.force_y_max": 250.0,
+        "limits.force_z_min": -190.0, "limits.force_z_max": 190.0,
+        "limits.moment_z_min": -250.0, "limits.moment_z_max": 250.0,
+    },
+}
+CascadePidLaw.VEHICLE_DEFAULTS = PID_VEHICLE_DEFAULTS

@@ -21,7 +21,7 @@ import numpy as np
 
 from auv_common.nav_types import NavState, Reference
 from auv_common.parameters import ParamSpec
-from auv_control.laws.base import InvalidControlParamsError, resolve_params
+from auv_control.laws.base import InvalidControlParamsError, resolve_params, vehicle_defaults
 from auv_control.laws.model import (
     MAX_DT,
     NominalModel,
@@ -46,10 +46,13 @@ class ModelBasedLaw:
 
     name: ClassVar[str] = ""
     _SPECS: ClassVar[tuple[ParamSpec, ...]] = ()
+    # {vehicle name: {parameter: value}}: tuned defaults per vehicle over the documented ones (laws/base.py)
+    VEHICLE_DEFAULTS: ClassVar[dict[str, dict[str, float]]] = {}
 
     def __init__(self, params: Mapping[str, Any] | None = None, vehicle: Any = None) -> None:
         specs = self.parameter_specs()
-        p = resolve_params(self.name, {s.name: s.default for s in specs}, params)
+        defaults = {s.name: s.default for s in specs} | vehicle_defaults(self.VEHICLE_DEFAULTS, vehicle)
+        p = resolve_params(self.name, defaults, params)
         for spec in specs:
             problem = spec.check(p[spec.name])
             if problem is not None:

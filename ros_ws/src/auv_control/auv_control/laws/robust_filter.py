@@ -65,6 +65,15 @@ class RobustFilterLaw(ModelBasedLaw):
         ParamSpec("level.kd", 0.0, "Optional roll/pitch levelling D gain, N·m·s/rad.", minimum=0.0, maximum=1e4),
     )
 
+    # Per-vehicle defaults (laws/base.py). The seed's gains are the JHUROV's (its row is empty). On the
+    # iBubble, K_P = 0.04 1/s² settles in ≈ 250 s, far slower than a survey leg, so the position
+    # stiffness is raised to 0.4 (still K_D² > 4 K_P: ζ = 1.7); and its 4.7 N·m/rad of restoring alone
+    # does not hold it level while its thrusters work, so roll/pitch get the cascade's levelling PD.
+    VEHICLE_DEFAULTS = {
+        "jhurov": {},
+        "ibubble": {"kp.x": 0.4, "kp.y": 0.4, "kp.z": 0.4, "level.kp": 10.0, "level.kd": 5.0},
+    }
+
     def _setup(self, p) -> None:
         self.kp = np.array([p[f"kp.{n}"] for n in NAMES])
         self.kd = np.array([p[f"kd.{n}"] for n in NAMES])

@@ -1,0 +1,82 @@
+"""Every ROV law flies each vehicle it can fly with its per-vehicle defaults, through the graph (issue 24).
+
+A law's tuned defaults are a per-vehicle table in its module (VEHICLE_DEFAULTS, laws/base.py); with
+nothing but the law's name the graph must complete the iBubble's default survey (the `default`
+scenario) and the JHUROV's square (mission square_small) inside the 0.3 m cross-track corridor: RMS of
+the straight-leg cross-track (the run summary's cross_track_rms_straight, from the bag's ground truth)
+over seeds 1-3, each seed below it. nn_backstepping flies at the control rate it needs (200 Hz, physics
+a multiple), one seed (it is 20 times the steps). A live swap pid -> roc -> robust_filter flies each
+vehicle's mission on the same defaults. Batch engine: the in-process graph, byte-identical to DDS.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from auv_bringup.graph import GraphRun, RunOptions
+from auv_common.vehicle import load_vehicle
+from auv_control.laws import default_params, make_control_law, min_control_rate, vehicle_default_params
+
+pytestmark = pytest.mark.graph
+
+CORRIDOR = 0.3  # m: the corridor the missions are flown in (issue 24)
+MISSIONS = {"ibubble": {"scenario": "default"}, "jhurov": {"vehicle": "jhurov", "mission": "square_small",
+                                                          "sim_time": 130.0}}
+SEEDS = (1, 2, 3)
+LAWS = ("pid", "tdc", "roc", "robust_filter", "nn_backstepping")
+
+
+def fly(tmp, vehicle: str, law: str | None, seed: int, **extra) -> dict:
+    rate = max(10.0, min_control_rate(law)) if law else 10.0
+    options = RunOptions(**MISSIONS[vehicle], controller=law, seed=seed, engine="batch", runs_dir=tmp,
+                         name=f"{vehicle}_{law or 'swap'}_{seed}", progress=False, control_rate=rate,
+                         physics_rate=max(100.0, rate), **extra)
+    summary = GraphRun(options).execute()
+    assert summary["error"] is None, summary["error"]
+    assert summary["mission_status"] == "completed", f"{law} on {vehicle}, seed {seed}: {summary['mission_status']}"
+    return summary
+
+
+def test_the_tables_leave_the_documented_defaults_alone() -> None:
+    """ParamSpec defaults stay the documented ones; a vehicle's row changes only what the law builds with."""
+    ibubble, jhurov = load_vehicle("ibubble"), load_vehicle("jhurov")
+    for law in LAWS:
+        for vehicle in (ibubble, jhurov):
+            tuned = vehicle_default_params(law, vehicle)
+            assert set(tuned) == set(default_params(law))
+            built = make_control_law(law, {}, vehicle).params
+            assert {k: built[k] for k in tuned} == tuned  # the law builds with its vehicle's row
+    assert default_params("robust_filter")["kp.x"] == 0.04  # seed 002's (the JHUROV's) gain, as documented
+    assert vehicle_default_params("robust_filter", ibubble)["kp.x"] == 0.4
+    assert vehicle_default_params("robust_filter", jhurov)["kp.x"] == 0.04
+    given = make_control_law("robust_filter", {"kp.x": 0.2}, ibubble).params
+    assert given["kp.x"] == 0.2 and given["kp.y"] == 0.4  # what is given wins over the row
+
+
+@pytest.mark.parametrize("vehicle", list(MISSIONS))
+@pytest.mark.parametrize("law", LAWS)
+def test_law_flies_the_vehicle_inside_the_corridor(tmp_path, law: str, vehicle: str) -> None:
+    seeds = SEEDS[:1] if min_control_rate(law) > 10.0 else SEEDS
+    rms = np.array([fly(tmp_path, vehicle, law, seed)["cross_track_rms_straight"] for seed in seeds])
+    print(f"{law} on {vehicle}: cross-track RMS {rms.mean():.3f} ± {rms.std():.3f} m over seeds "
+          f"{list(seeds)} ({', '.join(f'{r:.3f}' for r in rms)})")
+    assert np.all(rms <= CORRIDOR)
+
+
+@pytest.mark.parametrize("vehicle", list(MISSIONS))
+def test_live_swap_pid_roc_robust_filter_flies_the_vehicle(tmp_path, vehicle: str) -> None:
+    import yaml
+
+    base = MISSIONS[vehicle]
+    path = tmp_path / "swap.yaml"
+    path.write_text(yaml.safe_dump({
+        "name": "swap", "description": "pid -> roc -> robust_filter", "vehicle": vehicle,
+        "mission": base.get("mission", "default_survey"), "duration": base.get("sim_time", 160.0), "seed": 1,
+        "control": {"law": "pid", "law_schedule": ["roc@30", "robust_filter@60"]},
+    }))
+    summary = GraphRun(RunOptions(scenario=str(path), engine="batch", runs_dir=tmp_path, name="swap",
+                                  progress=False)).execute()
+    assert summary["error"] is None and summary["mission_status"] == "completed"
+    print(f"swap on {vehicle}: cross-track RMS {summary['cross_track_rms_straight']:.3f} m")
+    assert summary["cross_track_rms_straight"] <= CORRIDOR
