@@ -55,6 +55,21 @@ def test_the_tables_leave_the_documented_defaults_alone() -> None:
 
 
 @pytest.mark.parametrize("vehicle", list(MISSIONS))
+def test_the_graph_takes_nn_backstepping_at_its_rate_and_refuses_it_below(tmp_path, vehicle: str) -> None:
+    """Bringup's checks (no node starts): 200 Hz control with physics at a multiple is accepted, 10 Hz refused."""
+    from auv_bringup.graph import GraphError
+
+    need = min_control_rate("nn_backstepping")
+    assert need == 200.0
+    run = GraphRun(RunOptions(**MISSIONS[vehicle], controller="nn_backstepping", control_rate=need,
+                              physics_rate=2 * need, runs_dir=tmp_path, name="nn_ok", progress=False))
+    assert run.options.control_rate == need
+    with pytest.raises(GraphError, match="needs a control rate >= 200"):
+        GraphRun(RunOptions(**MISSIONS[vehicle], controller="nn_backstepping", control_rate=10.0,
+                            runs_dir=tmp_path, name="nn_slow", progress=False))
+
+
+@pytest.mark.parametrize("vehicle", list(MISSIONS))
 @pytest.mark.parametrize("law", LAWS)
 def test_law_flies_the_vehicle_inside_the_corridor(tmp_path, law: str, vehicle: str) -> None:
     seeds = SEEDS[:1] if min_control_rate(law) > 10.0 else SEEDS
