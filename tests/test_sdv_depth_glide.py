@@ -4,8 +4,8 @@ On a leg whose depth changes linearly (the reference's depth is the leg's, at th
 P-only cascade θ_d = k_z (z − z_d) is a type-1 loop (ż ≈ −u θ): it trails the ramp by tan γ / k_z
 (γ the leg's glide angle; ż = −u sin θ at zero angle of attack), 0.63 m on sdv_survey_3d's 5 m over
 15 L legs at k_z = 0.1 (measured 0.84 m: the pitch loop and the angle of attack add to it). The law's
-glide feed-forward θ_ff = −asin(ż_d/u) (depth.glide_time > 0) flies the glide's pitch without an error. Measured on the 6-DOF
-model closed loop (tests/sdv_closed_loop.py) flying the shipped mission.
+glide feed-forward θ_ff = −asin(ż_d/u) (depth.glide_time > 0) flies the glide's pitch without an
+error. Measured on the 6-DOF model closed loop (tests/sdv_closed_loop.py) flying the shipped mission.
 """
 
 from __future__ import annotations
@@ -45,6 +45,6 @@ def test_the_glide_feed_forward_holds_the_glide_the_p_loop_trails() -> None:
     print(f"glide depth lag, last half of the legs: P loop {p_lag:.3f} m (tan γ / k_z = {predicted:.3f} m), "
           f"with the feed-forward {pi_lag:.3f} m")
     # tan γ / k_z is the kinematic floor of the P loop's lag (the pitch loop and the hull's angle of
-    # attack only add to it): the P loop trails at least that much, the loop with the feed-forward a third of it at most.
+    # attack only add to it): the P loop trails at least that much, with the feed-forward a third of it at most.
     assert p_lag >= predicted
     assert abs(pi_lag) < min(0.3 * p_lag, predicted / 3.0)

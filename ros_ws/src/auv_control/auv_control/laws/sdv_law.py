@@ -31,8 +31,9 @@ pitch: on a leg whose depth changes the reference depth (the leg's, at the close
 glides; with the feed-forward the loop needs no error to glide. ż_d is the reference depth
 differenced over the step on the same leg (course unchanged, |ż_d| < u), low-passed with
 depth.glide_time; a leg change, a reference without a leg or a reset zeroes it. A depth step (a
-dive to a level leg) has ż_d = 0: the P cascade, which does not overshoot it. The thesis's own depth loop has OCR-damaged signs (notes §1.10), hence this derived
-one; tests/test_sdv_depth.py checks it.
+dive to a level leg) has ż_d = 0: the P cascade, which does not overshoot it. The thesis's own
+depth loop has OCR-damaged signs (notes §1.10), hence this derived one; tests/test_sdv_actuation_path.py
+(depth steps) and tests/test_sdv_depth_glide.py (glides) check it.
 Speed through rpm: the listing's rpm = u/a − K_u sat((u − u_d)/w) (a = rpm-to-speed constant,
 K_u = 1153.9 rpm, w = 1 ft/s), clamped to ±max_rpm. u_d = the leg's speed when the reference follows
 a leg (the planner sends a fin vehicle its leg speed as the surge feed-forward, los.py), the design
