@@ -22,7 +22,9 @@ pytestmark = pytest.mark.graph
 
 CORRIDOR = 0.3  # m: the corridor the missions are flown in (issue 24)
 MISSIONS = {"ibubble": {"scenario": "default"}, "jhurov": {"vehicle": "jhurov", "mission": "square_small",
-                                                          "sim_time": 130.0}}
+                                                          "sim_time": 220.0}}
+# 220 s: robust_filter keeps seed 002's (the JHUROV's) slow position gains, K_P = 0.04 1/s², and finishes
+# the square at 172 s (seed 1); the others at ~70 s.
 SEEDS = (1, 2, 3)
 LAWS = ("pid", "tdc", "roc", "robust_filter", "nn_backstepping")
 

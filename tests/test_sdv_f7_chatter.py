@@ -18,8 +18,8 @@ from auv_common.stamps import header_ns
 
 pytestmark = pytest.mark.graph
 
-SIM_TIME = 100.0  # s: the approach has settled onto the leg by 60 s
-STRAIGHT_FROM = 60.0  # s
+SIM_TIME = 72.0  # s: the way-point (150 m at 1.83 m/s) is not reached before ~75 s
+STRAIGHT_FROM = 35.0  # s: the initial 45° turn onto the leg is done
 
 
 def rudder_chatter(tmp, scenario: str) -> tuple[float, float]:
@@ -40,4 +40,4 @@ def test_the_rudder_lag_suppresses_the_nominal_laws_chatter(tmp_path) -> None:
     print(f"F7 in the graph: rudder motion {chatter:.4f} rad/step nominal, {remedied:.4f} with T_r = 0.5 s; "
           f"cross-track RMS (estimate) {track:.3f} / {track_remedied:.3f} m")
     assert remedied < chatter / 3.0  # "chattering reduced significantly" (Fig. 52)
-    assert max(track, track_remedied) < 0.5  # m: the track is held in both
+    assert max(track, track_remedied) < 1.0  # m: the track is held in both

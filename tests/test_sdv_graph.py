@@ -59,8 +59,9 @@ def test_sdv_scenario_completes_through_the_graph(turn_run: Path) -> None:
     start_side = math.copysign(1.0, second.cross_track(np.zeros(3)))
     after = np.array([second.cross_track(p) for p in path if second.along_track(p) > 0.0])
     overshoot = max(0.0, float(np.max(-start_side * after)))
-    # 6-DOF alone: 0; here the EKF estimate and the fin servo (0.5 s lag, 0.5 rad/s) make the rudder
-    # limit-cycle on the straights (measured 1.0 m overshoot, 0.19 L): bounded, reported, not hidden.
+    # 6-DOF alone: 0. Before the DEC observer was fed the fin servo's output (steering.servo_model) the
+    # servo made the rudder limit-cycle here (1.0 m, 0.19 L); now 0.000 L (tests/test_sdv_graph_model.py
+    # compares it with the model). The bound stays a loose safety net.
     assert overshoot < 0.3 * L
     assert np.max(np.abs(path[:, 2] - 10.0)) < 1.0  # the depth loop holds 10 m
     rudder = np.array([m.position[0] for m in messages["/auv/actuators/command"]])

@@ -2,7 +2,10 @@
 
 Registered in setup.py under `auv.steering_predictors` as `cross_track`, so guidance finds it by name.
 DR99 (Chism, Appendix B): the next leg's full law with the active law's gains, surface, k_n and φ, the
-vehicle's sway and the current estimate rotated onto the next leg. Velocities are the vehicle's through
+vehicle's sway and the current estimate rotated onto the next leg; with the software rudder lag T_r of
+Ch. VII (the shipped scenarios' noise remedy) the full law includes it, so DR99 is lagged the same way
+(unlagged, navigation noise flips DR99's sign early on a shallow turn: measured, 5° switched at 3.56 L
+in the graph against 2.91 L in the model). Velocities are the vehicle's through
 the water, as the law's (sdv_law.velocity_through_water).
 
 The current estimate, for the observer laws, is Chism's observer run on the active leg. The listing's
@@ -39,6 +42,8 @@ class CrossTrackPredictor:
         self.observer = (CurrentObserver(self.core.model, self.core.settings.observer_poles, measured_sway=True)
                          if self.core.observer is not None else None)
         self._pending: tuple[LegMeasurement, float] | None = None  # the last step's measurement, awaiting δ
+        self._lagged: float | None = None  # DR99 through the law's software rudder lag T_r (when T_r > 0)
+        self._dt = 0.1  # s: the monitor's step, from follow()
 
     def rudder(self, state: NavState, active: Reference, upcoming: Reference) -> float:
         here, _ = leg_measurement(state, active)
@@ -56,7 +61,12 @@ class CrossTrackPredictor:
             ratio = (east * math.cos(beta) - north * math.sin(beta)) / max(there.u, 0.1)
         x = [there.heading_error, v, there.r, there.y] + ([0.0] if self.core.gains.integral else [])
         delta, _ = sliding_command(self.core.gains, np.array(x), st.k_n, st.phi, self.core.xi, ratio)
-        return max(-st.rudder_limit, min(st.rudder_limit, delta))
+        delta = max(-st.rudder_limit, min(st.rudder_limit, delta))
+        if st.rudder_lag > 0.0:  # the full law includes its lag T_r δ' + δ = δ_c (eq. 7.1): so does DR99
+            self._lagged = delta if self._lagged is None else (
+                self._lagged + min(1.0, self._dt / st.rudder_lag) * (delta - self._lagged))
+            return self._lagged
+        return delta
 
     def follow(self, state: NavState, active: Reference, new_leg: bool, dt: float,
                rudder: float | None = None) -> None:
@@ -65,6 +75,8 @@ class CrossTrackPredictor:
         The controller steps its observer at t_k with (measurement_k, δ_k); δ_k reaches the planner at
         t_k+1, so the step of t_k is taken here, from the measurement kept at t_k.
         """
+        if dt > 0.0:
+            self._dt = dt
         if self.observer is None:
             return
         meas, _ = leg_measurement(state, active)

@@ -10,7 +10,7 @@ vehicle: sdv
 mission: sdv_single_waypoint
 control:
   law: sdv_dec
-  parameters: {sdv_dec.steering.rudder_lag: 0.5}
+  parameters: {sdv_dec.steering.phi: 0.5, sdv_dec.steering.rudder_lag: 0.0}   # the nominal law, no remedy
 initial_state: {x: 0.0, y: 0.0, depth: 10.0, yaw: 1.5707963267948966,
                 body_velocity: [1.8288, 0.0, 0.0, 0.0, 0.0, 0.0]}
 environment:
