@@ -23,13 +23,14 @@ class SteeringPredictor(Protocol):
         """The clamped rudder (rad) the law would command on `upcoming`, with what it knows on `active`."""
         ...
 
-    def follow(self, state: NavState, active: Reference, new_leg: bool, dt: float,
-               rudder: float | None = None) -> None:
-        """Advance whatever the law estimates along the way (a current observer) on the active leg.
+    def held(self, rudder: float | None) -> None:
+        """The rudder (rad) the vehicle held since the last `follow` (None: not known): advance the
+        law's estimates (a current observer) over that step, before this step's `rudder` is asked."""
+        ...
 
-        rudder: the rudder (rad) the vehicle held over the step that ended at the previous call (the
-        actuation's command, one step old in lockstep); None when the caller does not know it.
-        """
+    def follow(self, state: NavState, active: Reference, new_leg: bool, dt: float) -> None:
+        """This step's state on the active leg (a new leg restarts the estimates); the step is taken by
+        the next `held`, when the rudder held over it is known."""
         ...
 
 

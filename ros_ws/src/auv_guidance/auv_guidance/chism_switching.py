@@ -79,14 +79,15 @@ class LeadingTrackMonitor:
             return None
         return "leading_track" if product <= 0.0 else None
 
-    def follow(self, t: float, state: NavState, active: Leg, leg_index: int, rudder: float | None = None) -> None:
-        """Step the current observer on the active leg (a new leg re-initialises it, 5.25–5.28).
+    def held(self, rudder: float | None) -> None:
+        """The rudder held over the last step (the actuation's delivered fin angle), before `decide`:
+        the observer is then the controller's own (steering_predictor.py); None: measured-sway fallback."""
+        self.predictor.held(rudder)
 
-        rudder: the rudder held over the last step (the actuation's command), when known: the
-        observer is then the controller's own (steering_predictor.py); None: the measured-sway fallback.
-        """
+    def follow(self, t: float, state: NavState, active: Leg, leg_index: int) -> None:
+        """Step the current observer on the active leg (a new leg re-initialises it, 5.25–5.28)."""
         dt = DEFAULT_PERIOD if self._t is None else max(t - self._t, 0.0)
         self._t = t
         new_leg = leg_index != self._leg
         self._leg = leg_index
-        self.predictor.follow(state, _leg_reference(active, state.position_ned), new_leg, dt, rudder)
+        self.predictor.follow(state, _leg_reference(active, state.position_ned), new_leg, dt)

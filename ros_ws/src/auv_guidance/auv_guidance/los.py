@@ -170,13 +170,15 @@ class LosGuidance:
         if self._last_yaw_ref is None:
             self._last_yaw_ref = kin.yaw
         self._monitored = False  # Appendix B: one monitor evaluation per step, even across a switch
+        if self.monitor is not None and not self.completed:
+            self.monitor.held(rudder)  # the observer's last step, with the rudder held over it
         if not self.completed:
             self._advance(t, kin, state)
         self._dt = 0.0 if self._last_t is None else max(0.0, t - self._last_t)
         self._last_t = t
         reference = self._hold_reference() if self.completed else self._reference(kin)
         if self.monitor is not None and not self.completed:
-            self.monitor.follow(t, state, self.legs[self.leg_index], self.leg_index, rudder)
+            self.monitor.follow(t, state, self.legs[self.leg_index], self.leg_index)
         self._last_yaw_ref = reference.yaw
         pitch = None
         if self.mission.guidance.vertical == "pitch":

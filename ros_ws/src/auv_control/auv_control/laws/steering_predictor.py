@@ -55,7 +55,6 @@ class CrossTrackPredictor:
         if self.observer is not None:
             north, east = self.observer.global_current(here)
             ratio = (east * math.cos(beta) - north * math.sin(beta)) / max(there.u, 0.1)
-            v = self.observer.estimates(here)[0]  # v̂: the observer's (the measured one without the rudder)
         elif st.variant == "compensation":
             north, east = st.known_current_ned
             ratio = (east * math.cos(beta) - north * math.sin(beta)) / max(there.u, 0.1)
@@ -68,22 +67,27 @@ class CrossTrackPredictor:
             return self._lagged
         return delta
 
-    def follow(self, state: NavState, active: Reference, new_leg: bool, dt: float,
-               rudder: float | None = None) -> None:
-        """Step the observer over the last step with the rudder held then, then start a new leg if any.
+    def held(self, rudder: float | None) -> None:
+        """Step the observer over the last step with the rudder held then (None: measured-sway fallback).
 
         The controller steps its observer at t_k with (measurement_k, δ_k); δ_k reaches the planner at
-        t_k+1, so the step of t_k is taken here, from the measurement kept at t_k.
+        t_k+1, before it asks for DR99: the step of t_k is taken then, from the measurement kept at t_k,
+        so DR99 at t_k+1 sees the controller's own estimate.
         """
+        if self.observer is None or self._pending is None:
+            return
+        previous, previous_dt = self._pending
+        self._pending = None
+        self.observer.measured_sway = rudder is None
+        self.observer.step(previous, 0.0 if rudder is None else float(rudder), previous_dt)
+
+    def follow(self, state: NavState, active: Reference, new_leg: bool, dt: float) -> None:
+        """Keep this step's measurement for the next `held`; a new leg re-initialises the observer."""
         if dt > 0.0:
             self._dt = dt
         if self.observer is None:
             return
         meas, _ = leg_measurement(state, active)
-        if self._pending is not None:
-            previous, previous_dt = self._pending
-            self.observer.measured_sway = rudder is None
-            self.observer.step(previous, 0.0 if rudder is None else float(rudder), previous_dt)
         if new_leg:
             self.observer.start_leg(meas)  # a new leg re-initialises it (5.25-5.28)
         self._pending = (meas, dt)
