@@ -9,6 +9,10 @@ so the figures must agree: the leg switch within 15 % of the model's distance, t
 and the cross-track RMS on the new leg within twice the model's (sdv_graph_vs_model.py defines them).
 Twice a figure near zero is no bound, so both carry a floor: the EKF's own horizontal error, which no
 navigation-fed law can beat (the bag's estimator_horizontal_rms, measured per run).
+
+Measured (seed 1): switch 2.40/2.78/4.03 L in the graph, 2.46/2.77/4.00 L in the model (5/45/90°);
+overshoot 0.004/0.000/0.456 L against 0.000/0.000/0.326 L; cross-track RMS 0.017/0.116/1.127 m
+against 0.016/0.118/0.763 m.
 """
 
 from __future__ import annotations
@@ -36,12 +40,7 @@ def flown(tmp_path_factory) -> dict[int, tuple]:
     return out
 
 
-SHALLOW = pytest.mark.xfail(strict=True, reason="5°: the graph switches 3.29 L before the corner, the model 2.77 L "
-                             "(+19 %): on a shallow turn DR99's zero crossing moves 1 L per 0.1 of σ, so a bias this "
-                             "small in the graph's inputs (not found yet) shifts it; 45° and 90° agree within 2 %")
-
-
-@pytest.mark.parametrize("angle", [pytest.param(5, marks=SHALLOW), 45, 90])
+@pytest.mark.parametrize("angle", list(TURNS))
 def test_leading_track_switch_distance_agrees_with_the_model(flown, angle: int) -> None:
     graph, model, _nav = flown[angle]
     print(f"{angle}°: leading-track switch {graph.switch_to_go:.2f} L in the graph, {model.switch_to_go:.2f} L "
