@@ -16,6 +16,7 @@ Both return per-step histories so the tests compute their figures from the simul
 
 from __future__ import annotations
 
+import inspect
 import math
 from dataclasses import dataclass, field
 
@@ -127,6 +128,7 @@ def nonlinear_run(law_name: str, params: dict, guide, duration: float, dt: float
     nav_position = x[:3].copy()
     completed = False
     rudder_flown = None  # the last step's rudder held: what the planner reads off actuators/state
+    takes_rudder = len(inspect.signature(guide).parameters) >= 3  # guide(t, state[, rudder])
     for i in range(n):
         t = i * dt
         q = x[3:7]
@@ -141,7 +143,7 @@ def nonlinear_run(law_name: str, params: dict, guide, duration: float, dt: float
             nu[5] += rng.normal(0.0, noise[1])
             position[:2] += rng.normal(0.0, noise[2], 2)  # σ on each axis, so σ on the cross-track
         state = NavState(position_ned=position, quaternion=quat, velocity_body=nu)
-        ref, leg = guide(t, state, rudder_flown)
+        ref, leg = guide(t, state, rudder_flown) if takes_rudder else guide(t, state)
         if guidance is not None and guidance.completed:
             completed = True
             hist = hist[:i]
