@@ -102,13 +102,17 @@ def test_depth_loop_sign_is_the_derived_one() -> None:
     assert abs(bad.position[-1, 2] - 10.0) > 2.0
 
 
-def test_speed_loop_holds_the_design_speed_from_rest_and_stops_on_hold() -> None:
+def test_speed_loop_holds_the_leg_speed_from_rest_and_stops_on_hold() -> None:
     law = make_control_law("sdv_dec", {}, SDV)
-    go = Reference(position_ned=np.zeros(3), velocity_body=np.array([1.0, 0, 0]), course=0.0)
+    go = Reference(position_ned=np.zeros(3), velocity_body=np.array([6.0 * FT, 0, 0]), course=0.0)
+    slow_leg = Reference(position_ned=np.zeros(3), velocity_body=np.array([1.0, 0, 0]), course=0.0)
     stop = Reference(position_ned=np.zeros(3), velocity_body=np.zeros(3))
     at = NavState(velocity_body=np.array([6.0 * FT, 0, 0, 0, 0, 0]))
     law.compute(at, go, 0.1)
     assert law.last["rpm"] == pytest.approx(500.0, rel=1e-9)  # η = 1 at 6 ft/s: thrust = drag
+    law.compute(at, slow_leg, 0.1)
+    # a 1 m/s leg at 6 ft/s: 500 − K_u sat((1.83 − 1)/w) = 500 − 1153.9 rpm, clamped: the shaft brakes
+    assert law.last["rpm"] == -500.0
     law.compute(NavState(velocity_body=np.array([0.2, 0, 0, 0, 0, 0])), go, 0.1)
     assert law.last["rpm"] == 500.0  # far below: full ahead (clamped)
     law.compute(at, stop, 0.1)
