@@ -7,6 +7,10 @@ the straight-leg cross-track (the run summary's cross_track_rms_straight, from t
 over seeds 1-3, each seed below it. nn_backstepping flies at the control rate it needs (200 Hz, physics
 a multiple), one seed (it is 20 times the steps). A live swap pid -> roc -> robust_filter flies each
 vehicle's mission on the same defaults. Batch engine: the in-process graph, byte-identical to DDS.
+
+Measured (mean ± std over seeds 1-3, m): iBubble pid 0.028 ± 0.004, tdc 0.029 ± 0.003, roc 0.028 ± 0.004,
+robust_filter 0.034 ± 0.006; JHUROV pid 0.020 ± 0.002 (0.385 with the iBubble's gains), tdc 0.020 ± 0.002,
+roc 0.020 ± 0.002, robust_filter 0.053 (seed 1). Swap: iBubble 0.024, JHUROV 0.015.
 """
 
 from __future__ import annotations
