@@ -125,7 +125,10 @@ def test_the_gid_taken_with_each_message_is_its_publishers_endpoint_gid() -> Non
 
 def _check_gids(node, topic: str) -> None:  # noqa: ANN001
     sub = node.create_subscription(String, topic, lambda _m: None, LOCKSTEP_QOS)
-    _wait(lambda: len(node.get_publishers_info_by_topic(topic)) == 2, "both publishers")
+    # both endpoints AND their nodes' names: Fast DDS may announce an endpoint before the ROS discovery
+    # info that names its node (the name reads _NODE_NAME_UNKNOWN_ meanwhile; the filter waits for it too)
+    _wait(lambda: [i.node_name for i in node.get_publishers_info_by_topic(topic)].count("_NODE_NAME_UNKNOWN_") == 0
+          and len(node.get_publishers_info_by_topic(topic)) == 2, "both publishers, named")
     infos = {bytes(i.endpoint_gid): i.node_name for i in node.get_publishers_info_by_topic(topic)}
     assert len(infos) == 2 and all(len(g) == gid_take.RMW_GID_STORAGE_SIZE for g in infos)
     taken = _take_all(sub, gid_take.take_with_gid, 40)

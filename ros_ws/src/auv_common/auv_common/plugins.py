@@ -23,8 +23,14 @@ class SteeringPredictor(Protocol):
         """The clamped rudder (rad) the law would command on `upcoming`, with what it knows on `active`."""
         ...
 
+    def held(self, rudder: float | None) -> None:
+        """The rudder (rad) the vehicle held since the last `follow` (None: not known): advance the
+        law's estimates (a current observer) over that step, before this step's `rudder` is asked."""
+        ...
+
     def follow(self, state: NavState, active: Reference, new_leg: bool, dt: float) -> None:
-        """Advance whatever the law estimates along the way (a current observer) on the active leg."""
+        """This step's state on the active leg (a new leg restarts the estimates); the step is taken by
+        the next `held`, when the rudder held over it is known."""
         ...
 
 
