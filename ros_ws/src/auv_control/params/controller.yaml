@@ -1003,6 +1003,12 @@
     # accepts: [0, 10]; read-only: no (may change live)
     sdv_plain.depth.k_z: 0.1
 
+    # Glide feed-forward θ_ff = −asin(ż_d/u): time constant (s) of the filter on the reference's depth rate
+    # ż_d; 0 = off (the P loop, which lags tan γ / k_z on a glide).
+    # type: double; unit: s; default: 1.0
+    # accepts: [0, 60]; read-only: no (may change live)
+    sdv_plain.depth.glide_time: 1.0
+
     # Pitch set-point limit, rad.
     # type: double; unit: rad; default: 0.3
     # accepts: [0, 1.2]; read-only: no (may change live)
@@ -1067,6 +1073,12 @@
     # type: double; unit: rad/m; default: 0.1
     # accepts: [0, 10]; read-only: no (may change live)
     sdv_integral.depth.k_z: 0.1
+
+    # Glide feed-forward θ_ff = −asin(ż_d/u): time constant (s) of the filter on the reference's depth rate
+    # ż_d; 0 = off (the P loop, which lags tan γ / k_z on a glide).
+    # type: double; unit: s; default: 1.0
+    # accepts: [0, 60]; read-only: no (may change live)
+    sdv_integral.depth.glide_time: 1.0
 
     # Pitch set-point limit, rad.
     # type: double; unit: rad; default: 0.3
@@ -1137,6 +1149,12 @@
     # type: double; unit: rad/m; default: 0.1
     # accepts: [0, 10]; read-only: no (may change live)
     sdv_modified_integral.depth.k_z: 0.1
+
+    # Glide feed-forward θ_ff = −asin(ż_d/u): time constant (s) of the filter on the reference's depth rate
+    # ż_d; 0 = off (the P loop, which lags tan γ / k_z on a glide).
+    # type: double; unit: s; default: 1.0
+    # accepts: [0, 60]; read-only: no (may change live)
+    sdv_modified_integral.depth.glide_time: 1.0
 
     # Pitch set-point limit, rad.
     # type: double; unit: rad; default: 0.3
@@ -1213,6 +1231,12 @@
     # accepts: [0, 10]; read-only: no (may change live)
     sdv_compensation.depth.k_z: 0.1
 
+    # Glide feed-forward θ_ff = −asin(ż_d/u): time constant (s) of the filter on the reference's depth rate
+    # ż_d; 0 = off (the P loop, which lags tan γ / k_z on a glide).
+    # type: double; unit: s; default: 1.0
+    # accepts: [0, 60]; read-only: no (may change live)
+    sdv_compensation.depth.glide_time: 1.0
+
     # Pitch set-point limit, rad.
     # type: double; unit: rad; default: 0.3
     # accepts: [0, 1.2]; read-only: no (may change live)
@@ -1288,6 +1312,12 @@
     # accepts: [0, 10]; read-only: no (may change live)
     sdv_dec.depth.k_z: 0.1
 
+    # Glide feed-forward θ_ff = −asin(ż_d/u): time constant (s) of the filter on the reference's depth rate
+    # ż_d; 0 = off (the P loop, which lags tan γ / k_z on a glide).
+    # type: double; unit: s; default: 1.0
+    # accepts: [0, 60]; read-only: no (may change live)
+    sdv_dec.depth.glide_time: 1.0
+
     # Pitch set-point limit, rad.
     # type: double; unit: rad; default: 0.3
     # accepts: [0, 1.2]; read-only: no (may change live)
@@ -1328,6 +1358,12 @@
     # accepts: [-100, 0]; read-only: no (may change live)
     sdv_dec.observer.pole3: -1.2
 
+    # 1: the current observer is fed the rudder the fin servo delivers (the actuation's lag, 0.5 s and 0.5
+    # rad/s); 0: the command (the thesis's servo-less plant).
+    # type: double; unit: -; default: 1.0
+    # accepts: [0, 1]; read-only: no (may change live)
+    sdv_dec.steering.servo_model: 1.0
+
     # Design (and held) surge speed, m/s (thesis 6 ft/s).
     # type: double; unit: m/s; default: 1.8288000000000002
     # accepts: (0, 10]; read-only: no (may change live)
@@ -1367,6 +1403,12 @@
     # type: double; unit: rad/m; default: 0.1
     # accepts: [0, 10]; read-only: no (may change live)
     sdv_modified_dec.depth.k_z: 0.1
+
+    # Glide feed-forward θ_ff = −asin(ż_d/u): time constant (s) of the filter on the reference's depth rate
+    # ż_d; 0 = off (the P loop, which lags tan γ / k_z on a glide).
+    # type: double; unit: s; default: 1.0
+    # accepts: [0, 60]; read-only: no (may change live)
+    sdv_modified_dec.depth.glide_time: 1.0
 
     # Pitch set-point limit, rad.
     # type: double; unit: rad; default: 0.3
@@ -1413,6 +1455,12 @@
     # accepts: [-100, 0]; read-only: no (may change live)
     sdv_modified_dec.observer.pole3: -1.2
 
+    # 1: the current observer is fed the rudder the fin servo delivers (the actuation's lag, 0.5 s and 0.5
+    # rad/s); 0: the command (the thesis's servo-less plant).
+    # type: double; unit: -; default: 1.0
+    # accepts: [0, 1]; read-only: no (may change live)
+    sdv_modified_dec.steering.servo_model: 1.0
+
     # Design (and held) surge speed, m/s (thesis 6 ft/s).
     # type: double; unit: m/s; default: 1.8288000000000002
     # accepts: (0, 10]; read-only: no (may change live)
@@ -1432,6 +1480,12 @@
     # type: double; unit: rad/m; default: 0.1
     # accepts: [0, 10]; read-only: no (may change live)
     sdv_heading.depth.k_z: 0.1
+
+    # Glide feed-forward θ_ff = −asin(ż_d/u): time constant (s) of the filter on the reference's depth rate
+    # ż_d; 0 = off (the P loop, which lags tan γ / k_z on a glide).
+    # type: double; unit: s; default: 1.0
+    # accepts: [0, 60]; read-only: no (may change live)
+    sdv_heading.depth.glide_time: 1.0
 
     # Pitch set-point limit, rad.
     # type: double; unit: rad; default: 0.3
