@@ -420,6 +420,9 @@ def ros_environment(domain_id: int | None = None) -> dict[str, str]:
     env.setdefault("ROS_DOMAIN_ID", str(101 + os.getpid() % 100))
     env.setdefault("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
     env["PYTHONUNBUFFERED"] = "1"
+    # A node killed by SIGSEGV/SIGABRT/SIGBUS/SIGFPE (once the thruster node, while shutting down) leaves
+    # every thread's Python traceback in its log, from the first import on (issue 20 item 6).
+    env["PYTHONFAULTHANDLER"] = "1"
     return env
 
 
@@ -565,6 +568,21 @@ def report_stall(recorder, waits: dict[str, str]) -> None:
                                    hardware_id="bringup",
                                    values=[KeyValue(key=n, value=w) for n, w in waits.items()])]
     pub.publish(msg)
+
+
+def fatal_signal_lines(codes: dict[str, int | None], log_dir: Path) -> dict[str, str]:
+    """One line per node killed by a signal nobody sent (SIGSEGV, SIGABRT, ...), naming the log where
+    faulthandler wrote its traceback: a crash while stopping is not counted, but must not go unseen."""
+    lines = {}
+    for name, code in codes.items():
+        if code is None or code >= 0:
+            continue
+        try:
+            what = signal.Signals(-code).name
+        except ValueError:
+            what = f"signal {-code}"
+        lines[name] = f"died by {what} while stopping; its traceback (faulthandler) is in {log_dir / (name + '.log')}"
+    return lines
 
 
 class LiveEvents:
@@ -1594,6 +1612,8 @@ class GraphRun:
         summary["config"] = str(self.config_dir)
         crashed = self.crashed(codes)
         summary["shutdown_errors"] = self.shutdown_errors(codes)
+        for name, line in fatal_signal_lines(summary["shutdown_errors"], self.log_dir).items():
+            print(f"{name}: {line}", file=sys.stderr, flush=True)
         if recorder is not None and recorder.failure is not None:  # the bag is not finalised: no figures
             summary["error"] = f"recording failed: {recorder.failure}"
             summary["recording_failed"] = recorder.failure

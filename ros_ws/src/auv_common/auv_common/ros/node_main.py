@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import faulthandler
 import sys
 import traceback
 from collections.abc import Callable
@@ -20,6 +21,8 @@ def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> int:
     A configuration error raised while building the node is printed as one clear line (exit 2);
     an exception while running is a crash (traceback, exit 1), so the bringup stops the run.
     """
+    if not faulthandler.is_enabled():  # bringup sets PYTHONFAULTHANDLER; a node started by hand gets it here
+        faulthandler.enable()  # a SIGSEGV (in rcl, a ctypes take) leaves every thread's traceback on stderr
     rclpy.init(args=args if args is not None else sys.argv)
     node: Node | None = None
     executor: LeanExecutor | None = None
