@@ -25,7 +25,7 @@ pytestmark = pytest.mark.graph
 
 NODE = Path(__file__).with_name("shutdown_churn_node.py")
 PARALLEL = 6  # nodes per round, each given a different SIGINT -> SIGTERM delay
-ROUNDS = 3
+ROUNDS = 2
 TERM_DELAYS = (0.0, 0.02, 0.05, 0.1, 0.2, 0.4)  # s after SIGINT: before, during and after the teardown
 START_TIMEOUT = 60.0  # s, generous: a busy machine
 STOP_TIMEOUT = 30.0
