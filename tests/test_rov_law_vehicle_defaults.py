@@ -16,6 +16,8 @@ nn_backstepping (200 Hz, seed 1): iBubble 0.326 (finished at 158.6 s), JHUROV no
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
 
@@ -30,7 +32,10 @@ MISSIONS = {"ibubble": {"scenario": "default"}, "jhurov": {"vehicle": "jhurov", 
                                                           "sim_time": 220.0}}
 # 220 s: robust_filter keeps seed 002's (the JHUROV's) slow position gains, K_P = 0.04 1/s², and finishes
 # the square at 172 s (seed 1); the others at ~70 s.
-SEEDS = (1, 2, 3)
+# The suite flies seed 1 (its 15-minute budget); AUV_SWEEP_SEEDS=1,2,3 flies the sweep the figures above
+# come from, and the nn_backstepping cases (200 Hz: 20 times the steps, known to miss, xfail strict).
+SWEEP = os.environ.get("AUV_SWEEP_SEEDS", "")
+SEEDS = tuple(int(s) for s in SWEEP.split(",") if s.strip()) or (1,)
 LAWS = ("pid", "tdc", "roc", "robust_filter", "nn_backstepping")
 
 
@@ -79,10 +84,11 @@ def test_the_graph_takes_nn_backstepping_at_its_rate_and_refuses_it_below(tmp_pa
 NN_NOT_TUNED = pytest.mark.xfail(strict=True, reason="nn_backstepping has no per-vehicle row yet: at 200 Hz "
                                  "(seed 1) it finishes the iBubble survey at 158.6 s with 0.326 m RMS and does "
                                  "not finish the JHUROV square in 220 s (0.118 m RMS on the legs flown)")
+NN_IN_SWEEP = pytest.mark.skipif(not SWEEP, reason="200 Hz flights only in the sweep (AUV_SWEEP_SEEDS)")
 
 
 @pytest.mark.parametrize("vehicle", list(MISSIONS))
-@pytest.mark.parametrize("law", [*LAWS[:-1], pytest.param("nn_backstepping", marks=NN_NOT_TUNED)])
+@pytest.mark.parametrize("law", [*LAWS[:-1], pytest.param("nn_backstepping", marks=[NN_NOT_TUNED, NN_IN_SWEEP])])
 def test_law_flies_the_vehicle_inside_the_corridor(tmp_path, law: str, vehicle: str) -> None:
     seeds = SEEDS[:1] if min_control_rate(law) > 10.0 else SEEDS
     rms = np.array([fly(tmp_path, vehicle, law, seed)["cross_track_rms_straight"] for seed in seeds])
