@@ -127,7 +127,7 @@ def test_vehicle_file_resolves_names_and_paths(tmp_path: Path) -> None:
 def test_sensors_pass_through_and_optional_sections_default(ibubble: VehicleParams, tmp_path: Path) -> None:
     assert ibubble.sensors["dvl"] == {"rate": 5.0, "noise": 0.003}
     assert ibubble.sensors["gps"]["max_depth"] == 0.15
-    assert set(ibubble.sensors) == {"imu", "dvl", "pressure", "usbl", "gps"}
+    assert set(ibubble.sensors) == {"imu", "dvl", "dvl_water", "pressure", "usbl", "gps"}
     assert ibubble.geodetic_origin == (48.3904, -4.4861)
     text = _cut(IBUBBLE.read_text(), r"\nsensors:\n(  .*\n)+")
     text = _cut(text, r"\ngeodetic_origin: .*\n")

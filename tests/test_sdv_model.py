@@ -84,7 +84,7 @@ def test_sdv_file_loads_with_the_listing_values_in_si(sdv: NpsAuv2Params) -> Non
     assert sdv.speed_per_rpm == pytest.approx(0.012 * FT, rel=1e-12)
     assert sdv.disc_area == pytest.approx(2.0 * FT**2, rel=1e-12)
     assert sdv.fin_limits == (0.4, 0.4, 0.4) and sdv.max_rpm == 500.0
-    assert set(sdv.sensors) == {"imu", "dvl", "pressure", "usbl", "gps"}
+    assert set(sdv.sensors) == {"imu", "dvl", "dvl_water", "pressure", "usbl", "gps"}
     assert sdv.sensors == load_vehicle("ibubble").sensors
 
 
