@@ -162,7 +162,13 @@ def test_topic_list_and_echo_n_as_json(flight) -> None:
     out, _ = listed.communicate(timeout=180)
     assert listed.returncode == 0
     lines = out.splitlines()
-    assert "/auv/imu/data [sensor_msgs/msg/Imu]" in lines and "/auv/odometry/filtered [nav_msgs/msg/Odometry]" in lines
+    wanted = {"/auv/imu/data [sensor_msgs/msg/Imu]", "/auv/odometry/filtered [nav_msgs/msg/Odometry]"}
+    deadline = time.monotonic() + 120.0
+    while not wanted <= set(lines) and time.monotonic() < deadline:  # a list shows what discovery has seen so far
+        again = auv("topic", "list", "--namespace", "auv", "-t")
+        assert again.returncode == 0, again.stderr
+        lines = again.stdout.splitlines()
+    assert wanted <= set(lines), lines
     assert all(line.startswith("/auv/") for line in lines)  # /clock and /diagnostics are not in the namespace
 
 
