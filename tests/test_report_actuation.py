@@ -112,8 +112,10 @@ def test_sdv_gets_fin_and_propeller_figures_equal_to_the_bag(sdv):
         assert metrics[key] == pytest.approx(value, abs=1e-4), key  # the report rounds to 4 decimals
         assert summary[key] == metrics[key], key
     assert not THRUSTER_KEYS & set(metrics), "thrust / wrench figures on a fin-and-propeller vehicle"
-    # the run is the case the figures are about: the lane change works the rudder to its stops and back
-    assert metrics["rudder_at_stops_fraction"] > 0.1 and metrics["rudder_reversals_per_min"] >= 2.0
+    # the run is the case the figures are about: the lane change works the rudder one way and back (since the
+    # DEC observer is fed the servo's rudder it no longer limit-cycles to the stops: the share at the stops is 0)
+    assert metrics["rudder_deflection_rms_deg"] > 2.0 and metrics["rudder_reversals_per_min"] >= 2.0
+    assert 0.0 <= metrics["rudder_at_stops_fraction"] < 0.1
     assert 400.0 < metrics["propeller_rpm_mean"] <= 500.0  # near the 500 rpm limit of the vehicle file
     page = (run_dir / "report.html").read_text()
     assert '<figure id="fins_propeller">' in page
