@@ -52,7 +52,10 @@ def test_a_bad_set_pose_is_refused_and_a_good_one_applies_on_a_flying_graph(tmp_
         pub.publish(bad)
         bad_at = run.sim_time_ns
         _wait_sim(run, thread, bad_at + 10 * S)
-        probe.spin_until(lambda: False, timeout=0.2)  # the latest truth
+        # the latest truth: drain the probe's queue until its newest sample is within 0.2 s of the graph's sim
+        # time (a lockstep graph races ahead of a slow probe on a busy machine: a fixed short spin left it
+        # seconds behind, and a pose seconds old is a wrong pose)
+        assert probe.spin_until(lambda: run.sim_time_ns - header_ns(truth[-1]) <= S // 5, timeout=60.0)
         good = PoseWithCovarianceStamped()
         good.header.frame_id = "map"
         good.pose.pose = truth[-1].pose.pose
