@@ -24,6 +24,7 @@ import time
 from pathlib import Path
 
 from auv_bringup.foxglove.address import DEFAULT_ADDRESS, REMOTE_FLAG
+from auv_bringup.pacing import paced
 
 
 def replay(bag: Path, topics: list[str] | None, rate: float, wait: float, node=None,
@@ -65,14 +66,7 @@ def replay(bag: Path, topics: list[str] | None, rate: float, wait: float, node=N
             print(f"replay: no subscriber on {', '.join(unheard)} (published all the same)", file=sys.stderr)
         bar = tqdm(total=sum(c.msgcount for c in connections), unit="msg", desc="replay", file=sys.stderr,
                    disable=None if progress else True, leave=False)
-        start_wall, start_log = time.monotonic(), None
-        for conn, t_ns, raw in reader.messages(connections=connections):
-            if start_log is None:
-                start_log = t_ns
-            if rate > 0:
-                delay = start_wall + (t_ns - start_log) / 1e9 / rate - time.monotonic()
-                if delay > 0:
-                    time.sleep(delay)
+        for conn, _log_ns, raw in paced(reader.messages(connections=connections), rate):
             publishers[conn.id].publish(bytes(raw))
             sent[conn.topic] += 1
             bar.update(1)

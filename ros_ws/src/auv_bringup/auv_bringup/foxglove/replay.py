@@ -14,6 +14,7 @@ from pathlib import Path
 
 from auv_bringup.foxglove.address import parse_address
 from auv_bringup.foxglove.server import FoxgloveServer
+from auv_bringup.pacing import paced
 
 SETTLE_S = 0.5  # after the first subscription: the client's other panels subscribe too
 DRAIN_TIMEOUT_S = 10.0
@@ -49,14 +50,7 @@ def serve_bag(bag: Path, topics: list[str] | None, rate: float, wait: float, add
             while time.monotonic() < deadline and not any(server.subscribers(c.topic) for c in connections):
                 time.sleep(0.05)
             time.sleep(SETTLE_S if wait > 0 else 0.0)
-            start_wall, start_log = time.monotonic(), None
-            for conn, t_ns, raw in reader.messages(connections=connections):
-                if start_log is None:
-                    start_log = t_ns
-                if rate > 0:
-                    delay = start_wall + (t_ns - start_log) / 1e9 / rate - time.monotonic()
-                    if delay > 0:
-                        time.sleep(delay)
+            for conn, t_ns, raw in paced(reader.messages(connections=connections), rate):
                 server.message(conn.topic, t_ns, bytes(raw))
                 server.broadcast_time(t_ns)
                 sent[conn.topic] += 1
