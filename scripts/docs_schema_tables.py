@@ -15,8 +15,9 @@ from __future__ import annotations
 import argparse
 import json
 import re
-import sys
 from pathlib import Path
+
+from auv_bringup.generated_files import update_or_check
 
 REPO = Path(__file__).resolve().parents[1]
 PAGE = REPO / "docs" / "file-formats.md"
@@ -116,22 +117,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--check", action="store_true", help="only check: exit 1 when a table is stale")
     args = parser.parse_args(argv)
-    text = PAGE.read_text()
-    try:
-        new = updated(text)
-    except ValueError as exc:
-        print(f"docs_schema_tables: {exc}", file=sys.stderr)
-        return 2
-    if args.check:
-        if new != text:
-            print(f"docs_schema_tables: {PAGE} is stale: run .venv/bin/python scripts/docs_schema_tables.py",
-                  file=sys.stderr)
-            return 1
-        return 0
-    if new != text:
-        PAGE.write_text(new)
-        print(f"docs_schema_tables: {PAGE} updated")
-    return 0
+    return update_or_check(PAGE, updated, args.check, REPO, "scripts/docs_schema_tables.py")
 
 
 if __name__ == "__main__":

@@ -54,6 +54,16 @@ from auv_common.dds import apply_dds_environment  # noqa: E402 - the environment
 
 apply_dds_environment()
 os.environ.setdefault("ROS_DOMAIN_ID", str(120 + os.getpid() % 80))
+# pytest-xdist (scripts/test.sh runs the suite on one worker per core): each worker flies its graphs on
+# its own domain, the run's domain plus the worker's index (gw0 keeps it), so two workers' graphs never
+# see each other and each worker's graph lock (/tmp/auv_ros_graphs/<domain>.lock) is its own.
+_WORKER = os.environ.get("PYTEST_XDIST_WORKER", "")
+if _WORKER.startswith("gw") and _WORKER[2:].isdigit():
+    _DOMAIN = int(os.environ["ROS_DOMAIN_ID"]) + int(_WORKER[2:])
+    if not 0 <= _DOMAIN <= 232 or _DOMAIN in (100, 101):  # ROS 2's range; 100/101: test_campaign's workers
+        raise pytest.UsageError(f"xdist worker {_WORKER}: ROS_DOMAIN_ID {_DOMAIN} is outside 0-232 or reserved "
+                                "(test_campaign uses 100 and 101): set ROS_DOMAIN_ID lower")
+    os.environ["ROS_DOMAIN_ID"] = str(_DOMAIN)
 os.environ.setdefault("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
 
 NAMESPACE = "auv"  # bringup's default --namespace: the nodes' public topics are /auv/...

@@ -5,7 +5,7 @@ is stale."""
 from __future__ import annotations
 
 import sys
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 
 
@@ -25,3 +25,14 @@ def write_or_check(files: Mapping[Path, str], check: bool, root: Path, script: s
         print(f"stale generated files (run {script}): {stale}", file=sys.stderr)
         return 1
     return 0
+
+
+def update_or_check(path: Path, update: Callable[[str], str], check: bool, root: Path, script: str) -> int:
+    """A file holding generated blocks (the README's table, the docs' schema tables): `update` maps its text
+    to the current one (ValueError: a marker is missing, exit 2 with one line), then as write_or_check."""
+    try:
+        text = update(path.read_text(encoding="utf-8"))
+    except ValueError as exc:
+        print(f"{script}: {exc}", file=sys.stderr)
+        return 2
+    return write_or_check({path: text}, check, root, script)
