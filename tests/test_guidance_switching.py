@@ -11,12 +11,18 @@ from test_guidance_simulation import corner_switches, default, fly
 
 from auv_guidance.los import LosGuidance
 from auv_guidance.mission import SWITCHING_MODES
-from auv_guidance.switching import SWITCHING_RULES, Acceptance, CaptureLine, SlipRadius
+from auv_guidance.predicted_cross_track import PredictedCrossTrack
+from auv_guidance.switching import SWITCHING_RULES, Acceptance, CaptureLine, Motion, SlipRadius
 from auv_guidance.track import Leg
 
 pytestmark = pytest.mark.unit
 
 LEG = Leg(np.array([0.0, 0.0, 2.0]), np.array([10.0, 0.0, 2.0]))  # northbound, ends at (10, 0)
+
+
+def at(rule, p: np.ndarray) -> str | None:
+    """The rule's reason on LEG for a vehicle at p (the capture rules look at the position only)."""
+    return rule.reason(LEG, None, Motion.at(p))
 
 
 def test_registry_is_the_schema() -> None:
@@ -27,16 +33,16 @@ def test_registry_is_the_schema() -> None:
 
 def test_capture_line_only_past_the_plane_through_the_waypoint() -> None:
     rule = CaptureLine()
-    assert rule.reason(LEG, np.array([9.99, 0.0, 2.0])) is None  # 1 cm short, on the track: no circle
-    assert rule.reason(LEG, np.array([10.0, 5.0, 2.0])) == "passed"  # on the plane, 5 m off the track
-    assert rule.reason(LEG, np.array([10.5, -30.0, 2.0])) == "passed"
+    assert at(rule, np.array([9.99, 0.0, 2.0])) is None  # 1 cm short, on the track: no circle
+    assert at(rule, np.array([10.0, 5.0, 2.0])) == "passed"  # on the plane, 5 m off the track
+    assert at(rule, np.array([10.5, -30.0, 2.0])) == "passed"
 
 
 def test_acceptance_is_circle_then_line() -> None:
     rule = Acceptance(0.75)
-    assert rule.reason(LEG, np.array([9.4, 0.3, 2.0])) == "acceptance"
-    assert rule.reason(LEG, np.array([9.0, 0.3, 2.0])) is None
-    assert rule.reason(LEG, np.array([10.1, -2.0, 2.0])) == "passed"
+    assert at(rule, np.array([9.4, 0.3, 2.0])) == "acceptance"
+    assert at(rule, np.array([9.0, 0.3, 2.0])) is None
+    assert at(rule, np.array([10.1, -2.0, 2.0])) == "passed"
 
 
 def test_slip_radius_switches_when_moving_away_after_a_close_approach() -> None:
@@ -44,15 +50,15 @@ def test_slip_radius_switches_when_moving_away_after_a_close_approach() -> None:
     rule.start_leg(LEG, np.array([0.0, 1.2, 2.0]))
     # parallel to the track 1.2 m to the east: the circle is never entered
     approach = [np.array([n, 1.2, 2.0]) for n in np.arange(7.0, 9.95, 0.1)]
-    assert all(rule.reason(LEG, p) is None for p in approach)  # closing in
+    assert all(at(rule, p) is None for p in approach)  # closing in
     # now moving away sideways (drifting east), still short of the line
-    assert rule.reason(LEG, np.array([9.9, 1.21, 2.0])) is None  # 1 cm further: within the jitter margin
-    assert rule.reason(LEG, np.array([9.9, 1.6, 2.0])) == "slip_radius"
+    assert at(rule, np.array([9.9, 1.21, 2.0])) is None  # 1 cm further: within the jitter margin
+    assert at(rule, np.array([9.9, 1.6, 2.0])) == "slip_radius"
     # far from the way-point the slip rule never fires
     far = SlipRadius(0.75, 2.0)
     far.start_leg(LEG, np.array([0.0, 5.0, 2.0]))
-    assert far.reason(LEG, np.array([9.0, 5.0, 2.0])) is None
-    assert far.reason(LEG, np.array([9.0, 6.0, 2.0])) is None  # moving away, closest 5.1 m > 2 m
+    assert at(far, np.array([9.0, 5.0, 2.0])) is None
+    assert at(far, np.array([9.0, 6.0, 2.0])) is None  # moving away, closest 5.1 m > 2 m
 
 
 def test_slip_rule_restarts_on_every_leg() -> None:
@@ -95,7 +101,7 @@ def test_slip_radius_fires_for_a_vehicle_drifting_off_before_the_line() -> None:
     path = [np.array([10.0 - 1.5 + s * math.cos(heading), 0.6 + s * math.sin(heading), 2.0])
             for s in np.arange(-6.0, 3.0, 0.05)]
     rule.start_leg(LEG, path[0])
-    reasons = [(rule.reason(LEG, p), plain.reason(LEG, p), LEG.to_go(p)) for p in path]
+    reasons = [(at(rule, p), at(plain, p), LEG.to_go(p)) for p in path]
     slip = next(k for k, r in enumerate(reasons) if r[0] is not None)
     assert reasons[slip][0] == "slip_radius" and reasons[slip][2] > 0.0  # before the capture line
     assert all(r[1] is None for r in reasons[: slip + 1])  # acceptance alone would still be waiting
@@ -106,5 +112,5 @@ def test_los_guidance_uses_the_rule_and_keeps_the_predicted_cross_track_rule() -
     m = default(switching="capture_line")
     g = LosGuidance(dataclasses.replace(m), np.zeros(3))
     assert type(g._rule) is CaptureLine  # noqa: SLF001
-    assert type(LosGuidance(default(), np.zeros(3))._rule) is Acceptance  # noqa: SLF001 - predicted_cross_track base
+    assert type(LosGuidance(default(), np.zeros(3))._rule) is PredictedCrossTrack  # noqa: SLF001 - the default survey's mode
     assert math.isfinite(g.legs[1].course)

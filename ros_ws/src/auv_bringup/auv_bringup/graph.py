@@ -893,7 +893,7 @@ class GraphRun:
             raise GraphError(f"controller '{law}' (--controller/--params-file): {exc}") from None
         _check_monitor_matches_law(self.mission, self.mission_path, law, gains)
         ekf = {k.removeprefix("ekf."): v for k, v in merged.get("estimator", {}).items() if k.startswith("ekf.")}
-        ekf_config_from_params(ekf, self.vehicle if hasattr(self.vehicle, "thrusters") else None,
+        ekf_config_from_params(ekf, self.vehicle if self.vehicle.actuation == "thrusters" else None,
                                source="--params-file estimator ekf.*")
         return merged
 
@@ -943,10 +943,8 @@ class GraphRun:
 
     def expected_subscribers(self) -> list[str]:
         """`topic=count` for every lockstep topic: its consumer nodes plus the recorder."""
-        from auv_common.nps_auv2_params import NpsAuv2Params
-
         optional = self.optional_topics()
-        consumers = lockstep_consumers(self.options.namespace, torpedo=isinstance(self.vehicle, NpsAuv2Params),
+        consumers = lockstep_consumers(self.options.namespace, torpedo=self.vehicle.actuation == "fins_propeller",
                                        optional=optional)
         counts = {topic: len(nodes) + 1 for topic, nodes in consumers.items()}
         for topic in recorded_topics(self.options.namespace, optional):

@@ -13,7 +13,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, ClassVar, Literal
 
 import numpy as np
 from pydantic import Field, create_model, model_validator
@@ -137,6 +137,9 @@ class NpsAuv2Params:
     sensors: dict[str, Any] = field(default_factory=dict)
     geodetic_origin: tuple[float, float] = (36.6, -121.9)  # Monterey Bay (NPS); only for lat/lon outputs
     model: str = MODEL
+    # Capabilities (see VehicleParams): fins and a propeller, and no turning in place.
+    actuation: ClassVar[str] = "fins_propeller"
+    turns_in_place: ClassVar[bool] = False
 
     def __post_init__(self) -> None:
         for key, shape in (("r_g", (3,)), ("r_b", (3,)), ("inertia", (3, 3))):

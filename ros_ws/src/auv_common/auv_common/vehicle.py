@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, ClassVar, Literal
 
 import numpy as np
 from pydantic import AfterValidator, BaseModel, ConfigDict, Discriminator, Field, Tag, field_validator, model_validator
@@ -118,6 +118,10 @@ class VehicleParams:
     sensors: dict[str, Any] = field(default_factory=dict)
     geodetic_origin: tuple[float, float] = DEFAULT_GEODETIC_ORIGIN
     model: str = "fossen"
+    # Capabilities the nodes read instead of testing the description's type: the actuation back-end
+    # that drives it (auv_control.actuation_backends) and whether it can turn in place (guidance).
+    actuation: ClassVar[str] = "thrusters"
+    turns_in_place: ClassVar[bool] = True
     # Indices into ν held at zero by the model (e.g. a 4-DOF ROV: (3, 4) = roll, pitch).
     locked_dofs: tuple[int, ...] = ()
 

@@ -1,6 +1,7 @@
 """Thrust allocation: body wrench τ (FRD, [X, Y, Z, K, M, N]) -> per-thruster thrust f, τ = B f.
 
-Two allocators share one interface:
+Two allocators share one interface (allocators.Allocator: `thrust(τ)`, `unactuated`, `fallbacks`;
+registered by name in allocators.ALLOCATORS):
 
 * `PseudoInverseAllocator` is the classic baseline (UUV Simulator's thruster manager):
   f = clip(B⁺ τ). Clipping each thruster on its own bends the achieved wrench: a saturated
@@ -126,9 +127,19 @@ class PseudoInverseAllocator:
     def n_thrusters(self) -> int:
         return self.B.shape[1]
 
+    fallbacks = 0  # no slow path to fall back to
+
+    @property
+    def unactuated(self) -> list[int]:
+        return unactuated_dofs(self.B)
+
     def allocate(self, tau: np.ndarray) -> np.ndarray:
         """Per-thruster thrust, each clipped to its own limits."""
         return np.clip(self.B_pinv @ _check_tau(tau), self.f_min, self.f_max)
+
+    def thrust(self, tau: np.ndarray) -> np.ndarray:
+        """Per-thruster thrust (N): the Allocator interface."""
+        return self.allocate(tau)
 
 
 class ConstrainedAllocator:
@@ -182,6 +193,10 @@ class ConstrainedAllocator:
     @property
     def n_thrusters(self) -> int:
         return self.B.shape[1]
+
+    @property
+    def unactuated(self) -> list[int]:
+        return unactuated_dofs(self.B)
 
     @staticmethod
     def _check_priorities(priorities: Sequence[Sequence[int]] | None) -> list[list[int]]:
@@ -338,6 +353,10 @@ class ConstrainedAllocator:
             thrust=f, achieved=achieved, saturated=_saturated(f, self.f_min, self.f_max), unmet=tau - achieved
         )
 
+    def thrust(self, tau: np.ndarray) -> np.ndarray:
+        """Per-thruster thrust (N): the Allocator interface."""
+        return self.allocate(tau).thrust
+
 
 class ReducedAllocator:
     """Allocation with failed thrusters: their columns leave B, the rest share the wrench.
@@ -374,7 +393,7 @@ class ReducedAllocator:
 
     @property
     def fallbacks(self) -> int:
-        return int(getattr(self.inner, "fallbacks", 0))
+        return 0 if self.inner is None else int(self.inner.fallbacks)
 
     def _scatter(self, values: np.ndarray, fill: float | bool = 0.0) -> np.ndarray:
         out = np.full(self.n_thrusters, fill, dtype=np.asarray(values).dtype)
@@ -395,3 +414,10 @@ class ReducedAllocator:
                 unmet=result.unmet,
             )
         return self._scatter(np.asarray(result, dtype=float))
+
+    def thrust(self, tau: np.ndarray) -> np.ndarray:
+        """Per-thruster thrust (N), 0 for the failed ones: the Allocator interface."""
+        tau = _check_tau(tau)
+        if self.inner is None:
+            return np.zeros(self.n_thrusters)
+        return self._scatter(np.asarray(self.inner.thrust(tau), dtype=float))

@@ -13,17 +13,17 @@ from auv_common.timed_entries import (
     timed_entries_parameter,
     timed_entry_pattern,
 )
+from auv_control.allocators import ALLOCATORS
 from auv_control.laws import CONTROL_LAWS, parameter_specs, vehicle_default_params
 
 THRUSTER_NAME_PATTERN = r"[A-Za-z0-9_]+"
 FAILURE_REPORT_PATTERN = timed_entry_pattern(THRUSTER_NAME_PATTERN)
-ALLOCATORS = ("pseudo_inverse", "constrained")  # the thruster node's choices (same list as thruster_node.py)
 
 THRUSTER_PARAMETERS: tuple[ParamSpec, ...] = (
     ParamSpec("vehicle", "ibubble", "Vehicle description: packaged name or YAML path.", read_only=True),
     *common_parameters(),
     *frame_parameters(),
-    ParamSpec("allocator", "constrained", "Thrust allocation method.", choices=tuple(ALLOCATORS), read_only=True),
+    ParamSpec("allocator", "constrained", "Thrust allocation method.", choices=ALLOCATORS.names(), read_only=True),
     ParamSpec("dof_weights", [1.0] * 6, "Weight of each DOF's wrench error [X, Y, Z, K, M, N] (constrained).",
               minimum=0.0, maximum=1e6, length=6, read_only=True),
     ParamSpec("priority_first", [2, 3, 4, 5], "DOF indices (0 X .. 5 N, FRD) kept first when thrust saturates.",
@@ -81,7 +81,7 @@ def controller_parameters(vehicle: object = None) -> tuple[ParamSpec, ...]:
         *common_parameters(),
         *frame_parameters(),
         ParamSpec("controller", "pid", "Control law to run; a change re-creates the law (bumpless, on the next step).",
-                  choices=tuple(CONTROL_LAWS)),
+                  choices=CONTROL_LAWS.names()),
         ParamSpec("law_schedule", [], "Law swaps at sim times, entries 'law@seconds' (e.g. roc@30): from the first "
                   "step stamped >= seconds that law runs, seeded bumplessly. Bringup fills it from the scenario's "
                   "control.law_schedule.", type="string_array", pattern=LAW_SCHEDULE_PATTERN, read_only=True),

@@ -64,8 +64,8 @@ from auv_common.actuators import allocation_matrix
 from auv_common.finite import non_finite_problem
 from auv_common.freshness import ForwardStamps
 from auv_common.lockstep import StepJoin
-from auv_common.nps_auv2_params import NpsAuv2Params
 from auv_common.parameters import spec_table
+from auv_common.registry import Registry
 from auv_common.ros.conversions import time_msg, wrench_from_msg, wrench_to_msg
 from auv_common.ros.diagnostics import Diagnostics
 from auv_common.ros.graph_node import GraphNode
@@ -74,9 +74,9 @@ from auv_common.ros.node_main import run_node
 from auv_common.ros.parameters import check_against_specs, declare_from_specs, frame_ids, guard_live_parameters
 from auv_common.stamps import stamp_to_ns
 from auv_common.vehicle import load_vehicle, vehicle_file
-from auv_control.allocation import ConstrainedAllocator, PseudoInverseAllocator, ReducedAllocator, unactuated_dofs
+from auv_control.allocators import ALLOCATORS, AllocationSettings, make_allocator
 from auv_control.motor_model import MotorBank
-from auv_control.parameters import ALLOCATORS, THRUSTER_PARAMETERS, parse_failure_reports
+from auv_control.parameters import THRUSTER_PARAMETERS, parse_failure_reports
 from auv_control.thrust_curve import ThrustCurve
 from auv_control.torpedo_actuation import TorpedoActuation, TorpedoStep
 from auv_control.watchdog import Watchdog
@@ -104,9 +104,11 @@ class ThrusterNode(GraphNode):
         self.failed = [str(name) for name in self.get_parameter("failed_thrusters").value]
 
         self.vehicle = load_vehicle(vehicle_file(self.get_parameter("vehicle").value))
-        if isinstance(self.vehicle, NpsAuv2Params):
-            self._init_torpedo()
-            return
+        ACTUATION_BACKENDS.get_factory(self.vehicle.actuation)(self)
+
+    def _init_thrusters(self) -> None:
+        """Thrusters: allocation over the working ones, motor models, the wrench alone as input."""
+        self.thrusters_can_fail = True
         thrusters = self.vehicle.thrusters
         self.names = [t.name for t in thrusters]
         if self._refuse_failed(self.failed):
@@ -117,7 +119,7 @@ class ThrusterNode(GraphNode):
         self.f_max = np.array([t.max_thrust for t in thrusters])
         allocator = self.get_parameter("allocator").value
         if allocator not in ALLOCATORS:
-            raise ValueError(f"parameter 'allocator': unknown allocator '{allocator}', known: {list(ALLOCATORS)}")
+            raise ValueError(f"parameter 'allocator': {ALLOCATORS.unknown(allocator)}")
         self.allocator = self._make_allocator(allocator)
         dt = 1.0 / float(self.get_parameter("control_rate").value)
         self.motors = MotorBank([t.motor_num for t in thrusters], [t.motor_den for t in thrusters], dt)
@@ -125,7 +127,7 @@ class ThrusterNode(GraphNode):
         timeout = self._init_watchdog()
 
         self.last_wrench = np.zeros(6)
-        self.unactuated = self._unactuated()
+        self.unactuated = self.allocator.unactuated
         self.diagnostics = Diagnostics(self)
         self._init_lockstep((TOPIC_WRENCH,), self._step)
         self.diagnostics.set_status(
@@ -208,6 +210,7 @@ class ThrusterNode(GraphNode):
 
     def _init_torpedo(self) -> None:
         """Fins + propeller: the torpedo core, the same outputs, plus the odometry for the speed."""
+        self.thrusters_can_fail = False
         dt = 1.0 / float(self.get_parameter("control_rate").value)
         self.actuation = TorpedoActuation.from_params(self.vehicle, dt)
         self.names = list(self.actuation.names)
@@ -233,27 +236,14 @@ class ThrusterNode(GraphNode):
 
     def _make_allocator(self, kind: str):
         """The allocator over the working thrusters (all of them unless `failed_thrusters` says otherwise)."""
-
-        def build(B: np.ndarray, f_min: np.ndarray, f_max: np.ndarray):
-            if kind == "pseudo_inverse":
-                return PseudoInverseAllocator(B, f_min, f_max)
-            weights = np.array(self.get_parameter("dof_weights").value, dtype=float)
-            first = [int(i) for i in self.get_parameter("priority_first").value]
-            rest = [i for i in range(6) if i not in first]
-            return ConstrainedAllocator(B, f_min, f_max, dof_weights=weights, priorities=[first, rest])
-
-        if not self.failed:
-            return build(self.B, self.f_min, self.f_max)
-        return ReducedAllocator(build, self.B, self.f_min, self.f_max, [self.names.index(n) for n in self.failed])
-
-    def _unactuated(self) -> list[int]:
-        if isinstance(self.allocator, ReducedAllocator):
-            return list(self.allocator.unactuated)
-        return unactuated_dofs(self.B)
+        settings = AllocationSettings(dof_weights=tuple(float(w) for w in self.get_parameter("dof_weights").value),
+                                      priority_first=tuple(int(i) for i in self.get_parameter("priority_first").value))
+        failed = [self.names.index(n) for n in self.failed]
+        return make_allocator(kind, self.B, self.f_min, self.f_max, settings, failed)
 
     def _refuse_failed(self, names) -> str:
         """Why this failed-thruster set is refused ("" if it is fine)."""
-        if names and isinstance(self.vehicle, NpsAuv2Params):
+        if names and not self.thrusters_can_fail:
             return "a fin-and-propeller vehicle has no thrusters to fail"
         unknown = [n for n in names if n not in self.names]
         return f"unknown thrusters {unknown}, known: {self.names}" if unknown else ""
@@ -282,7 +272,7 @@ class ThrusterNode(GraphNode):
         before = list(self.unactuated)
         self.failed = list(dict.fromkeys(names))
         self.allocator = self._make_allocator(self.get_parameter("allocator").value)
-        self.unactuated = self._unactuated()
+        self.unactuated = self.allocator.unactuated
         lost = [DOF_NAMES[i] for i in self.unactuated if i not in before]
         failed = ",".join(self.failed) or "none"
         unactuated = ",".join(DOF_NAMES[i] for i in self.unactuated) or "none"
@@ -348,8 +338,7 @@ class ThrusterNode(GraphNode):
         if demand is None:
             command = np.zeros(len(self.names))
         else:
-            result = self.allocator.allocate(demand)
-            command = np.asarray(result.thrust if hasattr(result, "thrust") else result, dtype=float)
+            command = np.asarray(self.allocator.thrust(demand), dtype=float)
         delivered = self.motors.interval_mean_step(command)
         saturated = (command >= self.f_max - 1e-9) | (command <= self.f_min + 1e-9)
         self.command_pub.publish(self._joint_state(t_ns, command, position=self.curve.pwm(command)))
@@ -359,7 +348,7 @@ class ThrusterNode(GraphNode):
         self.diagnostics.update_values(
             saturated_thrusters=int(np.count_nonzero(saturated)),
             saturated=",".join(n for n, s in zip(self.names, saturated, strict=True) if s) or "none",
-            allocation_fallbacks=int(getattr(self.allocator, "fallbacks", 0)),
+            allocation_fallbacks=int(self.allocator.fallbacks),
         )
         self.diagnostics.tick(t_ns)
 
@@ -415,6 +404,13 @@ class ThrusterNode(GraphNode):
             rpm_clamped=step.rpm_clamped,
             saturated=",".join(n for n, s in zip(self.names, step.saturated, strict=True) if s) or "none",
         )
+
+
+# The vehicle description's `actuation` -> how this node sets itself up for it (auv_common.registry).
+ACTUATION_BACKENDS: Registry = Registry("actuation back-end", {
+    "thrusters": ThrusterNode._init_thrusters,
+    "fins_propeller": ThrusterNode._init_torpedo,
+})
 
 
 def main(args: list[str] | None = None) -> None:

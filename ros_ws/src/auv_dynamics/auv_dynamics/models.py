@@ -21,6 +21,7 @@ import numpy as np
 
 from auv_common.actuators import allocation_matrix
 from auv_common.nps_auv2_params import NpsAuv2Params
+from auv_common.registry import Registry
 from auv_common.vehicle import VehicleParams
 from auv_dynamics.fossen import FossenModel
 from auv_dynamics.nps_auv2 import NpsAuv2Model
@@ -119,10 +120,16 @@ class ThrusterVehicleModel:
         return model
 
 
+# The vehicle file's `model:` -> the model that simulates it, built from (params, physics).
+VEHICLE_MODELS: Registry = Registry("vehicle model", {
+    "fossen": ThrusterVehicleModel,
+    "nps_auv2": NpsAuv2Model,
+})
+
+
 def make_vehicle_model(params: VehicleParams | NpsAuv2Params, physics: str | None = None) -> VehicleModel:
-    """The model that simulates these parameters (dispatch on their type, i.e. on `model:`)."""
-    if isinstance(params, NpsAuv2Params):
-        return NpsAuv2Model(params, physics)
-    if isinstance(params, VehicleParams):
-        return ThrusterVehicleModel(params, physics)
-    raise TypeError(f"no vehicle model for {type(params).__name__}")
+    """The model that simulates these parameters (registered under their `model:`); TypeError for anything else."""
+    model = getattr(params, "model", None)  # a vehicle description's schema field, not a capability probe
+    if model not in VEHICLE_MODELS:
+        raise TypeError(f"no vehicle model for {type(params).__name__}: {VEHICLE_MODELS.unknown(model)}")
+    return VEHICLE_MODELS.create(model, params, physics)

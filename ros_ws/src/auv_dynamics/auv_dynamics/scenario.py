@@ -482,7 +482,7 @@ class ScenarioModel(Section):
             raise FieldError(("physics_rate",), str(exc)) from None
         env = self.environment
         for key in ("mismatch", "parameter_variation"):  # both act on Fossen mass/damping coefficients
-            if getattr(env, key) is not None and not isinstance(params, VehicleParams):
+            if getattr(env, key) is not None and params.model != "fossen":
                 raise FieldError(("environment", key),
                                  f"needs a Fossen (model: fossen) vehicle, {self.vehicle!r} is {params.model!r}")
         if env.mismatch is not None:

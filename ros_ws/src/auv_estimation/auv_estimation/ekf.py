@@ -91,17 +91,43 @@ def _block(idx: slice | np.ndarray) -> tuple:
 class Ekf:
     """The filter. Feed samples with `process`, or call `predict_to` / `update_*` directly."""
 
+    can_estimate_current = False  # no water-current states (filters.NavigationFilter)
+    has_current = False
+
     def __init__(self, config: EkfConfig | None = None) -> None:
         self.config = config or EkfConfig()
         self._q = np.asarray(self.config.process_noise, dtype=float)
+        self.counters = {m: MeasurementCounters() for m in MEASUREMENTS}
+        self.reset()
+
+    def reset(self) -> None:
+        """Back to the configured initial state: nothing known, streaks cleared (counters kept)."""
         self._x = np.array(self.config.initial_state, dtype=float)
         self._wrap()
         self._P = np.diag(np.asarray(self.config.initial_covariance, dtype=float))
         self._known = np.zeros(N_STATES, dtype=bool)
         self._t: float | None = None
         self._force: np.ndarray | None = None
-        self.counters = {m: MeasurementCounters() for m in MEASUREMENTS}
         self._streak = dict.fromkeys(MEASUREMENTS, 0)
+
+    # ------------------------------------------------ capabilities this filter does not have
+    def set_pose(self, t: float, position_ned: np.ndarray, quaternion: np.ndarray, cov6: np.ndarray) -> bool:
+        """Refused (False): the constant-velocity filter takes no imposed pose."""
+        return False
+
+    def health(self, t: float) -> list[tuple[int, str, float]]:
+        """No sensor timeouts are tracked: never silent."""
+        return []
+
+    def take_events(self) -> list[str]:
+        """No lock-out re-initialisations to report."""
+        return []
+
+    def current_ned(self) -> np.ndarray | None:
+        return None
+
+    def current_covariance_ned(self) -> np.ndarray | None:
+        return None
 
     # ----------------------------------------------------------------- queries
     @property

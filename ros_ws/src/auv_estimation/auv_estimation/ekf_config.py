@@ -36,7 +36,6 @@ DEFAULT_INITIAL_COVARIANCE = (1e2, 1e2, 1e2, 1.0, 1.0, 10.0, 1.0, 1.0, 1.0, 0.1,
 
 DEFAULT_GATE_SIGMA = 5.0
 
-PROCESS_MODELS = ("ins", "constant_velocity")
 # Sensors with a timeout (auv_common.topics.SENSOR_KEYS names); GPS is absent under water by design.
 TIMEOUT_SENSORS = ("imu", "dvl", "pressure", "usbl")
 
@@ -228,7 +227,7 @@ def ekf_config_from_params(
         datum_latitude=f.number("datum_latitude", d.datum_latitude, minimum=-89.0, maximum=89.0),
         datum_longitude=f.number("datum_longitude", d.datum_longitude, minimum=-180.0, maximum=180.0),
         min_variance=f.number("min_variance", d.min_variance, positive=True),
-        process_model=f.text("process_model", d.process_model, choices=PROCESS_MODELS),
+        process_model=f.text("process_model", d.process_model, choices=_process_models()),
         ins=ins,
         lockout=lockout,
         timeouts=timeouts,
@@ -247,8 +246,18 @@ def estimates_current(params: Mapping[str, Any], sensors: object) -> bool:
     """Whether the estimator (ekf.* params without the prefix, the flown sensors) publishes a current:
     what bringup tells the planner, so that the two agree on the lockstep input (ekf_config_from_params's
     current_states for the inertial filter)."""
+    from auv_estimation.filters import NAVIGATION_FILTERS  # the filters import this module
+
+    model = params.get("process_model", "ins")
     return (has_water_track(sensors) and params.get("estimate_current", True) is not False
-            and params.get("process_model", "ins") == "ins")  # the constant-velocity filter has no current
+            and model in NAVIGATION_FILTERS and NAVIGATION_FILTERS[model].can_estimate_current)
+
+
+def _process_models() -> tuple[str, ...]:
+    """The registered filters' names (filters.NAVIGATION_FILTERS), the choices of `process_model`."""
+    from auv_estimation.filters import NAVIGATION_FILTERS  # the filters import this module
+
+    return NAVIGATION_FILTERS.names()
 
 
 def _geometry(f: Fields, sensor: str, default: SensorGeometry, with_rotation: bool) -> SensorGeometry:

@@ -87,7 +87,7 @@ class EstimatorNode(GraphNode):
         self.map_frame, self.base_frame = frame_ids(self)
         self.sensor_types = {k: MESSAGE_TYPES[k] for k in flown_sensor_keys(getattr(vehicle, "sensors", {}))}
         self.current_pub = None
-        if getattr(self.ekf, "has_current", False):
+        if self.ekf.has_current:
             self.current_pub = self.port.publisher(TwistWithCovarianceStamped, topics.CURRENT)
             self._vertical_var = float(self.ekf.config.ins["current_vertical_sigma"]) ** 2
             self.last_current = None
@@ -174,7 +174,7 @@ class EstimatorNode(GraphNode):
                 self.ekf.reset()
                 self.diagnostics.event(DiagnosticStatus.WARN, f"filter reset at {t_ns / 1e9:.3f} s")
                 continue
-            ok = hasattr(self.ekf, "set_pose") and not non_finite_fields(msg)
+            ok = not non_finite_fields(msg)
             if ok:
                 p, o = msg.pose.pose.position, msg.pose.pose.orientation
                 cov = np.asarray(msg.pose.covariance, dtype=float).reshape(6, 6)
@@ -187,9 +187,9 @@ class EstimatorNode(GraphNode):
 
     def _health(self, t_ns: int) -> tuple[bytes, str]:
         """Worst sensor-timeout level and its message; lock-out events go out as events."""
-        for text in getattr(self.ekf, "take_events", list)():
+        for text in self.ekf.take_events():
             self.diagnostics.event(DiagnosticStatus.WARN, text)
-        silent = self.ekf.health(t_ns / 1e9) if hasattr(self.ekf, "health") else []
+        silent = self.ekf.health(t_ns / 1e9)
         if not silent:
             return DiagnosticStatus.OK, "tracking"
         worst = max(level for level, _s, _a in silent)

@@ -135,7 +135,7 @@ class FreeRunningEstimator:
             initialised=f.initialised,
             fused_until_ns=fused_until,
             forecast_s=0.0 if fused_until is None else (now_ns - fused_until) / NS_PER_S,
-            current_covariance_ned=getattr(f, "current_covariance_ned", lambda: None)(),
+            current_covariance_ned=f.current_covariance_ned(),
         )
 
 

@@ -189,6 +189,8 @@ def _variances(value: object, n: int) -> list[float] | None:
 class InsEkf:
     """The inertial filter. Feed samples with `process` (stamp order), or call `predict_to` / `update_*`."""
 
+    can_estimate_current = True  # water-current states when config.current_states (filters.NavigationFilter)
+
     def __init__(self, config: EkfConfig | None = None) -> None:
         self.config = config or EkfConfig()
         c = self.config

@@ -15,9 +15,9 @@ from auv_estimation.ekf_config import (
     DEFAULT_TIMEOUTS,
     INS_MEASUREMENTS,
     INS_SETTINGS,
-    PROCESS_MODELS,
     TIMEOUT_SENSORS,
 )
+from auv_estimation.filters import NAVIGATION_FILTERS
 
 # Unset (None): the vehicle file's value (IMU bias figures, sensor geometry).
 _FROM_VEHICLE = ("gyro_bias_walk", "accel_bias_walk", "initial_gyro_bias_sigma", "initial_accel_bias_sigma")
@@ -27,7 +27,8 @@ ESTIMATOR_PARAMETERS: tuple[ParamSpec, ...] = (
     *common_parameters(),
     *frame_parameters(),
     ParamSpec("ekf.process_model", "ins", "Process model: 'ins' (IMU-driven strapdown, error-state, bias "
-              "states) or 'constant_velocity' (12-state kinematic EKF).", choices=PROCESS_MODELS, read_only=True),
+              "states) or 'constant_velocity' (12-state kinematic EKF).", choices=NAVIGATION_FILTERS.names(),
+              read_only=True),
     *(ParamSpec(f"ekf.{st.name}", None if st.name in _FROM_VEHICLE else st.default,
                 st.description + (" Unset: the vehicle file's IMU figure, else "
                                   f"{st.default:g}." if st.name in _FROM_VEHICLE else ""),

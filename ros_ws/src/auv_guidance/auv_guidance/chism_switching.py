@@ -24,6 +24,10 @@ Turns over 90°: Chism's method "cannot handle" them; here the monitored rudder 
 stays saturated towards the new course through the last half (DR99 keeps its sign), so the rule
 falls back to XAWAY ≤ 0: the turn starts at the way-point's normal line, and the active law
 turns the vehicle onto the next leg from there (tests/test_sdv_switching.py measures it).
+
+Both are switching rules (switching_rule.py) over the acceptance rules, and in both the final way-point
+completes when the along-track distance to go is ≤ 0.1 ft (the listing's DAWAY < 0.1), whatever the
+depth, as the thesis's runs end (`finish_to_go`).
 """
 
 from __future__ import annotations
@@ -35,12 +39,15 @@ import numpy as np
 
 from auv_common.nav_types import NavState, Reference
 from auv_common.plugins import STEERING_PREDICTORS, SteeringPredictor, load_plugin
+from auv_guidance.switching_rule import Acceptance, Motion
 from auv_guidance.track import Leg
 
-__all__ = ["DEFAULT_PERIOD", "PREDICTOR", "LeadingTrackMonitor", "target_distance_reached"]
+__all__ = ["DEFAULT_PERIOD", "FINISH_TO_GO", "PREDICTOR", "LeadingTrack", "LeadingTrackMonitor", "TargetDistance",
+           "target_distance_reached"]
 
 DEFAULT_PERIOD = 0.1  # s: the mirror's first step, before two updates give the period
 PREDICTOR = "cross_track"  # the steering predictor the rule evaluates (auv_control registers it)
+FINISH_TO_GO = 0.1 * 0.3048  # m: the listing's DAWAY < 0.1 ft at the last way-point
 
 
 def target_distance_reached(leg: Leg, p: np.ndarray, distance: float) -> bool:
@@ -91,3 +98,59 @@ class LeadingTrackMonitor:
         new_leg = leg_index != self._leg
         self._leg = leg_index
         self.predictor.follow(state, _leg_reference(active, state.position_ned), new_leg, dt)
+
+
+class TargetDistance(Acceptance):
+    """Appendix A: the acceptance rules, then "target_distance" once DAWAY ≤ d."""
+
+    finish_to_go = FINISH_TO_GO
+
+    def __init__(self, acceptance_radius: float, distance: float) -> None:
+        super().__init__(acceptance_radius)
+        self.distance = distance
+
+    def reason(self, leg: Leg, upcoming: Leg | None, motion: Motion) -> str | None:
+        found = super().reason(leg, upcoming, motion)
+        if found is not None:
+            return found
+        return "target_distance" if target_distance_reached(leg, motion.position, self.distance) else None
+
+
+class LeadingTrack(Acceptance):
+    """Appendix B: the monitor evaluated once per step (before the tracker's station and arrival rules, as
+    the listing evaluates it every step), its switch acted on after the acceptance rules."""
+
+    finish_to_go = FINISH_TO_GO
+
+    def __init__(self, acceptance_radius: float, monitor: LeadingTrackMonitor) -> None:
+        super().__init__(acceptance_radius)
+        self.monitor = monitor
+        self._monitored = False
+        self._decided: str | None = None
+
+    @classmethod
+    def for_mission(cls, mission: Any, vehicle: Any) -> LeadingTrack:
+        """The rule of `mission` (its monitor law and parameters) for `vehicle`; ValueError naming why not."""
+        try:
+            monitor = LeadingTrackMonitor(mission.monitor_law, mission.monitor_params, vehicle)
+        except ValueError as exc:
+            raise ValueError(f"mission '{mission.name}': switching 'leading_track' (use "
+                             f"'predicted_cross_track' for vehicles without a cross-track law): {exc}") from None
+        return cls(mission.acceptance_radius, monitor)
+
+    def begin_step(self, motion: Motion) -> None:
+        self._monitored = False  # one monitor evaluation per step, even across a switch
+        self.monitor.held(motion.rudder)  # the observer's last step, with the rudder held over it
+
+    def observe(self, leg: Leg, upcoming: Leg | None, motion: Motion) -> None:
+        self._decided = None
+        if not self._monitored and upcoming is not None:
+            self._monitored = True
+            self._decided = self.monitor.decide(motion.state, leg, upcoming)
+
+    def reason(self, leg: Leg, upcoming: Leg | None, motion: Motion) -> str | None:
+        found = super().reason(leg, upcoming, motion)
+        return found if found is not None else self._decided
+
+    def end_step(self, motion: Motion, leg: Leg, leg_index: int) -> None:
+        self.monitor.follow(motion.t, motion.state, leg, leg_index)

@@ -25,37 +25,13 @@ the leg's speed when guidance.lookahead_time > 0; the law's integrator is reset 
 ILOS and ALOS feed the estimated current's crab angle forward when the state carries one
 (NavState.current_ned), at the water speed the leg asks for (its speed times the slow-down factor).
 
-Switching, checked every update (the first rule that holds names the switch_reason): the
-mission's switching rule from switching.py (acceptance: "passed" past the capture line, then
-"acceptance" inside the circle; capture_line: "passed" only; slip_radius: adds "slip_radius"; the
-three modes below use the acceptance rules), then
-  * mode predicted_cross_track, only in the last half of the leg (to go ≤ L/2):
-    "predicted_cross_track": the next leg's cross-track predicted T_r = mission.monitor_rate_time
-    ahead changed sign w.r.t. the side the current leg comes from, or
-    "predicted_cross_track_nearer": |e_next| < |e| (the vehicle is already nearer the next track);
-  * mode target_distance: "target_distance", Chism's DAWAY = |to go| ≤ mission.target_distance;
-  * mode leading_track: "leading_track", Chism's monitor as Appendix B codes it (chism_switching.py:
-    the next leg's full sliding-mode law, monitored every step, switches when its rudder changes
-    sign in the last half of the leg). It needs the vehicle description (LosGuidance(vehicle=...)).
-In the two Chism modes the final way-point completes when the along-track distance to go is
-≤ 0.1 ft (the listing's DAWAY < 0.1), whatever the depth, as the thesis's runs end; the
-reference carries the leg course (Reference.course) for the cross-track laws in every mode.
-
-The predicted-cross-track rule is a kinematic rule for any vehicle, NOT Chism's monitor (it was
-called leading_track and claimed to match it term for term, which it does not):
-
-    s = e_n + T_r·ė_n + ½·T_r²·ë_n,   ė_n = U sin(χ_g − β),   ë_n = U cos(χ_g − β)·r
-
-(e_n cross-track to the next leg, β its course, U and χ_g the ground speed and course, r the
-yaw rate): the cross-track to the next leg T_r from now if nothing changes. It switches when s
-reaches the next track's other side, i.e. for a straight approach at speed U exactly U·T_r
-before the way-point's normal line, for every turn angle below 180° (measured 0.975 m for 5°,
-45°, 90°, 135°, 177°). Chism's monitored rudder changes sign further out as the turn grows
-(his best fixed distances 2, 2–3, 4 L for 5°, 45°, 90°), because it weighs the heading error
-to the next leg with the surface gain s1, which this rule does not have. The reference sign is
-the side of the next track the current leg comes from (sign of e_n at the current leg's start),
-so a sign change that happened during the first half is acted on when the last half begins.
-Turns within 2° of 0° or 180° have no defined side: only passing/acceptance apply there.
+Switching, checked every update: the mission's switching rule (switching.py, a registry of rule
+objects: capture line, acceptance circle, slip radius, predicted next-leg cross-track, Chism's target
+distance and leading-track monitor), which receives the active leg, the next leg to steer along and
+the vehicle's motion (switching_rule.Motion). The tracker's own rules are those of every mode: a
+station leg ends on 3-D arrival ("station"), the last way-point completes on 3-D arrival unless the
+rule says it completes along-track (`finish_to_go`, Chism's 0.1 ft). The reference carries the leg
+course (Reference.course) for the cross-track laws in every mode.
 
 End: at the last way-point, end_action "hold" completes when the vehicle is within
 acceptance_radius horizontally and depth_acceptance vertically; the reference then holds the
@@ -66,24 +42,23 @@ the switch log; no wall time.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from auv_common.frames import wrap_angle
 from auv_common.nav_types import NavState, Reference
-from auv_common.nps_auv2_params import NpsAuv2Params
 from auv_common.rotations import euler_from_quaternion, rotation_matrix
 from auv_guidance.heading_laws import HeadingLaw, crab_angle, lookahead, pitch_reference
 from auv_guidance.mission import Mission
+from auv_guidance.predicted_cross_track import predicted_cross_track
 from auv_guidance.switching import make_rule
+from auv_guidance.switching_rule import Motion
 from auv_guidance.track import Leg
 
-CHISM_MODES = ("target_distance", "leading_track")
-FINISH_TO_GO = 0.1 * 0.3048  # m: the listing's DAWAY < 0.1 ft at the last way-point (Chism modes)
+__all__ = ["GuidanceOutput", "LosGuidance", "MissionStatus", "SwitchEvent", "los_heading", "predicted_cross_track"]
 
 MIN_SPEED_FRACTION = 0.2  # surge floor inside the slow-down zone, so the way-point is reached
-MIN_MONITOR_TURN = math.radians(2.0)
 
 
 @dataclass(frozen=True)
@@ -120,30 +95,12 @@ class SwitchEvent:
     reason: str
 
 
-@dataclass
-class _Kinematics:
-    position: np.ndarray
-    yaw: float
-    velocity_ned: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    yaw_rate: float = 0.0
-    current_ned: np.ndarray | None = None  # the estimator's water current, when it estimates one
-
-
 class LosGuidance:
     """Flies `mission` from `start_position_ned`; call `update` once per navigation estimate."""
 
     def __init__(self, mission: Mission, start_position_ned: np.ndarray, vehicle: object = None) -> None:
         self.mission = mission
-        self.monitor = None
-        self._monitored = False
-        if mission.switching == "leading_track":
-            from auv_guidance.chism_switching import LeadingTrackMonitor
-
-            try:
-                self.monitor = LeadingTrackMonitor(mission.monitor_law, mission.monitor_params, vehicle)
-            except ValueError as exc:
-                raise ValueError(f"mission '{mission.name}': switching 'leading_track' (use "
-                                 f"'predicted_cross_track' for vehicles without a cross-track law): {exc}") from None
+        self._rule = make_rule(mission, vehicle)  # a mode the vehicle cannot fly raises ValueError here
         points = [np.asarray(start_position_ned, dtype=float).reshape(3)]
         points += [wp.position_ned for wp in mission.waypoints]
         self.legs: list[Leg] = [Leg(a, b) for a, b in zip(points[:-1], points[1:], strict=True)]
@@ -153,9 +110,8 @@ class LosGuidance:
         self._reason = ""
         self._hold_yaw: float | None = None
         self._last_yaw_ref: float | None = None
-        self._rule = make_rule(mission)
         # A fin-and-propeller vehicle cannot turn in place: on a leg it is sent the leg's speed.
-        self._turns_in_place = not isinstance(vehicle, NpsAuv2Params)
+        self._turns_in_place = vehicle is None or vehicle.turns_in_place
         self._law = HeadingLaw(mission.guidance)
         self._last_t: float | None = None
         self._dt = 0.0
@@ -169,19 +125,17 @@ class LosGuidance:
         rudder: the rudder (rad) the vehicle held over the last step, when known (the actuation's
         command); the leading-track monitor's current observer needs it (chism_switching.py).
         """
-        kin = _kinematics(state)
+        kin = _kinematics(state, t, rudder)
         if self._last_yaw_ref is None:
             self._last_yaw_ref = kin.yaw
-        self._monitored = False  # Appendix B: one monitor evaluation per step, even across a switch
-        if self.monitor is not None and not self.completed:
-            self.monitor.held(rudder)  # the observer's last step, with the rudder held over it
         if not self.completed:
-            self._advance(t, kin, state)
+            self._rule.begin_step(kin)
+            self._advance(t, kin)
         self._dt = 0.0 if self._last_t is None else max(0.0, t - self._last_t)
         self._last_t = t
         reference = self._hold_reference() if self.completed else self._reference(kin)
-        if self.monitor is not None and not self.completed:
-            self.monitor.follow(t, state, self.legs[self.leg_index], self.leg_index)
+        if not self.completed:
+            self._rule.end_step(kin, self.legs[self.leg_index], self.leg_index)
         self._last_yaw_ref = reference.yaw
         pitch = None
         if self.mission.guidance.vertical == "pitch":
@@ -221,9 +175,9 @@ class LosGuidance:
         return self.legs[index].length <= self.mission.acceptance_radius
 
     # ---- switching ----------------------------------------------------------------------------
-    def _advance(self, t: float, kin: _Kinematics, state: NavState) -> None:
+    def _advance(self, t: float, kin: Motion) -> None:
         while not self.completed:
-            reason = self._switch_reason(kin, state)
+            reason = self._switch_reason(kin)
             if reason is None:
                 return
             leg = self.legs[self.leg_index]
@@ -236,47 +190,20 @@ class LosGuidance:
                 self.leg_index += 1
                 self._start_leg(kin.position)
 
-    def _switch_reason(self, kin: _Kinematics, state: NavState) -> str | None:
+    def _switch_reason(self, kin: Motion) -> str | None:
         i = self.leg_index
         leg = self.legs[i]
         last = i == len(self.legs) - 1
-        chism = self.mission.switching in CHISM_MODES
-        if last and chism and not self.is_station_leg(i):
-            return "completed" if leg.to_go(kin.position) <= FINISH_TO_GO else None
-        # Appendix B evaluates the monitor every step (DROLD follows), so before any other rule.
-        monitored = None
-        if self.monitor is not None and not self._monitored and not self.is_station_leg(i + 1):
-            self._monitored = True
-            monitored = self.monitor.decide(state, leg, self.legs[i + 1])
-        if last or self.is_station_leg(i):
+        station = self.is_station_leg(i)
+        if last and not station and self._rule.finish_to_go is not None:
+            return "completed" if leg.to_go(kin.position) <= self._rule.finish_to_go else None
+        upcoming = None if last or self.is_station_leg(i + 1) else self.legs[i + 1]
+        self._rule.observe(leg, upcoming, kin)
+        if last or station:
             if not self._arrived_3d(leg, kin.position):
                 return None
             return "completed" if last else "station"
-        p = kin.position
-        to_go = leg.to_go(p)
-        reason = self._rule.reason(leg, p)  # switching.py: capture line, circle, slip radius
-        if reason is not None:
-            return reason
-        if self.mission.switching == "predicted_cross_track" and to_go <= 0.5 * leg.length:
-            return self._predicted_cross_track(i, kin)
-        if self.mission.switching == "target_distance" and abs(to_go) <= self.mission.target_distance:
-            return "target_distance"
-        return monitored
-
-    def _predicted_cross_track(self, i: int, kin: _Kinematics) -> str | None:
-        leg, nxt = self.legs[i], self.legs[i + 1]
-        if self.is_station_leg(i + 1):
-            return None
-        turn = abs(wrap_angle(nxt.course - leg.course))
-        if turn < MIN_MONITOR_TURN or turn > math.pi - MIN_MONITOR_TURN:
-            return None
-        side = math.copysign(1.0, nxt.cross_track(leg.start))
-        s = predicted_cross_track(nxt, kin.position, kin.velocity_ned, kin.yaw_rate, self.mission.monitor_rate_time)
-        if s * side <= 0.0:
-            return "predicted_cross_track"
-        if abs(nxt.cross_track(kin.position)) < abs(leg.cross_track(kin.position)):
-            return "predicted_cross_track_nearer"
-        return None
+        return self._rule.reason(leg, upcoming, kin)
 
     def _arrived_3d(self, leg: Leg, p: np.ndarray) -> bool:
         return (
@@ -285,7 +212,7 @@ class LosGuidance:
         )
 
     # ---- references ---------------------------------------------------------------------------
-    def _reference(self, kin: _Kinematics) -> Reference:
+    def _reference(self, kin: Motion) -> Reference:
         i = self.leg_index
         leg = self.legs[i]
         p = kin.position
@@ -306,7 +233,7 @@ class LosGuidance:
         return Reference(position_ned=leg.closest_point(p), yaw=yaw, velocity_body=np.array([surge, 0.0, 0.0]),
                          course=leg.course)
 
-    def _station_reference(self, i: int, kin: _Kinematics, speed: float) -> Reference:
+    def _station_reference(self, i: int, kin: Motion, speed: float) -> Reference:
         leg = self.legs[i]
         if _horizontal_distance(leg.end, kin.position) > self.mission.acceptance_radius:
             return self._homing_reference(leg.end, kin, speed, self._last_yaw_ref)
@@ -314,7 +241,7 @@ class LosGuidance:
         yaw = self.legs[later[0]].course if later else self._last_yaw_ref
         return Reference(position_ned=leg.end.copy(), yaw=yaw, velocity_body=np.zeros(3))
 
-    def _homing_reference(self, target: np.ndarray, kin: _Kinematics, speed: float, yaw_default: float) -> Reference:
+    def _homing_reference(self, target: np.ndarray, kin: Motion, speed: float, yaw_default: float) -> Reference:
         """Pure pursuit of a way-point the vehicle is off or past: turn in place, then creep back."""
         delta = target[:2] - kin.position[:2]
         distance = float(np.hypot(delta[0], delta[1]))
@@ -336,7 +263,7 @@ class LosGuidance:
         distance = _horizontal_distance(self.legs[i].end, p)
         return max(MIN_SPEED_FRACTION, min(1.0, distance / self.mission.slow_down_distance))
 
-    def _status(self, kin: _Kinematics) -> MissionStatus:
+    def _status(self, kin: Motion) -> MissionStatus:
         leg = self.legs[self.leg_index]
         p = kin.position
         return MissionStatus(
@@ -356,18 +283,7 @@ def los_heading(leg: Leg, p: np.ndarray, lookahead: float) -> float:
     return wrap_angle(leg.course - math.atan(leg.cross_track(p) / lookahead))
 
 
-def predicted_cross_track(leg: Leg, p: np.ndarray, v_ned: np.ndarray, yaw_rate: float, rate_time: float) -> float:
-    """Cross-track to `leg` predicted `rate_time` seconds ahead (the predicted_cross_track rule)."""
-    beta = leg.course
-    u = float(math.hypot(v_ned[0], v_ned[1]))
-    chi = float(math.atan2(v_ned[1], v_ned[0])) if u > 1e-9 else beta
-    e = leg.cross_track(p)
-    e_dot = u * math.sin(chi - beta)
-    e_ddot = u * math.cos(chi - beta) * yaw_rate
-    return e + rate_time * e_dot + 0.5 * rate_time**2 * e_ddot
-
-
-def _kinematics(state: NavState) -> _Kinematics:
+def _kinematics(state: NavState, t: float = 0.0, rudder: float | None = None) -> Motion:
     q = np.asarray(state.quaternion, dtype=float)
     nu = np.asarray(state.velocity_body, dtype=float)
     _, _, yaw = euler_from_quaternion(q)
@@ -376,7 +292,8 @@ def _kinematics(state: NavState) -> _Kinematics:
     current = None if current is None else np.asarray(current, dtype=float)
     if current is not None and not np.all(np.isfinite(current)):
         current = None
-    return _Kinematics(np.asarray(state.position_ned, dtype=float).copy(), yaw, velocity_ned, float(nu[5]), current)
+    return Motion(np.asarray(state.position_ned, dtype=float).copy(), yaw, velocity_ned, float(nu[5]), current,
+                  state=state, t=t, rudder=rudder)
 
 
 def _horizontal_distance(a: np.ndarray, b: np.ndarray) -> float:

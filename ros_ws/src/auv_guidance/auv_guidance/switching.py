@@ -1,108 +1,52 @@
-"""Way-point switching rules (when a leg ends), pure, with the registry the mission's `switching` names.
+"""The registry of way-point switching rules: the name a mission's `switching` gives -> the rule's factory.
 
-Each rule answers, for the vehicle at p on a leg that ends at a way-point, the reason to switch
-to the next leg now, or None. Rules are small objects because one (the slip radius) remembers the
-closest approach of the leg; `start_leg` is called at every leg switch.
+Every rule is a real rule object (switching_rule.py: the Protocol and the order the tracker calls it
+in) that receives the next leg and the vehicle's motion, so the tracker (los.py) has no special case:
 
-  * "acceptance": inside the capture circle (horizontal distance ≤ acceptance_radius) -> "acceptance",
-    or past the capture line -> "passed" (so a way-point missed outside the circle is not chased);
-  * "capture_line": only the capture line, the vertical plane through the way-point normal to the
-    leg (along-track distance to go ≤ 0) -> "passed" (MOOS-IvP `capture_line = absolute`; ArduPilot's
-    finish line; Fossen's switch with R = 0): no circle, so no early switch at the corner;
-  * "slip_radius": the acceptance rules, plus MOOS-IvP's slip (non-monotonic) hit: once the closest
-    approach so far is within `slip_radius` and the vehicle now moves away from the way-point
-    (distance > closest + SLIP_MARGIN) -> "slip_radius". A vehicle that a current keeps outside the
-    circle switches at its closest approach instead of at the line;
-  * "predicted_cross_track", "target_distance", "leading_track": the acceptance rules; los.py adds
-    its predicted next-leg cross-track rule, Chism's DAWAY <= d, or Chism's monitored next-leg
-    rudder (chism_switching.py) respectively.
+  * "acceptance", "capture_line", "slip_radius": the capture rules (switching_rule.py);
+  * "predicted_cross_track": the kinematic next-leg cross-track rule, any vehicle (predicted_cross_track.py);
+  * "target_distance", "leading_track": Chism's DAWAY ≤ d and his monitored next-leg rudder
+    (chism_switching.py; the second finds its steering law by name, auv_common.plugins).
 
-The mission schema accepts every name in SWITCHING_RULES.
+A factory takes (mission, vehicle): the mission (auv_guidance.mission.Mission) gives the radii and
+times, the vehicle description the model a rule may need (None: none loaded). Adding a rule is one file
+plus one line here; the mission schema accepts every name registered when auv_guidance.mission is
+imported (docs/architecture.md, "Adding a swappable part").
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
-from typing import Protocol
+from typing import Any
 
-import numpy as np
+from auv_common.registry import Registry
+from auv_guidance.chism_switching import LeadingTrack, TargetDistance
+from auv_guidance.predicted_cross_track import PredictedCrossTrack
+from auv_guidance.switching_rule import (
+    SLIP_MARGIN,
+    Acceptance,
+    CaptureLine,
+    Motion,
+    RuleBase,
+    SlipRadius,
+    SwitchingRule,
+    horizontal_distance,
+)
 
-from auv_guidance.track import Leg
+__all__ = ["SLIP_MARGIN", "SWITCHING_RULES", "Acceptance", "CaptureLine", "Motion", "RuleBase", "RuleFactory",
+           "SlipRadius", "SwitchingRule", "horizontal_distance", "make_rule"]
 
-SLIP_MARGIN = 0.02  # m: moving away must exceed estimate jitter before a slip counts
-
-
-class SwitchingRule(Protocol):
-    def start_leg(self, leg: Leg, p: np.ndarray) -> None: ...
-
-    def reason(self, leg: Leg, p: np.ndarray) -> str | None: ...
-
-
-def horizontal_distance(a: np.ndarray, b: np.ndarray) -> float:
-    return float(math.hypot(a[0] - b[0], a[1] - b[1]))
-
-
-class CaptureLine:
-    """Past the plane through the way-point normal to the leg."""
-
-    def start_leg(self, leg: Leg, p: np.ndarray) -> None:
-        return None
-
-    def reason(self, leg: Leg, p: np.ndarray) -> str | None:
-        return "passed" if leg.to_go(p) <= 0.0 else None
-
-
-class Acceptance(CaptureLine):
-    """The capture line, then the capture circle of radius acceptance_radius."""
-
-    def __init__(self, acceptance_radius: float) -> None:
-        self.acceptance_radius = acceptance_radius
-
-    def reason(self, leg: Leg, p: np.ndarray) -> str | None:
-        passed = super().reason(leg, p)
-        if passed:
-            return passed
-        return "acceptance" if horizontal_distance(leg.end, p) <= self.acceptance_radius else None
+RuleFactory = Callable[[Any, Any], SwitchingRule]  # (mission, vehicle) -> rule
+SWITCHING_RULES: Registry[RuleFactory] = Registry("switching mode", {
+    "acceptance": lambda m, v: Acceptance(m.acceptance_radius),
+    "capture_line": lambda m, v: CaptureLine(),
+    "slip_radius": lambda m, v: SlipRadius(m.acceptance_radius, m.slip_radius),
+    "predicted_cross_track": lambda m, v: PredictedCrossTrack(m.acceptance_radius, m.monitor_rate_time),
+    "target_distance": lambda m, v: TargetDistance(m.acceptance_radius, m.target_distance),
+    "leading_track": LeadingTrack.for_mission,
+})
 
 
-class SlipRadius(Acceptance):
-    """Acceptance, plus: closest approach so far ≤ slip_radius and now moving away."""
-
-    def __init__(self, acceptance_radius: float, slip_radius: float) -> None:
-        super().__init__(acceptance_radius)
-        self.slip_radius = slip_radius
-        self.closest = math.inf
-
-    def start_leg(self, leg: Leg, p: np.ndarray) -> None:
-        self.closest = horizontal_distance(leg.end, p)
-
-    def reason(self, leg: Leg, p: np.ndarray) -> str | None:
-        found = super().reason(leg, p)
-        if found:
-            return found
-        distance = horizontal_distance(leg.end, p)
-        slipped = self.closest <= self.slip_radius and distance > self.closest + SLIP_MARGIN
-        self.closest = min(self.closest, distance)
-        return "slip_radius" if slipped else None
-
-
-# name -> factory(mission) -> rule. The mission (auv_guidance.mission.Mission) gives the radii.
-RuleFactory = Callable[[object], SwitchingRule]
-SWITCHING_RULES: dict[str, RuleFactory] = {
-    "acceptance": lambda m: Acceptance(m.acceptance_radius),
-    "capture_line": lambda m: CaptureLine(),
-    "slip_radius": lambda m: SlipRadius(m.acceptance_radius, m.slip_radius),
-    "predicted_cross_track": lambda m: Acceptance(m.acceptance_radius),  # + los.py's kinematic rule
-    "target_distance": lambda m: Acceptance(m.acceptance_radius),  # + Chism's DAWAY <= d (los.py)
-    "leading_track": lambda m: Acceptance(m.acceptance_radius),  # + Chism's monitor (chism_switching.py)
-}
-
-
-def make_rule(mission) -> SwitchingRule:
-    """The rule object of the mission's `switching` mode."""
-    try:
-        factory = SWITCHING_RULES[mission.switching]
-    except KeyError:
-        raise ValueError(f"unknown switching mode {mission.switching!r}, known: {sorted(SWITCHING_RULES)}") from None
-    return factory(mission)
+def make_rule(mission: Any, vehicle: Any = None) -> SwitchingRule:
+    """The rule object of the mission's `switching` mode, for `vehicle`."""
+    return SWITCHING_RULES.create(mission.switching, mission, vehicle)

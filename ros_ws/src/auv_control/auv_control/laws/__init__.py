@@ -6,7 +6,8 @@ rate) and `min_control_rate_reason`; bringup and the controller node refuse it b
 
 Add a law by writing a class that satisfies `ControlLaw` (name, reset, compute) with
 `default_params()` and `parameter_specs()` static methods (the second gives each parameter its
-range, see auv_common.parameters.ParamSpec), and listing it in CONTROL_LAWS. The constructor is
+range, see auv_common.parameters.ParamSpec), and registering it in CONTROL_LAWS (an
+auv_common.registry.Registry, the pattern every swappable part follows). The constructor is
 `Law(params, vehicle=None)`: `vehicle` is the loaded vehicle description (auv_common.vehicle:
 VehicleParams for thruster vehicles, NpsAuv2Params for the fin-and-propeller SDV), so model-based
 laws and laws that compute gains at start-up get the model from the same file the simulator flies;
@@ -19,6 +20,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from auv_common.parameters import ParamSpec
+from auv_common.registry import Registry
 from auv_control.laws.base import (
     ControlLaw,
     InvalidControlParamsError,
@@ -53,22 +55,19 @@ __all__ = [
     "vehicle_default_params",
 ]
 
-CONTROL_LAWS: dict[str, type] = {
+CONTROL_LAWS: Registry[type] = Registry("control law", {
     "pid": CascadePidLaw,
     "tdc": TdcLaw,  # seed 001 time-delay control
     "roc": RocLaw,  # seed 001 robust outer-loop control
     "robust_filter": RobustFilterLaw,  # seed 002
     "nn_backstepping": NnBacksteppingLaw,  # seed 003
-}
-CONTROL_LAWS.update(SDV_LAWS)  # Chism's six SDV steering laws, sdv_<variant> (laws/sdv_law.py)
-CONTROL_LAWS["sdv_heading"] = SdvHeadingLaw  # SDV heading sliding mode: flies the planner's LOS/ILOS/ALOS ψ_d
+    **SDV_LAWS,  # Chism's six SDV steering laws, sdv_<variant> (laws/sdv_law.py)
+    "sdv_heading": SdvHeadingLaw,  # SDV heading sliding mode: flies the planner's LOS/ILOS/ALOS ψ_d
+}, error=UnknownControlLaw)
 
 
 def _law_class(name: str) -> type:
-    try:
-        return CONTROL_LAWS[name]
-    except (KeyError, TypeError):
-        raise UnknownControlLaw(f"unknown control law {name!r}, known: {sorted(CONTROL_LAWS)}") from None
+    return CONTROL_LAWS.get_factory(name)
 
 
 def min_control_rate(name: str) -> float:
