@@ -21,6 +21,7 @@ nav:
   - Home: index.md
   - Running a mission: running.md
   - Architecture: architecture.md
+  - Adding a swappable part: swappable-parts.md
   - Lockstep and determinism: lockstep.md
   - Estimator: estimator.md
   - Control laws: control-laws.md

@@ -18,6 +18,7 @@ from auv_common.registry import Registry, UnknownName
 from auv_common.rotations import rotation_matrix
 from auv_common.samples import DvlSample, ImuSample, UsblSample
 from auv_common.vehicle import load_vehicle
+from auv_control.allocation import unactuated_dofs
 from auv_control.allocators import ALLOCATORS, AllocationSettings, make_allocator
 from auv_control.parameters import THRUSTER_PARAMETERS
 from auv_estimation.ekf_config import EkfConfig
@@ -47,7 +48,7 @@ def test_registry_keys_are_the_parameter_choices() -> None:
     specs = {s.name: s for s in (*THRUSTER_PARAMETERS, *ESTIMATOR_PARAMETERS)}
     assert specs["allocator"].choices == ALLOCATORS.names() == ("pseudo_inverse", "constrained")
     assert specs["ekf.process_model"].choices == NAVIGATION_FILTERS.names() == ("ins", "constant_velocity")
-    assert SWITCHING_MODES == SWITCHING_RULES.names()
+    assert SWITCHING_RULES.names() == SWITCHING_MODES
 
 
 @pytest.fixture
@@ -102,14 +103,13 @@ class DirectionPreserving:
 
     @property
     def unactuated(self) -> list[int]:
-        residual = np.linalg.norm(np.eye(6) - self.B @ self.B_pinv, axis=1)
-        return [j for j in range(6) if residual[j] > 1e-9]
+        return unactuated_dofs(self.B)
 
     def thrust(self, tau: np.ndarray) -> np.ndarray:
         f = self.B_pinv @ tau
         limit = np.where(f > 0.0, self.f_max, -self.f_min)
-        scale = min(1.0, float(np.min(np.where(np.abs(f) > 1e-12, limit / np.maximum(np.abs(f), 1e-12), np.inf))))
-        return scale * f
+        ratio = np.where(np.abs(f) > 1e-12, limit / np.maximum(np.abs(f), 1e-12), np.inf)
+        return min(1.0, float(np.min(ratio))) * f
 
 
 def test_a_toy_allocator_is_made_as_the_thruster_node_makes_it(registered) -> None:
@@ -223,7 +223,8 @@ def test_a_toy_filter_is_chosen_by_process_model_and_navigates(registered) -> No
     bound = float(np.max(np.abs(toy.surge))) / usbl["rate"] + 4.0 * math.sqrt(2.0) * usbl["noise"] + 0.05
     assert float(np.max(error)) <= bound
     ins_error = np.hypot(*(ins.estimate[on, :2] - ins.truth[on, :2]).T)
-    assert float(np.sqrt(np.mean(ins_error**2))) < float(np.sqrt(np.mean(error**2)))  # dead reckoning between fixes wins
+    # the inertial filter dead-reckons between fixes: the lower RMS error
+    assert float(np.sqrt(np.mean(ins_error**2))) < float(np.sqrt(np.mean(error**2)))
 
 
 def test_filter_capabilities_are_answers_not_missing_methods() -> None:

@@ -4,8 +4,8 @@ An allocator satisfies `Allocator`: per-thruster thrust for a body wrench within
 the DOFs its columns cannot push and how often it fell back to a slow path (a speed statistic, 0 for
 allocators without one). A factory takes (B, f_min, f_max, settings): the allocation matrix and the
 limits of the thrusters it allocates over (the working ones only when some failed), and the node's
-allocation parameters. Adding one is one file plus one registry line here (docs/architecture.md,
-"Adding a swappable part"); the parameter spec's `choices` are this registry's names.
+allocation parameters. Adding one is one file plus one registry line here (docs/swappable-parts.md);
+the parameter spec's `choices` are this registry's names.
 """
 
 from __future__ import annotations

@@ -5,8 +5,8 @@ default), "constant_velocity" -> the 12-state kinematic Ekf. Every filter answer
 `NavigationFilter`; what a filter cannot do is an explicit answer, not a missing method (the
 constant-velocity filter refuses `set_pose`, has no current states and tracks no sensor timeouts),
 so the estimator node calls the interface and never probes the object. A factory takes the
-EkfConfig. Adding a filter is one file plus one registry line here (docs/architecture.md, "Adding a
-swappable part"); the `ekf.process_model` parameter's choices are this registry's names.
+EkfConfig. Adding a filter is one file plus one registry line here (docs/swappable-parts.md); the
+`ekf.process_model` parameter's choices are this registry's names.
 """
 
 from __future__ import annotations

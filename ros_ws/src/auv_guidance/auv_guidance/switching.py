@@ -11,7 +11,7 @@ in) that receives the next leg and the vehicle's motion, so the tracker (los.py)
 A factory takes (mission, vehicle): the mission (auv_guidance.mission.Mission) gives the radii and
 times, the vehicle description the model a rule may need (None: none loaded). Adding a rule is one file
 plus one line here; the mission schema accepts every name registered when auv_guidance.mission is
-imported (docs/architecture.md, "Adding a swappable part").
+imported (docs/swappable-parts.md).
 """
 
 from __future__ import annotations
