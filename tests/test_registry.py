@@ -22,6 +22,7 @@ from auv_control.allocation import unactuated_dofs
 from auv_control.allocators import ALLOCATORS, AllocationSettings, make_allocator
 from auv_control.parameters import THRUSTER_PARAMETERS
 from auv_estimation.ekf_config import EkfConfig
+from auv_estimation.filter_base import WithoutOptionalCapabilities
 from auv_estimation.filters import NAVIGATION_FILTERS
 from auv_estimation.parameters import ESTIMATOR_PARAMETERS
 from auv_guidance.mission import SWITCHING_MODES
@@ -136,22 +137,18 @@ def test_a_toy_allocator_is_made_as_the_thruster_node_makes_it(registered) -> No
 
 # ---------------------------------------------------------------- a toy navigation filter
 
-class LastFix:
+class LastFix(WithoutOptionalCapabilities):
     """Toy filter: position = the last USBL fix, attitude = the last IMU quaternion, velocity = the last DVL
-    bottom track. No prediction: between fixes the estimate lags the vehicle by up to one fix period."""
-
-    can_estimate_current = False
-    has_current = False
+    bottom track. No prediction: between fixes the estimate lags the vehicle by up to one fix period.
+    set_pose, health, events and current: the refusals/empty answers of WithoutOptionalCapabilities."""
 
     def __init__(self, config: EkfConfig) -> None:
         self.config = config
         self.reset()
 
     def reset(self) -> None:
-        self.state = NavState()
-        self._t: float | None = None
+        self.state, self._t, self._seen = NavState(), None, set()
         self._fix_var = np.full(3, np.inf)
-        self._have = {"usbl": False, "imu": False}
 
     @property
     def time(self) -> float | None:
@@ -159,7 +156,7 @@ class LastFix:
 
     @property
     def initialised(self) -> bool:
-        return all(self._have.values())
+        return {"usbl", "imu"} <= self._seen
 
     def statistics(self) -> dict[str, int]:
         return {}
@@ -169,10 +166,10 @@ class LastFix:
             if isinstance(s, UsblSample):  # the toy's own sample handling, not dispatch on a part
                 self.state.position_ned = np.array(s.position_ned, dtype=float)
                 self._fix_var = np.broadcast_to(np.asarray(s.var, dtype=float), (3,)).copy()
-                self._have["usbl"] = True
+                self._seen.add("usbl")
             elif isinstance(s, ImuSample):
                 self.state.quaternion = np.array(s.quaternion, dtype=float)
-                self._have["imu"] = True
+                self._seen.add("imu")
             elif isinstance(s, DvlSample) and s.bottom_lock:
                 self.state.velocity_body = np.r_[s.velocity, 0.0, 0.0, 0.0]
         return []
@@ -192,21 +189,6 @@ class LastFix:
 
     def twist_covariance_body(self) -> np.ndarray:
         return np.eye(6) * 0.01
-
-    def set_pose(self, t: float, position_ned: np.ndarray, quaternion: np.ndarray, cov6: np.ndarray) -> bool:
-        return False
-
-    def health(self, t: float) -> list[tuple[int, str, float]]:
-        return []
-
-    def take_events(self) -> list[str]:
-        return []
-
-    def current_ned(self) -> np.ndarray | None:
-        return None
-
-    def current_covariance_ned(self) -> np.ndarray | None:
-        return None
 
 
 def test_a_toy_filter_is_chosen_by_process_model_and_navigates(registered) -> None:

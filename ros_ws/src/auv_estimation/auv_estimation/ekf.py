@@ -31,6 +31,7 @@ from auv_common.samples import DvlSample, GpsSample, ImuSample, PressureSample, 
 from auv_estimation.depth import depth_from_pressure, depth_variance
 from auv_estimation.ekf_config import MEASUREMENTS, EkfConfig, ekf_config_from_params
 from auv_estimation.ekf_model import ANG, ATT, LIN, N_STATES, POS, euler_rate_matrix, jacobian, rk4_step
+from auv_estimation.filter_base import WithoutOptionalCapabilities
 
 _I = np.eye(N_STATES)
 _NE = slice(0, 2)
@@ -88,11 +89,9 @@ def _block(idx: slice | np.ndarray) -> tuple:
     return (idx, idx) if isinstance(idx, slice) else np.ix_(idx, idx)
 
 
-class Ekf:
-    """The filter. Feed samples with `process`, or call `predict_to` / `update_*` directly."""
-
-    can_estimate_current = False  # no water-current states (filters.NavigationFilter)
-    has_current = False
+class Ekf(WithoutOptionalCapabilities):
+    """The filter. Feed samples with `process`, or call `predict_to` / `update_*` directly. No set_pose, sensor
+    timeouts or current states (filter_base.WithoutOptionalCapabilities)."""
 
     def __init__(self, config: EkfConfig | None = None) -> None:
         self.config = config or EkfConfig()
@@ -109,25 +108,6 @@ class Ekf:
         self._t: float | None = None
         self._force: np.ndarray | None = None
         self._streak = dict.fromkeys(MEASUREMENTS, 0)
-
-    # ------------------------------------------------ capabilities this filter does not have
-    def set_pose(self, t: float, position_ned: np.ndarray, quaternion: np.ndarray, cov6: np.ndarray) -> bool:
-        """Refused (False): the constant-velocity filter takes no imposed pose."""
-        return False
-
-    def health(self, t: float) -> list[tuple[int, str, float]]:
-        """No sensor timeouts are tracked: never silent."""
-        return []
-
-    def take_events(self) -> list[str]:
-        """No lock-out re-initialisations to report."""
-        return []
-
-    def current_ned(self) -> np.ndarray | None:
-        return None
-
-    def current_covariance_ned(self) -> np.ndarray | None:
-        return None
 
     # ----------------------------------------------------------------- queries
     @property
