@@ -121,6 +121,7 @@ class LeadingTrack(Acceptance):
     the listing evaluates it every step), its switch acted on after the acceptance rules."""
 
     finish_to_go = FINISH_TO_GO
+    uses_rudder = True  # the predictor's current observer steps with the rudder flown
 
     def __init__(self, acceptance_radius: float, monitor: LeadingTrackMonitor) -> None:
         super().__init__(acceptance_radius)

@@ -119,6 +119,11 @@ class LosGuidance:
         self._rule.start_leg(self.legs[0], points[0])
 
     # ---- public -------------------------------------------------------------------------------
+    @property
+    def uses_rudder(self) -> bool:
+        """The switching rule reads the rudder flown (`update(..., rudder=)`)."""
+        return self._rule.uses_rudder
+
     def update(self, t: float, state: NavState, rudder: float | None = None) -> GuidanceOutput:
         """One guidance step: maybe switch leg, then the reference and status for this state.
 

@@ -107,7 +107,7 @@ class PlannerNode(GraphNode):
         self.mission = load_mission(source)
         vehicle_name = self.get_parameter("vehicle").value
         self.vehicle = load_vehicle(vehicle_file(vehicle_name)) if vehicle_name else None
-        LosGuidance(self.mission, np.zeros(3), self.vehicle)  # a mode the vehicle cannot fly stops start-up
+        guidance = LosGuidance(self.mission, np.zeros(3), self.vehicle)  # a mode the vehicle cannot fly stops start-up
         self.executive: MissionExecutive | None = None
         self.schedule = parse_command_schedule(self.get_parameter("command_schedule").value or [])
         self._live_commands: list[str] = []
@@ -142,7 +142,7 @@ class PlannerNode(GraphNode):
         self.create_subscription(Path, MISSION_REPLACE, self._on_replace, 10)
         self.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, self._on_diagnostics, LOCKSTEP_QOS)
         self.create_subscription(JointState, topics.ACTUATOR_SATURATION, self._on_saturation, LOCKSTEP_QOS)
-        if self.mission.switching == "leading_track":
+        if guidance.uses_rudder:
             self.create_subscription(JointState, topics.ACTUATOR_STATE, self._on_actuator_state, LOCKSTEP_QOS)
         self.path_pub.publish(mission_path(self.mission, self.map_frame))
         self.get_logger().info(f"mission '{self.mission.name}' from {source}: {len(self.mission.waypoints)} way-points")

@@ -13,7 +13,8 @@ and `start_leg(leg, p)` at every leg switch. `upcoming` is the next leg the vehi
 (None when the next leg is a vertical "station" leg or there is none). `finish_to_go` (m, or None)
 says how the last steered leg completes: None = the tracker's 3-D arrival (acceptance radius and
 depth acceptance); a number = when the along-track distance to go is at most that, whatever the
-depth (Chism's runs end so).
+depth (Chism's runs end so). `uses_rudder` says the rule reads Motion.rudder (the planner then
+subscribes to the actuator state).
 
 `RuleBase` gives every hook a no-op default, so a rule writes only what it decides.
 
@@ -62,6 +63,7 @@ class SwitchingRule(Protocol):
     """When the active leg ends (module docstring for the call order)."""
 
     finish_to_go: float | None
+    uses_rudder: bool  # needs Motion.rudder, the rudder flown (the planner then subscribes to actuators/state)
 
     def start_leg(self, leg: Leg, p: np.ndarray) -> None: ...
 
@@ -78,6 +80,7 @@ class RuleBase:
     """No-op hooks and the tracker's own finish (3-D arrival): a rule overrides what it decides."""
 
     finish_to_go: float | None = None
+    uses_rudder = False
 
     def start_leg(self, leg: Leg, p: np.ndarray) -> None:
         return None
