@@ -87,7 +87,7 @@ def state_after(state: str, name: str) -> str:
 class MissionExecutive:
     def __init__(self, mission: Mission, start_position_ned: np.ndarray, vehicle: object = None) -> None:
         self.mission = mission
-        self.vehicle = vehicle  # the vehicle description, for Chism's leading_track monitor (los.py)
+        self.vehicle = vehicle  # the vehicle description, for Chism's leading_track rule (chism_switching.py)
         self.guidance = LosGuidance(mission, start_position_ned, vehicle)
         self.supervisor = Supervisor(mission.supervision)
         self.state = FLYING

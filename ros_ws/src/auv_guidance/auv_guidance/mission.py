@@ -28,8 +28,9 @@ from auv_guidance.switching import SWITCHING_RULES
 
 MISSIONS_DIR = packaged_config_dir(__file__, "auv_guidance", "missions")
 FRAMES = ("map",)
-# acceptance, capture_line, slip_radius: switching.py; predicted_cross_track: los.py's kinematic rule (any
-# vehicle); target_distance and leading_track: Chism's rules (chism_switching.py), the second for SDV laws only.
+# acceptance, capture_line, slip_radius: switching_rule.py; predicted_cross_track: the kinematic rule (any
+# vehicle, predicted_cross_track.py); target_distance and leading_track: Chism's rules (chism_switching.py), the
+# second for SDV laws only. Every name registered in switching.py when this module is imported.
 SWITCHING_MODES = tuple(SWITCHING_RULES)  # auv_guidance/switching.py
 END_ACTIONS = ("hold",)
 MAX_SPEED = 2.0  # m/s: well above any hovering AUV's cruise; a larger value is a typo, not a plan
@@ -59,11 +60,11 @@ class Mission:
 
     acceptance_radius: horizontal capture radius (m). depth_acceptance: vertical tolerance (m) for
     arrival at the final way-point and at vertical (station) legs. lookahead: LOS Δ (m).
-    switching: "acceptance" (capture circle + passing), "predicted_cross_track" (adds los.py's
-    predicted next-leg cross-track rule), "target_distance" (Chism's DAWAY <= target_distance) or
-    "leading_track" (Chism's monitored next-leg rudder, for vehicles flown by an sdv_* law).
+    switching: "acceptance" (capture circle + passing), "predicted_cross_track" (adds the predicted
+    next-leg cross-track rule, predicted_cross_track.py), "target_distance" (Chism's DAWAY <=
+    target_distance) or "leading_track" (Chism's monitored next-leg rudder, for vehicles flown by an sdv_* law).
     slow_down_distance: surge ramps down within this horizontal distance of the final way-point.
-    monitor_rate_time: T_r (s) of the predicted-cross-track rule (see los.py).
+    monitor_rate_time: T_r (s) of the predicted-cross-track rule (predicted_cross_track.py).
     target_distance: d (m) of the target_distance mode (required there).
     monitor_law, monitor_params: the leading_track monitor's law (an sdv_* name) and its parameters,
     which must be the controller's (chism_switching.py).
