@@ -31,6 +31,7 @@ from auv_common.samples import DvlSample, GpsSample, ImuSample, PressureSample, 
 from auv_estimation.depth import depth_from_pressure, depth_variance
 from auv_estimation.ekf_config import MEASUREMENTS, EkfConfig, ekf_config_from_params
 from auv_estimation.ekf_model import ANG, ATT, LIN, N_STATES, POS, euler_rate_matrix, jacobian, rk4_step
+from auv_estimation.filter_base import WithoutOptionalCapabilities
 
 _I = np.eye(N_STATES)
 _NE = slice(0, 2)
@@ -88,19 +89,24 @@ def _block(idx: slice | np.ndarray) -> tuple:
     return (idx, idx) if isinstance(idx, slice) else np.ix_(idx, idx)
 
 
-class Ekf:
-    """The filter. Feed samples with `process`, or call `predict_to` / `update_*` directly."""
+class Ekf(WithoutOptionalCapabilities):
+    """The filter. Feed samples with `process`, or call `predict_to` / `update_*` directly. No set_pose, sensor
+    timeouts or current states (filter_base.WithoutOptionalCapabilities)."""
 
     def __init__(self, config: EkfConfig | None = None) -> None:
         self.config = config or EkfConfig()
         self._q = np.asarray(self.config.process_noise, dtype=float)
+        self.counters = {m: MeasurementCounters() for m in MEASUREMENTS}
+        self.reset()
+
+    def reset(self) -> None:
+        """Back to the configured initial state: nothing known, streaks cleared (counters kept)."""
         self._x = np.array(self.config.initial_state, dtype=float)
         self._wrap()
         self._P = np.diag(np.asarray(self.config.initial_covariance, dtype=float))
         self._known = np.zeros(N_STATES, dtype=bool)
         self._t: float | None = None
         self._force: np.ndarray | None = None
-        self.counters = {m: MeasurementCounters() for m in MEASUREMENTS}
         self._streak = dict.fromkeys(MEASUREMENTS, 0)
 
     # ----------------------------------------------------------------- queries
