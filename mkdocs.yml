@@ -22,6 +22,7 @@ nav:
   - Running a mission: running.md
   - Architecture: architecture.md
   - Lockstep and determinism: lockstep.md
+  - Wire conventions: wire.md
   - Estimator: estimator.md
   - Control laws: control-laws.md
   - Guidance: guidance.md

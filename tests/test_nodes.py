@@ -174,7 +174,7 @@ def _diagnostic_messages(node, sink: list[str]) -> None:
 
 
 def test_controller_rejects_nan_odometry_and_keeps_a_finite_wrench(ros_node):
-    from nav_msgs.msg import Odometry
+    from nav_msgs.msg import Odometry, Path
 
     node, executor = ros_node
     proc = start_node("auv_control.controller_node", "controller", "-p", "lockstep.invalid_grace:=0.2")
@@ -185,8 +185,8 @@ def test_controller_rejects_nan_odometry_and_keeps_a_finite_wrench(ros_node):
         _diagnostic_messages(node, messages)
         odom_pub = node.create_publisher(Odometry, "/auv/odometry/filtered", LOCKSTEP_QOS)
         ref_pub = node.create_publisher(Odometry, "/auv/guidance/reference", LOCKSTEP_QOS)
-        assert spin_until(executor, lambda: odom_pub.get_subscription_count() >= 1
-                           and ref_pub.get_subscription_count() >= 1)
+        leg_pub = node.create_publisher(Path, "/auv/guidance/leg", LOCKSTEP_QOS)
+        assert spin_until(executor, lambda: min(p.get_subscription_count() for p in (odom_pub, ref_pub, leg_pub)) >= 1)
         assert spin_until(executor, lambda: node.count_publishers("/auv/control/wrench") >= 1)
         for k, bad in enumerate((False, True, True)):
             odom, ref = Odometry(), Odometry()
@@ -195,8 +195,11 @@ def test_controller_rejects_nan_odometry_and_keeps_a_finite_wrench(ros_node):
             ref.pose.pose.position.x = 2.0  # 2 m east of the vehicle: a surge/sway demand
             if bad:
                 odom.pose.pose.position.y = math.nan
+            leg = Path()  # no leg: the pid law steers on the reference alone
+            leg.header.stamp = odom.header.stamp
             odom_pub.publish(odom)
             ref_pub.publish(ref)
+            leg_pub.publish(leg)
             assert spin_until(executor, lambda n=k + 1: len(wrenches) >= n)
         assert spin_until(executor, lambda: any("non-finite" in m for m in messages))
         for w in wrenches:

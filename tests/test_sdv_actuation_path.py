@@ -16,6 +16,7 @@ from sdv_closed_loop import FT, SDV, fixed_leg, initial_state, nonlinear_run
 
 from auv_common.nav_types import NavState, Reference
 from auv_common.ros.conversions import (
+    leg_to_path,
     nav_state_to_odometry,
     odometry_to_reference,
     reference_to_odometry,
@@ -44,7 +45,8 @@ def test_law_rudder_reaches_the_rudder_exactly(law_name: str) -> None:
                                                  rng.normal(0, 0.05), rng.normal(0, 0.1)]))
         ref = Reference(position_ned=np.array([0.0, 0.0, 10.0]), yaw=0.0, velocity_body=np.array([1.8, 0, 0]),
                         course=rng.uniform(-math.pi, math.pi))
-        ref = odometry_to_reference(reference_to_odometry(ref, 0))  # as the controller receives it
+        leg = (ref.position_ned, ref.position_ned + 50.0 * np.array([math.cos(ref.course), math.sin(ref.course), 0]))
+        ref = odometry_to_reference(reference_to_odometry(ref, 0), leg_to_path(leg, 0))  # as the controller gets it
         tau = wrench_from_msg(wrench_to_msg(law.compute(state, ref, 0.1), 0))
         surge = nav_state_to_odometry(state, 0).twist.twist.linear.x  # what the actuation node reads
         fins = actuation.fin_allocator.allocate(tau, surge)
@@ -61,13 +63,18 @@ def test_law_rudder_reaches_the_rudder_exactly(law_name: str) -> None:
           f"rpm {worst['rpm']:.1e}")
 
 
-def test_reference_course_round_trips_and_old_references_have_none() -> None:
+def test_the_course_travels_on_the_leg_and_the_reference_carries_none() -> None:
     for course in (-math.pi + 1e-3, -1.0, 0.0, 0.7, math.pi):
         ref = Reference(position_ned=np.array([1.0, 2.0, 3.0]), yaw=0.2, course=course)
-        back = odometry_to_reference(reference_to_odometry(ref, 5))
+        leg = (np.array([1.0, 2.0, 3.0]), np.array([1.0, 2.0, 3.0]) + 40.0 * np.array([math.cos(course),
+                                                                                        math.sin(course), 0.5]))
+        odom = reference_to_odometry(ref, 5)
+        assert (odom.twist.twist.angular.x, odom.twist.twist.angular.y) == (0.0, 0.0)  # nothing smuggled
+        assert odometry_to_reference(odom).course is None  # without its leg, no course
+        back = odometry_to_reference(odom, leg_to_path(leg, 5))
         assert math.isclose(math.remainder(back.course - course, 2 * math.pi), 0.0, abs_tol=1e-12)
         assert back.yaw == pytest.approx(0.2)
-    assert odometry_to_reference(reference_to_odometry(Reference(), 0)).course is None
+    assert odometry_to_reference(reference_to_odometry(Reference(), 0), leg_to_path(None, 0)).course is None
 
 
 @pytest.mark.parametrize(("start", "target"), [(2.0, 10.0), (20.0, 10.0)])

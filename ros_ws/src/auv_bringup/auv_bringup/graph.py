@@ -45,10 +45,11 @@ def default_runs_dir() -> Path:
 # The contract topics and who consumes each lockstep topic, as relative names (auv_common.topics);
 # resolved under the run's --namespace by contract_topics() / lockstep_consumers().
 _CONTRACT = (_t.CLOCK, _t.GROUND_TRUTH, _t.IMU, _t.DVL, _t.PRESSURE, _t.USBL, _t.GPS, _t.ESTIMATE, _t.MISSION_PATH,
-             _t.REFERENCE, _t.WRENCH, _t.ACTUATOR_COMMAND, _t.ACTUATOR_STATE, _t.DIAGNOSTICS)
+             _t.REFERENCE, _t.LEG, _t.WRENCH, _t.ACTUATOR_COMMAND, _t.ACTUATOR_STATE, _t.DIAGNOSTICS)
 # Everything the graph publishes that the bag must hold from the first step: bringup waits for each
 # of these to exist and for its publisher to match the recorder before it releases the simulator.
-_RECORDED = (*_CONTRACT, _t.SIM_STEP, _t.MISSION_STATUS, _t.WRENCH_ACHIEVED, _t.ACTUATOR_SATURATION)
+_RECORDED = (*_CONTRACT, _t.SIM_STEP, _t.MISSION_STATUS, _t.MISSION_FIGURES, _t.ESTIMATOR_HEALTH, _t.WRENCH_ACHIEVED,
+             _t.ACTUATOR_SATURATION)
 _FINAL = _t.ACTUATOR_STATE
 # Who consumes each lockstep topic (besides the recorder): a publisher is matched when it sees them all.
 _CONSUMERS = {
@@ -56,6 +57,8 @@ _CONSUMERS = {
     _t.SIM_STEP: ("estimator",),
     _t.ESTIMATE: ("planner", "controller"),
     _t.REFERENCE: ("controller",),
+    _t.LEG: ("controller",),
+    _t.ESTIMATOR_HEALTH: ("planner",),  # supervision's sensor-timeout monitor
     _t.WRENCH: ("thrusters",),
     _t.ACTUATOR_STATE: ("simulator",),
     _t.ACTUATOR_SATURATION: ("planner",),  # supervision's saturation monitor

@@ -8,7 +8,7 @@
 The law, its parameters, the vehicle, the control rate and any law_schedule are read from the
 run's params.yaml (and params/*.yaml, in order), as bringup gave them to the controller node.
 The re-run is the controller node itself (python -m auv_bringup.batch replay_node: the class that flew,
-alone on an in-process bus, fed the recorded estimate and reference), so with nothing changed it
+alone on an in-process bus, fed the recorded estimate, reference and active leg), so with nothing changed it
 reproduces the recorded wrench bit for bit. `--law` replaces the law for the whole run (the
 schedule is then ignored); `--set <name>=<value>` changes one of the controller's parameters
 (checked against its parameter table).
@@ -47,11 +47,15 @@ def rerun(bag: Path, namespace: str, values: dict) -> dict[int, np.ndarray]:
     from geometry_msgs.msg import WrenchStamped
 
     from auv_bringup.batch import recorded_messages, replay_node
+    from auv_common import topics, wire
 
-    inputs = [f"/{namespace}/odometry/filtered", f"/{namespace}/guidance/reference"]
-    wrench = f"/{namespace}/control/wrench"
-    out = replay_node("auv_control.controller_node", f"/{namespace}", values, recorded_messages(bag, inputs),
-                      {wrench: WrenchStamped})
+    inputs = [topics.resolve(t, namespace) for t in (topics.ESTIMATE, topics.REFERENCE, topics.LEG)]
+    wrench = topics.resolve(topics.WRENCH, namespace)
+    messages = recorded_messages(bag, inputs)
+    if not any(topic == inputs[2] for topic, _m in messages):
+        raise ValueError(f"{bag}: no {inputs[2]} recorded (a bag from before wire version {wire.WIRE_VERSION}, "
+                         "whose reference carried the leg): the controller cannot be re-run on it")
+    out = replay_node("auv_control.controller_node", f"/{namespace}", values, messages, {wrench: WrenchStamped})
     return {header_ns(m): _wrench(m) for m in out[wrench]}
 
 

@@ -25,8 +25,8 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 
 from auv_common.stamps import NS_PER_S
+from auv_common.wire import MANIFEST_STATUS  # noqa: F401 - the manifest's convention lives in wire.py
 
-MANIFEST_STATUS = "sim_step"
 MAX_BUFFERED_SAMPLES = 10_000
 
 

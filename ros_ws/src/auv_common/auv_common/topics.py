@@ -1,4 +1,4 @@
-"""The topic names of the graph, one constant each.
+"""The topic names of the graph, one constant each (what each carries: auv_common.wire, docs/wire.md).
 
 Relative names (no leading '/'): every node is started in the graph's namespace (bringup's
 `--namespace`, default `auv`, given as `-r __ns:=/auv`), so `IMU` is `/auv/imu/data` on the wire.
@@ -30,7 +30,10 @@ ESTIMATOR_SET_POSE = "set_pose"  # operator input of the estimator (robot_locali
 OPERATOR_INPUTS = (ESTIMATOR_SET_POSE,)
 MISSION_PATH = "mission/path"
 MISSION_STATUS = "mission/status"
+MISSION_FIGURES = "mission/figures"  # the figures a person plots, as numbers (auv_common.wire.FIGURES)
 REFERENCE = "guidance/reference"
+LEG = "guidance/leg"  # the active leg as a two-pose Path (auv_common.wire), a lockstep input of the controller
+ESTIMATOR_HEALTH = "estimator/health"  # the estimator's own status, namespaced (auv_common.wire)
 WRENCH = "control/wrench"
 WRENCH_ACHIEVED = "control/wrench_achieved"
 ACTUATOR_COMMAND = "actuators/command"

@@ -1,7 +1,8 @@
 """Controller node: runs the control law named by the `controller` parameter.
 
-For each step t_k it waits for both the filtered odometry and the guidance reference stamped
-t_k, then publishes exactly one body wrench stamped t_k. Inputs with another stamp (stale,
+For each step t_k it waits for the filtered odometry, the guidance reference and the active leg
+(`guidance/leg`, whose course the cross-track laws steer on: auv_common.wire) stamped t_k, then
+publishes exactly one body wrench stamped t_k. Inputs with another stamp (stale,
 duplicate, injected) are refused and counted on /diagnostics; a non-finite input is refused
 and, if no valid one follows within the lockstep grace, the last valid value is used (before
 any valid state or reference the wrench is zero). A non-finite law output is never sent: the
@@ -22,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import WrenchStamped
-from nav_msgs.msg import Odometry
+from nav_msgs.msg import Odometry, Path
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.parameter import Parameter
 
@@ -30,7 +31,7 @@ from auv_common import topics
 from auv_common.finite import non_finite_problem
 from auv_common.lockstep import StepJoin
 from auv_common.parameters import spec_table
-from auv_common.ros.conversions import odometry_to_nav_state, odometry_to_reference, wrench_to_msg
+from auv_common.ros.conversions import leg_problem, odometry_to_nav_state, odometry_to_reference, wrench_to_msg
 from auv_common.ros.diagnostics import Diagnostics
 from auv_common.ros.graph_node import GraphNode
 from auv_common.ros.lockstep_port import LockstepPort
@@ -56,6 +57,7 @@ from auv_control.staleness import ERROR, OK, WARN, StalenessGate, default_max_ag
 
 TOPIC_ODOM = topics.ESTIMATE
 TOPIC_REF = topics.REFERENCE
+TOPIC_LEG = topics.LEG
 CONTROLLER_SPECS = spec_table(CONTROLLER_PARAMETERS)
 
 
@@ -87,7 +89,8 @@ class ControllerNode(GraphNode):
         self.switches = 0
         self.diagnostics = Diagnostics(self)
         self.port = LockstepPort(self, self.diagnostics)
-        self.join = StepJoin((TOPIC_ODOM, TOPIC_REF), self.port.step_ns)
+        self.last_leg: Path | None = None  # the last valid leg: its course goes with the reference
+        self.join = StepJoin((TOPIC_ODOM, TOPIC_REF, TOPIC_LEG), self.port.step_ns)
         self.base_frame = frame_ids(self)[1]
         self.pub = self.port.publisher(WrenchStamped, topics.WRENCH)
         self.diagnostics.set_status(DiagnosticStatus.OK, f"controller {name}", controller=name)
@@ -96,6 +99,7 @@ class ControllerNode(GraphNode):
             return
         self.port.subscription(Odometry, TOPIC_ODOM, lambda m: self._on_input(TOPIC_ODOM, m))
         self.port.subscription(Odometry, TOPIC_REF, lambda m: self._on_input(TOPIC_REF, m))
+        self.port.subscription(Path, TOPIC_LEG, lambda m: self._on_input(TOPIC_LEG, m))
         self.port.waiting_for = lambda: (f"step {self.join.expected_ns / 1e9:.3f} s: "
                                          f"{', '.join(map(self.port.resolve, self.join.missing())) or 'nothing'}")
 
@@ -181,8 +185,8 @@ class ControllerNode(GraphNode):
 
     # ------------------------------------------------------------------ lockstep
 
-    def _on_input(self, topic: str, msg: Odometry) -> None:
-        problem = non_finite_problem(msg)
+    def _on_input(self, topic: str, msg: Odometry | Path) -> None:
+        problem = non_finite_problem(msg) or (leg_problem(msg) if topic == TOPIC_LEG else "")
         stamp = stamp_to_ns(msg.header.stamp)
         self.port.offer(topic, stamp, msg, lambda: self.join.offer(topic, stamp, msg, problem))
         self.port.settle(self.join, self._compute)
@@ -192,8 +196,10 @@ class ControllerNode(GraphNode):
         t_ns, inputs = self.join.take()
         if inputs[TOPIC_ODOM] is not None:
             self.last_state = odometry_to_nav_state(inputs[TOPIC_ODOM])
+        if inputs[TOPIC_LEG] is not None:
+            self.last_leg = inputs[TOPIC_LEG]
         if inputs[TOPIC_REF] is not None:
-            self.last_reference = odometry_to_reference(inputs[TOPIC_REF])
+            self.last_reference = odometry_to_reference(inputs[TOPIC_REF], self.last_leg)
         nominal_dt = 1.0 / float(self.get_parameter("control_rate").value)
         dt = nominal_dt if self.last_ns is None else max((t_ns - self.last_ns) / 1e9, 1e-6)
         self.last_ns = t_ns
@@ -229,6 +235,7 @@ class ControllerNode(GraphNode):
         self._gate_level = WARN
         self.port.subscription(Odometry, TOPIC_ODOM, self._on_estimate_free)
         self.port.subscription(Odometry, TOPIC_REF, self._on_reference_free)
+        self.port.subscription(Path, TOPIC_LEG, self._on_leg_free)
         self.port.waiting_for = lambda: "nothing (free-running: law on a timer)"
         self.diagnostics.update_values(max_age=max_age_ns / 1e9)
         self._control_timer = self.create_timer(period_ns / 1e9, self._on_control_timer)
@@ -239,11 +246,18 @@ class ControllerNode(GraphNode):
         reason = problem or self.gate.offer_estimate(stamp_to_ns(msg.header.stamp), odometry_to_nav_state(msg), now_ns)
         self.port.refuse(TOPIC_ODOM, reason)
 
+    def _on_leg_free(self, msg: Path) -> None:
+        """Free-running: the newest valid leg goes with the references that follow it."""
+        problem = non_finite_problem(msg) or leg_problem(msg)
+        if not problem:
+            self.last_leg = msg
+        self.port.refuse(TOPIC_LEG, problem)
+
     def _on_reference_free(self, msg: Odometry) -> None:
         problem = non_finite_problem(msg)
         now_ns = self.get_clock().now().nanoseconds
-        reason = problem or self.gate.offer_reference(stamp_to_ns(msg.header.stamp), odometry_to_reference(msg),
-                                                       now_ns)
+        reason = problem or self.gate.offer_reference(stamp_to_ns(msg.header.stamp),
+                                                       odometry_to_reference(msg, self.last_leg), now_ns)
         self.port.refuse(TOPIC_REF, reason)
 
     def _on_control_timer(self) -> None:

@@ -10,9 +10,11 @@ Samples the manifest does not list,
 duplicates, stale or future stamps and non-finite messages are refused and counted on
 /diagnostics; none of them can shift a later step.
 
-Filter health goes on /diagnostics too: sensors silent past their timeout (WARN, then ERROR),
-and every lock-out re-initialisation as an event. Like robot_localization, `~/reset`
-(std_srvs/Trigger) restarts the filter and `set_pose` (geometry_msgs/PoseWithCovarianceStamped,
+Filter health goes on /diagnostics and, namespaced, on `estimator/health` (the node's own status
+with every /diagnostics report: auv_common.wire), which the planner's supervision reads: sensors
+silent past their timeout (WARN, then ERROR), and every lock-out re-initialisation as an event.
+Like robot_localization, `~/reset` (std_srvs/Trigger) restarts the filter and `set_pose`
+(geometry_msgs/PoseWithCovarianceStamped,
 map ENU / base_link FLU) imposes a pose, checked whole on arrival (set_pose_check.py: finite, the map
 frame, a unit quaternion, a positive-definite covariance, inside the graph's bounds) and refused with
 the field named on /diagnostics, never applied half; both take effect at the next step the node fuses (an
@@ -84,6 +86,7 @@ class EstimatorNode(GraphNode):
         self.create_service(Trigger, RESET_SERVICE, self._on_reset)
         self.create_subscription(PoseWithCovarianceStamped, SET_POSE_TOPIC, self._on_set_pose, 10)
         self.port = LockstepPort(self, self.diagnostics)
+        self.diagnostics.publish_health(self.port.publisher(DiagnosticArray, topics.ESTIMATOR_HEALTH))
         self.map_frame, self.base_frame = frame_ids(self)
         self.sensor_types = {k: MESSAGE_TYPES[k] for k in flown_sensor_keys(getattr(vehicle, "sensors", {}))}
         self.current_pub = None

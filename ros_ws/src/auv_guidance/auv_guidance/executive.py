@@ -55,6 +55,8 @@ class ExecutiveOutput:
     trips: list[Trip] = field(default_factory=list)
     events: list[str] = field(default_factory=list)  # what changed this step (commands, actions)
     pitch: float | None = None
+    # (start, end) NED of the leg the reference follows (the one whose course it carries), else None
+    leg: tuple[np.ndarray, np.ndarray] | None = None
 
 
 STOPPED = ("paused", "holding")
@@ -128,8 +130,10 @@ class MissionExecutive:
         self._pending = []
         trips: list[Trip] = []
         out: GuidanceOutput | None = None
+        followed = None  # the leg guidance steered on this step (before a trip's skip moves on)
         if self.state == FLYING:
             out = self.guidance.update(t, state, health.rudder)
+            followed = self.guidance.legs[self.guidance.leg_index]
             if out.status.state == "completed":
                 self.state = "completed"
             else:
@@ -141,6 +145,7 @@ class MissionExecutive:
                     events.extend(self._act(t, trip, p, yaw))
         elif self.state == "completed":
             out = self.guidance.update(t, state, health.rudder)
+            followed = self.guidance.legs[self.guidance.leg_index]
         else:
             self.supervisor.suspend()
         if out is not None and self.state in (FLYING, "completed"):
@@ -150,7 +155,9 @@ class MissionExecutive:
             status = self.guidance.status_of(state)
         self._last_surge = float(reference.velocity_body[0])
         self.events.extend((t, e) for e in events)
-        return ExecutiveOutput(reference, self.state, status, trips, events, pitch)
+        leg = (followed.start.copy(), followed.end.copy()) if followed is not None and reference.course is not None \
+            else None
+        return ExecutiveOutput(reference, self.state, status, trips, events, pitch, leg)
 
     # ---- internals --------------------------------------------------------------------------
     def _apply(self, t: float, name: str, p: np.ndarray, yaw: float) -> list[str]:

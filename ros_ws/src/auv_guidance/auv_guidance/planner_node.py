@@ -2,9 +2,9 @@
 
 Driven by `odometry/filtered` (relative names, auv_common.topics), and with `current_input` also by the
 estimator's `current` of the same stamp (joined as a second lockstep input; it fills NavState.current_ned,
-which the heading law feeds forward): each step t_k yields exactly
-one guidance reference and one mission status stamped t_k, whatever the planner's state, which
-keeps the graph in lockstep.
+which the heading law feeds forward): each step t_k yields exactly one active leg (`guidance/leg`), one
+guidance reference, one mission status and one set of figures (`mission/figures`) stamped t_k, whatever
+the planner's state, which keeps the graph in lockstep (what each carries: auv_common.wire).
 Estimates with another stamp (stale, duplicate, injected) are refused and counted on
 /diagnostics. A non-finite estimate is refused; if no valid one follows within the lockstep
 grace the planner answers from the last valid state, or, before any, with a hold reference at
@@ -16,7 +16,8 @@ topic `mission/replace` (nav_msgs/Path in map ENU, depth = −z, every way-point
 mission file and a bad one refused with its reason on /diagnostics (the current mission goes on).
 The `command_schedule` parameter ('pause@40') applies commands at sim times: the reproducible way.
 Supervision reads the estimate (cross-track, progress, depth, position covariance), the
-estimator's /diagnostics (accepted-measurement counters, for sensor timeouts) and
+estimator's health (`estimator/health` in the planner's own namespace: accepted-measurement counters,
+for sensor timeouts) and
 actuators/saturation; Chism's leading-track monitor reads the rudder flown off actuators/state
 (a fin vehicle's JointState, `position[0]`: the fin servo's mean angle over the step, rad), the input
 its current observer needs, as the controller's observer models it (sdv_steering servo_model).
@@ -35,7 +36,7 @@ from nav_msgs.msg import Odometry, Path
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
-from auv_common import frames, topics
+from auv_common import frames, topics, wire
 from auv_common.config import ConfigError
 from auv_common.finite import non_finite_problem
 from auv_common.frames import MAP_FRAME
@@ -43,7 +44,13 @@ from auv_common.freshness import ForwardStamps
 from auv_common.lockstep import StepJoin
 from auv_common.nav_types import Reference
 from auv_common.parameters import spec_table
-from auv_common.ros.conversions import odometry_to_nav_state, reference_to_odometry, time_msg
+from auv_common.ros.conversions import (
+    figures_to_msg,
+    leg_to_path,
+    odometry_to_nav_state,
+    reference_to_odometry,
+    time_msg,
+)
 from auv_common.ros.diagnostics import Diagnostics, key_values
 from auv_common.ros.graph_node import GraphNode
 from auv_common.ros.lockstep_port import LockstepPort
@@ -67,7 +74,6 @@ from auv_guidance.parameters import PLANNER_PARAMETERS, parse_command_schedule
 
 PLANNER_SPECS = spec_table(PLANNER_PARAMETERS)
 MISSION_REPLACE = "mission/replace"
-ESTIMATOR_NODE = "estimator"  # the name the estimator's /diagnostics status carries
 STATUS_LEVEL = {"active": DiagnosticStatus.OK, "completed": DiagnosticStatus.OK, "paused": DiagnosticStatus.WARN,
                 "holding": DiagnosticStatus.WARN, "surfacing": DiagnosticStatus.ERROR,
                 "aborted": DiagnosticStatus.ERROR}
@@ -124,8 +130,10 @@ class PlannerNode(GraphNode):
         self.join = StepJoin(("estimate", "current") if self.current_input else ("estimate",), self.port.step_ns)
         self.map_frame, self.base_frame = frame_ids(self)
         self.path_pub = self.create_publisher(Path, topics.MISSION_PATH, LATCHED_QOS)
+        self.leg_pub = self.port.publisher(Path, topics.LEG)
         self.ref_pub = self.port.publisher(Odometry, topics.REFERENCE)
         self.status_pub = self.port.publisher(DiagnosticArray, topics.MISSION_STATUS)
+        self.figures_pub = self.port.publisher(JointState, topics.MISSION_FIGURES)
         if self.get_parameter("free_running").value:
             self.estimates_in = ForwardStamps("estimate")
             self.port.subscription(Odometry, topics.ESTIMATE, self._on_odometry_free)
@@ -140,7 +148,7 @@ class PlannerNode(GraphNode):
         for name in ("pause", "resume", "abort"):
             self.create_service(Trigger, f"~/{name}", lambda req, res, n=name: self._on_command(n, res))
         self.create_subscription(Path, MISSION_REPLACE, self._on_replace, 10)
-        self.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, self._on_diagnostics, LOCKSTEP_QOS)
+        self.create_subscription(DiagnosticArray, topics.ESTIMATOR_HEALTH, self._on_estimator_health, LOCKSTEP_QOS)
         self.create_subscription(JointState, topics.ACTUATOR_SATURATION, self._on_saturation, LOCKSTEP_QOS)
         if self.mission.switching == "leading_track":
             self.create_subscription(JointState, topics.ACTUATOR_STATE, self._on_actuator_state, LOCKSTEP_QOS)
@@ -230,19 +238,13 @@ class PlannerNode(GraphNode):
         self._replacement = mission
         self.get_logger().info(f"mission replacement accepted: {len(mission.waypoints)} way-points")
 
-    def _on_diagnostics(self, msg: DiagnosticArray) -> None:
+    def _on_estimator_health(self, msg: DiagnosticArray) -> None:
+        """The estimator of this planner's namespace: its accepted-measurement counters (auv_common.wire)."""
         stamp = stamp_to_ns(msg.header.stamp)
         for st in msg.status:
-            if st.name == ESTIMATOR_NODE:
-                counts = {}
-                for kv in st.values:
-                    if kv.key.endswith("_accepted"):
-                        try:
-                            counts[kv.key.removesuffix("_accepted")] = int(kv.value)
-                        except ValueError:
-                            continue
-                if counts:
-                    self._estimator_reports.append((stamp, counts))
+            counts = wire.health_counts({kv.key: kv.value for kv in st.values})
+            if counts:
+                self._estimator_reports.append((stamp, counts))
 
     def _on_saturation(self, msg: JointState) -> None:
         self._saturation.append((stamp_to_ns(msg.header.stamp), any(e >= 0.5 for e in msg.effort)))
@@ -279,8 +281,13 @@ class PlannerNode(GraphNode):
             self.executive.command(name)
         std = position_std_from_covariance(self._last_covariance) if self._last_covariance is not None else None
         out = self.executive.update(t_ns / 1e9, self.last_state, self._health(t_ns), std)
+        self.leg_pub.publish(leg_to_path(out.leg, t_ns, self.map_frame))
         self.ref_pub.publish(reference_to_odometry(out.reference, t_ns, self.map_frame, self.base_frame))
         status = out.status
+        self.figures_pub.publish(figures_to_msg({"cross_track": status.cross_track,
+                                                 "along_track_to_go": status.along_track_to_go,
+                                                 "distance_to_waypoint": status.distance_to_waypoint,
+                                                 "position_std": std}, t_ns))
         values = {
             "leg": status.leg_index,
             "legs": status.legs,
@@ -313,7 +320,9 @@ class PlannerNode(GraphNode):
     def _publish_waiting(self, t_ns: int) -> None:
         """Before any valid estimate: a reference at rest, so the step is still answered."""
         rest = Reference(position_ned=np.zeros(3), yaw=0.0, velocity_body=np.zeros(3))
+        self.leg_pub.publish(leg_to_path(None, t_ns, self.map_frame))
         self.ref_pub.publish(reference_to_odometry(rest, t_ns, self.map_frame, self.base_frame))
+        self.figures_pub.publish(figures_to_msg({}, t_ns))
         self._publish_status(t_ns, DiagnosticStatus.WARN, "waiting", {"reason": "waiting for a valid estimate"})
         self.diagnostics.set_status(DiagnosticStatus.WARN, "waiting for a valid estimate")
         self.diagnostics.tick(t_ns)

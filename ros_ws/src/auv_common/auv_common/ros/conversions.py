@@ -1,4 +1,6 @@
-"""Messages <-> cores: sim-time stamps, odometry, references, wrenches and the water current.
+"""Messages <-> cores: sim-time stamps, odometry, references, the leg, figures, wrenches and the water current.
+
+What each message means on this graph is auv_common.wire (docs/wire.md); these functions follow it.
 
 All frame changes go through `auv_common.frames`, so ENU/FLU appears on the wire and NED/FRD in
 the cores, nowhere mixed. Frame ids are arguments (the nodes' `frames.*` parameters), defaulting
@@ -8,13 +10,15 @@ to REP-105's `map` and `base_link`.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 
 import numpy as np
 from builtin_interfaces.msg import Time
-from geometry_msgs.msg import TwistWithCovarianceStamped, WrenchStamped
-from nav_msgs.msg import Odometry
+from geometry_msgs.msg import PoseStamped, TwistWithCovarianceStamped, WrenchStamped
+from nav_msgs.msg import Odometry, Path
+from sensor_msgs.msg import JointState
 
-from auv_common import frames
+from auv_common import frames, wire
 from auv_common.frames import BASE_FRAME, MAP_FRAME
 from auv_common.nav_types import NavState, Reference
 from auv_common.stamps import NS_PER_S
@@ -123,34 +127,80 @@ def reference_to_odometry(ref: Reference, t_ns: int, map_frame: str = MAP_FRAME,
                           base_frame: str = BASE_FRAME) -> Odometry:
     """A guidance reference as Odometry: desired pose in `map`, feed-forward twist in `base_link`.
 
-    The leg course (Reference.course) rides in twist.angular.x/y, the reference's roll- and
-    pitch-rate feed-forward slots, which no law uses (references are level): the leg's unit
-    direction in map ENU, x = east = sin χ, y = north = cos χ; both 0 = no leg. A unit vector
-    rather than an angle, so an old reference (zeros) reads as "no course" and the pid law is
-    unaffected either way.
+    The leg the reference follows (Reference.course) is not in it: it travels on guidance/leg
+    (leg_to_path), joined by stamp (auv_common.wire).
     """
     half = 0.5 * ref.yaw
     q_ned = np.array([math.cos(half), 0.0, 0.0, math.sin(half)])
     velocity = np.concatenate([ref.velocity_body, [0.0, 0.0, ref.yaw_rate]])
-    msg = nav_state_to_odometry(NavState(ref.position_ned, q_ned, velocity), t_ns, map_frame=map_frame,
-                                base_frame=base_frame)
-    if ref.course is not None:
-        msg.twist.twist.angular.x = math.sin(ref.course)
-        msg.twist.twist.angular.y = math.cos(ref.course)
-    return msg
+    return nav_state_to_odometry(NavState(ref.position_ned, q_ned, velocity), t_ns, map_frame=map_frame,
+                                 base_frame=base_frame)
 
 
-def odometry_to_reference(msg: Odometry) -> Reference:
+def odometry_to_reference(msg: Odometry, leg: Path | None = None) -> Reference:
+    """The reference of an Odometry (reference_to_odometry), its course from the leg of the same step, if any."""
     state = odometry_to_nav_state(msg)
     w, _x, _y, z = state.quaternion
-    east, north = msg.twist.twist.angular.x, msg.twist.twist.angular.y
+    ends = None if leg is None else leg_from_path(leg)
     return Reference(
         position_ned=state.position_ned,
         yaw=frames.wrap_angle(2.0 * math.atan2(z, w)),
         velocity_body=state.velocity_body[:3].copy(),
         yaw_rate=float(state.velocity_body[5]),
-        course=math.atan2(east, north) if math.hypot(east, north) > 0.5 else None,
+        course=None if ends is None else wire.leg_course(*ends),
     )
+
+
+def leg_to_path(leg: tuple[np.ndarray, np.ndarray] | None, t_ns: int, map_frame: str = MAP_FRAME) -> Path:
+    """The active leg (start, end NED) as guidance/leg: a two-pose Path in map ENU; None = no pose (no leg)."""
+    path = Path()
+    path.header.stamp = time_msg(t_ns)
+    path.header.frame_id = map_frame
+    if leg is None:
+        return path
+    course = wire.leg_course(*leg)
+    yaw_enu = 0.5 * math.pi - course  # the course as a heading about map z (ENU: 0 = east, counter-clockwise)
+    for point in leg:
+        pose = PoseStamped()
+        pose.header = path.header
+        x, y, z = frames.ned_to_enu(point)
+        pose.pose.position.x, pose.pose.position.y, pose.pose.position.z = float(x), float(y), float(z)
+        pose.pose.orientation.w, pose.pose.orientation.z = math.cos(0.5 * yaw_enu), math.sin(0.5 * yaw_enu)
+        path.poses.append(pose)
+    return path
+
+
+def leg_problem(msg: Path) -> str:
+    """Why a guidance/leg message is not a leg ('' if it is): two poses or none (auv_common.wire.LEG_POSES)."""
+    if len(msg.poses) not in (0, len(wire.LEG_POSES)):
+        return f"a leg has {len(wire.LEG_POSES)} poses (start, end) or none, got {len(msg.poses)}"
+    return ""
+
+
+def leg_from_path(msg: Path) -> tuple[np.ndarray, np.ndarray] | None:
+    """Inverse of leg_to_path: (start, end) NED, or None for no leg. ValueError if it is not a leg."""
+    problem = leg_problem(msg)
+    if problem:
+        raise ValueError(problem)
+    if not msg.poses:
+        return None
+    start, end = (frames.enu_to_ned(np.array([p.pose.position.x, p.pose.position.y, p.pose.position.z]))
+                  for p in msg.poses)
+    return start, end
+
+
+def figures_to_msg(values: Mapping[str, float | None], t_ns: int) -> JointState:
+    """mission/figures: the figures (auv_common.wire.FIGURES) as numbers, stamped with the step."""
+    msg = JointState()
+    msg.header.stamp = time_msg(t_ns)
+    msg.name = list(wire.FIGURES)
+    msg.position = wire.figure_values(values)
+    return msg
+
+
+def figures_from_msg(msg: JointState) -> dict[str, float]:
+    """Inverse of figures_to_msg: {figure: value} (NaN = not known). ValueError if not this wire version's."""
+    return wire.figures_from(list(msg.name), list(msg.position))
 
 
 def wrench_to_msg(tau_frd: np.ndarray, t_ns: int, base_frame: str = BASE_FRAME) -> WrenchStamped:

@@ -39,6 +39,16 @@ class Diagnostics:
         self._values: dict[str, object] = {}
         self._events: list[DiagnosticStatus] = []
         self.rejected: dict[str, int] = {}
+        self._health_pub = None
+
+    def publish_health(self, publisher) -> None:  # noqa: ANN001 - an rclpy Publisher of DiagnosticArray
+        """Also publish the node's own status (no events) on `publisher` with every /diagnostics report.
+
+        /diagnostics is global and names the node only by its base name, so a fleet's estimators all
+        report as 'estimator'; the health topic is relative (namespaced) and its status carries the
+        node's full name and its namespace (auv_common.wire, estimator health).
+        """
+        self._health_pub = publisher
 
     def set_status(self, level: bytes, message: str, **values: object) -> None:
         self._level = level
@@ -80,6 +90,14 @@ class Diagnostics:
         msg.header.stamp = time_msg(t_ns)
         msg.status = [status, *self._events]
         self._pub.publish(msg)
+        if self._health_pub is not None:
+            health = DiagnosticArray()
+            health.header.stamp = msg.header.stamp
+            full = self._node.get_fully_qualified_name()
+            health.status = [DiagnosticStatus(level=status.level, name=full, message=status.message,
+                                              hardware_id=self._node.get_namespace().strip("/"),
+                                              values=status.values)]
+            self._health_pub.publish(health)
         self._events = []
         while self._next_ns <= t_ns:
             self._next_ns += self._period_ns
