@@ -15,6 +15,7 @@ import pytest
 from auv_bringup.graph import GraphRun, RunOptions
 from auv_common.bag import read_messages
 from auv_common.stamps import header_ns
+from auv_common.wire import figures_from
 
 pytestmark = pytest.mark.graph
 
@@ -26,11 +27,11 @@ def rudder_chatter(tmp, scenario: str) -> tuple[float, float]:
     summary = GraphRun(RunOptions(scenario=scenario, engine="batch", runs_dir=tmp, name=scenario,
                                   sim_time=SIM_TIME, progress=False)).execute()
     assert summary["error"] is None, summary["error"]
-    msgs = read_messages(tmp / scenario / "bag", ["/auv/actuators/command", "/auv/mission/status"])
+    msgs = read_messages(tmp / scenario / "bag", ["/auv/actuators/command", "/auv/mission/figures"])
     t = np.array([header_ns(m) for m in msgs["/auv/actuators/command"]]) / 1e9
     rudder = np.array([m.position[0] for m in msgs["/auv/actuators/command"]])[t >= STRAIGHT_FROM]
-    track = [float(kv.value) for m in msgs["/auv/mission/status"] if header_ns(m) / 1e9 >= STRAIGHT_FROM
-             for kv in m.status[0].values if kv.key == "cross_track"]
+    track = [figures_from(m.name, m.position)["cross_track"] for m in msgs["/auv/mission/figures"]
+             if header_ns(m) / 1e9 >= STRAIGHT_FROM]
     return float(np.mean(np.abs(np.diff(rudder)))), float(np.sqrt(np.mean(np.square(track))))
 
 
