@@ -8,6 +8,7 @@ included); a changed ROC gain changes only the steps after the swap; a bad optio
 from __future__ import annotations
 
 import csv
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -62,3 +63,26 @@ def test_bad_options_exit_2(bag: Path, capsys) -> None:
     assert rerun_main([str(bag), "--law", "lqr"]) == 2
     assert "unknown control law" in capsys.readouterr().err
     assert rerun_main([str(bag.parent / "nowhere" / "bag")]) == 2
+
+
+def test_a_bag_without_the_leg_is_refused_naming_the_wire_version(bag: Path, tmp_path, capsys) -> None:
+    """A bag recorded before wire version 2 has no guidance/leg: re-running the controller on it would
+    leave the cross-track laws without their course, so it is refused with one line."""
+    from rosbags.rosbag2 import Reader, StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_typestore
+
+    from auv_common import wire
+
+    run = tmp_path / "old"
+    shutil.copytree(bag.parent, run, ignore=shutil.ignore_patterns("bag"))
+    with Reader(bag) as reader, Writer(run / "bag", version=9, storage_plugin=StoragePlugin.MCAP) as writer:
+        store = get_typestore(Stores.ROS2_JAZZY)
+        kept = {c.id: writer.add_connection(c.topic, c.msgtype, typestore=store,
+                                            offered_qos_profiles=c.ext.offered_qos_profiles)
+                for c in reader.connections if c.topic != "/auv/guidance/leg"}
+        for conn, t, data in reader.messages():
+            if conn.id in kept:
+                writer.write(kept[conn.id], t, data)
+    assert rerun_main([str(run / "bag")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "/auv/guidance/leg" in err and f"wire version {wire.WIRE_VERSION}" in err
