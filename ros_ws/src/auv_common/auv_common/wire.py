@@ -105,9 +105,11 @@ FIGURE_MEANINGS: dict[str, str] = {
 
 # ---- estimator health (estimator/health) ---------------------------------------------------------
 # diagnostic_msgs/DiagnosticArray, relative (so /<ns>/estimator/health), published with each of the
-# estimator's /diagnostics reports (same stamp, same cadence), holding only the node's own status:
-# name = the node's full name ('/auv1/estimator'), hardware_id = its namespace ('auv1'), values as on
-# /diagnostics; `<sensor>` + HEALTH_ACCEPTED_SUFFIX counts the measurements of that sensor fused so far.
+# estimator's periodic /diagnostics reports (same stamp, once a second of sim time; not the extra
+# reports events force), holding only the node's own status: name = the node's full name
+# ('/auv1/estimator'), hardware_id = its namespace ('auv1'), values as on /diagnostics less the
+# rejected.* counters (foreign input leaves it as in a clean run); `<sensor>` + HEALTH_ACCEPTED_SUFFIX
+# counts the measurements of that sensor fused so far.
 HEALTH_ACCEPTED_SUFFIX = "_accepted"
 
 # ---- mission/status KeyValues (for people; the planner's first status) ----------------------------

@@ -42,11 +42,13 @@ class Diagnostics:
         self._health_pub = None
 
     def publish_health(self, publisher) -> None:  # noqa: ANN001 - an rclpy Publisher of DiagnosticArray
-        """Also publish the node's own status (no events) on `publisher` with every /diagnostics report.
+        """Also publish the node's own status on `publisher` with every periodic /diagnostics report.
 
         /diagnostics is global and names the node only by its base name, so a fleet's estimators all
         report as 'estimator'; the health topic is relative (namespaced) and its status carries the
-        node's full name and its namespace (auv_common.wire, estimator health).
+        node's full name and its namespace (auv_common.wire, estimator health). Only the periodic
+        reports, without events or `rejected.*` counters: a refused foreign message forces an extra
+        /diagnostics report, but leaves the health stream (and what supervision reads) as it was.
         """
         self._health_pub = publisher
 
@@ -77,7 +79,8 @@ class Diagnostics:
         self._events.append(DiagnosticStatus(level=level, name=self._name, message=message, hardware_id=self._name))
 
     def tick(self, t_ns: int, force: bool = False) -> None:
-        if not (force or self._events or t_ns >= self._next_ns):
+        periodic = t_ns >= self._next_ns
+        if not (force or self._events or periodic):
             return
         status = DiagnosticStatus(
             level=self._level,
@@ -90,13 +93,13 @@ class Diagnostics:
         msg.header.stamp = time_msg(t_ns)
         msg.status = [status, *self._events]
         self._pub.publish(msg)
-        if self._health_pub is not None:
+        if self._health_pub is not None and periodic:
             health = DiagnosticArray()
             health.header.stamp = msg.header.stamp
             full = self._node.get_fully_qualified_name()
             health.status = [DiagnosticStatus(level=status.level, name=full, message=status.message,
                                               hardware_id=self._node.get_namespace().strip("/"),
-                                              values=status.values)]
+                                              values=key_values(self._values))]
             self._health_pub.publish(health)
         self._events = []
         while self._next_ns <= t_ns:
