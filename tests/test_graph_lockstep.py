@@ -24,8 +24,9 @@ import numpy as np
 import pytest
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import PoseWithCovarianceStamped, TwistWithCovarianceStamped, WrenchStamped
+from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, TwistWithCovarianceStamped, WrenchStamped
 from nav_msgs.msg import Odometry
+from nav_msgs.msg import Path as PathMsg
 from rclpy.executors import SingleThreadedExecutor
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
@@ -44,6 +45,14 @@ STEP_NS = 100_000_000
 END_NS = round(SIM_TIME * 1e9)
 INJECTED = "injected"
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
+
+
+def _nan_pose() -> PoseStamped:
+    pose = PoseStamped()
+    pose.pose.position.x = math.nan
+    return pose
+
+
 # The lockstep inputs a node consumes, with a way to make each message non-finite.
 INPUTS = {
     "/auv/imu/data": (Imu, lambda m: setattr(m.angular_velocity, "x", math.nan)),
@@ -53,6 +62,7 @@ INPUTS = {
     "/auv/sim/step": (DiagnosticArray, None),
     "/auv/odometry/filtered": (Odometry, lambda m: setattr(m.pose.pose.position, "y", math.nan)),
     "/auv/guidance/reference": (Odometry, lambda m: setattr(m.pose.pose.position, "y", math.nan)),
+    "/auv/guidance/leg": (PathMsg, lambda m: m.poses.extend([_nan_pose(), PoseStamped()])),
     "/auv/control/wrench": (WrenchStamped, lambda m: setattr(m.wrench.force, "x", math.nan)),
     "/auv/actuators/state": (JointState, lambda m: setattr(m, "effort", [math.nan] * 7)),
 }
@@ -176,6 +186,7 @@ TYPESTORE_TYPES = {
     "/auv/sim/step": "diagnostic_msgs/msg/DiagnosticArray",
     "/auv/odometry/filtered": "nav_msgs/msg/Odometry",
     "/auv/guidance/reference": "nav_msgs/msg/Odometry",
+    "/auv/guidance/leg": "nav_msgs/msg/Path",
     "/auv/control/wrench": "geometry_msgs/msg/WrenchStamped",
     "/auv/actuators/state": "sensor_msgs/msg/JointState",
     "/diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
