@@ -23,6 +23,7 @@ nav:
   - Architecture: architecture.md
   - Adding a swappable part: swappable-parts.md
   - Lockstep and determinism: lockstep.md
+  - Wire conventions: wire.md
   - Estimator: estimator.md
   - Control laws: control-laws.md
   - Guidance: guidance.md
