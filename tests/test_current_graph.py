@@ -66,3 +66,31 @@ def test_current_estimate_converges_through_the_graph(tmp_path: Path, scenario: 
     assert after.max() <= CONVERGED
     # the filter's own sigma is honest: the settled RMS error is of the order of the reported sigma
     assert math.sqrt(np.mean(error[settled] ** 2)) <= 3.0 * np.median(sigma[settled])
+
+
+F2_MODEL = 0.6291  # L: eq. 3.12 for the plain law at k_n = 2, φ = 0.5 in V_c = 2 ft/s (6-DOF core 0.6291 L)
+
+
+def _plain_offset(tmp_path: Path, name: str, extra: dict) -> float:
+    """|steady cross-track| (L) of repro_f2_plain_kn2 over the last 40 s of a 120 s flight (from the bag's truth)."""
+    from auv_bringup.reproduce.cases import L, _cross_track
+    from auv_bringup.reproduce.figures import steady_value
+    from auv_bringup.reproduce.flight import read_flight
+
+    s = GraphRun(RunOptions(name=name, scenario="repro_f2_plain_kn2", sim_time=120.0, runs_dir=tmp_path,
+                            progress=False, engine="batch", extra_parameters=extra)).execute()
+    assert s["error"] is None, s["error"]
+    t, e = _cross_track(read_flight(tmp_path / name), 0)
+    return abs(steady_value(t, e, 40.0)) / L
+
+
+def test_the_controller_takes_the_estimate_and_the_plain_law_holds_the_thesis_offset(tmp_path: Path) -> None:
+    """Chism's plain law (F2) steers on v through the water. Fed the estimator's current (the controller's
+    current_input, on by default with a water-track DVL) its steady offset is eq. 3.12's; with the input off it
+    flies the EKF's over-ground sway, which carries the current, and the offset moves away from it."""
+    with_estimate = _plain_offset(tmp_path, "with", {})
+    without = _plain_offset(tmp_path, "without", {"controller": {"current_input": False}})
+    print(f"\nF2 plain k_n = 2: steady offset {with_estimate:.4f} L with the estimate, {without:.4f} L without; "
+          f"model {F2_MODEL} L")
+    assert abs(with_estimate - F2_MODEL) < abs(without - F2_MODEL)
+    assert with_estimate == pytest.approx(F2_MODEL, rel=0.05)

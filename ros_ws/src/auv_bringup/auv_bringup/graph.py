@@ -78,15 +78,16 @@ def recorded_topics(namespace: str = DEFAULT_NAMESPACE, optional: tuple[str, ...
 
 
 def lockstep_consumers(namespace: str = DEFAULT_NAMESPACE, torpedo: bool = False,
-                       optional: tuple[str, ...] = ()) -> dict[str, tuple[str, ...]]:
+                       optional: tuple[str, ...] = (), controller_current: bool = True) -> dict[str, tuple[str, ...]]:
     """Resolved lockstep topic -> the nodes that consume it (torpedo vehicles: the thrusters read the estimate).
 
-    A vehicle's optional sensor topics and the current appear only when it has them (`optional`).
+    A vehicle's optional sensor topics and the current appear only when it has them (`optional`); the
+    current goes to the planner and, unless `controller_current` is False (its current_input off), the controller.
     """
     table = {**_CONSUMERS, **(_TORPEDO_CONSUMERS if torpedo else {})}
     table = {t: nodes for t, nodes in table.items() if t not in _OPTIONAL_TOPICS or t in optional}
     if _t.CURRENT in optional:
-        table[_t.CURRENT] = ("planner",)
+        table[_t.CURRENT] = ("planner", "controller") if controller_current else ("planner",)
     return {_t.resolve(topic, namespace): nodes for topic, nodes in table.items()}
 
 
@@ -947,7 +948,7 @@ class GraphRun:
 
         optional = self.optional_topics()
         consumers = lockstep_consumers(self.options.namespace, torpedo=isinstance(self.vehicle, NpsAuv2Params),
-                                       optional=optional)
+                                       optional=optional, controller_current=self.controller_joins_current())
         counts = {topic: len(nodes) + 1 for topic, nodes in consumers.items()}
         for topic in recorded_topics(self.options.namespace, optional):
             counts.setdefault(topic, 1)
@@ -966,6 +967,12 @@ class GraphRun:
                                                         **self.options.extra_parameters.get("estimator", {})}.items()
                if k.startswith("ekf.")}
         return estimates_current(ekf, self.scenario.vehicle_params().sensors)
+
+    def controller_joins_current(self) -> bool:
+        """The controller takes the estimated current (current_input): whenever it is estimated, unless the
+        run's programmatic extra parameters turn it off (a with/without comparison; params files cannot)."""
+        wanted = self.options.extra_parameters.get("controller", {}).get("current_input", True)
+        return self.estimates_current() and bool(wanted)
 
     def optional_topics(self) -> tuple[str, ...]:
         """This vehicle's optional topics (relative): its water-track DVL's and, if estimated, the current."""
@@ -1023,8 +1030,9 @@ class GraphRun:
             "planner": {"mission": mission, "vehicle": vehicle, **sim_time},
             "controller": {"controller": o.controller, "vehicle": vehicle, **sim_time},
         }
-        if self.estimates_current():  # absent otherwise: the planner's default (False), the params as before
+        if self.estimates_current():  # absent otherwise: the nodes' default (False), the params as before
             params["planner"]["current_input"] = True
+            params["controller"]["current_input"] = self.controller_joins_current()
         reports = failure_reports_parameter(self.scenario.faults.reports())
         if reports:  # an empty list in a params file has no type for rcl; the default is already []
             params["thrusters"]["failure_reports"] = reports

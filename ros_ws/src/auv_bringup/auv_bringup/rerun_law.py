@@ -43,12 +43,15 @@ def law_params(values: dict, laws: list[str]) -> dict[str, dict]:
 
 def rerun(bag: Path, namespace: str, values: dict) -> dict[int, np.ndarray]:
     """{stamp: wrench FLU} the controller node publishes with parameters `values` on the recorded
-    estimate and reference (auv_bringup.batch.replay_node: the node that flew, on a bus of its own)."""
+    estimate and reference, and current when it joined one (auv_bringup.batch.replay_node: the node that
+    flew, on a bus of its own)."""
     from geometry_msgs.msg import WrenchStamped
 
     from auv_bringup.batch import recorded_messages, replay_node
 
     inputs = [f"/{namespace}/odometry/filtered", f"/{namespace}/guidance/reference"]
+    if values.get("current_input"):  # the controller joined the estimator's current too (recorded)
+        inputs.append(f"/{namespace}/current")
     wrench = f"/{namespace}/control/wrench"
     out = replay_node("auv_control.controller_node", f"/{namespace}", values, recorded_messages(bag, inputs),
                       {wrench: WrenchStamped})

@@ -1,7 +1,8 @@
 """Controller node: runs the control law named by the `controller` parameter.
 
 For each step t_k it waits for both the filtered odometry and the guidance reference stamped
-t_k, then publishes exactly one body wrench stamped t_k. Inputs with another stamp (stale,
+t_k (and, with `current_input`, the estimator's water current of that stamp, which fills
+NavState.current_ned for the law), then publishes exactly one body wrench stamped t_k. Inputs with another stamp (stale,
 duplicate, injected) are refused and counted on /diagnostics; a non-finite input is refused
 and, if no valid one follows within the lockstep grace, the last valid value is used (before
 any valid state or reference the wrench is zero). A non-finite law output is never sent: the
@@ -21,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticStatus
-from geometry_msgs.msg import WrenchStamped
+from geometry_msgs.msg import TwistWithCovarianceStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.parameter import Parameter
@@ -56,6 +57,7 @@ from auv_control.staleness import ERROR, OK, WARN, StalenessGate, default_max_ag
 
 TOPIC_ODOM = topics.ESTIMATE
 TOPIC_REF = topics.REFERENCE
+TOPIC_CURRENT = topics.CURRENT
 CONTROLLER_SPECS = spec_table(CONTROLLER_PARAMETERS)
 
 
@@ -83,11 +85,14 @@ class ControllerNode(GraphNode):
 
         self.last_state = None
         self.last_reference = None
+        self.last_current: TwistWithCovarianceStamped | None = None
         self.last_ns: int | None = None
         self.switches = 0
         self.diagnostics = Diagnostics(self)
         self.port = LockstepPort(self, self.diagnostics)
-        self.join = StepJoin((TOPIC_ODOM, TOPIC_REF), self.port.step_ns)
+        self.current_input = bool(self.get_parameter("current_input").value)
+        inputs = (TOPIC_ODOM, TOPIC_REF, *((TOPIC_CURRENT,) if self.current_input else ()))
+        self.join = StepJoin(inputs, self.port.step_ns)
         self.base_frame = frame_ids(self)[1]
         self.pub = self.port.publisher(WrenchStamped, topics.WRENCH)
         self.diagnostics.set_status(DiagnosticStatus.OK, f"controller {name}", controller=name)
@@ -96,6 +101,9 @@ class ControllerNode(GraphNode):
             return
         self.port.subscription(Odometry, TOPIC_ODOM, lambda m: self._on_input(TOPIC_ODOM, m))
         self.port.subscription(Odometry, TOPIC_REF, lambda m: self._on_input(TOPIC_REF, m))
+        if self.current_input:
+            self.port.subscription(TwistWithCovarianceStamped, TOPIC_CURRENT,
+                                   lambda m: self._on_input(TOPIC_CURRENT, m))
         self.port.waiting_for = lambda: (f"step {self.join.expected_ns / 1e9:.3f} s: "
                                          f"{', '.join(map(self.port.resolve, self.join.missing())) or 'nothing'}")
 
@@ -181,7 +189,7 @@ class ControllerNode(GraphNode):
 
     # ------------------------------------------------------------------ lockstep
 
-    def _on_input(self, topic: str, msg: Odometry) -> None:
+    def _on_input(self, topic: str, msg: Odometry | TwistWithCovarianceStamped) -> None:
         problem = non_finite_problem(msg)
         stamp = stamp_to_ns(msg.header.stamp)
         self.port.offer(topic, stamp, msg, lambda: self.join.offer(topic, stamp, msg, problem))
@@ -190,8 +198,10 @@ class ControllerNode(GraphNode):
     def _compute(self) -> None:
         """Answer the awaited step once: the law on the step's inputs (or the last valid ones)."""
         t_ns, inputs = self.join.take()
+        if inputs.get(TOPIC_CURRENT) is not None:
+            self.last_current = inputs[TOPIC_CURRENT]
         if inputs[TOPIC_ODOM] is not None:
-            self.last_state = odometry_to_nav_state(inputs[TOPIC_ODOM])
+            self.last_state = odometry_to_nav_state(inputs[TOPIC_ODOM], self.last_current)
         if inputs[TOPIC_REF] is not None:
             self.last_reference = odometry_to_reference(inputs[TOPIC_REF])
         nominal_dt = 1.0 / float(self.get_parameter("control_rate").value)
@@ -229,6 +239,8 @@ class ControllerNode(GraphNode):
         self._gate_level = WARN
         self.port.subscription(Odometry, TOPIC_ODOM, self._on_estimate_free)
         self.port.subscription(Odometry, TOPIC_REF, self._on_reference_free)
+        if self.current_input:
+            self.port.subscription(TwistWithCovarianceStamped, TOPIC_CURRENT, self._on_current_free)
         self.port.waiting_for = lambda: "nothing (free-running: law on a timer)"
         self.diagnostics.update_values(max_age=max_age_ns / 1e9)
         self._control_timer = self.create_timer(period_ns / 1e9, self._on_control_timer)
@@ -236,8 +248,17 @@ class ControllerNode(GraphNode):
     def _on_estimate_free(self, msg: Odometry) -> None:
         problem = non_finite_problem(msg)
         now_ns = self.get_clock().now().nanoseconds
-        reason = problem or self.gate.offer_estimate(stamp_to_ns(msg.header.stamp), odometry_to_nav_state(msg), now_ns)
+        reason = problem or self.gate.offer_estimate(stamp_to_ns(msg.header.stamp),
+                                                     odometry_to_nav_state(msg, self.last_current), now_ns)
         self.port.refuse(TOPIC_ODOM, reason)
+
+    def _on_current_free(self, msg: TwistWithCovarianceStamped) -> None:
+        """Free-running: the newest valid current goes with the next estimate (as the planner's)."""
+        problem = non_finite_problem(msg)
+        if problem:
+            self.port.refuse(TOPIC_CURRENT, problem)
+        else:
+            self.last_current = msg
 
     def _on_reference_free(self, msg: Odometry) -> None:
         problem = non_finite_problem(msg)

@@ -85,6 +85,11 @@ def controller_parameters(vehicle: object = None) -> tuple[ParamSpec, ...]:
         ParamSpec("law_schedule", [], "Law swaps at sim times, entries 'law@seconds' (e.g. roc@30): from the first "
                   "step stamped >= seconds that law runs, seeded bumplessly. Bringup fills it from the scenario's "
                   "control.law_schedule.", type="string_array", pattern=LAW_SCHEDULE_PATTERN, read_only=True),
+        ParamSpec("current_input", False, "Join the estimator's water current (`current`, stamped as the estimate) "
+                  "each step and give it to the law in the state (NavState.current_ned): the SDV laws then use "
+                  "velocities through the water and the current laws its v_c in place of their own (observer, "
+                  "known current). Bringup sets it when the estimator estimates the current (a water-track DVL).",
+                  read_only=True),
         *laws,
         *free_running_parameters(),
         ParamSpec("free_running.max_age", None, "Free-running: oldest estimate or reference the law may fly on, s; "

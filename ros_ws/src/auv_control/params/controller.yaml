@@ -60,6 +60,14 @@
     # accepts: matches [a-z_0-9]+@[0-9]+(\.[0-9]+)?([eE][-+]?[0-9]+)?; read-only: yes
     # law_schedule: []  # set by bringup: --scenario (control.law_schedule)
 
+    # Join the estimator's water current (`current`, stamped as the estimate) each step and give it to the law
+    # in the state (NavState.current_ned): the SDV laws then use velocities through the water and the current
+    # laws its v_c in place of their own (observer, known current). Bringup sets it when the estimator
+    # estimates the current (a water-track DVL).
+    # type: bool; unit: -; default: false
+    # accepts: any bool; read-only: yes
+    # current_input: false  # set by bringup: the estimator's ekf.estimate_current (with a vehicle whose DVL has a water track)
+
     # Surge: outer P gain: position/heading error to velocity set-point, 1/s.
     # type: double; unit: 1/s; default: 0.4
     # accepts: [0, 10]; read-only: no (may change live)

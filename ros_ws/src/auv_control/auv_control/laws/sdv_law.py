@@ -18,9 +18,13 @@ course (station, homing, hold) the law steers to the reference yaw with y = 0. A
 
 Velocities are through the water (`velocity_through_water`): Chism's u, v, r are the vehicle's
 relative to the water (notes §1.5), the estimator's are over ground. The difference is the water
-current the state carries: a NavState with a `current` attribute (world NED, m/s) has it subtracted;
-today's NavState carries none, so the current is zero and over ground = through the water (exact in
-still water; in a current the DEC observer's v̂_c absorbs the difference, as Chism's does).
+current the state carries: NavState.current_ned (world NED, m/s), the estimator's estimate when the
+vehicle has a water-track DVL (the controller's `current_input` joins it), is subtracted. The laws whose
+design uses the current (compensation, dec, modified_dec) take v_c from that estimate too, rotated onto
+the leg (LegMeasurement.current), in place of their own: the compensation law's `current.north/east`,
+the DEC laws' observer v̂ and v̂_c. Without an estimate (current_ned None) nothing changes: velocities are
+over ground (exact in still water) and each law keeps its own current, the observer absorbing the
+difference as Chism's does; the observer is stepped either way, so it is the fallback at any step.
 
 Depth and pitch through the stern planes (bow planes follow as δb = −δs in the actuation): a
 cascade θ_d = clamp(k_z (z − z_d) + θ_ff, ±θ_max), δs = −sgn(M_δ)(k_θ (θ − θ_d) + k_q q). The
@@ -166,26 +170,26 @@ def steering_from_params(vehicle: Any, variant: str, p: Mapping[str, float], law
     return SteeringCore(model, gains, settings)
 
 
-def current_of(state: NavState) -> np.ndarray:
-    """The water current (world NED, m/s, 3 entries) the state carries; zero when it carries none.
+def current_of(state: NavState) -> np.ndarray | None:
+    """The water current (world NED, m/s, 3 entries) the state carries, None when it carries none.
 
-    The interface for the estimator's current estimate: a `current` attribute of the state (2 or 3
-    entries, NED). Today's NavState has no such field, so this is zero (module docstring).
+    NavState.current_ned: the estimator's estimate (2 or 3 entries), None without one; a non-finite
+    estimate counts as none (the law falls back on its own current).
     """
-    value = getattr(state, "current", None)
+    value = getattr(state, "current_ned", None)
     if value is None:
-        return np.zeros(3)
+        return None
     c = np.asarray(value, dtype=float).reshape(-1)[:3]
     out = np.zeros(3)
     out[: c.size] = c
-    return out if np.all(np.isfinite(out)) else np.zeros(3)
+    return out if np.all(np.isfinite(out)) else None
 
 
 def velocity_through_water(state: NavState) -> np.ndarray:
     """[u, v, w, p, q, r] relative to the water: the body velocity over ground minus the current in body axes."""
     nu = np.array(state.velocity_body, dtype=float).reshape(6)
     current = current_of(state)
-    if np.any(current):
+    if current is not None:
         nu[:3] -= rotation_matrix(np.asarray(state.quaternion, dtype=float)).T @ current
     return nu
 
@@ -205,8 +209,10 @@ def leg_measurement(state: NavState, ref: Reference) -> tuple[LegMeasurement, tu
         y = float(p[:2] @ n) - offset
         x = float(p[:2] @ t)
         key = (round(course, 9), round(offset, 6))
+    current = current_of(state)
     meas = LegMeasurement(heading_error=wrap_angle(yaw - course), v=float(nu[1]) / FT, r=float(nu[5]),
-                          y=y / FT, x=x / FT, u=float(nu[0]) / FT, course=course)
+                          y=y / FT, x=x / FT, u=float(nu[0]) / FT, course=course,
+                          current=None if current is None else (float(current[0]) / FT, float(current[1]) / FT))
     return meas, key
 
 

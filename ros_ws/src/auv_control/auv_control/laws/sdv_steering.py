@@ -13,6 +13,9 @@ to the right of the leg, the `track.Leg.cross_track` sign, which is Chism's y wi
   dec (5.29)                   x = [ψ, v̂, r, y],      ξ = 0, v̂, v̂_c from the observer
   modified_dec (5.30/5.31)     x = [ψ, v̂, r, y],      ξ > 0, v̂, v̂_c from the observer
 
+With an estimated current (LegMeasurement.current, the estimator's), the current variants take v_c
+from it and v as measured (through the water); the observer still runs, the fallback without one.
+
 The ξ terms are added without the (sᵀb)⁻¹ factor, as printed and coded (notes §7 item 4), and the
 compensation term of 5.31 uses k1 + ξ s1 (notes §3.8: Appendix A's k1 alone leaves an offset).
 v_c/u is clamped to [−1, 1] before the arcsine (§7 item 5). `SteeringCore` adds the integrator, the
@@ -81,6 +84,14 @@ class LegMeasurement:
     x: float              # along-track position, ft (any fixed origin on the leg's line)
     u: float              # surge through the water, ft/s
     course: float         # α, rad (NED)
+    current: tuple[float, float] | None = None  # estimated water current (north, east), ft/s; None: none flown
+
+    def cross_current(self) -> float | None:
+        """The estimated current across the leg (v_c, ft/s, positive right), None without an estimate."""
+        if self.current is None:
+            return None
+        north, east = self.current
+        return east * math.cos(self.course) - north * math.sin(self.course)
 
 
 class CurrentObserver:
@@ -238,7 +249,11 @@ class SteeringCore:
         st = self.settings
         v, ratio = meas.v, None
         vc = 0.0
-        if self.observer is not None:
+        estimate = meas.cross_current() if st.variant in CURRENT_VARIANTS else None
+        if estimate is not None:  # the estimator's current, v measured through the water
+            vc = estimate
+            ratio = vc / max(meas.u, MIN_SPEED)
+        elif self.observer is not None:
             v, vc, _ = self.observer.estimates(meas)
             ratio = vc / max(meas.u, MIN_SPEED)
         elif st.variant == "compensation":

@@ -14,7 +14,8 @@ planner reads it off the actuation's command topic, one step old in lockstep), t
 the controller's own, stepped with the same measurements and the same rudder one step later, so its
 v̂ and v̂_c are the controller's (a copy fed with its OWN rudder would be an open-loop unstable mirror:
 measured, from identical inputs it drifted to 2.4 ft/s of phantom current within 30 s of a lane change).
-Without the rudder it falls back to the sway MEASURED (the v_c channel alone).
+Without the rudder it falls back to the sway MEASURED (the v_c channel alone). With the estimator's
+current in the state (NavState.current_ned), DR99 takes v_c from it, as the controller's law then does.
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ import numpy as np
 
 from auv_common.nav_types import NavState, Reference
 from auv_control.laws.sdv_law import SDV_LAWS, leg_measurement, steering_from_params
-from auv_control.laws.sdv_steering import CurrentObserver, LegMeasurement, sliding_command
+from auv_control.laws.sdv_steering import CURRENT_VARIANTS, CurrentObserver, LegMeasurement, sliding_command
 
 
 class CrossTrackPredictor:
@@ -52,7 +53,10 @@ class CrossTrackPredictor:
         ratio = None
         beta = there.course
         v = there.v
-        if self.observer is not None:
+        estimate = there.cross_current() if st.variant in CURRENT_VARIANTS else None
+        if estimate is not None:  # the estimator's current, as the law takes it (sdv_steering)
+            ratio = estimate / max(there.u, 0.1)
+        elif self.observer is not None:
             north, east = self.observer.global_current(here)
             ratio = (east * math.cos(beta) - north * math.sin(beta)) / max(there.u, 0.1)
         elif st.variant == "compensation":
