@@ -74,28 +74,41 @@ def _plan_plot(title: str, flights: dict[str, Flight], labels: dict[str, str]) -
 
 # ---------------------------------------------------------------------------- Chism (seed 000)
 
+def _law_sway(f: Flight, late: np.ndarray) -> tuple[float, bool]:
+    """(mean sway v the law was given on the `late` steps, ft/s; True when through the water).
+
+    With the estimator's current in the bag (a water-track DVL; the controller joins it) the SDV laws
+    fly the EKF's velocity minus that current in body axes; without, the EKF's velocity over ground."""
+    v = f.estimate_velocity[late, 1]
+    if f.current_estimate.shape[0] != f.t.shape[0] or not np.any(np.isfinite(f.current_estimate[late, 0])):
+        return float(np.nanmean(v)) / FT, False
+    c = f.current_estimate[late]
+    c_body_y = -np.sin(f.yaw[late]) * c[:, 0] + np.cos(f.yaw[late]) * c[:, 1]
+    return float(np.nanmean(v - c_body_y)) / FT, True
+
+
 def _sway_cause(f: Flight, window: float = 50.0, k_n: float | None = None) -> str:
-    """Why the cross-track laws' steady states move in a current: the v they are given is over ground.
+    """What the cross-track laws' sway v is in a current, beside the thesis's (through the water).
 
     With k_n (the plain law), eq. 3.12 redone with that v in the law gives the offset it implies:
     δ_s = 0 = k1ψ_s + k2 v + k_n σ_s/φ, σ_s = s1ψ_s + s2 v + s4 y_s, ψ_s = −A_s."""
     late = f.t >= f.t[-1] - window
     c_body_y = -np.sin(f.yaw[late]) * f.current_ned[0] + np.cos(f.yaw[late]) * f.current_ned[1]
-    law_v = float(np.nanmean(f.estimate_velocity[late, 1])) / FT
+    law_v, through_water = _law_sway(f, late)
     water_v = float(np.mean(f.velocity[late, 1] - c_body_y)) / FT
-    text = (f"the law's sway v is the EKF's velocity over ground (bottom-track DVL): {law_v:.2f} ft/s on the steady "
-            f"leg, where the thesis's (and the 6-DOF core's) v through the water is {water_v:.2f} ft/s")
+    given = ("the EKF's velocity minus the estimated current (through the water)" if through_water else
+             "the EKF's velocity over ground (bottom-track DVL; no current estimate flown)")
+    text = (f"the law's sway v is {given}: {law_v:.2f} ft/s on the steady leg, where the thesis's (and the 6-DOF "
+            f"core's) v through the water is {water_v:.2f} ft/s")
     if k_n is None:
-        return text + "; k2·v then biases the rudder and the sliding surface"
+        return text + ("" if through_water else "; k2·v then biases the rudder and the sliding surface")
     from auv_common.vehicle import load_vehicle
     from auv_control.laws.sdv_design import design_gains, design_model
 
     g = design_gains(design_model(load_vehicle("sdv")), 6.0, [-0.35, -0.36, -0.37])
     k1, k2, s1, s2, s4 = g.k[0], g.k[1], g.s[0], g.s[1], g.s[3]
     y_s = (-(-k1 * A_S + k2 * law_v) * 0.5 / k_n + s1 * A_S - s2 * law_v) / s4 / 17.4
-    return text + (f"; eq. 3.12 redone with that v in the law gives y_s = {y_s:.3f} L (the linear model with "
-                   "the over-ground v moves the offset the same way, further than measured: the main cause, not "
-                   "yet the whole account)")
+    return text + f"; eq. 3.12 redone with that v in the law gives y_s = {y_s:.3f} L"
 
 
 def _steady_y(f: Flight, window: float = 50.0) -> float:
@@ -136,6 +149,24 @@ def f3(flights: dict[str, Flight]):
                               levels=(("Fig. 11: 0.7765 L", 0.7765),))]
 
 
+def _dec_residual(f: Flight, window: float = 50.0) -> str:
+    """Why the DEC law's settled |y| is not zero: what it was given (estimated position, current, sway)."""
+    late = f.t >= f.t[-1] - window
+    on = _on_leg(f, 0) & late
+    est = float(np.mean([f.legs[0].cross_track(p) for p in f.estimate[on]])) / L if np.any(on) else math.nan
+    truth = float(np.mean([f.legs[0].cross_track(p) for p in f.position[on]])) / L if np.any(on) else math.nan
+    law_v, through_water = _law_sway(f, late)
+    if not through_water:
+        return _sway_cause(f) + "; the observer takes that v for the vehicle's own"
+    c = np.nanmean(f.current_estimate[late], axis=0)
+    course = f.legs[0].course
+    across = (-(c[0] - f.current_ned[0]) * math.sin(course) + (c[1] - f.current_ned[1]) * math.cos(course)) / FT
+    return (f"the truth settles {truth:+.4f} L off the leg and the estimate {est:+.4f} L: the law holds its estimated "
+            f"position off the line, fed the estimator's current ({across:+.4f} ft/s across the leg against the "
+            f"truth) and its sway through the water ({law_v:+.4f} ft/s); the 6-DOF core (true velocities through the "
+            f"water, with or without the fin servo) is below 0.001 L by then")
+
+
 def f4(flights: dict[str, Flight]):
     t, e = _cross_track(flights["dec"], 0)
     end = abs(fig.steady_value(t, e, 50.0)) / L
@@ -143,9 +174,9 @@ def f4(flights: dict[str, Flight]):
     y = _steady_y(flights["mdec"])
     measures = [
         Measure("DEC k_n = 2: |y| settled", end, "y → 0 (Fig. 20, ≈ Fig. 17)", "< 0.005 L", below(0.005),
-                f"{end:.4f} L", why=_sway_cause(flights["dec"])),
+                f"{end:.4f} L", why=_dec_residual(flights["dec"])),
         Measure("DEC k_n = 2: overshoot", over, "no overshoot (Fig. 17/20)", "< 0.01 L", below(0.01), f"{over:.3f} L",
-                why=_sway_cause(flights["dec"]) + " and the observer, which takes that v for the vehicle's own"),
+                why=_sway_cause(flights["dec"])),
         Measure("modified DEC ξ = 0.5, k_n = 0.2: steady y_s", y, "0.627 L (Fig. 25; notes §4.7 [D])", "±5 %",
                 within(0.627, rel=0.05), f"{y:.4f} L", why=_sway_cause(flights["mdec"])),
     ]
@@ -237,7 +268,10 @@ def f6(flights: dict[str, Flight]):
         over = _new_leg_overshoot(f, 1) / L
         measures.append(Measure(f"{angle}° turn: overshoot", over, "no overshoot (Figs. 29/31/33)", "< 0.01 L",
                                 below(0.01), f"{over:.3f} L",
-                                why=f"the straight-leg limit cycle of the servo-lagged φ = 0.5 rudder carries on "
+                                why="the fin servo's lag (0.5 s, 0.5 rad/s), absent from the thesis's plant, in "
+                                    "the hard turn: the 6-DOF core with the graph's servo overshoots the corner "
+                                    "about as much (tests/test_sdv_graph_model.py prints both)" if angle == 90 else
+                                    f"the straight-leg limit cycle of the servo-lagged φ = 0.5 rudder carries on "
                                     f"on the new leg ({_limit_cycle(f, 1)})"))
     turns = {k: f"{TURN_MODEL[k][0]}°" for k in TURN_MODEL if k in flights}
     if turns:

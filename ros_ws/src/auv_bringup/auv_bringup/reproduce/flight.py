@@ -1,13 +1,13 @@
 """A recorded run's series, read from its bag: the ground truth and what the graph did at each step.
 
 Every figure `auv reproduce` prints is computed from these arrays, which come only from the bag
-(ground truth odometry, the planner's status and reference, the actuators, the estimate, the raw
-USBL fixes) and the run's own copy of its mission (runs/<name>/config/mission.yaml).
+(ground truth odometry, the planner's status and reference, the actuators, the estimate and the
+estimated current, the raw USBL fixes) and the run's own copy of its mission (runs/<name>/config/mission.yaml).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -43,6 +43,8 @@ class Flight:
     usbl: np.ndarray  # (u, 3) raw USBL fixes, NED m
     mission: Mission
     legs: list[Leg]  # leg 0 from the position at the planner's first status
+    # (n, 3) the estimator's water current, NED m/s (NaN where none); (0, 3) when the run estimated none
+    current_estimate: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
 
     def completed_at(self) -> float | None:
         done = [i for i, s in enumerate(self.state) if s == "completed"]
@@ -76,14 +78,14 @@ def _current_ned(scenario: Path) -> np.ndarray:
 
 def read_flight(run_dir: Path, namespace: str = topics.DEFAULT_NAMESPACE) -> Flight:
     """The series of the run in `run_dir` (its bag/ and config/mission.yaml)."""
-    from auv_common.ros.conversions import odometry_to_nav_state, odometry_to_reference
+    from auv_common.ros.conversions import current_from_msg, odometry_to_nav_state, odometry_to_reference
 
     run_dir = Path(run_dir)
     bag = run_dir / "bag"
     names = {key: topics.resolve(t, namespace) for key, t in (
         ("truth", topics.GROUND_TRUTH), ("status", topics.MISSION_STATUS), ("ref", topics.REFERENCE),
         ("estimate", topics.ESTIMATE), ("sat", topics.ACTUATOR_SATURATION), ("command", topics.ACTUATOR_COMMAND),
-        ("usbl", topics.USBL))}
+        ("usbl", topics.USBL), ("current", topics.CURRENT))}
     data = read_messages(bag, names.values())
     truth_msgs = sorted(data[names["truth"]], key=header_ns)
     stamps = [header_ns(m) for m in truth_msgs]
@@ -122,6 +124,11 @@ def read_flight(run_dir: Path, namespace: str = topics.DEFAULT_NAMESPACE) -> Fli
         i = index.get(header_ns(m))
         if i is not None:
             saturated[i] = any(v > 0.5 for v in m.effort)
+    current_estimate = np.full((n, 3), np.nan) if data.get(names["current"]) else np.zeros((0, 3))
+    for m in data.get(names["current"], []):
+        i = index.get(header_ns(m))
+        if i is not None:
+            current_estimate[i] = current_from_msg(m)
     commands = sorted(data[names["command"]], key=header_ns)
     command_t = np.array([header_ns(m) / 1e9 for m in commands])
     command_position = np.array([list(m.position) for m in commands], dtype=float) if commands else np.zeros((0, 0))
@@ -137,4 +144,4 @@ def read_flight(run_dir: Path, namespace: str = topics.DEFAULT_NAMESPACE) -> Fli
     current = _current_ned(run_dir / "config" / "scenario.yaml")
     return Flight(run_dir.name, run_dir, np.array(stamps) / 1e9, position, yaw, leg, state, reason, reference,
                   estimate, velocity, estimate_velocity, current, saturated, command_t, command_position, usbl_t,
-                  usbl, mission, legs)
+                  usbl, mission, legs, current_estimate)

@@ -12,7 +12,7 @@ control:
 initial_state: {x: 0.0, y: 0.0, depth: 10.0, yaw: 1.5707963267948966, body_velocity: [1.8288, 0.0, 0.0, 0.0, 0.0, 0.0]}
 environment:
   current: {type: constant, velocity: [0.6096, 0.0000, 0.0]}   # map ENU, m/s
-duration: 150
+duration: 400   # the integral pole (-0.05/s) settles after the overshoot: 400 s as the 6-DOF core test
 seed: 1
 control_rate: 10
 physics_rate: 100
