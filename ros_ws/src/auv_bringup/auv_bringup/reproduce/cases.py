@@ -163,8 +163,10 @@ def _dec_residual(f: Flight, window: float = 50.0) -> str:
     across = (-(c[0] - f.current_ned[0]) * math.sin(course) + (c[1] - f.current_ned[1]) * math.cos(course)) / FT
     return (f"the truth settles {truth:+.4f} L off the leg and the estimate {est:+.4f} L: the law holds its estimated "
             f"position off the line, fed the estimator's current ({across:+.4f} ft/s across the leg against the "
-            f"truth) and its sway through the water ({law_v:+.4f} ft/s); the 6-DOF core (true velocities through the "
-            f"water, with or without the fin servo) is below 0.001 L by then")
+            f"truth: as an uncompensated current, at eq. 3.12's 0.6291 L per 1.4142 ft/s, "
+            f"{abs(across) * 0.6291 / 1.4142:.4f} L) and its sway through the water ({law_v:+.4f} ft/s); the "
+            f"servo-lagged φ = 0.5 rudder limit-cycles on the leg ({_limit_cycle(f, 0)}), where the core, on true "
+            f"velocities through the water with or without the fin servo, is below 0.001 L by then")
 
 
 def f4(flights: dict[str, Flight]):
