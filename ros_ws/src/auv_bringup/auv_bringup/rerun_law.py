@@ -43,13 +43,16 @@ def law_params(values: dict, laws: list[str]) -> dict[str, dict]:
 
 def rerun(bag: Path, namespace: str, values: dict) -> dict[int, np.ndarray]:
     """{stamp: wrench FLU} the controller node publishes with parameters `values` on the recorded
-    estimate and reference (auv_bringup.batch.replay_node: the node that flew, on a bus of its own)."""
+    estimate and reference, and current when it joined one (auv_bringup.batch.replay_node: the node that
+    flew, on a bus of its own)."""
     from geometry_msgs.msg import WrenchStamped
 
     from auv_bringup.batch import recorded_messages, replay_node
     from auv_common import topics, wire
 
     inputs = [topics.resolve(t, namespace) for t in (topics.ESTIMATE, topics.REFERENCE, topics.LEG)]
+    if values.get("current_input"):  # the controller joined the estimator's current too (recorded)
+        inputs.append(topics.resolve(topics.CURRENT, namespace))
     wrench = topics.resolve(topics.WRENCH, namespace)
     messages = recorded_messages(bag, inputs)
     if not any(topic == inputs[2] for topic, _m in messages):

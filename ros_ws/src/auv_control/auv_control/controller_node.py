@@ -1,8 +1,9 @@
 """Controller node: runs the control law named by the `controller` parameter.
 
 For each step t_k it waits for the filtered odometry, the guidance reference and the active leg
-(`guidance/leg`, whose course the cross-track laws steer on: auv_common.wire) stamped t_k, then
-publishes exactly one body wrench stamped t_k. Inputs with another stamp (stale,
+(`guidance/leg`, whose course the cross-track laws steer on: auv_common.wire) stamped t_k (and, with
+`current_input`, the estimator's water current of that stamp, which fills NavState.current_ned for the
+law), then publishes exactly one body wrench stamped t_k. Inputs with another stamp (stale,
 duplicate, injected) are refused and counted on /diagnostics; a non-finite input is refused
 and, if no valid one follows within the lockstep grace, the last valid value is used (before
 any valid state or reference the wrench is zero). A non-finite law output is never sent: the
@@ -22,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticStatus
-from geometry_msgs.msg import WrenchStamped
+from geometry_msgs.msg import TwistWithCovarianceStamped, WrenchStamped
 from nav_msgs.msg import Odometry, Path
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.parameter import Parameter
@@ -58,6 +59,7 @@ from auv_control.staleness import ERROR, OK, WARN, StalenessGate, default_max_ag
 TOPIC_ODOM = topics.ESTIMATE
 TOPIC_REF = topics.REFERENCE
 TOPIC_LEG = topics.LEG
+TOPIC_CURRENT = topics.CURRENT
 CONTROLLER_SPECS = spec_table(CONTROLLER_PARAMETERS)
 
 
@@ -85,12 +87,15 @@ class ControllerNode(GraphNode):
 
         self.last_state = None
         self.last_reference = None
+        self.last_current: TwistWithCovarianceStamped | None = None
         self.last_ns: int | None = None
         self.switches = 0
         self.diagnostics = Diagnostics(self)
         self.port = LockstepPort(self, self.diagnostics)
         self.last_leg: Path | None = None  # the last valid leg: its course goes with the reference
-        self.join = StepJoin((TOPIC_ODOM, TOPIC_REF, TOPIC_LEG), self.port.step_ns)
+        self.current_input = bool(self.get_parameter("current_input").value)
+        inputs = (TOPIC_ODOM, TOPIC_REF, TOPIC_LEG, *((TOPIC_CURRENT,) if self.current_input else ()))
+        self.join = StepJoin(inputs, self.port.step_ns)
         self.base_frame = frame_ids(self)[1]
         self.pub = self.port.publisher(WrenchStamped, topics.WRENCH)
         self.diagnostics.set_status(DiagnosticStatus.OK, f"controller {name}", controller=name)
@@ -100,6 +105,9 @@ class ControllerNode(GraphNode):
         self.port.subscription(Odometry, TOPIC_ODOM, lambda m: self._on_input(TOPIC_ODOM, m))
         self.port.subscription(Odometry, TOPIC_REF, lambda m: self._on_input(TOPIC_REF, m))
         self.port.subscription(Path, TOPIC_LEG, lambda m: self._on_input(TOPIC_LEG, m))
+        if self.current_input:
+            self.port.subscription(TwistWithCovarianceStamped, TOPIC_CURRENT,
+                                   lambda m: self._on_input(TOPIC_CURRENT, m))
         self.port.waiting_for = lambda: (f"step {self.join.expected_ns / 1e9:.3f} s: "
                                          f"{', '.join(map(self.port.resolve, self.join.missing())) or 'nothing'}")
 
@@ -185,7 +193,7 @@ class ControllerNode(GraphNode):
 
     # ------------------------------------------------------------------ lockstep
 
-    def _on_input(self, topic: str, msg: Odometry | Path) -> None:
+    def _on_input(self, topic: str, msg: Odometry | Path | TwistWithCovarianceStamped) -> None:
         problem = non_finite_problem(msg) or (leg_problem(msg) if topic == TOPIC_LEG else "")
         stamp = stamp_to_ns(msg.header.stamp)
         self.port.offer(topic, stamp, msg, lambda: self.join.offer(topic, stamp, msg, problem))
@@ -194,8 +202,10 @@ class ControllerNode(GraphNode):
     def _compute(self) -> None:
         """Answer the awaited step once: the law on the step's inputs (or the last valid ones)."""
         t_ns, inputs = self.join.take()
+        if inputs.get(TOPIC_CURRENT) is not None:
+            self.last_current = inputs[TOPIC_CURRENT]
         if inputs[TOPIC_ODOM] is not None:
-            self.last_state = odometry_to_nav_state(inputs[TOPIC_ODOM])
+            self.last_state = odometry_to_nav_state(inputs[TOPIC_ODOM], self.last_current)
         if inputs[TOPIC_LEG] is not None:
             self.last_leg = inputs[TOPIC_LEG]
         if inputs[TOPIC_REF] is not None:
@@ -236,6 +246,8 @@ class ControllerNode(GraphNode):
         self.port.subscription(Odometry, TOPIC_ODOM, self._on_estimate_free)
         self.port.subscription(Odometry, TOPIC_REF, self._on_reference_free)
         self.port.subscription(Path, TOPIC_LEG, self._on_leg_free)
+        if self.current_input:
+            self.port.subscription(TwistWithCovarianceStamped, TOPIC_CURRENT, self._on_current_free)
         self.port.waiting_for = lambda: "nothing (free-running: law on a timer)"
         self.diagnostics.update_values(max_age=max_age_ns / 1e9)
         self._control_timer = self.create_timer(period_ns / 1e9, self._on_control_timer)
@@ -243,7 +255,8 @@ class ControllerNode(GraphNode):
     def _on_estimate_free(self, msg: Odometry) -> None:
         problem = non_finite_problem(msg)
         now_ns = self.get_clock().now().nanoseconds
-        reason = problem or self.gate.offer_estimate(stamp_to_ns(msg.header.stamp), odometry_to_nav_state(msg), now_ns)
+        reason = problem or self.gate.offer_estimate(stamp_to_ns(msg.header.stamp),
+                                                     odometry_to_nav_state(msg, self.last_current), now_ns)
         self.port.refuse(TOPIC_ODOM, reason)
 
     def _on_leg_free(self, msg: Path) -> None:
@@ -252,6 +265,14 @@ class ControllerNode(GraphNode):
         if not problem:
             self.last_leg = msg
         self.port.refuse(TOPIC_LEG, problem)
+
+    def _on_current_free(self, msg: TwistWithCovarianceStamped) -> None:
+        """Free-running: the newest valid current goes with the next estimate (as the planner's)."""
+        problem = non_finite_problem(msg)
+        if problem:
+            self.port.refuse(TOPIC_CURRENT, problem)
+        else:
+            self.last_current = msg
 
     def _on_reference_free(self, msg: Odometry) -> None:
         problem = non_finite_problem(msg)
