@@ -59,3 +59,17 @@ def test_rosbags_messages_planned_on_int_valued_fields_still_check_them():
         angular_velocity_covariance=np.zeros(9), linear_acceleration=Vector3(x=0.0, y=0.0, z=9.8),
         linear_acceleration_covariance=np.full(9, math.inf)), "sensor_msgs/msg/Imu"), "sensor_msgs/msg/Imu")
     assert finite.non_finite_fields(decoded) == [f"linear_acceleration_covariance[{i}]" for i in range(9)]
+
+
+def test_huge_finite_values_whose_sums_overflow_are_still_finite():
+    """The quick check sums the floats and squares the arrays (non-finite in, non-finite out); a finite
+    message whose sum or squares overflow to inf must still pass, and one NaN among them must not."""
+    msg = Odometry()
+    msg.pose.pose.position.x = msg.pose.pose.position.y = 1e308
+    msg.pose.covariance[0] = msg.pose.covariance[7] = 1e200
+    assert finite.non_finite_fields(msg) == []
+    msg.pose.covariance[35] = math.nan
+    assert finite.non_finite_fields(msg) == ["pose.covariance[35]"]
+    msg.pose.covariance[35] = 0.0
+    msg.twist.twist.angular.z = -math.inf
+    assert finite.non_finite_fields(msg) == ["twist.twist.angular.z"]

@@ -20,7 +20,7 @@ from rosbags.typesys.store import Typestore
 FIXED = 0  # (FIXED, align, size): primitives (merged when consecutive and of one alignment)
 STRING = 1  # (STRING,): uint32 length (with the terminating NUL), then the bytes
 REPEAT = 2  # (REPEAT, count or -1 for a sequence, element plan)
-PRIMITIVE_SEQUENCE = 3  # (PRIMITIVE_SEQUENCE, element size): uint32 count, then count elements
+PRIMITIVE_SEQUENCE = 3  # (PRIMITIVE_SEQUENCE, element size, element alignment): uint32 count, then the elements
 BOOLS = 4  # (BOOLS, count): bytes written as 0 or 1 (any non-zero byte is true, as a decoder reads it)
 
 PRIMITIVE_SIZES = {
@@ -68,7 +68,7 @@ def _element_plan(typestore: Typestore, node: tuple) -> list:
             plan.append((BOOLS, count))
         elif kind == 4:
             if len(inner) == 1 and inner[0][0] == FIXED:
-                plan.append((PRIMITIVE_SEQUENCE, inner[0][2]))
+                plan.append((PRIMITIVE_SEQUENCE, inner[0][2], inner[0][1]))
             else:
                 plan.append((REPEAT, -1, tuple(inner)))
         elif len(inner) == 1 and inner[0][0] == FIXED:
@@ -127,8 +127,7 @@ def _walk(plan: tuple, buf: bytearray, pos: int, order: str) -> int:
             count = int.from_bytes(buf[pos:pos + 4], order)
             pos += 4
             if count:
-                size = op[1]
-                pos = _pad(buf, pos, min(size, 8)) + count * size
+                pos = _pad(buf, pos, op[2]) + count * op[1]
         else:  # REPEAT
             count, inner = op[1], op[2]
             if count < 0:

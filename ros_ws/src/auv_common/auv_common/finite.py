@@ -4,9 +4,11 @@ Fields are walked generically (rclpy: `get_fields_and_field_types`, rosbags: dat
 the live nodes and the offline re-estimation refuse exactly the same messages.
 
 Every lockstep input is checked, so the check is on every hop's path: a message class is walked
-once into a plan (the dotted paths of its float fields, read with one `attrgetter`; its float
+once into a plan (the dotted paths of its float fields, read by one generated function; its float
 arrays; its sequences, checked item by item), and a message the plan finds finite costs a few
-microseconds. Only a message with a non-finite field is walked field by field, to name them.
+microseconds (a sum of the floats and a dot product of each float array: non-finite in, non-finite
+out; only when that says non-finite, which a finite but huge message can also give, are the values
+looked at one by one). Only a message with a non-finite field is walked field by field, to name them.
 """
 
 from __future__ import annotations
@@ -62,6 +64,24 @@ def _plan(msg: object, prefix: str, floats: list[str], arrays: list[str], sequen
             _plan(value, f"{path}.", floats, arrays, sequences)
 
 
+def _getter(paths: list[str]) -> Callable[[object], tuple]:
+    """One function reading the dotted `paths` of a message into a tuple, each nested message read once
+    (rclpy fields are properties: a shared prefix read once per message instead of once per path)."""
+    lines, names = ["def get(m):"], {"": "m"}
+    for path in paths:
+        parts = path.split(".")
+        for depth in range(1, len(parts)):
+            prefix = ".".join(parts[:depth])
+            if prefix not in names:
+                names[prefix] = f"v{len(names)}"
+                lines.append(f"    {names[prefix]} = {names['.'.join(parts[:depth - 1])]}.{parts[depth - 1]}")
+    leaves = [f"{names['.'.join(p.split('.')[:-1])]}.{p.split('.')[-1]}" for p in paths]
+    lines.append(f"    return ({', '.join(leaves)},)")
+    env: dict = {}
+    exec("\n".join(lines), env)  # noqa: S102 - generated from the class's own field names
+    return env["get"]
+
+
 def _check_for(msg: object) -> Callable[[object], bool]:
     """The class's finiteness check (True: every float field finite), planned on its first message."""
     cls = type(msg)
@@ -72,8 +92,7 @@ def _check_for(msg: object) -> Callable[[object], bool]:
     arrays: list[str] = []
     sequences: list[str] = []
     _plan(msg, "", floats, arrays, sequences)
-    get_floats = attrgetter(*floats) if floats else None
-    one_float = len(floats) == 1
+    get_floats = _getter(floats) if floats else None
     get_arrays = [attrgetter(p) for p in arrays]
     get_sequences = [attrgetter(p) for p in sequences]
     isfinite = math.isfinite
@@ -81,15 +100,16 @@ def _check_for(msg: object) -> Callable[[object], bool]:
     def check(m: object) -> bool:
         if get_floats is not None:
             values = get_floats(m)
-            if one_float:
-                if not isfinite(values):
-                    return False
-            elif not all(map(isfinite, values)):
+            if not isfinite(sum(values)) and not all(map(isfinite, values)):  # a sum overflows only when huge
                 return False
         for get in get_arrays:
             values = get(m)
             if isinstance(values, np.ndarray):
-                if values.dtype.kind in "fc" and values.size and not np.isfinite(values).all():
+                if values.dtype.kind == "f" and values.ndim == 1:
+                    # NaN or inf in, NaN or inf out; a finite array whose squares overflow is checked exactly
+                    if not isfinite(values.dot(values)) and not np.isfinite(values).all():
+                        return False
+                elif values.dtype.kind in "fc" and values.size and not np.isfinite(values).all():
                     return False
             elif isinstance(values, array.array):
                 if values.typecode in "fd" and not all(map(isfinite, values)):

@@ -21,12 +21,18 @@ from __future__ import annotations
 
 import contextlib
 import os
+import struct
 import time
 from pathlib import Path
 
 from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.rosbag2.enums import CompressionMode
 from rosbags.rosbag2.storage_mcap import McapWriter
 
+# An MCAP Message record's head: opcode, record length, channel id, sequence, log time, publish time.
+_MESSAGE_RECORD = struct.Struct("<BQHIQQ")
+_MESSAGE_FIXED = 2 + 4 + 8 + 8  # the record's bytes before the payload (after opcode and length)
+MCAP_CHUNK_BYTES = 2**20  # McapWriter ends a chunk past 1 MiB
 CHUNK_NS = 1_000_000_000  # a chunk ends where a message's log time crosses a whole second
 FSYNC_INTERVAL_S = 2.0
 
@@ -113,9 +119,22 @@ class DurableMcapWriter(McapWriter):
     def write(self, connection, timestamp: int, data) -> None:  # noqa: ANN001
         if self.chunk.msgs and timestamp >= self._chunk_until:
             self.close_chunk()
-        if not self.chunk.msgs:
+        chunk = self.chunk
+        if not chunk.msgs:
             self._chunk_until = (timestamp // CHUNK_NS + 1) * CHUNK_NS
-        super().write(connection, timestamp, data)
+        # McapWriter.write, the same bytes: the Message record (opcode 0x05, length, channel id, sequence 0,
+        # log and publish time) packed at once instead of five writes into a BytesIO copied into the chunk.
+        self.message_start_time = min(timestamp, self.message_start_time)
+        self.message_end_time = max(timestamp, self.message_end_time)
+        self.channel_stats[connection.id] += 1
+        chunk.message_start_time = min(timestamp, chunk.message_start_time)
+        chunk.message_end_time = max(timestamp, chunk.message_end_time)
+        bio = chunk.bio
+        chunk.msgs[connection.id].append((timestamp, bio.tell()))
+        bio.write(_MESSAGE_RECORD.pack(0x05, _MESSAGE_FIXED + len(data), connection.id, 0, timestamp, timestamp))
+        bio.write(data)
+        if bio.tell() > MCAP_CHUNK_BYTES:
+            self.close_chunk()
 
     def close_chunk(self) -> None:
         super().close_chunk()
@@ -132,3 +151,20 @@ class BagWriter(Writer):
 
     def __init__(self, path: Path) -> None:
         super().__init__(path, version=9, storage_plugin=StoragePlugin.MCAP)
+        self._known: set[int] = set()  # ids of the connection objects added here
+
+    def add_connection(self, *args, **kwargs):  # noqa: ANN002, ANN003, ANN201 - rosbags' signature
+        connection = super().add_connection(*args, **kwargs)
+        self._known.add(id(connection))
+        return connection
+
+    def write(self, connection, timestamp: int, data) -> None:  # noqa: ANN001
+        """Writer.write without its check `connection in self.connections`, a dataclass comparison with
+        every connection of the bag per message: a connection this writer added is known by identity."""
+        if id(connection) not in self._known or self.compression_mode == CompressionMode.MESSAGE or not self.storage:
+            super().write(connection, timestamp, data)
+            return
+        self.storage.write(connection, timestamp, data)
+        self.counts[connection.id] += 1
+        self.min_timestamp = min(timestamp, self.min_timestamp)
+        self.max_timestamp = max(timestamp, self.max_timestamp)

@@ -137,6 +137,7 @@ class TopicRecord:
     last_ns: int = -1
     subscription: object = field(default=None, repr=False)
     plan: tuple | None = field(default=None, repr=False)  # the canonical-CDR walk (None: decode, re-encode)
+    canonical: bool = False  # its subscription delivers canonical CDR already (the in-process bus's)
 
 
 class BagRecorder:
@@ -216,6 +217,7 @@ class BagRecorder:
         record.subscription = host.create_subscription(
             cls, topic, lambda data, r=record: self._on_message(r, data), subscription_qos(offered), raw=True,
             guarded=True)
+        record.canonical = bool(getattr(record.subscription, "canonical", False))
         self.topics[topic] = record
         self._add_derived(topic)
 
@@ -281,7 +283,9 @@ class BagRecorder:
         # A bag's log time cannot be negative; a (foreign) message stamped before 0 is logged at 0.
         t_ns = max(cdr_stamp_ns(data), 0) if record.stamped else self.clock_ns
         decoded = None
-        if record.plan is None:
+        if record.canonical:
+            canonical = data
+        elif record.plan is None:
             decoded = self.typestore.deserialize_cdr(data, record.type_name)
             canonical = bytes(self.typestore.serialize_cdr(decoded, record.type_name))
         else:

@@ -8,7 +8,8 @@ built on when it is constructed:
 * an `InProcessBus` chosen with `use(bus)`: publishers, subscriptions, services and timers are
   plain Python objects of the bus, and a publish appends a delivery to one FIFO queue that
   `bus.spin_once()` works through on the caller's thread. No message is serialised except for raw
-  subscribers (the recorder), no DDS entity exists for a topic, and nothing waits on a wall clock.
+  subscribers (the recorder), who get canonical CDR written straight from the message
+  (auv_common.ros.cdr_writer), no DDS entity exists for a topic, and nothing waits on a wall clock.
 
 The node code is the same in every case: it converts messages, holds parameters and calls its
 core, and whether a message crossed DDS or the bus cannot change what it computes, because every
@@ -144,6 +145,7 @@ class BusSubscription:
         self.callback = callback
         self.qos_profile = qos
         self.raw = raw
+        self.canonical = raw and bus.canonical  # its bytes are canonical CDR already (no walk needed)
         self.guarded = guarded  # takes only the graph's publishers' messages (InProcessBus.graph_nodes)
 
     def get_publisher_count(self) -> int:
@@ -192,8 +194,12 @@ class InProcessBus:
     """Topics, services and timers of the nodes of one process, delivered in FIFO order on one thread."""
 
     def __init__(self, serialize: Callable[[object], bytes] | None = None) -> None:
+        """serialize: the bytes a raw subscriber gets (default: canonical CDR from auv_common.ros.cdr_writer,
+        the bytes the recorder would make of rclpy's anyway, so it need not walk them again)."""
+        # True: raw subscribers get canonical CDR (padding zeroed, no trailing bytes), see `canonical`.
+        self.canonical = serialize is None
         if serialize is None:
-            from rclpy.serialization import serialize_message as serialize
+            from auv_common.ros.cdr_writer import canonical_bytes as serialize
         self._serialize = serialize
         self.topics: dict[str, _Topic] = {}
         self.services: dict[str, BusService] = {}
