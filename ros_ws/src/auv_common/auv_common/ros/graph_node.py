@@ -14,6 +14,11 @@ warnings: every lockstep node reports through `~/lockstep_status` which of its e
 matched, and bringup waits for that before it releases the simulator. A caller that passes its own
 `event_callbacks` still gets exactly those.
 
+Messages on DDS (auv_common.ros.codec): a publisher publishes the CDR bytes written by
+auv_common.ros.cdr_writer instead of handing rclpy the message to convert, and a subscription takes
+the bytes and reads them with auv_common.ros.cdr_reader, whose objects equal rclpy's; nothing a node
+sees changes, each hop costs less Python. AUV_CDR_CODEC=0 turns both off.
+
 Publishers: a subscription on the lockstep QoS (or one created with `guarded=True`) takes only the
 graph's publishers' messages once the node has a `publisher_filter` (set by its LockstepPort from
 `lockstep.graph_nodes`; auv_common.ros.publisher_filter). On the bus the bus applies the same rule.
@@ -24,7 +29,7 @@ from __future__ import annotations
 from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
 from rclpy.node import Node
 
-from auv_common.ros import publisher_filter, transport
+from auv_common.ros import codec, publisher_filter, transport
 from auv_common.ros.qos import LOCKSTEP_QOS
 
 
@@ -55,7 +60,10 @@ class GraphNode(Node):
             return self._bus.publisher(self, msg_type, self.resolve_topic_name(topic), _profile(qos_profile))
         if event_callbacks is None:
             event_callbacks = PublisherEventCallbacks(use_default_callbacks=False)
-        return super().create_publisher(msg_type, topic, qos_profile, event_callbacks=event_callbacks, **kwargs)
+        pub = super().create_publisher(msg_type, topic, qos_profile, event_callbacks=event_callbacks, **kwargs)
+        if codec.enabled():
+            codec.publish_serialized(pub, msg_type)
+        return pub
 
     def create_subscription(self, msg_type, topic, callback, qos_profile, *, event_callbacks=None, raw=False,  # noqa: ANN001, ANN201
                             guarded: bool | None = None, **kwargs):  # noqa: ANN003
@@ -67,8 +75,13 @@ class GraphNode(Node):
                                           _profile(qos_profile), raw=raw, guarded=guarded)
         if event_callbacks is None:
             event_callbacks = SubscriptionEventCallbacks(use_default_callbacks=False)
+        read_here = not raw and codec.enabled() and codec.readable(msg_type, callback)
+        if read_here:  # a raw take read by auv_common.ros.cdr_reader: the same message, made 5-10x faster
+            callback, raw = codec.reading(callback, msg_type), True
         sub = super().create_subscription(msg_type, topic, callback, qos_profile, event_callbacks=event_callbacks,
                                           raw=raw, **kwargs)
+        if read_here:
+            sub._cdr_type = msg_type  # publisher_filter.take_message reads what it takes
         if guarded:
             publisher_filter.guard(sub, self)
         return sub

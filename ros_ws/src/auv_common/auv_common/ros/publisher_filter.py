@@ -31,7 +31,7 @@ from collections import Counter
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 
-from auv_common.ros import gid_take
+from auv_common.ros import cdr_reader, gid_take
 
 UNKNOWN_NODE = "_NODE_NAME_UNKNOWN_"  # what rmw's graph cache names a node it has not heard from yet
 DEFERRED_LIMIT = 2000  # messages of unnamed publishers kept per subscription (a recorder tap's depth)
@@ -133,6 +133,19 @@ def filter_of(subscription) -> PublisherFilter | None:  # noqa: ANN001
 
 def take_message(subscription) -> tuple | None:  # noqa: ANN001 - an rclpy Subscription
     """What `subscription.handle.take_message(msg_type, raw)` gives, from the graph's publishers only.
+
+    A subscription GraphNode made raw for speed (`_cdr_type` set: auv_common.ros.cdr_reader) gives the
+    message read from its bytes, as a typed take would have given it.
+    """
+    taken = _take(subscription)
+    cls = getattr(subscription, "_cdr_type", None)
+    if taken is None or cls is None:
+        return taken
+    return (cdr_reader.read(taken[0], cls), *taken[1:])
+
+
+def _take(subscription) -> tuple | None:  # noqa: ANN001
+    """take_message without the reading of a subscription made raw for speed.
 
     The caller holds the handle (`with subscription.handle:`). Messages of a foreign publisher are
     taken and dropped; those of a publisher whose node is not named yet wait for the next take.
