@@ -36,7 +36,10 @@ def publish_serialized(publisher, msg_type: type) -> None:  # noqa: ANN001 - an 
 
 
 def readable(msg_type: type, callback: Callable) -> bool:
-    """The reader covers the type and the callback takes the message alone (not its info too)."""
+    """The reader covers the type and the callback is a plain function of the message alone (not of its
+    info too, not a coroutine, which the executor must await)."""
+    if inspect.iscoroutinefunction(callback):
+        return False
     try:
         inspect.signature(callback).bind(object())
     except (TypeError, ValueError):

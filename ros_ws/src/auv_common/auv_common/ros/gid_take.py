@@ -24,6 +24,8 @@ from pathlib import Path
 
 from rclpy.type_support import check_for_type_support
 
+from auv_common.ros import cdr_reader
+
 RMW_GID_STORAGE_SIZE = 16
 RCL_RET_OK = 0
 RCL_RET_SUBSCRIPTION_TAKE_FAILED = 401
@@ -158,7 +160,8 @@ def handle_pointer(subscription) -> ctypes.c_void_p:  # noqa: ANN001
 def take_with_gid(subscription, pointer: ctypes.c_void_p | None = None) -> tuple[object, bytes, dict] | None:  # noqa: ANN001
     """(message, publisher GID, message info) of the oldest queued message, or None when nothing is
     queued: the message and info as `handle.take_message(msg_type, raw)` gives them (CDR bytes for a
-    raw subscription). The caller holds the subscription's handle (`with subscription.handle:`);
+    raw subscription, unless GraphNode made it raw for speed: then the message read from them by
+    auv_common.ros.cdr_reader). The caller holds the subscription's handle (`with subscription.handle:`);
     `pointer` is its `handle_pointer` if the caller keeps it."""
     take, _allocator, _init, _error, _reset, take_typed = _bound or _functions()
     message, info, message_ref, info_ref = getattr(_local, "buffers", None) or _buffers()
@@ -167,7 +170,9 @@ def take_with_gid(subscription, pointer: ctypes.c_void_p | None = None) -> tuple
     if subscription.raw:
         ret = take(pointer, message_ref, info_ref, None)
         if ret == RCL_RET_OK:
-            return (ctypes.string_at(message.buffer, message.buffer_length), bytes(info.publisher_gid.data),
+            data = ctypes.string_at(message.buffer, message.buffer_length)
+            cls = getattr(subscription, "_cdr_type", None)
+            return (data if cls is None else cdr_reader.read(data, cls), bytes(info.publisher_gid.data),
                     _message_info(info))
         what = "rcl_take_serialized_message"
     else:

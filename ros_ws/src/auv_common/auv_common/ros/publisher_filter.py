@@ -136,23 +136,17 @@ def take_message(subscription) -> tuple | None:  # noqa: ANN001 - an rclpy Subsc
 
     A subscription GraphNode made raw for speed (`_cdr_type` set: auv_common.ros.cdr_reader) gives the
     message read from its bytes, as a typed take would have given it.
-    """
-    taken = _take(subscription)
-    cls = getattr(subscription, "_cdr_type", None)
-    if taken is None or cls is None:
-        return taken
-    return (cdr_reader.read(taken[0], cls), *taken[1:])
-
-
-def _take(subscription) -> tuple | None:  # noqa: ANN001
-    """take_message without the reading of a subscription made raw for speed.
 
     The caller holds the handle (`with subscription.handle:`). Messages of a foreign publisher are
     taken and dropped; those of a publisher whose node is not named yet wait for the next take.
     """
     flt = filter_of(subscription)
     if flt is None:
-        return subscription.handle.take_message(subscription.msg_type, subscription.raw)
+        taken = subscription.handle.take_message(subscription.msg_type, subscription.raw)
+        cls = getattr(subscription, "_cdr_type", None)
+        if taken is None or cls is None:
+            return taken
+        return (cdr_reader.read(taken[0], cls), *taken[1:])
     topic = subscription._guard_topic
     deferred = subscription._deferred
     i = 0
