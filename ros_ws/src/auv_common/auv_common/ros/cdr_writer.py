@@ -205,17 +205,14 @@ class _Body:
         item = self.gen.name("i")
         if count is not None:
             self.lines += [f"if len({expr}) != {count}:", f"    raise ValueError('{expr}: {count} elements required')"]
+        inner = _Body(self.gen)  # the element's fields written inline in the loop (no call per element)
         if _is_string(element):
-            inner = _Body(self.gen)
             inner.string(item)
         else:
-            function = self.gen.function_for(message_type(element))
-            inner = None
+            inner.nested(item, message_type(element))
+            inner.flush()
         self.lines += [f"for {item} in {expr}:"]
-        if inner is None:
-            self.lines += [f"    pos = {function}({item}, parts, pos)"]
-        else:
-            self.lines += [f"    {line}" for line in inner.lines]
+        self.lines += [f"    {line}" for line in inner.lines]
 
     def _pad_lines(self, align: int) -> list[str]:
         if align <= 1:

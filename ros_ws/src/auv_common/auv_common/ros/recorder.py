@@ -47,7 +47,7 @@ from rosbags.typesys import Stores, get_typestore
 
 from auv_common import topics as _topics
 from auv_common.cdr_canonical import canonical_cdr, compile_plan
-from auv_common.ros import visuals
+from auv_common.ros import cdr_reader, visuals
 from auv_common.ros.bag_storage import BagWriter
 from auv_common.ros.graph_node import GraphNode
 from auv_common.ros.lean_executor import LeanExecutor
@@ -138,6 +138,7 @@ class TopicRecord:
     subscription: object = field(default=None, repr=False)
     plan: tuple | None = field(default=None, repr=False)  # the canonical-CDR walk (None: decode, re-encode)
     canonical: bool = False  # its subscription delivers canonical CDR already (the in-process bus's)
+    cls: type | None = field(default=None, repr=False)  # the rclpy message class
 
 
 class BagRecorder:
@@ -181,6 +182,7 @@ class BagRecorder:
         self.closed = False
         self._pending: list[tuple[int, str, bytes]] = []  # a heap: popped in (stamp, topic, bytes) order
         self._seen: dict[tuple[int, str, bytes], None] = {}
+        self._seen_by_stamp: list[tuple[int, str, bytes]] = []  # a heap of the same keys: pruned oldest first
         self.duplicates = 0
         self.tap: RecorderTap | None = None
 
@@ -212,7 +214,7 @@ class BagRecorder:
         cls = message_class(type_name)
         first_type = next(iter(cls.get_fields_and_field_types().values()), "")
         record = TopicRecord(topic, type_name, first_type in STAMPED_FIRST_FIELDS, connection,
-                             plan=compile_plan(self.typestore, type_name))
+                             plan=compile_plan(self.typestore, type_name), cls=cls)
         host = self._clock_node if topic == "/clock" else self._taps
         record.subscription = host.create_subscription(
             cls, topic, lambda data, r=record: self._on_message(r, data), subscription_qos(offered), raw=True,
@@ -295,9 +297,10 @@ class BagRecorder:
             self.duplicates += 1
             return
         self._seen[key] = None
+        heapq.heappush(self._seen_by_stamp, key)
         self._hold(t_ns, record.topic, canonical)
         if record.topic in self._tf_children or record.topic in self._marker_publishers:
-            self._derive(record, t_ns, decoded or self.typestore.deserialize_cdr(canonical, record.type_name))
+            self._derive(record, t_ns, decoded or cdr_reader.read(canonical, record.cls))
         record.count += 1
         record.last_ns = max(record.last_ns, t_ns)
         if record.topic == "/clock" and t_ns > self.clock_ns:
@@ -347,7 +350,10 @@ class BagRecorder:
         if up_to_ns is not None:
             horizon = self.clock_ns - DUPLICATE_HORIZON_NS
             if self._seen and next(iter(self._seen))[0] <= horizon - REORDER_WINDOW_NS:
-                self._seen = {key: None for key in self._seen if key[0] > horizon}
+                # every key stamped <= horizon goes (popped from the heap, not a rebuild of the whole dict)
+                seen, by_stamp = self._seen, self._seen_by_stamp
+                while by_stamp and by_stamp[0][0] <= horizon:
+                    del seen[heapq.heappop(by_stamp)]
                 self._tf_written = {t: None for t in self._tf_written if t > horizon}
             for t_ns in [t for t in self._tf_parts if t <= horizon]:  # an odometry that never came
                 self._write_tf(t_ns)
