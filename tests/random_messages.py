@@ -6,6 +6,7 @@ their whole range, doubles over many magnitudes.
 
 from __future__ import annotations
 
+import array
 import random
 
 import numpy as np
@@ -63,3 +64,32 @@ def random_message(rng: random.Random, cls: type):  # noqa: ANN202
     for field, field_type in cls.get_fields_and_field_types().items():
         setattr(msg, field, random_value(rng, field_type))
     return msg
+
+
+def difference(a: object, b: object, path: str = "msg") -> str | None:
+    """Where two decoded values differ in value or representation (None: nowhere)."""
+    if type(a) is not type(b):
+        return f"{path}: {type(a).__name__} vs {type(b).__name__}"
+    if hasattr(type(a), "get_fields_and_field_types"):
+        if a._check_fields != b._check_fields:
+            return f"{path}._check_fields"
+        for field in type(a).get_fields_and_field_types():
+            found = difference(getattr(a, field), getattr(b, field), f"{path}.{field}")
+            if found:
+                return found
+        return None
+    if isinstance(a, np.ndarray):
+        alike = (a.dtype == b.dtype and a.shape == b.shape and a.tobytes() == b.tobytes()
+                 and a.flags.writeable == b.flags.writeable and a.flags.owndata == b.flags.owndata)
+        return None if alike else f"{path}: array {a!r} vs {b!r}"
+    if isinstance(a, array.array):
+        return None if a.typecode == b.typecode and a == b else f"{path}: {a!r} vs {b!r}"
+    if isinstance(a, list):
+        if len(a) != len(b):
+            return f"{path}: {len(a)} vs {len(b)} items"
+        for i, (x, y) in enumerate(zip(a, b, strict=True)):
+            found = difference(x, y, f"{path}[{i}]")
+            if found:
+                return found
+        return None
+    return None if a == b else f"{path}: {a!r} vs {b!r}"

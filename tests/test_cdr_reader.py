@@ -9,48 +9,17 @@ here from one rclpy took. Malformed and big-endian payloads go to rclpy, whose e
 
 from __future__ import annotations
 
-import array
 import random
 
-import numpy as np
 import pytest
 from nav_msgs.msg import Odometry
-from random_messages import TYPES, random_message, type_name
+from random_messages import TYPES, difference, random_message, type_name
 from rclpy.serialization import deserialize_message, serialize_message
 
 from auv_common.ros import cdr_reader
 from auv_common.ros.cdr_writer import writer_for
 
 pytestmark = pytest.mark.unit
-
-
-def _difference(a: object, b: object, path: str = "msg") -> str | None:
-    """Where two decoded values differ in value or representation (None: nowhere)."""
-    if type(a) is not type(b):
-        return f"{path}: {type(a).__name__} vs {type(b).__name__}"
-    if hasattr(type(a), "get_fields_and_field_types"):
-        if a._check_fields != b._check_fields:
-            return f"{path}._check_fields"
-        for field in type(a).get_fields_and_field_types():
-            found = _difference(getattr(a, field), getattr(b, field), f"{path}.{field}")
-            if found:
-                return found
-        return None
-    if isinstance(a, np.ndarray):
-        alike = (a.dtype == b.dtype and a.shape == b.shape and a.tobytes() == b.tobytes()
-                 and a.flags.writeable == b.flags.writeable and a.flags.owndata == b.flags.owndata)
-        return None if alike else f"{path}: array {a!r} vs {b!r}"
-    if isinstance(a, array.array):
-        return None if a.typecode == b.typecode and a == b else f"{path}: {a!r} vs {b!r}"
-    if isinstance(a, list):
-        if len(a) != len(b):
-            return f"{path}: {len(a)} vs {len(b)} items"
-        for i, (x, y) in enumerate(zip(a, b, strict=True)):
-            found = _difference(x, y, f"{path}[{i}]")
-            if found:
-                return found
-        return None
-    return None if a == b else f"{path}: {a!r} vs {b!r}"
 
 
 @pytest.mark.parametrize("cls", TYPES, ids=type_name)
@@ -63,7 +32,7 @@ def test_reader_gives_rclpys_message(cls: type) -> None:
         expected = deserialize_message(data, cls)
         got = reader(data)
         assert got == expected, f"message {i}"
-        assert _difference(got, expected) is None
+        assert difference(got, expected) is None
         assert reader(writer_for(cls)(got)) == expected  # the canonical bytes read the same
 
 

@@ -34,6 +34,7 @@ from auv_common.nav_types import NavState
 from auv_common.parameters import spec_table
 from auv_common.ros.conversions import nav_state_to_odometry, time_msg
 from auv_common.ros.diagnostics import Diagnostics, key_values
+from auv_common.ros.fast_messages import new
 from auv_common.ros.graph_node import GraphNode
 from auv_common.ros.lockstep_port import LockstepPort
 from auv_common.ros.node_main import run_node
@@ -80,16 +81,16 @@ def sensor_publishers(port: LockstepPort, configured: object, namespace: str | N
             for key in topics.flown_sensor_keys(configured)}
 
 
-def _diag9(var: np.ndarray) -> list[float]:
+def _diag9(var: np.ndarray) -> np.ndarray:
     m = np.zeros((3, 3))
     np.fill_diagonal(m, var)
-    return [float(v) for v in m.reshape(-1)]
+    return m.reshape(-1)  # the field's setter copies it into its own float64 array
 
 
-def _diag36(first: np.ndarray, second: np.ndarray) -> list[float]:
+def _diag36(first: np.ndarray, second: np.ndarray) -> np.ndarray:
     m = np.zeros((6, 6))
     np.fill_diagonal(m, np.concatenate([first, second]))
-    return [float(v) for v in m.reshape(-1)]
+    return m.reshape(-1)
 
 
 def _set_vec(target, v: np.ndarray) -> None:
@@ -392,7 +393,7 @@ class SimulatorNode(GraphNode):
         """(sensor key, message) of one sample."""
         stamp = time_msg(round(s.t * 1e9))
         if isinstance(s, ImuSample):
-            m = Imu()
+            m = new(Imu)
             m.header.stamp, m.header.frame_id = stamp, self.base_frame
             q = frames.quat_ned_frd_to_enu_flu(s.quaternion)
             m.orientation.w, m.orientation.x, m.orientation.y, m.orientation.z = (float(c) for c in q)
@@ -403,25 +404,25 @@ class SimulatorNode(GraphNode):
             m.linear_acceleration_covariance = _diag9(np.full(3, s.accel_var))
             return "imu", m
         if isinstance(s, DvlSample):
-            m = TwistWithCovarianceStamped()
+            m = new(TwistWithCovarianceStamped)
             m.header.stamp, m.header.frame_id = stamp, self.base_frame
             _set_vec(m.twist.twist.linear, frames.frd_to_flu(s.velocity))
             m.twist.covariance = _diag36(np.full(3, s.var), np.full(3, NOT_MEASURED))
             return "dvl", m
         if isinstance(s, WaterTrackSample):
-            m = TwistWithCovarianceStamped()
+            m = new(TwistWithCovarianceStamped)
             m.header.stamp, m.header.frame_id = stamp, self.base_frame
             _set_vec(m.twist.twist.linear, frames.frd_to_flu(s.velocity))
             m.twist.covariance = _diag36(np.full(3, s.var), np.full(3, NOT_MEASURED))
             return "dvl_water", m
         if isinstance(s, PressureSample):
-            m = FluidPressure()
+            m = new(FluidPressure)
             m.header.stamp, m.header.frame_id = stamp, self.base_frame
             m.fluid_pressure = float(s.pressure_pa)
             m.variance = float(s.var)
             return "pressure", m
         if isinstance(s, UsblSample):
-            m = PoseWithCovarianceStamped()
+            m = new(PoseWithCovarianceStamped)
             m.header.stamp, m.header.frame_id = stamp, self.map_frame
             _set_vec(m.pose.pose.position, frames.ned_to_enu(s.position_ned))
             m.pose.pose.orientation.w = 1.0
@@ -429,7 +430,7 @@ class SimulatorNode(GraphNode):
             m.pose.covariance = _diag36(var_enu, np.full(3, NOT_MEASURED))
             return "usbl", m
         if isinstance(s, GpsSample):
-            m = NavSatFix()
+            m = new(NavSatFix)
             m.header.stamp, m.header.frame_id = stamp, self.base_frame
             m.status.status = NavSatStatus.STATUS_FIX
             m.status.service = NavSatStatus.SERVICE_GPS

@@ -2,7 +2,8 @@
 
 All frame changes go through `auv_common.frames`, so ENU/FLU appears on the wire and NED/FRD in
 the cores, nowhere mixed. Frame ids are arguments (the nodes' `frames.*` parameters), defaulting
-to REP-105's `map` and `base_link`.
+to REP-105's `map` and `base_link`. Messages are made by `fast_messages.new` (equal to the class's
+constructor, without its cost).
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from nav_msgs.msg import Odometry
 from auv_common import frames
 from auv_common.frames import BASE_FRAME, MAP_FRAME
 from auv_common.nav_types import NavState, Reference
+from auv_common.ros.fast_messages import new
 from auv_common.stamps import NS_PER_S
 
 
@@ -40,7 +42,7 @@ def _cov6_to_ros(cov_world: np.ndarray | None, cov_rot: np.ndarray | None, conve
         out[:3, :3] = convert_world(cov_world)
     if cov_rot is not None:
         out[3:, 3:] = convert_rot(cov_rot)
-    return [float(v) for v in out.reshape(-1)]
+    return out.reshape(-1)  # the field's setter copies it into its own float64 array
 
 
 def nav_state_to_odometry(
@@ -56,7 +58,7 @@ def nav_state_to_odometry(
     Covariances: position block rotated NED->ENU; attitude block rotated with the body-axis
     permutation FRD->FLU (small-angle rotation-vector covariance, as REP-103 prescribes fixed axes).
     """
-    msg = Odometry()
+    msg = new(Odometry)
     msg.header.stamp = time_msg(t_ns)
     msg.header.frame_id = map_frame
     msg.child_frame_id = base_frame
@@ -99,7 +101,7 @@ def current_to_msg(current_ned: np.ndarray, cov_ned: np.ndarray, t_ns: int, vert
 
     cov_ned: 2 x 2 covariance of [c_N, c_E]; the vertical, not estimated, gets vertical_var.
     """
-    msg = TwistWithCovarianceStamped()
+    msg = new(TwistWithCovarianceStamped)
     msg.header.stamp = time_msg(t_ns)
     msg.header.frame_id = map_frame
     e, n, u = frames.ned_to_enu(np.asarray(current_ned, dtype=float))
@@ -109,7 +111,7 @@ def current_to_msg(current_ned: np.ndarray, cov_ned: np.ndarray, t_ns: int, vert
     cov[0, 0], cov[1, 1], cov[0, 1], cov[1, 0] = c[1, 1], c[0, 0], c[0, 1], c[1, 0]  # (E, N) from (N, E)
     cov[2, 2] = vertical_var
     cov[3, 3] = cov[4, 4] = cov[5, 5] = -1.0
-    msg.twist.covariance = [float(v) for v in cov.reshape(-1)]
+    msg.twist.covariance = cov.reshape(-1)
     return msg
 
 
@@ -154,7 +156,7 @@ def odometry_to_reference(msg: Odometry) -> Reference:
 
 
 def wrench_to_msg(tau_frd: np.ndarray, t_ns: int, base_frame: str = BASE_FRAME) -> WrenchStamped:
-    msg = WrenchStamped()
+    msg = new(WrenchStamped)
     msg.header.stamp = time_msg(t_ns)
     msg.header.frame_id = base_frame
     tau = frames.wrench_frd_to_flu(tau_frd)
