@@ -3,7 +3,7 @@ campaign runs on a Dask LocalCluster, records a failed run as failed and goes on
 what finished.
 
 The small campaign: default scenario, pid, 3 seeds x 2 perturbations (nominal, a 0.2 m/s cross
-current), 20 s each, on two workers (ROS_DOMAIN_ID 100 and 101), plus one perturbation whose runs
+current), 20 s each, on two workers (ROS_DOMAIN_ID 100 and 101, or the next free ones), plus one perturbation whose runs
 cannot finish (a run timeout shorter than any run), in a second campaign file of the same folder.
 """
 
@@ -19,6 +19,7 @@ from pathlib import Path
 import pytest
 from rosbags.rosbag2 import Reader
 
+from auv_bringup.campaign import DOMAIN_SPAN
 from auv_bringup.graph import ros_environment
 
 pytestmark = pytest.mark.graph
@@ -87,7 +88,8 @@ def test_small_campaign_runs_every_cell_records_failures_and_skips_finished_runs
     assert [(r["perturbation"], int(r["seed"])) for r in rows] == [
         (p, s) for p in ("nominal", "current_02") for s in (1, 2, 3)]
     assert {r["status"] for r in rows} == {"finished"}
-    assert {int(r["ros_domain_id"]) for r in rows} <= {100, 101}
+    # slots 100 and 101 (the workers' own), or the next free ones while another suite's campaign holds them
+    assert {int(r["ros_domain_id"]) for r in rows} <= set(range(100, 100 + DOMAIN_SPAN))
     for r in rows:
         run_dir = out / "runs" / r["run_id"]
         metrics = json.loads((run_dir / "metrics.json").read_text())
@@ -130,7 +132,7 @@ def test_small_campaign_runs_every_cell_records_failures_and_skips_finished_runs
 def test_runs_on_one_host_never_share_a_domain(tmp_path):
     """Each run holds a lock per ROS_DOMAIN_ID: a worker gets its own slot when it is free, else the
     next free id (two workers whose names map to one slot, or two campaigns with one base)."""
-    from auv_bringup.campaign import DOMAIN_SPAN, claimed_domain
+    from auv_bringup.campaign import claimed_domain
 
     with (claimed_domain(100, 0, tmp_path) as first, claimed_domain(100, 0, tmp_path) as second,
           claimed_domain(100, 5, tmp_path) as own_slot):
