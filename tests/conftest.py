@@ -53,16 +53,16 @@ os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 from auv_common.dds import apply_dds_environment  # noqa: E402 - the environment comes before anything starts ROS
 
 apply_dds_environment()
-os.environ.setdefault("ROS_DOMAIN_ID", str(120 + os.getpid() % 80))
+os.environ.setdefault("ROS_DOMAIN_ID", str(121 + os.getpid() % 80))
 # pytest-xdist (scripts/test.sh runs the suite on one worker per core): each worker flies its graphs on
 # its own domain, the run's domain plus the worker's index (gw0 keeps it), so two workers' graphs never
 # see each other and each worker's graph lock (/tmp/auv_ros_graphs/<domain>.lock) is its own.
 _WORKER = os.environ.get("PYTEST_XDIST_WORKER", "")
 if _WORKER.startswith("gw") and _WORKER[2:].isdigit():
     _DOMAIN = int(os.environ["ROS_DOMAIN_ID"]) + int(_WORKER[2:])
-    if not 0 <= _DOMAIN <= 232 or _DOMAIN in (100, 101):  # ROS 2's range; 100/101: test_campaign's workers
+    if not 0 <= _DOMAIN <= 232 or 100 <= _DOMAIN <= 120:  # ROS 2's range; 100-120: test_campaign's slots
         raise pytest.UsageError(f"xdist worker {_WORKER}: ROS_DOMAIN_ID {_DOMAIN} is outside 0-232 or reserved "
-                                "(test_campaign uses 100 and 101): set ROS_DOMAIN_ID lower")
+                                "(test_campaign's runs claim 100-120): set another ROS_DOMAIN_ID")
     os.environ["ROS_DOMAIN_ID"] = str(_DOMAIN)
 os.environ.setdefault("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
 
