@@ -38,3 +38,4 @@ nav:
   - Performance: performance.md
   - File formats: file-formats.md
   - Parameters: parameters.md
+  - References: references.md

@@ -8,7 +8,7 @@ Each law runs its `compute` on a slowly moving state and reference (so filters, 
 network's adaptation do real work) at 10 Hz steps. The figure is the best of --repeat blocks in
 CPU time of this process (time.process_time: on a shared machine the wall time, printed too, also
 counts the other processes' turns on the cores). Targets (issue 10): <= 200 µs per step for every
-law, <= 2 ms for nn_backstepping. Also printed: the naive evaluation of seed 003's 59,049-node RBF
+law, <= 2 ms for nn_backstepping. Also printed: the naive evaluation of Xu et al.'s (2020) 59,049-node RBF
 (the cost the separable form in auv_control/laws/rbf.py avoids). A law that cannot fly --vehicle
 (the SDV's fin laws on a thruster vehicle, or the reverse) is run on the SDV or on the iBubble
 instead, and the SDV's start-up gain design (pole placement + left eigenvector) is timed too.
@@ -65,7 +65,7 @@ def _law_for(make_control_law, name: str, vehicle):
 
 
 def _print_sdv_design_cost(calls: int = 200) -> None:
-    from auv_control.laws.sdv_design import design_gains, design_model
+    from auv_control.laws.sliding_mode_design import design_gains, design_model
 
     model = design_model(load_vehicle(vehicle_file("sdv")))
     cpu = time.process_time()

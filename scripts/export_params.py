@@ -159,7 +159,8 @@ def reference_page(tables: dict[str, dict[str, ParamSpec]]) -> str:
         "node (`ros_ws/src/<package>/params/<node>.yaml`) holds the same keys at their defaults, ready to copy",
         "for `auv run --params-file`. *bringup* in the last column: set from the run description (the option",
         "named), refused in a params file. Read-only parameters cannot change while the node runs. Unit `-`:",
-        "none stated (a count, a switch, a name, or a factor or gain without one).",
+        "none stated (a count, a switch, a name, or a factor or gain without one). Author-year citations in",
+        "the meanings (Chism 1990, Roy et al. 2013, ...) are listed in [References](references.md).",
     ]
     for node, specs in tables.items():
         out += ["", f"## {node}", "", f"Package `{package_of(node)}`, params file "

@@ -17,7 +17,7 @@ from auv_common.rotations import quaternion_from_euler
 from auv_common.samples import DvlSample, GpsSample, ImuSample, PressureSample, UsblSample
 from auv_common.topics import SENSOR_KEYS
 from auv_dynamics.sensors import SensorSuite
-from auv_estimation.ekf import Ekf
+from auv_estimation.constant_velocity_ekf import ConstantVelocityEkf
 from auv_estimation.sensor_messages import DVL, GPS, IMU, PRESSURE, USBL
 
 TOPIC_OF = {ImuSample: IMU, DvlSample: DVL, PressureSample: PRESSURE, UsblSample: USBL, GpsSample: GPS}
@@ -72,7 +72,7 @@ def lockstep_order(stream: list[Delivered]) -> list[Delivered]:
     return sorted(stream, key=lambda d: (d.step, d.stamp_ns, RANK[d.topic]))
 
 
-def lockstep_estimates(stream: list[Delivered], ekf: Ekf) -> dict[int, np.ndarray]:
+def lockstep_estimates(stream: list[Delivered], ekf: ConstantVelocityEkf) -> dict[int, np.ndarray]:
     """The lockstep estimator's state at each step stamp t_k (what the node publishes)."""
     out = {}
     by_step: dict[int, list[Delivered]] = {}

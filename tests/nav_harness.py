@@ -93,11 +93,11 @@ def vehicle_with(sensors: dict):
 
 
 def survey_commands() -> Commands:
-    """The shipped default survey, through the LOS guidance core on the true state."""
-    from auv_guidance.los import LosGuidance
+    """The shipped default survey, through the way-point tracker on the true state."""
     from auv_guidance.mission import load_mission, mission_file
+    from auv_guidance.tracker import WaypointTracker
 
-    guidance = LosGuidance(load_mission(mission_file("default_survey")), np.zeros(3))
+    guidance = WaypointTracker(load_mission(mission_file("default_survey")), np.zeros(3))
 
     def commands(t: float, truth: NavState) -> tuple[float, float, float]:
         ref = guidance.update(t, truth).reference

@@ -5,11 +5,11 @@
   steering core in thesis units. Euler at dt, as the listing.
 * `nonlinear_run`: the full 6-DOF NPS AUV II model (auv_dynamics.nps_auv2, RK4) flown by a
   registered SDV law through its wrench, turned back into fins and rpm by the same
-  `TorpedoActuation` inversion the actuation node runs (commanded values applied, no servo lag:
+  `FinsPropellerActuation` inversion the actuation node runs (commanded values applied, no servo lag:
   the thesis's baseline; the DEC laws' observer is then fed the command, steering.servo_model 0).
   The guidance is told the rudder held over the previous step, as the planner reads it off
   actuators/state in the graph. The law sees the vehicle's velocity through the water, as the thesis's
-  u, v, r are (notes §1.5); guidance is the planner's pure core (LosGuidance) on a mission.
+  u, v, r are (notes §1.5); guidance is the planner's pure core (WaypointTracker) on a mission.
 
 Both return per-step histories so the tests compute their figures from the simulation.
 """
@@ -26,10 +26,10 @@ from auv_common.nav_types import NavState, Reference
 from auv_common.nps_auv2_params import FT
 from auv_common.rotations import euler_from_quaternion, quaternion_from_euler, rotation_matrix
 from auv_common.vehicle import load_vehicle
+from auv_control.fins_propeller_actuation import FinsPropellerActuation
 from auv_control.laws import make_control_law
-from auv_control.laws.sdv_design import design_gains, design_model
-from auv_control.laws.sdv_steering import INTEGRAL_VARIANTS, LegMeasurement, SteeringCore, SteeringSettings
-from auv_control.torpedo_actuation import TorpedoActuation
+from auv_control.laws.cross_track_steering import INTEGRAL_VARIANTS, LegMeasurement, SteeringCore, SteeringSettings
+from auv_control.laws.sliding_mode_design import design_gains, design_model
 from auv_dynamics.integrator import step_vehicle
 from auv_dynamics.nps_auv2 import NpsAuv2Model
 
@@ -101,7 +101,7 @@ def fixed_leg(course: float, through=(0.0, 0.0, DEPTH)):
 
 
 def mission_guidance(guidance):
-    """Adapt the planner's LosGuidance core to the runner."""
+    """Adapt the planner's WaypointTracker core to the runner."""
 
     def guide(t: float, state: NavState, rudder: float | None = None) -> tuple[Reference, int]:
         out = guidance.update(t, state, rudder)
@@ -119,7 +119,7 @@ def nonlinear_run(law_name: str, params: dict, guide, duration: float, dt: float
     if not servo and law_name in OBSERVER_LAWS:  # no fin servo in the plant: none in the observer's model
         params = {"steering.servo_model": 0.0, **params}
     law = make_control_law(law_name, params, SDV)
-    actuation = TorpedoActuation.from_params(SDV, dt)
+    actuation = FinsPropellerActuation.from_params(SDV, dt)
     current = np.asarray(current_ned, dtype=float)
     x = initial_state() if x0 is None else np.asarray(x0, float).copy()
     rng = np.random.default_rng(rng_seed)

@@ -54,15 +54,15 @@ def model_figures(scenario: str, duration: float | None = None) -> TurnFigures:
     from sdv_closed_loop import SDV, mission_guidance, nonlinear_run
 
     from auv_dynamics.scenario import load_scenario, scenario_file
-    from auv_guidance.los import LosGuidance
     from auv_guidance.mission import load_mission, mission_file
+    from auv_guidance.tracker import WaypointTracker
 
     sc = load_scenario(scenario_file(scenario))
     mission = load_mission(mission_file(sc.mission))
     law = sc.controller or "sdv_dec"
     params = {k.removeprefix(f"{law}."): v for k, v in (sc.control_parameters or {}).items()
               if k.startswith(f"{law}.")}
-    guidance = LosGuidance(mission, np.array([0.0, 0.0, 10.0]), SDV)
+    guidance = WaypointTracker(mission, np.array([0.0, 0.0, 10.0]), SDV)
     current = sc.environment.current.velocity(0.0)  # NED
     run = nonlinear_run(law, params, mission_guidance(guidance), duration or sc.duration,
                         current_ned=current, guidance=guidance, servo=True)

@@ -1,4 +1,4 @@
-"""Thrust allocation on the iBubble layout of seed 004 (eq. 2.16), 7 × T200.
+"""Thrust allocation on the iBubble layout of Mehdi 2017 (eq. 2.16), 7 × T200.
 
 The numbers that matter: the pseudo-inverse entries the notes computed (§1.4), exactness when
 nothing saturates, and, when something does, that the constrained allocator keeps the priority
@@ -35,7 +35,7 @@ CAPACITY = np.array([122.0, 55.0, 105.0, 13.0, 13.0, 50.0])
 
 
 def ibubble_b() -> np.ndarray:
-    """Seed 004 eq. 2.16: rows X Y Z K M N, columns T1..T7."""
+    """Mehdi 2017 eq. 2.16: rows X Y Z K M N, columns T1..T7."""
     c, s = math.cos(ALPHA), math.sin(ALPHA)
     arm = LX * s + LY * c
     return np.array(

@@ -1,6 +1,6 @@
 """Fins of the SDV (NPS AUV II): SI coefficients, sign convention, low-speed cut-off, limits, servo.
 
-Numbers from seed 000 notes: primes §1.3 (Y'δr = 2.7e-2, N'δr = -1.3e-2, Z'δs = -7.3e-2,
+Numbers from Chism 1990 notes: primes §1.3 (Y'δr = 2.7e-2, N'δr = -1.3e-2, Z'δs = -7.3e-2,
 M'δs = -4.1e-2, Z'δb = -2.6e-2, M'δb = 6.9e-3), the dimensional planar derivatives in slug-ft
 (Yδr = 7.9293, Nδr = -66.430 with ρ/2 = 0.97), "positive rudder gives +Y and -N", ±0.4 rad,
 bow = -stern (§1.10), servo lag T_r = 0.5 s (Ch. VII).

@@ -1,4 +1,4 @@
-"""Motor + ESC model: seed 004's T200 transfer function (0.618 s + 75.55)/(s + 77.34), ZOH-exact.
+"""Motor + ESC model: Mehdi's (2017) T200 transfer function (0.618 s + 75.55)/(s + 77.34), ZOH-exact.
 
 The continuous unit-step response is y(t) = 0.9769 - 0.3589 e^(-77.34 t) (notes §1.5). Sampled
 at any node rate the discrete model must land on it exactly, and the interval means must add

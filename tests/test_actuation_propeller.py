@@ -1,4 +1,4 @@
-"""SDV propeller (seed 000 notes §1.7): design point, inversion round trip, ±500 rpm clamp, rpm lag."""
+"""SDV propeller (Chism 1990 notes §1.7): design point, inversion round trip, ±500 rpm clamp, rpm lag."""
 
 from __future__ import annotations
 

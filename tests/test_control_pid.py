@@ -1,4 +1,4 @@
-"""Anti-windup PID (seed 004 Algorithm 1) and the hysteresis deadband (Algorithm 2).
+"""Anti-windup PID (Mehdi 2017 Algorithm 1) and the hysteresis deadband (Algorithm 2).
 
 The cascade check reproduces the figures the notes computed for the thesis's depth design
 (§2.2): P (A_p = 0.1) over PI (A_v = 10, τ_v = 7, i.e. kp = 70, ki = 10) on the identified
@@ -29,7 +29,7 @@ def settling_time(t: np.ndarray, y: np.ndarray, target: float, band: float) -> f
 
 
 def depth_cascade(tau_v: float, dt: float, horizon: float = 150.0) -> dict[str, np.ndarray]:
-    """Seed 004 depth cascade on T3D, plant discretised exactly (ZOH) at the controller dt."""
+    """Mehdi 2017 depth cascade on T3D, plant discretised exactly (ZOH) at the controller dt."""
     a = np.array([[0.0, 1.0], [0.0, -1.0 / TAU3]])
     b = np.array([0.0, K3 / TAU3])
     e = np.zeros((3, 3))
@@ -49,10 +49,10 @@ def depth_cascade(tau_v: float, dt: float, horizon: float = 150.0) -> dict[str, 
     return {"t": np.arange(n + 1) * dt, "z": z, "w": w, "force": force}
 
 
-# ---------------------------------------------------------------------------- seed 004 validation
+# ---------------------------------------------------------------------------- Mehdi 2017 validation
 
 
-def test_seed004_depth_cascade_reproduces_the_notes() -> None:
+def test_mehdi2017_depth_cascade_reproduces_the_notes() -> None:
     run = depth_cascade(tau_v=7.0, dt=0.005)
     t, z, w = run["t"], run["z"], run["w"]
     assert run["force"][0] == pytest.approx(7.0, abs=1e-9)  # 70 × 0.1 m/s for a 1 m step
@@ -64,13 +64,13 @@ def test_seed004_depth_cascade_reproduces_the_notes() -> None:
     assert w.min() == pytest.approx(-0.0061, abs=0.0005)  # the small reversal
 
 
-def test_seed004_cascade_figures_hold_at_the_10hz_node_rate() -> None:
+def test_mehdi2017_cascade_figures_hold_at_the_10hz_node_rate() -> None:
     run = depth_cascade(tau_v=7.0, dt=0.1)
     assert (run["z"].max() - 1.0) * 100.0 == pytest.approx(1.38, abs=0.2)
     assert settling_time(run["t"], run["z"], 1.0, 0.02) == pytest.approx(46.9, abs=1.5)
 
 
-def test_seed004_pole_zero_cancelling_variant_has_no_overshoot() -> None:
+def test_mehdi2017_pole_zero_cancelling_variant_has_no_overshoot() -> None:
     """τ_v = τ3: z/r = 0.0546 / (s² + 0.546 s + 0.0546), overdamped, t90 = 20.4 s."""
     run = depth_cascade(tau_v=TAU3, dt=0.005)
     assert run["z"].max() <= 1.0 + 1e-6

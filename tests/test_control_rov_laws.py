@@ -1,9 +1,9 @@
 """The seeds' ROV laws (tdc, roc, robust_filter, nn_backstepping) flown on the project's simulator core.
 
 Each F-case is the issue's, with the reference numbers of the notes (shared/reference/notes):
-F8 ROC's nominal error dynamics (seed 001 §6.2), F9 ROC vs TDC on Roy's lawn-mower path under
-|sin| payload variation (seed 001 §5.2), F11/F12 Song's station keeping and helix (seed 002 §5),
-F13 Xu's NN backstepping (seed 003 §5-6). The plant is auv_dynamics' Fossen model through
+F8 ROC's nominal error dynamics (Roy et al. 2013 §6.2), F9 ROC vs TDC on Roy's lawn-mower path under
+|sin| payload variation (Roy et al. 2013 §5.2), F11/F12 Song's station keeping and helix (Song & Arshad 2016 §5),
+F13 Xu's NN backstepping (Xu et al. 2020 §5-6). The plant is auv_dynamics' Fossen model through
 tests/law_flight.py (allocation to the thrusters, held wrench, physics substeps), never a copy.
 Figures are printed (pytest -s) for the report.
 """
@@ -100,7 +100,7 @@ def test_roc_robust_term_is_the_boundary_layer_unit_vector(ibubble) -> None:
 
 
 def lawn_mower(t: float, size: float = 0.5) -> Reference:
-    """Seed 001 §5.1 with a = 2, b = 15, scaled by `size` in space (iBubble: 0.4-0.75 m/s instead of
+    """Roy et al. 2013 §5.1 with a = 2, b = 15, scaled by `size` in space (iBubble: 0.4-0.75 m/s instead of
     0.8-1.5 m/s; its top surge speed is 0.82 m/s), at 2 m depth; heading along the path tangent
     atan2(ẏ_d, ẋ_d), the notes' recommendation (the printed 8/π series points the vehicle backwards)."""
     x, y = size * (0.4 * t + 2.0 * math.sin(0.2 * t)), size * 15.0 * math.cos(0.1 * t)
@@ -111,7 +111,7 @@ def lawn_mower(t: float, size: float = 0.5) -> Reference:
 
 
 def test_f9_roc_tracks_the_lawn_mower_better_than_tdc_under_payload_variation(ibubble) -> None:
-    """Two periods (126 s) at 20 Hz; the PLANT's m, I and M_A vary as 1 + 0.5|sin 0.2t| (seed 001 §4,
+    """Two periods (126 s) at 20 Hz; the PLANT's m, I and M_A vary as 1 + 0.5|sin 0.2t| (Roy et al. 2013 §4,
     ParameterVariation), the laws know only the file. TDC: t_d = 50 ms = one period at 20 Hz."""
     variation = Disturbances(parameter_variation=ParameterVariation(0.5, 0.5, 0.5, omega=0.2))
     r0 = lawn_mower(0.0)
@@ -132,7 +132,7 @@ def test_f9_roc_tracks_the_lawn_mower_better_than_tdc_under_payload_variation(ib
 def test_tdc_acceleration_is_the_velocity_change_over_the_delay_and_its_error_shrinks_with_it(ibubble) -> None:
     """How TDC gets η̈: η̈(t − L) = (η̇(t) − η̇(t − L))/L from the estimated velocity (L = one period
     here), the mean acceleration the held wrench produced. Checked against the flown states, and by
-    its consequence (seed 001 §6.3): the lawn-mower RMS error falls as L shrinks."""
+    its consequence (Roy et al. 2013 §6.3): the lawn-mower RMS error falls as L shrinks."""
     r0 = lawn_mower(0.0)
     start = NavState(position_ned=r0.position_ned.copy(), quaternion=quaternion_from_euler(0.0, 0.0, r0.yaw))
     rms = {}
@@ -177,7 +177,7 @@ def test_f11_robust_filter_station_keeping_settles_as_song(jhurov) -> None:
 
 
 def helix(t: float) -> Reference:
-    """Seed 002 §3.2: radius 5 m, z_d = 2.5 ψ_d / π, ψ_d = 0.004 t² (t < 5 s), 0.04 t − 0.1 after."""
+    """Song & Arshad 2016 §3.2: radius 5 m, z_d = 2.5 ψ_d / π, ψ_d = 0.004 t² (t < 5 s), 0.04 t − 0.1 after."""
     psi, rate = (0.004 * t * t, 0.008 * t) if t < 5.0 else (0.04 * t - 0.1, 0.04)
     c, s = math.cos(psi), math.sin(psi)
     return body_reference(np.array([5.0 * c, 5.0 * s, 2.5 * psi / math.pi]),
@@ -235,7 +235,7 @@ def test_robust_filter_refuses_an_underdamped_design(jhurov) -> None:
 
 
 def spiral(t: float) -> Reference:
-    """A descending 3-D spiral (seed 003's parameterisation is lost): radius 8 m, 0.48 m/s, 0.02 m/s down."""
+    """A descending 3-D spiral (Xu et al.'s (2020) parameterisation is lost): radius 8 m, 0.48 m/s, 0.02 m/s down."""
     p = 0.06 * t
     pos = np.array([8.0 * math.sin(p), 8.0 * (1.0 - math.cos(p)), 3.0 + 0.02 * t])
     vel = np.array([0.48 * math.cos(p), 0.48 * math.sin(p), 0.02])
@@ -246,7 +246,7 @@ def spiral(t: float) -> Reference:
 def test_f13_nn_backstepping_settles_near_r1_and_saturates_only_at_first(ibubble, nominal: float) -> None:
     """iBubble from 4.7 m off the spiral, 500 Hz (K2 = 120 needs ≲ 5 ms, notes §3.7): the position error
     converges to ρ∞ = r1 = 0.1 m (the point-ahead offset), the surge force saturates only in the initial
-    transient, forward speed; with every nominal coefficient 20 % low (seed 003) it still converges."""
+    transient, forward speed; with every nominal coefficient 20 % low (Xu et al. 2020) it still converges."""
     scales = {f"nominal.{k}_scale": nominal for k in ("mass", "damping", "restoring")}
     law = make_control_law("nn_backstepping", scales, ibubble)
     f = fly(law, ibubble, spiral, 25.0, 500.0, 1, NavState(position_ned=np.array([-3.0, 2.0, 1.0])))
@@ -275,7 +275,7 @@ def test_rbf_separable_features_equal_the_naive_network(ibubble) -> None:
     np.testing.assert_allclose(law.rbf.weights[:, 0], np.outer(h, [0.01])[:, 0] * (1 - 0.005), rtol=1e-12)
 
 
-# ---------------------------------------------------------------------------- hysteresis PID (seed 004)
+# ---------------------------------------------------------------------------- hysteresis PID (Mehdi 2017)
 
 
 def test_pid_hysteresis_stops_chasing_a_jittering_set_point(ibubble) -> None:

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from auv_common.config import ConfigError
-from auv_estimation.ekf import Ekf
+from auv_estimation.constant_velocity_ekf import ConstantVelocityEkf
 from auv_estimation.ekf_config import DEFAULT_PROCESS_NOISE, INS_MEASUREMENTS, EkfConfig, ekf_config_from_params
 
 pytestmark = pytest.mark.unit
@@ -30,7 +30,7 @@ def test_overrides_and_ros_double_arrays():
     assert np.allclose(cfg.process_noise, 1e-5)
     assert cfg.gate_sigma["gps"] == 3.0 and cfg.gate_sigma["dvl"] == 4.0
     assert cfg.water_density == 1000.0
-    Ekf(cfg)  # usable
+    ConstantVelocityEkf(cfg)  # usable
 
 
 def test_vehicle_supplies_the_physical_constants_and_datum():

@@ -11,15 +11,15 @@ import pytest
 
 from auv_common.rotations import quaternion_from_euler
 from auv_common.samples import DvlSample, ImuSample, PressureSample, UsblSample
-from auv_estimation.ekf import Ekf, EkfConfig, UpdateStatus, ekf_config_from_params
+from auv_estimation.constant_velocity_ekf import ConstantVelocityEkf, EkfConfig, UpdateStatus, ekf_config_from_params
 
 pytestmark = pytest.mark.unit
 
 USBL_VAR = np.full(3, 0.15**2)
 
 
-def _track(config: EkfConfig | None) -> Ekf:
-    ekf = Ekf(config)
+def _track(config: EkfConfig | None) -> ConstantVelocityEkf:
+    ekf = ConstantVelocityEkf(config)
     q = quaternion_from_euler(0.0, 0.0, 0.3)
     for k in range(201):
         t = 0.1 * k
@@ -32,22 +32,22 @@ def _track(config: EkfConfig | None) -> Ekf:
 
 
 @functools.cache
-def _default_tracked() -> Ekf:
+def _default_tracked() -> ConstantVelocityEkf:
     return _track(None)
 
 
-def tracking_filter(config: EkfConfig | None = None) -> Ekf:
+def tracking_filter(config: EkfConfig | None = None) -> ConstantVelocityEkf:
     """A (fresh copy of a) filter that has seen 20 s of consistent data at rest at (10, 20, 3)."""
     ekf = copy.deepcopy(_default_tracked()) if config is None else _track(config)
     assert ekf.initialised and sum(ekf.rejections.values()) == 0
     return ekf
 
 
-def snapshot(ekf: Ekf) -> tuple[np.ndarray, np.ndarray, float | None]:
+def snapshot(ekf: ConstantVelocityEkf) -> tuple[np.ndarray, np.ndarray, float | None]:
     return ekf.state(), ekf.covariance(), ekf.time
 
 
-def assert_untouched(ekf: Ekf, before: tuple) -> None:
+def assert_untouched(ekf: ConstantVelocityEkf, before: tuple) -> None:
     x, P, t = before
     assert np.allclose(ekf.state(), x, atol=1e-9, rtol=0)
     assert np.allclose(ekf.covariance(), P, atol=1e-9, rtol=0)
@@ -128,7 +128,7 @@ def test_late_sample_is_fused_without_predicting_backwards():
 
 
 def test_process_sorts_by_stamp_and_dispatches_by_type():
-    ekf = Ekf()
+    ekf = ConstantVelocityEkf()
     q = quaternion_from_euler(0.0, 0.0, 1.0)
     samples = [
         UsblSample(0.2, np.array([1.0, 2.0, 3.0]), USBL_VAR),

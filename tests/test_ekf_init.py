@@ -10,15 +10,15 @@ import pytest
 from auv_common.geodesy import ned_to_geodetic
 from auv_common.rotations import euler_from_quaternion, quaternion_from_euler
 from auv_common.samples import ImuSample, PressureSample
+from auv_estimation.constant_velocity_ekf import ConstantVelocityEkf, EkfConfig, UpdateStatus
 from auv_estimation.depth import depth_from_pressure
-from auv_estimation.ekf import Ekf, EkfConfig, UpdateStatus
 from auv_estimation.ekf_model import derivative, jacobian
 
 pytestmark = pytest.mark.unit
 
 
 def test_first_position_initialises_exactly_and_p_block_is_r():
-    ekf = Ekf()
+    ekf = ConstantVelocityEkf()
     var = np.array([0.04, 0.09, 0.01])
     assert ekf.update_position(0.0, [5.0, -3.0, 2.0], var) is UpdateStatus.INITIALISED
     x, P = ekf.state(), ekf.covariance()
@@ -29,7 +29,7 @@ def test_first_position_initialises_exactly_and_p_block_is_r():
 
 
 def test_second_accurate_measurement_pulls_the_state_to_it():
-    ekf = Ekf()
+    ekf = ConstantVelocityEkf()
     ekf.update_position(0.0, [1.0, 2.0, 3.0], [1.0, 1.0, 1.0])
     status = ekf.update_position(0.1, [1.5, 2.5, 3.5], [1e-9, 1e-9, 1e-9])
     assert status is UpdateStatus.ACCEPTED
@@ -38,7 +38,7 @@ def test_second_accurate_measurement_pulls_the_state_to_it():
 
 
 def test_depth_first_then_usbl_initialises_ne_and_corrects_d():
-    ekf = Ekf()
+    ekf = ConstantVelocityEkf()
     ekf.update_depth(0.0, 3.0, 1e-4)
     status = ekf.update_position(0.0, [10.0, 20.0, 3.3], [0.0225, 0.0225, 0.0225])
     assert status is UpdateStatus.INITIALISED
@@ -52,7 +52,7 @@ def test_depth_first_then_usbl_initialises_ne_and_corrects_d():
 
 def test_pressure_is_converted_to_depth_in_the_estimator():
     assert depth_from_pressure(101325.0 + 1025.0 * 9.81 * 10.0, 101325.0, 1025.0, 9.81) == pytest.approx(10.0)
-    ekf = Ekf(EkfConfig(water_density=1025.0, gravity=9.81, atmospheric_pressure=101325.0))
+    ekf = ConstantVelocityEkf(EkfConfig(water_density=1025.0, gravity=9.81, atmospheric_pressure=101325.0))
     ekf.update_pressure(PressureSample(0.0, 101325.0 + 1025.0 * 9.81 * 10.0, 2500.0))
     assert ekf.state()[2] == pytest.approx(10.0, abs=1e-9)
     assert ekf.covariance()[2, 2] == pytest.approx(2500.0 / (1025.0 * 9.81) ** 2)
@@ -61,14 +61,14 @@ def test_pressure_is_converted_to_depth_in_the_estimator():
 def test_gps_initialises_north_east_about_the_datum():
     cfg = EkfConfig(datum_latitude=43.0, datum_longitude=5.0)
     lat, lon, _ = ned_to_geodetic(-120.0, 340.0, 0.0, 43.0, 5.0)
-    ekf = Ekf(cfg)
+    ekf = ConstantVelocityEkf(cfg)
     assert ekf.update_gps(0.0, lat, lon, 2.25) is UpdateStatus.INITIALISED
     assert np.allclose(ekf.state()[0:2], [-120.0, 340.0], atol=1e-6)
     assert np.allclose(ekf.covariance()[0:2, 0:2], 2.25 * np.eye(2))
 
 
 def test_imu_initialises_attitude_and_rates_and_nav_state_round_trips():
-    ekf = Ekf()
+    ekf = ConstantVelocityEkf()
     q = quaternion_from_euler(0.1, -0.05, 2.0)
     imu = ImuSample(0.0, q, np.array([0.0, 0.0, 0.02]), np.array([0, 0, -9.81]), np.full(3, 1e-4), 4e-6, 4e-4)
     assert ekf.update_imu(imu) == (UpdateStatus.INITIALISED, UpdateStatus.INITIALISED)
@@ -85,9 +85,9 @@ def test_imu_initialises_attitude_and_rates_and_nav_state_round_trips():
     assert ekf.covariance()[5, 5] > 1e-4 and ekf.covariance()[3, 3] > 1e-4
 
 
-def _with_state(x: np.ndarray, cfg: EkfConfig | None = None) -> Ekf:
+def _with_state(x: np.ndarray, cfg: EkfConfig | None = None) -> ConstantVelocityEkf:
     cfg = cfg or EkfConfig()
-    return Ekf(EkfConfig(**{**cfg.__dict__, "initial_state": x}))
+    return ConstantVelocityEkf(EkfConfig(**{**cfg.__dict__, "initial_state": x}))
 
 
 def test_prediction_follows_a_constant_rate_turn():

@@ -15,7 +15,7 @@ import pytest
 from auv_common.nav_types import NavState
 from auv_common.rotations import quaternion_from_euler
 from auv_dynamics.sensors import SensorSuite
-from auv_estimation.ekf import Ekf, EkfConfig
+from auv_estimation.constant_velocity_ekf import ConstantVelocityEkf, EkfConfig
 
 pytestmark = pytest.mark.unit
 
@@ -50,12 +50,12 @@ class RunResult:
     nees: float
     yaw_errors: np.ndarray
     truth_yaw: np.ndarray
-    ekf: Ekf
+    ekf: ConstantVelocityEkf
 
 
 def fly(seed: int, duration: float, psi0: float, t_turn: float, rate: float, config: EkfConfig | None = None):
     suite = SensorSuite(SENSORS, seed, 1025.0, 9.81)
-    ekf = Ekf(config)
+    ekf = ConstantVelocityEkf(config)
     errors, nees, yaw_err, yaw_true = [], [], [], []
     for n in range(int(round(duration / DT)) + 1):
         t = n * DT

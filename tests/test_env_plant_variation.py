@@ -1,4 +1,4 @@
-"""Payload variation 1 + k|sin ωt| (seed 001) and coefficient mismatch (seed 003) on the plant."""
+"""Payload variation 1 + k|sin ωt| (Roy et al. 2013) and coefficient mismatch (Xu et al. 2020) on the plant."""
 
 from __future__ import annotations
 
@@ -99,8 +99,8 @@ def test_mismatch_scales_each_named_coefficient(ibubble, factor: float) -> None:
     assert ibubble.linear_damping[0] == 5.0  # the file's params are untouched
 
 
-def test_seed003_every_coefficient_twenty_percent_off(ibubble) -> None:
-    """Nominal = 0.8 × real (seed 003): the plant behind a file is file / 0.8 in every mass and damping term."""
+def test_xu2020_every_coefficient_twenty_percent_off(ibubble) -> None:
+    """Nominal = 0.8 × real (Xu et al. 2020): the plant behind a file is file / 0.8 in every mass and damping term."""
     plant = ModelMismatch(1.0 / 0.8, ("mass", "inertia", "added_mass", "linear_damping", "quadratic_damping")).apply(
         ibubble)
     nominal = FossenModel(ibubble)

@@ -143,7 +143,7 @@ def test_faults_must_be_a_mapping_and_an_outage_needs_a_configured_sensor(tmp_pa
 
 
 @pytest.mark.skipif(not (VEHICLE_DIR / "sdv.yaml").is_file(), reason="no fin-and-propeller vehicle packaged")
-def test_torpedo_vehicles_take_sensor_outages_but_no_thruster_faults(tmp_path: Path) -> None:
+def test_fins_propeller_vehicles_take_sensor_outages_but_no_thruster_faults(tmp_path: Path) -> None:
     plain = {"vehicle": "sdv", "duration": 10.0, "seed": 0}
     outage = {**plain, "faults": {"sensor_outages": [{"sensor": "imu", "start": 1.0, "end": 2.0}]}}
     assert load_scenario(write(tmp_path, outage)).faults.outages("imu") == (SensorOutage("imu", 1.0, 2.0),)

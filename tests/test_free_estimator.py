@@ -11,7 +11,7 @@ from free_streams import STEP_NS, lockstep_estimates, lockstep_order, straight_r
 
 from auv_common.rotations import euler_from_quaternion
 from auv_common.samples import DvlSample, UsblSample
-from auv_estimation.ekf import Ekf
+from auv_estimation.constant_velocity_ekf import ConstantVelocityEkf
 from auv_estimation.free_running import FreeRunningEstimator
 from auv_estimation.sensor_messages import DVL, IMU, USBL
 
@@ -22,7 +22,7 @@ MS = 1_000_000
 
 def run_free(stream, duration_s: float, **kwargs) -> tuple[FreeRunningEstimator, dict]:
     """Samples offered as delivered (clock = delivery time), a publish tick at each control instant."""
-    fr = FreeRunningEstimator(Ekf(), **kwargs)
+    fr = FreeRunningEstimator(ConstantVelocityEkf(), **kwargs)
     estimates, i = {}, 0
     for k in range(round(duration_s * 1e9 / STEP_NS) + 1):
         t = k * STEP_NS
@@ -38,7 +38,7 @@ def run_free(stream, duration_s: float, **kwargs) -> tuple[FreeRunningEstimator,
 def test_straight_run_agrees_with_the_lockstep_estimate() -> None:
     """60 s at 0.5 m/s, USBL 50 ms late: the only difference is the 50 ms of samples not fused yet."""
     stream = straight_run(60.0)
-    lockstep = lockstep_estimates(stream, Ekf())
+    lockstep = lockstep_estimates(stream, ConstantVelocityEkf())
     _fr, free = run_free(stream, 60.0)
     settled = [t for t in lockstep if t >= 2_000_000_000]
     dpos = max(np.abs(free[t].state.position_ned - lockstep[t][0:3]).max() for t in settled)
@@ -56,12 +56,12 @@ def test_straight_run_agrees_with_the_lockstep_estimate() -> None:
 def test_fused_filter_is_bit_for_bit_the_lockstep_filter() -> None:
     """Ticks forecast on a copy, so after the last sample the real filter is exactly the lockstep's."""
     stream = straight_run(30.0)
-    lockstep = lockstep_estimates(stream, Ekf())
+    lockstep = lockstep_estimates(stream, ConstantVelocityEkf())
     fr, _ = run_free(stream, 30.0)
     final = fr.flush(30_000_000_000)
     assert final is not None and fr.fused == len(stream) and fr.refused_at_fusion == 0
     assert np.array_equal(fr.ekf.state(), lockstep[30_000_000_000])
-    reference = Ekf()  # the same order through the bare core
+    reference = ConstantVelocityEkf()  # the same order through the bare core
     reference.process([d.sample for d in lockstep_order(stream)])
     assert np.array_equal(fr.ekf.covariance(), reference.covariance())
 
@@ -78,7 +78,7 @@ def test_late_sample_is_refused_not_fused_into_the_past() -> None:
 
 
 def test_ticks_never_predict_the_filter_past_an_unfused_sample() -> None:
-    fr = FreeRunningEstimator(Ekf())
+    fr = FreeRunningEstimator(ConstantVelocityEkf())
     for d in straight_run(2.0):
         fr.offer(d.topic, d.stamp_ns, d.sample, now_ns=d.delivered_ns)
     held_before = fr.buffer.oldest_held_ns
@@ -91,7 +91,7 @@ def test_ticks_never_predict_the_filter_past_an_unfused_sample() -> None:
 
 def test_quiet_stream_advances_the_filter_only_to_the_watermark() -> None:
     """A 2 s silence: the real filter moves to now - window, where later samples are refused anyway."""
-    fr = FreeRunningEstimator(Ekf())
+    fr = FreeRunningEstimator(ConstantVelocityEkf())
     for d in straight_run(2.0):
         fr.offer(d.topic, d.stamp_ns, d.sample, now_ns=d.delivered_ns)
     estimate, _ = fr.tick(4_000_000_000)
@@ -103,7 +103,7 @@ def test_quiet_stream_advances_the_filter_only_to_the_watermark() -> None:
 
 
 def test_clock_behind_the_stamps_publishes_nothing() -> None:
-    fr = FreeRunningEstimator(Ekf())
+    fr = FreeRunningEstimator(ConstantVelocityEkf())
     for d in straight_run(2.0):
         fr.offer(d.topic, d.stamp_ns, d.sample)
     fr.flush()
@@ -113,7 +113,7 @@ def test_clock_behind_the_stamps_publishes_nothing() -> None:
 
 
 def test_non_finite_sample_refused_and_the_genuine_one_fused() -> None:
-    fr = FreeRunningEstimator(Ekf())
+    fr = FreeRunningEstimator(ConstantVelocityEkf())
     bad = DvlSample(0.1, np.array([math.nan, 0.0, 0.0]), np.full(3, 1e-5))
     assert fr.offer(DVL, 100 * MS, bad) == "non-finite velocity"
     assert fr.offer(DVL, 100 * MS, dataclasses.replace(bad, velocity=np.array([0.5, 0.0, 0.0]))) == ""
@@ -122,7 +122,7 @@ def test_non_finite_sample_refused_and_the_genuine_one_fused() -> None:
 
 
 def test_future_tolerance_passes_through() -> None:
-    fr = FreeRunningEstimator(Ekf(), future_tolerance_ns=10 * MS)
+    fr = FreeRunningEstimator(ConstantVelocityEkf(), future_tolerance_ns=10 * MS)
     d = straight_run(0.0)[0]
     assert d.topic == IMU
     assert fr.offer(IMU, d.stamp_ns, d.sample, now_ns=-20 * MS).endswith("clock mismatch")
@@ -130,4 +130,4 @@ def test_future_tolerance_passes_through() -> None:
 
 def test_bad_forecast_limit_refused() -> None:
     with pytest.raises(ValueError):
-        FreeRunningEstimator(Ekf(), max_forecast_ns=-1)
+        FreeRunningEstimator(ConstantVelocityEkf(), max_forecast_ns=-1)

@@ -25,7 +25,7 @@ from auv_control.laws import make_control_law
 pytestmark = pytest.mark.graph
 
 SWAPS = {40.0: ("pid", "roc"), 80.0: ("roc", "robust_filter")}
-# Seed 002's gains are the JHUROV's (K_P = 0.04: 251 s settling); on the iBubble mission the position
+# Song & Arshad's (2016) gains are the JHUROV's (K_P = 0.04: 251 s settling); on the iBubble mission the position
 # stiffness is raised to 0.4 (still K_D² > 4 K_P) and roll/pitch get the cascade's levelling PD, since
 # the iBubble's 4.7 N·m/rad of restoring alone does not hold it level while its thrusters work.
 ROBUST_FILTER_ON_IBUBBLE = {"robust_filter.kp.x": 0.4, "robust_filter.kp.y": 0.4, "robust_filter.kp.z": 0.4,
@@ -150,7 +150,7 @@ def test_a_live_parameter_swap_happens_on_the_next_step_without_a_bump(tmp_path)
 
 
 def test_scenario_control_parameters_give_the_law_a_wrong_nominal_model(tmp_path) -> None:
-    """control.parameters (e.g. seed 003's 20 % low nominal model) reach the controller's parameters;
+    """control.parameters (e.g. Xu et al.'s (2020) 20 % low nominal model) reach the controller's parameters;
     an unknown or out-of-range one, or a combination the law refuses, stops bringup naming the field."""
     def scenario(parameters: dict) -> str:
         path = tmp_path / "nominal.yaml"

@@ -17,9 +17,9 @@ import pytest
 from auv_common.frames import wrap_angle
 from auv_common.nav_types import NavState
 from auv_common.rotations import quaternion_from_euler
-from auv_guidance import metrics
-from auv_guidance.los import GuidanceOutput, LosGuidance
+from auv_guidance import leg_cross_track
 from auv_guidance.mission import Mission, load_mission, mission_file
+from auv_guidance.tracker import GuidanceOutput, WaypointTracker
 
 pytestmark = pytest.mark.unit
 
@@ -28,7 +28,7 @@ DT = 0.1
 
 @dataclass
 class Run:
-    guidance: LosGuidance
+    guidance: WaypointTracker
     t: np.ndarray
     positions: np.ndarray
     leg_index: np.ndarray
@@ -45,7 +45,7 @@ def fly(
     current_ned: tuple[float, float] = (0.0, 0.0),
 ) -> Run:
     p, psi, u, w, r = np.zeros(3), yaw0, 0.0, 0.0, 0.0
-    guidance = LosGuidance(mission, p.copy())
+    guidance = WaypointTracker(mission, p.copy())
     ts, ps, legs, outs = [], [], [], []
     completed_at = None
     current = np.array([*current_ned, 0.0])
@@ -103,7 +103,7 @@ def test_default_mission_is_flown_in_order_and_tracked(switching: str, tau: floa
     assert [ev.from_leg for ev in log] == list(range(legs))  # every leg, in order, once
     assert log[0].reason == "station" and log[-1].reason == "completed"
     assert np.all(np.diff(run.leg_index) >= 0)
-    rms = metrics.cross_track_rms(run.positions, run.leg_index, run.guidance.legs, settle_distance=3.0)
+    rms = leg_cross_track.cross_track_rms(run.positions, run.leg_index, run.guidance.legs, settle_distance=3.0)
     assert rms <= 0.3
     # the dive ended at depth before the first horizontal leg began
     assert log[0].position_ned[2] >= 2.0 - run.guidance.mission.depth_acceptance
@@ -148,8 +148,8 @@ def test_fast_approach_turns_before_the_acceptance_circle() -> None:
         assert ev.along_track_to_go <= radius
     # starting the turn early is what removes most of the overshoot onto the next leg
     assert max(overshoots(leading)) < 0.6 * max(overshoots(plain))
-    rms_leading = metrics.cross_track_rms(leading.positions, leading.leg_index, leading.guidance.legs, 3.0)
-    rms_plain = metrics.cross_track_rms(plain.positions, plain.leg_index, plain.guidance.legs, 3.0)
+    rms_leading = leg_cross_track.cross_track_rms(leading.positions, leading.leg_index, leading.guidance.legs, 3.0)
+    rms_plain = leg_cross_track.cross_track_rms(plain.positions, plain.leg_index, plain.guidance.legs, 3.0)
     assert rms_leading < rms_plain <= 0.3
 
 

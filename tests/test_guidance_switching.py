@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 from test_guidance_simulation import corner_switches, default, fly
 
-from auv_guidance.los import LosGuidance
 from auv_guidance.mission import SWITCHING_MODES
 from auv_guidance.predicted_cross_track import PredictedCrossTrack
 from auv_guidance.switching import SWITCHING_RULES, Acceptance, CaptureLine, Motion, SlipRadius
 from auv_guidance.track import Leg
+from auv_guidance.tracker import WaypointTracker
 
 pytestmark = pytest.mark.unit
 
@@ -110,7 +110,7 @@ def test_slip_radius_fires_for_a_vehicle_drifting_off_before_the_line() -> None:
 
 def test_los_guidance_uses_the_rule_and_keeps_the_predicted_cross_track_rule() -> None:
     m = default(switching="capture_line")
-    g = LosGuidance(dataclasses.replace(m), np.zeros(3))
+    g = WaypointTracker(dataclasses.replace(m), np.zeros(3))
     assert type(g._rule) is CaptureLine  # noqa: SLF001
-    assert type(LosGuidance(default(), np.zeros(3))._rule) is PredictedCrossTrack  # noqa: SLF001 - the default survey's mode
+    assert type(WaypointTracker(default(), np.zeros(3))._rule) is PredictedCrossTrack  # noqa: SLF001 - the default survey's mode
     assert math.isfinite(g.legs[1].course)

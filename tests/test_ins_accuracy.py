@@ -81,7 +81,7 @@ def test_an_over_confident_filter_fails_the_nees_test():
 
 
 def test_f10_fused_position_sigma_of_ins_0_1_and_fls_0_2_is_0_0894():
-    """Seed 001 §3: σ3² = σ1² σ2² / (σ1² + σ2²) = 0.008 for σ1 = 0.1 (INS), σ2 = 0.2 (FLS)."""
+    """Roy et al. 2013 §3: σ3² = σ1² σ2² / (σ1² + σ2²) = 0.008 for σ1 = 0.1 (INS), σ2 = 0.2 (FLS)."""
     ekf = InsEkf(ekf_config_from_params({}, vehicle_with(BIASED_SENSORS)))
     ekf.set_pose(0.0, np.array([3.0, 4.0, 2.0]), np.array([1.0, 0.0, 0.0, 0.0]), np.diag([0.01] * 3 + [1e-4] * 3))
     from auv_common.samples import UsblSample

@@ -12,7 +12,7 @@ from nav_harness import BIASED_SENSORS, fly, vehicle_with
 from auv_common.config import ConfigError
 from auv_common.samples import DvlSample, GpsSample, ImuSample, UsblSample
 from auv_estimation import ekf_config
-from auv_estimation.ekf import Ekf, UpdateStatus
+from auv_estimation.constant_velocity_ekf import ConstantVelocityEkf, UpdateStatus
 from auv_estimation.ekf_config import ekf_config_from_params
 from auv_estimation.filters import make_filter
 from auv_estimation.ins_ekf import InsEkf
@@ -48,7 +48,7 @@ def test_a_filter_pushed_5_m_off_and_over_confident_recovers_by_reinitialising_f
 
 def test_the_constant_velocity_filter_is_still_selectable():
     cfg = ekf_config_from_params({"process_model": "constant_velocity"}, vehicle_with(BIASED_SENSORS))
-    assert isinstance(make_filter(cfg), Ekf)
+    assert isinstance(make_filter(cfg), ConstantVelocityEkf)
     assert isinstance(make_filter(ekf_config_from_params({}, vehicle_with(BIASED_SENSORS))), InsEkf)
 
 

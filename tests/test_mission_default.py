@@ -7,16 +7,16 @@ import math
 import numpy as np
 import pytest
 
-from auv_guidance.los import LosGuidance
 from auv_guidance.mission import load_mission, mission_file
 from auv_guidance.track import Leg
+from auv_guidance.tracker import WaypointTracker
 
 pytestmark = pytest.mark.unit
 
 
 def survey_legs() -> list[Leg]:
     mission = load_mission(mission_file("default_survey"))
-    return LosGuidance(mission, np.zeros(3)).legs
+    return WaypointTracker(mission, np.zeros(3)).legs
 
 
 def test_default_mission_starts_with_a_dive_from_the_origin() -> None:
@@ -45,7 +45,7 @@ def test_default_mission_is_a_small_survey_with_right_angle_turns() -> None:
 
 def test_square_small_is_a_closed_6_m_square() -> None:
     mission = load_mission(mission_file("square_small"))
-    legs = [leg for leg in LosGuidance(mission, np.zeros(3)).legs if leg.length > 0.0]
+    legs = [leg for leg in WaypointTracker(mission, np.zeros(3)).legs if leg.length > 0.0]
     assert len(legs) == 4
     np.testing.assert_allclose([leg.length for leg in legs], 6.0)
     np.testing.assert_allclose(legs[-1].end, legs[0].start)

@@ -125,8 +125,8 @@ def test_sdv_gets_fin_and_propeller_figures_equal_to_the_bag(sdv):
 def test_the_choice_follows_the_description_not_the_vehicle_name(sdv, tmp_path):
     _summary, run_dir = sdv
     data = yaml.safe_load(SDV_FILE.read_text())
-    data["name"] = "unnamed_torpedo"
-    renamed = tmp_path / "unnamed_torpedo.yaml"
+    data["name"] = "unnamed_fin_vehicle"
+    renamed = tmp_path / "unnamed_fin_vehicle.yaml"
     renamed.write_text(yaml.safe_dump(data, sort_keys=False))
     result = subprocess.run([sys.executable, "-m", "auv_bringup.report_cli", str(run_dir / "bag"), "--vehicle",
                              str(renamed), "--out", str(tmp_path / "again"), "--json"], env=ros_environment(),

@@ -4,7 +4,7 @@ The functions of auv_bringup/reproduce/figures.py and the bag-independent parts 
 checked on series built here (a first-order settle, a linear drift, a critically damped error, a
 rudder with known swings, a path crossing a leg), so a figure printed beside a published value is
 the quantity the paper means. The T3D curve the page draws under F16 is checked against the
-notes' figures (seed 004 §5 V7: 1.38 %, 46.9 s, 0.0765 m/s).
+notes' figures (Mehdi 2017 §5 V7: 1.38 %, 46.9 s, 0.0765 m/s).
 """
 
 from __future__ import annotations

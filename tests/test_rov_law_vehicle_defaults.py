@@ -30,7 +30,7 @@ pytestmark = pytest.mark.graph
 CORRIDOR = 0.3  # m: the corridor the missions are flown in (issue 24)
 MISSIONS = {"ibubble": {"scenario": "default"}, "jhurov": {"vehicle": "jhurov", "mission": "square_small",
                                                           "sim_time": 220.0}}
-# 220 s: robust_filter keeps seed 002's (the JHUROV's) slow position gains, K_P = 0.04 1/s², and finishes
+# 220 s: robust_filter keeps the JHUROV's (Song & Arshad 2016) slow position gains, K_P = 0.04 1/s², and finishes
 # the square at 172 s (seed 1); the others at ~70 s.
 # The suite flies seed 1 (its 15-minute budget); AUV_SWEEP_SEEDS=1,2,3 flies the sweep the figures above
 # come from, and the nn_backstepping cases (200 Hz: 20 times the steps, known to miss, xfail strict).
@@ -59,7 +59,7 @@ def test_the_tables_leave_the_documented_defaults_alone() -> None:
             assert set(tuned) == set(default_params(law))
             built = make_control_law(law, {}, vehicle).params
             assert {k: built[k] for k in tuned} == tuned  # the law builds with its vehicle's row
-    assert default_params("robust_filter")["kp.x"] == 0.04  # seed 002's (the JHUROV's) gain, as documented
+    assert default_params("robust_filter")["kp.x"] == 0.04  # the JHUROV's (Song & Arshad 2016) gain, as documented
     assert vehicle_default_params("robust_filter", ibubble)["kp.x"] == 0.4
     assert vehicle_default_params("robust_filter", jhurov)["kp.x"] == 0.04
     given = make_control_law("robust_filter", {"kp.x": 0.2}, ibubble).params

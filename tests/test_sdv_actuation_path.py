@@ -24,8 +24,8 @@ from auv_common.ros.conversions import (
     wrench_to_msg,
 )
 from auv_common.rotations import quaternion_from_euler
+from auv_control.fins_propeller_actuation import FinsPropellerActuation
 from auv_control.laws import make_control_law
-from auv_control.torpedo_actuation import TorpedoActuation
 
 pytestmark = pytest.mark.unit
 
@@ -34,7 +34,7 @@ pytestmark = pytest.mark.unit
 def test_law_rudder_reaches_the_rudder_exactly(law_name: str) -> None:
     rng = np.random.default_rng(7)
     law = make_control_law(law_name, {"steering.rudder_lag": 0.0}, SDV)
-    actuation = TorpedoActuation.from_params(SDV, 0.1)
+    actuation = FinsPropellerActuation.from_params(SDV, 0.1)
     worst = {"rudder": 0.0, "stern_planes": 0.0, "rpm": 0.0}
     saturated = 0
     for _ in range(300):

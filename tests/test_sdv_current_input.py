@@ -1,6 +1,6 @@
 """The SDV laws take the estimator's water current through their input (NavState.current_ned).
 
-Chism's laws (seed 000 §1.5) use u, v, r through the water and, for the current laws, v_c across the
+Chism's laws (Chism 1990 §1.5) use u, v, r through the water and, for the current laws, v_c across the
 leg. With the estimate in the state, every SDV law subtracts it from the over-ground velocity, and
 the compensation / DEC / modified DEC laws take v_c from it, so the DEC law with an estimate C is
 the compensation law with perfect knowledge C flown on the velocity through the water (the thesis's
@@ -19,7 +19,7 @@ from sdv_closed_loop import FT, SDV
 from auv_common.nav_types import NavState, Reference
 from auv_common.rotations import quaternion_from_euler, rotation_matrix
 from auv_control.laws import make_control_law
-from auv_control.laws.sdv_law import leg_measurement, velocity_through_water
+from auv_control.laws.cross_track_sliding_mode import leg_measurement, velocity_through_water
 from auv_control.laws.steering_predictor import CrossTrackPredictor
 
 pytestmark = pytest.mark.unit

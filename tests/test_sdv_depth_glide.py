@@ -16,15 +16,15 @@ import numpy as np
 import pytest
 from sdv_closed_loop import SDV, mission_guidance, nonlinear_run
 
-from auv_guidance.los import LosGuidance
 from auv_guidance.mission import load_mission, mission_file
+from auv_guidance.tracker import WaypointTracker
 
 pytestmark = pytest.mark.validation
 
 
 def _glide_lag(params: dict) -> tuple[float, float]:
     """(mean depth error, m, +deep) over the last half of each glide leg, and the P loop's predicted lag."""
-    guidance = LosGuidance(load_mission(mission_file("sdv_survey_3d")), np.array([0.0, 0.0, 10.0]), SDV)
+    guidance = WaypointTracker(load_mission(mission_file("sdv_survey_3d")), np.array([0.0, 0.0, 10.0]), SDV)
     run = nonlinear_run("sdv_dec", params, mission_guidance(guidance), 340.0, guidance=guidance)
     assert run.completed
     errors, slopes = [], []

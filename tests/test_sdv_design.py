@@ -1,4 +1,4 @@
-"""Start-up gain design of the SDV laws against the thesis's printed gains (seed 000 notes §3.2, §3.3, §8 V17/V18).
+"""Start-up gain design of the SDV laws against the thesis's printed gains (Chism 1990 notes §3.2, §3.3, §8 V17/V18).
 
 Two checks each: from the thesis's own printed design coefficients (a11 … b2 of the listing) the
 design must give the published digits (±half a unit in the last printed place); from the vehicle
@@ -13,7 +13,7 @@ import pytest
 from auv_common.nps_auv2_params import FT
 from auv_common.vehicle import load_vehicle
 from auv_control.laws import make_control_law
-from auv_control.laws.sdv_design import DesignModel, design_gains, design_model
+from auv_control.laws.sliding_mode_design import DesignModel, design_gains, design_model
 
 pytestmark = pytest.mark.unit
 

@@ -1,4 +1,4 @@
-"""Chism's F7 finding in the graph (seed 000 notes §4.9, Figs. 46 and 52): noisy navigation makes the
+"""Chism's F7 finding in the graph (Chism 1990 notes §4.9, Figs. 46 and 52): noisy navigation makes the
 nominal DEC law (φ = 0.5, no lag) chatter its rudder; the software rudder lag T_r = 0.5 s every other
 SDV scenario ships suppresses it. sdv_f7_chatter_current flies the nominal law on purpose, against
 sdv_single_waypoint_current, the same run with the remedy (batch engine, the EKF on the vehicle's

@@ -24,8 +24,8 @@ from sdv_closed_loop import FT, SDV, L, U, initial_state, nonlinear_run
 
 from auv_common.nav_types import NavState, Reference
 from auv_guidance.heading_laws import GuidanceConfig, steady_los_offset
-from auv_guidance.los import LosGuidance
 from auv_guidance.mission import Mission, Waypoint
+from auv_guidance.tracker import WaypointTracker
 
 pytestmark = pytest.mark.validation
 
@@ -49,7 +49,7 @@ def fly(law: str, lookahead: float = 2 * L * FT, known_current: bool = False):
 
     known_current: the state carries the true current (NavState.current_ned, as the estimator's with a
     water-track DVL), which ILOS and ALOS feed forward."""
-    guidance = LosGuidance(long_legs(law, lookahead), START, SDV)
+    guidance = WaypointTracker(long_legs(law, lookahead), START, SDV)
     compensation: list[float] = []
     current = np.array([0.0, CURRENT_EAST, 0.0])
 
@@ -189,8 +189,8 @@ def test_heading_law_holds_heading_in_a_beam_current() -> None:
 def test_heading_design_places_the_poles_and_reaches_the_rudder_exactly() -> None:
     """Gains come from the vehicle file: eig(A − bK) = {0, poles} on [ψ, v, r], sᵀb = −‖b‖; the law's
     rudder survives the wrench round trip through the actuation's inversion."""
-    from auv_control.laws.sdv_design import design_model
-    from auv_control.laws.sdv_heading import heading_gains
+    from auv_control.laws.heading_sliding_mode import heading_gains
+    from auv_control.laws.sliding_mode_design import design_model
 
     gains = heading_gains(design_model(SDV), U, (-0.35, -0.36))
     A, b = design_model(SDV).matrices(U)

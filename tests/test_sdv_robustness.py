@@ -1,4 +1,4 @@
-"""F7: Chapter VII on the 6-DOF SDV: sensor noise and slow navigation updates (seed 000 notes §4.9).
+"""F7: Chapter VII on the 6-DOF SDV: sensor noise and slow navigation updates (Chism 1990 notes §4.9).
 
 DEC law, u = 6 ft/s, a 2 ft/s current straight across a 45° track (v_c = 2 ft/s), start at the
 origin heading north (45° heading error), 10 Hz. Noise: σ = 0.1° on ψ, 0.01 °/s on r, 0.1 ft on

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from sdv_closed_loop import DESIGN, FT, L, U, cross_track_ft, fixed_leg, linear_run, nonlinear_run
 
-from auv_control.laws.sdv_design import design_gains
+from auv_control.laws.sliding_mode_design import design_gains
 
 pytestmark = pytest.mark.validation
 

@@ -1,6 +1,6 @@
-"""F5/F6: Chism's way-point switching on the 6-DOF SDV (seed 000 notes §4.2, §6.3, §8 V12–V14).
+"""F5/F6: Chism's way-point switching on the 6-DOF SDV (Chism 1990 notes §4.2, §6.3, §8 V12–V14).
 
-The planner's pure core (LosGuidance with the mission's switching mode) drives the registered SDV
+The planner's pure core (WaypointTracker with the mission's switching mode) drives the registered SDV
 law; positions in ship lengths L (X north, Y east), u = 6 ft/s, depth 10 m, start at the origin
 heading north. Figures are measured: overshoot = how far the vehicle crosses onto the far side of
 each new leg after switching to it (L); rudder use = ∫|δ| dt (rad·s).
@@ -15,8 +15,8 @@ import pytest
 from sdv_closed_loop import FT, SDV, L, U, mission_guidance, nonlinear_run
 
 from auv_common.config import ConfigError
-from auv_guidance.los import LosGuidance
 from auv_guidance.mission import Mission, Waypoint, load_mission
+from auv_guidance.tracker import WaypointTracker
 
 pytestmark = pytest.mark.validation
 
@@ -32,7 +32,7 @@ def mission(points, switching: str, distance: float | None = None, law: str = "s
 
 def fly(points, switching: str, distance: float | None = None, law: str = "sdv_dec", current=(0.0, 0.0, 0.0),
         duration: float = 300.0):
-    guidance = LosGuidance(mission(points, switching, distance, law), START, SDV)
+    guidance = WaypointTracker(mission(points, switching, distance, law), START, SDV)
     run = nonlinear_run(law, {}, mission_guidance(guidance), duration, current_ned=current, guidance=guidance)
     assert run.completed, f"{switching} {distance}: mission not completed in {duration} s"
     return run, guidance
@@ -140,14 +140,14 @@ def test_switching_modes_are_named_errors(tmp_path) -> None:
     with pytest.raises(ConfigError, match="'switching'"):
         load_mission(path)
     with pytest.raises(ValueError, match="predicted_cross_track"):
-        LosGuidance(mission(LANE, "leading_track"), START, vehicle=None)
+        WaypointTracker(mission(LANE, "leading_track"), START, vehicle=None)
     from auv_common.vehicle import load_vehicle
 
     with pytest.raises(ValueError, match="thruster vehicle"):
-        LosGuidance(mission(LANE, "leading_track"), START, vehicle=load_vehicle("ibubble"))
+        WaypointTracker(mission(LANE, "leading_track"), START, vehicle=load_vehicle("ibubble"))
     bad = Mission(**{**mission(LANE, "leading_track").__dict__, "monitor_params": {"steering.kn": 2.0}})
     with pytest.raises(ValueError, match="unknown parameter 'steering.kn'"):
-        LosGuidance(bad, START, SDV)
+        WaypointTracker(bad, START, SDV)
 
 
 @pytest.mark.parametrize("current", [(0.0, 0.0, 0.0), (0.0, 2.0 * FT, 0.0)], ids=["still", "2ft/s"])
@@ -155,7 +155,7 @@ def test_packaged_3d_survey_flies(current) -> None:
     """The shipped sdv_survey_3d mission (90° turns, glides 10 -> 15 -> 20 m) on the 6-DOF SDV."""
     from auv_guidance.mission import mission_file
 
-    guidance = LosGuidance(load_mission(mission_file("sdv_survey_3d")), START, SDV)
+    guidance = WaypointTracker(load_mission(mission_file("sdv_survey_3d")), START, SDV)
     run = nonlinear_run("sdv_dec", {}, mission_guidance(guidance), 340.0, current_ned=current, guidance=guidance)
     assert run.completed
     reasons = [e.reason for e in guidance.switch_log]

@@ -2,7 +2,7 @@
 
 The test plays the rest of the graph: for every step manifest stamped t_k it answers with a
 fixed `/auv/actuators/state` stamped t_k, and reads the ground truth back. The figures are the
-same physics the cores are validated on (notes seed_004 §1.6, seed_000 §1.3 and §1.9).
+same physics the cores are validated on (the notes on Mehdi 2017 §1.6 and Chism 1990 §1.3, §1.9).
 """
 
 from __future__ import annotations
@@ -61,7 +61,7 @@ def test_ibubble_full_surge_thrust_reaches_the_calibrated_speed_through_the_node
     truth = _fly(["-p", "initial_pose:=[0.0, 0.0, 5.0, 0.0]"], names, {"effort": full}, 40.0)
     assert len(truth) == 401
     surge = truth[-1].twist.twist.linear.x
-    assert surge == pytest.approx(0.823, rel=0.005)  # Table 2.1 of seed 004, the calibration target
+    assert surge == pytest.approx(0.823, rel=0.005)  # Table 2.1 of Mehdi 2017, the calibration target
     # ENU: heading east (yaw 0), so the vehicle moved along +x, about 0.823 m/s * 40 s minus the spin-up.
     assert truth[-1].pose.pose.position.x == pytest.approx(0.823 * 40.0, rel=0.03)
     assert abs(truth[-1].pose.pose.position.y) < 0.05

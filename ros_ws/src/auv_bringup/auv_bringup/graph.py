@@ -255,7 +255,7 @@ def _check_switching(mission, mission_path: Path, vehicle) -> None:
     import numpy as np
 
     from auv_common.config import ConfigError
-    from auv_guidance.los import LosGuidance
+    from auv_guidance.tracker import WaypointTracker as LosGuidance
 
     try:
         LosGuidance(mission, np.zeros(3), vehicle)

@@ -15,7 +15,7 @@ from auv_common.accuracy import estimate_errors
 from auv_common.bag import message_counts, positions_ned, read_messages
 from auv_common.events import events_from_messages
 from auv_common.stamps import header_ns
-from auv_guidance.metrics import cross_track_rms
+from auv_guidance.leg_cross_track import cross_track_rms
 from auv_guidance.mission import Mission
 from auv_guidance.track import Leg
 

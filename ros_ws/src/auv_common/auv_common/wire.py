@@ -51,7 +51,7 @@ TOPICS: dict[str, Topic] = {
     t.SIM_STEP: Topic("diagnostic_msgs/msg/DiagnosticArray", "simulator", ("estimator",),
                       "the step manifest (MANIFEST_STATUS)"),
     t.ESTIMATE: Topic("nav_msgs/msg/Odometry", "estimator", ("planner", "controller"),
-                      "the estimate with covariance (torpedo vehicles: the thrusters read it too)"),
+                      "the estimate with covariance (fin-and-propeller vehicles: the thrusters read it too)"),
     t.CURRENT: Topic("geometry_msgs/msg/TwistWithCovarianceStamped", "estimator", ("planner",),
                      "water current over ground, map ENU (only while the filter estimates it)"),
     t.ESTIMATOR_HEALTH: Topic("diagnostic_msgs/msg/DiagnosticArray", "estimator", ("planner",),

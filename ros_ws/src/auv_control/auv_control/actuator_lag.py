@@ -9,7 +9,7 @@ ZOH is exact); while the rate limit binds the angle ramps at exactly rate_limit,
 rate-independent, and only the corner where the ramp hands over to the lag depends on dt (by at
 most one step). That is "independent of the node rate as far as a rate limit allows".
 
-SDV numbers (seed 000 notes §1.10): the baseline listing has no servo dynamics; Ch. VII adds
+SDV numbers (Chism 1990 notes §1.10): the baseline listing has no servo dynamics; Ch. VII adds
 T_r δ̇ + δ = δ_c with T_r = 0.5 s. Its rate is not given: 0.5 rad/s (29 °/s, a typical
 steering-gear figure; full 0.8 rad travel in 1.6 s) is our choice. The rpm lag has no source value.
 

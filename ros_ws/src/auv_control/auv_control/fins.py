@@ -1,6 +1,6 @@
-"""Control fins of a torpedo vehicle: description, force model and allocation of a wrench demand.
+"""Control fins of a fin-and-propeller vehicle: description, force model and allocation of a wrench demand.
 
-Force model (the SDV listing, seed 000 notes §1.3/§1.5): a fin at angle δ in a flow of surge
+Force model (the SDV listing, Chism 1990 notes §1.3/§1.5): a fin at angle δ in a flow of surge
 speed u gives the wrench c·u|u|·δ, c the dimensional derivatives per rad per (m/s)², e.g. the
 rudder's c_Y = (ρ/2) L² Y'_δr and c_N = (ρ/2) L³ N'_δr. (Forces scale with L², moments with L³:
 the u²δ terms are the listing's (ρ/2)L²(... + Y_δr u² δr) in sway and (ρ/2)L³(... + N_δr u² δr) in

@@ -1,6 +1,6 @@
 """Motor + ESC transfer functions, discretised exactly (zero-order hold) for any node rate.
 
-The thrust a motor delivers lags its command. Seed 004 identified the Blue Robotics T200 with
+The thrust a motor delivers lags its command. Mehdi 2017 identified the Blue Robotics T200 with
 its ESC on a thrust bench as T(s) = (0.618 s + 75.55) / (s + 77.34) (§1.5): 0.618 of a step
 appears at once, the rest follows with τ = 12.93 ms, DC gain 0.9769.
 
@@ -38,7 +38,7 @@ __all__ = [
     "zoh_matrices",
 ]
 
-# Seed 004 eq. 2.38, T200 + ESC from a bench step to PWM 1600 µs (numerator, denominator in s).
+# Mehdi 2017 eq. 2.38, T200 + ESC from a bench step to PWM 1600 µs (numerator, denominator in s).
 T200_NUM = (0.618, 75.55)
 T200_DEN = (1.0, 77.34)
 

@@ -1,4 +1,4 @@
-"""Discrete PID with back-calculation anti-windup (seed 004 Algorithm 1) and a hysteresis deadband.
+"""Discrete PID with back-calculation anti-windup (Mehdi 2017 Algorithm 1) and a hysteresis deadband.
 
 Algorithm 1 (after Åström & Hägglund), h the sample time:
     bi = ki h,  ad = Tf / (Tf + h),  bd = kd / (Tf + h),  kt = h / Tt
@@ -28,7 +28,7 @@ DERIVATIVE_N = 10.0  # default filter: Tf = Td / N (Åström's usual N between 8
 
 
 class AntiWindupPid:
-    """PID of seed 004 Algorithm 1 with feed-forward and optional angle wrapping.
+    """PID of Mehdi 2017 Algorithm 1 with feed-forward and optional angle wrapping.
 
     kp, ki, kd: parallel gains (u = kp e + ki ∫e + kd d(-y)/dt). dt: nominal sample time.
     u_min, u_max: actuator limits the back-calculation tracks. tf: derivative filter time
@@ -133,7 +133,7 @@ class AntiWindupPid:
 
 
 class HysteresisDeadband:
-    """Schmitt-trigger deadband on an error (seed 004 Algorithm 2, latch kept between calls).
+    """Schmitt-trigger deadband on an error (Mehdi 2017 Algorithm 2, latch kept between calls).
 
     Outside δ2 the error passes. Once it drops below δ1 the output latches to zero and stays
     zero until the error leaves δ2 again; between δ1 and δ2 the previous state decides. Stops

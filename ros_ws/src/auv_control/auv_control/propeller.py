@@ -1,6 +1,6 @@
-"""Main propeller of a torpedo vehicle: the SDV propulsion model and its inverse (rpm from surge).
+"""Main propeller of a fin-and-propeller vehicle: the SDV propulsion model and its inverse (rpm from surge).
 
-Model (Chism's listing, seed 000 notes §1.7, here in SI):
+Model (Chism's listing, Chism 1990 notes §1.7, here in SI):
     u_e = u, or +min_speed when |u| < min_speed                          listing guard X1TEST = 0.1 ft/s
     η   = a·rpm / u_e                                                   a = 0.012 ft/s per rpm = 0.0036576 m/s
     Re  = |u_e| L / ν;   C_D0 = c0 + c2 (Re - Re_ref)²                  c0 = 0.00385, c2 = 1.296e-17, Re_ref = 1.2e7

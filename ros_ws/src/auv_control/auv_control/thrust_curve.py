@@ -1,7 +1,7 @@
 """T200 thrust <-> ESC command curve: a quadratic with a dead band and a weaker reverse branch.
 
 The allocator and the motor transfer function work in newtons; an ESC takes a PWM pulse width.
-Blue Robotics' public T200 data at 12 V (seed 004 notes §1.5): 1100-1900 µs, stop at 1500 µs,
+Blue Robotics' public T200 data at 12 V (Mehdi 2017 notes §1.5): 1100-1900 µs, stop at 1500 µs,
 no thrust within about ±25 µs of it, about 3.7 kgf forward and 2.9 kgf reverse at the ends, and
 thrust roughly quadratic in the pulse offset outside the dead band. With the normalised command
 x = (pwm - 1500) / 400 in [-1, 1] and d = 25 / 400 the documented approximation is

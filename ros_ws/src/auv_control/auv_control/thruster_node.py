@@ -13,7 +13,7 @@ this order (the simulator waits for the last one, so nothing is ever skipped or 
   /auv/actuators/state          JointState: `effort` = delivered thrust (N), the exact mean of each
                                 motor transfer function over [t_k, t_k+1).
 
-Exactly one step per stamp: a wrench (or, for torpedo vehicles, odometry) with another stamp than
+Exactly one step per stamp: a wrench (or, for fin-and-propeller vehicles, odometry) with another stamp than
 the awaited step t_k (stale, a duplicate, injected) is refused and counted, so the motor models
 advance once per control step whatever arrives.
 
@@ -33,8 +33,8 @@ Refusals and faults, all on /diagnostics (sim-time driven):
   the first wrench stamped >= seconds, by setting the parameter (so it reads back as set),
   deterministically in sim time.
 
-Torpedo vehicles (an `nps_auv2` vehicle file, e.g. `sdv`): the same four outputs per step, but from
-`torpedo_actuation` (fins + propeller, whose authority depends on speed). The node then also
+Fin-and-propeller vehicles (an `nps_auv2` vehicle file, e.g. `sdv`): the same four outputs per step, but from
+`fins_propeller_actuation` (fins + propeller, whose authority depends on speed). The node then also
 subscribes to /auv/odometry/filtered and computes step t_k only once it holds both the wrench and
 the odometry stamped t_k (surge = twist.linear.x, taken as the speed through the water; a
 non-finite twist is rejected and the last good speed held). JointStates name
@@ -62,7 +62,6 @@ from auv_common import topics
 from auv_common.actuation import RAD_S_PER_RPM
 from auv_common.actuators import allocation_matrix
 from auv_common.finite import non_finite_problem
-from auv_common.freshness import ForwardStamps
 from auv_common.lockstep import StepJoin
 from auv_common.parameters import spec_table
 from auv_common.registry import Registry
@@ -72,13 +71,14 @@ from auv_common.ros.graph_node import GraphNode
 from auv_common.ros.lockstep_port import LockstepPort
 from auv_common.ros.node_main import run_node
 from auv_common.ros.parameters import check_against_specs, declare_from_specs, frame_ids, guard_live_parameters
+from auv_common.stamp_order import ForwardStamps
 from auv_common.stamps import stamp_to_ns
 from auv_common.vehicle import load_vehicle, vehicle_file
 from auv_control.allocators import ALLOCATORS, AllocationSettings, make_allocator
+from auv_control.fins_propeller_actuation import FinsPropellerActuation, FinsPropellerStep
 from auv_control.motor_model import MotorBank
 from auv_control.parameters import THRUSTER_PARAMETERS, parse_failure_reports
 from auv_control.thrust_curve import ThrustCurve
-from auv_control.torpedo_actuation import TorpedoActuation, TorpedoStep
 from auv_control.watchdog import Watchdog
 
 THRUSTER_SPECS = spec_table(THRUSTER_PARAMETERS)
@@ -89,7 +89,7 @@ TOPIC_SATURATION = topics.ACTUATOR_SATURATION
 TOPIC_STATE = topics.ACTUATOR_STATE
 TOPIC_ACHIEVED = topics.WRENCH_ACHIEVED
 TOPIC_ODOM = topics.ESTIMATE
-TORPEDO_UNACTUATED = [1, 2, 3]  # sway, heave, roll: the fin allocator weights pitch and yaw only
+FINS_PROPELLER_UNACTUATED = [1, 2, 3]  # sway, heave, roll: the fin allocator weights pitch and yaw only
 
 
 def _valid_timeout(value: object) -> bool:
@@ -159,7 +159,7 @@ class ThrusterNode(GraphNode):
                                          f"{', '.join(map(self.port.resolve, self.join.missing())) or 'nothing'}")
 
     def _on_input(self, topic: str, msg) -> None:
-        # Torpedo odometry: only the twist matters here (surge speed for the fin authority).
+        # Fin-and-propeller odometry: only the twist matters here (surge speed for the fin authority).
         problem = non_finite_problem(msg.twist.twist if topic == TOPIC_ODOM else msg)
         stamp = stamp_to_ns(msg.header.stamp)
         self.port.offer(topic, stamp, msg, lambda: self.join.offer(topic, stamp, msg, problem))
@@ -172,7 +172,7 @@ class ThrusterNode(GraphNode):
     def _init_free_running(self, inputs: tuple[str, ...]) -> None:
         """Free-running: one step (motor models advanced one control period) per wrench with a newer stamp.
 
-        Torpedo vehicles take the surge speed from the latest valid odometry, whatever its stamp.
+        Fin-and-propeller vehicles take the surge speed from the latest valid odometry, whatever its stamp.
         """
         self.wrenches_in = ForwardStamps(self.port.resolve(TOPIC_WRENCH))
         self.latest_odometry: Odometry | None = None
@@ -198,7 +198,7 @@ class ThrusterNode(GraphNode):
         self.latest_odometry = msg
 
     def _init_watchdog(self) -> float:
-        """Watchdog and parameter callbacks, shared by the thruster and the torpedo paths."""
+        """Watchdog and parameter callbacks, shared by the thruster and the fin-and-propeller paths."""
         timeout = self.get_parameter("watchdog_timeout").value
         if not _valid_timeout(timeout):
             raise ValueError(f"parameter 'watchdog_timeout' must be a float > 0 (s), got {timeout!r}")
@@ -208,22 +208,22 @@ class ThrusterNode(GraphNode):
         self.add_post_set_parameters_callback(self._apply)
         return float(timeout)
 
-    def _init_torpedo(self) -> None:
-        """Fins + propeller: the torpedo core, the same outputs, plus the odometry for the speed."""
+    def _init_fins_propeller(self) -> None:
+        """Fins + propeller: the fin-and-propeller core, the same outputs, plus the odometry for the speed."""
         self.thrusters_can_fail = False
         dt = 1.0 / float(self.get_parameter("control_rate").value)
-        self.actuation = TorpedoActuation.from_params(self.vehicle, dt)
+        self.actuation = FinsPropellerActuation.from_params(self.vehicle, dt)
         self.names = list(self.actuation.names)
         if self._refuse_failed(self.failed):
             raise ValueError(f"parameter 'failed_thrusters': {self._refuse_failed(self.failed)}")
         timeout = self._init_watchdog()
 
         self.last_wrench = np.zeros(6)
-        self.unactuated = list(TORPEDO_UNACTUATED)
+        self.unactuated = list(FINS_PROPELLER_UNACTUATED)
         self.surge = 0.0  # last good surge speed (m/s); before any odometry: no fin authority
         self.below_min_speed = False
         self.diagnostics = Diagnostics(self)
-        self._init_lockstep((TOPIC_WRENCH, TOPIC_ODOM), self._torpedo_step)
+        self._init_lockstep((TOPIC_WRENCH, TOPIC_ODOM), self._fins_propeller_step)
         self.diagnostics.set_status(
             DiagnosticStatus.OK,
             "ready",
@@ -353,9 +353,9 @@ class ThrusterNode(GraphNode):
         self.diagnostics.tick(t_ns)
 
 
-    # ------------------------------------------------------------------ torpedo vehicles
+    # ------------------------------------------------------------------ fin-and-propeller vehicles
 
-    def _torpedo_joint_state(self, t_ns: int, values: np.ndarray, net_force: float) -> JointState:
+    def _fins_propeller_joint_state(self, t_ns: int, values: np.ndarray, net_force: float) -> JointState:
         msg = JointState()
         msg.header.stamp = time_msg(t_ns)
         msg.header.frame_id = self.base_frame
@@ -365,7 +365,7 @@ class ThrusterNode(GraphNode):
         msg.effort = [0.0] * (len(self.names) - 1) + [float(net_force)]
         return msg
 
-    def _torpedo_step(self, t_ns: int, inputs: dict) -> None:
+    def _fins_propeller_step(self, t_ns: int, inputs: dict) -> None:
         odom = inputs[TOPIC_ODOM]
         if odom is not None:
             self.surge = float(odom.twist.twist.linear.x)
@@ -378,17 +378,17 @@ class ThrusterNode(GraphNode):
         sat.name = list(self.names)
         sat.effort = [float(v) for v in step.saturated]
         self.command_pub.publish(
-            self._torpedo_joint_state(t_ns, step.command, spec.thrust(float(step.command[-1]), self.surge))
+            self._fins_propeller_joint_state(t_ns, step.command, spec.thrust(float(step.command[-1]), self.surge))
         )
         self.saturation_pub.publish(sat)
         self.achieved_pub.publish(wrench_to_msg(step.achieved, t_ns, self.base_frame))
         self.state_pub.publish(
-            self._torpedo_joint_state(t_ns, step.delivered, spec.thrust(float(step.delivered[-1]), self.surge))
+            self._fins_propeller_joint_state(t_ns, step.delivered, spec.thrust(float(step.delivered[-1]), self.surge))
         )
-        self._report_torpedo(step)
+        self._report_fins_propeller(step)
         self.diagnostics.tick(t_ns)
 
-    def _report_torpedo(self, step: TorpedoStep) -> None:
+    def _report_fins_propeller(self, step: FinsPropellerStep) -> None:
         if not self.watchdog_tripped:
             message = f"no fin authority below {self.actuation.min_speed:g} m/s"
             if step.below_min_speed:
@@ -409,7 +409,7 @@ class ThrusterNode(GraphNode):
 # The vehicle description's `actuation` -> how this node sets itself up for it (auv_common.registry).
 ACTUATION_BACKENDS: Registry = Registry("actuation back-end", {
     "thrusters": ThrusterNode._init_thrusters,
-    "fins_propeller": ThrusterNode._init_torpedo,
+    "fins_propeller": ThrusterNode._init_fins_propeller,
 })
 
 

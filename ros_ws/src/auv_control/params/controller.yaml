@@ -228,7 +228,7 @@
     # accepts: [0, 10000]; read-only: no (may change live)
     pid.pitch.kd: 6.0
 
-    # Seed 004 Algorithm 2 hysteresis pre-filter on the outer-loop errors: 1 on, 0 off.
+    # Mehdi 2017 Algorithm 2 hysteresis pre-filter on the outer-loop errors: 1 on, 0 off.
     # type: double; unit: -; default: 0.0
     # accepts: [0, 1]; read-only: no (may change live)
     pid.hysteresis.enabled: 0.0
@@ -374,7 +374,7 @@
     tdc.k2.yaw: 4.0
 
     # Position error fed to the outer loop is clipped to this norm, m (approach at ≈ clip·K1/K2 m/s; 0 = off,
-    # the seed's unbounded law).
+    # the paper's unbounded law).
     # type: double; unit: m; default: 0.5
     # accepts: [0, 1000]; read-only: no (may change live)
     tdc.error_clip.position: 0.5
@@ -384,8 +384,8 @@
     # accepts: [0, 3.14159]; read-only: no (may change live)
     tdc.error_clip.angle: 0.35
 
-    # Bound on the differenced reference acceleration η̈_d (m/s², rad/s²; seed 001 A1: ‖η̈_d‖ < Λ). A leg
-    # switch steps the reference rate.
+    # Bound on the differenced reference acceleration η̈_d (m/s², rad/s²; Roy et al. 2013 A1: ‖η̈_d‖ < Λ). A
+    # leg switch steps the reference rate.
     # type: double; unit: m/s², rad/s²; default: 0.5
     # accepts: [0, 100]; read-only: no (may change live)
     tdc.reference.max_accel: 0.5
@@ -405,12 +405,12 @@
     # accepts: [0.01, 10]; read-only: no (may change live)
     tdc.nominal.mass_scale: 1.0
 
-    # Nominal model: factor on linear and quadratic damping (seed 003 uses 0.8).
+    # Nominal model: factor on linear and quadratic damping (Xu et al. 2020 uses 0.8).
     # type: double; unit: -; default: 1.0
     # accepts: [0.01, 10]; read-only: no (may change live)
     tdc.nominal.damping_scale: 1.0
 
-    # Nominal model: factor on W - B and the restoring arm (seed 003's W0 = 0.8 W GM_L).
+    # Nominal model: factor on W - B and the restoring arm (Xu et al. 2020: W0 = 0.8 W GM_L).
     # type: double; unit: -; default: 1.0
     # accepts: [0.01, 10]; read-only: no (may change live)
     tdc.nominal.restoring_scale: 1.0
@@ -542,7 +542,7 @@
     roc.k2.yaw: 4.0
 
     # Position error fed to the outer loop is clipped to this norm, m (approach at ≈ clip·K1/K2 m/s; 0 = off,
-    # the seed's unbounded law).
+    # the paper's unbounded law).
     # type: double; unit: m; default: 0.5
     # accepts: [0, 1000]; read-only: no (may change live)
     roc.error_clip.position: 0.5
@@ -552,8 +552,8 @@
     # accepts: [0, 3.14159]; read-only: no (may change live)
     roc.error_clip.angle: 0.35
 
-    # Bound on the differenced reference acceleration η̈_d (m/s², rad/s²; seed 001 A1: ‖η̈_d‖ < Λ). A leg
-    # switch steps the reference rate.
+    # Bound on the differenced reference acceleration η̈_d (m/s², rad/s²; Roy et al. 2013 A1: ‖η̈_d‖ < Λ). A
+    # leg switch steps the reference rate.
     # type: double; unit: m/s², rad/s²; default: 0.5
     # accepts: [0, 100]; read-only: no (may change live)
     roc.reference.max_accel: 0.5
@@ -568,7 +568,7 @@
     # accepts: [0, 100]; read-only: no (may change live)
     roc.mu: 0.1
 
-    # Λ: bound on ‖η̈_d‖, m/s² (0.1503 on the seed's lawn-mower path).
+    # Λ: bound on ‖η̈_d‖, m/s² (0.1503 on the paper's lawn-mower path).
     # type: double; unit: m/s²; default: 0.15
     # accepts: [0, 100]; read-only: no (may change live)
     roc.accel_bound: 0.15
@@ -593,12 +593,12 @@
     # accepts: [0.01, 10]; read-only: no (may change live)
     roc.nominal.mass_scale: 1.0
 
-    # Nominal model: factor on linear and quadratic damping (seed 003 uses 0.8).
+    # Nominal model: factor on linear and quadratic damping (Xu et al. 2020 uses 0.8).
     # type: double; unit: -; default: 1.0
     # accepts: [0.01, 10]; read-only: no (may change live)
     roc.nominal.damping_scale: 1.0
 
-    # Nominal model: factor on W - B and the restoring arm (seed 003's W0 = 0.8 W GM_L).
+    # Nominal model: factor on W - B and the restoring arm (Xu et al. 2020: W0 = 0.8 W GM_L).
     # type: double; unit: -; default: 1.0
     # accepts: [0.01, 10]; read-only: no (may change live)
     roc.nominal.restoring_scale: 1.0
@@ -669,57 +669,57 @@
     # accepts: [0, 600]; read-only: no (may change live)
     roc.bumpless.fade_time: 2.0
 
-    # K_P of x, 1/s² (seed 002: 0.04 position, 0.4 yaw).
+    # K_P of x, 1/s² (Song & Arshad 2016: 0.04 position, 0.4 yaw).
     # type: double; unit: 1/s²; default: 0.04
     # accepts: [0, 1000]; read-only: no (may change live)
     robust_filter.kp.x: 0.04
 
-    # K_P of y, 1/s² (seed 002: 0.04 position, 0.4 yaw).
+    # K_P of y, 1/s² (Song & Arshad 2016: 0.04 position, 0.4 yaw).
     # type: double; unit: 1/s²; default: 0.04
     # accepts: [0, 1000]; read-only: no (may change live)
     robust_filter.kp.y: 0.04
 
-    # K_P of z, 1/s² (seed 002: 0.04 position, 0.4 yaw).
+    # K_P of z, 1/s² (Song & Arshad 2016: 0.04 position, 0.4 yaw).
     # type: double; unit: 1/s²; default: 0.04
     # accepts: [0, 1000]; read-only: no (may change live)
     robust_filter.kp.z: 0.04
 
-    # K_P of yaw, 1/s² (seed 002: 0.04 position, 0.4 yaw).
+    # K_P of yaw, 1/s² (Song & Arshad 2016: 0.04 position, 0.4 yaw).
     # type: double; unit: 1/s²; default: 0.4
     # accepts: [0, 1000]; read-only: no (may change live)
     robust_filter.kp.yaw: 0.4
 
-    # K_D of x, 1/s (seed 002: 2.2).
+    # K_D of x, 1/s (Song & Arshad 2016: 2.2).
     # type: double; unit: 1/s; default: 2.2
     # accepts: [0, 1000]; read-only: no (may change live)
     robust_filter.kd.x: 2.2
 
-    # K_D of y, 1/s (seed 002: 2.2).
+    # K_D of y, 1/s (Song & Arshad 2016: 2.2).
     # type: double; unit: 1/s; default: 2.2
     # accepts: [0, 1000]; read-only: no (may change live)
     robust_filter.kd.y: 2.2
 
-    # K_D of z, 1/s (seed 002: 2.2).
+    # K_D of z, 1/s (Song & Arshad 2016: 2.2).
     # type: double; unit: 1/s; default: 2.2
     # accepts: [0, 1000]; read-only: no (may change live)
     robust_filter.kd.z: 2.2
 
-    # K_D of yaw, 1/s (seed 002: 2.2).
+    # K_D of yaw, 1/s (Song & Arshad 2016: 2.2).
     # type: double; unit: 1/s; default: 2.2
     # accepts: [0, 1000]; read-only: no (may change live)
     robust_filter.kd.yaw: 2.2
 
-    # Robust filter's slow pole f_s, rad/s (seed 002: 6).
+    # Robust filter's slow pole f_s, rad/s (Song & Arshad 2016: 6).
     # type: double; unit: rad/s; default: 6.0
     # accepts: [0.001, 10000]; read-only: no (may change live)
     robust_filter.f_s: 6.0
 
-    # Robust filter's fast pole f_l, rad/s (seed 002: 30, f_l >> f_s).
+    # Robust filter's fast pole f_l, rad/s (Song & Arshad 2016: 30, f_l >> f_s).
     # type: double; unit: rad/s; default: 30.0
     # accepts: [0.001, 10000]; read-only: no (may change live)
     robust_filter.f_l: 30.0
 
-    # Optional roll/pitch levelling P gain, N·m/rad (0: the seed's 4-DOF law).
+    # Optional roll/pitch levelling P gain, N·m/rad (0: the paper's 4-DOF law).
     # type: double; unit: N·m/rad; default: 0.0
     # accepts: [0, 10000]; read-only: no (may change live)
     robust_filter.level.kp: 0.0
@@ -734,12 +734,12 @@
     # accepts: [0.01, 10]; read-only: no (may change live)
     robust_filter.nominal.mass_scale: 1.0
 
-    # Nominal model: factor on linear and quadratic damping (seed 003 uses 0.8).
+    # Nominal model: factor on linear and quadratic damping (Xu et al. 2020 uses 0.8).
     # type: double; unit: -; default: 1.0
     # accepts: [0.01, 10]; read-only: no (may change live)
     robust_filter.nominal.damping_scale: 1.0
 
-    # Nominal model: factor on W - B and the restoring arm (seed 003's W0 = 0.8 W GM_L).
+    # Nominal model: factor on W - B and the restoring arm (Xu et al. 2020: W0 = 0.8 W GM_L).
     # type: double; unit: -; default: 1.0
     # accepts: [0.01, 10]; read-only: no (may change live)
     robust_filter.nominal.restoring_scale: 1.0
@@ -810,12 +810,12 @@
     # accepts: [0, 600]; read-only: no (may change live)
     robust_filter.bumpless.fade_time: 2.0
 
-    # Final allowable radius ρ∞ (m) of the error space (seed 003).
+    # Final allowable radius ρ∞ (m) of the error space (Xu et al. 2020).
     # type: double; unit: m; default: 0.1
     # accepts: [0.001, 100]; read-only: no (may change live)
     nn_backstepping.r1: 0.1
 
-    # Initial extra radius (m): ρ(0) = r1 + r2 (seed 003).
+    # Initial extra radius (m): ρ(0) = r1 + r2 (Xu et al. 2020).
     # type: double; unit: m; default: 10.0
     # accepts: [0, 1000]; read-only: no (may change live)
     nn_backstepping.r2: 10.0
@@ -825,32 +825,32 @@
     # accepts: [0, 100]; read-only: no (may change live)
     nn_backstepping.rho_decay: 1.0
 
-    # Guidance gain K1 = k1 I (seed 003: I).
+    # Guidance gain K1 = k1 I (Xu et al. 2020: I).
     # type: double; unit: -; default: 1.0
     # accepts: [0, 1000]; read-only: no (may change live)
     nn_backstepping.k1: 1.0
 
-    # Velocity-error gain K2 = k2 I, 1/s (seed 003: 120 I).
+    # Velocity-error gain K2 = k2 I, 1/s (Xu et al. 2020: 120 I).
     # type: double; unit: 1/s; default: 120.0
     # accepts: [0, 10000]; read-only: no (may change live)
     nn_backstepping.k2: 120.0
 
-    # Γ1: NN learning rate (seed 003: I).
+    # Γ1: NN learning rate (Xu et al. 2020: I).
     # type: double; unit: -; default: 1.0
     # accepts: [0, 1000]; read-only: no (may change live)
     nn_backstepping.nn_gain: 1.0
 
-    # H1: NN σ-modification (seed 003: 0.5 I).
+    # H1: NN σ-modification (Xu et al. 2020: 0.5 I).
     # type: double; unit: -; default: 0.5
     # accepts: [0, 1000]; read-only: no (may change live)
     nn_backstepping.nn_leak: 0.5
 
-    # Γ2: adaptive-bound rate (seed 003: I).
+    # Γ2: adaptive-bound rate (Xu et al. 2020: I).
     # type: double; unit: -; default: 1.0
     # accepts: [0, 1000]; read-only: no (may change live)
     nn_backstepping.bound_gain: 1.0
 
-    # H2: adaptive-bound leakage (seed 003: I).
+    # H2: adaptive-bound leakage (Xu et al. 2020: I).
     # type: double; unit: -; default: 1.0
     # accepts: [0, 1000]; read-only: no (may change live)
     nn_backstepping.bound_leak: 1.0
@@ -860,27 +860,27 @@
     # accepts: [1e-06, 100]; read-only: no (may change live)
     nn_backstepping.tanh_width: 0.1
 
-    # Levant differentiator gain l_g (seed 003).
+    # Levant differentiator gain l_g (Xu et al. 2020).
     # type: double; unit: -; default: 1.0
     # accepts: [0, 1000]; read-only: no (may change live)
     nn_backstepping.smd.l_g: 1.0
 
-    # Levant differentiator gain l_f (seed 003).
+    # Levant differentiator gain l_f (Xu et al. 2020).
     # type: double; unit: -; default: 1.5
     # accepts: [0, 1000]; read-only: no (may change live)
     nn_backstepping.smd.l_f: 1.5
 
-    # RBF centres per input (seed 003: 9, 9⁵ = 59,049 nodes).
+    # RBF centres per input (Xu et al. 2020: 9, 9⁵ = 59,049 nodes).
     # type: double; unit: -; default: 9.0
     # accepts: [1, 15]; read-only: no (may change live)
     nn_backstepping.rbf.per_dim: 9.0
 
-    # RBF centres on [−span, span] per input (seed 003: 7).
+    # RBF centres on [−span, span] per input (Xu et al. 2020: 7).
     # type: double; unit: -; default: 7.0
     # accepts: [0.001, 1000]; read-only: no (may change live)
     nn_backstepping.rbf.span: 7.0
 
-    # RBF width b (seed 003: 20).
+    # RBF width b (Xu et al. 2020: 20).
     # type: double; unit: -; default: 20.0
     # accepts: [0.001, 1000]; read-only: no (may change live)
     nn_backstepping.rbf.width: 20.0
@@ -895,12 +895,12 @@
     # accepts: [0.01, 10]; read-only: no (may change live)
     nn_backstepping.nominal.mass_scale: 1.0
 
-    # Nominal model: factor on linear and quadratic damping (seed 003 uses 0.8).
+    # Nominal model: factor on linear and quadratic damping (Xu et al. 2020 uses 0.8).
     # type: double; unit: -; default: 1.0
     # accepts: [0.01, 10]; read-only: no (may change live)
     nn_backstepping.nominal.damping_scale: 1.0
 
-    # Nominal model: factor on W - B and the restoring arm (seed 003's W0 = 0.8 W GM_L).
+    # Nominal model: factor on W - B and the restoring arm (Xu et al. 2020: W0 = 0.8 W GM_L).
     # type: double; unit: -; default: 1.0
     # accepts: [0.01, 10]; read-only: no (may change live)
     nn_backstepping.nominal.restoring_scale: 1.0

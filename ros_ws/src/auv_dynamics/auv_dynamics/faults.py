@@ -7,7 +7,7 @@
       sensor_outages:
         - {sensor: dvl, start: 40.0, end: 100.0}
 
-Thruster faults (Fossen thruster vehicles only; fins and propeller of a torpedo vehicle cannot
+Thruster faults (Fossen thruster vehicles only; fins and propeller of a fin-and-propeller vehicle cannot
 fail here): from `at` (s of sim time) a `dead` thruster delivers 0 N and a `stuck` one its
 `thrust` (N, within the thruster's limits) or, without `thrust`, the value it was delivering up
 to `at` (the last physics step before it; at t = 0 the first command) — whatever it is
@@ -193,7 +193,7 @@ class FaultsModel(Section):
     def check_against(self, vehicle: Any, sensors: Mapping[str, Any]) -> None:
         """Thruster names and stuck thrusts against the vehicle, outages against the merged sensor suite.
 
-        vehicle: VehicleParams (with .thrusters) or a torpedo vehicle (no thrusters: thruster faults
+        vehicle: VehicleParams (with .thrusters) or a fin-and-propeller vehicle (no thrusters: thruster faults
         are refused). Raises FieldError with the location below `faults`.
         """
         thrusters = {t.name: t for t in getattr(vehicle, "thrusters", ()) or ()}

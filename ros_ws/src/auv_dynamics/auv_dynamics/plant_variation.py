@@ -1,4 +1,4 @@
-"""The plant is not the model: time-varying payload (seed 001) and fixed coefficient mismatch (seed 003).
+"""The plant is not the model: time-varying payload (Roy et al. 2013) and fixed coefficient mismatch (Xu et al. 2020).
 
 Controllers and estimators read the vehicle file; the simulator may integrate a different plant.
 Both effects here act on the mass matrix and the hydrodynamic coefficients only. A mass change is
@@ -31,10 +31,10 @@ class _MassScalable(Protocol):
 
 @dataclass(frozen=True)
 class ParameterVariation:
-    """Payload / inertia varying as 1 + k·|sin(ω t + φ)| (seed 001 §4: m(t) = m̂ + Δm_max |sin ω t|).
+    """Payload / inertia varying as 1 + k·|sin(ω t + φ)| (Roy et al. 2013 §4: m(t) = m̂ + Δm_max |sin ω t|).
 
     mass_gain, inertia_gain, added_mass_gain are the k of m, I_G and M_A (0 = constant); omega in
-    rad/s (seed 001 uses 0.2: a 15.7 s period of |sin|); phase in rad. The factors visit every
+    rad/s (Roy et al. 2013 uses 0.2: a 15.7 s period of |sin|); phase in rad. The factors visit every
     value between 1 and 1 + k, the nominal at t = 0 when phase = 0.
     """
 
@@ -104,7 +104,7 @@ def apply_mismatch(
 ) -> VehicleParams:
     """A new VehicleParams with every coefficient of `fields` multiplied by factor.
 
-    Use it to build the PLANT from the file the controllers read: seed 003's nominal model is 20 %
+    Use it to build the PLANT from the file the controllers read: Xu et al.'s (2020) nominal model is 20 %
     below the real one (m̂ = 0.8 m, d̂ = 0.8 d), so plant = apply_mismatch(file, 1 / 0.8, ...).
     "mass" scales m as a neutral payload (scale_mass), so the trim stays that of the file.
     """

@@ -28,7 +28,6 @@ from sensor_msgs.msg import FluidPressure, Imu, JointState, NavSatFix, NavSatSta
 from auv_common import frames, topics
 from auv_common.actuation import JOINT_FIELD, wire_value
 from auv_common.finite import non_finite_fields
-from auv_common.freshness import ForwardStamps
 from auv_common.lockstep import MANIFEST_STATUS, StepJoin, encode_manifest
 from auv_common.nav_types import NavState
 from auv_common.parameters import spec_table
@@ -48,6 +47,7 @@ from auv_common.ros.parameters import (
 from auv_common.ros.qos import LOCKSTEP_QOS
 from auv_common.rotations import quaternion_from_euler
 from auv_common.samples import DvlSample, GpsSample, ImuSample, PressureSample, UsblSample, WaterTrackSample
+from auv_common.stamp_order import ForwardStamps
 from auv_common.stamps import stamp_to_ns
 from auv_common.vehicle import load_vehicle, vehicle_file
 from auv_dynamics.environment import ConstantCurrent

@@ -1,7 +1,7 @@
 """The navigation filter interface (as robot_localization's FilterBase) and the registry the configuration picks from.
 
 `ekf.process_model` names the filter: "ins" -> InsEkf (strapdown, error-state, bias states; the
-default), "constant_velocity" -> the 12-state kinematic Ekf. Every filter answers every call of
+default), "constant_velocity" -> the 12-state kinematic ConstantVelocityEkf. Every filter answers every call of
 `NavigationFilter`; what a filter cannot do is an explicit answer, not a missing method (the
 constant-velocity filter refuses `set_pose`, has no current states and tracks no sensor timeouts),
 so the estimator node calls the interface and never probes the object. A factory takes the
@@ -18,7 +18,7 @@ import numpy as np
 
 from auv_common.nav_types import NavState
 from auv_common.registry import Registry
-from auv_estimation.ekf import Ekf
+from auv_estimation.constant_velocity_ekf import ConstantVelocityEkf
 from auv_estimation.ekf_config import EkfConfig
 from auv_estimation.ins_ekf import InsEkf
 
@@ -72,7 +72,7 @@ class NavigationFilter(Protocol):
 FilterFactory = Callable[[EkfConfig], NavigationFilter]
 NAVIGATION_FILTERS: Registry[FilterFactory] = Registry("process model", {
     "ins": InsEkf,
-    "constant_velocity": Ekf,
+    "constant_velocity": ConstantVelocityEkf,
 })
 
 

@@ -1,12 +1,12 @@
 """The estimator's free-running driver: samples fused as they arrive, the estimate published on its own clock.
 
 Lockstep, the estimator knows when a step is complete; free-running it only has a reorder window
-(`reorder.ReorderBuffer`). The filter (the unchanged `Ekf` core) is fed the buffer's releases one
+(`reorder.ReorderBuffer`). The filter (the unchanged `ConstantVelocityEkf` core) is fed the buffer's releases one
 by one, so it fuses in (stamp, topic rank) order exactly as the lockstep does.
 
 Prediction policy (why the output is a forecast on a copy): the real filter must never be
 predicted past a sample it may still fuse, or that sample would be fused into the past (the
-`Ekf` treats an older stamp as "now"). So the real filter moves forward only by fusing released
+`ConstantVelocityEkf` treats an older stamp as "now"). So the real filter moves forward only by fusing released
 samples; the published state for tick t is the real filter copied and predicted to t (exact under
 the model; the copy is thrown away, so a tick never changes what the filter does with later
 samples). Hence the real filter is a function of the fused sequence alone, whatever the tick
@@ -33,7 +33,7 @@ import numpy as np
 from auv_common.nav_types import NavState
 from auv_common.stamps import NS_PER_S
 from auv_common.topics import SENSOR_KEYS
-from auv_estimation.ekf import Ekf
+from auv_estimation.constant_velocity_ekf import ConstantVelocityEkf
 from auv_estimation.reorder import DEFAULT_MAX_HELD, DEFAULT_WINDOW_NS, Released, ReorderBuffer
 
 DEFAULT_MAX_FORECAST_NS = 500_000_000  # 0.5 s: ten IMU periods of silence before the real filter is advanced
@@ -69,10 +69,11 @@ class Estimate:
 
 
 class FreeRunningEstimator:
-    """Reorder buffer + Ekf: `offer` each sample as it arrives, `tick(now)` at the publish rate."""
+    """Reorder buffer + ConstantVelocityEkf: `offer` each sample as it arrives, `tick(now)` at the publish rate."""
 
-    def __init__(self, ekf: Ekf, topics: tuple[str, ...] = SENSOR_KEYS, window_ns: int = DEFAULT_WINDOW_NS,
-                 max_held: int = DEFAULT_MAX_HELD, future_tolerance_ns: int | None = None,
+    def __init__(self, ekf: ConstantVelocityEkf, topics: tuple[str, ...] = SENSOR_KEYS,
+                 window_ns: int = DEFAULT_WINDOW_NS, max_held: int = DEFAULT_MAX_HELD,
+                 future_tolerance_ns: int | None = None,
                  max_forecast_ns: int = DEFAULT_MAX_FORECAST_NS) -> None:
         if isinstance(max_forecast_ns, bool) or not isinstance(max_forecast_ns, int) or max_forecast_ns < 0:
             raise ValueError(f"max_forecast_ns must be an integer >= 0, got {max_forecast_ns!r}")

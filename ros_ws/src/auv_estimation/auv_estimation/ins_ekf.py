@@ -31,7 +31,7 @@ covariance grows by the process model alone, which is the honest growth.
 
 Water current (config.current_states, on for a vehicle whose DVL has a water track): two more error
 states δc_N, δc_E (nominal c_N, c_E), the horizontal current over ground, as in ArduPilot's 24-state
-EKF's wind N, E (seed 004 notes §3.1), a random walk (or first-order Gauss–Markov with
+EKF's wind N, E (Mehdi 2017 notes §3.1), a random walk (or first-order Gauss–Markov with
 current_time_constant > 0). The bottom track sees the velocity over ground, the water track the
 velocity through the water: their difference is the current, so only the water track carries it.
     water track  z = Cᵀ (Rᵀ (v − c) + ω × r),  c = [c_N, c_E, 0]
@@ -62,8 +62,8 @@ from auv_common.geodesy import geodetic_to_ned
 from auv_common.nav_types import NavState
 from auv_common.rotations import euler_from_quaternion
 from auv_common.samples import DvlSample, GpsSample, ImuSample, PressureSample, UsblSample, WaterTrackSample
+from auv_estimation.constant_velocity_ekf import UpdateStatus
 from auv_estimation.depth import depth_from_pressure, depth_variance
-from auv_estimation.ekf import UpdateStatus
 from auv_estimation.ekf_config import INS_MEASUREMENTS, WATER_TRACK, EkfConfig
 
 N_ERR = 15  # without current states; with them 17 (InsEkf.n_err)

@@ -2,7 +2,7 @@
 
 The planner node holds one MissionExecutive and calls `update` once per step. States:
 
-  * "active": LOS guidance flies the legs (los.py); monitors watch (supervision.py);
+  * "active": the way-point tracker flies the legs (tracker.py); monitors watch (supervision.py);
   * "paused" (command pause) / "holding" (a monitor's hold action): station where it began, heading
     kept; the surge reference brakes from its last value at BRAKE_DECELERATION along the heading
     (a stop of u²/2a, 1.25 m from 0.5 m/s) instead of stepping to zero: a step to a standstill
@@ -13,10 +13,10 @@ The planner node holds one MissionExecutive and calls `update` once per step. St
     matching heave feed-forward) up to surface_depth; then "aborted", held at the surface;
   * "completed": the guidance's final hold.
 
-A monitor's "skip" action abandons the current way-point (LosGuidance.skip_leg). Commands are
+A monitor's "skip" action abandons the current way-point (WaypointTracker.skip_leg). Commands are
 applied at the step they are given for (the planner queues live service calls to the next step
 boundary and the `command_schedule` ones to their sim time), so a lockstep run stays reproducible.
-Replacement missions start a new LosGuidance from the current position; the old mission's switch
+Replacement missions start a new WaypointTracker from the current position; the old mission's switch
 log and trips are kept.
 """
 
@@ -29,9 +29,9 @@ import numpy as np
 
 from auv_common.nav_types import NavState, Reference
 from auv_common.rotations import euler_from_quaternion
-from auv_guidance.los import GuidanceOutput, LosGuidance, MissionStatus
 from auv_guidance.mission import Mission
 from auv_guidance.supervision import MonitorInputs, Supervisor, Trip
+from auv_guidance.tracker import GuidanceOutput, MissionStatus, WaypointTracker
 
 COMMANDS = ("pause", "resume", "abort")
 FLYING = "active"
@@ -89,8 +89,8 @@ def state_after(state: str, name: str) -> str:
 class MissionExecutive:
     def __init__(self, mission: Mission, start_position_ned: np.ndarray, vehicle: object = None) -> None:
         self.mission = mission
-        self.vehicle = vehicle  # the vehicle description, for Chism's leading_track rule (chism_switching.py)
-        self.guidance = LosGuidance(mission, start_position_ned, vehicle)
+        self.vehicle = vehicle  # the vehicle description, for Chism's leading_track rule (leading_track.py)
+        self.guidance = WaypointTracker(mission, start_position_ned, vehicle)
         self.supervisor = Supervisor(mission.supervision)
         self.state = FLYING
         self._hold: tuple[np.ndarray, float, float, float] | None = None  # (position, yaw, surge, t) at the stop
@@ -121,7 +121,7 @@ class MissionExecutive:
         yaw = float(euler_from_quaternion(np.asarray(state.quaternion, dtype=float))[2])
         if self._replacement is not None:
             self.mission, self._replacement = self._replacement, None
-            self.guidance = LosGuidance(self.mission, p, self.vehicle)
+            self.guidance = WaypointTracker(self.mission, p, self.vehicle)
             self.state = FLYING
             self._hold = None
             events.append(f"mission replaced by '{self.mission.name}' ({len(self.mission.waypoints)} way-points)")

@@ -29,7 +29,7 @@ from auv_guidance.switching import SWITCHING_RULES
 MISSIONS_DIR = packaged_config_dir(__file__, "auv_guidance", "missions")
 FRAMES = ("map",)
 # acceptance, capture_line, slip_radius: switching_rule.py; predicted_cross_track: the kinematic rule (any
-# vehicle, predicted_cross_track.py); target_distance and leading_track: Chism's rules (chism_switching.py), the
+# vehicle, predicted_cross_track.py); target_distance and leading_track: Chism's rules (leading_track.py), the
 # second for SDV laws only. Every name registered in switching.py when this module is imported.
 SWITCHING_MODES = tuple(SWITCHING_RULES)  # auv_guidance/switching.py
 END_ACTIONS = ("hold",)
@@ -67,7 +67,7 @@ class Mission:
     monitor_rate_time: T_r (s) of the predicted-cross-track rule (predicted_cross_track.py).
     target_distance: d (m) of the target_distance mode (required there).
     monitor_law, monitor_params: the leading_track monitor's law (an sdv_* name) and its parameters,
-    which must be the controller's (chism_switching.py).
+    which must be the controller's (leading_track.py).
     slip_radius: MOOS-IvP slip radius (m) of switching "slip_radius" (switching.py).
     guidance: heading law, lookahead scaling and vertical mode (heading_laws.py).
     supervision: monitors and their actions (supervision.py).

@@ -20,7 +20,7 @@ estimator's health (`estimator/health` in the planner's own namespace: accepted-
 for sensor timeouts) and
 actuators/saturation; Chism's leading-track monitor reads the rudder flown off actuators/state
 (a fin vehicle's JointState, `position[0]`: the fin servo's mean angle over the step, rad), the input
-its current observer needs, as the controller's observer models it (sdv_steering servo_model).
+its current observer needs, as the controller's observer models it (cross_track_steering servo_model).
 Those arrive outside the lockstep join, so a step t_k uses only reports stamped ≤ t_k − one step:
 they were published a whole graph round-trip before the estimate of t_k, so the same reports are
 used in every run (the rudder of t_k − one step is the one held over the step that ends at t_k).
@@ -40,7 +40,6 @@ from auv_common import frames, topics, wire
 from auv_common.config import ConfigError
 from auv_common.finite import non_finite_problem
 from auv_common.frames import MAP_FRAME
-from auv_common.freshness import ForwardStamps
 from auv_common.lockstep import StepJoin
 from auv_common.nav_types import Reference
 from auv_common.parameters import spec_table
@@ -57,6 +56,7 @@ from auv_common.ros.lockstep_port import LockstepPort
 from auv_common.ros.node_main import run_node
 from auv_common.ros.parameters import check_against_specs, declare_from_specs, frame_ids, guard_live_parameters
 from auv_common.ros.qos import LATCHED_QOS, LOCKSTEP_QOS
+from auv_common.stamp_order import ForwardStamps
 from auv_common.stamps import stamp_to_ns
 from auv_common.vehicle import load_vehicle, vehicle_file
 from auv_guidance.executive import (
@@ -68,9 +68,9 @@ from auv_guidance.executive import (
     position_std_from_covariance,
     state_after,
 )
-from auv_guidance.los import LosGuidance
 from auv_guidance.mission import Mission, load_mission, mission_file, replacement_mission
 from auv_guidance.parameters import PLANNER_PARAMETERS, parse_command_schedule
+from auv_guidance.tracker import WaypointTracker
 
 PLANNER_SPECS = spec_table(PLANNER_PARAMETERS)
 MISSION_REPLACE = "mission/replace"
@@ -113,7 +113,8 @@ class PlannerNode(GraphNode):
         self.mission = load_mission(source)
         vehicle_name = self.get_parameter("vehicle").value
         self.vehicle = load_vehicle(vehicle_file(vehicle_name)) if vehicle_name else None
-        guidance = LosGuidance(self.mission, np.zeros(3), self.vehicle)  # a mode the vehicle cannot fly stops start-up
+        # a mode the vehicle cannot fly stops start-up
+        guidance = WaypointTracker(self.mission, np.zeros(3), self.vehicle)
         self.executive: MissionExecutive | None = None
         self.schedule = parse_command_schedule(self.get_parameter("command_schedule").value or [])
         self._live_commands: list[str] = []

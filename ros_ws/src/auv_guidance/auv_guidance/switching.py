@@ -1,12 +1,12 @@
 """The registry of way-point switching rules: the name a mission's `switching` gives -> the rule's factory.
 
 Every rule is a real rule object (switching_rule.py: the Protocol and the order the tracker calls it
-in) that receives the next leg and the vehicle's motion, so the tracker (los.py) has no special case:
+in) that receives the next leg and the vehicle's motion, so the tracker (tracker.py) has no special case:
 
   * "acceptance", "capture_line", "slip_radius": the capture rules (switching_rule.py);
   * "predicted_cross_track": the kinematic next-leg cross-track rule, any vehicle (predicted_cross_track.py);
   * "target_distance", "leading_track": Chism's DAWAY ≤ d and his monitored next-leg rudder
-    (chism_switching.py; the second finds its steering law by name, auv_common.plugins).
+    (leading_track.py; the second finds its steering law by name, auv_common.plugins).
 
 A factory takes (mission, vehicle): the mission (auv_guidance.mission.Mission) gives the radii and
 times, the vehicle description the model a rule may need (None: none loaded). Adding a rule is one file
@@ -20,7 +20,7 @@ from collections.abc import Callable
 from typing import Any
 
 from auv_common.registry import Registry
-from auv_guidance.chism_switching import LeadingTrack, TargetDistance
+from auv_guidance.leading_track import LeadingTrack, TargetDistance
 from auv_guidance.predicted_cross_track import PredictedCrossTrack
 from auv_guidance.switching_rule import (
     SLIP_MARGIN,

@@ -1,6 +1,6 @@
 """What a way-point switching rule is (the Protocol the tracker calls), and the capture rules the others build on.
 
-A rule decides when the active leg ends. The tracker (los.py) knows nothing of any particular rule:
+A rule decides when the active leg ends. The tracker (tracker.py) knows nothing of any particular rule:
 per guidance update it calls
 
     begin_step(motion)                     once, before any switching decision

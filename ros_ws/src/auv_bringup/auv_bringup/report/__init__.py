@@ -16,7 +16,7 @@ from pathlib import Path
 
 from auv_bringup.report.actuation import actuation_metrics
 from auv_bringup.report.figures import all_figures
-from auv_bringup.report.metrics import extra_metrics
+from auv_bringup.report.figures_of_merit import extra_metrics
 from auv_bringup.report.page import render
 from auv_bringup.report.series import read_series
 from auv_bringup.run_report import analyse_bag, bag_namespaces, mission_legs, run_config_file, run_events

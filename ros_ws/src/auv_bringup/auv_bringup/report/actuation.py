@@ -23,7 +23,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from auv_bringup.report.metrics import figure as _figure
+from auv_bringup.report.figures_of_merit import figure as _figure
 from auv_bringup.report.series import RunSeries
 from auv_common.accuracy import rms
 from auv_common.actuation import FIN, PROPELLER, THRUSTER, Actuator, of_kind

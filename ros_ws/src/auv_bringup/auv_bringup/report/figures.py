@@ -16,7 +16,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from PIL import Image
 
-from auv_bringup.report.metrics import estimator_errors, tracking
+from auv_bringup.report.figures_of_merit import estimator_errors, tracking
 from auv_bringup.report.series import RunSeries
 from auv_common.actuation import FIN, PROPELLER, THRUSTER, Actuator, of_kind
 from auv_common.gc_pause import gc_paused

@@ -72,7 +72,7 @@ def _plan_plot(title: str, flights: dict[str, Flight], labels: dict[str, str]) -
     return plot
 
 
-# ---------------------------------------------------------------------------- Chism (seed 000)
+# ---------------------------------------------------------------------------- Chism 1990
 
 def _law_sway(f: Flight, late: np.ndarray) -> tuple[float, bool]:
     """(mean sway v the law was given on the `late` steps, ft/s; True when through the water).
@@ -103,7 +103,7 @@ def _sway_cause(f: Flight, window: float = 50.0, k_n: float | None = None) -> st
     if k_n is None:
         return text + ("" if through_water else "; k2·v then biases the rudder and the sliding surface")
     from auv_common.vehicle import load_vehicle
-    from auv_control.laws.sdv_design import design_gains, design_model
+    from auv_control.laws.sliding_mode_design import design_gains, design_model
 
     g = design_gains(design_model(load_vehicle("sdv")), 6.0, [-0.35, -0.36, -0.37])
     k1, k2, s1, s2, s4 = g.k[0], g.k[1], g.s[0], g.s[1], g.s[3]
@@ -221,7 +221,7 @@ def _monitor_replay(f: Flight, topic: str) -> float:
     from auv_common.ros.conversions import odometry_to_nav_state
     from auv_common.stamps import header_ns
     from auv_common.vehicle import load_vehicle
-    from auv_guidance.chism_switching import LeadingTrackMonitor
+    from auv_guidance.leading_track import LeadingTrackMonitor
 
     monitor = LeadingTrackMonitor(f.mission.monitor_law, f.mission.monitor_params, load_vehicle("sdv"))
     for m in sorted(read_messages(f.run_dir / "bag", [topic])[topic], key=header_ns):
@@ -465,7 +465,7 @@ def f13(flights: dict[str, Flight]):
     ], [plot]
 
 
-T3D = (0.0546, 18.75)  # seed 004 §2.4.4: Z -> D, K / (s (τ s + 1))
+T3D = (0.0546, 18.75)  # Mehdi 2017 §2.4.4: Z -> D, K / (s (τ s + 1))
 
 
 def t3d_step(dt: float = 0.01, horizon: float = 150.0) -> tuple[np.ndarray, np.ndarray]:
@@ -563,46 +563,46 @@ def guidance(flights: dict[str, Flight]):
 
 CASES: tuple[Case, ...] = (
     Case("F2", "Plain cross-track law: steady offset and drift in a 2 ft/s current",
-         "seed 000 §4.1, §5 (eq. 3.12, 5.4)",
+         "Chism 1990 §4.1, §5 (eq. 3.12, 5.4)",
          (Run("kn2", "repro_f2_plain_kn2"), Run("kn02", "repro_f2_plain_kn02")), f2),
-    Case("F3", "Integral law: offset at k_n = 0.2, convergence at k_n = 2", "seed 000 §4.3 (Figs. 10-11, eq. 4.7)",
+    Case("F3", "Integral law: offset at k_n = 0.2, convergence at k_n = 2", "Chism 1990 §4.3 (Figs. 10-11, eq. 4.7)",
          (Run("kn02", "repro_f3_integral_kn02"), Run("kn2", "repro_f3_integral_kn2")), f3),
-    Case("F4", "DEC and modified DEC in a 2 ft/s current", "seed 000 §4.6-4.7 (Figs. 20, 25)",
+    Case("F4", "DEC and modified DEC in a 2 ft/s current", "Chism 1990 §4.6-4.7 (Figs. 20, 25)",
          (Run("dec", "repro_f4_dec_kn2"), Run("mdec", "repro_f4_modified_dec")), f4),
-    Case("F5", "Lane change with fixed target distances 0.5 / 2 / 7 L", "seed 000 §4.2 (Figs. 6-8)",
+    Case("F5", "Lane change with fixed target distances 0.5 / 2 / 7 L", "Chism 1990 §4.2 (Figs. 6-8)",
          (Run("d05", "repro_f5_lane_change_d05"), Run("d2", "repro_f5_lane_change_d2"),
           Run("d7", "repro_f5_lane_change_d7")), f5),
-    Case("F6", "Leading-track monitoring: 5/45/90° turns, lane change in current", "seed 000 §6.3 (Figs. 29-37)",
+    Case("F6", "Leading-track monitoring: 5/45/90° turns, lane change in current", "Chism 1990 §6.3 (Figs. 29-37)",
          (Run("t5", "sdv_turn_5", sim_time=75.0), Run("t45", "sdv_turn_45", sim_time=75.0),
           Run("t90", "sdv_turn_90", sim_time=75.0), Run("lane", "sdv_lane_change_current", sim_time=110.0)), f6,
          partial=True),
-    Case("F7", "Chapter VII: noise (φ, T_r) and slow navigation updates", "seed 000 §4.9 (Figs. 45-62)",
+    Case("F7", "Chapter VII: noise (φ, T_r) and slow navigation updates", "Chism 1990 §4.9 (Figs. 45-62)",
          (Run("phi05", "repro_f7_noise_phi05"), Run("phi5", "repro_f7_noise_phi5"),
           Run("tr05", "repro_f7_noise_tr05")), f7,
          not_flown=(("y updated every 30 steps: φ = 0.5 unstable, φ = 5 stable", "Figs. 58/60",
                      "the graph's y is the EKF estimate, propagated between fixes by the IMU and DVL; no input "
                      "holds the navigation for N steps"),)),
-    Case("F8", "ROC with the exact model: critically damped error dynamics", "seed 001 §6.2",
+    Case("F8", "ROC with the exact model: critically damped error dynamics", "Roy et al. 2013 §6.2",
          (Run("roc", "repro_f8_roc_exact"),), f8),
-    Case("F9", "ROC vs TDC on the lawn mower under |sin| payload variation", "seed 001 §5.2",
+    Case("F9", "ROC vs TDC on the lawn mower under |sin| payload variation", "Roy et al. 2013 §5.2",
          (Run("roc", "repro_f9_lawn_mower_roc"), Run("tdc", "repro_f9_lawn_mower_tdc")), f9),
-    Case("F10", "Sensor fusion: fused position error below the raw sensor's", "seed 001 §3, §5.3",
+    Case("F10", "Sensor fusion: fused position error below the raw sensor's", "Roy et al. 2013 §3, §5.3",
          (Run("roc", "repro_f10_roc_survey"),), f10,
          not_flown=(("ROC path error with vs without fusion", "with fusion lower (Fig. 10)",
                      "the controller always flies the EKF estimate; the graph has no raw-sensor path to it"),)),
-    Case("F11", "Robust filter station keeping (JHUROV, eq. 39 disturbance)", "seed 002 §3.1, §4-5",
+    Case("F11", "Robust filter station keeping (JHUROV, eq. 39 disturbance)", "Song & Arshad 2016 §3.1, §4-5",
          (Run("shaped", "song2016_station_keeping", "robust_filter", sim_time=280.0),
           Run("step", "repro_f11_station_step")), f11,
          not_flown=(("step: yaw 1 % settling", "23.5 s",
                      "a mission has no heading set-point: the station hold keeps the start heading, so the "
                      "paper's 1 rad yaw step cannot be given with the position step"),)),
-    Case("F12", "Robust filter on the helix", "seed 002 §3.2, §5",
+    Case("F12", "Robust filter on the helix", "Song & Arshad 2016 §3.2, §5",
          not_flown=(("helix: max x error / heading error", "0.0558 m / ≤ 0.005 rad (notes §5)",
                      "the planner gives straight way-point legs only; the helix is a time-parameterised reference "
                      "(ψ_d = 0.04 t − 0.1, z_d = 2.5 ψ_d/π) that no mission can express"),)),
-    Case("F13", "NN backstepping at its required 200 Hz", "seed 003 §5-6",
+    Case("F13", "NN backstepping at its required 200 Hz", "Xu et al. 2020 §5-6",
          (Run("nn", "repro_f13_nn_line"),), f13),
-    Case("F16", "Seed 004 depth cascade (P over PI), 1 m step", "seed 004 §2.2, §5 V7",
+    Case("F16", "Mehdi 2017 depth cascade (P over PI), 1 m step", "Mehdi 2017 §2.2, §5 V7",
          (Run("depth", "repro_f16_depth_cascade"),), f16),
     Case("G1", "Guidance: LOS stand-off vs ILOS/ALOS in a 2 ft/s beam current (SDV, sdv_heading)",
          "README 'Guidance laws'; Fossen LOS/ILOS/ALOS",

@@ -2,7 +2,7 @@
 # iBubble "Beluga" hovering AUV (Notilo+), the default vehicle of the simulator.
 #
 # Source: N. Mehdi, "Stabilization and Navigation for an Autonomous Underwater Vehicle",
-# ENSTA Bretagne MSc thesis, 2017 (seed 004; reading notes: shared/reference/notes/seed_004_notes.md).
+# ENSTA Bretagne MSc thesis, 2017 (Mehdi 2017; reading notes: shared/reference/notes/seed_004_notes.md).
 # "Thesis" below means that document; "Table 2.1", "eq. 2.16" are its numbering.
 #
 # Conventions: SI units; body axes FRD (x forward, y starboard, z down) with the origin at the

@@ -1,7 +1,7 @@
 # yaml-language-server: $schema=../../../../../schemas/vehicle.schema.json
 # JHUROV, the 4-DOF open-frame box ROV of Johns Hopkins University, as used in the simulations of
 # Y. S. Song and M. R. Arshad, "Tracking Control Design for Autonomous Underwater Vehicle using
-# Robust Filter Approach", IEEE/OES AUV 2016 (seed 002; notes: shared/reference/notes/seed_002_notes.md).
+# Robust Filter Approach", IEEE/OES AUV 2016 (Song & Arshad 2016; notes: shared/reference/notes/seed_002_notes.md).
 # Its Table 1 comes from Smallwood & Whitcomb's identification of the real vehicle.
 #
 # Conventions: SI units; body FRD with the origin at the CG; world NED; added mass and damping as

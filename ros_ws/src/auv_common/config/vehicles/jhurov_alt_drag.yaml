@@ -1,5 +1,5 @@
 # yaml-language-server: $schema=../../../../../schemas/vehicle.schema.json
-# JHUROV with READING B of Song & Arshad 2016 Table 1's drag columns (seed 002, notes §1.5):
+# JHUROV with READING B of Song & Arshad 2016 Table 1's drag columns (notes §1.5):
 #   D_L = [10, 10, 10 kg/s; 20 kg·m²/s], D_Q = [173, 121, 767 kg/m; 187 kg·m²].
 # Reading B takes the "1" after "kgs" as the superscript of s⁻¹; it needs a decoding rule that
 # differs from row to row and its sway value is ambiguous (121, 212 or 2121: 121 kept, the value

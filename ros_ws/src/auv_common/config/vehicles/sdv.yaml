@@ -3,7 +3,7 @@
 # Gertler–Hagen model of a finned, single-screw AUV.
 #
 # Source: S. R. Chism, "Robust Path Tracking of Autonomous Underwater Vehicles Using Sliding Modes",
-# NPS M.S. thesis, 1990 (seed 000; reading notes: shared/reference/notes/seed_000_notes.md §1).
+# NPS M.S. thesis, 1990 (Chism 1990; reading notes: shared/reference/notes/seed_000_notes.md §1).
 # Every number is the thesis's FORTRAN listing (Appendix A `PARAMETER` blocks), in its units;
 # "[R]" marks a value rebuilt from damaged OCR, with the reason. Signs the OCR lost were settled
 # by rebuilding the thesis's linear design model (a11 … b2, notes §1.9) and by Healey & Lienard

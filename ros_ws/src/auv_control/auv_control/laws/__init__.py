@@ -31,11 +31,11 @@ from auv_control.laws.base import (
     vehicle_defaults,
 )
 from auv_control.laws.cascade_pid import CascadePidLaw
+from auv_control.laws.cross_track_sliding_mode import CROSS_TRACK_LAWS
+from auv_control.laws.heading_sliding_mode import HeadingSlidingModeLaw
 from auv_control.laws.nn_backstepping import NnBacksteppingLaw
 from auv_control.laws.robust_filter import RobustFilterLaw
 from auv_control.laws.roc import RocLaw
-from auv_control.laws.sdv_heading import SdvHeadingLaw
-from auv_control.laws.sdv_law import SDV_LAWS
 from auv_control.laws.tdc import TdcLaw
 
 __all__ = [
@@ -57,12 +57,12 @@ __all__ = [
 
 CONTROL_LAWS: Registry[type] = Registry("control law", {
     "pid": CascadePidLaw,
-    "tdc": TdcLaw,  # seed 001 time-delay control
-    "roc": RocLaw,  # seed 001 robust outer-loop control
-    "robust_filter": RobustFilterLaw,  # seed 002
-    "nn_backstepping": NnBacksteppingLaw,  # seed 003
-    **SDV_LAWS,  # Chism's six SDV steering laws, sdv_<variant> (laws/sdv_law.py)
-    "sdv_heading": SdvHeadingLaw,  # SDV heading sliding mode: flies the planner's LOS/ILOS/ALOS ψ_d
+    "tdc": TdcLaw,  # Roy et al. 2013 time-delay control
+    "roc": RocLaw,  # Roy et al. 2013 robust outer-loop control
+    "robust_filter": RobustFilterLaw,  # Song & Arshad 2016
+    "nn_backstepping": NnBacksteppingLaw,  # Xu et al. 2020
+    **CROSS_TRACK_LAWS,  # Chism's six SDV steering laws, sdv_<variant> (laws/cross_track_sliding_mode.py)
+    "sdv_heading": HeadingSlidingModeLaw,  # SDV heading sliding mode: flies the planner's LOS/ILOS/ALOS ψ_d
 }, error=UnknownControlLaw)
 
 

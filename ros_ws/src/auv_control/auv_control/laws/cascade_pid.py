@@ -1,6 +1,6 @@
 """Cascade PID for a 6-thruster-class AUV: position/heading P loops over velocity PI loops.
 
-The structure is seed 004's depth design (§2.2: P on position -> velocity set-point, PI on
+The structure is Mehdi's (2017) depth design (§2.2: P on position -> velocity set-point, PI on
 velocity -> force) applied to surge, sway, heave and yaw; roll and pitch are held level by
 PD on (angle, rate) against the small hydrostatic restoring moment.
 
@@ -35,7 +35,7 @@ __all__ = ["CascadePidLaw"]
 
 MAX_DT = 1.0  # s; a longer gap (paused clock) is treated as 1 s so integrators stay sane
 
-# Tuned for the iBubble (seed 004), M = M_RB + M_A ≈ diag(36.0, 44.4, 44.4, 1.64, 2.71, 3.16),
+# Tuned for the iBubble (Mehdi 2017), M = M_RB + M_A ≈ diag(36.0, 44.4, 44.4, 1.64, 2.71, 3.16),
 # linear drag [5, 10, 10, 2, 2, 2], quadratic [181, 606, 281, 2.0, 4.2, 3.45], at 10 and 20 Hz.
 # Inner PI: kp = 2 ζ ω M - d_l, ki = ω² M for the axis linearised at rest (ζ ≈ 1); the outer
 # P gain sits 4x below the inner bandwidth so the cascade does not overshoot. Closed-loop
@@ -80,7 +80,7 @@ _DEFAULTS: dict[str, float] = {
     "roll.kd": 4.0,
     "pitch.kp": 12.0,
     "pitch.kd": 6.0,
-    # Seed 004 Algorithm 2 (off by default): a Schmitt-trigger deadband on each outer-loop error
+    # Mehdi 2017 Algorithm 2 (off by default): a Schmitt-trigger deadband on each outer-loop error
     # (body-frame surge/sway position error, depth, heading). The thesis gives no thresholds; these
     # sit above the iBubble's USBL-class noise (0.1 m) so a settled vehicle stops chasing it.
     "hysteresis.enabled": 0.0,
@@ -120,7 +120,7 @@ MAX_WRENCH = 1e6  # N, N·m: output limits (the vehicle file allows 1e6 N per th
 MIN_CAP = 1e-3  # a speed cap or an output limit closer to zero than this disables the axis
 MAX_HYSTERESIS = {"position": 100.0, "yaw": math.pi}  # m, rad: thresholds of the deadband
 _HYSTERESIS = {
-    "enabled": "Seed 004 Algorithm 2 hysteresis pre-filter on the outer-loop errors: 1 on, 0 off.",
+    "enabled": "Mehdi 2017 Algorithm 2 hysteresis pre-filter on the outer-loop errors: 1 on, 0 off.",
     "position_delta1": "Hysteresis: position error (m) below which the axis latches 'settled' (error 0).",
     "position_delta2": "Hysteresis: position error (m) above which a settled axis tracks again.",
     "yaw_delta1": "Hysteresis: heading error (rad) below which heading latches 'settled'.",

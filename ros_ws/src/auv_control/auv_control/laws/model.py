@@ -6,7 +6,7 @@ and the reference's first two derivatives, which the guidance's `Reference` carr
 (position, heading, body feed-forward velocity, yaw rate). So:
 
 * `NominalModel` is the vehicle file's Fossen model as the controller believes it, deliberately
-  wrong when the law's `nominal.mass_scale` / `nominal.damping_scale` say so (seed 003 flies with
+  wrong when the law's `nominal.mass_scale` / `nominal.damping_scale` say so (Xu et al. 2020 flies with
   every coefficient 20 % low). The simulator's own plant mismatch (scenario `environment.mismatch`)
   is the other side of the same experiment; the laws never import the simulator.
 * `ReferenceRates` turns the sequence of references into η_d, η̇_d and η̈_d; η̈_d is the backward
@@ -56,8 +56,9 @@ def nominal_specs() -> list[ParamSpec]:
     """The three nominal-model scale factors every model-based law exposes."""
     text = {
         "nominal.mass_scale": "Nominal model: factor on m, I and M_A the law believes (1 = the vehicle file).",
-        "nominal.damping_scale": "Nominal model: factor on linear and quadratic damping (seed 003 uses 0.8).",
-        "nominal.restoring_scale": "Nominal model: factor on W - B and the restoring arm (seed 003's W0 = 0.8 W GM_L).",
+        "nominal.damping_scale": "Nominal model: factor on linear and quadratic damping (Xu et al. 2020 uses 0.8).",
+        "nominal.restoring_scale": "Nominal model: factor on W - B and the restoring arm "
+                                   "(Xu et al. 2020: W0 = 0.8 W GM_L).",
     }
     return [ParamSpec(k, v, text[k], minimum=0.01, maximum=MAX_SCALE) for k, v in NOMINAL_DEFAULTS.items()]
 

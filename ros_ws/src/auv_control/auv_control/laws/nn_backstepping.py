@@ -1,4 +1,4 @@
-"""Neural-network backstepping with input saturation (Xu et al., seed 003 §2-3), surge/pitch/yaw.
+"""Neural-network backstepping with input saturation (Xu et al. 2020 §2-3), surge/pitch/yaw.
 
 Guidance (virtual velocities on the body-frame error, "point-ahead" convention, notes §2.2):
     ρ(t) = r1 + r2 e^{−k_ρ t},  z1 = Rᵀ(η1 − η1d) + [ρ, 0, 0]ᵀ,  ξ = Rᵀ η̇1d
@@ -11,12 +11,12 @@ Dynamics (backstepping, κ ∈ {u, q, r}, κe = κ − κ_d, κc ≈ κ̇_d from
 with ĝ = −(nominal Coriolis + damping + restoring) of the vehicle file at `nominal.*` scales, m̂ the
 diagonal of the nominal M, h the 9⁵-node RBF of Z = [u, v, w, q, r] (rbf.py: separable, bounded cost).
 
-Surviving seed values: r1 = 0.1, r2 = 10, K1 = I, K2 = 120 I, Γ1 = I, H1 = 0.5 I, Γ2 = I, H2 = I,
+Values that survive in the paper's text: r1 = 0.1, r2 = 10, K1 = I, K2 = 120 I, Γ1 = I, H1 = 0.5 I, Γ2 = I, H2 = I,
 l_g = 1, l_f = 1.5, 9⁵ nodes on [−7, 7], width 20. Lost values, chosen here (documented and
 tested in tests/test_control_rov_laws.py):
 * ρ's decay rate k_ρ = 1 1/s (ρ must stay > 0: the law divides by it);
 * the tanh width ε = 0.1 (the item lost after "H2 = I,");
-* saturation handling: the command is clipped to the limits (the erf model G(τ) of the seed is
+* saturation handling: the command is clipped to the limits (the erf model G(τ) of the paper is
   the analysis' smooth stand-in for that clip) and adaptation of Ŵ and δ̂ is FROZEN on a channel
   while it saturates (`freeze_when_saturated`): the notes' check found that with Γ1 = I the
   network (‖h‖² ≈ 4.6e4, an integral gain of that size) otherwise winds up and diverges.
@@ -43,7 +43,7 @@ CHANNELS = (0, 4, 5)  # body DOFs of the u, q, r channels (surge force, pitch an
 
 
 class Levant:
-    """First-order sliding-mode differentiator (seed 003 Lemma 1), vectorised over channels, Euler steps."""
+    """First-order sliding-mode differentiator (Xu et al. 2020 Lemma 1), vectorised over channels, Euler steps."""
 
     def __init__(self, l_g: float, l_f: float, n: int) -> None:
         self.l_g, self.l_f, self.n = l_g, l_f, n
@@ -67,7 +67,7 @@ class Levant:
 
 
 class NnBacksteppingLaw(ModelBasedLaw):
-    """Seed 003's 3-D tracking law (see the module docstring)."""
+    """Xu et al.'s (2020) 3-D tracking law (see the module docstring)."""
 
     name = "nn_backstepping"
     summary = "Neural-network backstepping 3-D tracking (Xu et al. 2020); needs >= 200 Hz control."
@@ -75,26 +75,26 @@ class NnBacksteppingLaw(ModelBasedLaw):
     min_control_rate = 200.0
     min_control_rate_reason = "its K2 = 120 needs a step of <= 5 ms; at 10 Hz it is unstable"
     _SPECS = (
-        ParamSpec("r1", 0.1, "Final allowable radius ρ∞ (m) of the error space (seed 003).", minimum=1e-3,
+        ParamSpec("r1", 0.1, "Final allowable radius ρ∞ (m) of the error space (Xu et al. 2020).", minimum=1e-3,
                   maximum=100.0),
-        ParamSpec("r2", 10.0, "Initial extra radius (m): ρ(0) = r1 + r2 (seed 003).", minimum=0.0, maximum=1e3),
+        ParamSpec("r2", 10.0, "Initial extra radius (m): ρ(0) = r1 + r2 (Xu et al. 2020).", minimum=0.0, maximum=1e3),
         ParamSpec("rho_decay", 1.0, "Decay rate of ρ(t), 1/s (lost in the seed; chosen).", minimum=0.0,
                   maximum=100.0),
-        ParamSpec("k1", 1.0, "Guidance gain K1 = k1 I (seed 003: I).", minimum=0.0, maximum=1e3),
-        ParamSpec("k2", 120.0, "Velocity-error gain K2 = k2 I, 1/s (seed 003: 120 I).", minimum=0.0, maximum=1e4),
-        ParamSpec("nn_gain", 1.0, "Γ1: NN learning rate (seed 003: I).", minimum=0.0, maximum=1e3),
-        ParamSpec("nn_leak", 0.5, "H1: NN σ-modification (seed 003: 0.5 I).", minimum=0.0, maximum=1e3),
-        ParamSpec("bound_gain", 1.0, "Γ2: adaptive-bound rate (seed 003: I).", minimum=0.0, maximum=1e3),
-        ParamSpec("bound_leak", 1.0, "H2: adaptive-bound leakage (seed 003: I).", minimum=0.0, maximum=1e3),
+        ParamSpec("k1", 1.0, "Guidance gain K1 = k1 I (Xu et al. 2020: I).", minimum=0.0, maximum=1e3),
+        ParamSpec("k2", 120.0, "Velocity-error gain K2 = k2 I, 1/s (Xu et al. 2020: 120 I).", minimum=0.0, maximum=1e4),
+        ParamSpec("nn_gain", 1.0, "Γ1: NN learning rate (Xu et al. 2020: I).", minimum=0.0, maximum=1e3),
+        ParamSpec("nn_leak", 0.5, "H1: NN σ-modification (Xu et al. 2020: 0.5 I).", minimum=0.0, maximum=1e3),
+        ParamSpec("bound_gain", 1.0, "Γ2: adaptive-bound rate (Xu et al. 2020: I).", minimum=0.0, maximum=1e3),
+        ParamSpec("bound_leak", 1.0, "H2: adaptive-bound leakage (Xu et al. 2020: I).", minimum=0.0, maximum=1e3),
         ParamSpec("tanh_width", 0.1, "ε of the tanh smoothing (lost in the seed; chosen).", minimum=1e-6,
                   maximum=100.0),
-        ParamSpec("smd.l_g", 1.0, "Levant differentiator gain l_g (seed 003).", minimum=0.0, maximum=1e3),
-        ParamSpec("smd.l_f", 1.5, "Levant differentiator gain l_f (seed 003).", minimum=0.0, maximum=1e3),
-        ParamSpec("rbf.per_dim", 9.0, "RBF centres per input (seed 003: 9, 9⁵ = 59,049 nodes).", minimum=1.0,
+        ParamSpec("smd.l_g", 1.0, "Levant differentiator gain l_g (Xu et al. 2020).", minimum=0.0, maximum=1e3),
+        ParamSpec("smd.l_f", 1.5, "Levant differentiator gain l_f (Xu et al. 2020).", minimum=0.0, maximum=1e3),
+        ParamSpec("rbf.per_dim", 9.0, "RBF centres per input (Xu et al. 2020: 9, 9⁵ = 59,049 nodes).", minimum=1.0,
                   maximum=15.0),
-        ParamSpec("rbf.span", 7.0, "RBF centres on [−span, span] per input (seed 003: 7).", minimum=1e-3,
+        ParamSpec("rbf.span", 7.0, "RBF centres on [−span, span] per input (Xu et al. 2020: 7).", minimum=1e-3,
                   maximum=1e3),
-        ParamSpec("rbf.width", 20.0, "RBF width b (seed 003: 20).", minimum=1e-3, maximum=1e3),
+        ParamSpec("rbf.width", 20.0, "RBF width b (Xu et al. 2020: 20).", minimum=1e-3, maximum=1e3),
         ParamSpec("freeze_when_saturated", 1.0, "1: no adaptation on a channel while its command saturates.",
                   minimum=0.0, maximum=1.0),
     )
@@ -130,7 +130,7 @@ class NnBacksteppingLaw(ModelBasedLaw):
         nu = np.asarray(state.velocity_body, dtype=float).copy()
         nu[self.locked] = 0.0
         u, v, w, _, q, r = nu
-        R = rotation_matrix_from_euler(0.0, theta, psi)  # the seed's 5-DOF kinematics (φ = 0)
+        R = rotation_matrix_from_euler(0.0, theta, psi)  # the paper's 5-DOF kinematics (φ = 0)
         eta_d, eta_d_dot, _ = self.rates(ref, dt, commit=False)
         rho, rho_dot = self.rho(self.time)
         z1 = R.T @ (eta[:3] - eta_d[:3]) + np.array([rho, 0.0, 0.0])

@@ -1,6 +1,6 @@
-"""Gaussian RBF network on a tensor grid of centres, evaluated by separability (seed 003 §3.1).
+"""Gaussian RBF network on a tensor grid of centres, evaluated by separability (Xu et al. 2020 §3.1).
 
-Seed 003 flies 9⁵ = 59,049 nodes (9 centres per input on [−7, 7], width 20). Evaluated naively,
+Xu et al. 2020 flies 9⁵ = 59,049 nodes (9 centres per input on [−7, 7], width 20). Evaluated naively,
 each step computes 59,049 five-dimensional distances and exponentials (`features_naive`). On a
 grid the Gaussian factorises,
 

@@ -1,9 +1,9 @@
-"""Robust filter control (Song & Arshad, seed 002 §2): nominal PD on M_RB plus a filtered disturbance.
+"""Robust filter control (Song & Arshad 2016 §2): nominal PD on M_RB plus a filtered disturbance.
 
     F   = ĝ + u_N' + u_R,     u_N' = M_RB (η̈_d + K_D ė + K_P e),   e = η_d − η      (19)-(21)
     u_R = F_LP q,  q = F − ĝ − M_RB η̈,  F_LP = f_s f_l / ((s + f_s)(s + f_l))        (26)-(30)
 
-on the DOFs x, y, z, ψ (the seed's 4-DOF model). q needs η̈; the notes' acceleration-free form
+on the DOFs x, y, z, ψ (the paper's 4-DOF model). q needs η̈; the notes' acceleration-free form
 (§2.4), used here, substitutes F and solves for u_R:
 
     u_R = G1(s)·u_N' − M_RB·G2(s)·η̇,   G1 = f_s f_l / (s (s + f_s + f_l)),   G2 = f_s f_l / (s + f_s + f_l)
@@ -15,7 +15,7 @@ filters' states at every sample for inputs held over the step.
 
 Saturation: when the limits clip F by Δ (earth frame), the plant felt F − Δ, so the consistent
 q is (F − Δ) − ĝ − M_RB η̈ and G1's input becomes u_N' − Δ: the integrator in G1 cannot wind up.
-Roll and pitch are not in the seed's model (passively stable, dropped); `level.*` adds an
+Roll and pitch are not in the paper's model (passively stable, dropped); `level.*` adds an
 optional PD on them (default 0, as in the seed). Bumpless start: G2's state is put at its
 equilibrium for the current velocity and G1's output at the value that makes F the last wrench.
 """
@@ -48,19 +48,20 @@ def discretise(A: np.ndarray, B: np.ndarray, dt: float) -> tuple[np.ndarray, np.
 
 
 class RobustFilterLaw(ModelBasedLaw):
-    """Seed 002's two-loop controller (see the module docstring)."""
+    """Song & Arshad's (2016) two-loop controller (see the module docstring)."""
 
     name = "robust_filter"
     summary = "Two-loop robust filter controller for station keeping (Song & Arshad 2016)."
     _SPECS = (
-        *[ParamSpec(f"kp.{n}", v, f"K_P of {n}, 1/s² (seed 002: 0.04 position, 0.4 yaw).", minimum=0.0,
+        *[ParamSpec(f"kp.{n}", v, f"K_P of {n}, 1/s² (Song & Arshad 2016: 0.04 position, 0.4 yaw).", minimum=0.0,
                     maximum=MAX_GAIN) for n, v in zip(NAMES, (0.04, 0.04, 0.04, 0.4), strict=True)],
-        *[ParamSpec(f"kd.{n}", 2.2, f"K_D of {n}, 1/s (seed 002: 2.2).", minimum=0.0, maximum=MAX_GAIN)
+        *[ParamSpec(f"kd.{n}", 2.2, f"K_D of {n}, 1/s (Song & Arshad 2016: 2.2).", minimum=0.0, maximum=MAX_GAIN)
           for n in NAMES],
-        ParamSpec("f_s", 6.0, "Robust filter's slow pole f_s, rad/s (seed 002: 6).", minimum=1e-3, maximum=1e4),
-        ParamSpec("f_l", 30.0, "Robust filter's fast pole f_l, rad/s (seed 002: 30, f_l >> f_s).",
+        ParamSpec("f_s", 6.0, "Robust filter's slow pole f_s, rad/s (Song & Arshad 2016: 6).", minimum=1e-3,
+                  maximum=1e4),
+        ParamSpec("f_l", 30.0, "Robust filter's fast pole f_l, rad/s (Song & Arshad 2016: 30, f_l >> f_s).",
                   minimum=1e-3, maximum=1e4),
-        ParamSpec("level.kp", 0.0, "Optional roll/pitch levelling P gain, N·m/rad (0: the seed's 4-DOF law).",
+        ParamSpec("level.kp", 0.0, "Optional roll/pitch levelling P gain, N·m/rad (0: the paper's 4-DOF law).",
                   minimum=0.0, maximum=1e4),
         ParamSpec("level.kd", 0.0, "Optional roll/pitch levelling D gain, N·m·s/rad.", minimum=0.0, maximum=1e4),
     )
@@ -79,8 +80,8 @@ class RobustFilterLaw(ModelBasedLaw):
         self.kd = np.array([p[f"kd.{n}"] for n in NAMES])
         for kp, kd, n in zip(self.kp, self.kd, NAMES, strict=True):
             if not kd * kd > 4.0 * kp > 0.0:
-                raise ValueError(f"control law 'robust_filter': {n} needs K_D² > 4 K_P > 0 (seed 002 eq. 25), "
-                                 f"got K_P {kp}, K_D {kd}")
+                raise ValueError(f"control law 'robust_filter': {n} needs K_D² > 4 K_P > 0 "
+                                 f"(Song & Arshad 2016 eq. 25), got K_P {kp}, K_D {kd}")
         fs, fl = p["f_s"], p["f_l"]
         self.c, self.a = fs * fl, fs + fl
         m = np.diag(self.model.M_rb)
@@ -108,7 +109,7 @@ class RobustFilterLaw(ModelBasedLaw):
     def _wrench(self, state: NavState, ref: Reference, dt: float) -> np.ndarray:
         eta, euler, nu, J, R, eta_dot = self._kinematics(state)
         eta_d, eta_d_dot, eta_d_ddot = self.rates(ref, dt, commit=False)
-        e1, e2 = tracking_errors(eta, eta_dot, eta_d, eta_d_dot)  # η − η_d: the seed's e is −e1
+        e1, e2 = tracking_errors(eta, eta_dot, eta_d, eta_d_dot)  # η − η_d: the paper's e is −e1
         idx = list(DOFS)
         u_n = self.m_rb * (eta_d_ddot[idx] - self.kd * e2[idx] - self.kp * e1[idx])
         g_star = np.linalg.solve(J.T, self.model.restoring(R))

@@ -1,4 +1,4 @@
-"""Robust outer-loop control (Roy et al., seed 001 §2.3): computed torque + unit-vector robust term.
+"""Robust outer-loop control (Roy et al. 2013 §2.3): computed torque + unit-vector robust term.
 
     u  = η̈_d − K1 e1 − K2 e2 + Δu                                    (23)
     τ  = M̂ J⁻¹(u − J̇ν) + Ĉ(ν)ν + D̂(ν)ν + ĝ(η)       (body form of τ* = M̂* u + Ĥ, eq. 18)
@@ -20,7 +20,7 @@ Choices, each where the paper is silent or damaged (notes §2.3-2.5):
   (`error_clip.*`, 0.5 m / 0.35 rad) and the differenced η̈_d bounded (`reference.max_accel`, A1),
   so the outer loop asks for what the thrusters can give. Without it, ROC on the default survey
   saturated every DOF after the first turn (δ grows with ‖e‖) and lost the vehicle. Errors below
-  the clips (every F-case) see the seed's law unchanged.
+  the clips (every F-case) see the paper's law unchanged.
 """
 
 from __future__ import annotations
@@ -45,21 +45,21 @@ MAX_GAIN = 1e4
 
 
 def outer_loop_specs() -> list[ParamSpec]:
-    """Seed 001 §2.4: K1 = K2 = diag(4, 4, 4, 0, 4, 4): ω = 2 rad/s, ζ = 1 per controlled DOF; and the
+    """Roy et al. 2013 §2.4: K1 = K2 = diag(4, 4, 4, 0, 4, 4): ω = 2 rad/s, ζ = 1 per controlled DOF; and the
     bounds that keep the computed-torque outer loop inside the thrusters on a way-point mission."""
     return [*gain_specs("k1", (4.0, 4.0, 4.0, 0.0, 4.0, 4.0), "Outer-loop stiffness K1, 1/s²", MAX_GAIN),
             *gain_specs("k2", (4.0, 4.0, 4.0, 0.0, 4.0, 4.0), "Outer-loop damping K2, 1/s", MAX_GAIN),
             ParamSpec("error_clip.position", 0.5, "Position error fed to the outer loop is clipped to this norm, m "
-                      "(approach at ≈ clip·K1/K2 m/s; 0 = off, the seed's unbounded law).", minimum=0.0, maximum=1e3),
+                      "(approach at ≈ clip·K1/K2 m/s; 0 = off, the paper's unbounded law).", minimum=0.0, maximum=1e3),
             ParamSpec("error_clip.angle", 0.35, "Attitude errors fed to the outer loop are clipped to this, rad "
                       "(turns at ≈ clip·K1/K2 rad/s; 0 = off).", minimum=0.0, maximum=math.pi),
             ParamSpec("reference.max_accel", 0.5, "Bound on the differenced reference acceleration η̈_d "
-                      "(m/s², rad/s²; seed 001 A1: ‖η̈_d‖ < Λ). A leg switch steps the reference rate.",
+                      "(m/s², rad/s²; Roy et al. 2013 A1: ‖η̈_d‖ < Λ). A leg switch steps the reference rate.",
                       minimum=0.0, maximum=100.0)]
 
 
 class RocLaw(ModelBasedLaw):
-    """Seed 001's ROC on the vehicle's nominal Fossen model (see the module docstring)."""
+    """Roy et al.'s (2013) ROC on the vehicle's nominal Fossen model (see the module docstring)."""
 
     name = "roc"
     summary = "Robust outer-loop control on the nominal Fossen model (Roy et al. 2013)."
@@ -68,7 +68,7 @@ class RocLaw(ModelBasedLaw):
         ParamSpec("beta", 0.425, "Bound β on ‖b b̂⁻¹ − I‖ (assumption A2), < 1.", minimum=0.0, maximum=0.99),
         ParamSpec("mu", 0.1, "Boundary-layer width μ of the robust term (0 = the discontinuous law 29).",
                   minimum=0.0, maximum=100.0),
-        ParamSpec("accel_bound", 0.15, "Λ: bound on ‖η̈_d‖, m/s² (0.1503 on the seed's lawn-mower path).",
+        ParamSpec("accel_bound", 0.15, "Λ: bound on ‖η̈_d‖, m/s² (0.1503 on the paper's lawn-mower path).",
                   minimum=0.0, maximum=100.0),
         ParamSpec("disturbance_bound", 0.05, "b̄γ: bound on ‖M*⁻¹ΔH‖, m/s² (not given by the seed).",
                   minimum=0.0, maximum=100.0),

@@ -6,7 +6,7 @@ vehicle's sway and the current estimate rotated onto the next leg; with the soft
 Ch. VII (the shipped scenarios' noise remedy) the full law includes it, so DR99 is lagged the same way
 (unlagged, navigation noise flips DR99's sign early on a shallow turn: measured, 5° switched at 3.56 L
 in the graph against 2.91 L in the model). Velocities are the vehicle's through
-the water, as the law's (sdv_law.velocity_through_water).
+the water, as the law's (cross_track_sliding_mode.velocity_through_water).
 
 The current estimate, for the observer laws, is Chism's observer run on the active leg. The listing's
 observer needs the rudder the vehicle holds: when the caller gives it (`follow(..., rudder=δ)`, the
@@ -27,17 +27,18 @@ from typing import Any
 import numpy as np
 
 from auv_common.nav_types import NavState, Reference
-from auv_control.laws.sdv_law import SDV_LAWS, leg_measurement, steering_from_params
-from auv_control.laws.sdv_steering import CURRENT_VARIANTS, CurrentObserver, LegMeasurement, sliding_command
+from auv_control.laws.cross_track_sliding_mode import CROSS_TRACK_LAWS, leg_measurement, steering_from_params
+from auv_control.laws.cross_track_steering import CURRENT_VARIANTS, CurrentObserver, LegMeasurement, sliding_command
 
 
 class CrossTrackPredictor:
     """SteeringPredictor of the sdv_* cross-track laws, designed for the vehicle as the controller designs them."""
 
     def __init__(self, law: str, params: Mapping[str, Any], vehicle: Any) -> None:
-        if law not in SDV_LAWS:
-            raise ValueError(f"monitor_law: '{law}' is not a cross-track steering law, known: {sorted(SDV_LAWS)}")
-        cls = SDV_LAWS[law]
+        if law not in CROSS_TRACK_LAWS:
+            raise ValueError(f"monitor_law: '{law}' is not a cross-track steering law, "
+                             f"known: {sorted(CROSS_TRACK_LAWS)}")
+        cls = CROSS_TRACK_LAWS[law]
         resolved = cls(params, vehicle).params  # the law's own checks (names, ranges, vehicle kind)
         self.core = steering_from_params(vehicle, cls.variant, resolved, law)
         self.observer = (CurrentObserver(self.core.model, self.core.settings.observer_poles, measured_sway=True)
@@ -54,7 +55,7 @@ class CrossTrackPredictor:
         beta = there.course
         v = there.v
         estimate = there.cross_current() if st.variant in CURRENT_VARIANTS else None
-        if estimate is not None:  # the estimator's current, as the law takes it (sdv_steering)
+        if estimate is not None:  # the estimator's current, as the law takes it (cross_track_steering)
             ratio = estimate / max(there.u, 0.1)
         elif self.observer is not None:
             north, east = self.observer.global_current(here)

@@ -1,9 +1,9 @@
-"""Time-delay control (Roy et al., seed 001 §2.2): the unknown dynamics are last step's.
+"""Time-delay control (Roy et al. 2013 §2.2): the unknown dynamics are last step's.
 
     τ*(t) = τ*(t − L) + M̂ [u(t) − η̈(t − L)],   u = η̈_d − K1 e1 − K2 e2,   τ = Jᵀ τ*
 
 (the implementation form of eqs. 9-12: H1(t − L) = τ*(t − L) − M̂ η̈(t − L)). M̂ is a constant
-diagonal inertia; seed 001 puts the added mass into the estimated term ("for TDC added mass terms
+diagonal inertia; Roy et al. 2013 puts the added mass into the estimated term ("for TDC added mass terms
 are included in ΔM"), so by default M̂ = diag(M_RB); `added_mass_in_nominal: 1` adds diag(M_A).
 
 How η̈ is obtained. No accelerometer-grade η̈ exists in the estimate, so η̈(t − L) is the mean
@@ -33,7 +33,7 @@ __all__ = ["TdcLaw"]
 
 
 class TdcLaw(ModelBasedLaw):
-    """Seed 001's TDC (see the module docstring)."""
+    """Roy et al.'s (2013) TDC (see the module docstring)."""
 
     name = "tdc"
     summary = "Time-delay control: model-free, the last step estimates the dynamics (Roy et al. 2013)."

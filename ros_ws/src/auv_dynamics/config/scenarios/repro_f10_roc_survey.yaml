@@ -1,5 +1,5 @@
 # yaml-language-server: $schema=../../../../../schemas/scenario.schema.json
-# Roy et al. (seed 001) 3/5.3 through the graph (`auv reproduce` F10): ROC flies the
+# Roy et al. 2013 3/5.3 through the graph (`auv reproduce` F10): ROC flies the
 # default survey on the fused estimate; the bag holds the raw USBL fixes beside it.
 name: repro_f10_roc_survey
 description: "F10: ROC on the default survey, fused estimate vs raw position fixes (Roy et al.)."

@@ -1,5 +1,5 @@
 # yaml-language-server: $schema=../../../../../schemas/scenario.schema.json
-# Xu et al. (seed 003) through the graph (`auv reproduce` F13): NN backstepping at its
+# Xu et al. 2020 through the graph (`auv reproduce` F13): NN backstepping at its
 # required 200 Hz (K2 = 120) on a 15 m leg at 2 m, from rest.
 name: repro_f13_nn_line
 description: "F13: NN backstepping at 200 Hz on a 15 m leg (Xu et al.)."

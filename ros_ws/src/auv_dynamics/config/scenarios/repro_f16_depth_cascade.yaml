@@ -1,10 +1,10 @@
 # yaml-language-server: $schema=../../../../../schemas/scenario.schema.json
-# Mehdi 2017 (seed 004) 2.2 through the graph (`auv reproduce` F16): the cascade
+# Mehdi 2017 2.2 through the graph (`auv reproduce` F16): the cascade
 # P (A_p = 0.1) over PI (A_v = 10, tau_v = 7: kp 70, ki 10) on depth, no drag
 # feed-forward, a 1 m step. Notes: overshoot 1.38 %, 2 % settling 46.9 s,
 # peak descent rate 0.0765 m/s (on the thesis's identified T3D).
 name: repro_f16_depth_cascade
-description: "F16: seed 004 depth cascade, 1 m step (Mehdi 2017)."
+description: "F16: depth cascade, 1 m step (Mehdi 2017)."
 vehicle: ibubble
 mission: repro_ibubble_depth_step
 control:

@@ -1,5 +1,5 @@
 # yaml-language-server: $schema=../../../../../schemas/scenario.schema.json
-# Chism 1990 (seed 000) through the graph: `auv reproduce` case F3. Start as the thesis: at the
+# Chism 1990 through the graph: `auv reproduce` case F3. Start as the thesis: at the
 # origin, 10 m deep, heading north (map yaw pi/2), at 6 ft/s; 1 L = 17.4 ft = 5.3035 m.
 # integral law k_n = 0.2: y_s = 0.7765 L; current 2 ft/s toward east.
 name: repro_f3_integral_kn02

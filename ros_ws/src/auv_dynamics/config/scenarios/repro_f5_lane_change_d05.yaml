@@ -1,5 +1,5 @@
 # yaml-language-server: $schema=../../../../../schemas/scenario.schema.json
-# Chism 1990 (seed 000) through the graph: `auv reproduce` case F5. Start as the thesis: at the
+# Chism 1990 through the graph: `auv reproduce` case F5. Start as the thesis: at the
 # origin, 10 m deep, heading north (map yaw pi/2), at 6 ft/s; 1 L = 17.4 ft = 5.3035 m.
 # Plain law, target distance 0.5 L, still water.
 name: repro_f5_lane_change_d05

@@ -1,5 +1,5 @@
 # yaml-language-server: $schema=../../../../../schemas/scenario.schema.json
-# Chism 1990 (seed 000) through the graph: `auv reproduce` case F7. Start as the thesis: at the
+# Chism 1990 through the graph: `auv reproduce` case F7. Start as the thesis: at the
 # origin, 10 m deep, heading north (map yaw pi/2), at 6 ft/s; 1 L = 17.4 ft = 5.3035 m.
 # Ch. VII noise study: DEC, k_n = 2, controller poles -0.25, observer poles -0.5, 10 Hz, 2 ft/s
 # across the 45 deg track; T_r = 0.5 s. The noise is the graph's own (sensors + EKF), not Chism's sigma.

@@ -1,5 +1,5 @@
 # yaml-language-server: $schema=../../../../../schemas/scenario.schema.json
-# Roy et al. (seed 001) 6.2 through the graph (`auv reproduce` F8): ROC on its exact
+# Roy et al. 2013 6.2 through the graph (`auv reproduce` F8): ROC on its exact
 # nominal model (beta = 0, disturbance bound 0) from e0 = (0.2, -0.1, 0.2) m NED
 # follows e0 (1 + 2t) e^-2t on each DOF. 100 Hz as the core test.
 name: repro_f8_roc_exact

@@ -1,5 +1,5 @@
 # yaml-language-server: $schema=../../../../../schemas/scenario.schema.json
-# Roy et al. (seed 001) 5.2 through the graph (`auv reproduce` F9): TDC on the lawn mower,
+# Roy et al. 2013 5.2 through the graph (`auv reproduce` F9): TDC on the lawn mower,
 # the plant's m, I and M_A varying as 1 + 0.5 |sin 0.2 t|; 20 Hz (TDC's t_d = 50 ms = one period).
 name: repro_f9_lawn_mower_tdc
 description: "F9: TDC on the lawn mower under payload variation (Roy et al.)."

@@ -1,5 +1,5 @@
 # yaml-language-server: $schema=../../../../../schemas/scenario.schema.json
-# Chism's F7 finding ON PURPOSE (seed 000 notes §4.9, Figs. 45-46, V15): the DEC law at the thesis's
+# Chism's F7 finding ON PURPOSE (Chism 1990 notes §4.9, Figs. 45-46, V15): the DEC law at the thesis's
 # NOMINAL boundary layer phi = 0.5 and no software rudder lag, fed noisy navigation (here the EKF on the
 # vehicle's sensors), chatters: the rudder swings between its stops on the straight leg, "so that this
 # design cannot be accepted". Every other SDV scenario ships the thesis's remedy (a software rudder lag

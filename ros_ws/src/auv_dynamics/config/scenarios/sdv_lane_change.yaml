@@ -1,5 +1,5 @@
 # yaml-language-server: $schema=../../../../../schemas/scenario.schema.json
-# The SDV (NPS AUV II, seed 000) flies sdv_lane_change with Chism's DEC sliding-mode law (sdv_dec).
+# The SDV (NPS AUV II, Chism 1990) flies sdv_lane_change with Chism's DEC sliding-mode law (sdv_dec).
 # Start as the thesis: at the origin, 10 m deep, heading north (map yaw pi/2), at 6 ft/s.
 name: sdv_lane_change
 description: "SDV lane change (Chism 1990)."

@@ -1,5 +1,5 @@
 # yaml-language-server: $schema=../../../../../schemas/scenario.schema.json
-# The SDV (NPS AUV II, seed 000) flies sdv_turn_90 with Chism's DEC sliding-mode law (sdv_dec).
+# The SDV (NPS AUV II, Chism 1990) flies sdv_turn_90 with Chism's DEC sliding-mode law (sdv_dec).
 # Start as the thesis: at the origin, 10 m deep, heading north (map yaw pi/2), at 6 ft/s.
 name: sdv_turn_90_current
 description: "SDV turn 90 in a 2 ft/s east current (Chism 1990)."

@@ -15,7 +15,7 @@ frame: map
 acceptance_radius: 0.75   # m, horizontal capture circle (also the final hold's arrival radius)
 depth_acceptance: 0.3     # m, vertical tolerance at the dive and the final way-point
 lookahead: 3.0            # m, LOS Delta (about 4 vehicle lengths)
-switching: predicted_cross_track  # next-leg cross-track predicted T_r ahead (auv_guidance/los.py)
+switching: predicted_cross_track  # next-leg cross-track predicted T_r ahead (auv_guidance/tracker.py)
 monitor_rate_time: 2.0    # s, T_r: heading response time the monitor predicts ahead by
 slow_down_distance: 2.0   # m, surge ramps down before the final way-point
 end_action: hold

@@ -1,5 +1,5 @@
 # yaml-language-server: $schema=../../../../../schemas/mission.schema.json
-# Mehdi 2017 (seed 004) 2.2: a 1 m depth step from the surface at the start position (a station leg:
+# Mehdi 2017 2.2: a 1 m depth step from the surface at the start position (a station leg:
 # the reference is the way-point's depth itself).
 name: repro_ibubble_depth_step
 description: "iBubble 1 m depth step from the surface, held at the start position (Mehdi 2017, F16)."

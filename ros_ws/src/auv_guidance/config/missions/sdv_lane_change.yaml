@@ -1,7 +1,7 @@
 # yaml-language-server: $schema=../../../../../schemas/mission.schema.json
 # Chism Figs. 6-8 and 35-37 / V12, V14: lane change (10, 0), (20, 5), (30, 5) L with leading-track monitoring.
 # Way-points in map ENU metres: x = east = Y·L, y = north = X·L (L = 17.4 ft = 5.3035 m). Speed 6 ft/s;
-# the SDV laws hold their design speed on every leg (auv_control/laws/sdv_law.py). Fly it with an sdv_* law.
+# the SDV laws hold their design speed on every leg (auv_control/laws/cross_track_sliding_mode.py). Fly it with an sdv_* law.
 name: sdv_lane_change
 description: Chism 1990's lane change for the SDV, (10, 0) to (20, 5) to (30, 5) vehicle lengths, with leading-track monitoring.
 frame: map

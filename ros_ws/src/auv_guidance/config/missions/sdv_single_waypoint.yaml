@@ -1,7 +1,7 @@
 # yaml-language-server: $schema=../../../../../schemas/mission.schema.json
 # Chism Figs. 2-5 / V1-V4: start at the origin heading north, one way-point at (X, Y) = (20, 20) L (X north, Y east), a 45 deg track.
 # Way-points in map ENU metres: x = east = Y·L, y = north = X·L (L = 17.4 ft = 5.3035 m). Speed 6 ft/s;
-# the SDV laws hold their design speed on every leg (auv_control/laws/sdv_law.py). Fly it with an sdv_* law.
+# the SDV laws hold their design speed on every leg (auv_control/laws/cross_track_sliding_mode.py). Fly it with an sdv_* law.
 name: sdv_single_waypoint
 description: "Chism 1990's single way-point for the SDV: one point at (20, 20) vehicle lengths, a 45 deg track from the origin."
 frame: map

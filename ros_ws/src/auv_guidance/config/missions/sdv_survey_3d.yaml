@@ -1,7 +1,7 @@
 # yaml-language-server: $schema=../../../../../schemas/mission.schema.json
 # A 3-D lawn-mower for the SDV: 90 deg turns, glides between 10 and 20 m, leading-track monitoring. Legs 15 L: the 90 deg monitor fires 4.1 L before the corner in still water and further out with the current behind, and Appendix B only looks in the last half of a leg.
 # Way-points in map ENU metres: x = east = Y·L, y = north = X·L (L = 17.4 ft = 5.3035 m). Speed 6 ft/s;
-# the SDV laws hold their design speed on every leg (auv_control/laws/sdv_law.py). Fly it with an sdv_* law.
+# the SDV laws hold their design speed on every leg (auv_control/laws/cross_track_sliding_mode.py). Fly it with an sdv_* law.
 name: sdv_survey_3d
 description: "A 3-D lawn-mower for the SDV: 90 deg turns, glides between 10 and 20 m depth, leading-track monitoring."
 frame: map

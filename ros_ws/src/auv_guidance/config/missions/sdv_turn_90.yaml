@@ -1,7 +1,7 @@
 # yaml-language-server: $schema=../../../../../schemas/mission.schema.json
 # Chism Fig. 33 / V13: a 90 deg course change after 10 L, leading-track monitoring.
 # Way-points in map ENU metres: x = east = Y·L, y = north = X·L (L = 17.4 ft = 5.3035 m). Speed 6 ft/s;
-# the SDV laws hold their design speed on every leg (auv_control/laws/sdv_law.py). Fly it with an sdv_* law.
+# the SDV laws hold their design speed on every leg (auv_control/laws/cross_track_sliding_mode.py). Fly it with an sdv_* law.
 name: sdv_turn_90
 description: Chism 1990's 90 deg course change for the SDV after 10 vehicle lengths, with leading-track monitoring.
 frame: map

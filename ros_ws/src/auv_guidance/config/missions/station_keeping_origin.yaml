@@ -1,6 +1,6 @@
 # yaml-language-server: $schema=../../../../../schemas/mission.schema.json
 # Station keeping: one way-point, hold the map origin at 10 m depth (Song & Arshad 2016 §3.1,
-# seed 002, with the set-point moved to the origin). Positions map/ENU (x = east, y = north), m.
+# Song & Arshad 2016, with the set-point moved to the origin). Positions map/ENU (x = east, y = north), m.
 # The scenario song2016_station_keeping.yaml starts the vehicle at the surface 10 m south and 10 m
 # west of it, so the initial error is the paper's e(0) = [10 m N, 10 m E, 10 m down].
 # speed 0.2 m/s: the paper's observed maximum ("approximately 0.2 m/s", notes §4).

@@ -1,4 +1,4 @@
-"""Chism's two way-point switching rules, as his listings code them (seed 000 notes §2.3, §6.2). Pure.
+"""Chism's two way-point switching rules, as his listings code them (Chism 1990 notes §2.3, §6.2). Pure.
 
 * `target_distance` (Appendix A): switch when DAWAY = |XAWAY| ≤ d, XAWAY = along-track distance
   still to go on the active leg. An along-track test, not an acceptance circle.

@@ -5,11 +5,11 @@ reference, so the mission's guidance law (LOS, ILOS, ALOS; auv_guidance/heading_
 effect on a vehicle they fly. This law closes the loop on heading alone, as a vehicle that steers
 by heading (the guidance's premise: ψ_d in, cross-track handled by the path-following law).
 
-Design (the same method and model as sdv_design, on the heading subsystem; Healey & Lienard's
+Design (the same method and model as sliding_mode_design, on the heading subsystem; Healey & Lienard's
 heading sliding mode): the thesis's design model at the design speed u restricted to
 x = [ψ − ψ_d, v, r] (ψ̇ = r, v̇ = a11 u v + a12 u r + b1 u² δ, ṙ = a21 u v + a22 u r + b2 u² δ),
 K by Ackermann's formula with eig(A − bK) = {0, heading.pole1, heading.pole2}, k = −K and s the left
-null vector of A − bK normalised to sᵀb = −‖b‖ (sdv_design.sliding_gains). The rudder is
+null vector of A − bK normalised to sᵀb = −‖b‖ (sliding_mode_design.sliding_gains). The rudder is
 
     δ = k·x + k_n sat(σ/φ),   σ = sᵀx,   clamped to the rudder limit,
 
@@ -20,7 +20,8 @@ Gains are designed at construction from the vehicle file, never typed in; k_n an
 thesis's meaning (same normalisation of s).
 
 Depth/pitch through the planes, rpm speed loop and the exact wrench (N = c_N u|u| δr, inverted by
-torpedo_actuation to δr) are SdvLaw's (sdv_law.py), inherited, with their parameters. The
+fins_propeller_actuation to δr) are CrossTrackSlidingModeLaw's (cross_track_sliding_mode.py), inherited, with
+their parameters. The
 reference's yaw is used on every leg kind (leg, station, homing, hold); ψ_d is taken as given
 (no ψ̇_d feed-forward: the LOS reference moves slowly against the heading poles).
 """
@@ -36,11 +37,22 @@ from auv_common.nav_types import NavState, Reference
 from auv_common.nps_auv2_params import FT
 from auv_common.rotations import euler_from_quaternion
 from auv_control.laws.base import InvalidControlParamsError
-from auv_control.laws.sdv_design import DesignModel, SlidingGains, check_design_speed, design_model, sliding_gains
-from auv_control.laws.sdv_law import SdvLaw, loop_params, require_fin_vehicle, velocity_through_water
-from auv_control.laws.sdv_steering import sliding_command
+from auv_control.laws.cross_track_sliding_mode import (
+    CrossTrackSlidingModeLaw,
+    loop_params,
+    require_fin_vehicle,
+    velocity_through_water,
+)
+from auv_control.laws.cross_track_steering import sliding_command
+from auv_control.laws.sliding_mode_design import (
+    DesignModel,
+    SlidingGains,
+    check_design_speed,
+    design_model,
+    sliding_gains,
+)
 
-__all__ = ["HeadingSteering", "SdvHeadingLaw", "heading_gains"]
+__all__ = ["HeadingSteering", "HeadingSlidingModeLaw", "heading_gains"]
 
 _HEADING: dict[str, tuple[float, str, float, float]] = {
     "heading.pole1": (-0.35, "Heading pole 1 (1/s) on the sliding surface (the thesis's steering pole -0.35).",
@@ -60,7 +72,7 @@ def heading_gains(model: DesignModel, speed_ft: float, poles: tuple[float, float
 
 
 class HeadingSteering:
-    """The heading law's rudder (thesis units inside); `sigma` and `vc_hat` as SdvLaw reports them."""
+    """The heading law's rudder (thesis units inside); `sigma` and `vc_hat` as CrossTrackSlidingModeLaw reports them."""
 
     def __init__(self, gains: SlidingGains, k_n: float, phi: float, rudder_limit: float) -> None:
         self.gains, self.k_n, self.phi, self.rudder_limit = gains, k_n, phi, rudder_limit
@@ -77,7 +89,7 @@ class HeadingSteering:
         return max(-self.rudder_limit, min(self.rudder_limit, delta))
 
 
-class SdvHeadingLaw(SdvLaw):
+class HeadingSlidingModeLaw(CrossTrackSlidingModeLaw):
     """Heading sliding-mode rudder + the SDV's planes and rpm loops (module docstring)."""
 
     name = "sdv_heading"

@@ -1,12 +1,12 @@
 """Chism's SDV autopilot as control laws: cross-track sliding-mode steering, planes for depth, rpm for speed.
 
-Six laws, one per steering variant of the thesis (seed 000; `sdv_steering` has the equations):
+Six laws, one per steering variant of the thesis (Chism 1990; `cross_track_steering` has the equations):
 `sdv_plain`, `sdv_integral`, `sdv_modified_integral`, `sdv_compensation` (known current, given
 as `current.north/east`), `sdv_dec` and `sdv_modified_dec` (reduced-order current observer).
 One name per variant, not one law with a `variant` parameter, because law parameters are
 numbers and each variant has its own parameter set (the integrator pole, ξ, observer poles).
 
-Gains are designed at construction (`sdv_design`) from the vehicle description at
+Gains are designed at construction (`sliding_mode_design`) from the vehicle description at
 `design.speed` with `design.pole1..3` (+ `design.pole_integral`): never typed in. Bad input is a
 ValueError naming why (a thruster vehicle, poles that cannot be placed, a singular speed).
 
@@ -40,12 +40,12 @@ depth loop has OCR-damaged signs (notes §1.10), hence this derived one; tests/t
 (depth steps) and tests/test_sdv_depth_glide.py (glides) check it.
 Speed through rpm: the listing's rpm = u/a − K_u sat((u − u_d)/w) (a = rpm-to-speed constant,
 K_u = 1153.9 rpm, w = 1 ft/s), clamped to ±max_rpm. u_d = the leg's speed when the reference follows
-a leg (the planner sends a fin vehicle its leg speed as the surge feed-forward, los.py), the design
+a leg (the planner sends a fin vehicle its leg speed as the surge feed-forward, tracker.py), the design
 speed when it asks to move without a leg (homing: the planner's heading-dependent surge, made for
-vehicles that turn in place, would stop a torpedo in a sharp turn), else 0 (the final hold). The
+vehicles that turn in place, would stop a fin-steered vehicle in a sharp turn), else 0 (the final hold). The
 steering gains stay those designed at `design.speed` (Chism Fig. 43: 3–12 ft/s need no scheduling).
 
-Output: the wrench the fin/propeller actuation inverts exactly (`torpedo_actuation`): N = c_N
+Output: the wrench the fin/propeller actuation inverts exactly (`fins_propeller_actuation`): N = c_N
 u|u| δr, M = (c_Ms − c_Mb) u|u| δs, X = the propeller model's net force at rpm, with u the same
 estimated surge the actuation node reads, so the allocator returns δr to rounding (tested to
 1e-9 rad). Below the fins' minimum speed the fins have no authority and δ = 0 is sent.
@@ -64,9 +64,9 @@ from auv_common.nav_types import NavState, Reference
 from auv_common.nps_auv2_params import FT, NpsAuv2Params
 from auv_common.parameters import ParamSpec
 from auv_common.rotations import euler_from_quaternion, rotation_matrix
+from auv_control.fins_propeller_actuation import FIN_MIN_SPEED, fin_specs_from_params, propeller_spec_from_params
 from auv_control.laws.base import InvalidControlParamsError, resolve_params
-from auv_control.laws.sdv_design import design_gains, design_model
-from auv_control.laws.sdv_steering import (
+from auv_control.laws.cross_track_steering import (
     CURRENT_VARIANTS,
     INTEGRAL_VARIANTS,
     OBSERVER_VARIANTS,
@@ -76,9 +76,10 @@ from auv_control.laws.sdv_steering import (
     SteeringSettings,
     sat,
 )
-from auv_control.torpedo_actuation import FIN_MIN_SPEED, fin_specs_from_params, propeller_spec_from_params
+from auv_control.laws.sliding_mode_design import design_gains, design_model
 
-__all__ = ["LOOP_PARAMS", "SDV_LAWS", "SdvLaw", "current_of", "require_fin_vehicle", "sdv_law_class",
+__all__ = ["LOOP_PARAMS", "CROSS_TRACK_LAWS", "CrossTrackSlidingModeLaw", "current_of", "require_fin_vehicle",
+           "cross_track_law_class",
            "steering_from_params", "velocity_through_water"]
 
 _COMMON: dict[str, tuple[float, str, float, float]] = {
@@ -216,7 +217,7 @@ def leg_measurement(state: NavState, ref: Reference) -> tuple[LegMeasurement, tu
     return meas, key
 
 
-class SdvLaw:
+class CrossTrackSlidingModeLaw:
     """Base of the SDV laws (module docstring); subclasses fix `name` and `variant`.
 
     A law with another rudder law (sdv_heading) overrides `param_table`, `make_steering` and `rudder`
@@ -327,7 +328,7 @@ class SdvLaw:
         return self.wrench(rudder, planes, rpm, u)
 
     def wrench(self, rudder: float, planes: float, rpm: float, u: float) -> np.ndarray:
-        """FRD wrench that `torpedo_actuation` turns back into exactly these actuator values at speed u."""
+        """FRD wrench that `fins_propeller_actuation` turns back into exactly these actuator values at speed u."""
         flow = u * abs(u)
         tau = np.zeros(6)
         tau[0] = self.propeller.thrust(rpm, u)
@@ -336,14 +337,14 @@ class SdvLaw:
         return tau
 
 
-def sdv_law_class(variant: str) -> type[SdvLaw]:
+def cross_track_law_class(variant: str) -> type[CrossTrackSlidingModeLaw]:
     """The registered class of one variant: name 'sdv_<variant>'."""
-    return type(f"Sdv_{variant}_Law", (SdvLaw,), {"name": f"sdv_{variant}", "variant": variant,
-                                                  "__doc__": f"Chism's {variant} steering law (sdv_law).",
-                                                  "summary": SDV_SUMMARIES[variant]})
+    return type(f"Sdv_{variant}_Law", (CrossTrackSlidingModeLaw,), {"name": f"sdv_{variant}", "variant": variant,
+                                                  "__doc__": f"Chism's {variant} cross-track steering law.",
+                                                  "summary": CROSS_TRACK_SUMMARIES[variant]})
 
 
-SDV_SUMMARIES = {  # one line each, for `auv list laws`
+CROSS_TRACK_SUMMARIES = {  # one line each, for `auv list laws`
     "plain": "SDV cross-track sliding mode, plain (Chism 1990).",
     "integral": "SDV cross-track sliding mode with an integral state (Chism 1990).",
     "modified_integral": "SDV cross-track sliding mode, modified integral (Chism 1990).",
@@ -353,7 +354,7 @@ SDV_SUMMARIES = {  # one line each, for `auv list laws`
 }
 
 
-SDV_LAWS: dict[str, type[SdvLaw]] = {
-    f"sdv_{v}": sdv_law_class(v)
+CROSS_TRACK_LAWS: dict[str, type[CrossTrackSlidingModeLaw]] = {
+    f"sdv_{v}": cross_track_law_class(v)
     for v in ("plain", "integral", "modified_integral", *CURRENT_VARIANTS)
 }

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from auv_common.accuracy import depth_rms, estimate_errors, position_rms
-from auv_guidance.metrics import cross_track_rms, straight_leg_cross_track
+from auv_guidance.leg_cross_track import cross_track_rms, straight_leg_cross_track
 from auv_guidance.track import Leg
 
 pytestmark = pytest.mark.unit

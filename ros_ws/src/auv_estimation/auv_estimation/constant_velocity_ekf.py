@@ -1,4 +1,4 @@
-"""12-state Extended Kalman Filter of an AUV in NED/FRD, after robot_localization's design.
+"""12-state constant-velocity Extended Kalman Filter of an AUV in NED/FRD, after robot_localization's design.
 
 State [N, E, D, roll, pitch, yaw, u, v, w, p, q, r]; model in `ekf_model`, tuning in `ekf_config`.
 - Predict: RK4 mean, F = I + A h per sub-step, P = F (P + Q h/2) F^T + Q h/2 (Q is a rate).
@@ -89,7 +89,7 @@ def _block(idx: slice | np.ndarray) -> tuple:
     return (idx, idx) if isinstance(idx, slice) else np.ix_(idx, idx)
 
 
-class Ekf(WithoutOptionalCapabilities):
+class ConstantVelocityEkf(WithoutOptionalCapabilities):
     """The filter. Feed samples with `process`, or call `predict_to` / `update_*` directly. No set_pose, sensor
     timeouts or current states (filter_base.WithoutOptionalCapabilities)."""
 
@@ -360,4 +360,4 @@ class Ekf(WithoutOptionalCapabilities):
             self._x[i] = wrap_angle(self._x[i])
 
 
-__all__ = ["Ekf", "EkfConfig", "MeasurementCounters", "UpdateStatus", "ekf_config_from_params"]
+__all__ = ["ConstantVelocityEkf", "EkfConfig", "MeasurementCounters", "UpdateStatus", "ekf_config_from_params"]

@@ -1,4 +1,4 @@
-"""LOS guidance core: heading law signs, references, every leg-switching rule and the hold."""
+"""The way-point tracker: heading law signs, references, every leg-switching rule and the hold."""
 
 from __future__ import annotations
 
@@ -10,9 +10,9 @@ import pytest
 
 from auv_common.nav_types import NavState
 from auv_common.rotations import quaternion_from_euler
-from auv_guidance.los import LosGuidance, los_heading, predicted_cross_track
 from auv_guidance.mission import Mission, Waypoint
 from auv_guidance.track import Leg
+from auv_guidance.tracker import WaypointTracker, los_heading, predicted_cross_track
 
 pytestmark = pytest.mark.unit
 
@@ -75,7 +75,7 @@ def test_los_correction_is_atan_of_cross_track_over_lookahead() -> None:
 
 
 def test_reference_on_a_leg() -> None:
-    guidance = LosGuidance(mission(wp(10.0, 0.0, depth=3.0)), np.array([0.0, 0.0, 1.0]))
+    guidance = WaypointTracker(mission(wp(10.0, 0.0, depth=3.0)), np.array([0.0, 0.0, 1.0]))
     out = guidance.update(0.0, state(4.0, 1.5, depth=1.2, yaw=0.0))
     ref, status = out.reference, out.status
     np.testing.assert_allclose(ref.position_ned, [4.0, 0.0, 1.8])  # closest point, glide 1 -> 3 m
@@ -92,27 +92,27 @@ def test_reference_on_a_leg() -> None:
 
 
 def test_facing_away_turns_in_place() -> None:
-    guidance = LosGuidance(mission(*CORNER), START)
+    guidance = WaypointTracker(mission(*CORNER), START)
     ref = guidance.update(0.0, state(2.0, 0.0, yaw=math.pi)).reference  # facing south on a north leg
     assert ref.yaw == pytest.approx(0.0)
     assert ref.velocity_body[0] == 0.0
 
 
 def test_surge_ramps_down_before_the_final_waypoint_only() -> None:
-    guidance = LosGuidance(mission(*CORNER), START)
+    guidance = WaypointTracker(mission(*CORNER), START)
     assert guidance.update(0.0, state(8.0, 0.0)).reference.velocity_body[0] == pytest.approx(0.5)  # not last
-    last = LosGuidance(mission(wp(10.0, 0.0)), START)
+    last = WaypointTracker(mission(wp(10.0, 0.0)), START)
     assert last.update(0.0, state(5.0, 0.0)).reference.velocity_body[0] == pytest.approx(0.5)
     assert last.update(0.1, state(9.0, 0.0)).reference.velocity_body[0] == pytest.approx(0.25)
     assert last.update(0.2, state(9.2, 0.0)).reference.velocity_body[0] == pytest.approx(0.2)
     # inside the capture circle it completes; just outside the floor keeps it moving (20 %)
-    floor = LosGuidance(mission(wp(10.0, 0.0), acceptance_radius=0.2), START)
+    floor = WaypointTracker(mission(wp(10.0, 0.0), acceptance_radius=0.2), START)
     assert floor.update(0.0, state(9.7, 0.0)).reference.velocity_body[0] == pytest.approx(0.1)
 
 
 # ---- switching ----------------------------------------------------------------------------------
 def test_acceptance_circle_switches() -> None:
-    guidance = LosGuidance(mission(*CORNER), START)
+    guidance = WaypointTracker(mission(*CORNER), START)
     assert guidance.update(0.0, state(9.0, 0.3)).status.leg_index == 0  # 1.04 m away
     status = guidance.update(0.1, state(9.4, 0.3)).status  # 0.67 m away
     assert (status.leg_index, status.switch_reason) == (1, "acceptance")
@@ -121,7 +121,7 @@ def test_acceptance_circle_switches() -> None:
 
 
 def test_passing_outside_the_acceptance_radius_still_switches() -> None:
-    guidance = LosGuidance(mission(*CORNER), START)
+    guidance = WaypointTracker(mission(*CORNER), START)
     assert guidance.update(0.0, state(9.9, -2.0)).status.leg_index == 0  # 2 m off, not yet past
     status = guidance.update(0.1, state(10.1, -2.0)).status  # past the finish line, 2 m off
     assert (status.leg_index, status.switch_reason) == (1, "passed")
@@ -129,12 +129,12 @@ def test_passing_outside_the_acceptance_radius_still_switches() -> None:
 
 
 def test_acceptance_mode_ignores_the_monitor() -> None:
-    guidance = LosGuidance(mission(*CORNER, switching="acceptance", monitor_rate_time=5.0), START)
+    guidance = WaypointTracker(mission(*CORNER, switching="acceptance", monitor_rate_time=5.0), START)
     for k, north in enumerate(np.arange(5.0, 9.2, 0.1)):
         assert guidance.update(0.1 * k, state(north, 0.0, u=0.5)).status.leg_index == 0
 
 
-def first_switch_to_go(guidance: LosGuidance, speed: float, start_north: float = 0.0, dt: float = 0.1) -> float:
+def first_switch_to_go(guidance: WaypointTracker, speed: float, start_north: float = 0.0, dt: float = 0.1) -> float:
     """Glide along the northbound track at `speed`; the to-go at the first switch."""
     north = start_north
     for k in range(10_000):
@@ -147,7 +147,7 @@ def first_switch_to_go(guidance: LosGuidance, speed: float, start_north: float =
 
 @pytest.mark.parametrize("speed", [0.5, 0.8])
 def test_predicted_cross_track_switches_ahead_by_speed_times_rate_time(speed: float) -> None:
-    guidance = LosGuidance(mission(*CORNER, switching="predicted_cross_track", monitor_rate_time=2.0), START)
+    guidance = WaypointTracker(mission(*CORNER, switching="predicted_cross_track", monitor_rate_time=2.0), START)
     to_go = first_switch_to_go(guidance, speed)
     assert guidance.switch_log[0].reason == "predicted_cross_track"
     assert to_go == pytest.approx(speed * 2.0, abs=speed * 0.1 + 1e-9)
@@ -157,14 +157,14 @@ def test_predicted_cross_track_switches_ahead_by_speed_times_rate_time(speed: fl
 def test_predicted_cross_track_never_switches_in_the_first_half() -> None:
     # U·T_r = 0.8·6 = 4.8 m would fire at 4.8 m to go, but the 6 m leg's last half starts at 3 m.
     short = (wp(6.0, 0.0), wp(6.0, 6.0))
-    guidance = LosGuidance(mission(*short, switching="predicted_cross_track", monitor_rate_time=6.0), START)
+    guidance = WaypointTracker(mission(*short, switching="predicted_cross_track", monitor_rate_time=6.0), START)
     to_go = first_switch_to_go(guidance, 0.8)
     assert guidance.switch_log[0].reason == "predicted_cross_track"
     assert 3.0 - 0.08 - 1e-9 <= to_go <= 3.0
 
 
 def test_predicted_cross_track_fires_when_nearer_the_next_track() -> None:
-    guidance = LosGuidance(mission(*CORNER, switching="predicted_cross_track"), START)
+    guidance = WaypointTracker(mission(*CORNER, switching="predicted_cross_track"), START)
     # first half, 7 m right of the current track and 6 m from the next: no switch yet
     assert guidance.update(0.0, state(4.0, 7.0)).status.leg_index == 0
     # last half, 3 m right of the current track, 2 m from the next one, hovering
@@ -173,14 +173,14 @@ def test_predicted_cross_track_fires_when_nearer_the_next_track() -> None:
 
 
 def test_hovering_in_the_last_half_does_not_trigger_the_monitor() -> None:
-    guidance = LosGuidance(mission(*CORNER, switching="predicted_cross_track"), START)
+    guidance = WaypointTracker(mission(*CORNER, switching="predicted_cross_track"), START)
     for k, north in enumerate(np.arange(5.0, 9.2, 0.1)):
         assert guidance.update(0.1 * k, state(north, 0.0, u=0.0)).status.leg_index == 0
 
 
 def test_monitor_is_off_for_a_straight_continuation() -> None:
     straight = (wp(10.0, 0.0), wp(20.0, 0.0))
-    guidance = LosGuidance(mission(*straight, switching="predicted_cross_track"), START)
+    guidance = WaypointTracker(mission(*straight, switching="predicted_cross_track"), START)
     first_switch_to_go(guidance, 0.8)
     assert guidance.switch_log[0].reason == "acceptance"
 
@@ -197,7 +197,7 @@ def test_predicted_cross_track_changes_sign_ahead_of_the_next_track() -> None:
 
 def test_left_turn_uses_the_other_side() -> None:
     left = (wp(10.0, 0.0), wp(10.0, -10.0))
-    guidance = LosGuidance(mission(*left, switching="predicted_cross_track"), START)
+    guidance = WaypointTracker(mission(*left, switching="predicted_cross_track"), START)
     assert first_switch_to_go(guidance, 0.8) == pytest.approx(1.6, abs=0.09)
     assert guidance.switch_log[0].reason == "predicted_cross_track"
 
@@ -205,7 +205,7 @@ def test_left_turn_uses_the_other_side() -> None:
 # ---- dive, completion and hold ------------------------------------------------------------------
 def test_dive_in_place_faces_the_first_leg() -> None:
     m = mission(wp(0.0, 0.0, depth=2.0), wp(0.0, 10.0, depth=2.0))
-    guidance = LosGuidance(m, np.zeros(3))
+    guidance = WaypointTracker(m, np.zeros(3))
     assert guidance.is_station_leg(0)
     out = guidance.update(0.0, state(0.0, 0.0, depth=0.0, yaw=math.pi))
     np.testing.assert_allclose(out.reference.position_ned, [0.0, 0.0, 2.0])
@@ -217,7 +217,7 @@ def test_dive_in_place_faces_the_first_leg() -> None:
 
 
 def test_completion_needs_depth_then_holds() -> None:
-    guidance = LosGuidance(mission(*CORNER), START)
+    guidance = WaypointTracker(mission(*CORNER), START)
     guidance.update(0.0, state(9.9, 0.0))  # switch onto the last leg
     assert guidance.leg_index == 1
     last_yaw = guidance.update(0.1, state(10.0, 5.0)).reference.yaw
@@ -234,7 +234,7 @@ def test_completion_needs_depth_then_holds() -> None:
 
 
 def test_overshooting_the_final_waypoint_homes_back() -> None:
-    guidance = LosGuidance(mission(wp(10.0, 0.0)), START)
+    guidance = WaypointTracker(mission(wp(10.0, 0.0)), START)
     ref = guidance.update(0.0, state(11.0, 1.0, yaw=0.0)).reference  # past it, 1.4 m away
     assert guidance.update(0.0, state(11.0, 1.0)).status.state == "active"
     assert math.remainder(ref.yaw - math.radians(-135.0), 2 * math.pi) == pytest.approx(0.0)
@@ -245,14 +245,14 @@ def test_overshooting_the_final_waypoint_homes_back() -> None:
 
 
 def test_single_waypoint_below_the_start_completes_in_place() -> None:
-    guidance = LosGuidance(mission(wp(0.0, 0.0, depth=2.0)), np.zeros(3))
+    guidance = WaypointTracker(mission(wp(0.0, 0.0, depth=2.0)), np.zeros(3))
     assert guidance.update(0.0, state(0.0, 0.0, depth=0.0)).status.state == "active"
     assert guidance.update(1.0, state(0.0, 0.0, depth=1.9)).status.state == "completed"
 
 
 def test_deterministic() -> None:
     m = mission(*CORNER, switching="predicted_cross_track")
-    a, b = LosGuidance(m, START), LosGuidance(dataclasses.replace(m), START.copy())
+    a, b = WaypointTracker(m, START), WaypointTracker(dataclasses.replace(m), START.copy())
     rng = np.random.default_rng(7)
     for k in range(200):
         s = state(*(rng.uniform(0.0, 10.0, 2)), yaw=rng.uniform(-3, 3), u=rng.uniform(0, 1))

@@ -1,4 +1,4 @@
-"""Line-of-sight way-point guidance with four leg-switching modes, as a pure core.
+"""The way-point tracker, a pure core: leg after leg, a line-of-sight reference and four leg-switching modes.
 
 Legs: leg 0 runs from the vehicle's position at mission start to way-point 0, leg i from
 way-point i−1 to way-point i. On each leg (Fossen's LOS, signs of track.py, e > 0 = right):
@@ -12,7 +12,7 @@ turns in place when the heading error exceeds 90°, and u ramps down (to ≥ 20 
 `slow_down_distance` of a way-point where it must stop (the last one, or one followed by a
 vertical leg), so the hold does not overshoot. A fin-and-propeller vehicle (an nps_auv2
 description), which cannot turn in place or hover, is sent the leg speed itself on a leg (its
-laws hold it: sdv_law.py). Feed-forward w and yaw_rate are 0.
+laws hold it: cross_track_sliding_mode.py). Feed-forward w and yaw_rate are 0.
 
 Vertical ("station") legs, horizontally no longer than the acceptance radius (typically the
 first dive from the surface): hold the way-point's horizontal position, go to its depth, face the
@@ -56,7 +56,7 @@ from auv_guidance.switching import make_rule
 from auv_guidance.switching_rule import Motion
 from auv_guidance.track import Leg
 
-__all__ = ["GuidanceOutput", "LosGuidance", "MissionStatus", "SwitchEvent", "los_heading", "predicted_cross_track"]
+__all__ = ["GuidanceOutput", "WaypointTracker", "MissionStatus", "SwitchEvent", "los_heading", "predicted_cross_track"]
 
 MIN_SPEED_FRACTION = 0.2  # surge floor inside the slow-down zone, so the way-point is reached
 
@@ -95,7 +95,7 @@ class SwitchEvent:
     reason: str
 
 
-class LosGuidance:
+class WaypointTracker:
     """Flies `mission` from `start_position_ned`; call `update` once per navigation estimate."""
 
     def __init__(self, mission: Mission, start_position_ned: np.ndarray, vehicle: object = None) -> None:
@@ -128,7 +128,7 @@ class LosGuidance:
         """One guidance step: maybe switch leg, then the reference and status for this state.
 
         rudder: the rudder (rad) the vehicle held over the last step, when known (the actuation's
-        command); the leading-track monitor's current observer needs it (chism_switching.py).
+        command); the leading-track monitor's current observer needs it (leading_track.py).
         """
         kin = _kinematics(state, t, rudder)
         if self._last_yaw_ref is None:

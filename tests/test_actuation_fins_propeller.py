@@ -1,4 +1,4 @@
-"""Torpedo actuation (SDV: rudder, stern/bow planes, propeller): the core and the thruster node on it.
+"""Fin-and-propeller actuation (SDV: rudder, stern/bow planes, propeller): the core and the thruster node on it.
 
 Core figures at 6 ft/s (1.8288 m/s): rudder c_N = -969.47 N·m per rad per (m/s)², so a 200 N·m yaw
 demand to starboard asks δr = 200 / (-969.47 · 1.8288²) = -0.0617 rad; zero net surge force is
@@ -25,7 +25,7 @@ from auv_common.ros.qos import LOCKSTEP_QOS
 from auv_common.stamps import stamp_to_ns
 from auv_common.vehicle import load_vehicle, vehicle_file
 from auv_control.fins import sdv_fin_specs
-from auv_control.torpedo_actuation import ACTUATOR_NAMES, TorpedoActuation
+from auv_control.fins_propeller_actuation import ACTUATOR_NAMES, FinsPropellerActuation
 from auv_dynamics.models import make_vehicle_model
 from auv_dynamics.simulator_node import actuators_from_joint_state
 
@@ -38,8 +38,8 @@ RUDDER, STERN, BOW, PROP = range(4)
 YAW = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 200.0])  # FRD N > 0: to starboard
 
 
-def _core() -> TorpedoActuation:
-    return TorpedoActuation.from_params(PARAMS, DT)
+def _core() -> FinsPropellerActuation:
+    return FinsPropellerActuation.from_params(PARAMS, DT)
 
 
 def test_specs_come_from_the_vehicle_file_and_match_the_sdv_fins() -> None:
@@ -134,7 +134,7 @@ class Probe(RosProbe):
     """Controller + estimator side of the lockstep: wrench and odometry in, every output collected."""
 
     def __init__(self) -> None:
-        super().__init__("torpedo_probe")
+        super().__init__("fins_propeller_probe")
         self.received: dict[str, list] = {"command": [], "state": [], "saturation": [], "achieved": []}
         self.diagnostics: list[DiagnosticStatus] = []
         for key in ("command", "state", "saturation"):

@@ -1,4 +1,4 @@
-"""Start-up gain design of Chism's cross-track sliding-mode autopilot (seed 000 notes §1.9, §3.1, §7).
+"""Start-up gain design of Chism's cross-track sliding-mode autopilot (Chism 1990 notes §1.9, §3.1, §7).
 
 Why at start-up: the gains are a function of the vehicle and the speed, not numbers to type in.
 The vehicle file gives the prime coefficients; this module builds the thesis's linear design

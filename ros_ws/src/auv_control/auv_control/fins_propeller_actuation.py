@@ -1,6 +1,6 @@
-"""Torpedo-vehicle actuation (fins + one propeller): wrench demand and surge speed to actuator values.
+"""Fin-and-propeller actuation (fins + one propeller): wrench demand and surge speed to actuator values.
 
-One `TorpedoActuation.step(tau, u)` per control step, the torpedo counterpart of allocation +
+One `FinsPropellerActuation.step(tau, u)` per control step, the fin-and-propeller counterpart of allocation +
 motor models for thruster vehicles:
   1. fins: `FinAllocator` (yaw and pitch moments; bow planes = -stern planes via SDV_FIN_LINKS),
      held at 0 rad below the fin minimum speed (no authority, flagged);
@@ -38,8 +38,8 @@ from auv_control.propeller import PropellerAllocator, PropellerResult, Propeller
 __all__ = [
     "ACTUATOR_NAMES",
     "FIN_MIN_SPEED",
-    "TorpedoActuation",
-    "TorpedoStep",
+    "FinsPropellerActuation",
+    "FinsPropellerStep",
     "fin_specs_from_params",
     "propeller_spec_from_params",
 ]
@@ -70,7 +70,7 @@ def propeller_spec_from_params(params: NpsAuv2Params, time_constant: float = 0.5
 
 
 @dataclass(frozen=True)
-class TorpedoStep:
+class FinsPropellerStep:
     """One control step: commanded and delivered actuator vectors, achieved wrench, flags."""
 
     command: np.ndarray          # (4,) rad, rad, rad, rpm
@@ -87,7 +87,7 @@ class TorpedoStep:
         return bool(np.any(self.saturated))
 
 
-class TorpedoActuation:
+class FinsPropellerActuation:
     """Wrench demand + surge speed -> fin angles and rpm through actuator lags (module docstring)."""
 
     def __init__(
@@ -108,7 +108,8 @@ class TorpedoActuation:
         self.rpm_lag = propeller.rpm_lag(dt)
 
     @classmethod
-    def from_params(cls, params: NpsAuv2Params, dt: float, fin_min_speed: float = FIN_MIN_SPEED) -> TorpedoActuation:
+    def from_params(cls, params: NpsAuv2Params, dt: float,
+                    fin_min_speed: float = FIN_MIN_SPEED) -> FinsPropellerActuation:
         fins = fin_specs_from_params(params, fin_min_speed)
         names = tuple(f.name for f in fins) + (ACTUATOR_NAMES[3],)
         if names != ACTUATOR_NAMES:
@@ -121,7 +122,7 @@ class TorpedoActuation:
         tau[0] += self.propeller_allocator.spec.thrust(float(delivered[-1]), u)
         return tau
 
-    def step(self, tau: np.ndarray | None, u: float) -> TorpedoStep:
+    def step(self, tau: np.ndarray | None, u: float) -> FinsPropellerStep:
         """Advance one control step; tau None = command cut (fins to 0 rad, shaft to 0 rpm)."""
         if not math.isfinite(u):
             raise ValueError(f"surge speed must be finite, got {u}")
@@ -139,7 +140,7 @@ class TorpedoActuation:
             fin_sat, clamped, below = fins.saturated, prop.clamped, fins.no_authority
         command = np.append(angles, rpm)
         delivered = np.append(self.fin_lag.interval_mean_step(angles), self.rpm_lag.interval_mean_step(rpm))
-        return TorpedoStep(
+        return FinsPropellerStep(
             command=command,
             delivered=delivered,
             achieved=self.achieved(delivered, u),

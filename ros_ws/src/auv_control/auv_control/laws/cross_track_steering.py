@@ -1,6 +1,6 @@
 """Chism's cross-track sliding-mode steering laws and his reduced-order current observer (pure).
 
-One function covers the six laws of the thesis (seed 000 notes §3.2–§3.8), in thesis units
+One function covers the six laws of the thesis (Chism 1990 notes §3.2–§3.8), in thesis units
 (ft, ft/s, rad, rad/s), with ψ meaning ψ − α (wrapped) and y the cross-track error (NED: positive
 to the right of the leg, the `track.Leg.cross_track` sign, which is Chism's y with X north, Y east):
 
@@ -33,7 +33,7 @@ import numpy as np
 
 from auv_common.frames import wrap_angle
 from auv_control.actuator_lag import FIN_RATE_LIMIT, FIN_TIME_CONSTANT, RateLimitedLag
-from auv_control.laws.sdv_design import DesignModel, SlidingGains
+from auv_control.laws.sliding_mode_design import DesignModel, SlidingGains
 
 __all__ = [
     "CURRENT_VARIANTS",
