@@ -62,7 +62,7 @@ from auv_common.geodesy import geodetic_to_ned
 from auv_common.nav_types import NavState
 from auv_common.rotations import euler_from_quaternion
 from auv_common.samples import DvlSample, GpsSample, ImuSample, PressureSample, UsblSample, WaterTrackSample
-from auv_estimation.constant_velocity_ekf import UpdateStatus
+from auv_estimation.constant_velocity_ekf import MeasurementCounters, UpdateStatus
 from auv_estimation.depth import depth_from_pressure, depth_variance
 from auv_estimation.ekf_config import INS_MEASUREMENTS, WATER_TRACK, EkfConfig
 
@@ -84,14 +84,10 @@ def _f_blocks(n: int) -> np.ndarray:
 
 
 @dataclass
-class InsCounters:
-    """How many measurements of one kind met each fate."""
+class InsCounters(MeasurementCounters):
+    """The constant-velocity filter's fates (reinitialised: lock-out broken, states re-initialised from the
+    measurement), and one more the INS filter's history adds."""
 
-    accepted: int = 0
-    initialised: int = 0
-    rejected: int = 0
-    invalid: int = 0
-    reinitialised: int = 0  # lock-out broken: states re-initialised from the measurement
     late: int = 0  # fused at their own (past) stamp through the history
     late_as_fresh: int = 0  # older than the history: fused into the current state
     ignored: int = 0  # e.g. a GPS fix while the estimate is submerged

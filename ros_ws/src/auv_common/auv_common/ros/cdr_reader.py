@@ -25,23 +25,18 @@ from collections.abc import Callable
 
 import numpy as np
 
-from auv_common.ros.cdr_writer import PRIMITIVES, UnsupportedFieldError, _is_string, _parse, message_type
+from auv_common.ros.cdr_writer import (
+    PRIMITIVES,
+    CodeGenerator,
+    UnsupportedFieldError,
+    _is_string,
+    _parse,
+    compiled_for,
+    message_type,
+    run_structs,
+)
 
 HEADER = 4  # the encapsulation header before the payload (alignment counts from its end)
-
-
-def _run_structs(items: list[tuple[str, int]]) -> tuple:
-    """(Struct.unpack_from, size) per start phase 0..7 of a run of fixed fields [(code, align)]."""
-    out = []
-    for phase in range(8):
-        fmt, offset = "<", phase
-        for code, align in items:
-            gap = -offset % align
-            fmt += "x" * gap + code
-            offset += gap + align
-        s = struct.Struct(fmt)
-        out.append((s.unpack_from, s.size))
-    return tuple(out)
 
 
 def check_fields_default(cls: type) -> bool:
@@ -49,22 +44,11 @@ def check_fields_default(cls: type) -> bool:
     return getattr(sys.modules[cls.__module__], "ros_python_check_fields", "") == "1"
 
 
-class _Generator:
+class _Generator(CodeGenerator):
+    """Generates the reader functions of one message class and of every class nested in it."""
+
     def __init__(self) -> None:
-        self.env: dict[str, object] = {"new": object.__new__, "np": np, "array": array.array,
-                                       "from_le": int.from_bytes}
-        self.sources: list[str] = []
-        self.done: dict[type, str] = {}
-        self._names = 0
-
-    def name(self, prefix: str) -> str:
-        self._names += 1
-        return f"{prefix}{self._names}"
-
-    def constant(self, prefix: str, value: object) -> str:
-        name = self.name(prefix)
-        self.env[name] = value
-        return name
+        super().__init__({"new": object.__new__, "np": np, "array": array.array, "from_le": int.from_bytes})
 
     def function_for(self, cls: type) -> str:
         """The name of the generated `r(buf, pos) -> (message, pos)` of a message class."""
@@ -92,7 +76,7 @@ class _Body:
     def flush(self) -> None:
         if not self.run:
             return
-        structs = self.gen.constant("R", _run_structs(self.run))
+        structs = self.gen.constant("R", run_structs(self.run, "unpack_from"))
         values = self.gen.name("u")
         self.lines += [f"up, n = {structs}[pos & 7]", f"{values} = up(buf, pos + {HEADER})", "pos += n"]
         self.lines += [f"{target} = {values}[{i}]" for i, target in enumerate(self.targets) if target]
@@ -198,21 +182,8 @@ _READERS: dict[type, Callable[[bytes], object] | None] = {}
 
 def reader_for(cls: type) -> Callable[[bytes], object] | None:
     """The generated reader of an rclpy message class: little-endian CDR bytes -> message (None: not covered)."""
-    if cls in _READERS:
-        return _READERS[cls]
-    gen = _Generator()
-    try:
-        top = gen.function_for(cls)
-    except UnsupportedFieldError:
-        _READERS[cls] = None
-        return None
-    source = "\n".join(gen.sources) + f"\ndef read(buf):\n    return {top}(buf, 0)[0]\n"
-    env = dict(gen.env)
-    exec(compile(source, f"<cdr reader {cls.__module__}.{cls.__name__}>", "exec"), env)  # noqa: S102 - our own code
-    reader = env["read"]
-    reader.source = source  # type: ignore[attr-defined]
-    _READERS[cls] = reader
-    return reader
+    return compiled_for(_READERS, cls, _Generator, lambda top: f"\ndef run(buf):\n    return {top}(buf, 0)[0]\n",
+                        "cdr reader")
 
 
 def read(data: bytes, cls: type) -> object:

@@ -80,9 +80,10 @@ _TYPECODES = {"<u1": "B", "<i1": "b", "<u2": "H", "<i2": "h", "<u4": "IL", "<i4"
               "<u8": "QL", "<i8": "ql", "<f8": "d"}
 
 
-def _run_structs(items: list[tuple[str, int]]) -> tuple:
-    """For a run of fixed fields [(code, align)], one (Struct.pack, size) per start phase 0..7: the
-    run's padding (zero bytes) depends only on where it starts modulo 8."""
+def run_structs(items: list[tuple[str, int]], method: str) -> tuple:
+    """For a run of fixed fields [(code, align)], one (Struct.<method>, size) per start phase 0..7: the
+    run's padding depends only on where it starts modulo 8 (method: 'pack' here, 'unpack_from' for
+    the reader)."""
     out = []
     for phase in range(8):
         fmt, offset = "<", phase
@@ -91,15 +92,15 @@ def _run_structs(items: list[tuple[str, int]]) -> tuple:
             fmt += "x" * gap + code
             offset += gap + align
         s = struct.Struct(fmt)
-        out.append((s.pack, s.size))
+        out.append((getattr(s, method), s.size))
     return tuple(out)
 
 
-class _Generator:
-    """Generates the writer functions of one message class and of every class nested in it."""
+class CodeGenerator:
+    """Names, constants and sources of the functions generated for one message class (writer, reader)."""
 
-    def __init__(self) -> None:
-        self.env: dict[str, object] = {"numeric_bytes": numeric_bytes, "ZEROS": _ZEROS}
+    def __init__(self, env: dict[str, object]) -> None:
+        self.env = dict(env)
         self.sources: list[str] = []
         self.done: dict[type, str] = {}
         self._names = 0
@@ -107,6 +108,42 @@ class _Generator:
     def name(self, prefix: str) -> str:
         self._names += 1
         return f"{prefix}{self._names}"
+
+    def constant(self, prefix: str, value: object) -> str:
+        name = self.name(prefix)
+        self.env[name] = value
+        return name
+
+    def function_for(self, cls: type) -> str:
+        raise NotImplementedError
+
+
+def compiled_for(cache: dict, cls: type, generator: Callable[[], CodeGenerator], entry: Callable[[str], str],
+                 label: str) -> Callable | None:
+    """The generated function of `cls`, made once and cached (None: a field the generator cannot cover).
+    `entry(top)` is the source of the public function `run` calling the class's top function."""
+    if cls in cache:
+        return cache[cls]
+    gen = generator()
+    try:
+        top = gen.function_for(cls)
+    except UnsupportedFieldError:
+        cache[cls] = None
+        return None
+    source = "\n".join(gen.sources) + entry(top)
+    env = dict(gen.env)
+    exec(compile(source, f"<{label} {cls.__module__}.{cls.__name__}>", "exec"), env)  # noqa: S102 - our own code
+    function = env["run"]
+    function.source = source  # for reading what was generated
+    cache[cls] = function
+    return function
+
+
+class _Generator(CodeGenerator):
+    """Generates the writer functions of one message class and of every class nested in it."""
+
+    def __init__(self) -> None:
+        super().__init__({"numeric_bytes": numeric_bytes, "ZEROS": _ZEROS, "ENCAPSULATION": ENCAPSULATION})
 
     def function_for(self, cls: type) -> str:
         """The name of the generated `w(m, parts, pos) -> pos` of a message class."""
@@ -142,8 +179,7 @@ class _Body:
     def flush(self) -> None:
         if not self.run:
             return
-        structs = self.gen.name("R")
-        self.gen.env[structs] = _run_structs(self.run)
+        structs = self.gen.constant("R", run_structs(self.run, "pack"))
         self.lines += [f"pk, n = {structs}[pos & 7]", f"parts.append(pk({', '.join(self.args)}))", "pos += n"]
         self.run, self.args = [], []
 
@@ -236,22 +272,9 @@ _WRITERS: dict[type, Callable[[object], bytes] | None] = {}
 
 def writer_for(cls: type) -> Callable[[object], bytes] | None:
     """The canonical-CDR writer of an rclpy message class (None: a field it cannot write)."""
-    if cls in _WRITERS:
-        return _WRITERS[cls]
-    gen = _Generator()
-    try:
-        top = gen.function_for(cls)
-    except UnsupportedFieldError:
-        _WRITERS[cls] = None
-        return None
-    source = "\n".join(gen.sources) + (
-        f"\ndef serialize(m):\n    parts = [ENCAPSULATION]\n    {top}(m, parts, 0)\n    return b''.join(parts)\n")
-    env = dict(gen.env, ENCAPSULATION=ENCAPSULATION)
-    exec(compile(source, f"<cdr writer {cls.__module__}.{cls.__name__}>", "exec"), env)  # noqa: S102 - our own code
-    writer = env["serialize"]
-    writer.source = source  # type: ignore[attr-defined] - for reading what was generated
-    _WRITERS[cls] = writer
-    return writer
+    return compiled_for(_WRITERS, cls, _Generator, lambda top: (
+        f"\ndef run(m):\n    parts = [ENCAPSULATION]\n    {top}(m, parts, 0)\n    return b''.join(parts)\n"),
+        "cdr writer")
 
 
 def canonical_bytes(msg: object) -> bytes:
