@@ -144,3 +144,32 @@ def test_same_fleet_same_seed_gives_identical_bags(fleet_runs):
     assert set(a) == set(b)
     for topic in a:
         assert a[topic] == b[topic], f"{topic} differs between two fleet runs of the same seed"
+
+
+def test_a_single_vehicle_is_a_fleet_of_one_on_the_same_code_path(tmp_path):
+    """One run description per vehicle either way: a single run's only member is itself, and both graphs
+    start the one simulator module; only where it lives differs (the vehicle's own node, or /simulator)."""
+    single = GraphRun(RunOptions(name="one", runs_dir=tmp_path, progress=False, engine="batch"))
+    fleet = GraphRun(RunOptions(name="two", runs_dir=tmp_path, progress=False, engine="batch", fleet=FLEET))
+    assert single.members == {"auv": single} and single.namespaces() == ["auv"]
+    assert list(fleet.members) == ["auv1", "auv2"] and fleet.namespaces() == ["auv1", "auv2"]
+    modules = {run: {module for label, module, _ns in run.processes() if label == "simulator"}
+               for run in (single, fleet)}
+    assert modules[single] == modules[fleet] == {"auv_dynamics.simulator_node"}
+    assert [ns for label, _m, ns in single.processes()] == ["/auv"] * 5
+    assert [ns for label, _m, ns in fleet.processes()] == ["/"] + ["/auv1"] * 4 + ["/auv2"] * 4
+    # the same parameter builder: the simulator's clock and length, each vehicle's four nodes by full name
+    p1, p2 = single.parameters(), fleet.parameters()
+    assert sorted(p1) == ["/auv/controller", "/auv/estimator", "/auv/planner", "/auv/simulator", "/auv/thrusters"]
+    assert sorted(p2) == sorted(["/simulator"] + [f"/{ns}/{n}" for ns in ("auv1", "auv2")
+                                                  for n in ("thrusters", "estimator", "planner", "controller")])
+    own, shared = p1["/auv/simulator"]["ros__parameters"], p2["/simulator"]["ros__parameters"]
+    assert "vehicles" not in own and own["scenario"].endswith("config/scenario.yaml")  # its own vehicle
+    assert shared["vehicles"] == ["auv1", "auv2"] and len(shared["scenarios"]) == 2
+    for key in ("seed", "control_rate", "physics_rate", "duration", "paused"):
+        assert own[key] == shared[key], key
+    assert p1["/auv/controller"]["ros__parameters"].keys() == p2["/auv1/controller"]["ros__parameters"].keys()
+    # expected subscribers: a fleet's are the union of its members', each member's as a single run has them
+    entries = set(p2["/auv1/planner"]["ros__parameters"]["lockstep.expected_subscribers"])
+    assert entries == {e for m in fleet.members.values() for e in m.expected_subscribers()}
+    assert p1["/auv/planner"]["ros__parameters"]["lockstep.expected_subscribers"] == single.expected_subscribers()

@@ -34,7 +34,6 @@ setup(
     entry_points={
         "console_scripts": [
             "simulator_node = auv_dynamics.simulator_node:main",
-            "fleet_simulator_node = auv_dynamics.fleet_simulator_node:main",
         ],
     },
 )

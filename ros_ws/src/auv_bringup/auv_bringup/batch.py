@@ -22,10 +22,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 # module -> (the node's default name, which bringup keys its parameters by; its class), for every node
-# module bringup starts (auv_bringup.graph.NODES and the fleet simulator)
+# module bringup starts (auv_bringup.graph.NODES; a fleet hosts its vehicles in the one simulator node)
 NODE_MODULES = {
     "auv_dynamics.simulator_node": ("simulator", "SimulatorNode"),
-    "auv_dynamics.fleet_simulator_node": ("simulator", "FleetSimulatorNode"),
     "auv_control.thruster_node": ("thrusters", "ThrusterNode"),
     "auv_estimation.estimator_node": ("estimator", "EstimatorNode"),
     "auv_guidance.planner_node": ("planner", "PlannerNode"),

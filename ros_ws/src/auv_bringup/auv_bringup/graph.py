@@ -669,8 +669,8 @@ class GraphRun:
         self._domain_release = None
         domain = check_domain_id()
         run_dir = check_run_name(options.name, options.runs_dir)
-        self.fleet = None
-        self.members: dict[str, GraphRun] = {}
+        self.fleet = None  # the fleet file's description; None: one vehicle from the command line, a fleet of one
+        self.members: dict[str, GraphRun] = {}  # namespace -> that vehicle's run description (a fleet of one: self)
         if options.fleet is not None and options.free_running:
             raise GraphError("--free-running: not available with --fleet yet (a fleet flies in lockstep)")
         if options.engine not in ENGINES:
@@ -684,6 +684,7 @@ class GraphRun:
                 self._resolve_fleet(options)
             else:
                 self._resolve(options)
+                self.members = {_t.check_namespace(self.options.namespace): self}
         except (ConfigError, FileNotFoundError) as exc:
             raise GraphError(str(exc)) from exc
         self.run_dir = run_dir
@@ -696,10 +697,7 @@ class GraphRun:
         self.bag_dir = (
             self.run_dir / "bag" if self.options.record else Path(tempfile.mkdtemp(prefix="auv_bag_")) / "bag"
         )
-        if self.fleet is not None:
-            self._write_fleet_config()
-        else:
-            self._write_config()
+        self._write_run_config()
         self.log_dir = self.run_dir / "logs"
         self.log_dir.mkdir(exist_ok=True)
 
@@ -791,12 +789,23 @@ class GraphRun:
                                            namespace=DEFAULT_NAMESPACE)
 
     def namespaces(self) -> list[str]:
-        """The vehicles' namespaces: the run's one, or the fleet's in file order."""
-        return list(self.members) if self.fleet is not None else [_t.check_namespace(self.options.namespace)]
+        """The vehicles' namespaces in order (a fleet of one: the run's namespace)."""
+        return list(self.members)
 
     def _members_by_namespace(self) -> list[tuple[str, GraphRun]]:
-        """(namespace, the GraphRun describing that vehicle): the fleet's members, or this run alone."""
-        return list(self.members.items()) if self.fleet is not None else [(self.namespaces()[0], self)]
+        """(namespace, the GraphRun describing that vehicle), in order (a fleet of one: this run)."""
+        return list(self.members.items())
+
+    @property
+    def hosts_own_vehicle(self) -> bool:
+        """One vehicle from the command line (no fleet file): the simulator is that vehicle's own node.
+
+        It lives in the vehicle's namespace (`/auv/simulator`, relative topics, the run's seed as it is),
+        frame ids stay unprefixed and the summary is flat: the bags and summaries of single-vehicle runs
+        are those of before fleets existed. A fleet file's vehicles share `/simulator` at the root, each
+        with a seed of its own (seed, namespace), and frames prefixed with their namespace.
+        """
+        return self.fleet is None
 
     def _resolved_scenario(self, raw: dict, explicit: RunOptions) -> dict:
         """The scenario mapping every node is given: the file's, with the resolved options written over it."""
@@ -933,14 +942,16 @@ class GraphRun:
                         + yaml.safe_dump(data, sort_keys=False))
         return path.resolve()
 
-    def _write_fleet_config(self) -> None:
-        """runs/<name>/config/: the fleet file verbatim, and each vehicle's run description in config/<ns>/."""
+    def _write_run_config(self) -> None:
+        """runs/<name>/config/: each vehicle's run description (config/<ns>/ when the vehicles share a
+        simulator, else config/ itself), and a fleet file verbatim as config/fleet.yaml."""
         self.config_dir = self.run_dir / "config"
-        self.config_dir.mkdir(exist_ok=True)
-        shutil.copyfile(self.fleet.source, self.config_dir / "fleet.yaml")
+        self.config_dir.mkdir(parents=True, exist_ok=True)
+        if self.fleet is not None:
+            shutil.copyfile(self.fleet.source, self.config_dir / "fleet.yaml")
         for ns, member in self.members.items():
             member.run_dir = self.run_dir
-            member._write_config(self.config_dir / ns)
+            member._write_config(self.config_dir if self.hosts_own_vehicle else self.config_dir / ns)
 
     # ------------------------------------------------------------------ parameters
 
@@ -979,52 +990,31 @@ class GraphRun:
         topics = _t.optional_topics(self.scenario.vehicle_params().sensors)
         return tuple(t for t in topics if t != _t.CURRENT or self.estimates_current())
 
-    def _fleet_expected_subscribers(self) -> list[str]:
+    def lockstep_expected_subscribers(self) -> list[str]:
         """Every vehicle's `topic=count` entries together (each node checks only its own endpoints)."""
-        return sorted({entry for m in self.members.values() for entry in m.expected_subscribers()})
+        entries = [entry for m in self.members.values() for entry in m.expected_subscribers()]
+        return entries if len(self.members) == 1 else sorted(set(entries))
 
-    def _fleet_parameters(self) -> dict:
-        """/simulator hosts every vehicle; each vehicle's four nodes get their member's parameters."""
+    def _simulator_parameters(self) -> dict:
+        """The one simulator: the vehicles it hosts (its own one's files, or the fleet's namespaces and
+        scenarios), the clock and the run's length; it starts paused until bringup releases it."""
         o = self.options
-        expected = self._fleet_expected_subscribers()
-        simulator = {
-            "vehicles": list(self.members),
-            "scenarios": [str(m.scenario_path.resolve()) for m in self.members.values()],
-            "seed": o.seed, "control_rate": float(o.control_rate), "physics_rate": float(o.physics_rate),
-            "duration": float(o.sim_time), "paused": True, "lockstep.expected_subscribers": list(expected),
-            "lockstep.graph_nodes": self.graph_node_names(),
-            **o.extra_parameters.get("simulator", {}),
-        }
-        params = {"/simulator": {"ros__parameters": simulator}}
-        for member in self.members.values():
-            for name, values in member.parameters().items():
-                if name != member.node_name("simulator"):
-                    values["ros__parameters"]["lockstep.expected_subscribers"] = list(expected)
-                    values["ros__parameters"]["lockstep.graph_nodes"] = self.graph_node_names()
-                    params[name] = values
-        return params
+        members = list(self.members.values())
+        hosted = ({"vehicle": str(members[0].config_vehicle), "scenario": str(members[0].scenario_path.resolve())}
+                  if self.hosts_own_vehicle else
+                  {"vehicles": list(self.members), "scenarios": [str(m.scenario_path.resolve()) for m in members]})
+        return {**hosted, "seed": o.seed, "control_rate": float(o.control_rate),
+                "physics_rate": float(o.physics_rate), "duration": float(o.sim_time), "paused": True}
 
-    def parameters(self) -> dict:
+    def _vehicle_parameters(self) -> dict[str, dict]:
+        """This vehicle's four autopilot nodes (short name -> values): its vehicle, mission, law and schedules."""
         from auv_control.parameters import failure_reports_parameter
 
-        if self.fleet is not None:
-            return self._fleet_parameters()
         o = self.options
-        expected = self.expected_subscribers()
         # Fresh values per node: a shared list would be written as a YAML alias, which rcl refuses.
         sim_time = {"use_sim_time": True, "control_rate": float(o.control_rate)}
         vehicle, mission = str(self.config_vehicle), str(self.config_mission)
-        scenario = str(self.scenario_path.resolve())
         params = {
-            "simulator": {
-                "vehicle": vehicle,
-                "scenario": scenario,
-                "seed": o.seed,
-                "control_rate": float(o.control_rate),
-                "physics_rate": float(o.physics_rate),
-                "duration": float(o.sim_time),
-                "paused": True,
-            },
             "thrusters": {"vehicle": vehicle, **sim_time},
             "estimator": {"vehicle": str(getattr(self, "estimator_vehicle", vehicle)), **sim_time},
             "planner": {"mission": mission, "vehicle": vehicle, **sim_time},
@@ -1040,14 +1030,28 @@ class GraphRun:
         commands = scenario_command_schedule(self.scenario)
         if commands:
             params["planner"]["command_schedule"] = commands
-        for values in params.values():
+        return params
+
+    def parameters(self) -> dict:
+        """Every node's parameters keyed by its full name: the simulator, then each vehicle's four nodes."""
+        o = self.options
+        expected = self.lockstep_expected_subscribers()
+        graph_nodes = self.graph_node_names()
+        nodes: dict[str, tuple[GraphRun | None, str, dict]] = {  # full name -> (member, short name, values)
+            self.node_name("simulator"): (None, "simulator", self._simulator_parameters())}
+        for member in self.members.values():
+            for short, values in member._vehicle_parameters().items():
+                nodes[member.node_name(short)] = (member, short, values)
+        for _member, _short, values in nodes.values():
             values["lockstep.expected_subscribers"] = list(expected)
-            values["lockstep.graph_nodes"] = self.graph_node_names()
+            values["lockstep.graph_nodes"] = list(graph_nodes)
         if o.free_running:
-            self._free_running_parameters(params)
+            self._free_running_parameters({short: values for _m, short, values in nodes.values()})
         for node, extra in o.extra_parameters.items():
-            params.setdefault(node, {}).update(extra)
-        return {self.node_name(node): {"ros__parameters": values} for node, values in params.items()}
+            names = self._full_names(node)
+            for name in names:
+                nodes.setdefault(name, (None, node, {}))[2].update(extra)
+        return {name: {"ros__parameters": values} for name, (_m, _s, values) in nodes.items()}
 
     def _check_law_rates(self, options: RunOptions, scenario_path: Path | None, from_scenario: set[str]) -> None:
         """The law (and every law of control.law_schedule) can run at the control rate (its min_control_rate)."""
@@ -1119,8 +1123,8 @@ class GraphRun:
 
     def node_name(self, node: str) -> str:
         """A node's fully qualified name in the run's namespace ('controller' -> '/auv/controller')."""
-        if self.fleet is not None and node == "simulator":
-            return "/simulator"
+        if node == "simulator" and not self.hosts_own_vehicle:
+            return "/simulator"  # the fleet's one simulator, outside every vehicle's namespace
         return f"/{_t.check_namespace(self.options.namespace)}/{node}"
 
     def _check_failed_thrusters(self, source, failed: list | None) -> None:
@@ -1163,23 +1167,34 @@ class GraphRun:
         return files
 
     def _full_names(self, node: str) -> list[str]:
-        """The full names a params file's node key reaches: fleets apply it to every vehicle's node."""
-        if self.fleet is None or node == "simulator":
+        """The full names a params file's node key reaches: the one simulator, or that node of every vehicle."""
+        if node == "simulator":
             return [self.node_name(node)]
         return [m.node_name(node) for m in self.members.values()]
 
     # ------------------------------------------------------------------ processes
 
     def processes(self) -> list[tuple[str, str, str]]:
-        """(label, module, namespace) of every node: the five in the run's namespace, or for a fleet one
-        `/simulator` hosting every vehicle and each vehicle's four nodes in its namespace ('auv1/planner')."""
-        if self.fleet is None:
-            ns = "/" + _t.check_namespace(self.options.namespace)
-            return [(name, module, ns) for name, module in NODES]
-        out = [("simulator", "auv_dynamics.fleet_simulator_node", "/")]
+        """(label, module, namespace) of every node: the one simulator hosting every vehicle, then each
+        vehicle's four nodes in its namespace. The simulator is the vehicle's own node in its namespace
+        (labels 'simulator', 'planner', ...) or, for a fleet, `/simulator` (labels 'auv1/planner', ...)."""
+        own = self.hosts_own_vehicle
+        sim_ns = "/" + self.namespaces()[0] if own else "/"
+        out = [(name, module, sim_ns) for name, module in NODES if name == "simulator"]
         for ns in self.members:
-            out += [(f"{ns}/{name}", module, f"/{ns}") for name, module in NODES if name != "simulator"]
+            out += [(name if own else f"{ns}/{name}", module, f"/{ns}")
+                    for name, module in NODES if name != "simulator"]
         return out
+
+    def _status_names(self) -> list[str]:
+        """Each node as LockstepStatus names it: its label when that resolves in the run's namespace, else its
+        full name (what the stall reports print)."""
+        run_ns = _t.check_namespace(self.options.namespace)
+        names = []
+        for label, _module, ns in self.processes():
+            full = f"{ns.rstrip('/')}/{label.rsplit('/', 1)[-1]}"
+            names.append(label if full == f"/{run_ns}/{label}" else full)
+        return names
 
     def request_stop(self, signum: int) -> None:
         """Signal handler side: remember the first stop signal; the supervision loop acts on it."""
@@ -1324,7 +1339,7 @@ class GraphRun:
             map_frame = self.params_values.get("simulator", {}).get("frames.map", "map")
             reporter = ForeignReporter(node, lambda: recorder.clock_ns if recorder is not None else 0)
             node.publisher_filter = PublisherFilter(node, self.graph_node_names(), on_foreign=reporter)
-            recorder = open_recorder(BagRecorder, node, self.bag_dir, prefix_frames=self.fleet is not None,
+            recorder = open_recorder(BagRecorder, node, self.bag_dir, prefix_frames=not self.hosts_own_vehicle,
                                      map_frame=map_frame, publisher_filter=node.publisher_filter)
             if self.live is not None:
                 self.live.attach_recorder(recorder)
@@ -1333,9 +1348,7 @@ class GraphRun:
                     recorder.add_topic(topic, types[0])
             if self.live is not None:  # after the topics are chosen: its publishers are not the graph's
                 self.live.attach_dds(context)
-            names = [name for name, _ in NODES] if self.fleet is None else [
-                "/" + label for label, _m, _ns in self.processes()]
-            status = LockstepStatus(node, names, self.options.namespace)
+            status = LockstepStatus(node, self._status_names(), self.options.namespace)
             self.live_events.subscribe(node)
             # Another graph's node may be discovered only now (a busy machine): still refused before release.
             self._spin_until(executor, lambda: (self._graph_alone(node) and recorder.matched()
@@ -1407,7 +1420,7 @@ class GraphRun:
             self.live_events.subscribe(bringup)
             map_frame = self.params_values.get("simulator", {}).get("frames.map", "map")
             with transport.use(graph.bus):
-                recorder = open_recorder(BagRecorder, bringup, self.bag_dir, prefix_frames=self.fleet is not None,
+                recorder = open_recorder(BagRecorder, bringup, self.bag_dir, prefix_frames=not self.hosts_own_vehicle,
                                          map_frame=map_frame)
                 if self.live is not None:
                     self.live.attach_recorder(recorder)
@@ -1588,19 +1601,20 @@ class GraphRun:
     # ------------------------------------------------------------------ report
 
     def _summary(self, outcome: dict, codes: dict, recorder, wall_run: float, wall_total: float) -> dict:
-        from auv_bringup.run_report import analyse_bag, run_events
+        from auv_bringup.run_report import run_events
 
-        head = {"fleet": self.options.fleet} if self.fleet is not None else {
+        # the summary's shape: a run of its own vehicle is flat (as always), a fleet's names its file
+        head = {
             "scenario": self.options.scenario,
             "vehicle": self.vehicle.name,
             "mission": self.mission.name,
-        }
+        } if self.hosts_own_vehicle else {"fleet": self.options.fleet}
         summary: dict = {
             "run": self.options.name,
             **head,
             "controller": self.options.controller,
             "seed": self.options.seed,
-            **({} if self.fleet is not None else {"namespace": "/" + _t.check_namespace(self.options.namespace)}),
+            **({"namespace": "/" + self.namespaces()[0]} if self.hosts_own_vehicle else {}),
             "mode": "free_running" if self.options.free_running else "lockstep",
             "engine": self.options.engine,
             **({"composed": True} if self.options.composed else {}),
@@ -1627,8 +1641,7 @@ class GraphRun:
             summary["recording_failed"] = recorder.failure
             summary["recover"] = f"auv bag recover {self.run_dir}"
         elif recorder is not None and recorder.total() > 0:
-            report = (self._fleet_report() if self.fleet is not None
-                      else analyse_bag(self.bag_dir, self.mission, namespace=self.options.namespace))
+            report = self._report()
             summary.update(report)
             summary.update(run_events(self.bag_dir))
             sim = report.get("sim_time", 0.0)
@@ -1664,31 +1677,33 @@ class GraphRun:
         run_figures = {k: summary.get(k) for k in ("run", "vehicle", "mission", "controller", "seed", "mode", "ok",
                                                      "error", "wall_time", "real_time_factor") if k in summary}
         try:
-            if self.fleet is None:
-                metrics = write_report(self.bag_dir, self.run_dir, self.mission, namespace=self.options.namespace,
-                                       run_figures=run_figures, title=f"AUV run report: {self.options.name}",
-                                       vehicle=self.vehicle)
-                for key, value in metrics.items():  # the report's own figures join the summary
-                    summary.setdefault(key, value)
-                summary["report"] = str(self.run_dir / REPORT_FILE)
-                return
             for ns, member in self.members.items():
-                write_report(self.bag_dir, self.run_dir / "reports" / ns, member.mission, namespace=ns,
-                             run_figures={**run_figures, "vehicle": member.vehicle.name,
-                                          "mission": member.mission.name},
-                             title=f"AUV run report: {self.options.name}, {ns}", vehicle=member.vehicle)
-            summary["report"] = str(self.run_dir / "reports")
+                folder = self.run_dir if self.hosts_own_vehicle else self.run_dir / "reports" / ns
+                title = f"AUV run report: {self.options.name}" + ("" if self.hosts_own_vehicle else f", {ns}")
+                metrics = write_report(self.bag_dir, folder, member.mission, namespace=member.options.namespace,
+                                       run_figures={**run_figures, "vehicle": member.vehicle.name,
+                                                    "mission": member.mission.name},
+                                       title=title, vehicle=member.vehicle)
+                if self.hosts_own_vehicle:  # the report's own figures join a flat summary
+                    for key, value in metrics.items():
+                        summary.setdefault(key, value)
+            summary["report"] = str(self.run_dir / (REPORT_FILE if self.hosts_own_vehicle else "reports"))
         except Exception as exc:  # noqa: BLE001 - a figure problem must not lose the run's summary
             summary["report_error"] = f"{type(exc).__name__}: {exc}"
 
-    def _fleet_report(self) -> dict:
-        """Per-vehicle figures (`vehicles: {ns: {...}}`); mission_status 'completed' only if every vehicle completed."""
+    def _report(self) -> dict:
+        """Each vehicle's figures from the bag: a run of its own vehicle has them flat (as always); a fleet
+        as `vehicles: {ns: {...}}`, mission_status 'completed' only if every vehicle completed."""
         from auv_bringup.run_report import analyse_bag
 
+        reports = {ns: analyse_bag(self.bag_dir, member.mission, namespace=member.options.namespace)
+                   for ns, member in self.members.items()}
+        if self.hosts_own_vehicle:
+            return next(iter(reports.values()))
         vehicles: dict[str, dict] = {}
         counts: dict = {}
-        for ns, member in self.members.items():
-            report = analyse_bag(self.bag_dir, member.mission, namespace=ns)
+        for ns, report in reports.items():
+            member = self.members[ns]
             counts = report.pop("message_counts")
             vehicles[ns] = {"scenario": member.options.scenario, "vehicle": member.vehicle.name,
                             "mission": member.mission.name, **report}

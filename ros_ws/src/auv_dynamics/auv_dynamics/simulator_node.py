@@ -1,4 +1,4 @@
-"""Simulator node: owns /clock, advances physics in lockstep with the control graph.
+"""Simulator node: owns /clock, advances physics in lockstep with the control graph, for a list of vehicles.
 
 Each control step k it publishes the sensor samples of (t_{k-1}, t_k], the ground truth, a step
 manifest (the stamps of the samples that went out for each sensor, keyed by sensor: imu, dvl, ...)
@@ -8,11 +8,24 @@ node in (`/auv`); frame ids are the read-only `frames.map` / `frames.base_link` 
 never depend on machine speed or message scheduling. A state with another stamp (stale,
 duplicate, injected) is refused and counted on /diagnostics; a NaN one is refused and, if no valid
 one follows within the lockstep grace, the last good actuators are held for the step.
+
+The node hosts a list of vehicles; a single run is a list of one. With `vehicles` empty (the
+default) that one vehicle is the node's own: it lives in the node's namespace (`/auv/simulator`,
+relative topics, the run's seed, unprefixed diagnostics), from `scenario` (or `vehicle`,
+`initial_pose`, `current`). A fleet gives `vehicles` (namespaces) and `scenarios` (one each):
+bringup starts the node as `/simulator`, each vehicle gets its own `Simulator` core seeded with
+`auv_common.seeds.vehicle_seed(seed, namespace)`, its topics as absolute names under its namespace
+(`/<ns>/imu/data`, ..., `/<ns>/sim/step`, subscribed `/<ns>/actuators/state`) and its diagnostics
+keys prefixed `<ns>.`. Lockstep: one StepJoin over every vehicle's `actuators/state`; step t_k is
+answered only when each has arrived, then every vehicle integrates to t_{k+1} and publishes its
+samples, truth and manifest (in the order of `vehicles`), and finally the one `/clock = t_{k+1}`.
+Free-running flies one vehicle only.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -30,7 +43,7 @@ from auv_common.actuation import JOINT_FIELD, wire_value
 from auv_common.finite import non_finite_fields
 from auv_common.lockstep import MANIFEST_STATUS, StepJoin, encode_manifest
 from auv_common.nav_types import NavState
-from auv_common.parameters import spec_table
+from auv_common.parameters import ParamSpec, spec_table
 from auv_common.ros.conversions import nav_state_to_odometry, time_msg
 from auv_common.ros.diagnostics import Diagnostics, key_values
 from auv_common.ros.fast_messages import new
@@ -47,6 +60,7 @@ from auv_common.ros.parameters import (
 from auv_common.ros.qos import LOCKSTEP_QOS
 from auv_common.rotations import quaternion_from_euler
 from auv_common.samples import DvlSample, GpsSample, ImuSample, PressureSample, UsblSample, WaterTrackSample
+from auv_common.seeds import vehicle_seed
 from auv_common.stamp_order import ForwardStamps
 from auv_common.stamps import stamp_to_ns
 from auv_common.vehicle import load_vehicle, vehicle_file
@@ -60,7 +74,14 @@ from auv_dynamics.simulator import Disturbances, SimClock, Simulator, disturbanc
 NOT_MEASURED = -1.0  # REP/sensor_msgs convention: a covariance of -1 marks an absent quantity
 # Which JointState array carries each actuator kind's value: thrust (N) is an effort, a fin
 # deflection (rad) a position, a propeller's shaft speed a velocity (rad/s by ROS convention).
-SIMULATOR_SPECS = spec_table(SIMULATOR_PARAMETERS)
+HOSTED_VEHICLES_PARAMETERS: tuple[ParamSpec, ...] = (
+    ParamSpec("vehicles", [], "Namespaces of the vehicles the simulator hosts (a fleet), in order; empty: "
+              "one vehicle, the node's own, in the node's namespace.", type="string_array", read_only=True),
+    ParamSpec("scenarios", [], "Scenario YAML of each vehicle of `vehicles` (same order).",
+              type="string_array", read_only=True),
+)
+NODE_PARAMETERS = (*SIMULATOR_PARAMETERS, *HOSTED_VEHICLES_PARAMETERS)
+SIMULATOR_SPECS = spec_table(NODE_PARAMETERS)
 SENSOR_TYPES = {"imu": Imu, "dvl": TwistWithCovarianceStamped, "dvl_water": TwistWithCovarianceStamped,
                 "pressure": FluidPressure, "usbl": PoseWithCovarianceStamped, "gps": NavSatFix}
 
@@ -127,30 +148,42 @@ PAUSED_AFTER_START = ("'paused' is refused: the simulator has started and 'pause
 CLOCK_RESEND_NS = 100_000_000  # free-running: a wait for the loop this long (wall) re-sends /clock
 
 
+@dataclass
+class HostedVehicle:
+    """One vehicle the simulator hosts: its core, its topics and its diagnostics names.
+
+    namespace None: the node's own vehicle (relative topics, keys and events as they are); else
+    absolute topics under /<namespace>, keys `<namespace>.<key>`, events `<namespace>: <text>`.
+    """
+
+    namespace: str | None
+    sim: Simulator
+    state_topic: str
+    truth_pub: object = None
+    step_pub: object = None
+    sensor_pubs: dict = field(default_factory=dict)
+    dvl_lost: int = 0
+    unpublished: dict = field(default_factory=lambda: {"dvl_no_bottom_lock": 0})
+
+    def topic(self, relative: str) -> str:
+        return relative if self.namespace is None else topics.resolve(relative, self.namespace)
+
+    def key(self, name: str) -> str:
+        return name if self.namespace is None else f"{self.namespace}.{name}"
+
+    def event_text(self, text: str) -> str:
+        return text if self.namespace is None else f"{self.namespace}: {text}"
+
+
 class SimulatorNode(GraphNode):
     def __init__(self) -> None:
         super().__init__("simulator")
-        declare_from_specs(self, SIMULATOR_PARAMETERS)
+        declare_from_specs(self, NODE_PARAMETERS)
 
         seed = int(self.get_parameter("seed").value)
         clock = SimClock.from_rates(self.get_parameter("control_rate").value, self.get_parameter("physics_rate").value)
-        scenario_name = str(self.get_parameter("scenario").value)
-        if scenario_name:
-            scenario = load_scenario(scenario_file(scenario_name))
-            path = Path(scenario.source)
-            self.vehicle = scenario.plant()
-            initial = scenario.initial_nav_state()
-            environment = disturbances_from_scenario(scenario, seed)
-        else:
-            path = vehicle_file(self.get_parameter("vehicle").value)
-            self.vehicle = load_vehicle(path)
-            initial = self._initial_from_parameters()
-            current_ned = frames.enu_to_ned(np.array(self.get_parameter("current").value, dtype=float))
-            environment = Disturbances(current=ConstantCurrent(current_ned))
-        self.sim = Simulator(self.vehicle, clock, seed, initial, environment)
         duration = float(self.get_parameter("duration").value)
         self.last_step = math.inf if duration <= 0.0 else round(duration * 1e9 / clock.step_ns)
-        self.origin = self.vehicle.geodetic_origin
 
         self.diagnostics = Diagnostics(self)
         self.port = LockstepPort(self, self.diagnostics)
@@ -158,28 +191,85 @@ class SimulatorNode(GraphNode):
             raise ValueError("parameter 'control_rate' gives a step that the physics clock cannot keep")
         self.map_frame, self.base_frame = frame_ids(self)
         self.clock_pub = self.port.publisher(Clock, topics.CLOCK)
-        self.truth_pub = self.port.publisher(Odometry, topics.GROUND_TRUTH)
-        self.step_pub = self.port.publisher(DiagnosticArray, topics.SIM_STEP)
-        self.sensor_pubs = sensor_publishers(self.port, self.sim.sensors.rates)
-        self.join = StepJoin((topics.ACTUATOR_STATE,), clock.step_ns)
-        self.port.subscription(JointState, topics.ACTUATOR_STATE, self._on_actuator_state)
+        self.vehicles: list[HostedVehicle] = []
+        for namespace, sim, origin in self._vehicle_cores(seed, clock):
+            self._host(namespace, sim)
+            self.get_logger().info(origin)
+        self.sim = self.vehicles[0].sim  # the shared clock: every core steps on the same grid
+        self.vehicle = self.sim.vehicle
+        self.origin = self.vehicle.geodetic_origin
+        self.join = StepJoin(tuple(v.state_topic for v in self.vehicles), clock.step_ns)
         self.port.waiting_for = self._waiting_for
         guard_live_parameters(self, self._on_set_parameters)
 
         self.started = False
         self.finished = False
-        self.dvl_lost = 0
-        self.unpublished = {"dvl_no_bottom_lock": 0, **({"dvl_water_invalid": 0} if "dvl_water" in self.sensor_pubs
-                                                       else {})}
         self.free_running = bool(self.get_parameter("free_running").value)
         if self.free_running:
+            if len(self.vehicles) != 1:
+                raise ValueError("parameter 'free_running': one vehicle only (a fleet flies in lockstep)")
             self._init_free_running()
         # Start gate on the wall clock: only decides *when* step 0 goes out, never what it holds.
         self._start_timer = self.create_timer(0.05, self._try_start)
-        self.get_logger().info(
-            f"vehicle '{self.vehicle.name}' from {path}, control {clock.step_ns / 1e6:g} ms, "
-            f"{clock.substeps} physics steps each, seed {self.get_parameter('seed').value}"
-        )
+        hosted = "" if self.vehicles[0].namespace is None else (
+            f"{len(self.vehicles)} vehicles {[v.namespace for v in self.vehicles]}, ")
+        self.get_logger().info(f"{hosted}control {clock.step_ns / 1e6:g} ms, {clock.substeps} physics steps each, "
+                               f"seed {seed}")
+
+    def _vehicle_cores(self, seed: int, clock: SimClock) -> list[tuple[str | None, Simulator, str]]:
+        """(namespace or None, core, a log line) of each hosted vehicle: the `vehicles` list, else the node's own."""
+        namespaces = [topics.check_namespace(n) for n in self.get_parameter("vehicles").value]
+        scenarios = list(self.get_parameter("scenarios").value)
+        if not namespaces:
+            if scenarios:
+                raise ValueError("parameter 'scenarios' is given without 'vehicles' (use 'scenario' for one vehicle)")
+            return [self._own_vehicle(seed, clock)]
+        if len(scenarios) != len(namespaces) or len(set(namespaces)) != len(namespaces):
+            raise ValueError(f"parameters 'vehicles' {namespaces} and 'scenarios' must be unique namespaces with "
+                             f"one scenario each ({len(scenarios)} given)")
+        cores = []
+        for ns, name in zip(namespaces, scenarios, strict=True):
+            scenario = load_scenario(scenario_file(name))
+            own_seed = vehicle_seed(seed, ns)
+            sim = Simulator(scenario.plant(), clock, own_seed, scenario.initial_nav_state(),
+                            disturbances_from_scenario(scenario, own_seed))
+            origin = f"/{ns}: vehicle '{sim.vehicle.name}' from {Path(scenario.source)}, seed {own_seed}"
+            cores.append((ns, sim, origin))
+        return cores
+
+    def _own_vehicle(self, seed: int, clock: SimClock) -> tuple[None, Simulator, str]:
+        """The node's own vehicle: from `scenario`, else from `vehicle`, `initial_pose` and `current`."""
+        scenario_name = str(self.get_parameter("scenario").value)
+        if scenario_name:
+            scenario = load_scenario(scenario_file(scenario_name))
+            path = Path(scenario.source)
+            vehicle = scenario.plant()
+            initial = scenario.initial_nav_state()
+            environment = disturbances_from_scenario(scenario, seed)
+        else:
+            path = vehicle_file(self.get_parameter("vehicle").value)
+            vehicle = load_vehicle(path)
+            initial = self._initial_from_parameters()
+            current_ned = frames.enu_to_ned(np.array(self.get_parameter("current").value, dtype=float))
+            environment = Disturbances(current=ConstantCurrent(current_ned))
+        return None, Simulator(vehicle, clock, seed, initial, environment), f"vehicle '{vehicle.name}' from {path}"
+
+    def _host(self, namespace: str | None, sim: Simulator) -> None:
+        """Publishers and the actuator-state subscription of one vehicle (in the order of `vehicles`)."""
+        v = HostedVehicle(namespace, sim, "")
+        v.state_topic = v.topic(topics.ACTUATOR_STATE)
+        v.truth_pub = self.port.publisher(Odometry, v.topic(topics.GROUND_TRUTH))
+        v.step_pub = self.port.publisher(DiagnosticArray, v.topic(topics.SIM_STEP))
+        v.sensor_pubs = sensor_publishers(self.port, sim.sensors.rates, namespace)
+        if "dvl_water" in v.sensor_pubs:
+            v.unpublished["dvl_water_invalid"] = 0
+        self.port.subscription(JointState, v.state_topic, lambda msg, v=v: self._on_vehicle_state(v, msg))
+        self.vehicles.append(v)
+
+    @property
+    def dvl_lost(self) -> int:
+        """Samples without bottom lock so far (every hosted vehicle)."""
+        return sum(v.dvl_lost for v in self.vehicles)
 
     def _initial_from_parameters(self) -> NavState:
         x, y, depth, yaw_enu = (float(v) for v in self.get_parameter("initial_pose").value)
@@ -206,7 +296,8 @@ class SimulatorNode(GraphNode):
             return "paused:=false" if self.get_parameter("paused").value else "its own endpoints to match"
         if self.finished:
             return f"nothing (finished at {self.sim.t_ns / 1e9:.3f} s)"
-        return f"{self.port.resolve(topics.ACTUATOR_STATE)} stamped {self.join.expected_ns / 1e9:.3f} s"
+        missing = ", ".join(self.port.resolve(topic) for topic in self.join.missing())
+        return f"{missing} stamped {self.join.expected_ns / 1e9:.3f} s"
 
     def _try_start(self) -> None:
         if self.started or self.get_parameter("paused").value or self.port.unmatched():
@@ -214,55 +305,69 @@ class SimulatorNode(GraphNode):
         self.started = True
         self._start_timer.cancel()
         self.diagnostics.set_status(DiagnosticStatus.OK, "running")
-        self._publish_step(self.sim.initial_samples())
+        self._publish_step([v.sim.initial_samples() for v in self.vehicles])
         if self.free_running:
             self._start_pacing()
 
     # ------------------------------------------------------------------ lockstep
 
-    def _on_actuator_state(self, msg: JointState) -> None:
+    def _on_vehicle_state(self, v: HostedVehicle, msg: JointState) -> None:
         if self.free_running:
             self._on_actuator_state_free(msg)
             return
         t_ns = stamp_to_ns(msg.header.stamp)
         if not self.started or self.finished:
-            self.port.refuse(topics.ACTUATOR_STATE, f"stamp {t_ns / 1e9:.3f} s arrived while not running")
+            self.port.refuse(v.state_topic, f"stamp {t_ns / 1e9:.3f} s arrived while not running")
             return
-        values, problem = actuators_from_joint_state(self.sim.model, msg)
-        self.port.offer(topics.ACTUATOR_STATE, t_ns, msg,
-                        lambda: self.join.offer(topics.ACTUATOR_STATE, t_ns, values, problem))
+        values, problem = actuators_from_joint_state(v.sim.model, msg)
+        self.port.offer(v.state_topic, t_ns, msg, lambda: self.join.offer(v.state_topic, t_ns, values, problem))
         self.port.settle(self.join, self._advance)
 
     def _advance(self) -> None:
-        """Step t_k is answered (once): finish, or integrate to t_{k+1} and publish it.
+        """Step t_k is answered by every vehicle (once): finish, or integrate each to t_{k+1} and publish.
 
         Actuators that never came valid for the step (given up after the grace) hold their last value.
         """
         _t_ns, inputs = self.join.take()
-        if inputs[topics.ACTUATOR_STATE] is not None:
-            self.sim.set_actuators(inputs[topics.ACTUATOR_STATE])
+        for v in self.vehicles:
+            if inputs[v.state_topic] is not None:
+                v.sim.set_actuators(inputs[v.state_topic])
         if self.sim.step_index >= self.last_step:
             self.finished = True
             self.diagnostics.set_status(DiagnosticStatus.OK, "finished", step=self.sim.step_index)
             self.diagnostics.tick(self.sim.t_ns, force=True)
             self.get_logger().info(f"finished at sim time {self.sim.t_ns / 1e9:.3f} s")
             return
-        self._publish_step(self.sim.advance())
+        self._publish_step([v.sim.advance() for v in self.vehicles])
 
-    def _publish_step(self, samples: list) -> None:
+    def _publish_step(self, samples: list[list]) -> None:
+        """Every vehicle's samples, truth and manifest of this step (in order), the diagnostics, then /clock."""
         t_ns = self.sim.t_ns
-        listed: dict[str, list[int]] = {key: [] for key in self.sensor_pubs}
+        values: dict[str, object] = {"sim_time": t_ns / 1e9, "step": self.sim.step_index}
+        for v, vehicle_samples in zip(self.vehicles, samples, strict=True):
+            self._publish_vehicle(v, vehicle_samples, t_ns)
+            values.update({v.key(name): n for name, n in v.unpublished.items()})
+            values.update({v.key(f"{name}_dropouts"): n for name, n in sorted(v.sim.sensors.dropouts.items())})
+            values.update({v.key(k): x for k, x in v.sim.fault_values().items()})
+            for text in v.sim.fault_events():
+                self.diagnostics.event(DiagnosticStatus.WARN, v.event_text(text))
+        self.diagnostics.update_values(**values)
+        self.diagnostics.tick(t_ns)
+        self.clock_pub.publish(Clock(clock=time_msg(t_ns)))
+
+    def _publish_vehicle(self, v: HostedVehicle, samples: list, t_ns: int) -> None:
+        listed: dict[str, list[int]] = {key: [] for key in v.sensor_pubs}
         for sample in samples:
             reason = unpublished_reason(sample)
             if reason is not None:  # no bottom lock / no water layer: a real DVL reports no velocity
-                self.unpublished[reason] += 1
-                self.dvl_lost = self.unpublished["dvl_no_bottom_lock"]
+                v.unpublished[reason] += 1
+                v.dvl_lost = v.unpublished["dvl_no_bottom_lock"]
                 continue
             key, message = self._sensor_message(sample)
-            self.sensor_pubs[key].publish(message)
+            v.sensor_pubs[key].publish(message)
             listed[key].append(stamp_to_ns(message.header.stamp))
-        self.truth_pub.publish(nav_state_to_odometry(self.sim.state(), t_ns, map_frame=self.map_frame,
-                                                     base_frame=self.base_frame))
+        v.truth_pub.publish(nav_state_to_odometry(v.sim.state(), t_ns, map_frame=self.map_frame,
+                                                  base_frame=self.base_frame))
         manifest = DiagnosticArray()
         manifest.header.stamp = time_msg(t_ns)
         manifest.status = [
@@ -270,22 +375,11 @@ class SimulatorNode(GraphNode):
                 level=DiagnosticStatus.OK,
                 name=MANIFEST_STATUS,
                 message="stamps (ns) of the sensor samples published in this step",
-                hardware_id=self.get_name(),
-                values=key_values({"step": self.sim.step_index, **encode_manifest(listed)}),
+                hardware_id=self.get_name() if v.namespace is None else f"{self.get_name()}/{v.namespace}",
+                values=key_values({"step": v.sim.step_index, **encode_manifest(listed)}),
             )
         ]
-        self.step_pub.publish(manifest)
-        self.diagnostics.update_values(
-            sim_time=t_ns / 1e9,
-            step=self.sim.step_index,
-            **self.unpublished,
-            **{f"{name}_dropouts": n for name, n in sorted(self.sim.sensors.dropouts.items())},
-            **self.sim.fault_values(),
-        )
-        for text in self.sim.fault_events():
-            self.diagnostics.event(DiagnosticStatus.WARN, text)
-        self.diagnostics.tick(t_ns)
-        self.clock_pub.publish(Clock(clock=time_msg(t_ns)))
+        v.step_pub.publish(manifest)
 
     # ------------------------------------------------------------------ free-running
 
@@ -385,7 +479,7 @@ class SimulatorNode(GraphNode):
             self.diagnostics.tick(self.sim.t_ns, force=True)
             self.get_logger().info(f"finished at sim time {self.sim.t_ns / 1e9:.3f} s (free-running)")
             return
-        self._publish_step(self.sim.advance())
+        self._publish_step([self.sim.advance()])
 
     # ------------------------------------------------------------------ sensor messages
 
