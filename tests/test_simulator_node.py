@@ -88,3 +88,27 @@ def test_sdv_constant_rudder_turns_to_port_at_the_linear_model_rate_through_the_
     assert rates.mean() == pytest.approx(0.0192, rel=0.05)
     yaw = [2.0 * math.atan2(m.pose.pose.orientation.z, m.pose.pose.orientation.w) for m in truth]
     assert yaw[-1] > yaw[0] + 0.5  # turned left by more than ~30 degrees in 60 s
+
+
+@pytest.mark.parametrize(("parameters", "problem"), [
+    ({"vehicles": ["auv1", "auv2"], "scenarios": ["default", "default"], "free_running": True}, "one vehicle only"),
+    ({"scenarios": ["default"]}, "without 'vehicles'"),
+    ({"vehicles": ["auv1", "auv1"], "scenarios": ["default", "default"]}, "unique namespaces"),
+    ({"vehicles": ["auv1", "auv2"], "scenarios": ["default"]}, "one scenario each"),
+])
+def test_the_hosted_vehicle_list_is_checked_at_start(tmp_path, parameters, problem):
+    """The one simulator node hosts a list of vehicles (its own one when `vehicles` is empty): a list
+    it cannot fly is refused when the node is built, naming the parameter (batch bus, no DDS)."""
+    import yaml
+
+    from auv_bringup.batch import BatchGraph
+
+    params = tmp_path / "params.yaml"
+    params.write_text(yaml.safe_dump({"/simulator": {"ros__parameters": parameters}}))
+    graph = BatchGraph([("simulator", "auv_dynamics.simulator_node", "/")], [params])
+    graph.start_rclpy()
+    try:
+        with pytest.raises(ValueError, match=problem):
+            graph.build()
+    finally:
+        graph.shutdown()
