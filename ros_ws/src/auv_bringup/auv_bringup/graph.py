@@ -63,7 +63,7 @@ _CONSUMERS = {
     _t.ACTUATOR_STATE: ("simulator",),
     _t.ACTUATOR_SATURATION: ("planner",),  # supervision's saturation monitor
 }
-_TORPEDO_CONSUMERS = {_t.ESTIMATE: ("planner", "controller", "thrusters")}
+_FINS_PROPELLER_CONSUMERS = {_t.ESTIMATE: ("planner", "controller", "thrusters")}
 _OPTIONAL_TOPICS = (*(_t.SENSOR_TOPICS[k] for k in _t.OPTIONAL_SENSOR_KEYS), _t.CURRENT)
 
 
@@ -80,14 +80,14 @@ def recorded_topics(namespace: str = DEFAULT_NAMESPACE, optional: tuple[str, ...
     return tuple(_t.resolve(topic, namespace) for topic in (*_RECORDED, *optional))
 
 
-def lockstep_consumers(namespace: str = DEFAULT_NAMESPACE, torpedo: bool = False,
+def lockstep_consumers(namespace: str = DEFAULT_NAMESPACE, fins_propeller: bool = False,
                        optional: tuple[str, ...] = (), controller_current: bool = True) -> dict[str, tuple[str, ...]]:
-    """Resolved lockstep topic -> the nodes that consume it (torpedo vehicles: the thrusters read the estimate).
+    """Resolved lockstep topic -> the nodes that consume it (fins and propeller: the thrusters read the estimate too).
 
     A vehicle's optional sensor topics and the current appear only when it has them (`optional`); the
     current goes to the planner and, unless `controller_current` is False (its current_input off), the controller.
     """
-    table = {**_CONSUMERS, **(_TORPEDO_CONSUMERS if torpedo else {})}
+    table = {**_CONSUMERS, **(_FINS_PROPELLER_CONSUMERS if fins_propeller else {})}
     table = {t: nodes for t, nodes in table.items() if t not in _OPTIONAL_TOPICS or t in optional}
     if _t.CURRENT in optional:
         table[_t.CURRENT] = ("planner", "controller") if controller_current else ("planner",)
@@ -255,10 +255,10 @@ def _check_switching(mission, mission_path: Path, vehicle) -> None:
     import numpy as np
 
     from auv_common.config import ConfigError
-    from auv_guidance.tracker import WaypointTracker as LosGuidance
+    from auv_guidance.tracker import WaypointTracker
 
     try:
-        LosGuidance(mission, np.zeros(3), vehicle)
+        WaypointTracker(mission, np.zeros(3), vehicle)
     except ValueError as exc:
         raise ConfigError(str(mission_path), "switching", str(exc)) from None
 
@@ -958,7 +958,8 @@ class GraphRun:
     def expected_subscribers(self) -> list[str]:
         """`topic=count` for every lockstep topic: its consumer nodes plus the recorder."""
         optional = self.optional_topics()
-        consumers = lockstep_consumers(self.options.namespace, torpedo=self.vehicle.actuation == "fins_propeller",
+        consumers = lockstep_consumers(self.options.namespace,
+                                       fins_propeller=self.vehicle.actuation == "fins_propeller",
                                        optional=optional, controller_current=self.controller_joins_current())
         counts = {topic: len(nodes) + 1 for topic, nodes in consumers.items()}
         for topic in recorded_topics(self.options.namespace, optional):
