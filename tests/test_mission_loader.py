@@ -156,3 +156,19 @@ def test_shipped_missions_load(name: str) -> None:
     mission = load_mission(mission_file(name))
     assert mission.name == name
     assert all(math.isfinite(w.depth) and w.depth >= 0.0 for w in mission.waypoints)
+
+
+def test_station_waypoint_holds_a_heading_given_in_map_enu(tmp_path: Path) -> None:
+    """yaw is map ENU (REP-103): π/2 − 1 rad from east is NED 1 rad from north, the core's convention."""
+    text = replace_line(GOOD, "{x: 10.0, y: 10.0, depth: 2.5, speed: 0.5}",
+                        "{x: 10.0, y: 10.0, depth: 2.5, speed: 0.5, station: true, yaw: 0.5707963267948966}")
+    last = load_mission(write(tmp_path, text)).waypoints[-1]
+    assert last.station and last.yaw == pytest.approx(1.0, abs=1e-12)
+    assert not load_mission(write(tmp_path, GOOD)).waypoints[-1].station
+
+
+def test_heading_without_station_is_refused_naming_the_field(tmp_path: Path) -> None:
+    text = replace_line(GOOD, "{x: 10.0, y: 10.0, depth: 2.5, speed: 0.5}",
+                        "{x: 10.0, y: 10.0, depth: 2.5, speed: 0.5, yaw: 1.0}")
+    with pytest.raises(ConfigError, match=r"mission_under_test\.yaml: field 'waypoints\[2\]\.yaw'.*station: true"):
+        load_mission(write(tmp_path, text))

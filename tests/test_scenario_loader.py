@@ -54,15 +54,16 @@ def test_default_scenario_is_the_bringup_default() -> None:
 
 
 def test_song_station_keeping_reproduces_the_papers_initial_error() -> None:
-    """e(0) = [10 m N, 10 m E, 10 m down, 1 rad] relative to the held way-point and the course guidance holds."""
+    """e(0) = [10 m N, 10 m E, 10 m down, 1 rad]: from η(0) facing north to the station way-point and its heading."""
     s = load_scenario("song2016_station_keeping")
-    assert s.vehicle == "jhurov"
-    target = load_mission(mission_file(s.mission)).waypoints[-1].position_ned
+    assert s.vehicle == "jhurov" and s.controller == "robust_filter"
+    station = load_mission(mission_file(s.mission)).waypoints[-1]
+    assert station.station
     start = s.initial_nav_state()
-    np.testing.assert_allclose(target - start.position_ned, [10.0, 10.0, 10.0], atol=1e-12)
-    course = math.atan2(10.0, 10.0)  # NED bearing start -> way-point: LOS course and hold heading
+    np.testing.assert_allclose(station.position_ned - start.position_ned, [10.0, 10.0, 10.0], atol=1e-12)
     yaw = euler_from_quaternion(start.quaternion)[2]
-    assert wrap_angle(course - yaw) == pytest.approx(1.0, abs=1e-12)
+    assert yaw == pytest.approx(0.0, abs=1e-12)  # the paper's ψ(0) = 0
+    assert wrap_angle(station.yaw - yaw) == pytest.approx(1.0, abs=1e-12)
     # eq. (39): 10 + 5 sin(0.2π t) N north; at t = 2.5 s, 15 N, seen from the start heading
     w = s.environment.disturbance.wrench(2.5, start.quaternion)
     np.testing.assert_allclose(w, [15.0 * math.cos(yaw), -15.0 * math.sin(yaw), 0, 0, 0, 0], atol=1e-12)

@@ -19,6 +19,9 @@ first dive from the surface): hold the way-point's horizontal position, go to it
 next leg's course so the turn is done in place during the dive; they end on 3-D arrival. A
 vehicle outside the capture circle of a station way-point, or past the final way-point, homes on
 it (yaw = bearing to it, slowed surge, zero while facing away) instead of following the leg.
+A way-point marked `station` makes its leg a station leg at any length and is never homed on:
+the reference is the way-point itself from the leg's start (a step, as station keeping is posed:
+Song & Arshad 2016), at the way-point's `yaw` when it gives one.
 
 Heading law: mission.guidance.law (heading_laws.py: los, ilos, alos), with the lookahead scaled by
 the leg's speed when guidance.lookahead_time > 0; the law's integrator is reset at every switch.
@@ -176,8 +179,8 @@ class LosGuidance:
         self._rule.start_leg(self.legs[self.leg_index], p)
 
     def is_station_leg(self, index: int) -> bool:
-        """A leg too short horizontally to steer along: flown as a vertical move to its end."""
-        return self.legs[index].length <= self.mission.acceptance_radius
+        """A leg too short horizontally to steer along, or to a `station` way-point: flown as a move to its end."""
+        return self.legs[index].length <= self.mission.acceptance_radius or self.mission.waypoints[index].station
 
     # ---- switching ----------------------------------------------------------------------------
     def _advance(self, t: float, kin: Motion) -> None:
@@ -240,10 +243,13 @@ class LosGuidance:
 
     def _station_reference(self, i: int, kin: Motion, speed: float) -> Reference:
         leg = self.legs[i]
-        if _horizontal_distance(leg.end, kin.position) > self.mission.acceptance_radius:
+        waypoint = self.mission.waypoints[i]
+        if not waypoint.station and _horizontal_distance(leg.end, kin.position) > self.mission.acceptance_radius:
             return self._homing_reference(leg.end, kin, speed, self._last_yaw_ref)
         later = [j for j in range(i + 1, len(self.legs)) if not self.is_station_leg(j)]
         yaw = self.legs[later[0]].course if later else self._last_yaw_ref
+        if waypoint.yaw is not None:
+            yaw = waypoint.yaw
         return Reference(position_ned=leg.end.copy(), yaw=yaw, velocity_body=np.zeros(3))
 
     def _homing_reference(self, target: np.ndarray, kin: Motion, speed: float, yaw_default: float) -> Reference:

@@ -20,8 +20,9 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from auv_common.config import named_file, packaged_config_dir, read_mapping
+from auv_common.frames import yaw_enu_to_ned
 from auv_common.limits import MAX_DEPTH, Coordinate, Depth
-from auv_common.schema import FieldError, Number, Section, Text, number, validate
+from auv_common.schema import FieldError, Number, Section, Text, magnitude, number, validate
 from auv_guidance.heading_laws import HEADING_LAWS, VERTICAL_MODES, GuidanceConfig
 from auv_guidance.supervision import ACTIONS, LEVELS, MonitorConfig, SupervisionConfig
 from auv_guidance.switching import SWITCHING_RULES
@@ -42,12 +43,19 @@ MAX_WAYPOINTS = 10_000
 
 @dataclass(frozen=True)
 class Waypoint:
-    """A way-point in NED (north, east in m; depth positive down in m) and the speed to it (m/s)."""
+    """A way-point in NED (north, east in m; depth positive down in m) and the speed to it (m/s).
+
+    station: the leg to it is a station step (the reference is the way-point itself from the leg's
+    start, no glide or homing), as a station-keeping set-point is given. yaw: the NED heading (rad)
+    held on that station and at the final hold; None keeps the tracker's own choice.
+    """
 
     north: float
     east: float
     depth: float
     speed: float
+    station: bool = False
+    yaw: float | None = None
 
     @property
     def position_ned(self) -> np.ndarray:
@@ -96,12 +104,29 @@ def mission_file(name_or_path: str | Path) -> Path:
 
 
 class WaypointModel(Section):
-    """One way-point in map ENU: x east, y north (m), depth positive down (m), speed to it (m/s)."""
+    """One way-point in map ENU: x east, y north (m), depth positive down (m), speed to it (m/s).
+
+    station: true flies the leg to it as a step to a held set-point (station keeping, Song & Arshad
+    2016); yaw (rad, map ENU, REP-103) is the heading held there, given only with station.
+    """
 
     x: Coordinate
     y: Coordinate
     depth: Depth  # negative = above the surface
     speed: number(gt=0.0, le=MAX_SPEED)
+    station: bool = False
+    yaw: magnitude(2.0 * math.pi) | None = None
+
+    @model_validator(mode="after")
+    def _yaw_needs_station(self) -> WaypointModel:
+        if self.yaw is not None and not self.station:
+            raise FieldError(("yaw",), "is held only at a station way-point: give station: true with it")
+        return self
+
+    def build(self) -> Waypoint:
+        """The NED way-point (ENU x = east, y = north, yaw from east counter-clockwise -> NED)."""
+        yaw = None if self.yaw is None else yaw_enu_to_ned(self.yaw)
+        return Waypoint(north=self.y, east=self.x, depth=self.depth, speed=self.speed, station=self.station, yaw=yaw)
 
 
 class GuidanceModel(Section):
@@ -240,7 +265,7 @@ class MissionModel(Section):
         """The NED Mission of the cores (ENU x = east, y = north -> NED north = y, east = x)."""
         return Mission(
             name=self.name or stem,
-            waypoints=tuple(Waypoint(north=w.y, east=w.x, depth=w.depth, speed=w.speed) for w in self.waypoints),
+            waypoints=tuple(w.build() for w in self.waypoints),
             guidance=self.guidance.build(),
             supervision=self.supervision.build(),
             **self.model_dump(exclude={"name", "description", "frame", "waypoints", "guidance", "supervision"}),

@@ -383,7 +383,7 @@ def f10(flights: dict[str, Flight]):
 F11_PAPER = (("north", 0, 251.0), ("east", 1, 251.4), ("depth", 2, 251.5))
 
 
-def _f11_measures(f: Flight, label: str, why: str, with_yaw: bool) -> tuple[list[Measure], Plot]:
+def _f11_measures(f: Flight, label: str, why: str) -> tuple[list[Measure], Plot]:
     target = f.mission.waypoints[0].position_ned
     t = f.t - f.t[0]
     plot = Plot(f"F11 station keeping ({label})", "t (s)", "e / e0")
@@ -398,32 +398,27 @@ def _f11_measures(f: Flight, label: str, why: str, with_yaw: bool) -> tuple[list
                                 "±5 %", within(paper, rel=0.05), shown, "s",
                                 why="" if abs(settle - paper) <= 0.05 * paper else why))
     plot.vlines.append(("paper 251 s", 251.0))
-    if with_yaw:
-        final = f.reference[-1, 3]
-        e = np.angle(np.exp(1j * (f.yaw - final)))
-        settle = fig.settling_time(t, e, 0.0, 0.01)
-        plot.series.append(("yaw", list(t), list(e / e[0])))
-        plot.vlines.append(("paper yaw 23.5 s", 23.5))
-        measures.append(Measure(f"{label}: yaw 1 % settling", settle, "23.5 s (notes §5; core 23.4)", "±5 %",
-                                within(23.5, rel=0.05), f"{settle:.1f} s",
-                                why="" if abs(settle - 23.5) <= 1.2 else
-                                "the heading set-point is the LOS course to the way-point, which swings as the "
-                                "vehicle closes on it and is frozen at arrival: not the paper's fixed 1 rad"))
+    held = f.mission.waypoints[0].yaw
+    e = np.angle(np.exp(1j * (f.yaw - held)))
+    settle = fig.settling_time(t, e, 0.0, 0.01 * abs(e[0]))
+    plot.series.append(("yaw", list(t), list(e / e[0])))
+    plot.vlines.append(("paper yaw 23.5 s", 23.5))
+    measures.append(Measure(f"{label}: yaw 1 % settling", settle, "23.5 s (notes §5; core 23.4)", "±5 %",
+                            within(23.5, rel=0.05), f"{settle:.1f} s",
+                            why="" if abs(settle - 23.5) <= 0.05 * 23.5 else why))
     return measures, plot
 
 
 def f11(flights: dict[str, Flight]):
-    shaped = flights["shaped"]
-    ref_depth = shaped.reference[:, 2]
-    reach = np.flatnonzero(np.isfinite(ref_depth) & (ref_depth >= 10.0 - 0.1))
-    reach_t = float(shaped.t[reach[0]] - shaped.t[0]) if reach.size else math.nan
-    why_shaped = (f"the planner's reference is not the paper's step: the closest point of the leg, its depth gliding "
-                  f"down the leg (reference depth within 1 % of 10 m only at {reach_t:.0f} s), surge at the "
-                  f"mission's 0.2 m/s")
-    a, plot_a = _f11_measures(shaped, "leg (shipped)", why_shaped, with_yaw=True)
-    b, plot_b = _f11_measures(flights["step"], "step", "measured on the step reference: the graph's own dynamics "
-                              "(sensor noise, EKF, thrusters) against the paper's perfect-sensor loop", with_yaw=False)
-    return a + b, [plot_a, plot_b]
+    f = flights["station"]
+    ref = f.reference[np.isfinite(f.reference[:, 0])]
+    target = (*f.mission.waypoints[0].position_ned, f.mission.waypoints[0].yaw)
+    step = bool(ref.size) and np.allclose(ref, target, atol=1e-9)
+    why = ("measured on the paper's step (the reference is the set-point at every step): the graph's own plant "
+           "and sensors (noise, EKF, thrusters) against the paper's perfect-sensor loop" if step else
+           "the planner's reference is not the set-point at every step: not the paper's step")
+    measures, plot = _f11_measures(f, "station step (shipped)", why)
+    return measures, [plot]
 
 
 def _surge_demand(f: Flight) -> str:
@@ -591,11 +586,7 @@ CASES: tuple[Case, ...] = (
          not_flown=(("ROC path error with vs without fusion", "with fusion lower (Fig. 10)",
                      "the controller always flies the EKF estimate; the graph has no raw-sensor path to it"),)),
     Case("F11", "Robust filter station keeping (JHUROV, eq. 39 disturbance)", "seed 002 §3.1, §4-5",
-         (Run("shaped", "song2016_station_keeping", "robust_filter", sim_time=280.0),
-          Run("step", "repro_f11_station_step")), f11,
-         not_flown=(("step: yaw 1 % settling", "23.5 s",
-                     "a mission has no heading set-point: the station hold keeps the start heading, so the "
-                     "paper's 1 rad yaw step cannot be given with the position step"),)),
+         (Run("station", "song2016_station_keeping", sim_time=280.0),), f11),
     Case("F12", "Robust filter on the helix", "seed 002 §3.2, §5",
          not_flown=(("helix: max x error / heading error", "0.0558 m / ≤ 0.005 rad (notes §5)",
                      "the planner gives straight way-point legs only; the helix is a time-parameterised reference "
