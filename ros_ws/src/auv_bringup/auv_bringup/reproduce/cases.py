@@ -421,19 +421,36 @@ def f11(flights: dict[str, Flight]):
     return measures, [plot]
 
 
-def _surge_demand(f: Flight) -> str:
-    """The law's surge demand against what the thrusters delivered, on the leg (from the two wrench topics)."""
+def _nn_saturation(f: Flight) -> str:
+    """Where the NN law's thrust goes on the leg: surge asked vs delivered, the yaw torque's swing (wrench topics)."""
     from auv_common.bag import read_messages
     from auv_common.stamps import header_ns
 
     topics = ("/auv/control/wrench", "/auv/control/wrench_achieved")
     data = read_messages(f.run_dir / "bag", topics)
     active = {round(t * 1e9) for t, s in zip(f.t, f.state, strict=True) if s == "active"}
-    demand, achieved = ([m.wrench.force.x for m in data[t] if header_ns(m) in active] for t in topics)
-    return (f"the law's surge demand averages {np.mean(demand):.0f} N on the leg against {np.mean(achieved):.0f} N "
-            "delivered: the NN's point-ahead error z1 = Rᵀ(η1 − η1d) + [ρ, 0, 0] is built for Xu's moving spiral "
-            "point, and the graph's reference is the closest point of the leg, so adaptation stays frozen "
-            "(saturated) and the error does not reach r1")
+    demand, achieved = (np.array([[m.wrench.force.x, m.wrench.torque.z] for m in data[t] if header_ns(m) in active])
+                        for t in topics)
+    from auv_common.vehicle import load_vehicle
+
+    yaw = demand[:, 1]
+    span = (f.t[-1] - f.t[0]) * len(yaw) / max(len(f.t), 1)
+    flips = int(np.sum(np.diff(np.sign(yaw)) != 0))
+    m11 = float(load_vehicle("ibubble").mass_matrix[0, 0])
+    return (f"the law saturates for the whole leg: its surge demand averages {np.mean(demand[:, 0]):.0f} N against "
+            f"{np.mean(achieved[:, 0]):.0f} N delivered, and its yaw torque swings (RMS "
+            f"{math.sqrt(np.mean(yaw ** 2)):.0f} N·m, {flips / max(span, 1e-9):.0f} sign changes/s) on the thrusters "
+            f"surge shares; k2 m̂11 = 120 1/s × {m11:.0f} kg asks {120.0 * m11 / 1000.0:.1f} kN per m/s of speed "
+            "shortfall, so the adaptation (frozen while saturated) never runs")
+
+
+def _nn_error_meaning(f: Flight, level: float) -> str:
+    """Why the position error is not Xu's ρ∞: what the graph's reference is."""
+    side = "below" if level < 0.1 else "above"
+    return (f"{level:.3f} m is {side} r1 = 0.1 m because the graph's reference is the closest point of the leg, abeam "
+            "the vehicle: the error is the cross-track and depth alone, and the point-ahead term of "
+            "z1 = Rᵀ(η1 − η1d) + [ρ, 0, 0] stays ρ, where Xu's moving reference point settles ρ∞ = r1 ahead of the "
+            "vehicle; " + _nn_saturation(f))
 
 
 def f13(flights: dict[str, Flight]):
@@ -453,10 +470,10 @@ def f13(flights: dict[str, Flight]):
                 above(0.5), f"at {done:.1f} s" if done is not None else "not completed"),
         Measure("position error after 15 s (median)", level, "ρ∞ = r1 = 0.1 m (core: 0.100 m)", "±0.01 m",
                 within(0.1, abs_=0.01), f"{level:.3f} m",
-                why="" if abs(level - 0.1) <= 0.01 else _surge_demand(f)),
+                why="" if abs(level - 0.1) <= 0.01 else _nn_error_meaning(f, level)),
         Measure("last saturated step on the leg", last, "saturation only in the initial transient (§5)", "< 10 s",
                 below(10.0), f"{last:.1f} s ({100 * share:.0f} % of the leg's steps)",
-                why=_surge_demand(f)),
+                why="" if last < 10.0 else _nn_saturation(f)),
     ], [plot]
 
 
