@@ -62,6 +62,13 @@ def truth_and_status(run: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray, lis
     return np.array(stamps) / 1e9, np.array([truth[s] for s in stamps]), leg, state
 
 
+def planner_start(run: Path) -> np.ndarray:
+    """(north, east) where the planner began leg 0: its first two-pose guidance/leg (map ENU), not the truth."""
+    msgs = sorted(read_messages(run / "bag", ["/auv/guidance/leg"])["/auv/guidance/leg"], key=header_ns)
+    first = next(m for m in msgs if len(m.poses) == 2).poses[0].pose.position
+    return np.array([first.y, first.x])
+
+
 def mission_points(run: Path) -> list[np.ndarray]:
     mission = yaml.safe_load((run / "config" / "mission.yaml").read_text())
     return [np.array([w["y"], w["x"]]) for w in mission["waypoints"]]  # map ENU -> NED (north, east)
@@ -88,13 +95,13 @@ def test_exit_code_is_one_exactly_when_a_row_fails(batch_run) -> None:
 
 
 def test_f2_steady_offset_is_computed_from_the_bag(batch_run) -> None:
-    """The printed y_s is the mean true cross-track (L) of the last 50 s on the leg, recomputed here."""
+    """The printed y_s is the mean true cross-track (L) of the last 50 s on the planner's leg, recomputed here."""
     result, out = batch_run
     row = next(r for r in rows_of(result) if r["figure"].startswith("plain k_n = 2"))
     run = out / "runs" / "f2_kn2_seed1"
     t, p, leg, state = truth_and_status(run)
     active = (leg == 0) & np.array([s == "active" for s in state])
-    start = p[np.flatnonzero(leg >= 0)[0], :2]
+    start = planner_start(run)
     end = mission_points(run)[0]
     chi = math.atan2(end[1] - start[1], end[0] - start[0])
     e = (p[active, :2] - start) @ np.array([-math.sin(chi), math.cos(chi)])
@@ -110,7 +117,7 @@ def test_f6_switch_distance_is_computed_from_the_bag(batch_run) -> None:
     row = next(r for r in rows_of(result) if "switch distance" in r["figure"])
     run = out / "runs" / "f6_t5_seed1"
     _t, p, leg, _state = truth_and_status(run)
-    start = p[np.flatnonzero(leg >= 0)[0], :2]
+    start = planner_start(run)
     corner = mission_points(run)[0]
     i = np.flatnonzero(leg >= 1)[0]
     direction = (corner - start) / np.linalg.norm(corner - start)

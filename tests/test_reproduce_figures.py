@@ -51,6 +51,8 @@ def test_overshoots() -> None:
     assert fig.overshoot_beyond(np.array([-3.0, -1.0, -0.1]), -1.0) == 0.0
     assert fig.settle_overshoot(np.array([0.0, 2.0, 0.5, -0.3, 0.0])) == pytest.approx(0.3)
     assert fig.settle_overshoot(np.array([0.0, -2.0, -0.5, 0.0])) == 0.0
+    assert fig.settle_overshoot(np.array([0.4, -2.0, -0.5, 0.1, 0.0])) == pytest.approx(0.1)  # the start is not one
+    assert fig.settle_overshoot(np.array([0.0, -1.0, 0.5, 2.0, -0.3, 0.0])) == pytest.approx(2.0)  # swung across
 
 
 def test_reversals_count_swings_through_the_band_not_noise() -> None:

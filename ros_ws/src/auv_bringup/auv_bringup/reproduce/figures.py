@@ -51,12 +51,17 @@ def overshoot_beyond(e: np.ndarray, approach_side: float) -> float:
 
 
 def settle_overshoot(y: np.ndarray) -> float:
-    """Overshoot of a series converging to 0: the largest excursion past 0 opposite its largest deviation."""
+    """Overshoot of a series returning to 0: the largest excursion past 0 opposite the side it came back from.
+
+    That side is the one of the first sample beyond half the largest |y| (the disturbance's push), and only
+    what follows it counts: a start a few cm on the other side (the planner's leg begins at the first fix,
+    not at the truth) is where the vehicle was before the push, and a swing across larger than the push
+    (the integral law's, Fig. 10) is the overshoot itself, not the side it came from."""
     y = np.asarray(y, float)
     if y.size == 0:
         return math.nan
-    first = y[int(np.argmax(np.abs(y)))]
-    return max(0.0, float(np.max(-np.sign(first) * y)))
+    push = int(np.flatnonzero(np.abs(y) >= 0.5 * np.max(np.abs(y)))[0])
+    return max(0.0, float(np.max(-np.sign(y[push]) * y[push:])))
 
 
 def reversals(signal: np.ndarray, band: float) -> int:

@@ -42,7 +42,7 @@ class Flight:
     usbl_t: np.ndarray  # (u,) s
     usbl: np.ndarray  # (u, 3) raw USBL fixes, NED m
     mission: Mission
-    legs: list[Leg]  # leg 0 from the position at the planner's first status
+    legs: list[Leg]  # leg 0 from where the planner started it (its guidance/leg; else the truth at its first status)
     # (n, 3) the estimator's water current, NED m/s (NaN where none); (0, 3) when the run estimated none
     current_estimate: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
 
@@ -76,6 +76,19 @@ def _current_ned(scenario: Path) -> np.ndarray:
     return np.array([north, east, -up])
 
 
+def _planner_start(leg_msgs: list) -> np.ndarray | None:
+    """NED start of leg 0 as the planner flies it (its first guidance/leg Path), or None without one.
+
+    The planner starts leg 0 at the estimate of its first step, not at the truth: the figures measure the
+    true vehicle against the line it was sent along (a 7.9 cm first-fix offset tilts F4's 750 m leg by
+    0.009 L where the vehicle is at 150 s)."""
+    for m in sorted(leg_msgs, key=header_ns):
+        if len(m.poses) == 2:
+            p = m.poses[0].pose.position
+            return np.array([p.y, p.x, -p.z])  # map ENU -> NED
+    return None
+
+
 def read_flight(run_dir: Path, namespace: str = topics.DEFAULT_NAMESPACE) -> Flight:
     """The series of the run in `run_dir` (its bag/ and config/mission.yaml)."""
     from auv_common.ros.conversions import current_from_msg, odometry_to_nav_state, odometry_to_reference
@@ -85,7 +98,7 @@ def read_flight(run_dir: Path, namespace: str = topics.DEFAULT_NAMESPACE) -> Fli
     names = {key: topics.resolve(t, namespace) for key, t in (
         ("truth", topics.GROUND_TRUTH), ("status", topics.MISSION_STATUS), ("ref", topics.REFERENCE),
         ("estimate", topics.ESTIMATE), ("sat", topics.ACTUATOR_SATURATION), ("command", topics.ACTUATOR_COMMAND),
-        ("usbl", topics.USBL), ("current", topics.CURRENT))}
+        ("usbl", topics.USBL), ("current", topics.CURRENT), ("leg", topics.LEG))}
     data = read_messages(bag, names.values())
     truth_msgs = sorted(data[names["truth"]], key=header_ns)
     stamps = [header_ns(m) for m in truth_msgs]
@@ -138,7 +151,9 @@ def read_flight(run_dir: Path, namespace: str = topics.DEFAULT_NAMESPACE) -> Fli
         if fixes else np.zeros((0, 3))  # map ENU -> NED
     mission = load_mission(run_dir / "config" / "mission.yaml")
     first = np.flatnonzero(leg >= 0)
-    start = position[first[0]] if first.size else (position[0] if n else np.zeros(3))
+    start = _planner_start(data.get(names["leg"], []))
+    if start is None:
+        start = position[first[0]] if first.size else (position[0] if n else np.zeros(3))
     points = [np.asarray(start, float)] + [w.position_ned for w in mission.waypoints]
     legs = [Leg(points[i], points[i + 1]) for i in range(len(points) - 1)]
     current = _current_ned(run_dir / "config" / "scenario.yaml")
