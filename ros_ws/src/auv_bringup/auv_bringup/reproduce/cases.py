@@ -383,7 +383,7 @@ def f10(flights: dict[str, Flight]):
 F11_PAPER = (("north", 0, 251.0), ("east", 1, 251.4), ("depth", 2, 251.5))
 
 
-def _f11_measures(f: Flight, label: str, why: str, with_yaw: bool) -> tuple[list[Measure], Plot]:
+def _f11_measures(f: Flight, label: str, why: str) -> tuple[list[Measure], Plot]:
     target = f.mission.waypoints[0].position_ned
     t = f.t - f.t[0]
     plot = Plot(f"F11 station keeping ({label})", "t (s)", "e / e0")
@@ -398,47 +398,59 @@ def _f11_measures(f: Flight, label: str, why: str, with_yaw: bool) -> tuple[list
                                 "±5 %", within(paper, rel=0.05), shown, "s",
                                 why="" if abs(settle - paper) <= 0.05 * paper else why))
     plot.vlines.append(("paper 251 s", 251.0))
-    if with_yaw:
-        final = f.reference[-1, 3]
-        e = np.angle(np.exp(1j * (f.yaw - final)))
-        settle = fig.settling_time(t, e, 0.0, 0.01)
-        plot.series.append(("yaw", list(t), list(e / e[0])))
-        plot.vlines.append(("paper yaw 23.5 s", 23.5))
-        measures.append(Measure(f"{label}: yaw 1 % settling", settle, "23.5 s (notes §5; core 23.4)", "±5 %",
-                                within(23.5, rel=0.05), f"{settle:.1f} s",
-                                why="" if abs(settle - 23.5) <= 1.2 else
-                                "the heading set-point is the LOS course to the way-point, which swings as the "
-                                "vehicle closes on it and is frozen at arrival: not the paper's fixed 1 rad"))
+    held = f.mission.waypoints[0].yaw
+    e = np.angle(np.exp(1j * (f.yaw - held)))
+    settle = fig.settling_time(t, e, 0.0, 0.01 * abs(e[0]))
+    plot.series.append(("yaw", list(t), list(e / e[0])))
+    plot.vlines.append(("paper yaw 23.5 s", 23.5))
+    measures.append(Measure(f"{label}: yaw 1 % settling", settle, "23.5 s (notes §5; core 23.4)", "±5 %",
+                            within(23.5, rel=0.05), f"{settle:.1f} s",
+                            why="" if abs(settle - 23.5) <= 0.05 * 23.5 else why))
     return measures, plot
 
 
 def f11(flights: dict[str, Flight]):
-    shaped = flights["shaped"]
-    ref_depth = shaped.reference[:, 2]
-    reach = np.flatnonzero(np.isfinite(ref_depth) & (ref_depth >= 10.0 - 0.1))
-    reach_t = float(shaped.t[reach[0]] - shaped.t[0]) if reach.size else math.nan
-    why_shaped = (f"the planner's reference is not the paper's step: the closest point of the leg, its depth gliding "
-                  f"down the leg (reference depth within 1 % of 10 m only at {reach_t:.0f} s), surge at the "
-                  f"mission's 0.2 m/s")
-    a, plot_a = _f11_measures(shaped, "leg (shipped)", why_shaped, with_yaw=True)
-    b, plot_b = _f11_measures(flights["step"], "step", "measured on the step reference: the graph's own dynamics "
-                              "(sensor noise, EKF, thrusters) against the paper's perfect-sensor loop", with_yaw=False)
-    return a + b, [plot_a, plot_b]
+    f = flights["station"]
+    ref = f.reference[np.isfinite(f.reference[:, 0])]
+    target = (*f.mission.waypoints[0].position_ned, f.mission.waypoints[0].yaw)
+    step = bool(ref.size) and np.allclose(ref, target, atol=1e-9)
+    why = ("measured on the paper's step (the reference is the set-point at every step): the graph's own plant "
+           "and sensors (noise, EKF, thrusters) against the paper's perfect-sensor loop" if step else
+           "the planner's reference is not the set-point at every step: not the paper's step")
+    measures, plot = _f11_measures(f, "station step (shipped)", why)
+    return measures, [plot]
 
 
-def _surge_demand(f: Flight) -> str:
-    """The law's surge demand against what the thrusters delivered, on the leg (from the two wrench topics)."""
+def _nn_saturation(f: Flight) -> str:
+    """Where the NN law's thrust goes on the leg: surge asked vs delivered, the yaw torque's swing (wrench topics)."""
     from auv_common.bag import read_messages
     from auv_common.stamps import header_ns
 
     topics = ("/auv/control/wrench", "/auv/control/wrench_achieved")
     data = read_messages(f.run_dir / "bag", topics)
     active = {round(t * 1e9) for t, s in zip(f.t, f.state, strict=True) if s == "active"}
-    demand, achieved = ([m.wrench.force.x for m in data[t] if header_ns(m) in active] for t in topics)
-    return (f"the law's surge demand averages {np.mean(demand):.0f} N on the leg against {np.mean(achieved):.0f} N "
-            "delivered: the NN's point-ahead error z1 = Rᵀ(η1 − η1d) + [ρ, 0, 0] is built for Xu's moving spiral "
-            "point, and the graph's reference is the closest point of the leg, so adaptation stays frozen "
-            "(saturated) and the error does not reach r1")
+    demand, achieved = (np.array([[m.wrench.force.x, m.wrench.torque.z] for m in data[t] if header_ns(m) in active])
+                        for t in topics)
+    from auv_common.vehicle import load_vehicle
+
+    yaw = demand[:, 1]
+    span = (f.t[-1] - f.t[0]) * len(yaw) / max(len(f.t), 1)
+    flips = int(np.sum(np.diff(np.sign(yaw)) != 0))
+    m11 = float(load_vehicle("ibubble").mass_matrix[0, 0])
+    return (f"the law saturates for the whole leg: its surge demand averages {np.mean(demand[:, 0]):.0f} N against "
+            f"{np.mean(achieved[:, 0]):.0f} N delivered, and its yaw torque swings (RMS "
+            f"{math.sqrt(np.mean(yaw ** 2)):.0f} N·m, {flips / max(span, 1e-9):.0f} sign changes/s) on the thrusters "
+            f"surge shares; k2 m̂11 = 120 1/s × {m11:.0f} kg asks {120.0 * m11 / 1000.0:.1f} kN per m/s of speed "
+            "shortfall, so the adaptation (frozen while saturated) never runs")
+
+
+def _nn_error_meaning(f: Flight, level: float) -> str:
+    """Why the position error is not Xu's ρ∞: what the graph's reference is."""
+    side = "below" if level < 0.1 else "above"
+    return (f"{level:.3f} m is {side} r1 = 0.1 m because the graph's reference is the closest point of the leg, abeam "
+            "the vehicle: the error is the cross-track and depth alone, and the point-ahead term of "
+            "z1 = Rᵀ(η1 − η1d) + [ρ, 0, 0] stays ρ, where Xu's moving reference point settles ρ∞ = r1 ahead of the "
+            "vehicle; " + _nn_saturation(f))
 
 
 def f13(flights: dict[str, Flight]):
@@ -458,10 +470,10 @@ def f13(flights: dict[str, Flight]):
                 above(0.5), f"at {done:.1f} s" if done is not None else "not completed"),
         Measure("position error after 15 s (median)", level, "ρ∞ = r1 = 0.1 m (core: 0.100 m)", "±0.01 m",
                 within(0.1, abs_=0.01), f"{level:.3f} m",
-                why="" if abs(level - 0.1) <= 0.01 else _surge_demand(f)),
+                why="" if abs(level - 0.1) <= 0.01 else _nn_error_meaning(f, level)),
         Measure("last saturated step on the leg", last, "saturation only in the initial transient (§5)", "< 10 s",
                 below(10.0), f"{last:.1f} s ({100 * share:.0f} % of the leg's steps)",
-                why=_surge_demand(f)),
+                why="" if last < 10.0 else _nn_saturation(f)),
     ], [plot]
 
 
@@ -591,11 +603,7 @@ CASES: tuple[Case, ...] = (
          not_flown=(("ROC path error with vs without fusion", "with fusion lower (Fig. 10)",
                      "the controller always flies the EKF estimate; the graph has no raw-sensor path to it"),)),
     Case("F11", "Robust filter station keeping (JHUROV, eq. 39 disturbance)", "Song & Arshad 2016 §3.1, §4-5",
-         (Run("shaped", "song2016_station_keeping", "robust_filter", sim_time=280.0),
-          Run("step", "repro_f11_station_step")), f11,
-         not_flown=(("step: yaw 1 % settling", "23.5 s",
-                     "a mission has no heading set-point: the station hold keeps the start heading, so the "
-                     "paper's 1 rad yaw step cannot be given with the position step"),)),
+         (Run("station", "song2016_station_keeping", sim_time=280.0),), f11),
     Case("F12", "Robust filter on the helix", "Song & Arshad 2016 §3.2, §5",
          not_flown=(("helix: max x error / heading error", "0.0558 m / ≤ 0.005 rad (notes §5)",
                      "the planner gives straight way-point legs only; the helix is a time-parameterised reference "
