@@ -266,7 +266,7 @@ def test_deterministic() -> None:
 def test_station_waypoint_is_a_step_to_the_set_point_at_its_heading() -> None:
     """Song & Arshad's station keeping: η_d from t = 0, not the closest point of a gliding leg or a homing course."""
     target = dataclasses.replace(wp(10.0, 10.0, depth=10.0, speed=0.2), station=True, yaw=1.0)
-    g = LosGuidance(mission(target, acceptance_radius=0.5), np.zeros(3))
+    g = WaypointTracker(mission(target, acceptance_radius=0.5), np.zeros(3))
     for s in (state(0.0, 0.0, 0.0), state(3.0, 1.0, 4.0, yaw=2.0), state(9.9, 9.9, 9.9, yaw=0.9)):
         out = g.update(0.0, s)
         np.testing.assert_array_equal(out.reference.position_ned, [10.0, 10.0, 10.0])
@@ -278,5 +278,5 @@ def test_station_waypoint_is_a_step_to_the_set_point_at_its_heading() -> None:
 
 
 def test_a_far_way_point_without_station_is_still_a_leg() -> None:
-    out = LosGuidance(mission(wp(10.0, 10.0, depth=10.0)), np.zeros(3)).update(0.0, state(0.0, 0.0, 0.0))
+    out = WaypointTracker(mission(wp(10.0, 10.0, depth=10.0)), np.zeros(3)).update(0.0, state(0.0, 0.0, 0.0))
     assert out.reference.position_ned[2] < 1.0 and out.reference.velocity_body[0] >= 0.0  # the glide's start
