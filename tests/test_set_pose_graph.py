@@ -1,6 +1,11 @@
 """An operator's set_pose on a flying graph: a zero quaternion with a zero covariance is refused with the
 field named on /diagnostics and the estimate flies on unharmed (applied, it wrecked the run: estimator
 RMS 1.83 m against 0.038 m); a good pose (the truth, 10 cm sigma) is still applied.
+
+The vehicle holds a station (`repro_ibubble_hold_2m`): a lockstep graph races ahead of the operator, so
+the good pose reaches the estimator some steps after the truth it copies; on the moving survey a busy
+machine made that seconds (1.07 m RMS from a stale, not a refused, pose). Holding still, a pose a few
+steps old is still the truth.
 """
 
 from __future__ import annotations
@@ -33,7 +38,8 @@ def _wait_sim(run: GraphRun, thread: threading.Thread, t_ns: int, timeout: float
 
 
 def test_a_bad_set_pose_is_refused_and_a_good_one_applies_on_a_flying_graph(tmp_path) -> None:
-    run = GraphRun(RunOptions(name="set_pose", sim_time=3600.0, runs_dir=tmp_path, progress=False))
+    run = GraphRun(RunOptions(name="set_pose", mission="repro_ibubble_hold_2m", sim_time=3600.0, runs_dir=tmp_path,
+                              progress=False))
     summary: dict = {}
     thread = threading.Thread(target=lambda: summary.update(run.execute()))
     thread.start()
