@@ -670,7 +670,7 @@ class GraphRun:
         domain = check_domain_id()
         run_dir = check_run_name(options.name, options.runs_dir)
         self.fleet = None  # the fleet file's description; None: one vehicle from the command line, a fleet of one
-        self.members: dict[str, GraphRun] = {}  # namespace -> that vehicle's run description (a fleet of one: self)
+        self._fleet_members: dict[str, GraphRun] = {}  # a fleet file's: namespace -> that vehicle's run description
         if options.fleet is not None and options.free_running:
             raise GraphError("--free-running: not available with --fleet yet (a fleet flies in lockstep)")
         if options.engine not in ENGINES:
@@ -684,7 +684,6 @@ class GraphRun:
                 self._resolve_fleet(options)
             else:
                 self._resolve(options)
-                self.members = {_t.check_namespace(self.options.namespace): self}
         except (ConfigError, FileNotFoundError) as exc:
             raise GraphError(str(exc)) from exc
         self.run_dir = run_dir
@@ -774,12 +773,12 @@ class GraphRun:
                   for k in ("sim_time", "seed", "control_rate", "physics_rate")}
         for entry in self.fleet.vehicles:
             member = GraphRun.__new__(GraphRun)
-            member.fleet, member.members = None, {}
+            member.fleet, member._fleet_members = None, {}
             member._resolve(dataclasses.replace(
                 options, fleet=None, scenario=entry.scenario, vehicle=entry.vehicle, mission=entry.mission,
                 initial_pose=list(entry.initial_pose) if entry.initial_pose else None, namespace=entry.namespace,
                 **shared))
-            self.members[entry.namespace] = member
+            self._fleet_members[entry.namespace] = member
         first_member = next(iter(self.members.values()))
         first = first_member.options
         # the same params files, checked against every member's vehicle; keys reach every vehicle's node
@@ -787,6 +786,14 @@ class GraphRun:
         self.options = dataclasses.replace(first, fleet=str(Path(self.fleet.source).resolve()), scenario=None,
                                            vehicle=None, mission=None, initial_pose=None,
                                            namespace=DEFAULT_NAMESPACE)
+
+    @property
+    def members(self) -> dict[str, GraphRun]:
+        """namespace -> that vehicle's run description, in order; a fleet of one is this run. Made on each
+        call rather than held: a run holding itself would be a reference cycle, kept (with its ROS domain
+        lock, released when the run is collected) until the next cyclic collection, so a run only built,
+        never flown, would keep its domain from the next bringup."""
+        return self._fleet_members or {_t.check_namespace(self.options.namespace): self}
 
     def namespaces(self) -> list[str]:
         """The vehicles' namespaces in order (a fleet of one: the run's namespace)."""
