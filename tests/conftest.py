@@ -69,6 +69,11 @@ os.environ.setdefault("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
 NAMESPACE = "auv"  # bringup's default --namespace: the nodes' public topics are /auv/...
 
 TIERS = ("unit", "node", "validation", "graph")  # run order; markers registered in pyproject.toml
+# Within the graph tier these files go first (longest first, measured): pytest-xdist hands files to its
+# workers in order, so a long file left to the end would keep one worker busy while the other idles.
+HEAVY_FIRST = ("test_rov_law_vehicle_defaults.py", "test_campaign.py", "test_readme_recipes.py",
+               "test_graph_integration.py", "test_mission_graph.py", "test_graph_lockstep.py", "test_batch_engine.py",
+               "test_free_graph.py", "test_reproduce.py", "test_fleet.py", "test_graph_law_swap.py")
 TIER_TIMEOUTS = {"validation": 900.0, "graph": 1800.0}  # s per test, fixtures included; others: pyproject
 BACKSTOP_GRACE = 120.0  # s after a test's timeout: room for its teardown to stop its processes
 _STARTED_NODES: set[subprocess.Popen] = set()  # start_node's children not stopped yet (for the backstop)
@@ -202,7 +207,13 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
             "every test file needs exactly one tier, a module-level `pytestmark = pytest.mark.<tier>` with "
             f"<tier> one of {', '.join(TIERS)} (pyproject.toml):\n"
             + "\n".join(f"  {path}: {problem}" for path, problem in sorted(problems.items())))
-    items.sort(key=lambda item: TIERS.index(tier_of[item.nodeid]))  # stable: file order within a tier
+    def order(item: pytest.Item) -> tuple[int, int]:  # stable: file order within a tier, heavy graph files first
+        file = item.nodeid.split("::")[0].rsplit("/", 1)[-1]
+        tier = tier_of[item.nodeid]
+        heavy = HEAVY_FIRST.index(file) if tier == "graph" and file in HEAVY_FIRST else len(HEAVY_FIRST)
+        return TIERS.index(tier), heavy
+
+    items.sort(key=order)
     if config.getoption("timeout", None) is None:  # an explicit --timeout applies to every test
         for item in items:
             timeout = TIER_TIMEOUTS.get(tier_of[item.nodeid])

@@ -85,12 +85,9 @@ def test_bringup_refuses_a_malformed_fleet_before_any_node_starts(tmp_path, text
 @pytest.fixture(scope="module")
 def fleet_runs(tmp_path_factory) -> dict[str, dict]:
     tmp = tmp_path_factory.mktemp("fleet_runs")
-    out = {}
-    for name in ("a", "b"):
-        options = RunOptions(fleet=FLEET, name=name, sim_time=SIM_TIME, seed=1, runs_dir=tmp, progress=False,
-                             engine="batch")
-        out[name] = GraphRun(options).execute()
-    return out
+    options = RunOptions(fleet=FLEET, name="a", sim_time=SIM_TIME, seed=1, runs_dir=tmp, progress=False,
+                         engine="batch")
+    return {"a": GraphRun(options).execute()}
 
 
 def _topic_messages(bag: Path) -> dict[str, list[tuple[int, bytes]]]:
@@ -138,12 +135,8 @@ def test_one_bag_holds_both_namespaces_and_one_clock(fleet_runs):
     assert "/auv2/controller" in params and "/auv1/planner" in params
 
 
-def test_same_fleet_same_seed_gives_identical_bags(fleet_runs):
-    a = _topic_messages(Path(fleet_runs["a"]["bag"]))
-    b = _topic_messages(Path(fleet_runs["b"]["bag"]))
-    assert set(a) == set(b)
-    for topic in a:
-        assert a[topic] == b[topic], f"{topic} differs between two fleet runs of the same seed"
+# Same fleet, same seed, same bag: tests/test_batch_engine.py[fleet] flies it twice (the five-process graph
+# and the batch engine) and compares the bags byte for byte, which a second batch run here only repeated.
 
 
 def test_a_single_vehicle_is_a_fleet_of_one_on_the_same_code_path(tmp_path):

@@ -14,7 +14,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from rosbags.rosbag2 import Reader
 
 from auv_bringup.graph import GraphError, GraphRun, RunOptions
 from auv_common.bag import read_messages
@@ -52,7 +51,7 @@ def _run(tmp: Path, name: str) -> dict:
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory) -> list[dict]:
     tmp = tmp_path_factory.mktemp("swap")
-    return [_run(tmp, "swap_a"), _run(tmp, "swap_b")]
+    return [_run(tmp, "swap_a")]  # same seed, same bag: tests/test_batch_engine.py[law_swap], across engines
 
 
 def _wrenches(bag: str) -> tuple[np.ndarray, np.ndarray]:
@@ -89,17 +88,6 @@ def test_scheduled_swaps_complete_the_default_mission_without_a_bump(runs) -> No
         assert np.all(jump <= 0.05 * limits)
     print(f"cross-track RMS on straight legs {s['cross_track_rms_straight']} m")
 
-
-def test_a_swapped_run_is_reproducible_to_the_byte(runs) -> None:
-    def messages(bag: str) -> dict[str, list[tuple[int, bytes]]]:
-        out: dict[str, list[tuple[int, bytes]]] = {}
-        with Reader(Path(bag)) as reader:
-            for conn, stamp, raw in reader.messages():
-                out.setdefault(conn.topic, []).append((stamp, bytes(raw)))
-        return out
-
-    assert runs[1]["error"] is None
-    assert messages(runs[0]["bag"]) == messages(runs[1]["bag"])
 
 
 def test_an_unknown_law_in_the_schedule_stops_bringup_naming_the_field(tmp_path) -> None:
